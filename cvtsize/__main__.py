@@ -1,0 +1,4 @@
+"""``python -m cvtsize``."""
+from .cli import entry
+
+entry()

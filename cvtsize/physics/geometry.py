@@ -1,0 +1,105 @@
+"""Variator geometry (eq. 2.2–2.4, 3.7; reference equations.md §2).
+
+All lengths [m], angles [rad].  Every function broadcasts over numpy arrays.
+
+Functions
+---------
+wrap_angles(a, R_p, R_s)         φ, φ_p, φ_s [rad]                       eq. 2.3–2.4
+belt_length(a, R_p, R_s)         L [m]                                    eq. 2.2
+radii_at_ratio(a, L, r)          (R_p, R_s) [m] at geometric ratio r = R_p/R_s, solved
+                                 from the length constraint (bisection, not a fit)
+partner_radius(a, L, R)          radius on the other pulley for R on one [m]
+ratio_limits(a, L, R_min, R_max) (UD, OD) [-]: the ratio range the radius limits allow
+radius_derivatives(a, R_p, R_s)  dR_p/dr, dR_s/dr [m] at constant L (implicit differentiation)
+axial_travel(R, R_ref, beta)     x = 2 tan β (R − R_ref) [m]              eq. 3.7
+"""
+from __future__ import annotations
+
+import numpy as np
+
+_BISECT_ITERS = 80  # interval shrinks by 2^-80: far below 1e-12 m
+
+
+def wrap_angles(a, R_p, R_s):
+    """φ = asin((R_p − R_s)/a), φ_p = π + 2φ, φ_s = π − 2φ [rad] (eq. 2.3, 2.4)."""
+    phi = np.arcsin((np.asarray(R_p) - R_s) / a)
+    return phi, np.pi + 2 * phi, np.pi - 2 * phi
+
+
+def belt_length(a, R_p, R_s):
+    """Pitch length L = 2a cos φ + φ_p R_p + φ_s R_s [m] (eq. 2.2)."""
+    phi, phi_p, phi_s = wrap_angles(a, R_p, R_s)
+    return 2 * a * np.cos(phi) + phi_p * R_p + phi_s * R_s
+
+
+def radii_at_ratio(a, L, r):
+    """Running radii (R_p, R_s) [m] at geometric ratio r = R_p / R_s [-].
+
+    Solves belt_length(a, r R_s, R_s) = L for R_s by bisection; the length is
+    strictly increasing in R_s at fixed r, so the root is unique.  The bracket
+    keeps |R_p − R_s| < a.
+    """
+    r = np.asarray(r, dtype=float)
+    lo = np.zeros_like(r)
+    # upper bound: both the length bound L ≥ π (R_p + R_s) and the asin domain
+    hi = np.minimum(L / (np.pi * (1 + r)), a / np.maximum(np.abs(r - 1), 1e-300) * (1 - 1e-12))
+    for _ in range(_BISECT_ITERS):
+        mid = 0.5 * (lo + hi)
+        too_long = belt_length(a, r * mid, mid) > L
+        hi = np.where(too_long, mid, hi)
+        lo = np.where(too_long, lo, mid)
+    R_s = 0.5 * (lo + hi)
+    return r * R_s, R_s
+
+
+def partner_radius(a, L, R):
+    """Radius [m] on the other pulley when one pulley runs at R [m] (eq. 2.2 is symmetric)."""
+    R = np.asarray(R, dtype=float)
+    lo = np.maximum(R - a, 0.0) * (1 + 1e-12)
+    hi = R + a * (1 - 1e-12)
+    hi = np.minimum(hi, L / np.pi - R)
+    for _ in range(_BISECT_ITERS):
+        mid = 0.5 * (lo + hi)
+        too_long = belt_length(a, R, mid) > L
+        hi = np.where(too_long, mid, hi)
+        lo = np.where(too_long, lo, mid)
+    return 0.5 * (lo + hi)
+
+
+def ratio_limits(a, L, R_min, R_max):
+    """(UD, OD) geometric ratios [-] allowed by the running-radius limits.
+
+    UD: the primary as small as allowed — R_p = R_min unless the secondary
+    would then exceed R_max, in which case R_s = R_max.  OD symmetrically.
+    """
+    rs_at_min = float(partner_radius(a, L, R_min))
+    if rs_at_min <= R_max:
+        ud = R_min / rs_at_min
+    else:
+        ud = float(partner_radius(a, L, R_max)) / R_max
+    rp_at_min = rs_at_min  # symmetric: the same partner radius
+    if rp_at_min <= R_max:
+        od = rp_at_min / R_min
+    else:
+        od = R_max / float(partner_radius(a, L, R_max))
+    return ud, od
+
+
+def radius_derivatives(a, R_p, R_s):
+    """dR_p/dr and dR_s/dr [m] along the ratio r = R_p/R_s at constant belt length.
+
+    Differentiating eq. 2.2, the cos φ and φ terms cancel (a sin φ = R_p − R_s),
+    so ∂L/∂R_p = φ_p and ∂L/∂R_s = φ_s; with dL = 0 and dr = (dR_p − r dR_s)/R_s:
+        dR_s/dr = −R_s / (φ_s/φ_p + r),   dR_p/dr = −(φ_s/φ_p) dR_s/dr.
+    """
+    _, phi_p, phi_s = wrap_angles(a, R_p, R_s)
+    r = R_p / R_s
+    # dR_p = −(φ_s/φ_p) dR_s ;  dr = (dR_p − r dR_s)/R_s = −dR_s (φ_s/φ_p + r)/R_s
+    dRs_dr = -R_s / (phi_s / phi_p + r)
+    dRp_dr = -(phi_s / phi_p) * dRs_dr
+    return dRp_dr, dRs_dr
+
+
+def axial_travel(R, R_ref, beta):
+    """Axial sheave travel x = 2 tan β (R − R_ref) [m] (eq. 3.7, V-groove of half angle β)."""
+    return 2 * np.tan(beta) * (np.asarray(R) - R_ref)

@@ -1,0 +1,96 @@
+"""The pipeline: an explicit ordered list of stages over a validated spec.
+
+Each stage module (cvtsize/stages/) exposes ``NAME``, ``TITLE`` and
+``run(loaded, previous) -> StageOutput``: typed result objects plus checks.
+Renderers (cvtsize/report/) only read the ``RunResult``.
+
+Objects
+-------
+Check        id, stage, severity, passed, value, limit, unit, message, spec_path
+StageOutput  name, title, result (a dataclass), checks
+RunResult    the spec's identity and every StageOutput, in order
+quantity(unit, doc)  dataclass field metadata: SI value shown in ``unit``
+run(loaded)  → RunResult
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any, Literal
+
+from . import __version__
+from .units import to_unit
+
+Severity = Literal["error", "warning"]
+
+
+def quantity(unit: str, doc: str = "", **kw):
+    """A result field holding an SI value that is shown (and keyed in JSON) in ``unit``."""
+    return field(metadata={"unit": unit, "doc": doc}, **kw)
+
+
+@dataclass(frozen=True)
+class Check:
+    """One verdict.  ``value`` and ``limit`` are in ``unit`` (already converted)."""
+
+    id: str
+    stage: str
+    severity: Severity
+    passed: bool
+    value: float | None
+    limit: float | None
+    unit: str
+    message: str
+    spec_path: str = ""   # the spec input this check depends on most
+
+
+def make_check(id, stage, *, passed, value, limit, unit, message, severity="error", spec_path=""):
+    """Build a Check from SI ``value``/``limit``, converting them to ``unit``."""
+    conv = (lambda x: None if x is None else round(float(to_unit(x, unit)), 10))
+    return Check(id, stage, severity, bool(passed), conv(value), conv(limit), unit, message,
+                 spec_path)
+
+
+@dataclass
+class StageOutput:
+    name: str
+    title: str
+    result: Any
+    checks: list[Check] = field(default_factory=list)
+
+
+@dataclass
+class RunResult:
+    spec_path: str
+    spec_name: str
+    spec_sha256: str
+    stages: list[StageOutput]
+    version: str = __version__
+
+    @property
+    def checks(self) -> list[Check]:
+        return [c for s in self.stages for c in s.checks]
+
+    def failed(self, strict: bool = False) -> list[Check]:
+        return [c for c in self.checks
+                if not c.passed and (c.severity == "error" or strict)]
+
+    def passed(self, strict: bool = False) -> bool:
+        return not self.failed(strict)
+
+    def stage(self, name: str) -> StageOutput:
+        return next(s for s in self.stages if s.name == name)
+
+
+def stages():
+    """The ordered stage modules.  Later issues append hydraulics, control, series."""
+    from .stages import clamping, geometry, kinematics
+
+    return [kinematics, geometry, clamping]
+
+
+def run(loaded) -> RunResult:
+    """Run every stage in order on a LoadedSpec."""
+    previous: dict[str, StageOutput] = {}
+    for mod in stages():
+        previous[mod.NAME] = mod.run(loaded, previous)
+    return RunResult(loaded.path, loaded.spec.name, loaded.sha256, list(previous.values()))

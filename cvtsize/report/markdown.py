@@ -1,0 +1,52 @@
+"""Markdown rendering: a jinja2 template (sandboxed) filled with tabulate tables.
+
+The default template ships inside the package (cvtsize/templates/report.md.j2,
+also reachable as templates/ at the repository top); ``--template`` renders a
+user's own in the same sandbox.  The context holds only read-only views of the
+RunResult: ``run``, ``stages`` (title, tables, checks), ``checks``,
+``summary``, ``strict``, and the ``table`` filter that turns a Table into
+markdown.
+"""
+from __future__ import annotations
+
+from importlib import resources
+from pathlib import Path
+
+from .tables import Table, checks_table, stage_tables
+
+
+def md_table(t: Table) -> str:
+    from tabulate import tabulate
+
+    def esc(s):
+        return str(s).replace("|", "\\|")
+
+    body = tabulate([[esc(c) for c in r] for r in t.rows], headers=[esc(h) for h in t.headers],
+                    tablefmt="github", disable_numparse=True)
+    return body
+
+
+def default_template() -> str:
+    return resources.files("cvtsize").joinpath("templates/report.md.j2").read_text("utf-8")
+
+
+def render(run, template: str | None = None, strict: bool = False) -> str:
+    """Render the report; ``template`` is a path to a user template (or None)."""
+    from jinja2 import StrictUndefined
+    from jinja2.sandbox import SandboxedEnvironment
+
+    source = Path(template).read_text("utf-8") if template else default_template()
+    env = SandboxedEnvironment(undefined=StrictUndefined, keep_trailing_newline=True,
+                               trim_blocks=True, lstrip_blocks=True, autoescape=False)
+    env.filters["table"] = md_table
+    tpl = env.from_string(source)
+    failed = run.failed(strict)
+    warnings = [c for c in run.checks if not c.passed and c.severity == "warning"]
+    stages = [{"name": s.name, "title": s.title, "tables": stage_tables(s), "checks": s.checks}
+              for s in run.stages]
+    summary = {
+        "passed": not failed, "n_checks": len(run.checks), "n_failed": len(failed),
+        "n_warnings": len(warnings), "failed": failed, "warnings": warnings,
+    }
+    return tpl.render(run=run, stages=stages, checks=checks_table(run), summary=summary,
+                      strict=strict)

@@ -1,0 +1,171 @@
+"""Tables: the one view of a RunResult that the terminal and markdown renderers share.
+
+Functions
+---------
+stage_tables(stage_output) → list[Table]   per stage, every number with its unit
+checks_table(run)          → Table
+fmt(x, decimals)           fixed-point formatting, "–" for NaN / None
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..units import pretty, to_unit
+
+
+@dataclass
+class Table:
+    title: str
+    headers: list[str]
+    rows: list[list[str]]
+    note: str = ""
+    highlight: list[bool] = field(default_factory=list)   # rows to highlight (failures)
+
+
+def fmt(x, decimals: int = 3) -> str:
+    if x is None:
+        return "–"
+    if isinstance(x, (bool, np.bool_)):
+        return "yes" if x else "no"
+    x = float(x)
+    if not math.isfinite(x):
+        return "–"
+    return f"{x:.{decimals}f}"
+
+
+def _g(x) -> str:
+    """Check values: 5 significant digits, '–' when there is none."""
+    return "–" if x is None or not math.isfinite(x) else f"{x:.5g}"
+
+
+def _h(label: str, unit: str) -> str:
+    return f"{label} [{pretty(unit)}]"
+
+
+def _u(x, unit, d):
+    return fmt(to_unit(x, unit), d)
+
+
+def _kinematics(res) -> list[Table]:
+    speed = Table(
+        "Speed map (eq. 2.1, fig. 2.8)",
+        ["band", _h("engine speed", "rpm"), _h("primary speed", "rpm"), _h("ratio needed", "-"),
+         _h("variator ratio", "-"), _h("generator speed", "rpm"), _h("deviation", "%"), "served"],
+        [[b.band, _u(b.engine_speed, "rpm", 0), _u(b.primary_speed, "rpm", 0),
+          fmt(b.ratio_needed, 3), fmt(b.ratio, 3), _u(b.load_speed, "rpm", 0),
+          _u(b.load_speed_deviation, "%", 1), "yes" if b.served else "no"] for b in res.bands],
+        note="Bands outside idle … long-term over-speed are not served: the variator stays at "
+             "its limit and the generator speed leaves the tolerance there.")
+    rows = [
+        ["initial belt ratio r_bi", fmt(res.initial_belt_ratio, 3), "-", res.initial_belt_source],
+        ["final belt ratio r_bf", fmt(res.final_belt_ratio, 3), "-", res.final_belt_source],
+        ["variator output speed ω_s", _u(res.secondary_speed, "rpm", 0), "rpm", "at the target"],
+        ["ratio needed, min … max", f"{fmt(res.ratio_min_needed)} … {fmt(res.ratio_max_needed)}",
+         "-", "over-speed … idle"],
+        ["required coverage", fmt(res.coverage_required), "-", "ω_e,max / ω_e,min"],
+        ["variator UD … OD", f"{fmt(res.ud, 4)} … {fmt(res.od, 4)}", "-", "from the radius limits"],
+        ["available coverage", fmt(res.coverage_available), "-", "OD / UD"],
+        ["coverage margin", _u(res.coverage_margin, "%", 1), "%", "available / required − 1"],
+        ["engine speeds held in tolerance",
+         f"{_u(res.engine_speed_held_min, 'rpm', 0)} … {_u(res.engine_speed_held_max, 'rpm', 0)}",
+         "rpm", "generator within ± tolerance"],
+    ]
+    ratios = Table("Ratio range and belt drives", ["quantity", "value", "unit", "note"], rows,
+                   note="Rule for 'auto' belt ratios: " + res.belt_rule)
+    return [speed, ratios]
+
+
+def _geometry(res) -> list[Table]:
+    key = Table("Variator geometry", ["quantity", "value", "unit", "note"], [
+        ["centre distance a", _u(res.centre_distance, "mm", 1), "mm", ""],
+        ["belt pitch length L", _u(res.belt_length, "mm", 2), "mm", res.belt_length_source],
+        ["half sheave angle β", _u(res.half_sheave_angle, "deg", 2), "deg", ""],
+        ["running radius limits", f"{_u(res.radius_min, 'mm', 1)} … {_u(res.radius_max, 'mm', 1)}",
+         "mm", ""],
+        ["UD … OD", f"{fmt(res.ud, 4)} … {fmt(res.od, 4)}", "-", ""],
+        ["stroke primary / secondary",
+         f"{_u(res.stroke_primary, 'mm', 2)} / {_u(res.stroke_secondary, 'mm', 2)}", "mm",
+         "x = 2 tan β ΔR (eq. 3.7)"],
+        ["belt length residual (max)", f"{to_unit(res.length_residual_max, 'mm'):.1e}", "mm",
+         "solved, not fitted"],
+    ])
+    rows = Table(
+        "Running radii, wrap angles and sheave travel (eq. 2.2–2.4)",
+        ["point", _h("r", "-"), _h("R_p", "mm"), _h("R_s", "mm"), _h("φ_p", "deg"),
+         _h("φ_s", "deg"), _h("x_p", "mm"), _h("x_s", "mm")],
+        [[g.label, fmt(g.ratio, 4), _u(g.radius_primary, "mm", 2), _u(g.radius_secondary, "mm", 2),
+          _u(g.wrap_primary, "deg", 1), _u(g.wrap_secondary, "deg", 1),
+          _u(g.travel_primary, "mm", 2), _u(g.travel_secondary, "mm", 2)] for g in res.rows],
+        note="x_p from the primary's UD position, x_s from the secondary's OD position.")
+    return [key, rows]
+
+
+def _clamping(res, checks) -> list[Table]:
+    act = Table("Pulley actuation (eq. 2.8–2.10, C.1)",
+                ["pulley", _h("piston area", "cm^2"), _h("c_f", "N*s^2"),
+                 _h("spring preload", "N"), _h("spring stiffness", "N/mm"), "source"],
+                [[a.side, _u(a.piston_area, "cm^2", 1), f"{a.centrifugal_coefficient:.3e}",
+                  fmt(a.spring_preload, 0), _u(a.spring_stiffness, "N/mm", 1),
+                  f"area: {a.area_source}; c_f: {a.centrifugal_source}"] for a in res.actuators])
+    out = [act]
+    idx = [i for i, lab in enumerate(res.band_labels) if lab]
+    for case in res.cases:
+        for arr in case.arrangements:
+            pick = list(idx)
+            i_sf = int(np.nanargmin(arr.safety)) if np.any(np.isfinite(arr.safety)) else 0
+            i_p = int(np.nanargmax(np.maximum(arr.pressure_primary, arr.pressure_secondary)))
+            rows, hl = [], []
+            for i, lab in [(i, res.band_labels[i]) for i in pick] + [(i_sf, "least s_f"),
+                                                                     (i_p, "highest p")]:
+                rows.append([
+                    lab, _u(res.engine_speed[i], "rpm", 0), fmt(res.ratio[i], 3),
+                    fmt(case.torque_secondary[i], 1), _u(case.force_min[i], "kN", 2),
+                    _u(case.force_kappa[i], "kN", 2), fmt(arr.kappa[i], 3),
+                    _u(arr.force_primary[i], "kN", 2), _u(arr.force_secondary[i], "kN", 2),
+                    fmt(arr.psi_secondary[i], 3), fmt(arr.safety_primary[i], 2),
+                    fmt(arr.safety_secondary[i], 2), _u(arr.pressure_primary[i], "bar", 1),
+                    _u(arr.pressure_secondary[i], "bar", 1),
+                    ("floor" if arr.floor_active[i] else "") +
+                    ("" if arr.kappa_in_range[i] else (" " if arr.floor_active[i] else "") +
+                     "κ out of range")])
+                hl.append(bool(arr.safety[i] < res.required_safety_factor - 1e-9))
+            out.append(Table(
+                f"{case.name} — {arr.description}",
+                ["point", _h("ω_e", "rpm"), _h("r", "-"), _h("τ_s", "N*m"), _h("F_min", "kN"),
+                 _h("F_κ,d", "kN"), _h("κ", "-"), _h("F_p", "kN"), _h("F_s", "kN"),
+                 _h("Ψ_s", "-"), _h("s_f,p", "-"), _h("s_f,s", "-"), _h("p_p", "bar"),
+                 _h("p_s", "bar"), "note"],
+                rows, highlight=hl,
+                note=f"{case.kind} load: {case.basis}. Least s_f {fmt(arr.safety_min, 3)} "
+                     f"(required {fmt(res.required_safety_factor, 2)}), highest pressure "
+                     f"{_u(arr.pressure_max, 'bar', 1)} bar (max "
+                     f"{_u(res.max_pressure, 'bar', 1)} bar)."))
+    out[0].note = (f"κ model: {res.kappa_model} — {res.kappa_source}; valid for "
+                   f"{res.kappa_validity}. Strategy: F_κ,d = cos β (τ_s + c_s τ_max)/(2 μ R_s), "
+                   f"c_s = {fmt(res.c_s, 2)}, τ_max = {fmt(res.tau_max, 1)} N·m; speed-side floor "
+                   f"{'on' if res.speed_side_floor else 'off'}.")
+    return out
+
+
+def stage_tables(stage) -> list[Table]:
+    """The tables of one StageOutput."""
+    if stage.name == "kinematics":
+        return _kinematics(stage.result)
+    if stage.name == "geometry":
+        return _geometry(stage.result)
+    if stage.name == "clamping":
+        return _clamping(stage.result, stage.checks)
+    return []
+
+
+def checks_table(run) -> Table:
+    rows, hl = [], []
+    for c in run.checks:
+        status = "pass" if c.passed else ("FAIL" if c.severity == "error" else "warn")
+        rows.append([status, c.id, _g(c.value), _g(c.limit), pretty(c.unit), c.message])
+        hl.append(not c.passed and c.severity == "error")
+    return Table("Checks", ["status", "check", "value", "limit", "unit", "message"], rows,
+                 highlight=hl)

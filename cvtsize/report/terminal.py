@@ -1,0 +1,48 @@
+"""Terminal rendering with rich: a table per stage, failed checks highlighted.
+
+Colour follows rich's rules (NO_COLOR, a non-terminal output → plain text).
+"""
+from __future__ import annotations
+
+from .tables import checks_table, stage_tables
+
+
+def _rich_table(t):
+    from rich.table import Table as RTable
+
+    rt = RTable(title=t.title, title_justify="left", caption=t.note or None,
+                caption_justify="left", show_lines=False)
+    for h in t.headers:
+        rt.add_column(h, overflow="fold")
+    for i, row in enumerate(t.rows):
+        style = "bold red" if (t.highlight and t.highlight[i]) else None
+        if row and row[0] == "warn":
+            style = "yellow"
+        rt.add_row(*row, style=style)
+    return rt
+
+
+def render(run, console=None, strict: bool = False) -> None:
+    from rich.console import Console
+
+    import sys
+
+    # piped / CI output gets room for the wide clamping tables; a terminal keeps its width
+    console = console or Console(width=None if sys.stdout.isatty() else 200)
+    console.print(f"[bold]cvtsize {run.version}[/bold] — {run.spec_name or run.spec_path} "
+                  f"({run.spec_path})")
+    for stage in run.stages:
+        console.rule(stage.title)
+        for t in stage_tables(stage):
+            console.print(_rich_table(t))
+    console.rule("Checks")
+    console.print(_rich_table(checks_table(run)))
+    failed = run.failed(strict)
+    warns = [c for c in run.checks if not c.passed and c.severity == "warning"]
+    if failed:
+        console.print(f"[bold red]FAILED[/bold red]: {len(failed)} check(s): "
+                      + ", ".join(c.id for c in failed))
+    else:
+        console.print(f"[bold green]PASSED[/bold green]: {len(run.checks)} checks, "
+                      f"{len(warns)} model-validity warning(s)"
+                      + (" (not failing: run with --strict to fail on them)" if warns else ""))

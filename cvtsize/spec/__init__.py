@@ -1,0 +1,221 @@
+"""Reading a spec: YAML → validated, SI-valued ``Spec`` with the line of every input.
+
+Functions
+---------
+load_spec(path)        → LoadedSpec; raises SpecErrors (file:line: path: message)
+validate_data(data, lines, file) → Spec (used by load_spec and tests)
+consistency(spec)      → list of (path tuple, message) for values that contradict
+"""
+from __future__ import annotations
+
+import difflib
+import hashlib
+import math
+from dataclasses import dataclass
+from pathlib import Path
+
+from pydantic import BaseModel, ValidationError
+
+from .errors import SpecError, SpecErrors
+from .loader import LineMap, _dotted, load_yaml
+from .model import Spec
+
+__all__ = ["LoadedSpec", "Spec", "SpecError", "SpecErrors", "load_spec", "validate_data"]
+
+
+@dataclass(frozen=True)
+class LoadedSpec:
+    """A validated spec with where it came from."""
+
+    path: str
+    spec: Spec
+    lines: LineMap
+    sha256: str
+
+    def line(self, dotted_or_tuple) -> int:
+        if isinstance(dotted_or_tuple, str):
+            parts = []
+            for p in dotted_or_tuple.replace("]", "").replace("[", ".").split("."):
+                parts.append(int(p) if p.isdigit() else p)
+            dotted_or_tuple = parts
+        return self.lines.line(tuple(dotted_or_tuple))
+
+
+def _model_at(model: type[BaseModel], loc) -> type[BaseModel] | None:
+    """The pydantic model class that owns the last element of ``loc``."""
+    import typing
+
+    cur = model
+    for part in loc[:-1]:
+        if isinstance(part, int):
+            continue
+        if not (isinstance(cur, type) and issubclass(cur, BaseModel)) or part not in cur.model_fields:
+            return None
+        ann = cur.model_fields[part].annotation
+        # unwrap Optional[...] / list[...]
+        while True:
+            args = [a for a in typing.get_args(ann) if a is not type(None)]
+            if isinstance(ann, type) and issubclass(ann, BaseModel):
+                break
+            sub = [a for a in args if isinstance(a, type) and issubclass(a, BaseModel)]
+            if sub:
+                ann = sub[0]
+                break
+            if args and typing.get_origin(ann) in (list, typing.Union):
+                ann = args[0]
+                continue
+            return None
+        cur = ann
+    return cur if isinstance(cur, type) and issubclass(cur, BaseModel) else None
+
+
+def _message(err: dict) -> str:
+    t, msg, loc = err["type"], err["msg"], err["loc"]
+    if t == "extra_forbidden":
+        return "unknown key"
+    if t == "missing":
+        return "required key is missing"
+    if msg.startswith("Value error, "):
+        msg = msg[len("Value error, "):]
+    if t in ("float_parsing", "float_type"):
+        msg = f"expected a number or a quantity string like '3000 rpm', got {err.get('input')!r}"
+    if t == "literal_error":
+        msg = f"{msg}, got {err.get('input')!r}"
+    return msg
+
+
+def _clean_loc(loc) -> tuple:
+    """Drop pydantic's union-branch tags ('literal['auto']', 'float', …) from a loc."""
+    out = []
+    for p in loc:
+        if isinstance(p, str) and (p.startswith("literal[") or p in ("float", "function-before[_parse(), float]")
+                                   or p.startswith("function-")):
+            continue
+        out.append(p)
+    return tuple(out)
+
+
+def validate_data(data: dict, lines: LineMap, file: str) -> Spec:
+    """Validate loaded YAML data; raise SpecErrors with the line of each error."""
+    try:
+        spec = Spec.model_validate(data)
+    except ValidationError as exc:
+        errors, seen = [], set()
+        for err in exc.errors(include_url=False):
+            loc = _clean_loc(err["loc"])
+            msg = _message(err)
+            if err["type"] == "extra_forbidden":
+                owner = _model_at(Spec, loc)
+                if owner is not None:
+                    close = difflib.get_close_matches(str(loc[-1]), list(owner.model_fields), n=1)
+                    allowed = ", ".join(owner.model_fields)
+                    msg = f"unknown key {loc[-1]!r}" + (f" (did you mean {close[0]!r}?)" if close
+                                                         else f" (allowed: {allowed})")
+            key = (loc, msg)
+            if key in seen:
+                continue
+            seen.add(key)
+            errors.append(SpecError(file, lines.line(loc), _dotted(loc), msg))
+        raise SpecErrors(errors) from None
+    problems = consistency(spec)
+    if problems:
+        raise SpecErrors([SpecError(file, lines.line(p), _dotted(p), m) for p, m in problems])
+    return spec
+
+
+def load_spec(path: str | Path) -> LoadedSpec:
+    """Load, validate and check a spec file.  Never writes to it."""
+    data, lines = load_yaml(path)
+    spec = validate_data(data, lines, str(path))
+    digest = hashlib.sha256(Path(path).read_bytes()).hexdigest()
+    return LoadedSpec(str(path), spec, lines, digest)
+
+
+# ---------------------------------------------------------------------------
+def consistency(spec: Spec) -> list[tuple[tuple, str]]:
+    """Values that are valid one by one but contradict each other."""
+    from ..physics import geometry
+
+    out: list[tuple[tuple, str]] = []
+    rpm = 60 / (2 * math.pi)
+
+    # engine bands must be ordered (fig. 2.8)
+    sp = spec.engine.speeds
+    order = [(n, getattr(sp, n)) for n in ("idle", "cruise", "nominal", "overspeed", "peak", "misuse")
+             if getattr(sp, n) is not None]
+    for (n1, v1), (n2, v2) in zip(order, order[1:]):
+        strict = n2 in ("cruise", "nominal", "overspeed")
+        if (v1 >= v2) if strict else (v1 > v2):
+            out.append((("engine", "speeds", n1),
+                        f"{n1} ({v1 * rpm:.0f} rpm) must be {'below' if strict else 'at most'} "
+                        f"{n2} ({v2 * rpm:.0f} rpm)"))
+
+    for i, case in enumerate(spec.load_cases):
+        p = ("load_cases", i)
+        if (case.power is None) == (case.torque is None):
+            out.append((p, "give either 'power' or 'torque' (with 'shaft'), not both or neither"))
+        if case.torque is not None and case.shaft is None:
+            out.append((p + ("torque",), "a torque needs 'shaft' (engine, primary, secondary, generator)"))
+        if case.power is not None and case.shaft is not None:
+            out.append((p + ("shaft",), "'shaft' applies to a torque; a power acts at the generator"))
+    names = [c.name for c in spec.load_cases]
+    for i, n in enumerate(names):
+        if names.index(n) != i:
+            out.append((("load_cases", i, "name"), f"load case name {n!r} is used twice"))
+
+    v = spec.variator
+    a, rmin, rmax = v.centre_distance, v.radius_min, v.radius_max
+    if rmin >= rmax:
+        out.append((("variator", "radius_min"),
+                    f"radius_min ({rmin * 1e3:g} mm) must be below radius_max ({rmax * 1e3:g} mm)"))
+    elif rmax - rmin >= a:
+        out.append((("variator", "centre_distance"),
+                    f"a belt cannot wrap pulleys of {rmax * 1e3:g} and {rmin * 1e3:g} mm at "
+                    f"{a * 1e3:g} mm centre distance (needs a > r_max - r_min, eq. 2.3)"))
+    elif 2 * rmax >= a:
+        out.append((("variator", "centre_distance"),
+                    f"sheaves of radius_max {rmax * 1e3:g} mm collide at {a * 1e3:g} mm centre "
+                    f"distance (needs a > 2 r_max = {2 * rmax * 1e3:g} mm)"))
+    elif v.belt_length is not None:
+        lo = float(geometry.belt_length(a, rmin, rmin))
+        hi = float(geometry.belt_length(a, rmax, rmax))
+        if not lo < v.belt_length < hi:
+            out.append((("variator", "belt_length"),
+                        f"no running radii within {rmin * 1e3:g} … {rmax * 1e3:g} mm give a "
+                        f"{v.belt_length * 1e3:g} mm belt at {a * 1e3:g} mm centre distance "
+                        f"(needs {lo * 1e3:.1f} < L < {hi * 1e3:.1f} mm, eq. 2.2)"))
+
+    c = spec.clamping
+    if c.kappa_model == "table":
+        t = c.kappa_table
+        if t is None:
+            out.append((("clamping", "kappa_model"), "kappa_model 'table' needs a 'kappa_table'"))
+        else:
+            if any(b <= a_ for a_, b in zip(t.ratio, t.ratio[1:])):
+                out.append((("clamping", "kappa_table", "ratio"), "must be strictly increasing"))
+            if any(b <= a_ for a_, b in zip(t.psi, t.psi[1:])):
+                out.append((("clamping", "kappa_table", "psi"), "must be strictly increasing"))
+            if len(t.kappa) != len(t.ratio) or any(len(row) != len(t.psi) for row in t.kappa):
+                out.append((("clamping", "kappa_table", "kappa"),
+                            f"must be {len(t.ratio)} rows (one per ratio) of {len(t.psi)} values "
+                            "(one per psi)"))
+
+    for side in ("primary", "secondary"):
+        pa = getattr(spec.actuation, side)
+        p = ("actuation", side)
+        g = pa.piston_geometry
+        if g is not None and g.inner_radius >= g.outer_radius:
+            out.append((p + ("piston_geometry", "inner_radius"),
+                        "inner_radius must be below outer_radius"))
+            continue
+        if pa.piston_area is None and g is None:
+            out.append((p, "give piston_area or piston_geometry"))
+        if pa.centrifugal_coefficient is None and g is None:
+            out.append((p, "give centrifugal_coefficient or piston_geometry (appendix C.1)"))
+        if pa.piston_area is not None and g is not None:
+            ag = math.pi * (g.outer_radius ** 2 - g.inner_radius ** 2)
+            if abs(ag - pa.piston_area) > 0.01 * pa.piston_area:
+                out.append((p + ("piston_area",),
+                            f"piston_area {pa.piston_area * 1e4:.1f} cm² differs from the "
+                            f"{ag * 1e4:.1f} cm² of piston_geometry by more than 1 %"))
+    return out

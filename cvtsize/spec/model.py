@@ -1,0 +1,225 @@
+"""The spec: pydantic v2 models of a cvtsize YAML file.
+
+Every numeric field is a *quantity*: a bare number is read in the unit named in
+the field's description; a string with a unit ("3000 rpm", "40 bar",
+"120 N*m", "11 deg") is converted with pint (see cvtsize.units) and refused
+when its dimension is wrong.  After loading, every value is SI.
+
+Unknown keys are errors (``extra="forbid"``): a typo is never ignored.
+Cross-field consistency (band order, geometry that a belt can wrap, …) is
+checked in cvtsize.spec.consistency, which knows the dotted path of each value.
+
+Models
+------
+Spec            the whole file (layout: pto)
+EngineSpec      speed bands (fig. 2.8) and maximum acceleration
+LoadSpec        generator target speed, tolerance, power, efficiency
+LoadCase        a torque or power to size the variator for
+DriveSpec       initial / final belt drives (eq. 2.1), ratio or "auto"
+VariatorSpec    chain/pushbelt, β, μ, centre distance, belt length, radii
+ClampingSpec    absolute safety strategy (eq. 2.27) and κ model by name
+ActuationSpec   pistons, springs, centrifugal terms (eq. 2.8–2.10, C.1)
+RequirementsSpec margins on the ratio range
+"""
+from __future__ import annotations
+
+import math
+from typing import Annotated, Literal, Optional, Union
+
+from pydantic import BaseModel, BeforeValidator, ConfigDict, Field, WithJsonSchema
+
+from ..units import KINDS, UnitError, parse_quantity, pretty
+
+
+def Q(kind: str, description: str, *, gt=None, ge=None, lt=None, le=None, unit=None):
+    """A quantity field of ``kind`` (see units.KINDS); bounds are in SI."""
+    default_unit = unit or KINDS[kind][1]
+
+    def _parse(v):
+        try:
+            return parse_quantity(v, kind) if unit is None else _parse_in(v, kind, unit)
+        except UnitError as exc:
+            raise ValueError(str(exc)) from None
+
+    bounds = {k: v for k, v in dict(gt=gt, ge=ge, lt=lt, le=le).items() if v is not None}
+    desc = f"{description} [{pretty(default_unit)}; a bare number is read in {default_unit}]"
+    schema = {
+        "anyOf": [
+            {"type": "number"},
+            {"type": "string", "pattern": r"^\s*[-+]?(\d+\.?\d*|\.\d+)([eE][-+]?\d+)?\s*\S.*$"},
+        ],
+        "description": desc,
+        "x-unit": default_unit,
+        "x-kind": kind,
+    }
+    return Annotated[float, BeforeValidator(_parse), Field(description=desc, **bounds),
+                     WithJsonSchema(schema)]
+
+
+def _parse_in(v, kind, unit):
+    """parse_quantity for a field whose bare numbers use ``unit``, not the kind default."""
+    if isinstance(v, (int, float)) and not isinstance(v, bool):
+        v = f"{float(v)!r} {unit}" if math.isfinite(float(v)) else float(v)
+    return parse_quantity(v, kind)
+
+
+class _M(BaseModel):
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+
+DEG = math.pi / 180
+RPM = 2 * math.pi / 60
+
+
+class EngineSpeeds(_M):
+    """Engine speed bands of fig. 2.8 (the band idle … overspeed is served)."""
+
+    idle: Q("angular_speed", "Idle: lower end of the served band", gt=0)
+    cruise: Optional[Q("angular_speed", "Cruising speed", gt=0)] = None
+    nominal: Optional[Q("angular_speed", "Nominal engine speed", gt=0)] = None
+    overspeed: Q("angular_speed", "Long-term over-speed: upper end of the served band", gt=0)
+    peak: Optional[Q("angular_speed", "Short-term peak speed", gt=0)] = None
+    misuse: Optional[Q("angular_speed", "Misuse: speeds above this damage the vehicle", gt=0)] = None
+
+
+class EngineSpec(_M):
+    name: str = "engine"
+    speeds: EngineSpeeds
+    max_acceleration: Q("angular_acceleration", "Largest engine acceleration magnitude", gt=0)
+
+
+class LoadSpec(_M):
+    kind: Literal["generator"] = "generator"
+    speed: Q("angular_speed", "Target load (generator) speed", gt=0)
+    tolerance: Q("dimensionless", "Allowed relative deviation of the load speed (0.05 or '5 %')",
+                 gt=0, lt=1)
+    power: Q("power", "Continuous power", gt=0)
+    power_basis: Literal["shaft", "electrical"] = Field(
+        "shaft", description="'shaft': power is the mechanical input of the generator; "
+        "'electrical': its output, divided by efficiency for the shaft")
+    efficiency: Q("dimensionless", "Generator efficiency (electrical / shaft power)", gt=0, le=1) = 1.0
+
+
+Shaft = Literal["engine", "primary", "secondary", "generator"]
+
+
+class LoadCase(_M):
+    """A load to size for: the continuous power (power: rated) or a torque on a shaft."""
+
+    name: str = Field(min_length=1)
+    kind: Literal["continuous", "peak"] = "continuous"
+    power: Optional[Union[Literal["rated"], Q("power", "Power at the generator shaft", gt=0)]] = None
+    torque: Optional[Q("torque", "Torque on the named shaft", gt=0)] = None
+    shaft: Optional[Shaft] = Field(None, description="Shaft the torque acts on")
+
+
+class BeltDrive(_M):
+    ratio: Union[Literal["auto"], Q("dimensionless", "Speed ratio output/input", gt=0)] = "auto"
+    efficiency: Q("dimensionless", "Belt-drive efficiency", gt=0, le=1) = 1.0
+
+
+class DriveSpec(_M):
+    """Belt drives around the variator (eq. 2.1): ω_p = r_bi ω_e, ω_g = r_bf ω_s."""
+
+    initial_belt: BeltDrive = BeltDrive()
+    final_belt: BeltDrive = BeltDrive()
+    ratio_step: Q("dimensionless", "Rounding step of 'auto' belt ratios", gt=0) = 0.01
+
+
+class VariatorSpec(_M):
+    type: Literal["chain", "pushbelt"]
+    name: str = ""
+    half_sheave_angle: Q("angle", "Half sheave angle β", gt=0, lt=45 * DEG)
+    traction_coefficient: Q("dimensionless", "Traction coefficient μ", gt=0, lt=1)
+    centre_distance: Q("length", "Pulley centre distance a", gt=0)
+    belt_length: Optional[Q("length", "Belt/chain pitch length L (omit: the belt that "
+                              "reaches radius_max against radius_min)", gt=0)] = None
+    radius_min: Q("length", "Smallest running radius", gt=0)
+    radius_max: Q("length", "Largest running radius", gt=0)
+    rated_power: Q("power", "Rated power", gt=0)
+    max_input_speed: Q("angular_speed", "Largest continuous primary speed", gt=0)
+
+
+class KappaFit(_M):
+    """Constants of the fitted thrust-ratio map, eq. A.18 (defaults: the thesis's)."""
+
+    c_k: float = 0.45
+    c_i: float = 1.0
+    c_l: float = 0.38
+    c_j: float = 0.73
+    c_h: float = 1.2
+
+
+class KappaTable(_M):
+    """Measured κ(r, Ψ_s) on a grid: kappa[i][j] at ratio[i], psi[j]."""
+
+    ratio: list[Q("dimensionless", "Ratio r_ω grid", gt=0)] = Field(min_length=2)
+    psi: list[Q("dimensionless", "Normalized torque Ψ_s grid", gt=0, le=1)] = Field(min_length=2)
+    kappa: list[list[Q("dimensionless", "κ values", gt=0)]] = Field(min_length=2)
+
+
+class ClampingSpec(_M):
+    """Absolute safety strategy, eq. 2.27: F_κ,d = cos β (τ_s + c_s τ_max) / (2 μ R_s)."""
+
+    c_s: Q("dimensionless", "Safety constant c_s", ge=0)
+    tau_max: Q("torque", "Torque τ_max of the absolute reserve (secondary shaft)", gt=0)
+    required_safety_factor: Q("dimensionless", "Least safety factor s_f on every pulley", gt=0)
+    kappa_model: Literal["fit", "cft", "table"] = "fit"
+    kappa_fit: KappaFit = KappaFit()
+    kappa_table: Optional[KappaTable] = None
+    speed_side_floor: bool = Field(
+        False, description="Never command the speed-controlled (σ) side below "
+        "required_safety_factor · F_min; raise the other side to keep the ratio")
+
+
+class PistonGeometry(_M):
+    """Piston radii for the centrifugal coefficient of appendix C.1."""
+
+    outer_radius: Q("length", "Piston outer radius R_po", gt=0)
+    inner_radius: Q("length", "Piston inner radius R_pi", ge=0)
+    feed_radius: Q("length", "Oil feed radius R_f", ge=0)
+    compensation_radius: Optional[Q("length", "Radius R_c of a compensation chamber open to "
+                                              "atmosphere (omit: none)", ge=0)] = None
+
+
+class Spring(_M):
+    preload: Q("force", "Spring force F_k,0 with the sheaves closed (UD)", ge=0)
+    stiffness: Q("stiffness", "Spring stiffness k", ge=0)
+
+
+class PulleyActuation(_M):
+    piston_area: Optional[Q("area", "Piston area A (omit: from piston_geometry)", gt=0)] = None
+    centrifugal_coefficient: Optional[Q("centrifugal_coefficient",
+                                        "c_f of F = A p + c_f ω² (omit: from piston_geometry)",
+                                        ge=0)] = None
+    piston_geometry: Optional[PistonGeometry] = None
+    spring: Optional[Spring] = None
+
+
+class ActuationSpec(_M):
+    max_pressure: Q("pressure", "Largest pulley pressure", gt=0)
+    oil_density: Q("density", "Oil density ρ", gt=0) = 870.0
+    primary: PulleyActuation
+    secondary: PulleyActuation
+
+
+class RequirementsSpec(_M):
+    ratio_margin: Q("dimensionless", "Relative margin kept at both ends of the variator's "
+                                     "ratio range", ge=0, lt=1) = 0.0
+    coverage_margin: Q("dimensionless", "Relative margin of available over required coverage",
+                       ge=0) = 0.0
+
+
+class Spec(_M):
+    """A cvtsize design spec (layout 'pto': engine → belt → variator → belt → generator)."""
+
+    name: str = ""
+    layout: Literal["pto"] = "pto"
+    engine: EngineSpec
+    load: LoadSpec
+    load_cases: list[LoadCase] = Field(min_length=1)
+    drive: DriveSpec = DriveSpec()
+    variator: VariatorSpec
+    clamping: ClampingSpec
+    actuation: ActuationSpec
+    requirements: RequirementsSpec = RequirementsSpec()

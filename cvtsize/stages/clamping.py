@@ -1,0 +1,289 @@
+"""Stage 3 — clamping: forces, thrust ratio, safety factors and pressures.
+
+Per load case, across the served band (idle … long-term over-speed), for both
+clamping arrangements of the CS-PTO strategy (appendix A.1):
+
+* ``up``   — up-shift / hold: secondary at F_κ,d (eq. 2.27), primary at κ F_s;
+* ``down`` — down-shift: primary at F_κ,d, secondary at F_p / κ (the ṙ → 0⁻
+  limit of eq. A.6, the least secondary force the strategy gives).
+
+With ``clamping.speed_side_floor`` the speed-controlled side is never below
+s_f,req · F_min; the clamped side is then raised to keep the equilibrium.
+
+Equations: F_min eq. 2.5 (secondary-side variables, as the thesis), Ψ eq. 2.7,
+s_f eq. 2.6, κ eq. 2.13 via physics.kappa, pressures eq. 2.8–2.10, c_f C.1.
+
+Checks per load case and arrangement: clamping.safety.*, clamping.pressure.*,
+clamping.kappa_range.* (warning); and clamping.rated_power.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..physics import clamping as cl
+from ..physics.kappa import KappaInputs, make_model
+from ..pipeline import StageOutput, make_check, quantity
+from .geometry import Solved
+
+NAME = "clamping"
+TITLE = "Clamping forces and safety (eq. 2.5–2.10, 2.27, A.18, 4.12–4.13)"
+
+GRID_POINTS = 41
+ARRANGEMENTS = {
+    "up": "up-shift / hold: secondary at F_κ,d, primary at κ·F_s",
+    "down": "down-shift: primary at F_κ,d, secondary at F_p/κ",
+}
+
+
+@dataclass
+class Actuator:
+    side: str
+    area_source: str
+    centrifugal_source: str
+    piston_area: float = quantity("cm^2")
+    centrifugal_coefficient: float = quantity("N*s^2")
+    spring_preload: float = quantity("N")
+    spring_stiffness: float = quantity("N/mm")
+
+
+@dataclass
+class Arrangement:
+    name: str
+    description: str
+    floor_active: np.ndarray          # speed-side floor raised the forces here
+    kappa_in_range: np.ndarray        # κ model inside its validity range here
+    force_primary: np.ndarray = quantity("kN")
+    force_secondary: np.ndarray = quantity("kN")
+    kappa: np.ndarray = quantity("-")
+    psi_primary: np.ndarray = quantity("-")
+    psi_secondary: np.ndarray = quantity("-")
+    safety_primary: np.ndarray = quantity("-")
+    safety_secondary: np.ndarray = quantity("-")
+    safety: np.ndarray = quantity("-", "min over both pulleys, eq. 2.6")
+    pressure_primary: np.ndarray = quantity("bar")
+    pressure_secondary: np.ndarray = quantity("bar")
+    safety_min: float = quantity("-")
+    pressure_max: float = quantity("bar")
+
+
+@dataclass
+class LoadCaseResult:
+    name: str
+    kind: str
+    basis: str                        # how the secondary torque was derived
+    arrangements: list[Arrangement]
+    torque_secondary: np.ndarray = quantity("N*m")
+    torque_primary: np.ndarray = quantity("N*m")
+    power_secondary: np.ndarray = quantity("kW")
+    force_min: np.ndarray = quantity("kN", "F_min, eq. 2.5")
+    force_kappa: np.ndarray = quantity("kN", "F_κ,d, eq. 2.27")
+
+
+@dataclass
+class ClampingResult:
+    kappa_model: str
+    kappa_source: str
+    kappa_validity: str
+    speed_side_floor: bool
+    band_labels: list[str]            # label per grid point ("" between bands)
+    actuators: list[Actuator]
+    cases: list[LoadCaseResult]
+    engine_speed: np.ndarray = quantity("rpm")
+    ratio: np.ndarray = quantity("-")
+    primary_speed: np.ndarray = quantity("rpm")
+    secondary_speed: np.ndarray = quantity("rpm")
+    radius_primary: np.ndarray = quantity("mm")
+    radius_secondary: np.ndarray = quantity("mm")
+    spring_force: np.ndarray = quantity("N")
+    required_safety_factor: float = quantity("-")
+    c_s: float = quantity("-")
+    tau_max: float = quantity("N*m")
+    max_pressure: float = quantity("bar")
+
+
+def _actuator(side, pa, rho) -> Actuator:
+    g = pa.piston_geometry
+    if pa.piston_area is not None:
+        area, a_src = pa.piston_area, "given"
+    else:
+        area, a_src = np.pi * (g.outer_radius ** 2 - g.inner_radius ** 2), "piston_geometry"
+    if pa.centrifugal_coefficient is not None:
+        cf, c_src = pa.centrifugal_coefficient, "given"
+    else:
+        cf = float(cl.centrifugal_coefficient(rho, g.outer_radius, g.inner_radius, g.feed_radius,
+                                              g.compensation_radius))
+        c_src = ("appendix C.1, compensated" if g.compensation_radius is not None
+                 else "appendix C.1, no compensation chamber")
+    sp = pa.spring
+    return Actuator(side, a_src, c_src, area, cf, sp.preload if sp else 0.0,
+                    sp.stiffness if sp else 0.0)
+
+
+def _secondary_torque(case, spec, kin, r):
+    """τ_s [N·m] on the grid for a load case, and a statement of how."""
+    load, drive = spec.load, spec.drive
+    eta_bf, eta_bi = drive.final_belt.efficiency, drive.initial_belt.efficiency
+    w_s = kin.secondary_speed
+    ones = np.ones_like(r)
+    if case.power is not None:
+        if case.power == "rated":
+            p = load.power / (load.efficiency if load.power_basis == "electrical" else 1.0)
+            basis = f"rated {load.power / 1e3:g} kW ({load.power_basis})"
+        else:
+            p, basis = case.power, f"{case.power / 1e3:g} kW"
+        return ones * p / (eta_bf * w_s), basis + " at the generator shaft ÷ final-belt efficiency"
+    t = case.torque
+    if case.shaft == "secondary":
+        return ones * t, f"{t:g} N·m on the secondary shaft"
+    if case.shaft == "generator":
+        return ones * t * kin.final_belt_ratio / eta_bf, f"{t:g} N·m on the generator shaft"
+    tau_p = t if case.shaft == "primary" else t * eta_bi / kin.initial_belt_ratio
+    return tau_p / r, f"{t:g} N·m on the {case.shaft} shaft (lossless variator)"
+
+
+def _arrangement(name, model, inp, F_min, F_k, s_req, floor):
+    """Forces of one arrangement (SI arrays over the grid)."""
+    if name == "up":
+        Fs = F_k
+        k = model.kappa(inp, F_min / Fs)
+        Fp = k * Fs
+        low = floor & (Fp < s_req * F_min)
+        if np.any(low):   # primary (speed side) floored: secondary follows equilibrium
+            k_f, _ = model.kappa_primary_clamped(inp, np.full_like(F_min, 1 / s_req))
+            Fp = np.where(low, s_req * F_min, Fp)
+            Fs = np.where(low, Fp / k_f, Fs)
+            k = np.where(low, k_f, k)
+    else:
+        Fp = F_k
+        k, _ = model.kappa_primary_clamped(inp, F_min / Fp)
+        Fs = Fp / k
+        low = floor & (Fs < s_req * F_min)
+        if np.any(low):   # secondary (speed side) floored: primary follows equilibrium
+            k_f = model.kappa(inp, np.full_like(F_min, 1 / s_req))
+            Fs = np.where(low, s_req * F_min, Fs)
+            Fp = np.where(low, k_f * Fs, Fp)
+            k = np.where(low, k_f, k)
+    return Fp, Fs, k, low
+
+
+def run(loaded, previous) -> StageOutput:
+    spec = loaded.spec
+    kin = previous["kinematics"].result
+    c, act, v = spec.clamping, spec.actuation, spec.variator
+    mu, beta = v.traction_coefficient, v.half_sheave_angle
+    g = Solved(spec)
+    model = make_model(c)
+
+    sp = spec.engine.speeds
+    served = [b for b in kin.bands if b.served]
+    w_e = np.unique(np.concatenate([np.linspace(sp.idle, sp.overspeed, GRID_POINTS),
+                                    [b.engine_speed for b in served]]))
+    labels = [next((b.band for b in served if abs(b.engine_speed - w) < 1e-9), "") for w in w_e]
+    r = np.clip(kin.load_speed / (kin.initial_belt_ratio * kin.final_belt_ratio * w_e), g.ud, g.od)
+    geom = g.at(r)
+    Rp, Rs = geom["radius_primary"], geom["radius_secondary"]
+    inp = KappaInputs(r, geom["wrap_primary"], geom["wrap_secondary"], mu, beta)
+    w_s = np.full_like(r, kin.secondary_speed)
+    w_p = w_s / r
+
+    actuators = [_actuator("primary", act.primary, act.oil_density),
+                 _actuator("secondary", act.secondary, act.oil_density)]
+    a_p, a_s = actuators
+    x_open_s = g.at(g.ud)["radius_secondary"] - Rs            # opening from UD [m]
+    F_spring_s = cl.spring_force(a_s.spring_preload, a_s.spring_stiffness,
+                                 2 * np.tan(beta) * x_open_s)
+    x_open_p = 2 * np.tan(beta) * (g.at(g.od)["radius_primary"] - Rp)
+    F_spring_p = cl.spring_force(a_p.spring_preload, a_p.spring_stiffness, x_open_p) \
+        if a_p.spring_preload or a_p.spring_stiffness else np.zeros_like(r)
+
+    s_req = c.required_safety_factor
+    cases, checks = [], []
+    for case in spec.load_cases:
+        tau_s, basis = _secondary_torque(case, spec, kin, r)
+        F_min = cl.f_min(tau_s, Rs, mu, beta)
+        F_k = cl.f_kappa(tau_s, Rs, c.c_s, c.tau_max, mu, beta)
+        arrs = []
+        for aname, desc in ARRANGEMENTS.items():
+            Fp, Fs, k, low = _arrangement(aname, model, inp, F_min, F_k, s_req, c.speed_side_floor)
+            psi_s = cl.normalized_torque(tau_s, Rs, Fs, mu, beta)
+            psi_p = cl.normalized_torque(tau_s * r, Rp, Fp, mu, beta)
+            sf_p, sf_s = Fp / F_min, Fs / F_min
+            sf = np.fmin(sf_p, sf_s)
+            pp = np.maximum(cl.pressure(Fp, a_p.piston_area, a_p.centrifugal_coefficient, w_p,
+                                        F_spring_p), 0.0)
+            ps = np.maximum(cl.pressure(Fs, a_s.piston_area, a_s.centrifugal_coefficient, w_s,
+                                        F_spring_s), 0.0)
+            in_range = model.in_range(inp, psi_s) & np.isfinite(k)
+            sf_min = float(np.nanmin(sf)) if np.any(np.isfinite(sf)) else float("nan")
+            p_max = float(np.nanmax(np.maximum(pp, ps)))
+            arrs.append(Arrangement(aname, desc, low, in_range, Fp, Fs, k, psi_p, psi_s, sf_p,
+                                    sf_s, sf, pp, ps, sf_min, p_max))
+            tag = f"{_slug(case.name)}.{aname}"
+            path = _case_path(spec, case)
+            if not np.all(np.isfinite(k)):
+                bad = ~np.isfinite(k)
+                checks.append(make_check(
+                    f"clamping.kappa_solved.{tag}", NAME, passed=False, value=None, limit=None,
+                    unit="-", spec_path="clamping.kappa_model",
+                    message=f"{case.name}, {aname}: κ model '{model.name}' has no equilibrium at "
+                            f"r = {_span(r[bad])} (beyond its slip limit)"))
+            i_w = int(np.nanargmin(sf)) if np.any(np.isfinite(sf)) else 0
+            crit = "primary" if sf_p[i_w] <= sf_s[i_w] else "secondary"
+            checks.append(make_check(
+                f"clamping.safety.{tag}", NAME, passed=np.isfinite(sf_min) and sf_min >= s_req * (1 - 1e-12),
+                value=sf_min, limit=s_req, unit="-",
+                spec_path="clamping.speed_side_floor" if aname == "down" else "clamping.c_s",
+                message=f"{case.name}, {desc.split(':')[0]}: least safety factor {sf_min:.3f} "
+                        f"({crit} pulley, r = {r[i_w]:.3f}) ≥ required {s_req:g}"))
+            i_p = int(np.nanargmax(np.maximum(pp, ps)))
+            side = "primary" if pp[i_p] >= ps[i_p] else "secondary"
+            checks.append(make_check(
+                f"clamping.pressure.{tag}", NAME, passed=p_max <= act.max_pressure,
+                value=p_max, limit=act.max_pressure, unit="bar", spec_path="actuation.max_pressure",
+                message=f"{case.name}, {aname}: highest pulley pressure ({side}, r = "
+                        f"{r[i_p]:.3f}) within the maximum"))
+            out = ~in_range & np.isfinite(k)
+            checks.append(make_check(
+                f"clamping.kappa_range.{tag}", NAME, passed=not np.any(out), severity="warning",
+                value=float(np.max(psi_s[out])) if np.any(out) else float(np.max(psi_s)),
+                limit=None, unit="-", spec_path=path or "clamping.kappa_model",
+                message=(f"{case.name}, {aname}: κ model '{model.name}' used outside its range "
+                         f"(valid: {model.validity}) at {int(out.sum())} of {out.size} points: "
+                         f"r = {_span(r[out])}, Ψ_s = {_span(psi_s[out])}") if np.any(out) else
+                        f"{case.name}, {aname}: κ model '{model.name}' inside its range "
+                        f"({model.validity})"))
+        cases.append(LoadCaseResult(case.name, case.kind, basis, arrs, tau_s, tau_s * r,
+                                    tau_s * w_s, F_min, F_k))
+
+    p_s_max = max(float(np.max(cr.power_secondary)) for cr in cases if cr.kind == "continuous") \
+        if any(cr.kind == "continuous" for cr in cases) else 0.0
+    checks.append(make_check(
+        "clamping.rated_power", NAME, passed=p_s_max <= v.rated_power * (1 + 1e-12),
+        value=p_s_max, limit=v.rated_power, unit="kW", spec_path="variator.rated_power",
+        message="largest continuous power through the variator within its rating"))
+
+    result = ClampingResult(
+        kappa_model=model.name, kappa_source=model.source, kappa_validity=model.validity,
+        speed_side_floor=c.speed_side_floor, band_labels=labels, actuators=actuators,
+        cases=cases, engine_speed=w_e, ratio=r, primary_speed=w_p, secondary_speed=w_s,
+        radius_primary=Rp, radius_secondary=Rs, spring_force=F_spring_s,
+        required_safety_factor=s_req, c_s=c.c_s, tau_max=c.tau_max,
+        max_pressure=act.max_pressure)
+    return StageOutput(NAME, TITLE, result, checks)
+
+
+def _slug(name: str) -> str:
+    return "".join(ch if ch.isalnum() else "_" for ch in name.lower()).strip("_")
+
+
+def _span(x) -> str:
+    x = np.asarray(x)
+    lo, hi = float(np.min(x)), float(np.max(x))
+    return f"{lo:.3g}" if abs(hi - lo) < 1e-12 else f"{lo:.3g} … {hi:.3g}"
+
+
+def _case_path(spec, case) -> str:
+    i = spec.load_cases.index(case)
+    return f"load_cases[{i}]"

@@ -1,0 +1,119 @@
+"""Stage 2 — variator geometry: radii, wrap angles and sheave travel (eq. 2.2–2.4, 3.7).
+
+Radii are solved from the belt-length constraint at every ratio (no fit), on a
+grid from UD to OD and at each engine band of the kinematics stage.
+
+Checks: geometry.length_conserved (the root finder's residual on eq. 2.2).
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..physics import geometry as geo
+from ..pipeline import StageOutput, make_check, quantity
+from .kinematics import variator_limits
+
+NAME = "geometry"
+TITLE = "Variator geometry (eq. 2.2–2.4, 3.7)"
+
+GRID_POINTS = 41
+
+
+@dataclass
+class GeometryRow:
+    label: str
+    ratio: float = quantity("-")
+    radius_primary: float = quantity("mm")
+    radius_secondary: float = quantity("mm")
+    wrap_primary: float = quantity("deg")
+    wrap_secondary: float = quantity("deg")
+    travel_primary: float = quantity("mm", "primary sheave travel from UD")
+    travel_secondary: float = quantity("mm", "secondary sheave travel from OD")
+
+
+@dataclass
+class GeometryGrid:
+    ratio: np.ndarray = quantity("-")
+    radius_primary: np.ndarray = quantity("mm")
+    radius_secondary: np.ndarray = quantity("mm")
+    wrap_primary: np.ndarray = quantity("deg")
+    wrap_secondary: np.ndarray = quantity("deg")
+    travel_primary: np.ndarray = quantity("mm")
+    travel_secondary: np.ndarray = quantity("mm")
+    dradius_primary_dratio: np.ndarray = quantity("mm", "dR_p/dr at constant belt length")
+    dradius_secondary_dratio: np.ndarray = quantity("mm", "dR_s/dr at constant belt length")
+
+
+@dataclass
+class GeometryResult:
+    belt_length_source: str
+    rows: list[GeometryRow]           # UD, the served bands, OD
+    grid: GeometryGrid                # UD … OD
+    centre_distance: float = quantity("mm")
+    belt_length: float = quantity("mm")
+    half_sheave_angle: float = quantity("deg")
+    radius_min: float = quantity("mm")
+    radius_max: float = quantity("mm")
+    ud: float = quantity("-")
+    od: float = quantity("-")
+    stroke_primary: float = quantity("mm")
+    stroke_secondary: float = quantity("mm")
+    length_residual_max: float = quantity("mm", "largest |L(R_p, R_s) − L| over all solved points")
+
+
+class Solved:
+    """Geometry solved at arbitrary ratios, referenced to the variator's UD/OD."""
+
+    def __init__(self, spec):
+        v = spec.variator
+        self.a, self.beta = v.centre_distance, v.half_sheave_angle
+        self.L, self.L_src, self.ud, self.od = variator_limits(spec)
+        self.Rp_ud, self.Rs_ud = geo.radii_at_ratio(self.a, self.L, self.ud)
+        self.Rp_od, self.Rs_od = geo.radii_at_ratio(self.a, self.L, self.od)
+
+    def at(self, r):
+        """dict of SI arrays at geometric ratios r."""
+        Rp, Rs = geo.radii_at_ratio(self.a, self.L, r)
+        _, php, phs = geo.wrap_angles(self.a, Rp, Rs)
+        dp, ds = geo.radius_derivatives(self.a, Rp, Rs)
+        return dict(ratio=np.asarray(r, dtype=float), radius_primary=Rp, radius_secondary=Rs,
+                    wrap_primary=php, wrap_secondary=phs,
+                    travel_primary=geo.axial_travel(Rp, self.Rp_ud, self.beta),
+                    travel_secondary=geo.axial_travel(Rs, self.Rs_od, self.beta),
+                    dradius_primary_dratio=dp, dradius_secondary_dratio=ds,
+                    residual=np.abs(geo.belt_length(self.a, Rp, Rs) - self.L))
+
+
+def run(loaded, previous) -> StageOutput:
+    spec = loaded.spec
+    v = spec.variator
+    kin = previous["kinematics"].result
+    g = Solved(spec)
+
+    r_grid = np.geomspace(g.ud, g.od, GRID_POINTS)
+    grid = g.at(r_grid)
+    labels = ["UD"] + [b.band for b in kin.bands if b.served] + ["OD"]
+    r_rows = np.array([g.ud] + [b.ratio for b in kin.bands if b.served] + [g.od])
+    at_rows = g.at(r_rows)
+    rows = [GeometryRow(lab, *(float(at_rows[k][i]) for k in (
+        "ratio", "radius_primary", "radius_secondary", "wrap_primary", "wrap_secondary",
+        "travel_primary", "travel_secondary"))) for i, lab in enumerate(labels)]
+    residual = float(max(grid["residual"].max(), at_rows["residual"].max()))
+
+    result = GeometryResult(
+        belt_length_source=g.L_src, rows=rows,
+        grid=GeometryGrid(**{k: val for k, val in grid.items() if k != "residual"}),
+        centre_distance=g.a, belt_length=g.L, half_sheave_angle=g.beta,
+        radius_min=v.radius_min, radius_max=v.radius_max, ud=g.ud, od=g.od,
+        stroke_primary=float(geo.axial_travel(g.Rp_od, g.Rp_ud, g.beta)),
+        stroke_secondary=float(geo.axial_travel(g.Rs_ud, g.Rs_od, g.beta)),
+        length_residual_max=residual)
+
+    checks = [
+        make_check("geometry.length_conserved", NAME, passed=residual <= 1e-9,
+                   value=residual, limit=1e-9, unit="mm", spec_path="variator.belt_length",
+                   message="belt length conserved at every solved ratio (eq. 2.2)"),
+    ]
+    return StageOutput(NAME, TITLE, result, checks)

@@ -1,0 +1,231 @@
+"""Units at the edges: reading spec quantities into SI, converting results out.
+
+Inside cvtsize every number is SI (rad/s, m, N, N·m, Pa, W, m³/s, rad).  This
+module is the only place that knows about other units.
+
+Functions
+---------
+parse_quantity(value, kind)   spec value (bare number or "3000 rpm") → SI float
+to_unit(x, unit)              SI value(s) → value(s) in a display unit
+from_unit(x, unit)            value(s) in a display unit → SI
+json_suffix(unit)             JSON key suffix of a display unit ("" for plain SI)
+
+Reading rules
+-------------
+* A bare number is read in the field's documented default unit (KINDS).
+* A string "<number> <unit>" is converted with pint and refused when its
+  dimension does not match the field's kind.  Common unit spellings are
+  served from a table (``_FAST``) whose factors are checked against pint by
+  the test-suite; anything else goes to pint itself, imported lazily so that
+  start-up does not pay for its registry.
+* Shaft speeds and accelerations: pint treats ``Hz`` as ``rad/s`` (both are
+  1/s once the dimensionless radian is dropped).  For a shaft speed that is a
+  trap: "50 Hz" on a generator shaft means 50 revolutions per second
+  (3000 rpm), not 50 rad/s (477 rpm).  cvtsize therefore reads any
+  angular-speed unit that carries no angle (Hz, 1/s, 1/min, kHz) as
+  *revolutions* per time, i.e. multiplies by 2π; units that carry an angle
+  (rpm, rad/s, deg/s, rps) convert as pint says.
+"""
+from __future__ import annotations
+
+import math
+import re
+
+import numpy as np
+
+TWO_PI = 2.0 * math.pi
+
+# kind → (dimension signature, default unit of a bare number, description)
+# dimension signature: sorted tuple of (base dimension, exponent)
+_D = lambda **k: tuple(sorted((f"[{n}]", e) for n, e in k.items() if e))  # noqa: E731
+
+KINDS: dict[str, tuple[tuple, str]] = {
+    "angular_speed": (_D(time=-1), "rpm"),
+    "angular_acceleration": (_D(time=-2), "rpm/s"),
+    "angle": (_D(), "deg"),
+    "dimensionless": (_D(), "-"),
+    "length": (_D(length=1), "mm"),
+    "area": (_D(length=2), "cm^2"),
+    "volume": (_D(length=3), "cm^3"),
+    "force": (_D(mass=1, length=1, time=-2), "N"),
+    "torque": (_D(mass=1, length=2, time=-2), "N*m"),
+    "power": (_D(mass=1, length=2, time=-3), "kW"),
+    "pressure": (_D(mass=1, length=-1, time=-2), "bar"),
+    "flow": (_D(length=3, time=-1), "L/min"),
+    "velocity": (_D(length=1, time=-1), "mm/s"),
+    "stiffness": (_D(mass=1, time=-2), "N/mm"),
+    "density": (_D(mass=1, length=-3), "kg/m^3"),
+    # F = c_f · ω² with ω in rad/s → c_f in N·s² (= kg·m)
+    "centrifugal_coefficient": (_D(mass=1, length=1), "N*s^2"),
+    "time": (_D(time=1), "s"),
+}
+
+# Display / spec unit → (factor to SI, dimension signature, carries an angle)
+# Every entry is checked against pint in tests/test_units.py.
+_FAST: dict[str, tuple[float, tuple, bool]] = {
+    "rpm": (TWO_PI / 60.0, _D(time=-1), True),
+    "rad/s": (1.0, _D(time=-1), True),
+    "rps": (TWO_PI, _D(time=-1), True),
+    "Hz": (1.0, _D(time=-1), False),
+    "1/s": (1.0, _D(time=-1), False),
+    "rpm/s": (TWO_PI / 60.0, _D(time=-2), True),
+    "rad/s^2": (1.0, _D(time=-2), True),
+    "deg": (math.pi / 180.0, _D(), True),
+    "degree": (math.pi / 180.0, _D(), True),
+    "rad": (1.0, _D(), True),
+    "-": (1.0, _D(), False),
+    "%": (0.01, _D(), False),
+    "m": (1.0, _D(length=1), False),
+    "cm": (0.01, _D(length=1), False),
+    "mm": (1e-3, _D(length=1), False),
+    "m^2": (1.0, _D(length=2), False),
+    "cm^2": (1e-4, _D(length=2), False),
+    "mm^2": (1e-6, _D(length=2), False),
+    "cm^3": (1e-6, _D(length=3), False),
+    "L": (1e-3, _D(length=3), False),
+    "N": (1.0, _D(mass=1, length=1, time=-2), False),
+    "kN": (1e3, _D(mass=1, length=1, time=-2), False),
+    "N*m": (1.0, _D(mass=1, length=2, time=-2), False),
+    "W": (1.0, _D(mass=1, length=2, time=-3), False),
+    "kW": (1e3, _D(mass=1, length=2, time=-3), False),
+    "Pa": (1.0, _D(mass=1, length=-1, time=-2), False),
+    "kPa": (1e3, _D(mass=1, length=-1, time=-2), False),
+    "MPa": (1e6, _D(mass=1, length=-1, time=-2), False),
+    "bar": (1e5, _D(mass=1, length=-1, time=-2), False),
+    "L/min": (1e-3 / 60.0, _D(length=3, time=-1), False),
+    "m^3/s": (1.0, _D(length=3, time=-1), False),
+    "m/s": (1.0, _D(length=1, time=-1), False),
+    "mm/s": (1e-3, _D(length=1, time=-1), False),
+    "N/m": (1.0, _D(mass=1, time=-2), False),
+    "N/mm": (1e3, _D(mass=1, time=-2), False),
+    "kg/m^3": (1.0, _D(mass=1, length=-3), False),
+    "N*s^2": (1.0, _D(mass=1, length=1), False),
+    "s": (1.0, _D(time=1), False),
+    "ms": (1e-3, _D(time=1), False),
+}
+
+# JSON key suffix for display units that are not plain SI
+_SUFFIX = {
+    "rpm": "rpm", "rpm/s": "rpm_s", "deg": "deg", "mm": "mm", "cm^2": "cm2",
+    "bar": "bar", "kW": "kw", "kN": "kn", "L/min": "l_min", "mm/s": "mm_s",
+    "N/mm": "n_mm", "%": "pct", "cm^3": "cm3", "ms": "ms",
+}
+
+_NUM_RE = re.compile(r"^\s*([-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?)\s*(.*?)\s*$")
+
+_ureg = None
+
+
+def _registry():
+    """The pint registry, created on first use (its import costs ~0.3 s)."""
+    global _ureg
+    if _ureg is None:
+        import pint
+
+        _ureg = pint.UnitRegistry(cache_folder=":auto:")
+    return _ureg
+
+
+class UnitError(ValueError):
+    """A spec value whose unit is unknown or of the wrong dimension."""
+
+
+def _pint_unit(unit: str) -> tuple[float, tuple, bool]:
+    """(factor to SI, dimension signature, carries an angle) of a unit via pint."""
+    import pint
+
+    ureg = _registry()
+    try:
+        q = ureg.Quantity(1.0, unit)
+    except (pint.errors.PintError, AttributeError, TypeError, ValueError, SyntaxError) as exc:
+        raise UnitError(f"unknown unit {unit!r} ({exc})") from None
+    root = q.to_root_units()
+    # the root of pint's default registry is gram; SI is kilogram
+    factor = float(root.magnitude)
+    dims = dict(q.dimensionality)
+    mass = dims.get("[mass]", 0)
+    factor *= 1e-3 ** mass
+    has_angle = "radian" in {str(u) for u in root.units._units}
+    sig = tuple(sorted((k, int(v)) for k, v in dims.items() if v))
+    return factor, sig, has_angle
+
+
+def unit_info(unit: str) -> tuple[float, tuple, bool]:
+    """(factor to SI, dimension signature, carries an angle) of a unit string."""
+    u = unit.strip().replace("·", "*").replace(" ", "")
+    if u in _FAST:
+        return _FAST[u]
+    return _pint_unit(unit.replace("·", "*"))
+
+
+def _describe(sig: tuple) -> str:
+    if not sig:
+        return "dimensionless"
+    return " * ".join(f"{d}^{e}" if e != 1 else d for d, e in sig)
+
+
+def parse_quantity(value, kind: str) -> float:
+    """Read a spec value of ``kind`` into SI.
+
+    ``value`` is a bare number (read in the kind's default unit, see KINDS) or a
+    string "<number> <unit>".  Raises UnitError with a message for the user.
+    """
+    sig, default = KINDS[kind]
+    if isinstance(value, bool):
+        raise UnitError(f"expected a number or a quantity string, got {value!r}")
+    if isinstance(value, (int, float)):
+        number, unit = float(value), default
+    elif isinstance(value, str):
+        m = _NUM_RE.match(value)
+        if not m:
+            raise UnitError(f"cannot read {value!r} as '<number> <unit>' (e.g. '3000 rpm')")
+        number = float(m.group(1))
+        unit = m.group(2) or default
+    else:
+        raise UnitError(f"expected a number or a quantity string, got {type(value).__name__}")
+    if not math.isfinite(number):
+        raise UnitError("must be a finite number (NaN and infinity are not allowed)")
+    factor, usig, has_angle = unit_info(unit)
+    if usig != sig:
+        raise UnitError(
+            f"unit {unit!r} has dimension {_describe(usig)}; a {kind.replace('_', ' ')} "
+            f"needs {_describe(sig)} (e.g. {default!r})"
+        )
+    if kind == "angle" and not has_angle:
+        raise UnitError(f"unit {unit!r} is not an angle (use 'deg' or 'rad')")
+    if kind == "dimensionless" and has_angle:
+        raise UnitError(f"unit {unit!r} is an angle; this value is a plain number")
+    if kind in ("angular_speed", "angular_acceleration") and not has_angle:
+        # Hz, 1/s, 1/min: cycles per time on a shaft (see module docstring)
+        factor *= TWO_PI
+    return number * factor
+
+
+def si_factor(unit: str) -> float:
+    """Factor that converts a value in ``unit`` to SI (angle-free speeds as in parse)."""
+    factor, sig, has_angle = unit_info(unit)
+    return factor
+
+
+def to_unit(x, unit: str):
+    """SI value(s) → value(s) in display ``unit`` (numpy arrays pass through)."""
+    f = si_factor(unit)
+    if isinstance(x, np.ndarray):
+        return x / f
+    return None if x is None else x / f
+
+
+def from_unit(x, unit: str):
+    """Value(s) in ``unit`` → SI."""
+    return x * si_factor(unit)
+
+
+def json_suffix(unit: str) -> str:
+    """JSON key suffix of a display unit: '' for plain SI units (N, N*m, m, W, -)."""
+    return _SUFFIX.get(unit, "")
+
+
+def pretty(unit: str) -> str:
+    """Unit as printed in tables (N*m → N·m, cm^2 → cm², '-' stays '-')."""
+    return (unit.replace("*", "·").replace("^2", "²").replace("^3", "³")
+            .replace("s^2", "s²"))

@@ -1,0 +1,90 @@
+# cvtsize reference spec: the truck constant-speed power take-off (CS-PTO) of
+# chapter 2 of Aladağlı (2015), "Advanced CVT Modeling and Control".
+# Values marked ASSUMPTION are not given by the thesis; see
+# ../shared/reference/equations.md §12 for how they were chosen.
+# A bare number is read in the unit named in the field's description
+# (`cvtsize schema`); a string may carry its own unit ("3000 rpm", "40 bar").
+name: CS-PTO (thesis ch. 2)
+layout: pto
+
+engine:
+  name: truck Diesel engine
+  speeds:                      # fig. 2.8
+    idle: 550 rpm
+    cruise: 1200 rpm
+    nominal: 1900 rpm
+    overspeed: 2500 rpm        # long-term over-speed: the top of the served band
+    peak: 3000 rpm             # short-term peak
+    misuse: 3500 rpm
+  max_acceleration: 1200 rpm/s # section 2.3.1
+
+load:
+  kind: generator
+  speed: 3000 rpm              # 400 V at constant frequency
+  tolerance: 5 %
+  power: 30 kW                 # section 2.3.1: up to 30 kW continuous
+  power_basis: shaft           # read at the generator shaft: the 116 N·m it puts on the
+                               # secondary sits just below the 120 N·m measured peak;
+                               # the electrical reading (30 kW / 0.87) would exceed it
+  efficiency: 0.87             # generator efficiency, section 2.5
+
+load_cases:
+  - name: rated
+    kind: continuous
+    power: rated
+  - name: part load
+    kind: continuous
+    power: 10 kW               # the thesis's efficiency measurements (section 2.5.1)
+  - name: start-up peak
+    kind: peak
+    torque: 120 N*m            # section 2.3.1: measured at generator start-up
+    shaft: secondary
+
+drive:
+  initial_belt:
+    ratio: auto                # the rule gives the thesis's 2.4
+  final_belt:
+    ratio: auto                # the rule gives the thesis's 1.22
+  ratio_step: 0.01
+
+variator:
+  type: chain
+  name: PIV RHVF 143           # section 2.3.2, rated output 40 kW
+  half_sheave_angle: 11 deg    # ASSUMPTION: common half sheave angle (equations.md §12)
+  traction_coefficient: 0.09   # eq. 2.27
+  centre_distance: 140 mm      # ASSUMPTION: A.13 fits 120 … 160 mm; 140 mm keeps sheaves
+                               # of radius_max clear of each other (a > 2 r_max)
+  radius_min: 27.7 mm          # ASSUMPTION: the radii A.13 implies (equations.md §12)
+  radius_max: 67.6 mm          # ASSUMPTION: idem; belt length derived from both radii
+  rated_power: 40 kW
+  max_input_speed: 6000 rpm    # fig. 2.8: primary speed at the long-term over-speed
+
+clamping:
+  c_s: 0.3                     # eq. 2.27
+  tau_max: 120 N*m             # eq. 2.27
+  required_safety_factor: 1.2  # ASSUMPTION: not stated in the thesis
+  kappa_model: fit             # eq. A.18
+  speed_side_floor: true       # NOT in the thesis: without it the down-shift arrangement
+                               # leaves the secondary at F_κ/κ (s_f ≈ 0.8 at 30 kW);
+                               # `cvtsize check` with `false` shows the shortfall
+
+actuation:
+  max_pressure: 60 bar         # ASSUMPTION: the original system ran 40 bar
+  oil_density: 870 kg/m^3      # ASSUMPTION: mineral ATF
+  primary:
+    piston_geometry:           # ASSUMPTION: area 117 cm² (equations.md §12: 7 L/min at 10 mm/s)
+      outer_radius: 64.2 mm
+      inner_radius: 20 mm
+      feed_radius: 20 mm
+  secondary:
+    piston_geometry:           # ASSUMPTION: as the primary
+      outer_radius: 64.2 mm
+      inner_radius: 20 mm
+      feed_radius: 20 mm
+    spring:                    # ASSUMPTION: spring to UD (section 2.3.2), values not given
+      preload: 2000 N
+      stiffness: 50 N/mm
+
+requirements:
+  ratio_margin: 0              # the thesis uses the variator down to its UD
+  coverage_margin: 0.2
