@@ -9,16 +9,20 @@ from .tables import checks_table, stage_tables
 
 def _rich_table(t):
     from rich.table import Table as RTable
+    from rich.text import Text
 
-    rt = RTable(title=t.title, title_justify="left", caption=t.note or None,
+    # cells are plain text: "[rpm]" must not be read as rich markup
+
+    rt = RTable(title=Text(t.title), title_justify="left",
+                caption=Text(t.note) if t.note else None,
                 caption_justify="left", show_lines=False)
     for h in t.headers:
-        rt.add_column(h, overflow="fold")
+        rt.add_column(Text(h), overflow="fold")
     for i, row in enumerate(t.rows):
         style = "bold red" if (t.highlight and t.highlight[i]) else None
         if row and row[0] == "warn":
             style = "yellow"
-        rt.add_row(*row, style=style)
+        rt.add_row(*(Text(c) for c in row), style=style)
     return rt
 
 
@@ -29,10 +33,12 @@ def render(run, console=None, strict: bool = False) -> None:
 
     # piped / CI output gets room for the wide clamping tables; a terminal keeps its width
     console = console or Console(width=None if sys.stdout.isatty() else 200)
-    console.print(f"[bold]cvtsize {run.version}[/bold] — {run.spec_name or run.spec_path} "
-                  f"({run.spec_path})")
+    from rich.markup import escape
+
+    console.print(f"[bold]cvtsize {run.version}[/bold] — {escape(run.spec_name or run.spec_path)} "
+                  f"({escape(run.spec_path)})")
     for stage in run.stages:
-        console.rule(stage.title)
+        console.rule(escape(stage.title))
         for t in stage_tables(stage):
             console.print(_rich_table(t))
     console.rule("Checks")

@@ -39,6 +39,14 @@ class LineMap:
         return self.lines.get((), 1)
 
 
+    def path_at(self, line: int) -> str:
+        """Dotted path of the deepest key or item that starts on ``line``."""
+        on_line = [p for p, ln in self.lines.items() if ln == line]
+        keys = [p for p in on_line if p and isinstance(p[-1], str)]
+        best = max(keys or on_line, key=len, default=())
+        return _dotted(best)
+
+
 def _walk(node, path, lines: LineMap, errors: list, file: str):
     lines.lines.setdefault(path, node.start_mark.line + 1)
     if isinstance(node, yaml.MappingNode):
@@ -78,13 +86,13 @@ def load_yaml(path: str | Path):
         raise SpecErrors([SpecError(file, 0, "<document>", "file not found")]) from None
     except (OSError, UnicodeDecodeError) as exc:
         raise SpecErrors([SpecError(file, 0, "<document>", f"cannot read: {exc}")]) from None
+    lines = LineMap()
     try:
         loader = _Loader(text)
         try:
             node = loader.get_single_node()
             if node is None:
                 raise SpecErrors([SpecError(file, 1, "<document>", "the spec is empty")])
-            lines = LineMap()
             errors: list[SpecError] = []
             _walk(node, (), lines, errors, file)
             if errors:
@@ -98,7 +106,7 @@ def load_yaml(path: str | Path):
         msg = " ".join(str(p) for p in (exc.context, exc.problem) if p)
         if "python/" in msg or "could not determine a constructor" in msg:
             msg = f"tag not allowed (only plain YAML is read): {exc.problem}"
-        raise SpecErrors([SpecError(file, line, "<document>", f"YAML: {msg}")]) from None
+        raise SpecErrors([SpecError(file, line, lines.path_at(line), f"YAML: {msg}")]) from None
     except yaml.YAMLError as exc:
         raise SpecErrors([SpecError(file, 1, "<document>", f"YAML: {exc}")]) from None
     if not isinstance(data, dict):

@@ -28,21 +28,38 @@ from typing import Annotated, Literal, Optional, Union
 
 from pydantic import BaseModel, BeforeValidator, ConfigDict, Field, WithJsonSchema
 
-from ..units import KINDS, UnitError, parse_quantity, pretty
+from ..units import KINDS, UnitError, parse_quantity, pretty, si_factor
 
 
 def Q(kind: str, description: str, *, gt=None, ge=None, lt=None, le=None, unit=None):
-    """A quantity field of ``kind`` (see units.KINDS); bounds are in SI."""
+    """A quantity field of ``kind`` (see units.KINDS); bounds are given in SI.
+
+    Bounds are checked in the validator so that a violation is reported in the
+    field's own unit ("must be below 45 deg", not "less than 0.785").
+    """
     default_unit = unit or KINDS[kind][1]
+    f = si_factor(default_unit) if default_unit != "-" else 1.0
+    if kind in ("angular_speed", "angular_acceleration") and default_unit in ("Hz", "1/s"):
+        f *= 2 * math.pi
+    shown = "" if default_unit == "-" else f" {default_unit}"
 
     def _parse(v):
         try:
-            return parse_quantity(v, kind) if unit is None else _parse_in(v, kind, unit)
+            x = parse_quantity(v, kind) if unit is None else _parse_in(v, kind, unit)
         except UnitError as exc:
             raise ValueError(str(exc)) from None
+        for bound, ok, word in ((gt, lambda b: x > b, "greater than"),
+                                (ge, lambda b: x >= b, "at least"),
+                                (lt, lambda b: x < b, "below"),
+                                (le, lambda b: x <= b, "at most")):
+            if bound is not None and not ok(bound):
+                raise ValueError(f"must be {word} {bound / f:g}{shown} (got {x / f:g}{shown})")
+        return x
 
-    bounds = {k: v for k, v in dict(gt=gt, ge=ge, lt=lt, le=le).items() if v is not None}
-    desc = f"{description} [{pretty(default_unit)}; a bare number is read in {default_unit}]"
+    limits = ", ".join(f"{w} {b / f:g}{shown}" for b, w in ((gt, ">"), (ge, "≥"), (lt, "<"), (le, "≤"))
+                       if b is not None)
+    desc = (f"{description} [{pretty(default_unit)}; a bare number is read in {default_unit}]"
+            + (f" ({limits})" if limits else ""))
     schema = {
         "anyOf": [
             {"type": "number"},
@@ -52,7 +69,7 @@ def Q(kind: str, description: str, *, gt=None, ge=None, lt=None, le=None, unit=N
         "x-unit": default_unit,
         "x-kind": kind,
     }
-    return Annotated[float, BeforeValidator(_parse), Field(description=desc, **bounds),
+    return Annotated[float, BeforeValidator(_parse), Field(description=desc),
                      WithJsonSchema(schema)]
 
 

@@ -1,0 +1,44 @@
+"""Cold-start benchmark: `cvtsize check specs/cs-pto.yaml --format json` as a whole process
+against `python -c "import numpy"`, side by side, median of N runs each.
+
+Run:  python tests/benchmarks/cold_start.py [N]
+Prints both medians and their ratio; the goal (issue 2) is a ratio ≤ 5.
+Not collected by pytest (no test_ prefix, and testpaths is tests/ without benchmarks
+being a test module).
+"""
+from __future__ import annotations
+
+import statistics
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[2]
+SPEC = ROOT / "specs" / "cs-pto.yaml"
+
+
+def timed(cmd) -> float:
+    t0 = time.perf_counter()
+    subprocess.run(cmd, check=False, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, cwd=ROOT)
+    return time.perf_counter() - t0
+
+
+def main(n: int = 5) -> float:
+    base = [sys.executable, "-c", "import numpy"]
+    tool = [sys.executable, "-m", "cvtsize", "check", str(SPEC), "--format", "json"]
+    timed(base), timed(tool)                      # warm the OS file cache once
+    tb, tt = [], []
+    for _ in range(n):                            # interleaved: same machine state for both
+        tb.append(timed(base))
+        tt.append(timed(tool))
+    mb, mt = statistics.median(tb), statistics.median(tt)
+    ratio = mt / mb
+    print(f"python -c 'import numpy'        median {mb * 1e3:7.1f} ms  (n={n})")
+    print(f"cvtsize check cs-pto --format json median {mt * 1e3:7.1f} ms  (n={n})")
+    print(f"ratio {ratio:.2f}  (goal ≤ 5.00: {'met' if ratio <= 5 else 'NOT met'})")
+    return ratio
+
+
+if __name__ == "__main__":
+    main(int(sys.argv[1]) if len(sys.argv) > 1 else 5)

@@ -1,0 +1,43 @@
+"""Shared helpers: the reference spec, spec variants, the CLI runner."""
+from __future__ import annotations
+
+import math
+import re
+from pathlib import Path
+
+import pytest
+from typer.testing import CliRunner
+
+ROOT = Path(__file__).resolve().parents[1]
+SPEC = ROOT / "specs" / "cs-pto.yaml"
+RPM = 2 * math.pi / 60
+ERROR_LINE = re.compile(r"^(?P<file>[^:\n]+):(?P<line>\d+): (?P<path>[^:\n]+): (?P<msg>.+)$")
+
+
+@pytest.fixture
+def runner():
+    return CliRunner()
+
+
+@pytest.fixture
+def variant(tmp_path):
+    """Write a copy of the reference spec with text replacements: variant(old, new, ...)."""
+
+    def make(*pairs, name="variant.yaml"):
+        text = SPEC.read_text()
+        for old, new in zip(pairs[::2], pairs[1::2]):
+            assert old in text, f"{old!r} not in the reference spec"
+            text = text.replace(old, new, 1)
+        p = tmp_path / name
+        p.write_text(text)
+        return p
+
+    return make
+
+
+@pytest.fixture(scope="session")
+def reference_run():
+    from cvtsize.pipeline import run
+    from cvtsize.spec import load_spec
+
+    return run(load_spec(SPEC))

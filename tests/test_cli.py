@@ -1,0 +1,187 @@
+"""The CLI through typer's CliRunner: exit codes, bad input, determinism, reports."""
+import hashlib
+import json
+
+import pytest
+
+from conftest import ERROR_LINE, SPEC
+from cvtsize.cli import app
+
+
+def _errors(result):
+    lines = [ln for ln in result.stderr.splitlines() if ln.strip()]
+    assert lines, "no error printed"
+    assert "Traceback" not in result.stderr + result.stdout
+    for ln in lines:
+        assert ERROR_LINE.match(ln), ln
+    return [ERROR_LINE.match(ln).groupdict() for ln in lines]
+
+
+def test_reference_spec_passes(runner):
+    r = runner.invoke(app, ["check", str(SPEC)])
+    assert r.exit_code == 0, r.output
+    for title in ("Speed map", "Ratio range", "Variator geometry", "Running radii",
+                  "Pulley actuation", "rated — up-shift", "Checks", "PASSED"):
+        assert title in r.stdout
+    assert "[rpm]" in r.stdout and "[kN]" in r.stdout and "[bar]" in r.stdout
+
+
+def test_json_carries_the_numbers(runner):
+    r = runner.invoke(app, ["check", str(SPEC), "--format", "json"])
+    assert r.exit_code == 0
+    doc = json.loads(r.stdout)
+    assert set(doc) >= {"spec", "passed", "checks", "results"} and doc["passed"] is True
+    kin = doc["results"]["kinematics"]
+    assert kin["initial_belt_ratio"] == 2.4 and kin["final_belt_ratio"] == 1.22
+    idle = kin["bands"][0]
+    assert idle["band"] == "idle" and idle["primary_speed_rpm"] == pytest.approx(1320)
+    rated = doc["results"]["clamping"]["cases"][0]["arrangements"][0]
+    assert "pressure_primary_bar" in rated and "force_primary_kn" in rated
+
+
+def test_strict_fails_on_model_warnings(runner):
+    r = runner.invoke(app, ["check", str(SPEC), "--strict", "--format", "json"])
+    assert r.exit_code == 1
+    assert json.loads(r.stdout)["passed"] is False
+
+
+def test_failed_design_check_exits_1_and_names_it(runner, variant):
+    spec = variant("max_pressure: 60 bar", "max_pressure: 30 bar")
+    r = runner.invoke(app, ["check", str(spec)])
+    assert r.exit_code == 1
+    assert "FAILED" in r.stdout and "clamping.pressure.rated.up" in r.stdout
+
+
+def test_coverage_shortfall_exits_1(runner, variant):
+    spec = variant("radius_min: 27.7 mm", "radius_min: 32 mm", "ratio: auto ", "ratio: 2.4 ",
+                   "ratio: auto ", "ratio: 1.22 ")
+    r = runner.invoke(app, ["check", str(spec), "--format", "json"])
+    assert r.exit_code == 1
+    failed = {c["id"] for c in json.loads(r.stdout)["checks"] if not c["passed"]}
+    assert "kinematics.ud_covers" in failed
+
+
+BAD = [
+    # (description, replacements, expected dotted path, message fragment, expected line)
+    ("unknown key", ("    idle: 550 rpm", "    idle: 550 rpm\n    idel: 560 rpm"),
+     "engine.speeds.idel", "unknown key 'idel' (did you mean 'idle'?)", 14),
+    ("wrong type", ("traction_coefficient: 0.09", "traction_coefficient: [0.09]"),
+     "variator.traction_coefficient", "expected a number", None),
+    ("wrong dimension", ("max_pressure: 60 bar", "max_pressure: 60 rpm"),
+     "actuation.max_pressure", "needs [length]^-1", None),
+    ("NaN", ("c_s: 0.3 ", "c_s: .nan "), "clamping.c_s", "finite", None),
+    ("infinity", ("tau_max: 120 N*m", "tau_max: .inf"), "clamping.tau_max", "finite", None),
+    ("non-positive", ("traction_coefficient: 0.09", "traction_coefficient: 0"),
+     "variator.traction_coefficient", "must be greater than 0", None),
+    ("idle above over-speed", ("idle: 550 rpm", "idle: 2600 rpm"),
+     "engine.speeds.idle", "must be below", 13),
+    ("UD above OD", ("radius_min: 27.7 mm", "radius_min: 70 mm"),
+     "variator.radius_min", "must be below radius_max", None),
+    ("radii no belt allows", ("radius_max: 67.6 mm", "radius_max: 67.6 mm\n  belt_length: 900 mm"),
+     "variator.belt_length", "no running radii", None),
+    ("belt cannot wrap", ("centre_distance: 140 mm", "centre_distance: 35 mm"),
+     "variator.centre_distance", "cannot wrap", None),
+    ("missing key", ("  c_s: 0.3 ", "  # c_s removed "), "clamping.c_s", "required key is missing", None),
+    ("bad literal", ("kappa_model: fit", "kappa_model: magic"), "clamping.kappa_model",
+     "'fit', 'cft' or 'table'", None),
+    ("python tag", ("name: CS-PTO (thesis ch. 2)", "name: !!python/object/apply:os.system ['true']"),
+     "name", "tag not allowed", 7),
+    ("duplicate key", ("  c_s: 0.3 ", "  c_s: 0.3\n  c_s: 0.4 "), "clamping.c_s", "duplicate key", None),
+    ("load case without shaft", ("    shaft: secondary", "    # shaft removed"),
+     "load_cases[2].torque", "needs 'shaft'", None),
+]
+
+
+@pytest.mark.parametrize("desc,pairs,path,fragment,line", BAD, ids=[b[0] for b in BAD])
+def test_bad_input_exits_2_with_file_line_path(runner, variant, desc, pairs, path, fragment, line):
+    spec = variant(*pairs)
+    before = hashlib.sha256(spec.read_bytes()).hexdigest()
+    r = runner.invoke(app, ["check", str(spec)])
+    assert r.exit_code == 2, (desc, r.output)
+    errs = _errors(r)
+    hit = [e for e in errs if e["path"] == path]
+    assert hit, (desc, errs)
+    assert fragment in hit[0]["msg"], (desc, hit[0])
+    assert hit[0]["file"] == str(spec)
+    if line is not None:
+        assert int(hit[0]["line"]) == line
+    lines = spec.read_text().splitlines()
+    assert 1 <= int(hit[0]["line"]) <= len(lines)
+    assert hashlib.sha256(spec.read_bytes()).hexdigest() == before   # never written
+
+
+@pytest.mark.parametrize("text,fragment", [
+    ("engine: [\n", "YAML"), ("", "empty"), ("# just a comment\n", "empty"),
+    ("- a\n- b\n", "must be a mapping"),
+])
+def test_broken_documents_exit_2(runner, tmp_path, text, fragment):
+    p = tmp_path / "broken.yaml"
+    p.write_text(text)
+    r = runner.invoke(app, ["check", str(p)])
+    assert r.exit_code == 2
+    assert fragment in _errors(r)[0]["msg"]
+
+
+def test_missing_file_and_usage_errors_exit_2(runner, tmp_path):
+    r = runner.invoke(app, ["check", str(tmp_path / "nope.yaml")])
+    assert r.exit_code == 2 and "file not found" in r.stderr
+    assert runner.invoke(app, ["check", str(SPEC), "--format", "xml"]).exit_code == 2
+    assert runner.invoke(app, ["frobnicate"]).exit_code == 2
+
+
+def test_hz_is_read_as_revolutions(runner, variant):
+    """load.speed '50 Hz' is 3000 rpm: the design is the reference design."""
+    r = runner.invoke(app, ["check", str(variant("speed: 3000 rpm", "speed: 50 Hz")),
+                            "--format", "json"])
+    assert r.exit_code == 0
+    assert json.loads(r.stdout)["results"]["kinematics"]["load_speed_rpm"] == pytest.approx(3000)
+
+
+def test_internal_error_exits_3(runner, monkeypatch):
+    import cvtsize.pipeline as pl
+
+    def boom(loaded):
+        raise RuntimeError("kaput")
+
+    monkeypatch.setattr(pl, "run", boom)
+    r = runner.invoke(app, ["check", str(SPEC)])
+    assert r.exit_code == 3 and "internal error" in r.stderr and "Traceback" not in r.stderr
+
+
+def test_json_and_markdown_are_byte_identical(runner, tmp_path):
+    outs = [runner.invoke(app, ["check", str(SPEC), "--format", "json"]).stdout for _ in range(2)]
+    assert outs[0] == outs[1]
+    a, b = tmp_path / "a.md", tmp_path / "b.md"
+    assert runner.invoke(app, ["report", str(SPEC), "-o", str(a)]).exit_code == 0
+    assert runner.invoke(app, ["report", str(SPEC), "-o", str(b)]).exit_code == 0
+    assert a.read_bytes() == b.read_bytes()
+
+
+def test_report_has_every_stage(runner, tmp_path):
+    out = tmp_path / "report.md"
+    r = runner.invoke(app, ["report", str(SPEC), "-o", str(out)])
+    assert r.exit_code == 0
+    md = out.read_text()
+    for s in ("## Summary", "## Kinematics", "## Variator geometry", "## Clamping",
+              "| band", "[rpm]", "sha256"):
+        assert s in md
+    assert not [p for p in tmp_path.iterdir() if p.name.startswith(".report.md.")]
+
+
+def test_bad_spec_leaves_no_report(runner, variant, tmp_path):
+    out = tmp_path / "report.md"
+    r = runner.invoke(app, ["report", str(variant("c_s: 0.3 ", "c_s: oops ")), "-o", str(out)])
+    assert r.exit_code == 2 and not out.exists()
+    assert [p.name for p in tmp_path.iterdir()] == ["variant.yaml"]
+
+
+def test_user_template_is_sandboxed(runner, tmp_path):
+    good = tmp_path / "mine.j2"
+    good.write_text("{{ run.spec_name }}: {{ summary.n_checks }} checks\n")
+    r = runner.invoke(app, ["report", str(SPEC), "--template", str(good)])
+    assert r.exit_code == 0 and r.stdout.startswith("CS-PTO (thesis ch. 2): ")
+    evil = tmp_path / "evil.j2"
+    evil.write_text("{{ run.__class__.__init__.__globals__ }}\n")
+    out = tmp_path / "evil.md"
+    r = runner.invoke(app, ["report", str(SPEC), "--template", str(evil), "-o", str(out)])
+    assert r.exit_code == 2 and "template" in r.stderr and not out.exists()

@@ -1,0 +1,58 @@
+"""Units at the edges (cvtsize.units): the fast table agrees with pint; the Hz trap."""
+import math
+
+import pint
+import pytest
+
+from cvtsize import units
+from cvtsize.units import UnitError, parse_quantity
+
+RPM = 2 * math.pi / 60
+
+
+@pytest.mark.parametrize("unit", sorted(units._FAST))
+def test_fast_table_matches_pint(unit):
+    """Every shortcut unit has pint's factor, dimension and angle flag (independent route)."""
+    if unit == "-":
+        return
+    assert units._FAST[unit][0] == pytest.approx(units._pint_unit(unit)[0], rel=1e-12)
+    assert units._FAST[unit][1:] == units._pint_unit(unit)[1:]
+
+
+def test_bare_numbers_use_the_documented_unit():
+    assert parse_quantity(3000, "angular_speed") == pytest.approx(3000 * RPM)
+    assert parse_quantity(40, "pressure") == pytest.approx(40e5)
+    assert parse_quantity(11, "angle") == pytest.approx(math.radians(11))
+    assert parse_quantity(140, "length") == pytest.approx(0.140)
+
+
+def test_strings_are_converted():
+    assert parse_quantity("3000 rpm", "angular_speed") == pytest.approx(314.159265, rel=1e-8)
+    assert parse_quantity("4 MPa", "pressure") == pytest.approx(40e5)
+    assert parse_quantity("120 N*m", "torque") == 120
+    assert parse_quantity("120 N·m", "torque") == 120
+    assert parse_quantity("5 %", "dimensionless") == pytest.approx(0.05)
+    assert parse_quantity("0.2 rad", "angle") == pytest.approx(0.2)
+    # through pint (not in the fast table)
+    assert parse_quantity("1.5 inch", "length") == pytest.approx(0.0381)
+    assert parse_quantity("0.04 hp", "power") == pytest.approx(0.04 * 745.69987, rel=1e-6)
+
+
+def test_hz_on_a_shaft_means_revolutions_per_second():
+    """pint reads 50 Hz as 50 rad/s; a 50 Hz shaft turns at 3000 rpm (units docstring)."""
+    ureg = pint.UnitRegistry()
+    assert ureg.Quantity("50 Hz").to("rad/s").magnitude == pytest.approx(50)   # the trap
+    assert parse_quantity("50 Hz", "angular_speed") == pytest.approx(3000 * RPM)
+    assert parse_quantity("50 1/s", "angular_speed") == pytest.approx(3000 * RPM)
+    assert parse_quantity("20 Hz/s", "angular_acceleration") == pytest.approx(1200 * RPM)
+    assert parse_quantity("314.159 rad/s", "angular_speed") == pytest.approx(314.159)
+
+
+@pytest.mark.parametrize("value,kind", [
+    ("40 rpm", "pressure"), ("11 mm", "angle"), ("5 %", "angle"), ("11 deg", "dimensionless"),
+    ("120 Nm", "torque"), ("3000 furlongs", "angular_speed"), ("fast", "length"), (True, "length"),
+    ("nan mm", "length"), (float("inf"), "length"),
+])
+def test_wrong_dimension_or_garbage_is_refused(value, kind):
+    with pytest.raises(UnitError):
+        parse_quantity(value, kind)
