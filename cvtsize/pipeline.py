@@ -11,6 +11,9 @@ StageOutput  name, title, result (a dataclass), checks
 RunResult    the spec's identity and every StageOutput, in order
 quantity(unit, doc)  dataclass field metadata: SI value shown in ``unit``
 run(loaded)  → RunResult
+
+A stage module may define ``applies(spec) -> bool``; it is skipped when False
+(e.g. hydraulics without a ``hydraulics`` section).
 """
 from __future__ import annotations
 
@@ -83,14 +86,15 @@ class RunResult:
 
 def stages():
     """The ordered stage modules.  Later issues append hydraulics, control, series."""
-    from .stages import clamping, geometry, kinematics
+    from .stages import clamping, geometry, hydraulics, kinematics
 
-    return [kinematics, geometry, clamping]
+    return [kinematics, geometry, clamping, hydraulics]
 
 
 def run(loaded) -> RunResult:
     """Run every stage in order on a LoadedSpec."""
     previous: dict[str, StageOutput] = {}
     for mod in stages():
-        previous[mod.NAME] = mod.run(loaded, previous)
+        if getattr(mod, "applies", None) is None or mod.applies(loaded.spec):
+            previous[mod.NAME] = mod.run(loaded, previous)
     return RunResult(loaded.path, loaded.spec.name, loaded.sha256, list(previous.values()))

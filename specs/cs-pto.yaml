@@ -3,7 +3,7 @@
 # Values marked ASSUMPTION are not given by the thesis; see
 # ../shared/reference/equations.md §12 for how they were chosen.
 # A bare number is read in the unit named in the field's description
-# (`cvtsize schema`); a string may carry its own unit ("3000 rpm", "40 bar").
+# (README, "The spec"); a string may carry its own unit ("3000 rpm", "40 bar").
 name: CS-PTO (thesis ch. 2)
 layout: pto
 
@@ -88,3 +88,35 @@ actuation:
 requirements:
   ratio_margin: 0              # the thesis uses the variator down to its UD
   coverage_margin: 0.2
+
+hydraulics:                    # section 2.3.2; equations.md §6, §9
+  acceleration:                # ASSUMPTION: the thesis gives one maximum, ~1200 rpm/s, and
+                               # designs for 10 mm/s; with this geometry 1200 rpm/s gives
+                               # 9.9 mm/s at cruise, so it is read as holding from cruise up.
+                               # Below cruise the loaded engine is taken to reach at most
+                               # 600 rpm/s (the largest of the analysis grid, eq. 2.18).
+                               # A flat 1200 rpm/s would need ~20 mm/s at idle.
+    engine_speed: [550 rpm, 1200 rpm, 2500 rpm]
+    acceleration: [600 rpm/s, 1200 rpm/s, 1200 rpm/s]
+    deceleration: [600 rpm/s, 1200 rpm/s, 1200 rpm/s]
+  max_axial_speed: 12 mm/s     # ASSUMPTION: the thesis's 10 mm/s requirement + 20 %
+  clutch_flow: 0.5 L/min       # ASSUMPTION: not given
+  lubrication_flow: 1 L/min    # ASSUMPTION: not given
+  leakage_flow: 0.5 L/min      # ASSUMPTION: not given
+  clutch_pressure: 15 bar      # ASSUMPTION: not given
+  component_max_pressure: 50 bar  # ASSUMPTION: proportional pressure-reducing valves
+  flow_margin: 0.1
+  pump:
+    drive: generator           # CVT output shaft, constant speed (section 2.3.2)
+    speed_ratio: 1.0           # ASSUMPTION: pump at generator speed
+    displacement: auto
+    volumetric_efficiency: 0.9 # ASSUMPTION: gear pump
+    efficiency: 0.98           # section 2.3.2 (η_pump ≈ 0.98)
+    max_pressure: 60 bar       # ASSUMPTION
+  line_pressure:
+    strategy: regulated        # line-pressure valve holds the highest need (section 2.3.2)
+    margin: 2 bar              # ASSUMPTION: regulation margin
+  baseline:                    # the RHVF 143's own system: 10 L/min at 40 bar, ~700 W
+    flow: 10 L/min
+    pressure: 40 bar
+    efficiency: 0.98

@@ -11,7 +11,8 @@ def _case(run, name):
 
 
 def test_stages_are_ordered_and_each_has_checks(reference_run):
-    assert [s.name for s in reference_run.stages] == ["kinematics", "geometry", "clamping"]
+    assert [s.name for s in reference_run.stages] == ["kinematics", "geometry", "clamping",
+                                                      "hydraulics"]
     assert all(s.checks for s in reference_run.stages)
     for c in reference_run.checks:
         assert c.severity in ("error", "warning") and c.unit and c.message
@@ -66,3 +67,14 @@ def test_kappa_range_warnings_name_the_points(reference_run):
     w = [c for c in reference_run.checks if c.id == "clamping.kappa_range.rated.up"][0]
     assert w.severity == "warning" and not w.passed
     assert "Ψ_s = 0.764" in w.message
+
+
+def test_hydraulics_stage_runs_only_with_its_section(tmp_path):
+    from conftest import SPEC
+    from cvtsize.pipeline import run
+    from cvtsize.spec import load_spec
+
+    text = SPEC.read_text()
+    p = tmp_path / "no-hydraulics.yaml"
+    p.write_text(text[:text.index("\nhydraulics:")] + "\n")
+    assert [s.name for s in run(load_spec(p)).stages] == ["kinematics", "geometry", "clamping"]

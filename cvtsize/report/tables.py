@@ -150,6 +150,57 @@ def _clamping(res, checks) -> list[Table]:
     return out
 
 
+def _hydraulics(res) -> list[Table]:
+    idx = [i for i, lab in enumerate(res.band_labels) if lab]
+    i_q = int(np.argmax(res.demand_flow))
+    i_w = int(np.argmin(res.pump_flow / res.demand_flow))
+    picks = [(i, res.band_labels[i]) for i in idx] + [(i_q, "peak demand"), (i_w, "least pump reserve")]
+    demand = Table(
+        "Shift-speed demand and flows (ṙ = −r ω̇_e/ω_e, ẋ = 2 tan β dR/dr ṙ)",
+        ["point", _h("ω_e", "rpm"), _h("r", "-"), _h("ω̇_e accel", "rpm/s"), _h("ω̇_e decel", "rpm/s"),
+         _h("ṙ accel", "1/s"), _h("ẋ_s accel", "mm/s"), _h("ẋ_p decel", "mm/s"),
+         _h("Q shift", "L/min"), _h("Q demand", "L/min"), _h("Q pump", "L/min")],
+        [[lab, _u(res.engine_speed[i], "rpm", 0), fmt(res.ratio[i], 3),
+          _u(res.acceleration[i], "rpm/s", 0), _u(res.deceleration[i], "rpm/s", 0),
+          fmt(res.ratio_rate_accelerating[i], 3), _u(res.axial_speed_secondary_acc[i], "mm/s", 2),
+          _u(res.axial_speed_primary_dec[i], "mm/s", 2), _u(res.shift_flow[i], "L/min", 2),
+          _u(res.demand_flow[i], "L/min", 2), _u(res.pump_flow[i], "L/min", 2)] for i, lab in picks],
+        note=f"Acceleration envelope: {res.acceleration_source}. Peak axial speed "
+             f"{_u(res.axial_speed_peak, 'mm/s', 2)} mm/s ({res.axial_speed_peak_pulley}, at "
+             f"{_u(res.axial_speed_peak_engine_speed, 'rpm', 0)} rpm; limit "
+             f"{_u(res.max_axial_speed, 'mm/s', 1)} mm/s). An accelerating engine fills the "
+             "secondary piston, a decelerating one the primary.")
+    pump = Table("Pump", ["quantity", "value", "unit", "note"], [
+        ["drive", res.pump_drive, "", ""],
+        ["pump speed", f"{_u(res.pump_speed.min(), 'rpm', 0)} … {_u(res.pump_speed.max(), 'rpm', 0)}",
+         "rpm", "over the band"],
+        ["displacement", _u(res.displacement, "cm^3", 3), "cm³/rev", res.displacement_source],
+        ["least displacement", _u(res.displacement_min, "cm^3", 3), "cm³/rev",
+         f"covers the demand + {_u(res.flow_margin, '%', 0)} %"],
+        ["clutch / lubrication / leakage flow",
+         f"{_u(res.clutch_flow, 'L/min', 2)} / {_u(res.lubrication_flow, 'L/min', 2)} / "
+         f"{_u(res.leakage_flow, 'L/min', 2)}", "L/min", ""],
+        ["peak demand", _u(res.demand_flow_peak, "L/min", 2), "L/min",
+         f"at {_u(res.demand_flow_peak_engine_speed, 'rpm', 0)} rpm"],
+        ["baseline", f"{_u(res.baseline_flow, 'L/min', 1)} L/min at {_u(res.baseline_pressure, 'bar', 0)} bar",
+         "", f"{res.baseline_name}: {fmt(res.baseline_power, 0)} W"],
+    ])
+    rows = []
+    for c in res.cases:
+        for i, lab in [(i, res.band_labels[i]) for i in idx]:
+            rows.append([c.name, lab, _u(c.pressure_need[i], "bar", 1), _u(c.line_pressure[i], "bar", 1),
+                         fmt(c.power[i], 0), _u(c.input_power[i], "kW", 1),
+                         _u(c.efficiency_loss[i], "%", 2), fmt(c.saving[i], 0)])
+    power = Table(
+        "Line pressure, actuation power and saving (eq. 2.39–2.40)",
+        ["load case", "point", _h("p need", "bar"), _h("p line", "bar"), _h("P_act", "W"),
+         _h("P_in", "kW"), _h("η_v − η_t", "%"), _h("saving", "W")], rows,
+        note=f"Saving against the baseline's {fmt(res.baseline_power, 0)} W. Pressures are the "
+             "clamping stage's steady needs (both arrangements) and the clutch's; shift force "
+             "increments are not included.")
+    return [demand, pump, power]
+
+
 def stage_tables(stage) -> list[Table]:
     """The tables of one StageOutput."""
     if stage.name == "kinematics":
@@ -158,6 +209,8 @@ def stage_tables(stage) -> list[Table]:
         return _geometry(stage.result)
     if stage.name == "clamping":
         return _clamping(stage.result, stage.checks)
+    if stage.name == "hydraulics":
+        return _hydraulics(stage.result)
     return []
 
 

@@ -218,4 +218,46 @@ def consistency(spec: Spec) -> list[tuple[tuple, str]]:
                 out.append((p + ("piston_area",),
                             f"piston_area {pa.piston_area * 1e4:.1f} cm² differs from the "
                             f"{ag * 1e4:.1f} cm² of piston_geometry by more than 1 %"))
+    out += _hydraulics_consistency(spec)
+    return out
+
+
+#: shafts of each layout that can drive a pump
+LAYOUT_SHAFTS = {"pto": ("engine", "primary", "secondary", "generator", "electric")}
+
+
+def _hydraulics_consistency(spec: Spec) -> list[tuple[tuple, str]]:
+    h = spec.hydraulics
+    if h is None:
+        return []
+    out = []
+    shafts = LAYOUT_SHAFTS[spec.layout]
+    if h.pump.drive not in shafts:
+        out.append((("hydraulics", "pump", "drive"),
+                    f"layout {spec.layout!r} has no shaft {h.pump.drive!r} to drive the pump "
+                    f"(choose {', '.join(shafts)})"))
+    if h.pump.drive == "electric" and h.pump.speed is None:
+        out.append((("hydraulics", "pump", "speed"), "an electric pump drive needs 'speed'"))
+    if h.pump.drive != "electric" and h.pump.speed is not None:
+        out.append((("hydraulics", "pump", "speed"),
+                    "'speed' is for an electric drive; a shaft drive uses speed_ratio"))
+    lp = h.line_pressure
+    if lp.strategy == "fixed" and lp.value is None:
+        out.append((("hydraulics", "line_pressure", "value"), "a 'fixed' line pressure needs 'value'"))
+    if lp.strategy == "regulated" and lp.value is not None:
+        out.append((("hydraulics", "line_pressure", "value"),
+                    "'value' is for strategy 'fixed'; 'regulated' follows the highest need"))
+    t = h.acceleration
+    if t is not None:
+        n = len(t.engine_speed)
+        for key in ("acceleration", "deceleration"):
+            if len(getattr(t, key)) != n:
+                out.append((("hydraulics", "acceleration", key),
+                            f"needs {n} values, one per engine_speed"))
+        if any(b <= a for a, b in zip(t.engine_speed, t.engine_speed[1:])):
+            out.append((("hydraulics", "acceleration", "engine_speed"), "must be strictly increasing"))
+        sp = spec.engine.speeds
+        if t.engine_speed[0] > sp.idle or t.engine_speed[-1] < sp.overspeed:
+            out.append((("hydraulics", "acceleration", "engine_speed"),
+                        "must span the served band idle … overspeed"))
     return out

@@ -20,6 +20,7 @@ VariatorSpec    chain/pushbelt, β, μ, centre distance, belt length, radii
 ClampingSpec    absolute safety strategy (eq. 2.27) and κ model by name
 ActuationSpec   pistons, springs, centrifugal terms (eq. 2.8–2.10, C.1)
 RequirementsSpec margins on the ratio range
+HydraulicsSpec  shift-speed demand, flows, pump, line pressure, power (section 2.3.2)
 """
 from __future__ import annotations
 
@@ -227,6 +228,63 @@ class RequirementsSpec(_M):
                        ge=0) = 0.0
 
 
+class AccelerationTable(_M):
+    """Envelope of engine acceleration and deceleration magnitudes against engine speed."""
+
+    engine_speed: list[Q("angular_speed", "Engine speeds of the table (increasing)", gt=0)] = \
+        Field(min_length=2)
+    acceleration: list[Q("angular_acceleration", "Largest acceleration at each speed", ge=0)] = \
+        Field(min_length=2)
+    deceleration: list[Q("angular_acceleration", "Largest deceleration magnitude at each speed",
+                         ge=0)] = Field(min_length=2)
+
+
+class PumpSpec(_M):
+    """Fixed-displacement pump (section 2.3.2)."""
+
+    drive: str = Field("generator", description="Shaft that drives the pump: engine, primary, "
+                       "secondary, generator (the CS-PTO's constant-speed CVT output) or electric")
+    speed_ratio: Q("dimensionless", "Pump speed / driving-shaft speed", gt=0) = 1.0
+    speed: Optional[Q("angular_speed", "Motor speed of an electric drive", gt=0)] = None
+    displacement: Union[Literal["auto"], Q("volume", "Displacement per revolution", gt=0)] = "auto"
+    volumetric_efficiency: Q("dimensionless", "Volumetric efficiency η_vol", gt=0, le=1)
+    efficiency: Q("dimensionless", "Overall pump efficiency η_pump in P = p Q / η", gt=0, le=1)
+    max_pressure: Q("pressure", "Pump pressure rating", gt=0)
+
+
+class LinePressure(_M):
+    strategy: Literal["regulated", "fixed"] = "regulated"
+    margin: Q("pressure", "Regulation margin above the highest need ('regulated')", ge=0) = 0.0
+    value: Optional[Q("pressure", "The constant line pressure ('fixed')", gt=0)] = None
+
+
+class Baseline(_M):
+    """The actuation system compared against (default: the RHVF 143's own, section 2.3.2)."""
+
+    name: str = "constant-flow servo-hydraulic system of the RHVF 143"
+    flow: Q("flow", "Constant flow", gt=0) = 10 / 60e3
+    pressure: Q("pressure", "Constant pressure", gt=0) = 40e5
+    efficiency: Q("dimensionless", "Pump efficiency", gt=0, le=1) = 0.98
+
+
+class HydraulicsSpec(_M):
+    """Hydraulic actuation sizing (section 2.3.2, equations.md §6 and §9)."""
+
+    acceleration: Optional[AccelerationTable] = Field(
+        None, description="Engine acceleration envelope (omit: engine.max_acceleration everywhere)")
+    max_axial_speed: Q("velocity", "Largest axial sheave speed the actuation allows", gt=0)
+    clutch_flow: Q("flow", "Clutch flow", ge=0) = 0.0
+    lubrication_flow: Q("flow", "Lubrication flow", ge=0) = 0.0
+    leakage_flow: Q("flow", "Leakage flow", ge=0) = 0.0
+    clutch_pressure: Q("pressure", "Pressure the clutch needs", ge=0) = 0.0
+    component_max_pressure: Q("pressure", "Pressure rating of valves and lines", gt=0)
+    flow_margin: Q("dimensionless", "Margin of pump flow over the peak demand", ge=0) = 0.0
+    pump: PumpSpec
+    line_pressure: LinePressure = LinePressure()
+    baseline: Baseline = Baseline()
+    max_actuation_power: Optional[Q("power", "Limit on the actuation power", gt=0)] = None
+
+
 class Spec(_M):
     """A cvtsize design spec (layout 'pto': engine → belt → variator → belt → generator)."""
 
@@ -240,3 +298,4 @@ class Spec(_M):
     clamping: ClampingSpec
     actuation: ActuationSpec
     requirements: RequirementsSpec = RequirementsSpec()
+    hydraulics: Optional[HydraulicsSpec] = None

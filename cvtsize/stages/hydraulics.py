@@ -1,0 +1,206 @@
+"""Stage 4 — hydraulic actuation: shift speeds, flows, pump, line pressure, power.
+
+Runs when the spec has a ``hydraulics`` section (section 2.3.2; equations.md §6, §9).
+
+* Shift demand: ṙ = −r ω̇_e/ω_e holds the generator speed; ẋ = 2 tan β (dR/dr) ṙ
+  with dR/dr from the solved geometry.  An accelerating engine down-shifts: the
+  secondary piston fills (A_s ẋ_s) while the primary empties; a decelerating
+  one up-shifts and fills the primary.  The pump supplies the filling chamber.
+* Flows: shift flow + clutch + lubrication + leakage; a fixed-displacement pump
+  Q = V_d n η_vol on the shaft that drives it; 'auto' displacement is the
+  smallest that covers the demand with the margin at every operating point.
+* Pressures: the clamping stage's pulley pressures (both arrangements) and the
+  clutch pressure; line pressure 'regulated' (highest need + margin) or 'fixed'.
+  Shift force increments (eq. A.5/A.6) are not included here.
+* Power: P_act = p_line Q_pump / η_pump (eq. 2.39), efficiency loss P_act / P_in
+  (eq. 2.40), against the baseline system and the saving.
+
+Checks: hydraulics.axial_speed, hydraulics.pump_flow, hydraulics.line_pressure,
+hydraulics.power (when a limit is given).
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..physics import hydraulics as hy
+from ..pipeline import StageOutput, make_check, quantity
+from .geometry import Solved
+
+NAME = "hydraulics"
+TITLE = "Hydraulic actuation (section 2.3.2, eq. 2.39–2.40)"
+TWO_PI = 2 * np.pi
+
+
+def applies(spec) -> bool:
+    return spec.hydraulics is not None
+
+
+@dataclass
+class HydraulicCase:
+    name: str
+    kind: str
+    pressure_need: np.ndarray = quantity("bar", "highest of primary, secondary, clutch")
+    line_pressure: np.ndarray = quantity("bar")
+    power: np.ndarray = quantity("W", "P_act = p_line Q_pump / η_pump")
+    input_power: np.ndarray = quantity("kW")
+    efficiency_loss: np.ndarray = quantity("%", "η_v − η_t = P_act / P_in")
+    saving: np.ndarray = quantity("W", "baseline power − P_act")
+    power_max: float = quantity("W")
+    saving_min: float = quantity("W")
+
+
+@dataclass
+class HydraulicsResult:
+    acceleration_source: str
+    axial_speed_peak_pulley: str
+    pump_drive: str
+    displacement_source: str
+    band_labels: list[str]
+    cases: list[HydraulicCase]
+    baseline_name: str
+    engine_speed: np.ndarray = quantity("rpm")
+    ratio: np.ndarray = quantity("-")
+    acceleration: np.ndarray = quantity("rpm/s")
+    deceleration: np.ndarray = quantity("rpm/s")
+    ratio_rate_accelerating: np.ndarray = quantity("1/s", "ṙ while the engine accelerates (< 0)")
+    ratio_rate_decelerating: np.ndarray = quantity("1/s", "ṙ while the engine decelerates (> 0)")
+    axial_speed_primary_acc: np.ndarray = quantity("mm/s")
+    axial_speed_secondary_acc: np.ndarray = quantity("mm/s")
+    axial_speed_primary_dec: np.ndarray = quantity("mm/s")
+    axial_speed_secondary_dec: np.ndarray = quantity("mm/s")
+    shift_flow: np.ndarray = quantity("L/min", "flow into the filling piston")
+    demand_flow: np.ndarray = quantity("L/min", "shift + clutch + lubrication + leakage")
+    pump_speed: np.ndarray = quantity("rpm")
+    pump_flow: np.ndarray = quantity("L/min", "delivered, Q = V_d n η_vol")
+    axial_speed_peak: float = quantity("mm/s")
+    axial_speed_peak_engine_speed: float = quantity("rpm")
+    demand_flow_peak: float = quantity("L/min")
+    demand_flow_peak_engine_speed: float = quantity("rpm")
+    displacement: float = quantity("cm^3", "per revolution")
+    displacement_min: float = quantity("cm^3", "smallest that covers the demand with the margin")
+    clutch_flow: float = quantity("L/min")
+    lubrication_flow: float = quantity("L/min")
+    leakage_flow: float = quantity("L/min")
+    flow_margin: float = quantity("%")
+    baseline_flow: float = quantity("L/min")
+    baseline_pressure: float = quantity("bar")
+    baseline_power: float = quantity("W")
+    max_axial_speed: float = quantity("mm/s")
+
+
+def _envelope(spec, w_e):
+    h, e = spec.hydraulics, spec.engine
+    if h.acceleration is None:
+        a = np.full_like(w_e, e.max_acceleration)
+        return a, a.copy(), "engine.max_acceleration at every engine speed"
+    t = h.acceleration
+    return (np.interp(w_e, t.engine_speed, t.acceleration),
+            np.interp(w_e, t.engine_speed, t.deceleration),
+            "hydraulics.acceleration table (linear interpolation)")
+
+
+def _pump_speed(spec, kin, clamp, w_e):
+    p = spec.hydraulics.pump
+    shaft = {"engine": w_e, "primary": clamp.primary_speed, "secondary": clamp.secondary_speed,
+             "generator": np.full_like(w_e, kin.load_speed)}
+    if p.drive == "electric":
+        return np.full_like(w_e, p.speed)
+    return shaft[p.drive] * p.speed_ratio
+
+
+def run(loaded, previous) -> StageOutput:
+    spec = loaded.spec
+    h = spec.hydraulics
+    kin = previous["kinematics"].result
+    clamp_out = previous["clamping"]
+    clamp = clamp_out.result
+    act = clamp.actuators
+    g = Solved(spec)
+    beta = spec.variator.half_sheave_angle
+
+    w_e, r = clamp.engine_speed, clamp.ratio
+    geom = g.at(r)
+    acc, dec, acc_src = _envelope(spec, w_e)
+    rd_acc = hy.shift_rate(r, w_e, acc)            # < 0: down-shift
+    rd_dec = hy.shift_rate(r, w_e, -dec)           # > 0: up-shift
+    xp_acc = hy.axial_speed(beta, geom["dradius_primary_dratio"], rd_acc)
+    xs_acc = hy.axial_speed(beta, geom["dradius_secondary_dratio"], rd_acc)
+    xp_dec = hy.axial_speed(beta, geom["dradius_primary_dratio"], rd_dec)
+    xs_dec = hy.axial_speed(beta, geom["dradius_secondary_dratio"], rd_dec)
+    a_p, a_s = act[0].piston_area, act[1].piston_area
+    q_fill = np.maximum(hy.piston_flow(a_s, np.maximum(xs_acc, 0)),
+                        hy.piston_flow(a_p, np.maximum(xp_dec, 0)))
+    q_fixed = h.clutch_flow + h.lubrication_flow + h.leakage_flow
+    q_dem = q_fill + q_fixed
+
+    n_pump = _pump_speed(spec, kin, clamp, w_e)    # [rad/s]
+    v_min = hy.min_displacement(q_dem, n_pump / TWO_PI, h.pump.volumetric_efficiency, h.flow_margin)
+    if h.pump.displacement == "auto":
+        v_d, v_src = v_min, "auto: smallest that covers the peak demand with the margin"
+    else:
+        v_d, v_src = h.pump.displacement, "given"
+    q_pump = hy.pump_flow(v_d, n_pump / TWO_PI, h.pump.volumetric_efficiency)
+
+    b = h.baseline
+    p_base = float(hy.actuation_power(b.pressure, b.flow, b.efficiency))
+    cases = []
+    for cr in clamp.cases:
+        p_need = np.maximum.reduce([np.maximum(a.pressure_primary, a.pressure_secondary)
+                                    for a in cr.arrangements] + [np.full_like(r, h.clutch_pressure)])
+        p_line = hy.line_pressure(p_need, h.line_pressure.strategy, h.line_pressure.margin,
+                                  h.line_pressure.value)
+        power = hy.actuation_power(p_line, q_pump, h.pump.efficiency)
+        p_in = cr.power_secondary
+        cases.append(HydraulicCase(cr.name, cr.kind, p_need, p_line, power, p_in, power / p_in,
+                                   p_base - power, float(power.max()), float((p_base - power).min())))
+
+    ax = np.abs(np.stack([xp_acc, xs_acc, xp_dec, xs_dec]))
+    k, i_ax = np.unravel_index(int(np.argmax(ax)), ax.shape)
+    i_q = int(np.argmax(q_dem))
+    result = HydraulicsResult(
+        acceleration_source=acc_src, pump_drive=h.pump.drive, displacement_source=v_src,
+        band_labels=clamp.band_labels, cases=cases, baseline_name=b.name, engine_speed=w_e,
+        ratio=r, acceleration=acc, deceleration=dec, ratio_rate_accelerating=rd_acc,
+        ratio_rate_decelerating=rd_dec, axial_speed_primary_acc=xp_acc,
+        axial_speed_secondary_acc=xs_acc, axial_speed_primary_dec=xp_dec,
+        axial_speed_secondary_dec=xs_dec, shift_flow=q_fill, demand_flow=q_dem,
+        pump_speed=n_pump, pump_flow=q_pump, axial_speed_peak=float(ax.max()),
+        axial_speed_peak_engine_speed=float(w_e[i_ax]),
+        axial_speed_peak_pulley=("primary", "secondary")[k % 2],
+        demand_flow_peak=float(q_dem[i_q]), demand_flow_peak_engine_speed=float(w_e[i_q]),
+        displacement=v_d, displacement_min=v_min, clutch_flow=h.clutch_flow,
+        lubrication_flow=h.lubrication_flow, leakage_flow=h.leakage_flow,
+        flow_margin=h.flow_margin, baseline_flow=b.flow, baseline_pressure=b.pressure,
+        baseline_power=p_base, max_axial_speed=h.max_axial_speed)
+
+    rpm = 60 / TWO_PI
+    ratio_ok = q_pump / q_dem
+    i_w = int(np.argmin(ratio_ok))
+    p_line_max = max(float(c.line_pressure.max()) for c in cases)
+    p_rating = min(h.pump.max_pressure, h.component_max_pressure)
+    checks = [
+        make_check("hydraulics.axial_speed", NAME, passed=result.axial_speed_peak <= h.max_axial_speed,
+                   value=result.axial_speed_peak, limit=h.max_axial_speed, unit="mm/s",
+                   spec_path="hydraulics.max_axial_speed",
+                   message=f"peak axial sheave speed ({result.axial_speed_peak_pulley}, at "
+                           f"{w_e[i_ax] * rpm:.0f} rpm engine speed) within the actuation limit"),
+        make_check("hydraulics.pump_flow", NAME, passed=bool(np.all(q_pump >= q_dem * (1 - 1e-12))),
+                   value=float(ratio_ok[i_w]), limit=1.0, unit="-",
+                   spec_path="hydraulics.pump.displacement",
+                   message=f"pump delivers the demand everywhere in the band; weakest at "
+                           f"{w_e[i_w] * rpm:.0f} rpm engine speed: {q_pump[i_w] * 6e4:.2f} of "
+                           f"{q_dem[i_w] * 6e4:.2f} L/min"),
+        make_check("hydraulics.line_pressure", NAME, passed=p_line_max <= p_rating,
+                   value=p_line_max, limit=p_rating, unit="bar",
+                   spec_path="hydraulics.component_max_pressure",
+                   message="line pressure within the pump and component ratings"),
+    ]
+    if h.max_actuation_power is not None:
+        pmax = max(c.power_max for c in cases if c.kind == "continuous")
+        checks.append(make_check(
+            "hydraulics.power", NAME, passed=pmax <= h.max_actuation_power, value=pmax,
+            limit=h.max_actuation_power, unit="W", spec_path="hydraulics.max_actuation_power",
+            message="actuation power of the continuous load cases within the limit"))
+    return StageOutput(NAME, TITLE, result, checks)

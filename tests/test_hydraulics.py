@@ -1,0 +1,121 @@
+"""Hydraulic actuation (section 2.3.2; equations.md §6, §9): thesis numbers, invariants, CLI."""
+import json
+
+import numpy as np
+import pytest
+
+from conftest import ERROR_LINE, RPM, SPEC
+from cvtsize.cli import app
+from cvtsize.physics import geometry as geo
+from cvtsize.physics import hydraulics as hy
+
+
+def test_seven_litres_per_minute_at_ten_mm_per_s():
+    """Section 2.3.2: ~7 L/min for 10 mm/s; equations.md §12: area ≈ 117 cm² (122 mm piston)."""
+    area = np.pi * (0.0642**2 - 0.020**2)          # the reference spec's piston geometry
+    assert area == pytest.approx(117e-4, rel=0.01)
+    assert hy.piston_flow(area, 10e-3) * 6e4 == pytest.approx(7.0, rel=0.01)
+
+
+def test_baseline_power_close_to_700_W():
+    """10 L/min at 40 bar with η 0.98 ≈ 680 W ("close to 700 W", section 2.3.2)."""
+    assert hy.actuation_power(40e5, 10 / 6e4, 0.98) == pytest.approx(680.3, abs=0.1)
+
+
+def test_thesis_design_point_1200_rpm_s_at_cruise(reference_run):
+    """1200 rpm/s of engine acceleration → about 10 mm/s → about 7 L/min (section 2.3.1/2.3.2)."""
+    h = reference_run.stage("hydraulics").result
+    i = h.band_labels.index("cruise")
+    assert h.acceleration[i] == pytest.approx(1200 * RPM)
+    xdot = max(abs(h.axial_speed_primary_dec[i]), abs(h.axial_speed_secondary_acc[i]))
+    assert xdot * 1e3 == pytest.approx(10.0, rel=0.05)
+    assert h.shift_flow[i] * 6e4 == pytest.approx(7.0, rel=0.05)
+
+
+def test_power_is_p_q_over_eta(reference_run):
+    h = reference_run.stage("hydraulics").result
+    for c in h.cases:
+        assert np.allclose(c.power, c.line_pressure * h.pump_flow / 0.98)
+        assert np.allclose(c.saving, h.baseline_power - c.power)
+        assert np.allclose(c.line_pressure, c.pressure_need + 2e5)     # regulated, 2 bar margin
+
+
+def test_shift_rate_holds_the_output_speed():
+    """d/dt (r ω_e) = 0 with ṙ = −r ω̇_e/ω_e: finite difference of r(ω_e) along ω̇_e."""
+    w, a, dt = 1000 * RPM, 900 * RPM, 1e-6
+    r = lambda we: 3000 * RPM / (2.4 * 1.22 * we)   # noqa: E731
+    assert hy.shift_rate(r(w), w, a) == pytest.approx((r(w + a * dt) - r(w - a * dt)) / (2 * dt), rel=1e-6)
+
+
+def test_full_stroke_volumes_equal_for_equal_areas():
+    """Integrating dR/dr over UD → OD: the primary gains what the secondary loses (equal strokes)
+    — the volume entering one piston equals the one leaving the other.  Instantaneously the
+    two differ by φ_s/φ_p (eq. 2.2 at constant length); they coincide at r = 1."""
+    a, L = 0.14, float(geo.belt_length(0.14, 0.0676, 0.0277))
+    ud, od = geo.ratio_limits(a, L, 0.0277, 0.0676)
+    r = np.geomspace(ud, od, 20001)
+    dp, ds = geo.radius_derivatives(a, *geo.radii_at_ratio(a, L, r))
+    beta, area = np.radians(11), 117e-4
+    v_in = area * np.trapezoid(hy.axial_speed(beta, dp, 1.0), r)
+    v_out = -area * np.trapezoid(hy.axial_speed(beta, ds, 1.0), r)
+    assert v_in == pytest.approx(v_out, rel=1e-6)
+    assert v_in == pytest.approx(area * 2 * np.tan(beta) * (0.0676 - 0.0277), rel=1e-6)
+    dp1, ds1 = geo.radius_derivatives(a, *geo.radii_at_ratio(a, L, 1.0))
+    assert dp1 == pytest.approx(-ds1)
+
+
+def test_flow_scales_linearly_with_acceleration(variant):
+    from cvtsize.pipeline import run
+    from cvtsize.spec import load_spec
+
+    base = run(load_spec(SPEC)).stage("hydraulics").result
+    double = run(load_spec(variant(
+        "acceleration: [600 rpm/s, 1200 rpm/s, 1200 rpm/s]", "acceleration: [1200 rpm/s, 2400 rpm/s, 2400 rpm/s]",
+        "deceleration: [600 rpm/s, 1200 rpm/s, 1200 rpm/s]", "deceleration: [1200 rpm/s, 2400 rpm/s, 2400 rpm/s]",
+    ))).stage("hydraulics").result
+    assert np.allclose(double.shift_flow, 2 * base.shift_flow)
+    assert np.allclose(double.axial_speed_secondary_acc, 2 * base.axial_speed_secondary_acc)
+
+
+def test_engine_pump_sized_at_cruise_fails_at_idle(runner, variant):
+    """An engine-driven pump that just covers the cruise demand is short at idle: exit 1."""
+    from cvtsize.pipeline import run
+    from cvtsize.spec import load_spec
+
+    h = run(load_spec(SPEC)).stage("hydraulics").result
+    i = h.band_labels.index("cruise")
+    v_d = h.demand_flow[i] / (1200 / 60 * 0.9)       # m³/rev at 1200 rpm, η_vol 0.9
+    spec = variant("drive: generator ", "drive: engine ", "displacement: auto",
+                   f"displacement: {v_d * 1e6:.4f} cm^3")
+    r = runner.invoke(app, ["check", str(spec), "--format", "json"])
+    assert r.exit_code == 1
+    chk = {c["id"]: c for c in json.loads(r.stdout)["checks"]}["hydraulics.pump_flow"]
+    assert not chk["passed"] and "550 rpm" in chk["message"]
+
+
+@pytest.mark.parametrize("old,new,path,fragment", [
+    ("volumetric_efficiency: 0.9", "volumetric_efficiency: 1.2", "hydraulics.pump.volumetric_efficiency",
+     "at most 1"),
+    ("leakage_flow: 0.5 L/min", "leakage_flow: -0.5 L/min", "hydraulics.leakage_flow", "at least 0"),
+    ("drive: generator ", "drive: intermediate ", "hydraulics.pump.drive", "has no shaft 'intermediate'"),
+    ("strategy: regulated", "strategy: fixed", "hydraulics.line_pressure.value", "needs 'value'"),
+    ("deceleration: [600 rpm/s, 1200 rpm/s, 1200 rpm/s]", "deceleration: [600 rpm/s, 1200 rpm/s]",
+     "hydraulics.acceleration.deceleration", "needs 3 values"),
+])
+def test_bad_hydraulics_input_exits_2(runner, variant, old, new, path, fragment):
+    r = runner.invoke(app, ["check", str(variant(old, new))])
+    assert r.exit_code == 2, r.output
+    errs = [ERROR_LINE.match(ln).groupdict() for ln in r.stderr.splitlines() if ln.strip()]
+    hit = [e for e in errs if e["path"] == path]
+    assert hit and fragment in hit[0]["msg"], errs
+
+
+def test_hydraulics_in_json_and_markdown(runner, tmp_path):
+    doc = json.loads(runner.invoke(app, ["check", str(SPEC), "--format", "json"]).stdout)
+    h = doc["results"]["hydraulics"]
+    assert h["baseline_power"] == pytest.approx(680.27, abs=0.01)
+    assert "shift_flow_l_min" in h and "displacement_cm3" in h and "axial_speed_peak_mm_s" in h
+    out = tmp_path / "r.md"
+    assert runner.invoke(app, ["report", str(SPEC), "-o", str(out)]).exit_code == 0
+    md = out.read_text()
+    assert "## Hydraulic actuation" in md and "saving [W]" in md
