@@ -4,6 +4,7 @@ All lengths [m], angles [rad].  Every function broadcasts over numpy arrays.
 
 Functions
 ---------
+bisect(too_high, lo, hi)         vectorized bisection on a monotone predicate
 wrap_angles(a, R_p, R_s)         φ, φ_p, φ_s [rad]                       eq. 2.3–2.4
 belt_length(a, R_p, R_s)         L [m]                                    eq. 2.2
 radii_at_ratio(a, L, r)          (R_p, R_s) [m] at geometric ratio r = R_p/R_s, solved
@@ -18,6 +19,20 @@ from __future__ import annotations
 import numpy as np
 
 _BISECT_ITERS = 80  # interval shrinks by 2^-80: far below 1e-12 m
+
+
+def bisect(too_high, lo, hi, iters=_BISECT_ITERS):
+    """Vectorized bisection: the point where the monotone predicate ``too_high(x)`` flips.
+
+    ``too_high`` is False at ``lo`` and True at ``hi`` (element-wise arrays).
+    """
+    lo, hi = np.asarray(lo, dtype=float), np.asarray(hi, dtype=float)
+    for _ in range(iters):
+        mid = 0.5 * (lo + hi)
+        up = too_high(mid)
+        hi = np.where(up, mid, hi)
+        lo = np.where(up, lo, mid)
+    return 0.5 * (lo + hi)
 
 
 def wrap_angles(a, R_p, R_s):
@@ -43,12 +58,7 @@ def radii_at_ratio(a, L, r):
     lo = np.zeros_like(r)
     # upper bound: both the length bound L ≥ π (R_p + R_s) and the asin domain
     hi = np.minimum(L / (np.pi * (1 + r)), a / np.maximum(np.abs(r - 1), 1e-300) * (1 - 1e-12))
-    for _ in range(_BISECT_ITERS):
-        mid = 0.5 * (lo + hi)
-        too_long = belt_length(a, r * mid, mid) > L
-        hi = np.where(too_long, mid, hi)
-        lo = np.where(too_long, lo, mid)
-    R_s = 0.5 * (lo + hi)
+    R_s = bisect(lambda x: belt_length(a, r * x, x) > L, lo, hi)
     return r * R_s, R_s
 
 
@@ -58,12 +68,7 @@ def partner_radius(a, L, R):
     lo = np.maximum(R - a, 0.0) * (1 + 1e-12)
     hi = R + a * (1 - 1e-12)
     hi = np.minimum(hi, L / np.pi - R)
-    for _ in range(_BISECT_ITERS):
-        mid = 0.5 * (lo + hi)
-        too_long = belt_length(a, R, mid) > L
-        hi = np.where(too_long, mid, hi)
-        lo = np.where(too_long, lo, mid)
-    return 0.5 * (lo + hi)
+    return bisect(lambda x: belt_length(a, R, x) > L, lo, hi)
 
 
 def ratio_limits(a, L, R_min, R_max):

@@ -26,7 +26,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-_ITERS = 80
+from .geometry import bisect
 
 
 @dataclass(frozen=True)
@@ -127,16 +127,11 @@ class CftKappa(_Base):
         amax = np.minimum(inp.phi_p, inp.phi_s)
         psi = np.asarray(psi, dtype=float)
         shape = np.broadcast(inp.r, psi).shape
-        lo = np.full(shape, 1e-12) * np.ones(shape)
-        hi = np.broadcast_to(amax, shape).copy()
-        for _ in range(_ITERS):
-            mid = 0.5 * (lo + hi)
-            fp, fs = cft_forces(inp, mid)
-            psi_mid = c / (fp if which == "p" else fs)
-            below = psi_mid < psi
-            lo = np.where(below, mid, lo)
-            hi = np.where(below, hi, mid)
-        alpha = 0.5 * (lo + hi)
+
+        def too_high(alpha):   # Ψ(α) is increasing in α on (0, φ_min]
+            return c / cft_forces(inp, alpha)[0 if which == "p" else 1] >= psi
+
+        alpha = bisect(too_high, np.full(shape, 1e-12), np.broadcast_to(amax, shape))
         fp, fs = cft_forces(inp, alpha)
         reach = c / (fp if which == "p" else fs)
         ok = (psi > 0) & (np.abs(reach - psi) <= 1e-9 * np.maximum(psi, 1e-12))
