@@ -15,6 +15,7 @@ def test_seven_litres_per_minute_at_ten_mm_per_s():
     area = np.pi * (0.0642**2 - 0.020**2)          # the reference spec's piston geometry
     assert area == pytest.approx(117e-4, rel=0.01)
     assert hy.piston_flow(area, 10e-3) * 6e4 == pytest.approx(7.0, rel=0.01)
+    assert hy.piston_flow(area, 20e-3) == pytest.approx(2 * hy.piston_flow(area, 10e-3))  # linear
 
 
 def test_baseline_power_close_to_700_W():
@@ -119,3 +120,11 @@ def test_hydraulics_in_json_and_markdown(runner, tmp_path):
     assert runner.invoke(app, ["report", str(SPEC), "-o", str(out)]).exit_code == 0
     md = out.read_text()
     assert "## Hydraulic actuation" in md and "saving [W]" in md
+
+
+def test_actuation_power_limit_fails_when_exceeded(runner, variant):
+    spec = variant("    efficiency: 0.98\n", "    efficiency: 0.98\n  max_actuation_power: 0.5 kW\n")
+    r = runner.invoke(app, ["check", str(spec), "--format", "json"])
+    assert r.exit_code == 1
+    chk = {c["id"]: c for c in json.loads(r.stdout)["checks"]}["hydraulics.power"]
+    assert not chk["passed"] and chk["unit"] == "W" and chk["limit"] == pytest.approx(500)
