@@ -48,7 +48,11 @@ class Check:
 
 def make_check(id, stage, *, passed, value, limit, unit, message, severity="error", spec_path=""):
     """Build a Check from SI ``value``/``limit``, converting them to ``unit``."""
-    conv = (lambda x: None if x is None else round(float(to_unit(x, unit)), 10))
+    import math
+
+    def conv(x):   # NaN / inf (no solution) is reported as "no value"
+        return None if x is None or not math.isfinite(float(x)) else round(float(to_unit(x, unit)), 10)
+
     return Check(id, stage, severity, bool(passed), conv(value), conv(limit), unit, message,
                  spec_path)
 

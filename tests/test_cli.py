@@ -185,3 +185,20 @@ def test_user_template_is_sandboxed(runner, tmp_path):
     out = tmp_path / "evil.md"
     r = runner.invoke(app, ["report", str(SPEC), "--template", str(evil), "-o", str(out)])
     assert r.exit_code == 2 and "template" in r.stderr and not out.exists()
+
+
+def test_cft_model_runs_and_reports_missing_equilibria(runner, variant):
+    """CFT by name: with the floor it sizes; without it the down-shift secondary has no κ
+    equilibrium near OD (it would slip first) and the check says where; JSON stays valid."""
+    ok = runner.invoke(app, ["check", str(variant("kappa_model: fit ", "kappa_model: cft ")),
+                             "--format", "json"])
+    assert ok.exit_code == 0, ok.output
+    assert json.loads(ok.stdout)["results"]["clamping"]["kappa_model"] == "cft"
+    bad = runner.invoke(app, ["check", str(variant("kappa_model: fit ", "kappa_model: cft ",
+                                                   "speed_side_floor: true", "speed_side_floor: false")),
+                              "--format", "json"])
+    assert bad.exit_code == 1
+    failed = {c["id"]: c for c in json.loads(bad.stdout)["checks"] if not c["passed"]}
+    assert "clamping.kappa_solved.rated.down" in failed
+    assert "no equilibrium" in failed["clamping.kappa_solved.rated.down"]["message"]
+    assert "clamping.safety.rated.down" in failed

@@ -149,7 +149,7 @@ def _arrangement(name, model, inp, F_min, F_k, s_req, floor):
         Fs = F_k
         k = model.kappa(inp, F_min / Fs)
         Fp = k * Fs
-        low = floor & (Fp < s_req * F_min)
+        low = floor & ~(Fp >= s_req * F_min)      # also where κ has no solution (NaN)
         if np.any(low):   # primary (speed side) floored: secondary follows equilibrium
             k_f, _ = model.kappa_primary_clamped(inp, np.full_like(F_min, 1 / s_req))
             Fp = np.where(low, s_req * F_min, Fp)
@@ -159,7 +159,7 @@ def _arrangement(name, model, inp, F_min, F_k, s_req, floor):
         Fp = F_k
         k, _ = model.kappa_primary_clamped(inp, F_min / Fp)
         Fs = Fp / k
-        low = floor & (Fs < s_req * F_min)
+        low = floor & ~(Fs >= s_req * F_min)      # also where κ has no solution (NaN)
         if np.any(low):   # secondary (speed side) floored: primary follows equilibrium
             k_f = model.kappa(inp, np.full_like(F_min, 1 / s_req))
             Fs = np.where(low, s_req * F_min, Fs)
@@ -210,14 +210,14 @@ def run(loaded, previous) -> StageOutput:
             psi_s = cl.normalized_torque(tau_s, Rs, Fs, mu, beta)
             psi_p = cl.normalized_torque(tau_s * r, Rp, Fp, mu, beta)
             sf_p, sf_s = Fp / F_min, Fs / F_min
-            sf = np.fmin(sf_p, sf_s)
+            sf = np.minimum(sf_p, sf_s)          # NaN (no equilibrium) stays NaN
             pp = np.maximum(cl.pressure(Fp, a_p.piston_area, a_p.centrifugal_coefficient, w_p,
                                         F_spring_p), 0.0)
             ps = np.maximum(cl.pressure(Fs, a_s.piston_area, a_s.centrifugal_coefficient, w_s,
                                         F_spring_s), 0.0)
             in_range = model.in_range(inp, psi_s) & np.isfinite(k)
             sf_min = float(np.nanmin(sf)) if np.any(np.isfinite(sf)) else float("nan")
-            p_max = float(np.nanmax(np.maximum(pp, ps)))
+            p_max = float(np.max(np.maximum(pp, ps)))   # NaN where κ has no solution
             arrs.append(Arrangement(aname, desc, low, in_range, Fp, Fs, k, psi_p, psi_s, sf_p,
                                     sf_s, sf, pp, ps, sf_min, p_max))
             tag = f"{_slug(case.name)}.{aname}"
@@ -232,12 +232,12 @@ def run(loaded, previous) -> StageOutput:
             i_w = int(np.nanargmin(sf)) if np.any(np.isfinite(sf)) else 0
             crit = "primary" if sf_p[i_w] <= sf_s[i_w] else "secondary"
             checks.append(make_check(
-                f"clamping.safety.{tag}", NAME, passed=np.isfinite(sf_min) and sf_min >= s_req * (1 - 1e-12),
+                f"clamping.safety.{tag}", NAME, passed=bool(np.all(np.isfinite(sf))) and sf_min >= s_req * (1 - 1e-12),
                 value=sf_min, limit=s_req, unit="-",
                 spec_path="clamping.speed_side_floor" if aname == "down" else "clamping.c_s",
                 message=f"{case.name}, {desc.split(':')[0]}: least safety factor {sf_min:.3f} "
                         f"({crit} pulley, r = {r[i_w]:.3f}) ≥ required {s_req:g}"))
-            i_p = int(np.nanargmax(np.maximum(pp, ps)))
+            i_p = int(np.nanargmax(np.maximum(pp, ps))) if np.any(np.isfinite(pp + ps)) else 0
             side = "primary" if pp[i_p] >= ps[i_p] else "secondary"
             checks.append(make_check(
                 f"clamping.pressure.{tag}", NAME, passed=p_max <= act.max_pressure,

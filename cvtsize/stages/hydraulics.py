@@ -178,7 +178,7 @@ def run(loaded, previous) -> StageOutput:
     rpm = 60 / TWO_PI
     ratio_ok = q_pump / q_dem
     i_w = int(np.argmin(ratio_ok))
-    p_line_max = max(float(c.line_pressure.max()) for c in cases)
+    p_line_max = max(float(c.line_pressure.max()) for c in cases)   # NaN: clamping unsolved
     p_rating = min(h.pump.max_pressure, h.component_max_pressure)
     checks = [
         make_check("hydraulics.axial_speed", NAME, passed=result.axial_speed_peak <= h.max_axial_speed,
@@ -195,7 +195,9 @@ def run(loaded, previous) -> StageOutput:
         make_check("hydraulics.line_pressure", NAME, passed=p_line_max <= p_rating,
                    value=p_line_max, limit=p_rating, unit="bar",
                    spec_path="hydraulics.component_max_pressure",
-                   message="line pressure within the pump and component ratings"),
+                   message="line pressure within the pump and component ratings" if np.isfinite(p_line_max)
+                   else "line pressure undefined where the clamping stage found no κ equilibrium "
+                        "(see clamping.kappa_solved)"),
     ]
     if h.max_actuation_power is not None:
         pmax = max(c.power_max for c in cases if c.kind == "continuous")
