@@ -17,6 +17,7 @@ A stage module may define ``applies(spec) -> bool``; it is skipped when False
 """
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 from typing import Any, Literal
 
@@ -48,8 +49,6 @@ class Check:
 
 def make_check(id, stage, *, passed, value, limit, unit, message, severity="error", spec_path=""):
     """Build a Check from SI ``value``/``limit``, converting them to ``unit``."""
-    import math
-
     def conv(x):   # NaN / inf (no solution) is reported as "no value"
         return None if x is None or not math.isfinite(float(x)) else round(float(to_unit(x, unit)), 10)
 

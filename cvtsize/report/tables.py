@@ -103,7 +103,7 @@ def _geometry(res) -> list[Table]:
     return [key, rows]
 
 
-def _clamping(res, checks) -> list[Table]:
+def _clamping(res) -> list[Table]:
     act = Table("Pulley actuation (eq. 2.8–2.10, C.1)",
                 ["pulley", _h("piston area", "cm^2"), _h("c_f", "N*s^2"),
                  _h("spring preload", "N"), _h("spring stiffness", "N/mm"), "source"],
@@ -208,7 +208,7 @@ def stage_tables(stage) -> list[Table]:
     if stage.name == "geometry":
         return _geometry(stage.result)
     if stage.name == "clamping":
-        return _clamping(stage.result, stage.checks)
+        return _clamping(stage.result)
     if stage.name == "hydraulics":
         return _hydraulics(stage.result)
     return []

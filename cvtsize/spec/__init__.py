@@ -88,8 +88,7 @@ def _clean_loc(loc) -> tuple:
     """Drop pydantic's union-branch tags ('literal['auto']', 'float', …) from a loc."""
     out = []
     for p in loc:
-        if isinstance(p, str) and (p.startswith("literal[") or p in ("float", "function-before[_parse(), float]")
-                                   or p.startswith("function-")):
+        if isinstance(p, str) and (p.startswith(("literal[", "function-")) or p == "float"):
             continue
         out.append(p)
     return tuple(out)
@@ -125,9 +124,9 @@ def validate_data(data: dict, lines: LineMap, file: str) -> Spec:
 
 def load_spec(path: str | Path) -> LoadedSpec:
     """Load, validate and check a spec file.  Never writes to it."""
-    data, lines = load_yaml(path)
+    data, lines, raw = load_yaml(path)
     spec = validate_data(data, lines, str(path))
-    digest = hashlib.sha256(Path(path).read_bytes()).hexdigest()
+    digest = hashlib.sha256(raw).hexdigest()
     return LoadedSpec(str(path), spec, lines, digest)
 
 

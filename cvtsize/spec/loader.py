@@ -2,7 +2,7 @@
 
 Functions
 ---------
-load_yaml(path)   → (data, LineMap); raises SpecErrors with file:line messages
+load_yaml(path)   → (data, LineMap, raw bytes); raises SpecErrors with file:line messages
 
 Only ``yaml.SafeLoader`` is used: Python object tags (``!!python/object``…)
 are refused, never constructed.  Duplicate keys, which YAML would silently
@@ -78,10 +78,11 @@ def _dotted(path) -> str:
 
 
 def load_yaml(path: str | Path):
-    """Read ``path`` safely; return (data, LineMap).  Raises SpecErrors."""
+    """Read ``path`` once, safely; return (data, LineMap, raw bytes).  Raises SpecErrors."""
     file = str(path)
     try:
-        text = Path(path).read_text(encoding="utf-8")
+        raw = Path(path).read_bytes()
+        text = raw.decode("utf-8")
     except FileNotFoundError:
         raise SpecErrors([SpecError(file, 0, "<document>", "file not found")]) from None
     except (OSError, UnicodeDecodeError) as exc:
@@ -112,4 +113,4 @@ def load_yaml(path: str | Path):
     if not isinstance(data, dict):
         raise SpecErrors([SpecError(file, 1, "<document>",
                                     f"the spec must be a mapping of sections, got {type(data).__name__}")])
-    return data, lines
+    return data, lines, raw

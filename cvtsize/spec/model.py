@@ -32,21 +32,19 @@ from pydantic import BaseModel, BeforeValidator, ConfigDict, Field, WithJsonSche
 from ..units import KINDS, UnitError, parse_quantity, pretty, si_factor
 
 
-def Q(kind: str, description: str, *, gt=None, ge=None, lt=None, le=None, unit=None):
+def Q(kind: str, description: str, *, gt=None, ge=None, lt=None, le=None):
     """A quantity field of ``kind`` (see units.KINDS); bounds are given in SI.
 
     Bounds are checked in the validator so that a violation is reported in the
     field's own unit ("must be below 45 deg", not "less than 0.785").
     """
-    default_unit = unit or KINDS[kind][1]
+    default_unit = KINDS[kind][1]
     f = si_factor(default_unit) if default_unit != "-" else 1.0
-    if kind in ("angular_speed", "angular_acceleration") and default_unit in ("Hz", "1/s"):
-        f *= 2 * math.pi
     shown = "" if default_unit == "-" else f" {default_unit}"
 
     def _parse(v):
         try:
-            x = parse_quantity(v, kind) if unit is None else _parse_in(v, kind, unit)
+            x = parse_quantity(v, kind)
         except UnitError as exc:
             raise ValueError(str(exc)) from None
         for bound, ok, word in ((gt, lambda b: x > b, "greater than"),
@@ -72,13 +70,6 @@ def Q(kind: str, description: str, *, gt=None, ge=None, lt=None, le=None, unit=N
     }
     return Annotated[float, BeforeValidator(_parse), Field(description=desc),
                      WithJsonSchema(schema)]
-
-
-def _parse_in(v, kind, unit):
-    """parse_quantity for a field whose bare numbers use ``unit``, not the kind default."""
-    if isinstance(v, (int, float)) and not isinstance(v, bool):
-        v = f"{float(v)!r} {unit}" if math.isfinite(float(v)) else float(v)
-    return parse_quantity(v, kind)
 
 
 class _M(BaseModel):

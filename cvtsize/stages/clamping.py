@@ -96,6 +96,8 @@ class ClampingResult:
     secondary_speed: np.ndarray = quantity("rpm")
     radius_primary: np.ndarray = quantity("mm")
     radius_secondary: np.ndarray = quantity("mm")
+    dradius_primary_dratio: np.ndarray = quantity("mm", "dR_p/dr at constant belt length")
+    dradius_secondary_dratio: np.ndarray = quantity("mm", "dR_s/dr at constant belt length")
     spring_force: np.ndarray = quantity("N")
     required_safety_factor: float = quantity("-")
     c_s: float = quantity("-")
@@ -173,7 +175,7 @@ def run(loaded, previous) -> StageOutput:
     kin = previous["kinematics"].result
     c, act, v = spec.clamping, spec.actuation, spec.variator
     mu, beta = v.traction_coefficient, v.half_sheave_angle
-    g = Solved(spec)
+    g = Solved(spec, kin)
     model = make_model(c)
 
     sp = spec.engine.speeds
@@ -191,10 +193,10 @@ def run(loaded, previous) -> StageOutput:
     actuators = [_actuator("primary", act.primary, act.oil_density),
                  _actuator("secondary", act.secondary, act.oil_density)]
     a_p, a_s = actuators
-    x_open_s = g.at(g.ud)["radius_secondary"] - Rs            # opening from UD [m]
+    x_open_s = g.Rs_ud - Rs                                   # opening from UD [m]
     F_spring_s = cl.spring_force(a_s.spring_preload, a_s.spring_stiffness,
                                  2 * np.tan(beta) * x_open_s)
-    x_open_p = 2 * np.tan(beta) * (g.at(g.od)["radius_primary"] - Rp)
+    x_open_p = 2 * np.tan(beta) * (g.Rp_od - Rp)
     F_spring_p = cl.spring_force(a_p.spring_preload, a_p.spring_stiffness, x_open_p) \
         if a_p.spring_preload or a_p.spring_stiffness else np.zeros_like(r)
 
@@ -268,7 +270,9 @@ def run(loaded, previous) -> StageOutput:
         kappa_model=model.name, kappa_source=model.source, kappa_validity=model.validity,
         speed_side_floor=c.speed_side_floor, band_labels=labels, actuators=actuators,
         cases=cases, engine_speed=w_e, ratio=r, primary_speed=w_p, secondary_speed=w_s,
-        radius_primary=Rp, radius_secondary=Rs, spring_force=F_spring_s,
+        radius_primary=Rp, radius_secondary=Rs,
+        dradius_primary_dratio=geom["dradius_primary_dratio"],
+        dradius_secondary_dratio=geom["dradius_secondary_dratio"], spring_force=F_spring_s,
         required_safety_factor=s_req, c_s=c.c_s, tau_max=c.tau_max,
         max_pressure=act.max_pressure)
     return StageOutput(NAME, TITLE, result, checks)

@@ -13,7 +13,6 @@ import numpy as np
 
 from ..physics import geometry as geo
 from ..pipeline import StageOutput, make_check, quantity
-from .kinematics import variator_limits
 
 NAME = "geometry"
 TITLE = "Variator geometry (eq. 2.2–2.4, 3.7)"
@@ -64,12 +63,16 @@ class GeometryResult:
 
 
 class Solved:
-    """Geometry solved at arbitrary ratios, referenced to the variator's UD/OD."""
+    """Geometry solved at arbitrary ratios, referenced to the variator's UD/OD.
 
-    def __init__(self, spec):
+    Built from the spec's variator and the kinematics result (belt length, UD, OD),
+    so the limits are found once.
+    """
+
+    def __init__(self, spec, kin):
         v = spec.variator
         self.a, self.beta = v.centre_distance, v.half_sheave_angle
-        self.L, self.L_src, self.ud, self.od = variator_limits(spec)
+        self.L, self.L_src, self.ud, self.od = kin.belt_length, kin.belt_length_source, kin.ud, kin.od
         self.Rp_ud, self.Rs_ud = geo.radii_at_ratio(self.a, self.L, self.ud)
         self.Rp_od, self.Rs_od = geo.radii_at_ratio(self.a, self.L, self.od)
 
@@ -90,7 +93,7 @@ def run(loaded, previous) -> StageOutput:
     spec = loaded.spec
     v = spec.variator
     kin = previous["kinematics"].result
-    g = Solved(spec)
+    g = Solved(spec, kin)
 
     r_grid = np.geomspace(g.ud, g.od, GRID_POINTS)
     grid = g.at(r_grid)

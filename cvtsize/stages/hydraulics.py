@@ -26,7 +26,6 @@ import numpy as np
 
 from ..physics import hydraulics as hy
 from ..pipeline import StageOutput, make_check, quantity
-from .geometry import Solved
 
 NAME = "hydraulics"
 TITLE = "Hydraulic actuation (section 2.3.2, eq. 2.39–2.40)"
@@ -117,18 +116,17 @@ def run(loaded, previous) -> StageOutput:
     clamp_out = previous["clamping"]
     clamp = clamp_out.result
     act = clamp.actuators
-    g = Solved(spec)
     beta = spec.variator.half_sheave_angle
 
     w_e, r = clamp.engine_speed, clamp.ratio
-    geom = g.at(r)
     acc, dec, acc_src = _envelope(spec, w_e)
     rd_acc = hy.shift_rate(r, w_e, acc)            # < 0: down-shift
     rd_dec = hy.shift_rate(r, w_e, -dec)           # > 0: up-shift
-    xp_acc = hy.axial_speed(beta, geom["dradius_primary_dratio"], rd_acc)
-    xs_acc = hy.axial_speed(beta, geom["dradius_secondary_dratio"], rd_acc)
-    xp_dec = hy.axial_speed(beta, geom["dradius_primary_dratio"], rd_dec)
-    xs_dec = hy.axial_speed(beta, geom["dradius_secondary_dratio"], rd_dec)
+    dp, ds = clamp.dradius_primary_dratio, clamp.dradius_secondary_dratio
+    xp_acc = hy.axial_speed(beta, dp, rd_acc)
+    xs_acc = hy.axial_speed(beta, ds, rd_acc)
+    xp_dec = hy.axial_speed(beta, dp, rd_dec)
+    xs_dec = hy.axial_speed(beta, ds, rd_dec)
     a_p, a_s = act[0].piston_area, act[1].piston_area
     q_fill = np.maximum(hy.piston_flow(a_s, np.maximum(xs_acc, 0)),
                         hy.piston_flow(a_p, np.maximum(xp_dec, 0)))

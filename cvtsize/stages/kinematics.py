@@ -38,6 +38,7 @@ class BandRow:
 @dataclass
 class KinematicsResult:
     bands: list[BandRow]
+    belt_length_source: str
     belt_rule: str
     initial_belt_source: str          # "given" | "auto"
     final_belt_source: str
@@ -48,6 +49,7 @@ class KinematicsResult:
     ratio_min_needed: float = quantity("-")
     ratio_max_needed: float = quantity("-")
     coverage_required: float = quantity("-")
+    belt_length: float = quantity("mm", "belt/chain pitch length")
     ud: float = quantity("-", "variator underdrive ratio (radius limits)")
     od: float = quantity("-", "variator overdrive ratio (radius limits)")
     coverage_available: float = quantity("-")
@@ -71,7 +73,7 @@ def variator_limits(spec):
 def run(loaded, previous) -> StageOutput:
     spec = loaded.spec
     sp, load, drive, req = spec.engine.speeds, spec.load, spec.drive, spec.requirements
-    _, _, ud, od = variator_limits(spec)
+    L, L_src, ud, od = variator_limits(spec)
     w_g = load.speed
     w_min, w_max = sp.idle, sp.overspeed
 
@@ -104,10 +106,10 @@ def run(loaded, previous) -> StageOutput:
     held_max = w_g * (1 + tol) / (r_bi * r_bf * ud)
 
     result = KinematicsResult(
-        bands=rows, belt_rule=kin.AUTO_RULE, initial_belt_source=bi_src,
+        bands=rows, belt_length_source=L_src, belt_rule=kin.AUTO_RULE, initial_belt_source=bi_src,
         final_belt_source=bf_src, initial_belt_ratio=r_bi, final_belt_ratio=r_bf,
         secondary_speed=w_g / r_bf, load_speed=w_g, ratio_min_needed=r_lo, ratio_max_needed=r_hi,
-        coverage_required=c_req, ud=ud, od=od, coverage_available=c_av,
+        coverage_required=c_req, belt_length=L, ud=ud, od=od, coverage_available=c_av,
         coverage_margin=c_av / c_req - 1, engine_speed_held_min=held_min,
         engine_speed_held_max=held_max)
 
