@@ -25,6 +25,8 @@ class Format(str, Enum):
     text = "text"
     json = "json"
     markdown = "markdown"
+    junit = "junit"
+    github = "github"
 
 
 def _version(value: bool):
@@ -38,22 +40,34 @@ def _version(value: bool):
 @app.callback()
 def main(version: bool = typer.Option(False, "--version", callback=_version, is_eager=True,
                                       help="Print the version and exit.")):
-    """cvtsize: spec → kinematics, geometry, clamping → report and exit code."""
+    """cvtsize: spec → kinematics, geometry, clamping, hydraulics → report and exit code."""
 
 
-def _load_and_run(spec: Path):
-    """(RunResult, None) or (None, exit code) with errors printed."""
-    from .spec import SpecErrors, load_spec
+def _outcome(spec: Path, strict: bool):
+    """Load and run one spec; never raises (bad spec → code 2, a crash → code 3)."""
+    from .pipeline import Outcome, run
+    from .spec import SpecError, SpecErrors, load_spec
 
     try:
         loaded = load_spec(spec)
     except SpecErrors as exc:
-        for e in exc.errors:
-            typer.echo(str(e), err=True)
-        return None, EXIT_SPEC
-    from .pipeline import run
+        return Outcome(str(spec), None, list(exc.errors), EXIT_SPEC)
+    try:
+        result = run(loaded)
+    except Exception as exc:  # noqa: BLE001 - reported per spec, the others still run
+        if os.environ.get("CVTSIZE_DEBUG"):
+            raise
+        msg = f"internal error: {type(exc).__name__}: {exc} (set CVTSIZE_DEBUG=1 for the traceback)"
+        return Outcome(str(spec), None, [SpecError(str(spec), 0, "<document>", msg)], EXIT_INTERNAL)
+    return Outcome(str(spec), result, [], EXIT_PASS if result.passed(strict) else EXIT_FAIL)
 
-    return run(loaded), None
+
+def _load_and_run(spec: Path):
+    """(RunResult, None) or (None, exit code) with errors printed."""
+    o = _outcome(spec, False)
+    for e in o.errors:
+        typer.echo(str(e), err=True)
+    return o.run, (None if o.run is not None else o.code)
 
 
 def _guard(fn):
@@ -74,31 +88,82 @@ def _code(run, strict):
     return EXIT_PASS if run.passed(strict) else EXIT_FAIL
 
 
+def _render_check(outcomes, fmt: Format, strict: bool) -> None:
+    """Write the outcomes of `check` in ``fmt`` to stdout (spec errors to stderr)."""
+    if fmt is not Format.github:
+        for o in outcomes:
+            for e in o.errors:
+                typer.echo(str(e), err=True)
+    runs = [o for o in outcomes if o.run is not None]
+    many = len(outcomes) > 1
+    if fmt is Format.junit:
+        from .report import ci
+
+        sys.stdout.write(ci.junit(outcomes, strict))
+    elif fmt is Format.github:
+        from .report import ci
+
+        sys.stdout.write(ci.github(outcomes, strict))
+    elif fmt is Format.json:
+        import json
+
+        from .report import jsonout
+
+        if not many:
+            if runs:
+                sys.stdout.write(jsonout.render(runs[0].run, strict))
+            return
+        docs = [jsonout.document(o.run, strict) if o.run is not None else
+                {"spec": {"path": o.path}, "errors": [str(e) for e in o.errors]}
+                for o in outcomes]
+        for d, o in zip(docs, outcomes):
+            d["exit_code"] = o.code
+        sys.stdout.write(json.dumps({"runs": docs, "exit_code": max(o.code for o in outcomes)},
+                                    indent=2, ensure_ascii=False, allow_nan=False) + "\n")
+    elif fmt is Format.markdown:
+        from .report import markdown
+        from .report.tables import summary_table
+
+        parts = []
+        if many:
+            parts.append("# cvtsize check\n\n" + markdown.md_table(summary_table(outcomes, strict))
+                         + "\n")
+        parts += [markdown.render(o.run, strict=strict) for o in runs]
+        sys.stdout.write("\n".join(parts))
+    else:
+        from .report import terminal
+        from .report.tables import summary_table
+
+        console = terminal.make_console()
+        for o in runs:
+            terminal.render(o.run, console=console, strict=strict)
+        if many:
+            console.rule("Summary")
+            console.print(terminal._rich_table(summary_table(outcomes, strict)))
+
+
 @app.command()
 def check(
-    spec: Path = typer.Argument(..., help="Spec YAML file."),
-    format: Format = typer.Option(Format.text, "--format", "-f", help="Output format."),
+    specs: list[Path] = typer.Argument(..., help="Spec YAML file(s)."),
+    format: Optional[Format] = typer.Option(
+        None, "--format", "-f",
+        help="Output format (default: text; github when GITHUB_ACTIONS is set)."),
     strict: bool = typer.Option(False, "--strict", help="Fail on model-validity warnings too."),
+    exit_zero: bool = typer.Option(False, "--exit-zero",
+                                   help="Exit 0 even if a design check fails (report-only runs); "
+                                        "bad specs still exit 2."),
 ):
-    """Run the pipeline on SPEC and exit 0 (pass), 1 (a check failed) or 2 (bad spec)."""
+    """Run the pipeline on each SPEC; exit with the worst code: 0 pass, 1 a check failed, 2 bad spec."""
 
     def go():
-        run, code = _load_and_run(spec)
-        if run is None:
-            raise typer.Exit(code)
-        if format is Format.json:
-            from .report import jsonout
-
-            sys.stdout.write(jsonout.render(run, strict))
-        elif format is Format.markdown:
-            from .report import markdown
-
-            sys.stdout.write(markdown.render(run, strict=strict))
-        else:
-            from .report import terminal
-
-            terminal.render(run, strict=strict)
-        raise typer.Exit(_code(run, strict))
+        fmt = format or (Format.github if os.environ.get("GITHUB_ACTIONS") == "true"
+                         else Format.text)
+        outcomes = [_outcome(p, strict) for p in specs]
+        _render_check(outcomes, fmt, strict)
+        code = max(o.code for o in outcomes)
+        if exit_zero and code == EXIT_FAIL:
+            code = EXIT_PASS
+        raise typer.Exit(code)
 
     _guard(go)
 
@@ -111,6 +176,8 @@ def report(
     template: Optional[Path] = typer.Option(None, "--template",
                                             help="A jinja2 template of your own (sandboxed)."),
     strict: bool = typer.Option(False, "--strict", help="Fail on model-validity warnings too."),
+    plots: bool = typer.Option(True, "--plots/--no-plots",
+                               help="With -o: draw the figures into <report>_files/ next to it."),
 ):
     """Write the markdown design report of SPEC; the exit code is that of `check`."""
 
@@ -123,22 +190,222 @@ def report(
             raise typer.Exit(code)
         from .report import markdown
 
+        assets = None
+        if output is not None and plots:
+            assets = Path(output).parent / f"{Path(output).stem}_files"
+            note = ""
+        else:
+            note = ("Figures are drawn only when the report is written to a file "
+                    "(`cvtsize report SPEC -o report.md`).")
+        staged = _draw_plots(run, assets) if assets is not None else None
         try:
-            text = markdown.render(run, template=str(template) if template else None,
-                                   strict=strict)
-        except Exception as exc:  # a user's template error is a usage error
-            if template is None:
-                raise
-            line = getattr(exc, "lineno", 0) or 0
-            typer.echo(f"{template}:{line}: template: {type(exc).__name__}: {exc}", err=True)
+            links = ({k: [(t, f"{assets.name}/{n}") for t, n in v] for k, v in staged[1].items()}
+                     if staged else {})
+            try:
+                text = markdown.render(run, template=str(template) if template else None,
+                                       strict=strict, plots=links, plots_note=note)
+            except Exception as exc:  # a user's template error is a usage error
+                if template is None:
+                    raise
+                line = getattr(exc, "lineno", 0) or 0
+                typer.echo(f"{template}:{line}: template: {type(exc).__name__}: {exc}", err=True)
+                raise typer.Exit(EXIT_SPEC)
+            if output is None:
+                sys.stdout.write(text)
+            else:
+                if staged:
+                    _replace_dir(staged[0], assets)
+                    staged = None
+                _write_atomic(output, text)
+        finally:
+            if staged:
+                import shutil
+
+                shutil.rmtree(staged[0], ignore_errors=True)
+        raise typer.Exit(_code(run, strict))
+
+    _guard(go)
+
+
+class DiffFormat(str, Enum):
+    text = "text"
+    markdown = "markdown"
+
+
+def _git_show(ref: str, path: Path) -> bytes:
+    """The bytes of ``path`` at git revision ``ref`` (exit 2 with the reason if unavailable)."""
+    import subprocess
+
+    path = Path(path).resolve()
+    try:
+        proc = subprocess.run(["git", "show", f"{ref}:./{path.name}"], cwd=path.parent,
+                              capture_output=True, check=False)
+    except FileNotFoundError:
+        typer.echo(f"{path}:0: --base: git is not installed", err=True)
+        raise typer.Exit(EXIT_SPEC)
+    if proc.returncode != 0:
+        msg = proc.stderr.decode("utf-8", "replace").strip().splitlines()
+        typer.echo(f"{path}:0: --base {ref}: {msg[-1] if msg else 'git show failed'}", err=True)
+        raise typer.Exit(EXIT_SPEC)
+    return proc.stdout
+
+
+@app.command()
+def diff(
+    old: Path = typer.Argument(..., help="The spec before the change (or the only spec, with --base)."),
+    new: Optional[Path] = typer.Argument(None, help="The spec after the change."),
+    base: Optional[str] = typer.Option(None, "--base",
+                                       help="Take OLD from this git revision of the same file."),
+    format: DiffFormat = typer.Option(DiffFormat.text, "--format", "-f",
+                                      help="text, or markdown for a pull-request comment."),
+    exit_code: bool = typer.Option(False, "--exit-code", help="Exit 1 when anything changed."),
+):
+    """What a change did to the design: inputs changed, results moved, checks flipped."""
+
+    def go():
+        from .diff import design_diff, render_markdown, render_text
+        from .pipeline import run
+        from .spec import SpecErrors, load_spec
+
+        if base is not None:
+            if new is not None:
+                typer.echo("usage: give either OLD NEW or --base REF SPEC", err=True)
+                raise typer.Exit(EXIT_SPEC)
+            pairs = [(f"{base}:{old}", _git_show(base, old)), (str(old), None)]
+        else:
+            if new is None:
+                typer.echo("usage: cvtsize diff OLD NEW (or --base REF SPEC)", err=True)
+                raise typer.Exit(EXIT_SPEC)
+            pairs = [(str(old), None), (str(new), None)]
+        loaded, bad = [], False
+        for label, raw in pairs:
+            try:
+                loaded.append(load_spec(label if raw is not None else Path(label), raw))
+            except SpecErrors as exc:
+                for e in exc.errors:
+                    typer.echo(str(e), err=True)
+                bad = True
+        if bad:
             raise typer.Exit(EXIT_SPEC)
+        (la, lb) = loaded
+        d = design_diff(la.path, la.data, run(la), lb.path, lb.data, run(lb))
+        if d.empty:
+            typer.echo(f"cvtsize diff: no changes ({la.path} → {lb.path})", err=True)
+        elif format is DiffFormat.markdown:
+            sys.stdout.write(render_markdown(d))
+        else:
+            from .report.terminal import make_console
+
+            render_text(d, make_console())
+        raise typer.Exit(EXIT_FAIL if (exit_code and not d.empty) else EXIT_PASS)
+
+    _guard(go)
+
+
+@app.command()
+def schema(
+    output: Optional[Path] = typer.Option(None, "--output", "-o",
+                                          help="File to write (default: stdout)."),
+):
+    """Print the spec's JSON Schema (draft-07, as yaml-language-server reads it)."""
+
+    def go():
+        import json
+
+        from .spec.schema import json_schema
+
+        text = json.dumps(json_schema(), indent=2, ensure_ascii=False) + "\n"
         if output is None:
             sys.stdout.write(text)
         else:
             _write_atomic(output, text)
-        raise typer.Exit(_code(run, strict))
 
     _guard(go)
+
+
+class Layout(str, Enum):
+    pto = "pto"
+    scvt = "scvt"
+
+
+SCHEMA_FILE = "cvtsize.schema.json"
+
+
+@app.command()
+def init(
+    path: Path = typer.Argument(Path("cvtsize.yaml"), help="Spec file to create."),
+    layout: Layout = typer.Option(Layout.pto, "--layout", help="pto or scvt."),
+):
+    """Write a commented starter spec that passes `cvtsize check` (never overwrites)."""
+
+    def go():
+        from importlib import resources
+
+        starter = resources.files("cvtsize").joinpath(f"starters/{layout.value}.yaml")
+        if not starter.is_file():
+            typer.echo(f"{path}:0: --layout: layout '{layout.value}' has no starter spec in "
+                       f"this version of cvtsize", err=True)
+            raise typer.Exit(EXIT_SPEC)
+        if path.exists():
+            typer.echo(f"{path}:0: init: file exists; not overwritten", err=True)
+            raise typer.Exit(EXIT_SPEC)
+        text = (starter.read_text("utf-8").replace("{schema}", SCHEMA_FILE)
+                .replace("{name}", str(path)))
+        _write_new(path, text)
+        typer.echo(f"wrote {path}")
+        schema_path = path.parent / SCHEMA_FILE
+        if not schema_path.exists():
+            import json
+
+            from .spec.schema import json_schema
+
+            _write_atomic(schema_path, json.dumps(json_schema(), indent=2, ensure_ascii=False)
+                          + "\n")
+            typer.echo(f"wrote {schema_path} (editor completion; `cvtsize schema` regenerates it)")
+
+    _guard(go)
+
+
+def _write_new(path: Path, text: str) -> None:
+    """Create ``path`` exclusively: an existing file (even one created meanwhile) is kept."""
+    path.parent.mkdir(parents=True, exist_ok=True)
+    try:
+        with open(path, "x", encoding="utf-8", newline="\n") as fh:
+            fh.write(text)
+    except FileExistsError:
+        typer.echo(f"{path}:0: init: file exists; not overwritten", err=True)
+        raise typer.Exit(EXIT_SPEC) from None
+
+
+def _draw_plots(run, assets: Path):
+    """Draw into a temporary folder beside ``assets``; (folder, links).  Nothing final yet."""
+    from .report.plots import write_plots
+
+    assets.parent.mkdir(parents=True, exist_ok=True)
+    tmp = Path(tempfile.mkdtemp(prefix=f".{assets.name}.", dir=assets.parent))
+    try:
+        return tmp, write_plots(run, tmp)
+    except BaseException:
+        import shutil
+
+        shutil.rmtree(tmp, ignore_errors=True)
+        raise
+
+
+def _umask() -> int:
+    mask = os.umask(0)
+    os.umask(mask)
+    return mask
+
+
+def _replace_dir(tmp: Path, final: Path) -> None:
+    import shutil
+
+    os.chmod(tmp, 0o777 & ~_umask())   # mkdtemp made it private
+
+    if final.exists():
+        shutil.rmtree(final)
+    os.replace(tmp, final)
 
 
 def _write_atomic(path: Path, text: str) -> None:
@@ -149,6 +416,7 @@ def _write_atomic(path: Path, text: str) -> None:
     try:
         with os.fdopen(fd, "w", encoding="utf-8", newline="\n") as fh:
             fh.write(text)
+        os.chmod(tmp, 0o666 & ~_umask())   # mkstemp made it private; a report is not
         os.replace(tmp, path)
     except BaseException:
         Path(tmp).unlink(missing_ok=True)

@@ -9,6 +9,7 @@ Objects
 Check        id, stage, severity, passed, value, limit, unit, message, spec_path
 StageOutput  name, title, result (a dataclass), checks
 RunResult    the spec's identity and every StageOutput, in order
+Outcome      one spec of a command line: run or spec errors, and its exit code
 quantity(unit, doc)  dataclass field metadata: SI value shown in ``unit``
 run(loaded)  → RunResult
 
@@ -45,6 +46,7 @@ class Check:
     unit: str
     message: str
     spec_path: str = ""   # the spec input this check depends on most
+    spec_line: int = 0    # its line in the spec file (filled in by run())
 
 
 def make_check(id, stage, *, passed, value, limit, unit, message, severity="error", spec_path=""):
@@ -71,6 +73,7 @@ class RunResult:
     spec_sha256: str
     stages: list[StageOutput]
     version: str = __version__
+    provenance: list = field(default_factory=list)   # spec.provenance.Provenance items
 
     @property
     def checks(self) -> list[Check]:
@@ -87,6 +90,16 @@ class RunResult:
         return next(s for s in self.stages if s.name == name)
 
 
+@dataclass
+class Outcome:
+    """One spec of a command line: its run (None if it could not be read) and exit code."""
+
+    path: str
+    run: RunResult | None
+    errors: list = field(default_factory=list)   # SpecError items (file:line: path: message)
+    code: int = 0
+
+
 def stages():
     """The ordered stage modules.  Later issues append hydraulics, control, series."""
     from .stages import clamping, geometry, hydraulics, kinematics
@@ -96,8 +109,16 @@ def stages():
 
 def run(loaded) -> RunResult:
     """Run every stage in order on a LoadedSpec."""
+    from dataclasses import replace
+
+    from .spec.provenance import provenance
+
     previous: dict[str, StageOutput] = {}
     for mod in stages():
         if getattr(mod, "applies", None) is None or mod.applies(loaded.spec):
-            previous[mod.NAME] = mod.run(loaded, previous)
-    return RunResult(loaded.path, loaded.spec.name, loaded.sha256, list(previous.values()))
+            out = mod.run(loaded, previous)
+            out.checks = [replace(c, spec_line=loaded.line(c.spec_path) if c.spec_path else 1)
+                          for c in out.checks]
+            previous[mod.NAME] = out
+    return RunResult(loaded.path, loaded.spec.name, loaded.sha256, list(previous.values()),
+                     provenance=provenance(loaded, loaded.text))

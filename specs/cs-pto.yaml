@@ -1,3 +1,4 @@
+# yaml-language-server: $schema=cvtsize.schema.json
 # cvtsize reference spec: the truck constant-speed power take-off (CS-PTO) of
 # chapter 2 of Aladağlı (2015), "Advanced CVT Modeling and Control".
 # Values marked ASSUMPTION are not given by the thesis; see

@@ -64,7 +64,7 @@ def test_coverage_shortfall_exits_1(runner, variant):
 BAD = [
     # (description, replacements, expected dotted path, message fragment, expected line)
     ("unknown key", ("    idle: 550 rpm", "    idle: 550 rpm\n    idel: 560 rpm"),
-     "engine.speeds.idel", "unknown key 'idel' (did you mean 'idle'?)", 14),
+     "engine.speeds.idel", "unknown key 'idel' (did you mean 'idle'?)", 15),
     ("wrong type", ("traction_coefficient: 0.09", "traction_coefficient: [0.09]"),
      "variator.traction_coefficient", "expected a number", None),
     ("wrong dimension", ("max_pressure: 60 bar", "max_pressure: 60 rpm"),
@@ -74,7 +74,7 @@ BAD = [
     ("non-positive", ("traction_coefficient: 0.09", "traction_coefficient: 0"),
      "variator.traction_coefficient", "must be greater than 0", None),
     ("idle above over-speed", ("idle: 550 rpm", "idle: 2600 rpm"),
-     "engine.speeds.idle", "must be below", 13),
+     "engine.speeds.idle", "must be below", 14),
     ("UD above OD", ("radius_min: 27.7 mm", "radius_min: 70 mm"),
      "variator.radius_min", "must be below radius_max", None),
     ("radii no belt allows", ("radius_max: 67.6 mm", "radius_max: 67.6 mm\n  belt_length: 900 mm"),
@@ -85,7 +85,7 @@ BAD = [
     ("bad literal", ("kappa_model: fit", "kappa_model: magic"), "clamping.kappa_model",
      "'fit', 'cft' or 'table'", None),
     ("python tag", ("name: CS-PTO (thesis ch. 2)", "name: !!python/object/apply:os.system ['true']"),
-     "name", "tag not allowed", 7),
+     "name", "tag not allowed", 8),
     ("duplicate key", ("  c_s: 0.3 ", "  c_s: 0.3\n  c_s: 0.4 "), "clamping.c_s", "duplicate key", None),
     ("load case without shaft", ("    shaft: secondary", "    # shaft removed"),
      "load_cases[2].torque", "needs 'shaft'", None),
@@ -151,10 +151,15 @@ def test_internal_error_exits_3(runner, monkeypatch):
 def test_json_and_markdown_are_byte_identical(runner, tmp_path):
     outs = [runner.invoke(app, ["check", str(SPEC), "--format", "json"]).stdout for _ in range(2)]
     assert outs[0] == outs[1]
-    a, b = tmp_path / "a.md", tmp_path / "b.md"
+    a, b = tmp_path / "a" / "report.md", tmp_path / "b" / "report.md"
     assert runner.invoke(app, ["report", str(SPEC), "-o", str(a)]).exit_code == 0
     assert runner.invoke(app, ["report", str(SPEC), "-o", str(b)]).exit_code == 0
     assert a.read_bytes() == b.read_bytes()
+    images = sorted(p.name for p in (a.parent / "report_files").iterdir())
+    assert images and images == sorted(p.name for p in (b.parent / "report_files").iterdir())
+    for name in images:   # the figures are byte-stable too (no timestamp in the PNG)
+        assert (a.parent / "report_files" / name).read_bytes() == \
+            (b.parent / "report_files" / name).read_bytes()
 
 
 def test_report_has_every_stage(runner, tmp_path):
@@ -165,7 +170,7 @@ def test_report_has_every_stage(runner, tmp_path):
     for s in ("## Summary", "## Kinematics", "## Variator geometry", "## Clamping",
               "| band", "[rpm]", "sha256"):
         assert s in md
-    assert not [p for p in tmp_path.iterdir() if p.name.startswith(".report.md.")]
+    assert not [p for p in tmp_path.iterdir() if p.name.startswith(".")]
 
 
 def test_bad_spec_leaves_no_report(runner, variant, tmp_path):

@@ -4,15 +4,17 @@ The default template ships inside the package (cvtsize/templates/report.md.j2,
 also reachable as templates/ at the repository top); ``--template`` renders a
 user's own in the same sandbox.  The context holds only read-only views of the
 RunResult: ``run``, ``stages`` (title, tables, checks), ``checks``,
-``summary``, ``strict``, and the ``table`` filter that turns a Table into
-markdown.
+``summary``, ``strict``, ``provenance`` (defaults and assumptions table),
+``plots_note`` and the ``table`` filter that turns a Table into markdown.  Each
+stage has ``plots``: (title, relative image path) pairs, empty when the report
+goes to stdout or plots are switched off.
 """
 from __future__ import annotations
 
 from importlib import resources
 from pathlib import Path
 
-from .tables import Table, checks_table, stage_tables
+from .tables import Table, checks_table, provenance_table, stage_tables
 
 
 def md_table(t: Table) -> str:
@@ -30,8 +32,12 @@ def default_template() -> str:
     return resources.files("cvtsize").joinpath("templates/report.md.j2").read_text("utf-8")
 
 
-def render(run, template: str | None = None, strict: bool = False) -> str:
-    """Render the report; ``template`` is a path to a user template (or None)."""
+def render(run, template: str | None = None, strict: bool = False,
+           plots: dict | None = None, plots_note: str = "") -> str:
+    """Render the report; ``template`` is a path to a user template (or None).
+
+    ``plots``: stage name → [(title, image path relative to the report)].
+    """
     from jinja2 import StrictUndefined
     from jinja2.sandbox import SandboxedEnvironment
 
@@ -42,11 +48,12 @@ def render(run, template: str | None = None, strict: bool = False) -> str:
     tpl = env.from_string(source)
     failed = run.failed(strict)
     warnings = [c for c in run.checks if not c.passed and c.severity == "warning"]
-    stages = [{"name": s.name, "title": s.title, "tables": stage_tables(s), "checks": s.checks}
-              for s in run.stages]
+    plots = plots or {}
+    stages = [{"name": s.name, "title": s.title, "tables": stage_tables(s), "checks": s.checks,
+               "plots": plots.get(s.name, [])} for s in run.stages]
     summary = {
         "passed": not failed, "n_checks": len(run.checks), "n_failed": len(failed),
         "n_warnings": len(warnings), "failed": failed, "warnings": warnings,
     }
     return tpl.render(run=run, stages=stages, checks=checks_table(run), summary=summary,
-                      strict=strict)
+                      strict=strict, provenance=provenance_table(run), plots_note=plots_note)

@@ -222,3 +222,30 @@ def checks_table(run) -> Table:
         hl.append(not c.passed and c.severity == "error")
     return Table("Checks", ["status", "check", "value", "limit", "unit", "message"], rows,
                  highlight=hl)
+
+
+def summary_table(outcomes, strict: bool = False) -> Table:
+    """One row per spec of a many-spec run: verdict, counts and exit code."""
+    rows, hl = [], []
+    for o in outcomes:
+        if o.run is None:
+            verdict = "SPEC ERROR" if o.code == 2 else "INTERNAL ERROR"
+            rows.append([str(o.path), verdict, "–", "–", "–", str(len(o.errors)), str(o.code)])
+        else:
+            r = o.run
+            warns = sum(1 for c in r.checks if not c.passed and c.severity == "warning")
+            failed = r.failed(strict)
+            rows.append([str(o.path), "FAILED" if failed else "PASSED", str(len(r.checks)),
+                         str(len(failed)), str(warns), "0", str(o.code)])
+        hl.append(o.code != 0)
+    return Table("Summary", ["spec", "verdict", "checks", "failed", "warnings", "spec errors",
+                             "exit code"], rows, highlight=hl)
+
+
+def provenance_table(run) -> Table:
+    """Every default the run filled in and every value the spec marks as an ASSUMPTION."""
+    rows = [[p.kind, p.path, str(p.line) if p.line else "–", p.value, p.note]
+            for p in run.provenance]
+    return Table("Defaults and assumptions", ["kind", "spec path", "line", "value", "note"], rows,
+                 note="`default`: not in the spec, filled in by cvtsize. `assumption`: in the "
+                      "spec, marked `# ASSUMPTION` by its author (not from the source).")

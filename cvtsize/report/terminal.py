@@ -26,14 +26,22 @@ def _rich_table(t):
     return rt
 
 
-def render(run, console=None, strict: bool = False) -> None:
-    from rich.console import Console
-
+def make_console():
+    """A rich Console: NO_COLOR (https://no-color.org) honoured, wide when not a terminal."""
+    import os
     import sys
 
+    from rich.console import Console
+
     # piped / CI output gets room for the wide clamping tables; a terminal keeps its width
-    console = console or Console(width=None if sys.stdout.isatty() else 200)
+    return Console(width=None if sys.stdout.isatty() else 200,
+                   no_color=bool(os.environ.get("NO_COLOR")) or None)
+
+
+def render(run, console=None, strict: bool = False) -> None:
     from rich.markup import escape
+
+    console = console or make_console()
 
     console.print(f"[bold]cvtsize {run.version}[/bold] — {escape(run.spec_name or run.spec_path)} "
                   f"({escape(run.spec_path)})")

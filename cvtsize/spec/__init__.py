@@ -31,6 +31,8 @@ class LoadedSpec:
     spec: Spec
     lines: LineMap
     sha256: str
+    text: str = ""     # the file as read (for the ASSUMPTION comments and `diff`)
+    data: dict | None = None   # the YAML as written, before validation
 
     def line(self, dotted_or_tuple) -> int:
         if isinstance(dotted_or_tuple, str):
@@ -122,12 +124,12 @@ def validate_data(data: dict, lines: LineMap, file: str) -> Spec:
     return spec
 
 
-def load_spec(path: str | Path) -> LoadedSpec:
-    """Load, validate and check a spec file.  Never writes to it."""
-    data, lines, raw = load_yaml(path)
+def load_spec(path: str | Path, raw: bytes | None = None) -> LoadedSpec:
+    """Load, validate and check a spec file (or ``raw`` bytes named ``path``).  Never writes."""
+    data, lines, raw = load_yaml(path, raw)
     spec = validate_data(data, lines, str(path))
     digest = hashlib.sha256(raw).hexdigest()
-    return LoadedSpec(str(path), spec, lines, digest)
+    return LoadedSpec(str(path), spec, lines, digest, raw.decode("utf-8"), data)
 
 
 # ---------------------------------------------------------------------------

@@ -77,11 +77,15 @@ def _dotted(path) -> str:
     return out or "<document>"
 
 
-def load_yaml(path: str | Path):
-    """Read ``path`` once, safely; return (data, LineMap, raw bytes).  Raises SpecErrors."""
+def load_yaml(path: str | Path, raw: bytes | None = None):
+    """Read ``path`` once, safely; return (data, LineMap, raw bytes).  Raises SpecErrors.
+
+    ``raw``: the file's bytes when they do not come from disk (e.g. ``git show``);
+    ``path`` then only names it in messages.
+    """
     file = str(path)
     try:
-        raw = Path(path).read_bytes()
+        raw = Path(path).read_bytes() if raw is None else raw
         text = raw.decode("utf-8")
     except FileNotFoundError:
         raise SpecErrors([SpecError(file, 0, "<document>", "file not found")]) from None

@@ -59,9 +59,14 @@ def Q(kind: str, description: str, *, gt=None, ge=None, lt=None, le=None):
                        if b is not None)
     desc = (f"{description} [{pretty(default_unit)}; a bare number is read in {default_unit}]"
             + (f" ({limits})" if limits else ""))
+    number = {"type": "number"}   # a bare number is in the default unit: its range applies
+    for key, b in (("exclusiveMinimum", gt), ("minimum", ge), ("exclusiveMaximum", lt),
+                   ("maximum", le)):
+        if b is not None:
+            number[key] = float(f"{b / f:.12g}")
     schema = {
         "anyOf": [
-            {"type": "number"},
+            number,
             {"type": "string", "pattern": r"^\s*[-+]?(\d+\.?\d*|\.\d+)([eE][-+]?\d+)?\s*\S.*$"},
         ],
         "description": desc,

@@ -1,0 +1,329 @@
+"""cvtsize in CI and review (issue 6): formats, many specs, diff, schema, init, report."""
+from __future__ import annotations
+
+import json
+import subprocess
+import xml.etree.ElementTree as ET
+from dataclasses import replace
+from pathlib import Path
+
+import pytest
+import yaml
+
+from cvtsize.cli import app
+
+from conftest import ROOT, SPEC
+
+BUNDLED = sorted((ROOT / "specs").glob("*.yaml"))
+
+
+@pytest.fixture
+def one_failure(variant):
+    """The reference spec with a variator rated below the 30 kW load: exactly one check fails."""
+    return variant("rated_power: 40 kW", "rated_power: 25 kW", name="one-failure.yaml")
+
+
+def _line_of(path: Path, text: str) -> int:
+    return next(i for i, ln in enumerate(path.read_text().splitlines(), 1) if text in ln)
+
+
+# --- junit -------------------------------------------------------------------------------
+def test_junit_parses_and_counts_match(runner, one_failure):
+    r = runner.invoke(app, ["check", str(one_failure), "--format", "junit"])
+    assert r.exit_code == 1
+    root = ET.fromstring(r.stdout)
+    doc = json.loads(runner.invoke(app, ["check", str(one_failure), "-f", "json"]).stdout)
+    cases = root.findall(".//testcase")
+    assert len(cases) == len(doc["checks"]) == int(root.get("tests"))
+    failures = root.findall(".//failure")
+    assert len(failures) == 1 == int(root.get("failures"))
+    f = failures[0]
+    assert "value 30 kW" in f.get("message") and "limit 25 kW" in f.get("message")
+    # grouped by stage: a suite per stage, each counting its own cases and failures
+    suites = root.findall("testsuite")
+    assert [s.get("name").split("::")[1] for s in suites] == \
+        ["kinematics", "geometry", "clamping", "hydraulics"]
+    for s in suites:
+        assert int(s.get("tests")) == len(s.findall("testcase"))
+        assert int(s.get("failures")) == len(s.findall(".//failure"))
+
+
+def test_junit_reports_a_bad_spec_as_an_error(runner, variant):
+    bad = variant("c_s: 0.3 ", "c_s: oops ", name="bad.yaml")
+    r = runner.invoke(app, ["check", str(bad), str(SPEC), "-f", "junit"])
+    assert r.exit_code == 2
+    root = ET.fromstring(r.stdout)
+    assert root.get("errors") == "1"
+    err = root.find(".//error")
+    assert "clamping.c_s" in err.text and err.get("type") == "SpecError"
+    assert any(s.get("name") == f"{SPEC}::clamping" for s in root.findall("testsuite"))
+
+
+# --- github ------------------------------------------------------------------------------
+def test_github_annotates_the_failed_check_at_its_input_line(runner, one_failure):
+    r = runner.invoke(app, ["check", str(one_failure), "--format", "github"])
+    assert r.exit_code == 1
+    errors = [ln for ln in r.stdout.splitlines() if ln.startswith("::error ")]
+    assert len(errors) == 1
+    line = _line_of(one_failure, "rated_power: 25 kW")
+    assert errors[0].startswith(f"::error file={one_failure},line={line},"
+                                "title=cvtsize clamping.rated_power::")
+    warnings = [ln for ln in r.stdout.splitlines() if ln.startswith("::warning ")]
+    assert warnings and all("kappa_range" in w for w in warnings)
+
+
+def test_github_escapes_properties_and_messages(reference_run):
+    from cvtsize.pipeline import Outcome
+    from cvtsize.report.ci import github
+
+    c = replace(reference_run.checks[0], passed=False, id="a:b,c",
+                message="50 % of 2: a, b\nnext line\r")
+    run = replace(reference_run, stages=[replace(reference_run.stages[0], checks=[c])])
+    out = github([Outcome("dir,x/spec:1.yaml", run, [], 1)])
+    line = out.splitlines()[0]
+    assert line.startswith("::error file=dir%2Cx/spec%3A1.yaml,line=")
+    assert "title=cvtsize a%3Ab%2Cc::" in line
+    message = line.split("::", 2)[2]
+    assert message.endswith("50 %25 of 2: a, b%0Anext line%0D")   # data: %, CR, LF only
+    assert "\n" not in line and "\r" not in line
+
+
+def test_github_spec_errors_at_their_own_line(runner, variant):
+    bad = variant("    idle: 550 rpm", "    idle: 550 rpm\n    idel: 560 rpm")
+    r = runner.invoke(app, ["check", str(bad), "-f", "github"])
+    assert r.exit_code == 2
+    line = _line_of(bad, "idel:")
+    assert f"::error file={bad},line={line},title=cvtsize spec error%3A engine.speeds.idel::" \
+        in r.stdout
+
+
+def test_github_is_chosen_when_github_actions_is_set(runner, one_failure, monkeypatch):
+    monkeypatch.setenv("GITHUB_ACTIONS", "true")
+    r = runner.invoke(app, ["check", str(one_failure)])
+    assert r.exit_code == 1 and r.stdout.startswith("::")
+    r = runner.invoke(app, ["check", str(one_failure), "-f", "json"])   # an explicit choice wins
+    assert json.loads(r.stdout)["passed"] is False
+
+
+# --- markdown, exit-zero, NO_COLOR -------------------------------------------------------
+def test_markdown_has_the_summary(runner, one_failure):
+    r = runner.invoke(app, ["check", str(one_failure), "-f", "markdown"])
+    assert r.exit_code == 1
+    assert "## Summary" in r.stdout and "**FAILED** — 1 of 28 checks failed" in r.stdout
+    assert "`clamping.rated_power`" in r.stdout
+
+
+def test_exit_zero_reports_but_passes(runner, one_failure, variant):
+    r = runner.invoke(app, ["check", str(one_failure), "--exit-zero"])
+    assert r.exit_code == 0 and "FAILED" in r.stdout
+    bad = variant("c_s: 0.3 ", "c_s: oops ", name="bad.yaml")
+    assert runner.invoke(app, ["check", str(bad), "--exit-zero"]).exit_code == 2
+
+
+def _colours(text: str) -> set[str]:
+    """Foreground/background colour parameters of the ANSI SGR sequences in ``text``."""
+    import re
+
+    out = set()
+    for params in re.findall(r"\x1b\[([0-9;]*)m", text):
+        out |= {p for p in params.split(";") if p.isdigit() and (30 <= int(p) <= 49 or
+                                                              90 <= int(p) <= 107)}
+    return out
+
+
+def test_no_color_is_honoured(runner, monkeypatch):
+    monkeypatch.setenv("FORCE_COLOR", "1")   # as a CI log that renders colour would
+    monkeypatch.delenv("NO_COLOR", raising=False)
+    assert _colours(runner.invoke(app, ["check", str(SPEC)]).stdout)   # warnings in yellow
+    monkeypatch.setenv("NO_COLOR", "1")   # https://no-color.org: no colour (bold may stay)
+    assert not _colours(runner.invoke(app, ["check", str(SPEC)]).stdout)
+
+
+# --- many specs --------------------------------------------------------------------------
+def test_many_specs_one_bad_the_others_still_checked(runner, variant, one_failure):
+    bad = variant("c_s: 0.3 ", "c_s: oops ", name="bad.yaml")
+    r = runner.invoke(app, ["check", str(SPEC), str(bad), str(one_failure)])
+    assert r.exit_code == 2   # the worst code
+    assert "clamping.c_s" in r.stderr
+    summary = r.stdout[r.stdout.index("Summary"):]
+    for name, verdict in ((SPEC.name, "PASSED"), ("bad.yaml", "SPEC ERROR"),
+                          ("one-failure.yaml", "FAILED")):
+        row = next(ln for ln in summary.splitlines() if name in ln)
+        assert verdict in row
+    doc = json.loads(runner.invoke(app, ["check", str(SPEC), str(bad), "-f", "json"]).stdout)
+    assert [d["exit_code"] for d in doc["runs"]] == [0, 2] and doc["exit_code"] == 2
+    assert doc["runs"][0]["passed"] is True
+
+
+def test_many_specs_worst_failure_is_1(runner, one_failure):
+    assert runner.invoke(app, ["check", str(SPEC), str(one_failure)]).exit_code == 1
+
+
+# --- diff --------------------------------------------------------------------------------
+def test_diff_of_a_spec_with_itself_is_empty(runner):
+    r = runner.invoke(app, ["diff", str(SPEC), str(SPEC)])
+    assert r.exit_code == 0 and r.stdout == ""
+    r = runner.invoke(app, ["diff", str(SPEC), str(SPEC), "-f", "markdown", "--exit-code"])
+    assert r.exit_code == 0 and r.stdout == ""
+
+
+def test_diff_shows_a_changed_idle_speed(runner, variant):
+    new = variant("idle: 550 rpm", "idle: 600 rpm")
+    r = runner.invoke(app, ["diff", str(SPEC), str(new), "-f", "markdown", "--exit-code"])
+    assert r.exit_code == 1
+    md = r.stdout
+    inputs = md[md.index("### Inputs changed"):md.index("### Results moved")]
+    assert "| engine.speeds.idle | 550 rpm | 600 rpm |" in inputs.replace("  ", "")
+    assert inputs.count("\n|") == 3   # header, rule, the one changed input
+    results = md[md.index("### Results moved"):]
+    row = next(ln for ln in results.splitlines()
+               if "kinematics.bands[idle].primary_speed " in ln)
+    cells = [c.strip() for c in row.strip("|").split("|")]
+    # eq. 2.1 through the belt ratio 2.4: 550 → 1320 rpm, 600 → 1440 rpm
+    assert cells[1:4] == ["1320", "1440", "120"] and cells[5] == "rpm"
+    assert "kinematics.coverage_required" in results
+
+
+def test_diff_flips_checks(runner, one_failure):
+    r = runner.invoke(app, ["diff", str(SPEC), str(one_failure), "-f", "markdown"])
+    assert r.exit_code == 0
+    flipped = r.stdout[r.stdout.index("### Checks flipped"):]
+    row = next(ln for ln in flipped.splitlines() if "clamping.rated_power" in ln)
+    assert "| pass" in row and "| FAIL" in row
+
+
+def test_diff_against_a_git_revision(runner, tmp_path, monkeypatch):
+    repo = tmp_path / "repo"
+    repo.mkdir()
+    spec = repo / "spec.yaml"
+    spec.write_text(SPEC.read_text())
+
+    def git(*args):
+        subprocess.run(["git", *args], cwd=repo, check=True, capture_output=True)
+
+    git("init", "-q")
+    git("-c", "user.email=t@t", "-c", "user.name=t", "add", "spec.yaml")
+    git("-c", "user.email=t@t", "-c", "user.name=t", "commit", "-qm", "spec")
+    assert runner.invoke(app, ["diff", "--base", "HEAD", str(spec)]).stdout == ""
+    spec.write_text(SPEC.read_text().replace("idle: 550 rpm", "idle: 600 rpm"))
+    r = runner.invoke(app, ["diff", "--base", "HEAD", str(spec), "-f", "markdown"])
+    assert r.exit_code == 0 and "engine.speeds.idle" in r.stdout and "HEAD:" in r.stdout
+    r = runner.invoke(app, ["diff", "--base", "no-such-ref", str(spec)])
+    assert r.exit_code == 2 and "--base no-such-ref" in r.stderr
+
+
+# --- schema ------------------------------------------------------------------------------
+def _schema(runner):
+    r = runner.invoke(app, ["schema"])
+    assert r.exit_code == 0
+    return json.loads(r.stdout)
+
+
+def test_schema_validates_the_bundled_specs(runner):
+    import jsonschema
+
+    schema = _schema(runner)
+    # yaml-language-server validates with draft-07 (redhat-developer/yaml-language-server#856)
+    assert schema["$schema"] == "http://json-schema.org/draft-07/schema#"
+    jsonschema.Draft7Validator.check_schema(schema)
+    validator = jsonschema.Draft7Validator(schema)
+    assert BUNDLED
+    for spec in BUNDLED:
+        errors = [e.message for e in validator.iter_errors(yaml.safe_load(spec.read_text()))]
+        assert not errors, (spec.name, errors)
+        first = spec.read_text().splitlines()[0]
+        assert first == "# yaml-language-server: $schema=cvtsize.schema.json", spec.name
+    committed = json.loads((ROOT / "specs" / "cvtsize.schema.json").read_text())
+    assert committed == schema, "specs/cvtsize.schema.json is stale: run `cvtsize schema -o` it"
+
+
+def test_schema_carries_units_ranges_and_rejects_bad_values(runner):
+    import jsonschema
+
+    schema = _schema(runner)
+    variator = schema["definitions"]["VariatorSpec"]["properties"]
+    mu = variator["traction_coefficient"]
+    assert mu["x-unit"] == "-" and "description" in mu
+    assert mu["anyOf"][0]["exclusiveMinimum"] == 0
+    assert variator["half_sheave_angle"]["x-unit"] == "deg"
+    data = yaml.safe_load(SPEC.read_text())
+    data["variator"]["traction_coefficient"] = -0.1
+    data["engine"]["speeds"]["idel"] = 500
+    messages = [e.message for e in jsonschema.Draft7Validator(schema).iter_errors(data)]
+    assert any("idel" in m for m in messages) and len(messages) == 2
+    # descriptions survive the draft-07 rewrite of $ref (siblings of $ref are ignored there)
+    hydraulics = schema["properties"]["hydraulics"]
+    assert "$ref" not in hydraulics or len(hydraulics) == 1
+
+
+# --- init --------------------------------------------------------------------------------
+def test_init_writes_a_spec_that_passes_and_never_overwrites(runner, tmp_path):
+    target = tmp_path / "new" / "pto.yaml"
+    r = runner.invoke(app, ["init", str(target)])
+    assert r.exit_code == 0, r.output
+    text = target.read_text()
+    assert text.startswith("# yaml-language-server: $schema=cvtsize.schema.json")
+    assert (tmp_path / "new" / "cvtsize.schema.json").is_file()
+    assert sum(1 for ln in text.splitlines() if "#" in ln) > 20   # a commented starter
+    assert runner.invoke(app, ["check", str(target)]).exit_code == 0
+    target.write_text(text + "# my edit\n")
+    r = runner.invoke(app, ["init", str(target)])
+    assert r.exit_code == 2 and "not overwritten" in r.stderr
+    assert target.read_text().endswith("# my edit\n")
+
+
+# --- report ------------------------------------------------------------------------------
+def test_report_is_reviewable(runner, tmp_path):
+    out = tmp_path / "review" / "design.md"
+    r = runner.invoke(app, ["report", str(SPEC), "-o", str(out)])
+    assert r.exit_code == 0, r.output
+    md = out.read_text()
+    for section in ("## Summary", "## Model-validity warnings", "## Checks",
+                    "## Defaults and assumptions"):
+        assert section in md
+    import re
+
+    images = re.findall(r"!\[[^\]]*\]\(([^)]+)\)", md)
+    assert images and all(not Path(p).is_absolute() for p in images)
+    for p in images:
+        assert (out.parent / p).is_file(), p
+    # an ASSUMPTION from the spec with its line, and a default cvtsize filled in
+    line = _line_of(SPEC, "half_sheave_angle: 11 deg")
+    row = next(ln for ln in md.splitlines() if "variator.half_sheave_angle" in ln
+               and "assumption" in ln)
+    assert f"| {line} " in row and "11 deg" in row
+    assert any("| default" in ln and "drive.initial_belt.efficiency" in ln
+               for ln in md.splitlines())
+    import hashlib
+
+    from cvtsize import __version__
+
+    footer = md.rstrip().splitlines()[-1]
+    assert __version__ in footer and hashlib.sha256(SPEC.read_bytes()).hexdigest() in footer
+
+
+def test_report_to_stdout_draws_nothing(runner, tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    r = runner.invoke(app, ["report", str(SPEC)])
+    assert r.exit_code == 0 and "![" not in r.stdout and list(tmp_path.iterdir()) == []
+
+
+# --- integration -------------------------------------------------------------------------
+def test_pre_commit_hooks_run_cvtsize_check():
+    hooks = yaml.safe_load((ROOT / ".pre-commit-hooks.yaml").read_text())
+    ids = {h["id"]: h for h in hooks}
+    assert ids["cvtsize-check"]["entry"] == "cvtsize check"
+    assert ids["cvtsize-check"]["language"] == "python"
+    import re
+
+    assert re.search(ids["cvtsize-check"]["files"], "specs/cs-pto.yaml")
+
+
+def test_readme_documents_every_command():
+    import typer.main
+
+    readme = (ROOT / "README.md").read_text()
+    names = [c.name or c.callback.__name__ for c in typer.main.get_command(app).commands.values()]
+    for name in names:
+        assert f"cvtsize {name}" in readme, name
+    assert "actions/upload-artifact" in readme and "--format github" in readme
