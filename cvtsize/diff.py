@@ -51,6 +51,8 @@ def _label(obj, i: int) -> str:
 
 def _walk(obj, prefix: str, out: dict):
     for f in dataclasses.fields(obj):
+        if f.metadata.get("json") is False:   # figure data
+            continue
         v = getattr(obj, f.name)
         unit = f.metadata.get("unit")
         key = f"{prefix}.{f.name}"

@@ -102,9 +102,9 @@ class Outcome:
 
 def stages():
     """The ordered stage modules.  Later issues append hydraulics, control, series."""
-    from .stages import clamping, geometry, hydraulics, kinematics
+    from .stages import clamping, control, geometry, hydraulics, kinematics
 
-    return [kinematics, geometry, clamping, hydraulics]
+    return [kinematics, geometry, clamping, hydraulics, control]
 
 
 def run(loaded) -> RunResult:

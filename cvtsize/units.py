@@ -58,7 +58,17 @@ KINDS: dict[str, tuple[tuple, str]] = {
     # F = c_f · ω² with ω in rad/s → c_f in N·s² (= kg·m)
     "centrifugal_coefficient": (_D(mass=1, length=1), "N*s^2"),
     "time": (_D(time=1), "s"),
+    # control (issue 4).  Angular frequencies are rad/s inside; "Hz" means cycles/s.
+    "frequency": (_D(time=-1), "Hz"),
+    "level": (_D(), "dB"),                                        # 20 log10 |x|
+    "shift_constant": (_D(mass=-1, length=-1, time=2), "1/(rad*N)"),  # σ_Ide, eq. 2.14
+    "inner_gain": (_D(mass=-1, length=-1, time=2), "1/N"),        # C_h: command per N
+    "speed_gain": (_D(mass=1, length=1, time=-1), "N/(rad/s)"),   # C_v: N per rad/s
+    "force_rate": (_D(mass=1, length=1, time=-3), "N/s"),         # integrating valve gain
 }
+
+# Display units that are cycles, not radians: shown as x / 2π of the SI rad/s value.
+_CYCLES = {"Hz": TWO_PI, "kHz": TWO_PI * 1e3}
 
 # Display / spec unit → (factor to SI, dimension signature, carries an angle)
 # Every entry is checked against pint in tests/test_units.py.
@@ -102,13 +112,25 @@ _FAST: dict[str, tuple[float, tuple, bool]] = {
     "N*s^2": (1.0, _D(mass=1, length=1), False),
     "s": (1.0, _D(time=1), False),
     "ms": (1e-3, _D(time=1), False),
+    "dB": (1.0, _D(), False),            # a level: the dB number itself (not in pint's sense)
+    "1/(rad*N)": (1.0, _D(mass=-1, length=-1, time=2), True),
+    "1/N": (1.0, _D(mass=-1, length=-1, time=2), False),
+    "N/(rad/s)": (1.0, _D(mass=1, length=1, time=-1), True),
+    "N/rpm": (60.0 / TWO_PI, _D(mass=1, length=1, time=-1), True),
+    "N/s": (1.0, _D(mass=1, length=1, time=-3), False),
+    "rad/s/N": (1.0, _D(mass=-1, length=-1, time=1), True),
+    "rad/s^2/N": (1.0, _D(mass=-1, length=-1), True),
+    "rad/s^2/(N*m)": (1.0, _D(mass=-1, length=-2), True),
 }
+_NOT_PINT = {"dB": "a level is kept as its dB number; pint's dB is logarithmic"}
 
 # JSON key suffix for display units that are not plain SI
 _SUFFIX = {
     "rpm": "rpm", "rpm/s": "rpm_s", "deg": "deg", "mm": "mm", "cm^2": "cm2",
     "bar": "bar", "kW": "kw", "kN": "kn", "L/min": "l_min", "mm/s": "mm_s",
     "N/mm": "n_mm", "%": "pct", "cm^3": "cm3", "ms": "ms",
+    "Hz": "hz", "dB": "db", "deg/s": "deg_s", "1/(rad*N)": "per_rad_n", "1/N": "per_n",
+    "N/(rad/s)": "n_per_rad_s", "N/rpm": "n_per_rpm", "N/s": "n_s",
 }
 
 _NUM_RE = re.compile(r"^\s*([-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?)\s*(.*?)\s*$")
@@ -195,7 +217,10 @@ def parse_quantity(value, kind: str) -> float:
         raise UnitError(f"unit {unit!r} is not an angle (use 'deg' or 'rad')")
     if kind == "dimensionless" and has_angle:
         raise UnitError(f"unit {unit!r} is an angle; this value is a plain number")
-    if kind in ("angular_speed", "angular_acceleration") and not has_angle:
+    if (unit.strip() == "dB") != (kind == "level"):
+        raise UnitError(f"a {kind.replace('_', ' ')} is not a level in dB" if kind != "level"
+                        else f"a level is given in dB (got {unit!r})")
+    if kind in ("angular_speed", "angular_acceleration", "frequency") and not has_angle:
         # Hz, 1/s, 1/min: cycles per time on a shaft (see module docstring)
         factor *= TWO_PI
     return number * factor
@@ -203,6 +228,8 @@ def parse_quantity(value, kind: str) -> float:
 
 def si_factor(unit: str) -> float:
     """Factor that converts a value in ``unit`` to SI (angle-free speeds as in parse)."""
+    if unit in _CYCLES:
+        return _CYCLES[unit]
     factor, sig, has_angle = unit_info(unit)
     return factor
 

@@ -121,3 +121,31 @@ hydraulics:                    # section 2.3.2; equations.md §6, §9
     flow: 10 L/min
     pressure: 40 bar
     efficiency: 0.98
+
+control:                       # section 2.4, appendix A; equations.md §5–§8
+  sigma_ide:                   # table 2.1 [1/(rad·N)]; goes ≤ 0 below r ≈ 0.474 (reported)
+    kind: piecewise
+    breaks: [0.67, 0.88, 1.02, 1.39]
+    c_m: [7.8e-7, 3.5e-7, 19e-7, 5.5e-7, 19e-7]
+    c_n: [-3.7e-7, -0.83e-7, -14e-7, -0.76e-7, -20e-7]
+  grid:                        # eq. 2.18: the thesis's 5 × 6 points at 3000 rpm, rated load
+    engine_speed: [550 rpm, 900 rpm, 1300 rpm, 1700 rpm, 2500 rpm]
+    engine_acceleration: [-600 rpm/s, -100 rpm/s, -10 rpm/s, 10 rpm/s, 100 rpm/s, 600 rpm/s]
+  valve:                       # G_h: valve command [-] → clamping force [N]
+    - name: nominal            # ASSUMPTION: 100 dB static gain (fig. 2.14's low-frequency
+      gain: 1e5 N              # level), a 5 Hz lag and a 2 ms delay; the text copy gives no
+      poles: [5 Hz]            # curve between (README "Control": fig. 2.14's −600° at
+      delay: 2 ms              # 100 Hz, read as a 15 ms delay, leaves no gain feasible)
+  bounds:                      # eq. 2.33/2.34
+    inner_sensitivity: {max: -30 dB, below: 10 rad/s}   # ASSUMPTION: "ω < 10 Hz" read as
+                               # ω in rad/s: in Hz no P or PI gain meets it with this valve
+                               # (the thesis says its gains meet the bounds at most points)
+    speed_sensitivity: {max: -26 dB, below: 0.1 rad/s}       # ASSUMPTION: idem
+    disturbance_sensitivity: {max: -16 dB, below: 0.1 rad/s} # ASSUMPTION: idem
+  margins:
+    gain: 6 dB                 # ASSUMPTION: textbook minimum (GM ≥ 2)
+    phase: 30 deg              # ASSUMPTION: textbook minimum
+  inner:
+    structure: PI              # no P gain is feasible for either loop (README "Control")
+  outer:
+    structure: PI

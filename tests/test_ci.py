@@ -42,7 +42,7 @@ def test_junit_parses_and_counts_match(runner, one_failure):
     # grouped by stage: a suite per stage, each counting its own cases and failures
     suites = root.findall("testsuite")
     assert [s.get("name").split("::")[1] for s in suites] == \
-        ["kinematics", "geometry", "clamping", "hydraulics"]
+        ["kinematics", "geometry", "clamping", "hydraulics", "control"]
     for s in suites:
         assert int(s.get("tests")) == len(s.findall("testcase"))
         assert int(s.get("failures")) == len(s.findall(".//failure"))
@@ -69,7 +69,11 @@ def test_github_annotates_the_failed_check_at_its_input_line(runner, one_failure
     assert errors[0].startswith(f"::error file={one_failure},line={line},"
                                 "title=cvtsize clamping.rated_power::")
     warnings = [ln for ln in r.stdout.splitlines() if ln.startswith("::warning ")]
-    assert warnings and all("kappa_range" in w for w in warnings)
+    doc = json.loads(runner.invoke(app, ["check", str(one_failure), "-f", "json"]).stdout)
+    expected = [c for c in doc["checks"] if not c["passed"] and c["severity"] == "warning"]
+    assert len(warnings) == len(expected) and any("kappa_range" in w for w in warnings)
+    for c, w in zip(expected, warnings):   # each at the line of the input it depends on most
+        assert w.startswith(f"::warning file={one_failure},line={c['spec_line']},title=cvtsize {c['id']}::")
 
 
 def test_github_escapes_properties_and_messages(reference_run):
@@ -109,7 +113,8 @@ def test_github_is_chosen_when_github_actions_is_set(runner, one_failure, monkey
 def test_markdown_has_the_summary(runner, one_failure):
     r = runner.invoke(app, ["check", str(one_failure), "-f", "markdown"])
     assert r.exit_code == 1
-    assert "## Summary" in r.stdout and "**FAILED** — 1 of 28 checks failed" in r.stdout
+    n = len(json.loads(runner.invoke(app, ["check", str(one_failure), "-f", "json"]).stdout)["checks"])
+    assert "## Summary" in r.stdout and f"**FAILED** — 1 of {n} checks failed" in r.stdout
     assert "`clamping.rated_power`" in r.stdout
 
 

@@ -13,7 +13,7 @@ RPM = 2 * math.pi / 60
 @pytest.mark.parametrize("unit", sorted(units._FAST))
 def test_fast_table_matches_pint(unit):
     """Every shortcut unit has pint's factor, dimension and angle flag (independent route)."""
-    if unit == "-":
+    if unit == "-" or unit in units._NOT_PINT:
         return
     assert units._FAST[unit][0] == pytest.approx(units._pint_unit(unit)[0], rel=1e-12)
     assert units._FAST[unit][1:] == units._pint_unit(unit)[1:]
@@ -56,3 +56,18 @@ def test_hz_on_a_shaft_means_revolutions_per_second():
 def test_wrong_dimension_or_garbage_is_refused(value, kind):
     with pytest.raises(UnitError):
         parse_quantity(value, kind)
+
+
+def test_levels_and_cycle_frequencies():
+    """dB only for levels; Hz is cycles/s for a frequency (10 Hz = 2π·10 rad/s), as for shafts."""
+    assert parse_quantity("-30 dB", "level") == -30
+    assert parse_quantity("10 Hz", "frequency") == pytest.approx(2 * math.pi * 10)
+    assert parse_quantity("10 rad/s", "frequency") == pytest.approx(10)
+    assert units.to_unit(2 * math.pi * 10, "Hz") == pytest.approx(10)
+    with pytest.raises(units.UnitError):
+        parse_quantity("5 dB", "dimensionless")
+    with pytest.raises(units.UnitError):
+        parse_quantity("-30 %", "level")
+    # gain units: N per rpm is not N per rad/s (eq. 2.38's gains carry no unit in the text)
+    assert parse_quantity("80 N/rpm", "speed_gain") == pytest.approx(80 * 60 / (2 * math.pi))
+    assert parse_quantity("80 N*s/rad", "speed_gain") == pytest.approx(80)

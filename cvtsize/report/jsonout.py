@@ -45,6 +45,8 @@ def serialize(obj) -> dict:
     """A result dataclass → dict with unit-suffixed keys."""
     out = {}
     for f in dataclasses.fields(obj):
+        if f.metadata.get("json") is False:   # figure data (frequency responses)
+            continue
         unit = f.metadata.get("unit")
         key = f.name
         if unit and json_suffix(unit):

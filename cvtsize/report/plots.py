@@ -91,7 +91,51 @@ def _hydraulics(res):
     return [Plot("Pump flow against demand", "hydraulics-flow", flows)]
 
 
-_BUILDERS = {"kinematics": _kinematics, "clamping": _clamping, "hydraulics": _hydraulics}
+def _control(res):
+    f = res.freq / (2 * np.pi)
+    bounds = {b["name"]: b for b in res.bounds}
+
+    def sens(fig, which, name, title):
+        axes = fig.subplots(1, 2, sharey=True)
+        data = getattr(res, which)
+        b = bounds[name]
+        for ax, d in zip(axes, ("up", "down")):
+            for p, row in zip(res.points, data):
+                if p.direction != d or not p.valid or not np.all(np.isfinite(row)):
+                    continue
+                ax.semilogx(f, 20 * np.log10(row), lw=0.8, label=f"{p.engine_speed * 60 / (2 * np.pi):.0f} "
+                            f"rpm {p.engine_acceleration * 60 / (2 * np.pi):+.0f} rpm/s")
+            ax.plot([f[0], b["below_hz"]], [b["max_db"]] * 2, "r--", lw=1.5, label=f"bound {b['max_db']:g} dB")
+            ax.set_title(f"{d}-shifting")
+            ax.set_xlabel("frequency [Hz]")
+            ax.set_xlim(f[0], max(b["below_hz"] * 1e3, f[0] * 10))
+        axes[0].set_ylabel(f"{name} [dB]")
+        axes[0].set_ylim(-80, 20)
+        axes[1].legend(fontsize=5, ncol=2, loc="lower right")
+        fig.suptitle(title)
+
+    def inner(fig):
+        ax = fig.add_subplot()
+        b = bounds["|S_h|"]
+        for v, row in zip(res.valves, res.s_h):
+            if np.all(np.isfinite(row)):
+                ax.semilogx(f, 20 * np.log10(row), label=f"valve {v.name}")
+        ax.plot([f[0], b["below_hz"]], [b["max_db"]] * 2, "r--", lw=1.5, label=f"bound {b['max_db']:g} dB")
+        ax.set_xlabel("frequency [Hz]")
+        ax.set_ylabel("|S_h| [dB]")
+        ax.set_ylim(-80, 20)
+        ax.set_title("Pressure-loop sensitivity S_h (eq. 2.35)")
+        ax.legend(fontsize=8)
+
+    return [Plot("|S_h| against frequency with the bound", "control-sh", inner),
+            Plot("|S_v| against frequency for every operating point (cf. fig. 2.19/2.20)",
+                 "control-sv", lambda fig: sens(fig, "s_v", "|S_v|", "Speed-loop sensitivity S_v (eq. 2.36)")),
+            Plot("|S_d| against frequency for every operating point (cf. fig. 2.19/2.20)",
+                 "control-sd", lambda fig: sens(fig, "s_d", "|S_d|", "Disturbance sensitivity S_d = G_d S_v (eq. 2.37)"))]
+
+
+_BUILDERS = {"kinematics": _kinematics, "clamping": _clamping, "hydraulics": _hydraulics,
+             "control": _control}
 
 
 def stage_plots(stage) -> list[Plot]:

@@ -201,6 +201,83 @@ def _hydraulics(res) -> list[Table]:
     return [demand, pump, power]
 
 
+def _gain(k, unit):
+    return "–" if k is None or not np.isfinite(k) else f"{k:.4g} {pretty(unit)}"
+
+
+def _control(res) -> list[Table]:
+    deg = math.pi / 180
+    rpm = 2 * math.pi / 60
+    hz = 2 * math.pi
+    bounds = {b["name"]: b for b in res.bounds}
+    summary_rows = [
+        ["shift model", res.model, ""],
+        ["clamping strategy", res.strategy, ""],
+        ["σ_Ide", res.sigma_source, "1/(rad·N)"],
+        ["κ", res.kappa_model, "-"],
+        ["operating point", f"ω_g = {res.load_speed / rpm:.0f} rpm, τ_s = {res.torque_secondary:.1f} "
+                            f"N·m ({res.load_case})", ""],
+        ["frequency grid", res.frequency_note, ""],
+    ]
+    for name, b in bounds.items():
+        summary_rows.append([f"bound {name}", f"< {b['max_db']:g} dB below {b['below_hz']:.4g} Hz "
+                             f"({b['below_rad_s']:.4g} rad/s)", "dB"])
+    summary_rows.append(["least margins", f"gain {res.gain_margin_required:g} dB, phase "
+                         f"{res.phase_margin_required / deg:g}°", ""])
+    for d in (res.inner, res.outer):
+        name = "C_h (pressure loop)" if d.loop == "inner" else "C_v (speed loop)"
+        ti = "" if not np.isfinite(d.integral_time) else f", T_i = {d.integral_time:.4g} s"
+        verdict = ("as built" if d.mode == "check" else
+                   "recommended" if d.feasible else "best compromise (infeasible)")
+        summary_rows.append([name, f"{d.structure}: {_gain(d.gain, d.gain_unit)}{ti} ({verdict})",
+                             pretty(d.gain_unit)])
+        if d.mode == "design":
+            ivs = ", ".join(f"[{a:.4g}, {b:.4g}]" for a, b in d.intervals) or "none"
+            summary_rows.append([f"{name} feasible set", ivs, pretty(d.gain_unit)])
+            summary_rows.append([f"{name} why", d.reason + ("; " + "; ".join(d.limits) if d.limits
+                                                           else ""), ""])
+    summary = Table("Control design summary (eq. 2.19–2.38)", ["item", "value", "unit"], summary_rows,
+                    note="Gains: C_h in valve command per N of force error, C_v in N of F_σ per "
+                         "rad/s of generator-speed error (1 N/(rad/s) = 0.1047 N/rpm). The speed "
+                         "controller acts with sign(M4), so a down-shift plant (M4 < 0) gets "
+                         "negative feedback from a positive gain.")
+    vrows = [[v.name, v.source, fmt(v.sensitivity, 1), fmt(v.sensitivity_frequency / hz, 3),
+              fmt(v.margin, 1), fmt(v.gain_margin, 1),
+              "–" if not np.isfinite(v.phase_margin) else f"{v.phase_margin / deg:.0f}",
+              fmt(v.crossover / hz, 2), fmt(v.stable), fmt(v.passed)] for v in res.valves]
+    valves = Table(
+        f"Pressure loop S_h = 1/(1 + G_h C_h) per valve point (bound "
+        f"{bounds['|S_h|']['max_db']:g} dB below {bounds['|S_h|']['below_hz']:.3g} Hz)",
+        ["valve", "G_h", _h("worst |S_h|", "dB"), _h("at", "Hz"), _h("margin", "dB"),
+         _h("GM", "dB"), _h("PM", "deg"), _h("crossover", "Hz"), "stable", "pass"], vrows,
+        highlight=[v.passed is False for v in res.valves])
+    prow, hl = [], []
+    for p in res.points:
+        if not p.valid:
+            prow.append([p.direction, _u(p.engine_speed, "rpm", 0), _u(p.engine_acceleration, "rpm/s", 0),
+                         fmt(p.ratio, 3), f"{p.sigma:.3g}", "–", "–", "–", "–", "–", "–", "–", "–",
+                         "excluded: " + p.excluded])
+            hl.append(False)
+            continue
+        prow.append([p.direction, _u(p.engine_speed, "rpm", 0), _u(p.engine_acceleration, "rpm/s", 0),
+                     fmt(p.ratio, 3), f"{p.sigma:.3g}", _u(p.force_sigma, "kN", 2),
+                     f"{p.m1:.3g}", f"{p.m4:.3g}", fmt(p.speed_sensitivity, 1),
+                     fmt(p.disturbance_sensitivity, 1), fmt(p.gain_margin, 1),
+                     "–" if not np.isfinite(p.phase_margin) else f"{p.phase_margin / deg:.0f}",
+                     fmt(p.stable), "pass" if p.passed else "FAIL" if p.passed is False else "–"])
+        hl.append(p.passed is False)
+    points = Table(
+        f"Speed loop per operating point (S_v bound {bounds['|S_v|']['max_db']:g} dB, S_d bound "
+        f"{bounds['|S_d|']['max_db']:g} dB, below {bounds['|S_v|']['below_hz']:.3g} Hz)",
+        ["dir", _h("ω_e", "rpm"), _h("ω̇_e", "rpm/s"), _h("r", "-"), _h("σ", "1/(rad*N)"),
+         _h("F_σ", "kN"), _h("M1", "1/s"), _h("M4", "rad/s^2/N"), _h("worst |S_v|", "dB"),
+         _h("worst |S_d|", "dB"), _h("GM", "dB"), _h("PM", "deg"), "stable", "verdict"], prow,
+        highlight=hl,
+        note="M1 > 0: the open loop is unstable there (the Nyquist count includes the pole). "
+             "GM: the least of the upper and lower gain margins within the stable gain range.")
+    return [summary, valves, points]
+
+
 def stage_tables(stage) -> list[Table]:
     """The tables of one StageOutput."""
     if stage.name == "kinematics":
@@ -211,6 +288,8 @@ def stage_tables(stage) -> list[Table]:
         return _clamping(stage.result)
     if stage.name == "hydraulics":
         return _hydraulics(stage.result)
+    if stage.name == "control":
+        return _control(stage.result)
     return []
 
 

@@ -128,6 +128,15 @@ def load_spec(path: str | Path, raw: bytes | None = None) -> LoadedSpec:
     """Load, validate and check a spec file (or ``raw`` bytes named ``path``).  Never writes."""
     data, lines, raw = load_yaml(path, raw)
     spec = validate_data(data, lines, str(path))
+    if spec.control is not None:
+        missing = [SpecError(str(path), lines.line(("control", "valve", i, "frf_file")),
+                             f"control.valve[{i}].frf_file",
+                             f"file not found: {Path(path).parent / v.frf_file}")
+                   for i, v in enumerate(spec.control.valve)
+                   if v.frf_file is not None and not (Path(path).parent / v.frf_file).is_file()]
+        problems = missing + _files(spec, str(path))
+        if problems:
+            raise SpecErrors(problems)
     digest = hashlib.sha256(raw).hexdigest()
     return LoadedSpec(str(path), spec, lines, digest, raw.decode("utf-8"), data)
 
@@ -220,7 +229,91 @@ def consistency(spec: Spec) -> list[tuple[tuple, str]]:
                             f"piston_area {pa.piston_area * 1e4:.1f} cm² differs from the "
                             f"{ag * 1e4:.1f} cm² of piston_geometry by more than 1 %"))
     out += _hydraulics_consistency(spec)
+    out += _control_consistency(spec)
     return out
+
+
+def _increasing(xs) -> bool:
+    return all(b > a for a, b in zip(xs, xs[1:]))
+
+
+def _control_consistency(spec: Spec) -> list[tuple[tuple, str]]:
+    c = spec.control
+    if c is None:
+        return []
+    out = []
+    s, p = c.sigma_ide, ("control", "sigma_ide")
+    if s.kind == "piecewise":
+        n = len(s.breaks) + 1
+        if not s.c_m or len(s.c_m) != n or len(s.c_n) != n:
+            out.append((p + ("c_m",), f"piecewise σ needs {n} c_m and {n} c_n values "
+                                      f"({len(s.breaks)} breaks → {n} segments)"))
+        if not _increasing(s.breaks):
+            out.append((p + ("breaks",), "must be strictly increasing"))
+        if s.ratio or s.sigma:
+            out.append((p + ("ratio",), "'ratio'/'sigma' are for kind 'table'"))
+    else:
+        if len(s.ratio) < 2 or len(s.ratio) != len(s.sigma):
+            out.append((p + ("sigma",), "a σ table needs ≥ 2 ratios and one sigma per ratio"))
+        elif not _increasing(s.ratio):
+            out.append((p + ("ratio",), "must be strictly increasing"))
+        if s.breaks or s.c_m or s.c_n:
+            out.append((p + ("breaks",), "'breaks'/'c_m'/'c_n' are for kind 'piecewise'"))
+    names = [lc.name for lc in spec.load_cases]
+    if c.grid.load_case is not None and c.grid.load_case not in names:
+        out.append((("control", "grid", "load_case"),
+                    f"no load case {c.grid.load_case!r} (have: {', '.join(names)})"))
+    if c.grid.load_case is None and not any(lc.kind == "continuous" for lc in spec.load_cases):
+        out.append((("control", "grid", "load_case"), "name the load case (none is continuous)"))
+    seen = set()
+    for i, v in enumerate(c.valve):
+        vp = ("control", "valve", i)
+        if v.name in seen:
+            out.append((vp + ("name",), f"duplicate valve name {v.name!r}"))
+        seen.add(v.name)
+        given = [k for k in ("gain", "integrator_gain", "frf_file") if getattr(v, k) is not None]
+        if len(given) != 1:
+            out.append((vp, "give exactly one of gain, integrator_gain (parametric) or "
+                            f"frf_file (measured){'; got ' + ', '.join(given) if given else ''}"))
+        if v.frf_file is not None and (v.zeros or v.poles or v.resonances or v.delay):
+            out.append((vp + ("frf_file",), "measured data already contain the dynamics and "
+                                            "delay; drop zeros/poles/resonances/delay"))
+    if c.inner.structure == "PI":
+        for i, v in enumerate(c.valve):
+            if v.integrator_gain is not None:
+                out.append((("control", "inner", "structure"),
+                            f"valve {v.name!r} integrates; a PI inner controller would put a "
+                            "double pole at s = 0 (not supported: use 'P')"))
+    for side in ("inner", "outer"):
+        ctl = getattr(c, side)
+        if ctl.structure == "P" and ctl.integral_times:
+            out.append((("control", side, "integral_times"), "only for structure 'PI'"))
+        g = c.gains
+        if g is not None:
+            ti = getattr(g, f"{side}_integral_time")
+            if (ti is not None) != (ctl.structure == "PI"):
+                out.append((("control", "gains", f"{side}_integral_time"),
+                            f"give it exactly when control.{side}.structure is 'PI'"))
+    return out
+
+
+def _files(spec: Spec, path: str) -> list[SpecError]:
+    """Errors in the files a spec names (valve FRF CSVs), at their own file:line."""
+    errors: list[SpecError] = []
+    if spec.control is None:
+        return errors
+    from .frf import read_frf
+
+    for v in spec.control.valve:
+        if v.frf_file is not None:
+            f = Path(path).parent / v.frf_file
+            if not f.is_file():
+                continue   # reported by load_spec at the spec's line
+            try:
+                read_frf(f, v.frf_magnitude)
+            except SpecErrors as exc:
+                errors += exc.errors
+    return errors
 
 
 #: shafts of each layout that can drive a pump

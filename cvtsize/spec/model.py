@@ -21,6 +21,7 @@ ClampingSpec    absolute safety strategy (eq. 2.27) and κ model by name
 ActuationSpec   pistons, springs, centrifugal terms (eq. 2.8–2.10, C.1)
 RequirementsSpec margins on the ratio range
 HydraulicsSpec  shift-speed demand, flows, pump, line pressure, power (section 2.3.2)
+ControlSpec     σ_Ide, operating grid, valve G_h, bounds, margins, controllers, gains (§5–§8)
 """
 from __future__ import annotations
 
@@ -281,6 +282,109 @@ class HydraulicsSpec(_M):
     max_actuation_power: Optional[Q("power", "Limit on the actuation power", gt=0)] = None
 
 
+class SigmaIdeSpec(_M):
+    """σ_Ide(r) of the Ide shift model ṙ = ω_p σ (F_p − κ F_s) (eq. 2.14, table 2.1).
+
+    ``piecewise``: σ = c_m r + c_n on the segments split at ``breaks`` (n breaks,
+    n + 1 segments, UD … OD); ``table``: linear interpolation in (ratio, sigma).
+    """
+
+    kind: Literal["piecewise", "table"] = "piecewise"
+    breaks: list[Q("dimensionless", "Ratios r_ω where the segments meet (increasing)", gt=0)] = []
+    c_m: list[Q("shift_constant", "Slope c_m of each segment")] = []
+    c_n: list[Q("shift_constant", "Offset c_n of each segment")] = []
+    ratio: list[Q("dimensionless", "Table ratios (increasing)", gt=0)] = []
+    sigma: list[Q("shift_constant", "σ_Ide at each table ratio")] = []
+
+
+class OperatingGrid(_M):
+    """Points to linearize at (eq. 2.18): engine speed × engine acceleration."""
+
+    engine_speed: list[Q("angular_speed", "Engine speeds ω_e", gt=0)] = Field(
+        default=[550 * RPM, 900 * RPM, 1300 * RPM, 1700 * RPM, 2500 * RPM], min_length=1)
+    engine_acceleration: list[Q("angular_acceleration", "Engine accelerations ω̇_e")] = Field(
+        default=[-600 * RPM, -100 * RPM, -10 * RPM, 10 * RPM, 100 * RPM, 600 * RPM], min_length=1)
+    load_speed: Optional[Q("angular_speed", "Generator speed ω_g (omit: load.speed)", gt=0)] = None
+    load_case: Optional[str] = Field(
+        None, description="Load case whose secondary torque τ_s is used (omit: the first "
+        "continuous one)")
+
+
+class Resonance(_M):
+    frequency: Q("frequency", "Natural frequency ω_n", gt=0)
+    damping: Q("dimensionless", "Damping ratio ζ", gt=0)
+
+
+class ValveSpec(_M):
+    """G_h: valve command u [-] → clamping force [N].  Parametric or measured FRF (fig. 2.14).
+
+    Parametric: gain · Π(1 + s/z) / Π(1 + s/p) · Π ω_n²/(s² + 2ζω_n s + ω_n²) · e^{−sT},
+    or with ``integrator_gain`` instead of ``gain`` an extra 1/s (a flow valve filling
+    the piston).  FRF: a CSV file of frequency [Hz], magnitude, phase [deg].
+    """
+
+    name: str = Field(min_length=1)
+    gain: Optional[Q("force", "Static gain: force per unit command", gt=0)] = None
+    integrator_gain: Optional[Q("force_rate", "Gain of an integrating valve: force rate per "
+                                              "unit command", gt=0)] = None
+    zeros: list[Q("frequency", "Real zeros (left half plane)", gt=0)] = []
+    poles: list[Q("frequency", "Real poles (left half plane)", gt=0)] = []
+    resonances: list[Resonance] = []
+    delay: Q("time", "Pure time delay T (exact e^{−sT})", ge=0) = 0.0
+    frf_file: Optional[str] = Field(None, description="CSV: frequency [Hz], magnitude, phase "
+                                    "[deg]; path relative to the spec")
+    frf_magnitude: Literal["dB", "abs"] = Field("dB", description="Magnitude column: dB or absolute [N]")
+
+
+class Bound(_M):
+    max: Q("level", "Largest allowed magnitude")
+    below: Q("frequency", "The bound holds for all frequencies below this", gt=0)
+
+
+class Bounds(_M):
+    """Design requirements (eq. 2.33/2.34; defaults: the thesis's numbers, read in Hz)."""
+
+    # built through validation: bare numbers are in the fields' units (dB, Hz)
+    inner_sensitivity: Bound = Bound(max=-30, below=10)
+    speed_sensitivity: Bound = Bound(max=-26, below=0.1)
+    disturbance_sensitivity: Bound = Bound(max=-16, below=0.1)
+
+
+class Margins(_M):
+    gain: Q("level", "Least gain margin (both ends of the stable gain range)", ge=0) = 6.0
+    phase: Q("angle", "Least phase margin", ge=0, lt=math.pi) = 30 * DEG
+
+
+class ControllerSpec(_M):
+    """Controller structure: P (default) or PI, C = K (1 + 1/(T_i s))."""
+
+    structure: Literal["P", "PI"] = "P"
+    integral_times: list[Q("time", "PI: integral times T_i to search", gt=0)] = []
+
+
+class Gains(_M):
+    """As-built gains to check instead of designing (e.g. eq. 2.38's, units stated)."""
+
+    inner: Q("inner_gain", "C_h: valve command per N of force error", gt=0)
+    outer: Q("speed_gain", "C_v: N of F_σ per rad/s of generator-speed error", gt=0)
+    inner_integral_time: Optional[Q("time", "T_i of C_h (PI)", gt=0)] = None
+    outer_integral_time: Optional[Q("time", "T_i of C_v (PI)", gt=0)] = None
+
+
+class ControlSpec(_M):
+    """Shift dynamics and controller design (section 2.4, appendix A, equations.md §5–§8)."""
+
+    sigma_ide: SigmaIdeSpec
+    grid: OperatingGrid = OperatingGrid()
+    valve: list[ValveSpec] = Field(min_length=1)
+    bounds: Bounds = Bounds()
+    margins: Margins = Margins()
+    inner: ControllerSpec = ControllerSpec()
+    outer: ControllerSpec = ControllerSpec()
+    gains: Optional[Gains] = None
+    frequency_points: int = Field(200, ge=20, le=2000, description="Frequencies per decade")
+
+
 class Spec(_M):
     """A cvtsize design spec (layout 'pto': engine → belt → variator → belt → generator)."""
 
@@ -295,3 +399,4 @@ class Spec(_M):
     actuation: ActuationSpec
     requirements: RequirementsSpec = RequirementsSpec()
     hydraulics: Optional[HydraulicsSpec] = None
+    control: Optional[ControlSpec] = None
