@@ -6,7 +6,7 @@ shape (models, frequencies).
 
 Functions
 ---------
-frequency_grid(w_lo, w_hi, delay)     log grid, refined so that a delay e^{−jωT} turns < 0.1 rad
+frequency_grid(w_lo, w_hi, delay)     log grid, refined so that a delay e^{−jωT} turns < 0.25 rad
                                       per step (the Nyquist count needs a continuous curve)
 rational(w, gain, zeros, poles, resonances, integrators)
                                       K Π(1+s/z)/Π(1+s/p) Π ω_n²/(s²+2ζω_n s+ω_n²) / s^n at s = jω
@@ -43,16 +43,19 @@ INF = np.inf
 
 # --- frequency responses -----------------------------------------------------------------
 def frequency_grid(w_lo: float, w_hi: float, delay: float = 0.0, per_decade: int = 200,
-                   max_step: float = 0.1) -> np.ndarray:
-    """ω [rad/s] from w_lo to w_hi: ``per_decade`` log-spaced points, refined where the
-    delay's phase ωT would turn more than ``max_step`` rad between neighbours."""
-    n = max(int(np.ceil(np.log10(w_hi / w_lo) * per_decade)), 2)
-    w = np.geomspace(w_lo, w_hi, n)
+                   max_step: float = 0.25, anchors=()) -> np.ndarray:
+    """ω [rad/s] from w_lo to w_hi: ``per_decade`` log-spaced points on a fixed lattice
+    w_lo·10^(k/per_decade) (so the points do not move with w_hi), refined where the delay's
+    phase ωT would turn more than ``max_step`` rad between neighbours, plus ``anchors``
+    (e.g. the bounds' band edges) exactly."""
+    n = max(int(np.ceil(np.log10(w_hi / w_lo) * per_decade)), 1)
+    w = w_lo * 10 ** (np.arange(n + 1) / per_decade)
     if delay > 0 and w_hi * delay * (10 ** (1 / per_decade) - 1) > max_step:
         w_lin0 = max_step / (delay * (10 ** (1 / per_decade) - 1))   # where log steps get too wide
-        lin = np.arange(w_lin0, w_hi, max_step / delay)
-        w = np.union1d(w[w < w_lin0], np.append(lin, w_hi))
-    return w
+        lin = w_lin0 + np.arange(int(np.ceil((w[-1] - w_lin0) * delay / max_step)) + 1) * max_step / delay
+        w = np.union1d(w[w < w_lin0], lin)
+    anchors = [a for a in anchors if w_lo <= a <= w[-1]]
+    return np.union1d(w, anchors) if anchors else w
 
 
 def rational(w, gain=1.0, zeros=(), poles=(), resonances=(), integrators=0):

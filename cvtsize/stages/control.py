@@ -42,7 +42,8 @@ TITLE = "Control: shift dynamics, pressure and speed loops (section 2.4, eq. 2.1
 
 INNER_UNIT, OUTER_UNIT = "1/N", "N/(rad/s)"
 DIRECTIONS = ("up", "down")
-GAIN_HEADROOM = 1e3      # gains searched up to this factor above the bound's need
+GAIN_HEADROOM = 1e3      # gains searched up to this factor above the bound's need …
+STABILITY_HEADROOM = 4   # … and above the largest gain at the first two critical crossings
 NOPLOT = {"json": False}
 
 
@@ -250,14 +251,15 @@ def _admissible(L0, w, P, origin, gm, pm, bound_sets, cap):
 
 def _cap(L0c, wc, need, wb):
     """Largest gain worth searching: min(GAIN_HEADROOM × the bound's need at its band edge,
-    10 × the largest gain at the first two negative-real-axis crossings of any model)."""
+    STABILITY_HEADROOM × the largest gain at the first two negative-real-axis crossings of
+    any model — beyond those a delayed loop is unstable)."""
     i_b = min(int(np.searchsorted(wc, wb)), len(wc) - 1)
     cap_need = GAIN_HEADROOM * float(np.max(need / np.abs(L0c[:, i_b])))
     m, x, _ = ctl.crossings(L0c, wc)
     neg = x < 0
     ks = [float(np.max(1 / np.abs(x[neg & (m == k)][:2])))
           for k in range(L0c.shape[0]) if np.any(neg & (m == k))]
-    return min(cap_need, 10 * max(ks)) if ks else cap_need
+    return min(cap_need, STABILITY_HEADROOM * max(ks)) if ks else cap_need
 
 
 def _top(L0c, wc, cap):
@@ -539,7 +541,7 @@ def run(loaded, previous) -> StageOutput:
                  + "; the Nyquist count includes these poles")))
 
     # frequency grid: every band, and past the last crossover of every gain searched.
-    # The gains searched are capped at 10× the largest gain of the first two crossings of
+    # The gains searched are capped at 4× the largest gain of the first two crossings of
     # the negative real axis (beyond them a delayed loop is unstable) and at
     # GAIN_HEADROOM× the bounds' need; a coarse log grid finds where K_cap |L0| < 0.5.
     b = c.bounds
@@ -561,7 +563,8 @@ def run(loaded, previous) -> StageOutput:
         w_top = min(w_top, min(data_end))
         inner_cap = min(inner_cap, 0.5 / float(np.max(np.abs(
             np.array([_valve_response(v, np.array([w_top]), base)[0] for v in c.valve])))))
-    w = ctl.frequency_grid(w_lo, w_top, t_max, c.frequency_points)
+    edges = [x.below for _, x in bands]
+    w = ctl.frequency_grid(w_lo, w_top, t_max, c.frequency_points, anchors=edges)
     H = np.array([_valve_response(v, w, base)[0] for v in c.valve])
     sources = [_valve_response(v, w[:2], base)[1] for v in c.valve]
     gm_req = 10 ** (c.margins.gain / 20)
@@ -570,7 +573,7 @@ def run(loaded, previous) -> StageOutput:
 
     # ---- inner loop -----------------------------------------------------------------
     inner_ti = [None] if c.inner.structure == "P" else (
-        list(c.inner.integral_times) or list(np.geomspace(1e-3, 1e2, 11) / wb_h))
+        list(c.inner.integral_times) or list(np.geomspace(1e-3, 1e1, 9) / wb_h))
     origin_h = (lambda ti: None if ti is None and all(v.integrator_gain is None for v in c.valve)
                 else np.ones(len(c.valve)))
     L0h_of = lambda ti: H * _controller(w, ti)[None, :]   # noqa: E731
@@ -599,7 +602,7 @@ def run(loaded, previous) -> StageOutput:
         top_o = _top(L0vc, coarse, outer_cap)
         if top_o > w_top and not data_end:
             w_top = top_o
-            w = ctl.frequency_grid(w_lo, w_top, t_max, c.frequency_points)
+            w = ctl.frequency_grid(w_lo, w_top, t_max, c.frequency_points, anchors=edges)
             H = np.array([_valve_response(v, w, base)[0] for v in c.valve])
     else:
         outer_cap = np.inf
@@ -662,7 +665,7 @@ def run(loaded, previous) -> StageOutput:
         need_v = 1 / 10 ** (sv.max / 20)
         cd = np.abs(Gd_m) / 10 ** (sd.max / 20)
         outer_ti = [None] if c.outer.structure == "P" else (
-            list(c.outer.integral_times) or list(np.geomspace(1e-3, 1e2, 11) / sv.below))
+            list(c.outer.integral_times) or list(np.geomspace(1e-3, 1e1, 9) / sv.below))
         L0v_of = lambda ti: Gv_m * Th_m * _controller(w, ti)[None, :]   # noqa: E731
         origin_v = lambda ti: None if ti is None else np.where(M1 > 0, -1.0, 1.0).repeat(nv)  # noqa: E731
 
@@ -728,7 +731,7 @@ def run(loaded, previous) -> StageOutput:
         frequency_note=(f"{len(w)} frequencies, {w[0] / (2 * math.pi):.3g} … "
                         f"{w[-1] / (2 * math.pi):.4g} Hz: every band and past the last crossover "
                         f"of every gain searched (up to {GAIN_HEADROOM:g}× the bounds' need); "
-                        f"refined so the delay turns < 0.1 rad per step"),
+                        f"refined so the delay turns < 0.25 rad per step"),
         valves=valves, points=pts, inner=inner, outer=outer, load_speed=w_g,
         torque_secondary=tau_s, frequency_min=float(w[0]), frequency_max=float(w[-1]),
         gain_margin_required=c.margins.gain, phase_margin_required=pm_req,

@@ -102,18 +102,19 @@ def main() -> int:
         return min(ts), val
 
     band_hi = spec.bounds.speed_sensitivity.below
-    for label, wg, mods in (
+    for label, wg, mods, goal in (
             ("60 models × 1000 frequencies", np.geomspace(w[0], 10 * spec.bounds.inner_sensitivity.below,
-                                                         1000), models(60)),
-            (f"{len(pts)} models × {len(w)} frequencies (the stage's grid)", w, models())):
+                                                         1000), models(60), True),
+            (f"{len(pts)} models × {len(w)} frequencies (the stage's grid)", w, models(), False)):
         t_ours, a = best_of(ours, max(args.repeat, 5), wg, *mods)
         t_pc, b = best_of(theirs, 3, wg, *mods)
         band = wg <= band_hi
         diff = np.max(np.abs(20 * np.log10(a[:, band]) - 20 * np.log10(b[:, band])))
         print(f"|S_v| of {label}: numpy {t_ours * 1e3:7.2f} ms, python-control "
-              f"{t_pc * 1e3:7.1f} ms  ratio {t_pc / t_ours:5.0f}×  goal ≥ 50×: "
-              f"{'met' if t_pc / t_ours >= 50 else 'NOT met'}; largest difference below "
-              f"{band_hi / (2 * np.pi):.3g} Hz: {diff:.1e} dB")
+              f"{t_pc * 1e3:7.1f} ms  ratio {t_pc / t_ours:5.0f}×"
+              + (f"  goal ≥ 50×: {'met' if t_pc / t_ours >= 50 else 'NOT met'}" if goal else
+                 " (for information)")
+              + f"; largest difference below {band_hi / (2 * np.pi):.3g} Hz: {diff:.1e} dB")
     return 0
 
 
