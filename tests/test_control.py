@@ -313,3 +313,35 @@ def test_integrating_valve_with_pi_is_refused(runner, variant):
     spec = variant("      gain: 1e5 N ", "      integrator_gain: 6e5 N/s ")
     r = runner.invoke(app, ["check", str(spec)])
     assert r.exit_code == 2 and "control.inner.structure" in r.stderr and "double pole" in r.stderr
+
+
+@pytest.mark.parametrize("old,new,path,fragment", [
+    ("    c_n: [-3.7e-7, -0.83e-7, -14e-7, -0.76e-7, -20e-7]",
+     "    c_n: [-3.7e-7, -0.83e-7, -14e-7, -0.76e-7]", "control.sigma_ide.c_m", "5 c_m and 5 c_n"),
+    ("    breaks: [0.67, 0.88, 1.02, 1.39]", "    breaks: [0.67, 1.02, 0.88, 1.39]",
+     "control.sigma_ide.breaks", "strictly increasing"),
+    ("      gain: 1e5 N ", "      gain: 1e5 N\n      integrator_gain: 6e5 N/s ",
+     "control.valve[0]", "give exactly one of"),
+    ("      delay: 2 ms ", "      delay: 2 rpm ", "control.valve[0].delay", "needs [time]"),
+    ("max: -30 dB, below: 10 rad/s", "max: -30 %, below: 10 rad/s",
+     "control.bounds.inner_sensitivity.max", "in dB"),
+])
+def test_bad_control_input_exits_2_with_file_line_path(runner, variant, old, new, path, fragment):
+    from conftest import ERROR_LINE
+
+    spec = variant(old, new)
+    r = runner.invoke(app, ["check", str(spec)])
+    assert r.exit_code == 2, r.output
+    hits = [m.groupdict() for m in map(ERROR_LINE.match, r.stderr.splitlines()) if m]
+    hit = [h for h in hits if h["path"] == path]
+    assert hit and fragment in hit[0]["msg"], hits
+    line = next(i for i, ln in enumerate(spec.read_text().splitlines(), 1)
+                if new.split("\n")[0].strip() in ln)
+    assert abs(int(hit[0]["line"]) - line) <= 1
+
+
+def test_missing_frf_file_is_a_spec_error(runner, variant):
+    spec = variant("      gain: 1e5 N ", "      frf_file: missing.csv\n      # gain 1e5 N ",
+                   "      poles: [5 Hz] ", "      # poles [5 Hz] ", "      delay: 2 ms ", "      # delay ")
+    r = runner.invoke(app, ["check", str(spec)])
+    assert r.exit_code == 2 and "control.valve[0].frf_file: file not found" in r.stderr
