@@ -101,10 +101,10 @@ class Outcome:
 
 
 def stages():
-    """The ordered stage modules.  Later issues append hydraulics, control, series."""
-    from .stages import clamping, control, geometry, hydraulics, kinematics
+    """The ordered stage modules; each one's ``applies(spec)`` picks the layout's."""
+    from .stages import clamping, control, geometry, hydraulics, kinematics, series
 
-    return [kinematics, geometry, clamping, hydraulics, control]
+    return [kinematics, geometry, clamping, hydraulics, control, series]
 
 
 def run(loaded) -> RunResult:

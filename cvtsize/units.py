@@ -65,6 +65,10 @@ KINDS: dict[str, tuple[tuple, str]] = {
     "inner_gain": (_D(mass=-1, length=-1, time=2), "1/N"),        # C_h: command per N
     "speed_gain": (_D(mass=1, length=1, time=-1), "N/(rad/s)"),   # C_v: N per rad/s
     "force_rate": (_D(mass=1, length=1, time=-3), "N/s"),         # integrating valve gain
+    # series CVT (issue 5)
+    "rate": (_D(time=-1), "1/s"),                                 # ratio rate ṙ
+    "damping": (_D(mass=1, time=-1), "N*s/m"),                     # Shafai b_s
+    "compliance_rate": (_D(mass=-1, length=-1, time=1), "rad/s/N"),  # c_p of eq. 4.20
 }
 
 # Display units that are cycles, not radians: shown as x / 2π of the SI rad/s value.
@@ -118,6 +122,8 @@ _FAST: dict[str, tuple[float, tuple, bool]] = {
     "N/(rad/s)": (1.0, _D(mass=1, length=1, time=-1), True),
     "N/rpm": (60.0 / TWO_PI, _D(mass=1, length=1, time=-1), True),
     "N/s": (1.0, _D(mass=1, length=1, time=-3), False),
+    "N*s/m": (1.0, _D(mass=1, time=-1), False),
+    "kN*s/mm": (1e6, _D(mass=1, time=-1), False),
     "rad/s/N": (1.0, _D(mass=-1, length=-1, time=1), True),
     "rad/s^2/N": (1.0, _D(mass=-1, length=-1), True),
     "rad/s^2/(N*m)": (1.0, _D(mass=-1, length=-2), True),

@@ -278,6 +278,80 @@ def _control(res) -> list[Table]:
     return [summary, valves, points]
 
 
+def _series(res) -> list[Table]:
+    n = len(res.ratio)
+    picks = sorted({0, n // 4, n // 2, 3 * n // 4, n - 1})
+    rmap = Table(
+        "Coupled ratio map (intermediate sheaves move together; eq. 2.2 per variator)",
+        [_h("travel x", "mm"), _h("R_pA", "mm"), _h("R_sA", "mm"), _h("r_A", "-"),
+         _h("R_pB", "mm"), _h("R_sB", "mm"), _h("r_B", "-"), _h("r = r_A r_B", "-"),
+         _h("x_pA", "mm"), _h("x_sB", "mm")],
+        [[_u(res.travel[i], "mm", 2), _u(res.radius_primary_A[i], "mm", 2),
+          _u(res.radius_secondary_A[i], "mm", 2), fmt(res.ratio_A[i], 3),
+          _u(res.radius_primary_B[i], "mm", 2), _u(res.radius_secondary_B[i], "mm", 2),
+          fmt(res.ratio_B[i], 3), fmt(res.ratio[i], 3), _u(res.travel_primary_A[i], "mm", 2),
+          _u(res.travel_secondary_B[i], "mm", 2)] for i in picks],
+        note=f"Coupling '{res.coupling}'; the travel ends when the {res.travel_limit}. Belt "
+             f"lengths A {_u(res.belt_length_A, 'mm', 1)} mm, B {_u(res.belt_length_B, 'mm', 1)} mm.")
+    cov = Table("Coverage of the set", ["quantity", "value", "unit"], [
+        ["UD … OD (overall)", f"{res.ud:.4f} … {res.od:.4f}", "-"],
+        ["coverage of the set", fmt(res.coverage, 2), "-"],
+        ["A over the coupled travel / A's own OD/UD", f"{res.coverage_A:.3f} / {res.coverage_A_full:.3f}", "-"],
+        ["B over the coupled travel / B's own OD/UD", f"{res.coverage_B:.3f} / {res.coverage_B_full:.3f}", "-"],
+        ["required (driveline)", fmt(res.coverage_required, 2), "-"],
+    ])
+    out = [rmap, cov]
+    for c in res.cases:
+        rows = []
+        for i in picks:
+            rows.append([fmt(res.ratio[i], 3), fmt(c.torque_intermediate[i], 0),
+                         fmt(c.torque_secondary_B[i], 0), _u(c.force_min_A[i], "kN", 2),
+                         _u(c.force_min_B[i], "kN", 2), _u(c.force_primary_A[i], "kN", 2),
+                         _u(c.force_secondary_A[i], "kN", 2), _u(c.force_secondary_B[i], "kN", 2),
+                         fmt(c.kappa_A[i], 3), fmt(c.kappa_B[i], 3),
+                         " / ".join(fmt(s[i], 2) for s in (c.safety_primary_A, c.safety_secondary_A,
+                                                           c.safety_primary_B, c.safety_secondary_B)),
+                         c.critical[i], _u(c.pressure_primary_A[i], "bar", 1),
+                         _u(c.pressure_secondary_B[i], "bar", 1)])
+        out.append(Table(
+            f"{c.name} — forces on all four pulleys (τ_pA = {c.torque_primary_A:.0f} N·m; {c.basis})",
+            [_h("r", "-"), _h("τ_sA = τ_pB", "N*m"), _h("τ_sB", "N*m"), _h("F_min A", "kN"),
+             _h("F_min B", "kN"), _h("F_pA", "kN"), _h("F_sA = F_pB", "kN"), _h("F_sB", "kN"),
+             _h("κ_A", "-"), _h("κ_B", "-"), "s_f pA / sA / pB / sB", "critical",
+             _h("p_pA", "bar"), _h("p_sB", "bar")], rows,
+            note="Intermediate shaft balanced (F_sA = F_pB); F_pA = κ_A κ_B F_sB; F_sB is the least "
+                 "force that keeps all four pulleys at the required safety factor."))
+    i = int(np.argmax(res.shift_pump_power + res.pressure_pump_power))
+    out.append(Table("Servo-pump actuation (section 4.2, fig. 4.2)", ["quantity", "value", "unit"], [
+        ["sized shift rate |ṙ|", fmt(res.max_shift_rate, 3), "1/s"],
+        ["axial speed A primary / B secondary (peak)",
+         f"{_u(np.max(res.axial_speed_primary_A), 'mm/s', 2)} / {_u(np.max(res.axial_speed_secondary_B), 'mm/s', 2)}", "mm/s"],
+        ["shift-pump flow (peak)", _u(np.max(res.shift_pump_flow), "L/min", 2), "L/min"],
+        ["pressure-pump flow (peak)", _u(np.max(res.pressure_pump_flow), "L/min", 2), "L/min"],
+        ["shift pump Δp / pressure pump Δp at the worst point",
+         f"{_u(res.shift_pump_pressure[i], 'bar', 1)} / {_u(res.pressure_pump_pressure[i], 'bar', 1)}", "bar"],
+        ["servo power while shifting (worst point)", fmt(res.servo_power_max, 0), "W"],
+        ["servo power holding (leakage only)", fmt(res.servo_power_hold, 1), "W"],
+        ["valve-based system: line pressure, flow", f"{_u(res.valve_line_pressure, 'bar', 1)} bar, "
+                                                    f"{_u(res.valve_flow, 'L/min', 2)} L/min", ""],
+        ["valve-based system: continuous power", fmt(res.valve_power, 0), "W"],
+    ], note="Pump power Δp·Q/η. The valve-based system keeps its fixed line pressure and the peak "
+            "flow all the time; the servo pumps draw power only while shifting."))
+    if res.shift_models:
+        out.append(Table(
+            f"Shift models: overall ratio rate of the set (spread up to "
+            f"{res.shift_model_spread * 100:.0f} %)",
+            ["model", "equation", "basis", _h("ω_e", "rpm"), _h("r", "-"), _h("ṙ", "1/s"),
+             _h("F_sA = F_pB", "kN"), _h("ẋ", "mm/s"), "validity"],
+            [[m.name, m.equation, m.basis, _u(m.engine_speed, "rpm", 0), fmt(m.ratio, 3),
+              f"{m.ratio_rate:.4g}", _u(m.intermediate_force, "kN", 2),
+              _u(m.axial_speed, "mm/s", 3), m.validity] for m in res.shift_models],
+            note=f"{res.shift_point}. The intermediate force is where both variators move the "
+                 "shared sheaves at the same speed. The spread is this layout's model uncertainty: "
+                 "errors of a single-variator model compound across A and B (section 4.1)."))
+    return out
+
+
 def stage_tables(stage) -> list[Table]:
     """The tables of one StageOutput."""
     if stage.name == "kinematics":
@@ -290,6 +364,8 @@ def stage_tables(stage) -> list[Table]:
         return _hydraulics(stage.result)
     if stage.name == "control":
         return _control(stage.result)
+    if stage.name == "series":
+        return _series(stage.result)
     return []
 
 

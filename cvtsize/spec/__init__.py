@@ -173,27 +173,12 @@ def consistency(spec: Spec) -> list[tuple[tuple, str]]:
         if names.index(n) != i:
             out.append((("load_cases", i, "name"), f"load case name {n!r} is used twice"))
 
-    v = spec.variator
-    a, rmin, rmax = v.centre_distance, v.radius_min, v.radius_max
-    if rmin >= rmax:
-        out.append((("variator", "radius_min"),
-                    f"radius_min ({rmin * 1e3:g} mm) must be below radius_max ({rmax * 1e3:g} mm)"))
-    elif rmax - rmin >= a:
-        out.append((("variator", "centre_distance"),
-                    f"a belt cannot wrap pulleys of {rmax * 1e3:g} and {rmin * 1e3:g} mm at "
-                    f"{a * 1e3:g} mm centre distance (needs a > r_max - r_min, eq. 2.3)"))
-    elif 2 * rmax >= a:
-        out.append((("variator", "centre_distance"),
-                    f"sheaves of radius_max {rmax * 1e3:g} mm collide at {a * 1e3:g} mm centre "
-                    f"distance (needs a > 2 r_max = {2 * rmax * 1e3:g} mm)"))
-    elif v.belt_length is not None:
-        lo = float(geometry.belt_length(a, rmin, rmin))
-        hi = float(geometry.belt_length(a, rmax, rmax))
-        if not lo < v.belt_length < hi:
-            out.append((("variator", "belt_length"),
-                        f"no running radii within {rmin * 1e3:g} … {rmax * 1e3:g} mm give a "
-                        f"{v.belt_length * 1e3:g} mm belt at {a * 1e3:g} mm centre distance "
-                        f"(needs {lo * 1e3:.1f} < L < {hi * 1e3:.1f} mm, eq. 2.2)"))
+    out += _layout_consistency(spec)
+    if spec.layout == "pto" and spec.variator is not None:
+        out += _variator_consistency(spec.variator, ("variator",))
+    if spec.layout == "scvt" and spec.variators is not None:
+        out += _variator_consistency(spec.variators.A, ("variators", "A"))
+        out += _variator_consistency(spec.variators.B, ("variators", "B"))
 
     c = spec.clamping
     if c.kappa_model == "table":
@@ -230,6 +215,61 @@ def consistency(spec: Spec) -> list[tuple[tuple, str]]:
                             f"{ag * 1e4:.1f} cm² of piston_geometry by more than 1 %"))
     out += _hydraulics_consistency(spec)
     out += _control_consistency(spec)
+    return out
+
+
+#: sections each layout needs, and the ones that belong to the other layout
+LAYOUT_SECTIONS = {"pto": ("load", "variator"), "scvt": ("variators", "driveline")}
+
+
+def _layout_consistency(spec: Spec) -> list[tuple[tuple, str]]:
+    out = []
+    for key in LAYOUT_SECTIONS[spec.layout]:
+        if getattr(spec, key) is None:
+            out.append(((key,), f"layout {spec.layout!r} needs a '{key}' section"))
+    other = {"pto": ("variators", "driveline", "servo_pumps", "shift_models"),
+             "scvt": ("load", "variator", "hydraulics", "control")}[spec.layout]
+    for key in other:
+        if getattr(spec, key) is not None:
+            out.append(((key,), f"'{key}' is not used by layout {spec.layout!r}"))
+    if spec.layout == "scvt":
+        for i, case in enumerate(spec.load_cases):
+            if case.torque is not None and case.shaft != "engine":
+                out.append((("load_cases", i, "shaft"), "an SCVT load case's torque acts on the "
+                                                        "'engine' shaft"))
+        sm = spec.shift_models
+        if sm is not None and sm.load_case is not None and \
+                sm.load_case not in [c.name for c in spec.load_cases]:
+            out.append((("shift_models", "load_case"), f"no load case {sm.load_case!r}"))
+    return out
+
+
+def _variator_consistency(v, p: tuple) -> list[tuple[tuple, str]]:
+    """Radii, centre distance and belt length of one variator (eq. 2.2, 2.3)."""
+    from ..physics import geometry
+
+    out = []
+    a, rmin, rmax = v.centre_distance, v.radius_min, v.radius_max
+    if rmin >= rmax:
+        out.append((p + ("radius_min",),
+                    f"radius_min ({rmin * 1e3:g} mm) must be below radius_max ({rmax * 1e3:g} mm)"))
+    elif rmax - rmin >= a:
+        out.append((p + ("centre_distance",),
+                    f"a belt cannot wrap pulleys of {rmax * 1e3:g} and {rmin * 1e3:g} mm at "
+                    f"{a * 1e3:g} mm centre distance (needs a > r_max - r_min, eq. 2.3)"))
+    elif 2 * rmax >= a:
+        out.append((p + ("centre_distance",),
+                    f"sheaves of radius_max {rmax * 1e3:g} mm collide at {a * 1e3:g} mm centre "
+                    f"distance (needs a > 2 r_max = {2 * rmax * 1e3:g} mm)"))
+    elif v.belt_length is not None:
+        lo = float(geometry.belt_length(a, rmin, rmin))
+        hi = float(geometry.belt_length(a, rmax, rmax))
+        if not lo < v.belt_length < hi:
+            out.append((p + ("belt_length",),
+                        f"no running radii within {rmin * 1e3:g} … {rmax * 1e3:g} mm give a "
+                        f"{v.belt_length * 1e3:g} mm belt at {a * 1e3:g} mm centre distance "
+                        f"(needs {lo * 1e3:.1f} < L < {hi * 1e3:.1f} mm, eq. 2.2)"))
+
     return out
 
 

@@ -385,16 +385,89 @@ class ControlSpec(_M):
     frequency_points: int = Field(200, ge=20, le=2000, description="Frequencies per decade")
 
 
+class SeriesVariators(_M):
+    """The two variators of a series CVT (chapter 4): A's secondary and B's primary share the
+    intermediate shaft, their movable sheaves fixed to each other axially."""
+
+    A: VariatorSpec
+    B: VariatorSpec
+    coupling: Literal["multiply", "divide"] = Field(
+        "multiply", description="'multiply': moving the intermediate sheaves shifts A and B the "
+        "same way (coverage = product); 'divide': opposite ways")
+
+
+class DrivelineSpec(_M):
+    """The SCVT's application: a truck driveline (section 4.2)."""
+
+    max_torque: Q("torque", "Engine maximum torque", gt=0)
+    max_power: Q("power", "Engine maximum power", gt=0)
+    input_ratio: Q("dimensionless", "Speed ratio engine → A's primary", gt=0) = 1.0
+    final_drive: Q("dimensionless", "Final-drive reduction after B's secondary", gt=0) = 1.0
+    required_coverage: Q("dimensionless", "Ratio coverage the driveline needs", gt=1)
+
+
+class ServoPump(_M):
+    efficiency: Q("dimensionless", "Pump and servo-motor efficiency", gt=0, le=1) = 0.85
+    max_pressure: Optional[Q("pressure", "Pump pressure rating", gt=0)] = None
+
+
+class ServoPumps(_M):
+    """Servo-hydraulic actuation (section 4.2, fig. 4.2): the pressure pump holds the secondary
+    (B) pressure from the sump; the shift pump moves oil between it and the primary (A)."""
+
+    max_shift_rate: Q("rate", "Largest overall ratio rate |ṙ| to size for", gt=0)
+    leakage_flow: Q("flow", "Leakage the pressure pump makes up", ge=0) = 0.0
+    pressure_pump: ServoPump = ServoPump()
+    shift_pump: ServoPump = ServoPump()
+    valve_line_pressure: Optional[Q("pressure", "Fixed line pressure of the valve-based system "
+                                                "compared against (omit: the highest need)", gt=0)] = None
+    valve_pump_efficiency: Q("dimensionless", "Pump efficiency of that system", gt=0, le=1) = 0.9
+
+
+class ShiftModelParams(_M):
+    """Per-variator constants of the shift models (eq. 2.14, 4.14–4.20).  A constant left
+    out is identified from the Ide model at ``shift_models.calibrate_at`` (the models then
+    agree there and their spread elsewhere is their structural difference)."""
+
+    sigma_ide: Q("shift_constant", "Ide constant σ_Ide (eq. 2.14)", gt=0)
+    shafai_damping: Optional[Q("damping", "Shafai b_s: ẋ_p = (F_p − F_p*)/b_s", gt=0)] = None
+    sigma_cmm: Optional[Q("dimensionless", "CMM constant σ_CMM", gt=0)] = None
+    sigma_new: Optional[Q("shift_constant", "σ_n of eq. 4.20", gt=0)] = None
+    c_omega: Q("angular_speed", "c_ω of eq. 4.20 (the thesis's fit: 50 rad/s)", ge=0) = 50.0
+    c_p: Q("compliance_rate", "c_p of eq. 4.20 (per N of F_def; the thesis's fit: 0)", ge=0) = 0.0
+
+
+class ShiftPoint(_M):
+    engine_speed: Q("angular_speed", "Engine speed", gt=0)
+    ratio: Q("dimensionless", "Overall ratio r = r_A r_B", gt=0)
+
+
+class ShiftModelsSpec(_M):
+    """Shift-model comparison (section 4.3–4.4): the overall ṙ each model predicts."""
+
+    A: ShiftModelParams
+    B: ShiftModelParams
+    calibrate_at: ShiftPoint
+    evaluate_at: list[ShiftPoint] = Field(min_length=1)
+    force_offset: Q("force", "Actuated primary force above its equilibrium (the shift force)")
+    load_case: Optional[str] = None
+
+
 class Spec(_M):
-    """A cvtsize design spec (layout 'pto': engine → belt → variator → belt → generator)."""
+    """A cvtsize design spec: layout 'pto' (engine → belt → variator → belt → generator) or
+    'scvt' (engine → variator A → intermediate shaft → variator B → final drive)."""
 
     name: str = ""
-    layout: Literal["pto"] = "pto"
+    layout: Literal["pto", "scvt"] = "pto"
     engine: EngineSpec
-    load: LoadSpec
+    load: Optional[LoadSpec] = Field(None, description="pto: the driven load")
     load_cases: list[LoadCase] = Field(min_length=1)
     drive: DriveSpec = DriveSpec()
-    variator: VariatorSpec
+    variator: Optional[VariatorSpec] = Field(None, description="pto: the variator")
+    variators: Optional[SeriesVariators] = Field(None, description="scvt: variators A and B")
+    driveline: Optional[DrivelineSpec] = Field(None, description="scvt: the application")
+    servo_pumps: Optional[ServoPumps] = Field(None, description="scvt: servo-pump actuation")
+    shift_models: Optional[ShiftModelsSpec] = Field(None, description="scvt: shift-model spread")
     clamping: ClampingSpec
     actuation: ActuationSpec
     requirements: RequirementsSpec = RequirementsSpec()

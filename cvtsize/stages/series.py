@@ -1,0 +1,395 @@
+"""Stage (layout scvt) — series CVT: coupled ratio map, four-pulley forces, servo pumps, shift models.
+
+Thesis chapter 4 (section 4.2), equations.md §1, §5, §9; physics in physics/series.py.
+
+1. Geometry: from the intermediate sheaves' travel x, both variators' radii (each belt
+   length conserved, eq. 2.2), r_A, r_B, the overall r = r_A r_B, UD/OD and coverage of
+   the set, the actuated sheaves' travel.  Check: coverage ≥ the driveline's need.
+2. Forces per load case over the ratio range: the torque each variator carries, F_min per
+   variator (eq. 2.5), the intermediate shaft's balance F_sA = F_pB, the thrust-ratio chain
+   F_pA = κ_A κ_B F_sB, the safety factor of all four pulleys and the critical one, the
+   actuated pressures (eq. 2.8–2.10).
+3. Servo pumps (fig. 4.2): shift-pump flow A_pA ẋ_pA for the required shift rate, the
+   pressure pump's leakage + the secondary chamber's volume change, each pump's Δp·Q/η,
+   against a valve-based system at a fixed line pressure.
+4. Shift models by name — Ide (eq. 2.14), Shafai (eq. 4.14), CMM (eq. 4.16/4.17), new
+   (eq. 4.20) — the overall ṙ each predicts at the same forces and point, and their spread.
+
+Checks: series.length_conserved, series.coverage, series.input_speed, series.rated_power,
+series.safety.<case>, series.pressure.<case>, series.kappa_range.<case> (warning),
+series.pump_pressure.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..physics import clamping as cl
+from ..physics import geometry as geo
+from ..physics import series as ser
+from ..physics.kappa import KappaInputs, make_model
+from ..pipeline import StageOutput, make_check, quantity
+from .clamping import _actuator, _slug
+
+NAME = "series"
+TITLE = "Series CVT: coupled ratio map, four-pulley forces, servo pumps, shift models (ch. 4)"
+GRID = 61
+NOJSON = {"json": False}
+
+
+def applies(spec) -> bool:
+    return spec.layout == "scvt"
+
+
+@dataclass
+class SeriesCase:
+    name: str
+    basis: str
+    critical: list[str]                 # critical pulley at each grid point
+    kappa_in_range: np.ndarray
+    torque_primary_A: float = quantity("N*m")
+    torque_intermediate: np.ndarray = quantity("N*m", "τ_sA = τ_pB")
+    torque_secondary_B: np.ndarray = quantity("N*m")
+    engine_speed: float = quantity("rpm", "speed the pressures are taken at")
+    force_min_A: np.ndarray = quantity("kN")
+    force_min_B: np.ndarray = quantity("kN")
+    force_primary_A: np.ndarray = quantity("kN", "actuated")
+    force_secondary_A: np.ndarray = quantity("kN", "= force_primary_B (intermediate shaft)")
+    force_primary_B: np.ndarray = quantity("kN")
+    force_secondary_B: np.ndarray = quantity("kN", "actuated")
+    kappa_A: np.ndarray = quantity("-")
+    kappa_B: np.ndarray = quantity("-")
+    safety_primary_A: np.ndarray = quantity("-")
+    safety_secondary_A: np.ndarray = quantity("-")
+    safety_primary_B: np.ndarray = quantity("-")
+    safety_secondary_B: np.ndarray = quantity("-")
+    pressure_primary_A: np.ndarray = quantity("bar")
+    pressure_secondary_B: np.ndarray = quantity("bar")
+    safety_min: float = quantity("-")
+    pressure_max: float = quantity("bar")
+
+
+@dataclass
+class ShiftModel:
+    name: str
+    equation: str
+    basis: str
+    validity: str
+    engine_speed: float = quantity("rpm")
+    ratio: float = quantity("-")
+    ratio_rate: float = quantity("1/s", "overall ṙ of the set")
+    intermediate_force: float = quantity("kN", "F_sA = F_pB during the shift")
+    axial_speed: float = quantity("mm/s", "intermediate sheaves")
+
+
+@dataclass
+class SeriesResult:
+    coupling: str
+    travel_limit: str                  # which radius ends the travel
+    kappa_model: str
+    cases: list[SeriesCase]
+    shift_models: list[ShiftModel]
+    shift_point: str
+    travel: np.ndarray = quantity("mm", "intermediate sheaves from the UD end")
+    ratio_A: np.ndarray = quantity("-")
+    ratio_B: np.ndarray = quantity("-")
+    ratio: np.ndarray = quantity("-", "overall r = r_A r_B")
+    radius_primary_A: np.ndarray = quantity("mm")
+    radius_secondary_A: np.ndarray = quantity("mm")
+    radius_primary_B: np.ndarray = quantity("mm")
+    radius_secondary_B: np.ndarray = quantity("mm")
+    travel_primary_A: np.ndarray = quantity("mm", "actuated sheave of A's primary")
+    travel_secondary_B: np.ndarray = quantity("mm", "actuated sheave of B's secondary")
+    belt_length_A: float = quantity("mm")
+    belt_length_B: float = quantity("mm")
+    ud: float = quantity("-")
+    od: float = quantity("-")
+    coverage: float = quantity("-")
+    coverage_A: float = quantity("-", "A over the coupled travel")
+    coverage_B: float = quantity("-", "B over the coupled travel")
+    coverage_A_full: float = quantity("-", "A's own OD/UD")
+    coverage_B_full: float = quantity("-", "B's own OD/UD")
+    coverage_required: float = quantity("-")
+    max_shift_rate: float = quantity("1/s")
+    axial_speed_primary_A: np.ndarray = quantity("mm/s", "at the max shift rate")
+    axial_speed_secondary_B: np.ndarray = quantity("mm/s")
+    shift_pump_flow: np.ndarray = quantity("L/min")
+    pressure_pump_flow: np.ndarray = quantity("L/min")
+    shift_pump_pressure: np.ndarray = quantity("bar", "|p_pA − p_sB|")
+    pressure_pump_pressure: np.ndarray = quantity("bar", "p_sB")
+    shift_pump_power: np.ndarray = quantity("W")
+    pressure_pump_power: np.ndarray = quantity("W")
+    servo_power_max: float = quantity("W", "both pumps, worst point, shifting at the max rate")
+    servo_power_hold: float = quantity("W", "both pumps holding (leakage only), worst point")
+    valve_line_pressure: float = quantity("bar")
+    valve_flow: float = quantity("L/min", "sized for the peak shift + leakage flow")
+    valve_power: float = quantity("W", "p_line Q / η, continuous")
+    shift_model_spread: float = quantity("%", "largest (max − min)/|mean| of the models' ṙ "
+                                              "over the evaluation points")
+    residual_A: float = field(default=0.0, metadata=NOJSON)
+    residual_B: float = field(default=0.0, metadata=NOJSON)
+
+
+def _variator(v):
+    L = v.belt_length if v.belt_length is not None else float(
+        geo.belt_length(v.centre_distance, v.radius_max, v.radius_min))
+    return ser.Variator(v.centre_distance, L, v.half_sheave_angle, v.radius_min, v.radius_max)
+
+
+def _kappa_fn(model, a, r, R_p, R_s, mu, beta):
+    _, php, phs = geo.wrap_angles(a, R_p, R_s)
+    inp = KappaInputs(r, php, phs, mu, beta)
+    return (lambda psi: model.kappa(inp, psi)), (lambda psi: model.in_range(inp, psi))
+
+
+def _case_torque(case, dl, spec):
+    """(τ at the engine [N·m], engine speed [rad/s], text)."""
+    if case.power is not None:
+        P = dl.max_power if case.power == "rated" else case.power
+        t = min(dl.max_torque, P / spec.engine.speeds.idle)
+        w = P / t
+        return t, w, (f"{'rated ' if case.power == 'rated' else ''}{P / 1e3:g} kW: "
+                      f"{t:.0f} N·m at {w * 60 / (2 * math.pi):.0f} rpm (the full-load curve's corner)")
+    return case.torque, spec.engine.speeds.idle, f"{case.torque:g} N·m on the engine at idle"
+
+
+def run(loaded, previous) -> StageOutput:
+    spec = loaded.spec
+    sv, dl = spec.variators, spec.driveline
+    A, B = _variator(sv.A), _variator(sv.B)
+    g = ser.SeriesGeometry(A, B, sv.coupling)
+    _, x_max, which, _lims = g.x_range()
+    x = np.linspace(0.0, x_max, GRID)
+    at = g.at(x)
+    resA = float(np.max(ser.belt_residual(A.a, A.L, at["R_pA"], at["R_sA"])))
+    resB = float(np.max(ser.belt_residual(B.a, B.L, at["R_pB"], at["R_sB"])))
+    r = at["r"]
+    ud, od = float(min(r[0], r[-1])), float(max(r[0], r[-1]))
+    cov = od / ud
+    covA = float(max(at["r_A"][-1] / at["r_A"][0], at["r_A"][0] / at["r_A"][-1]))
+    covB = float(max(at["r_B"][-1] / at["r_B"][0], at["r_B"][0] / at["r_B"][-1]))
+    udA, odA = geo.ratio_limits(A.a, A.L, A.R_min, A.R_max)
+    udB, odB = geo.ratio_limits(B.a, B.L, B.R_min, B.R_max)
+    req = dl.required_coverage
+    margin = spec.requirements.coverage_margin
+    checks = [
+        make_check("series.length_conserved", NAME, passed=max(resA, resB) <= 1e-9,
+                   value=max(resA, resB), limit=1e-9, unit="mm", spec_path="variators",
+                   message=f"both belt lengths conserved at all {GRID} solved positions "
+                           f"(A {A.L * 1e3:.1f} mm, B {B.L * 1e3:.1f} mm)"),
+        make_check("series.coverage", NAME, passed=cov >= req * (1 + margin) * (1 - 1e-12),
+                   value=cov, limit=req * (1 + margin), unit="-",
+                   spec_path="driveline.required_coverage",
+                   message=f"set coverage {cov:.2f} = A {covA:.2f} × B {covB:.2f} over the coupled "
+                           f"travel (travel ends with {which}); the driveline needs {req:g}"
+                           + (f" + {margin * 100:g} %" if margin else "")),
+    ]
+    # speeds and ratings
+    w_e_max = spec.engine.speeds.overspeed
+    w_pA_max = w_e_max * dl.input_ratio
+    w_pB_max = float(w_pA_max * np.max(at["r_A"]))
+    checks.append(make_check(
+        "series.input_speed", NAME, passed=w_pA_max <= sv.A.max_input_speed and
+        w_pB_max <= sv.B.max_input_speed, value=max(w_pA_max / sv.A.max_input_speed,
+                                                     w_pB_max / sv.B.max_input_speed),
+        limit=1.0, unit="-", spec_path="engine.speeds.overspeed",
+        message=f"at the engine's over-speed A's primary turns {w_pA_max * 60 / (2 * math.pi):.0f} rpm "
+                f"(limit {sv.A.max_input_speed * 60 / (2 * math.pi):.0f}), B's primary up to "
+                f"{w_pB_max * 60 / (2 * math.pi):.0f} rpm (limit {sv.B.max_input_speed * 60 / (2 * math.pi):.0f})"))
+    checks.append(make_check(
+        "series.rated_power", NAME, passed=dl.max_power <= min(sv.A.rated_power, sv.B.rated_power),
+        value=dl.max_power, limit=min(sv.A.rated_power, sv.B.rated_power), unit="kW",
+        spec_path="driveline.max_power",
+        message="engine power within both variators' ratings"))
+
+    # forces per load case
+    model = make_model(spec.clamping)
+    c = spec.clamping
+    s_req = c.required_safety_factor
+    mu_A, mu_B = sv.A.traction_coefficient, sv.B.traction_coefficient
+    kA, kA_ok = _kappa_fn(model, A.a, at["r_A"], at["R_pA"], at["R_sA"], mu_A, A.beta)
+    kB, kB_ok = _kappa_fn(model, B.a, at["r_B"], at["R_pB"], at["R_sB"], mu_B, B.beta)
+    actA = _actuator("primary", spec.actuation.primary, spec.actuation.oil_density)
+    actB = _actuator("secondary", spec.actuation.secondary, spec.actuation.oil_density)
+    xsB = geo.axial_travel(at["R_sB"], float(np.min(at["R_sB"])), B.beta)
+    cases = []
+    for case in spec.load_cases:
+        t_e, w_e, basis = _case_torque(case, dl, spec)
+        t_pA = t_e / dl.input_ratio
+        tpA, tI, tsB = ser.torques(t_pA, at["r_A"], at["r_B"])
+        Fmin_A = cl.f_min(tpA, at["R_pA"], mu_A, A.beta)
+        Fmin_B = cl.f_min(tI, at["R_pB"], mu_B, B.beta)
+        ch = ser.clamp_chain(Fmin_A, Fmin_B, kA, kB, s_req)
+        w_pA = w_e * dl.input_ratio
+        w_sB = w_pA * r
+        spring = cl.spring_force(actB.spring_preload, actB.spring_stiffness, xsB)
+        pA = cl.pressure(ch["F_pA"], actA.piston_area, actA.centrifugal_coefficient, w_pA)
+        pB = cl.pressure(ch["F_sB"], actB.piston_area, actB.centrifugal_coefficient, w_sB, spring)
+        ok = np.asarray(kA_ok(Fmin_A / ch["F_sA"]) & kB_ok(Fmin_B / ch["F_sB"]), bool)
+        sf = ch["safety"]
+        sc = SeriesCase(case.name, basis, [ser.PULLEYS[i] for i in ch["critical"]], ok,
+                        float(t_pA), tI, tsB, float(w_e), Fmin_A, Fmin_B, ch["F_pA"], ch["F_sA"],
+                        ch["F_pB"], ch["F_sB"], ch["kappa_A"], ch["kappa_B"], *sf, pA, pB,
+                        float(np.nanmin(sf)), float(np.nanmax(np.maximum(pA, pB))))
+        cases.append(sc)
+        slug = _slug(case.name)
+        i_crit = int(np.nanargmin(np.min(sf, axis=0)))
+        checks.append(make_check(
+            f"series.safety.{slug}", NAME, passed=bool(np.all(sf >= s_req * (1 - 1e-9))),
+            value=sc.safety_min, limit=s_req, unit="-", spec_path="clamping.required_safety_factor",
+            message=f"{case.name}: least safety factor {sc.safety_min:.3f} on the {sc.critical[i_crit]} "
+                    f"at r = {r[i_crit]:.3f} (critical pulley: "
+                    + ", ".join(f"{p} at {sum(1 for q in sc.critical if q == p)} pts"
+                                for p in ser.PULLEYS if p in sc.critical) + ")"))
+        checks.append(make_check(
+            f"series.pressure.{slug}", NAME, passed=sc.pressure_max <= spec.actuation.max_pressure,
+            value=sc.pressure_max, limit=spec.actuation.max_pressure, unit="bar",
+            spec_path="actuation.max_pressure",
+            message=f"{case.name}: highest actuated pressure {sc.pressure_max / 1e5:.1f} bar"))
+        checks.append(make_check(
+            f"series.kappa_range.{slug}", NAME, passed=bool(np.all(ok)), value=int(np.sum(~ok)),
+            limit=0, unit="-", severity="warning", spec_path="clamping.kappa_model",
+            message=(f"{case.name}: κ model '{model.name}' inside its range ({model.validity})"
+                     if np.all(ok) else
+                     f"{case.name}: κ model '{model.name}' used outside its range "
+                     f"({model.validity}) at {int(np.sum(~ok))} of {GRID} points")))
+
+    # servo pumps at the largest shift rate, for the case with the highest pressures
+    sp = spec.servo_pumps
+    worst = max(cases, key=lambda k: k.pressure_max)
+    tA, tB = 2 * np.tan(A.beta), 2 * np.tan(B.beta)
+    rate = sp.max_shift_rate if sp else 0.0
+    xdot = rate / np.abs(at["dr"])
+    v_pA = tA * np.abs(at["dR_pA"]) * xdot
+    v_sB = tB * np.abs(at["dR_sB"]) * xdot
+    Q_sp = actA.piston_area * v_pA
+    leak = sp.leakage_flow if sp else 0.0
+    Q_pp = leak + actB.piston_area * v_sB
+    p_sB = np.maximum(worst.pressure_secondary_B, 0.0)
+    p_pA = np.maximum(worst.pressure_primary_A, 0.0)
+    dp_sp = np.abs(p_pA - p_sB)
+    eta_pp = sp.pressure_pump.efficiency if sp else 1.0
+    eta_sp = sp.shift_pump.efficiency if sp else 1.0
+    P_pp = p_sB * Q_pp / eta_pp
+    P_sp = dp_sp * Q_sp / eta_sp
+    P_hold = float(np.max(p_sB * leak / eta_pp))
+    p_line = (sp.valve_line_pressure if sp and sp.valve_line_pressure else
+              float(np.max(np.maximum(p_pA, p_sB))))
+    Q_valve = float(np.max(Q_sp + Q_pp))
+    P_valve = p_line * Q_valve / (sp.valve_pump_efficiency if sp else 1.0)
+    if sp:
+        for name, p, pump in (("pressure", p_sB, sp.pressure_pump), ("shift", dp_sp, sp.shift_pump)):
+            if pump.max_pressure is not None:
+                checks.append(make_check(
+                    f"series.pump_pressure.{name}", NAME, passed=float(np.max(p)) <= pump.max_pressure,
+                    value=float(np.max(p)), limit=pump.max_pressure, unit="bar",
+                    spec_path=f"servo_pumps.{name}_pump.max_pressure",
+                    message=f"{name} pump Δp up to {float(np.max(p)) / 1e5:.1f} bar ({worst.name})"))
+
+    # shift models
+    models, point, spread = _shift_models(spec, g, model, at, cases, s_req)
+    res = SeriesResult(
+        sv.coupling, which, f"{model.name}: {model.source}", cases, models, point,
+        x, at["r_A"], at["r_B"], r, at["R_pA"], at["R_sA"], at["R_pB"], at["R_sB"],
+        geo.axial_travel(at["R_pA"], float(at["R_pA"][0]), A.beta), xsB,
+        A.L, B.L, ud, od, cov, covA, covB, odA / udA, odB / udB, req, rate,
+        v_pA, v_sB, Q_sp, Q_pp, dp_sp, p_sB, P_sp, P_pp, float(np.max(P_sp + P_pp)), P_hold,
+        p_line, Q_valve, P_valve, spread, resA, resB)
+    return StageOutput(NAME, TITLE, res, checks)
+
+
+MODEL_INFO = {
+    "ide": ("Ide", "eq. 2.14", "ṙ = ω_p σ (F_p − κ F_s)", "micro-slip; σ identified per variator"),
+    "shafai": ("Shafai", "eq. 4.14", "ẋ_p = (F_p − κ F_s)/b_s", "micro-slip; b_s identified"),
+    "cmm": ("CMM", "eq. 4.16/4.17", "ṙ = ω_p Δ(F_s) σ ln(F_p/(κ F_s))", "micro- and macro-slip"),
+    "new": ("new", "eq. 4.20", "ṙ = σ_n r (c_ω + ω_min + c_p F_def)(F_p − κ F_s)",
+            "fitted to unloaded LAS data (section 4.4); not validated loaded"),
+}
+
+
+def _point_state(spec, g, at, case, pt, offset):
+    """Forces, speeds and derivatives at one (engine speed, overall ratio) point."""
+    r = at["r"]
+    order = np.argsort(r)
+    x0 = float(np.interp(pt.ratio, r[order], at["x"][order]))
+    p = g.at(np.array([x0]))
+    F = {k: float(np.interp(x0, at["x"], getattr(case, k))) for k in
+         ("force_primary_A", "force_secondary_A", "force_secondary_B", "kappa_A", "kappa_B")}
+    w_pA = pt.engine_speed * spec.driveline.input_ratio
+    rA, rB = float(p["r_A"][0]), float(p["r_B"][0])
+    return dict(F_pA=F["force_primary_A"] + offset, F_sA=F["force_secondary_A"],
+                F_sB=F["force_secondary_B"], kA=F["kappa_A"], kB=F["kappa_B"], w_pA=w_pA,
+                w_sA=w_pA * rA, w_sB=w_pA * rA * rB, rA=rA, rB=rB,
+                drA=float(p["dr_A"][0]), drB=float(p["dr_B"][0]), dr=float(p["dr"][0]),
+                dRpA=float(p["dR_pA"][0]), dRpB=float(p["dR_pB"][0]),
+                tA=2 * np.tan(g.A.beta), tB=2 * np.tan(g.B.beta))
+
+
+def _rates(st, cA, cB):
+    """Per model: (ṙ_A(F), ṙ_B(F)) with F the intermediate force; c*: constants dicts."""
+    s = st
+    return {
+        "ide": (lambda F: ser.ide_rate(s["w_pA"], cA["ide"], s["F_pA"], F, s["kA"]),
+                lambda F: ser.ide_rate(s["w_sA"], cB["ide"], F, s["F_sB"], s["kB"])),
+        "shafai": (lambda F: ser.shafai_rate(cA["shafai"], s["F_pA"], F, s["kA"],
+                                             s["drA"] / (s["tA"] * s["dRpA"])),
+                   lambda F: ser.shafai_rate(cB["shafai"], F, s["F_sB"], s["kB"],
+                                             s["drB"] / (s["tB"] * s["dRpB"]))),
+        "cmm": (lambda F: ser.cmm_rate(s["w_pA"], cA["cmm"], s["F_pA"], F, s["kA"]),
+                lambda F: ser.cmm_rate(s["w_sA"], cB["cmm"], F, s["F_sB"], s["kB"])),
+        "new": (lambda F: ser.new_rate(s["rA"], s["w_pA"], s["w_sA"], cA["new"], cA["c_w"],
+                                       cA["c_p"], s["F_pA"], F, s["kA"]),
+                lambda F: ser.new_rate(s["rB"], s["w_sA"], s["w_sB"], cB["new"], cB["c_w"],
+                                       cB["c_p"], F, s["F_sB"], s["kB"])),
+    }
+
+
+def _coupled(st, ra, rb):
+    hi = 10 * max(st["F_pA"], st["F_sB"], st["F_sA"])
+    return ser.coupled_rate(ra, rb, st["drA"], st["drB"], st["dr"], 1e-6 * hi, hi)
+
+
+def _shift_models(spec, g, model, at, cases, s_req):
+    sm = spec.shift_models
+    if sm is None:
+        return [], "", float("nan")
+    case = next((k for k in cases if k.name == sm.load_case), cases[0])
+    consts = []
+    for prm in (sm.A, sm.B):
+        consts.append({"ide": prm.sigma_ide, "shafai": prm.shafai_damping, "cmm": prm.sigma_cmm,
+                       "new": prm.sigma_new, "c_w": prm.c_omega, "c_p": prm.c_p})
+    cA, cB = consts
+    # identify the constants left out: each variator's own rate equals Ide's at calibrate_at
+    # (every model is linear in its constant: 1/b_s, σ_CMM, σ_n), at Ide's intermediate force
+    cal = _point_state(spec, g, at, case, sm.calibrate_at, sm.force_offset)
+    unit = {"ide": cA["ide"], "shafai": 1.0, "cmm": 1.0, "new": 1.0}
+    _, F_cal, _ = _coupled(cal, *_rates(cal, cA, cB)["ide"])
+    identified = []
+    for key in ("shafai", "cmm", "new"):
+        for side, c in (("A", cA), ("B", cB)):
+            if c[key] is None:
+                trial = dict(c, **{key: 1.0})
+                ide = _rates(cal, dict(c), dict(c))["ide"][0 if side == "A" else 1](F_cal)
+                one = _rates(cal, trial, trial)[key][0 if side == "A" else 1](F_cal)
+                c[key] = (one / ide) if key == "shafai" else (ide / one)
+                identified.append(f"{key} {side}")
+    out = []
+    for pt in sm.evaluate_at:
+        st = _point_state(spec, g, at, case, pt, sm.force_offset)
+        for key, (ra, rb) in _rates(st, cA, cB).items():
+            rdot, Fi, xdot = _coupled(st, ra, rb)
+            name, eq, basis, validity = MODEL_INFO[key]
+            out.append(ShiftModel(name, eq, basis, validity, float(pt.engine_speed),
+                                  float(pt.ratio), float(rdot), float(Fi), float(xdot)))
+    spreads = []
+    for pt in sm.evaluate_at:
+        vals = np.array([m.ratio_rate for m in out if m.ratio == float(pt.ratio)
+                         and m.engine_speed == float(pt.engine_speed)])
+        spreads.append((vals.max() - vals.min()) / abs(vals.mean()))
+    point = (f"{case.name}; primary force +{sm.force_offset / 1e3:g} kN over its equilibrium, "
+             f"secondary held, κ at the steady values; constants "
+             + (f"identified from Ide at {sm.calibrate_at.engine_speed * 60 / (2 * math.pi):.0f} rpm, "
+                f"r = {sm.calibrate_at.ratio:g}: {', '.join(identified)}" if identified else "as given"))
+    return out, point, float(max(spreads))

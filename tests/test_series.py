@@ -1,0 +1,219 @@
+"""Series CVT (issue 5): coupled geometry, four-pulley forces, servo pumps, shift models.
+
+Invariants (belt lengths, the intermediate shaft's force balance, coverage = product),
+the degenerate case (B locked at 1:1 → the single variator A), hand-computed shift-model
+values (eq. 2.14, 4.14, 4.16/4.17, 4.20) and an independent derivative route.
+"""
+from __future__ import annotations
+
+import json
+import math
+
+import numpy as np
+import pytest
+
+from conftest import ROOT, SPEC
+from cvtsize.cli import app
+from cvtsize.physics import geometry as geo
+from cvtsize.physics import series as ser
+from cvtsize.physics.kappa import FitKappa, KappaInputs
+
+TRUCK = ROOT / "specs" / "scvt-truck.yaml"
+
+
+@pytest.fixture(scope="module")
+def truck_run():
+    from cvtsize.pipeline import run
+    from cvtsize.spec import load_spec
+
+    return run(load_spec(TRUCK))
+
+
+@pytest.fixture
+def truck_variant(tmp_path):
+    def make(*pairs, name="scvt.yaml"):
+        text = TRUCK.read_text()
+        for old, new in zip(pairs[::2], pairs[1::2]):
+            assert old in text, old
+            text = text.replace(old, new, 1)
+        p = tmp_path / name
+        p.write_text(text)
+        return p
+    return make
+
+
+def _geometry():
+    A = ser.Variator(0.17, float(geo.belt_length(0.17, 0.079, 0.040)), math.radians(11), 0.040, 0.079)
+    B = ser.Variator(0.22, float(geo.belt_length(0.22, 0.091, 0.052)), math.radians(11), 0.052, 0.091)
+    return A, B
+
+
+def test_belt_lengths_conserved_and_coverage_is_the_product(truck_run):
+    res = truck_run.stage("series").result
+    A, B = _geometry()
+    assert np.all(ser.belt_residual(A.a, A.L, res.radius_primary_A, res.radius_secondary_A) < 1e-9)
+    assert np.all(ser.belt_residual(B.a, B.L, res.radius_primary_B, res.radius_secondary_B) < 1e-9)
+    # coverage of the set = product of each variator's coverage at the coupled extremes
+    cA = res.ratio_A[-1] / res.ratio_A[0]
+    cB = res.ratio_B[-1] / res.ratio_B[0]
+    assert res.coverage == pytest.approx(cA * cB, rel=1e-12)
+    assert res.ratio == pytest.approx(res.ratio_A * res.ratio_B, rel=1e-12)
+    # with matched sheave spans both variators reach their own full coverage
+    assert res.coverage_A == pytest.approx(res.coverage_A_full, rel=1e-9)
+    assert res.coverage_B == pytest.approx(res.coverage_B_full, rel=1e-9)
+    # every radius stays inside its limits over the coupled travel
+    for R, lo, hi in ((res.radius_primary_A, A.R_min, A.R_max), (res.radius_secondary_A, A.R_min, A.R_max),
+                      (res.radius_primary_B, B.R_min, B.R_max), (res.radius_secondary_B, B.R_min, B.R_max)):
+        assert np.all(R >= lo - 1e-12) and np.all(R <= hi + 1e-12)
+
+
+def test_intermediate_shaft_force_balance_and_kappa_chain(truck_run):
+    """F_sA = F_pB (not actuated), κ_A = F_pA/F_sA and κ_B = F_pB/F_sB at every point, κ from
+    the CFT evaluated independently at each pulley pair's own Ψ_s; every s_f ≥ required."""
+    from cvtsize.physics.kappa import CftKappa
+
+    res = truck_run.stage("series").result
+    A, B = _geometry()
+    cft = CftKappa()
+    for c in res.cases:
+        assert np.array_equal(c.force_secondary_A, c.force_primary_B)
+        assert c.force_primary_A == pytest.approx(c.kappa_A * c.kappa_B * c.force_secondary_B, rel=1e-12)
+        for (a, R_p, R_s, r, F_p, F_s, F_min) in (
+                (A.a, res.radius_primary_A, res.radius_secondary_A, res.ratio_A, c.force_primary_A,
+                 c.force_secondary_A, c.force_min_A),
+                (B.a, res.radius_primary_B, res.radius_secondary_B, res.ratio_B, c.force_primary_B,
+                 c.force_secondary_B, c.force_min_B)):
+            _, php, phs = geo.wrap_angles(a, R_p, R_s)
+            k = cft.kappa(KappaInputs(r, php, phs, 0.09, math.radians(11)), F_min / F_s)
+            assert F_p / F_s == pytest.approx(k, rel=1e-9)
+        for s in (c.safety_primary_A, c.safety_secondary_A, c.safety_primary_B, c.safety_secondary_B):
+            assert np.all(s >= 1.3 * (1 - 1e-9))
+        # B carries more torque than A's input wherever A reduces speed (r_A < 1)
+        lower = res.ratio_A < 1
+        assert np.all(c.torque_intermediate[lower] > c.torque_primary_A)
+
+
+def test_b_locked_at_one_to_one_reduces_to_variator_a():
+    """Degenerate SCVT: B locked at 1:1 (κ_B = 1, no slip on B) — the set's ratio map,
+    coverage and forces are those of variator A alone."""
+    A, _ = _geometry()
+    g = ser.SeriesGeometry(A, None)
+    _, x_max, _, _ = g.x_range()
+    at = g.at(np.linspace(0, x_max, 41))
+    assert at["r"] == pytest.approx(at["r_A"], rel=0)
+    ud, od = geo.ratio_limits(A.a, A.L, A.R_min, A.R_max)
+    assert at["r"][0] == pytest.approx(ud, rel=1e-9) and at["r"][-1] == pytest.approx(od, rel=1e-9)
+    # single-variator route: radii from the ratio by the pto geometry, not from x
+    R_p, R_s = geo.radii_at_ratio(A.a, A.L, at["r_A"])
+    assert at["R_pA"] == pytest.approx(R_p, rel=1e-9) and at["R_sA"] == pytest.approx(R_s, rel=1e-9)
+    fit = FitKappa()
+    tau = 500.0
+    F_min = tau * math.cos(A.beta) / (2 * 0.09 * at["R_pA"])
+    inp = KappaInputs(at["r_A"], at["r_A"], at["r_A"], 0.09, A.beta)
+    ch = ser.clamp_chain(F_min, np.zeros_like(F_min), lambda p: fit.kappa(inp, p),
+                         lambda p: np.ones_like(p), 1.3)
+    # a single variator with both pulleys at s_f ≥ 1.3: F_s = 1.3 F_min (κ > 1), F_p = κ F_s
+    F_s = 1.3 * F_min
+    assert np.all(fit.kappa(inp, F_min / F_s) > 1)
+    assert ch["F_sA"] == pytest.approx(F_s, rel=1e-9)
+    assert ch["F_pA"] == pytest.approx(fit.kappa(inp, F_min / F_s) * F_s, rel=1e-9)
+    assert ch["F_sB"] == pytest.approx(ch["F_sA"], rel=1e-12)   # 1:1, κ_B = 1
+
+
+def test_ratio_derivative_matches_finite_difference():
+    A, B = _geometry()
+    g = ser.SeriesGeometry(A, B)
+    _, x_max, _, _ = g.x_range()
+    x = np.linspace(0.05, 0.95, 7) * x_max
+    h = 1e-7
+    fd = (g.at(x + h)["r"] - g.at(x - h)["r"]) / (2 * h)
+    assert g.at(x)["dr"] == pytest.approx(fd, rel=1e-6)
+
+
+def test_shift_models_at_hand_computed_points():
+    # eq. 2.14: 100 · 2e-7 · (20000 − 1.5 · 10000) = 0.1
+    assert ser.ide_rate(100.0, 2e-7, 20000.0, 10000.0, 1.5) == pytest.approx(0.1)
+    # eq. 4.14: ẋ_p = 5000 N / 1e5 N·s/m = 0.05 m/s; ṙ = 5 /m · 0.05 = 0.25
+    assert ser.shafai_rate(1e5, 20000.0, 10000.0, 1.5, 5.0) == pytest.approx(0.25)
+    # eq. 4.16/4.17: Δ = (1 + 0.02 (10 − 20)) 1e-3 = 8e-4; 100 · 8e-4 · 0.5 · ln(4/3)
+    assert ser.cmm_rate(100.0, 0.5, 20000.0, 10000.0, 1.5) == pytest.approx(
+        100 * 8e-4 * 0.5 * math.log(4 / 3))
+    # eq. 4.20: ω_min = 100 (the primary), F_def = F_p; 2e-7 · 1.2 · (50 + 100 + 1e-4 · 20000) · 5000
+    assert ser.new_rate(1.2, 100.0, 120.0, 2e-7, 50.0, 1e-4, 20000.0, 10000.0, 1.5) == pytest.approx(
+        2e-7 * 1.2 * 152 * 5000)
+    # the slower side is the secondary when r < 1: ω_min = ω_s = 80, F_def = F_s
+    assert ser.new_rate(0.8, 100.0, 80.0, 2e-7, 0.0, 1e-4, 20000.0, 10000.0, 1.5) == pytest.approx(
+        2e-7 * 0.8 * (80 + 1.0) * 5000)
+
+
+def test_ide_and_new_model_coincide_where_the_terms_reduce():
+    """Eq. 4.20 with c_ω = c_p = 0 and r ≥ 1 (ω_min = ω_p) and σ_n = σ_Ide / r is eq. 2.14."""
+    for r in (1.0, 1.4, 2.2):
+        w_p = 150.0
+        a = ser.ide_rate(w_p, 3e-7, 25000.0, 12000.0, 1.3)
+        b = ser.new_rate(r, w_p, r * w_p, 3e-7 / r, 0.0, 0.0, 25000.0, 12000.0, 1.3)
+        assert b == pytest.approx(a, rel=1e-12)
+
+
+def test_shift_models_agree_at_calibration_and_spread_elsewhere(truck_run):
+    res = truck_run.stage("series").result
+    by_point = {}
+    for m in res.shift_models:
+        by_point.setdefault((round(m.engine_speed, 6), m.ratio), []).append(m.ratio_rate)
+    cal = [v for (w, r), v in by_point.items() if r == 1.0]
+    assert cal and max(cal[0]) == pytest.approx(min(cal[0]), rel=1e-6)
+    others = [v for (w, r), v in by_point.items() if r != 1.0]
+    assert any((max(v) - min(v)) / abs(np.mean(v)) > 0.1 for v in others)
+    assert res.shift_model_spread > 0.1
+
+
+def test_coupled_rate_moves_both_variators_at_the_same_axial_speed():
+    dr_A, dr_B, dr = 4.0, 3.0, 2.5   # multiply coupling: both ratios rise with x
+    ra = lambda F: 0.3 - 1e-5 * F     # noqa: E731  A's secondary force slows A
+    rb = lambda F: -0.2 + 2e-5 * F    # noqa: E731
+    rdot, F, xdot = ser.coupled_rate(ra, rb, dr_A, dr_B, dr, 1.0, 1e5)
+    assert ra(F) / dr_A == pytest.approx(rb(F) / dr_B, rel=1e-9)
+    assert rdot == pytest.approx(dr * xdot)
+
+
+def test_truck_check_passes_and_prints_the_layout(runner):
+    r = runner.invoke(app, ["check", str(TRUCK)])
+    assert r.exit_code == 0, r.output
+    for s in ("Coupled ratio map", "Coverage of the set", "forces on all four pulleys", "critical",
+              "Servo-pump actuation", "Shift models", "[kN]", "[bar]", "[1/s]"):
+        assert s in r.stdout, s
+    doc = json.loads(runner.invoke(app, ["check", str(TRUCK), "-f", "json"]).stdout)
+    assert [k for k in doc["results"]] == ["series"]
+    s = doc["results"]["series"]
+    assert s["coverage"] >= 11.6 and len(s["shift_models"]) == 12
+    md = runner.invoke(app, ["check", str(TRUCK), "-f", "markdown"]).stdout
+    assert "Shift models" in md and "Servo-pump actuation" in md
+
+
+def test_coverage_requirement_above_the_set_exits_1(runner, truck_variant):
+    spec = truck_variant("  required_coverage: 11.6", "  required_coverage: 14")
+    r = runner.invoke(app, ["check", str(spec), "-f", "json"])
+    assert r.exit_code == 1
+    failed = [c["id"] for c in json.loads(r.stdout)["checks"] if not c["passed"]]
+    assert failed == ["series.coverage"]
+
+
+@pytest.mark.parametrize("old,new,path,fragment", [
+    ("layout: scvt", "layout: pto", "variators", "is not used by layout 'pto'"),
+    ("layout: scvt", "layout: pto", "load", "layout 'pto' needs a 'load' section"),
+    ("    shaft: engine", "    shaft: secondary", "load_cases[1].shaft", "acts on the 'engine'"),
+    ("  coupling: multiply", "  coupling: sideways", "variators.coupling", "'multiply' or 'divide'"),
+])
+def test_bad_scvt_input_exits_2(runner, truck_variant, old, new, path, fragment):
+    spec = truck_variant(old, new)
+    r = runner.invoke(app, ["check", str(spec)])
+    assert r.exit_code == 2
+    assert any(f": {path}: " in ln and fragment in ln for ln in r.stderr.splitlines()), r.stderr
+
+
+def test_pto_spec_is_unchanged_by_the_layout(reference_run):
+    """specs/cs-pto.yaml still runs the pto stages only, with its design results."""
+    assert [s.name for s in reference_run.stages] == ["kinematics", "geometry", "clamping",
+                                                      "hydraulics", "control"]
+    kin = reference_run.stage("kinematics").result
+    assert kin.initial_belt_ratio == 2.4 and kin.final_belt_ratio == 1.22
