@@ -262,9 +262,10 @@ def test_schema_carries_units_ranges_and_rejects_bad_values(runner):
 
 
 # --- init --------------------------------------------------------------------------------
-def test_init_writes_a_spec_that_passes_and_never_overwrites(runner, tmp_path):
-    target = tmp_path / "new" / "pto.yaml"
-    r = runner.invoke(app, ["init", str(target)])
+@pytest.mark.parametrize("layout", ["pto", "scvt"])
+def test_init_writes_a_spec_that_passes_and_never_overwrites(runner, tmp_path, layout):
+    target = tmp_path / "new" / f"{layout}.yaml"
+    r = runner.invoke(app, ["init", str(target), "--layout", layout])
     assert r.exit_code == 0, r.output
     text = target.read_text()
     assert text.startswith("# yaml-language-server: $schema=cvtsize.schema.json")

@@ -134,8 +134,36 @@ def _control(res):
                  "control-sd", lambda fig: sens(fig, "s_d", "|S_d|", "Disturbance sensitivity S_d = G_d S_v (eq. 2.37)"))]
 
 
+def _series(res):
+    def ratios(fig):
+        ax = fig.add_subplot()
+        x = to_unit(res.travel, "mm")
+        ax.semilogy(x, res.ratio_A, label="r_A")
+        ax.semilogy(x, res.ratio_B, label="r_B")
+        ax.semilogy(x, res.ratio, "k", lw=2, label=f"r = r_A r_B (coverage {res.coverage:.2f})")
+        ax.set_xlabel("intermediate sheave travel x [mm]")
+        ax.set_ylabel("ratio [-]")
+        ax.set_title("Coupled ratio map of the series CVT")
+        ax.legend(fontsize=8)
+
+    def safety(fig):
+        axes = fig.subplots(1, len(res.cases), sharey=True, squeeze=False)[0]
+        for ax, c in zip(axes, res.cases):
+            for s, lab in ((c.safety_primary_A, "A primary"), (c.safety_secondary_A, "A secondary"),
+                           (c.safety_primary_B, "B primary"), (c.safety_secondary_B, "B secondary")):
+                ax.semilogx(res.ratio, s, label=lab)
+            ax.set_title(c.name)
+            ax.set_xlabel("overall ratio r [-]")
+        axes[0].set_ylabel("safety factor s_f [-]")
+        axes[0].legend(fontsize=7)
+        fig.suptitle("Safety factor of all four pulleys")
+
+    return [Plot("Ratios of A, B and the set against the intermediate travel", "series-ratio", ratios),
+            Plot("Safety factor of all four pulleys against the overall ratio", "series-safety", safety)]
+
+
 _BUILDERS = {"kinematics": _kinematics, "clamping": _clamping, "hydraulics": _hydraulics,
-             "control": _control}
+             "control": _control, "series": _series}
 
 
 def stage_plots(stage) -> list[Plot]:

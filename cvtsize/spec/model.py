@@ -23,7 +23,7 @@ RequirementsSpec margins on the ratio range
 HydraulicsSpec  shift-speed demand, flows, pump, line pressure, power (section 2.3.2)
 ControlSpec     σ_Ide, operating grid, valve G_h, bounds, margins, controllers, gains (§5–§8)
 """
-from __future__ import annotations
+# no `from __future__ import annotations`: pydantic would re-evaluate every Q(...) string
 
 import math
 from typing import Annotated, Literal, Optional, Union
@@ -382,7 +382,8 @@ class ControlSpec(_M):
     inner: ControllerSpec = ControllerSpec()
     outer: ControllerSpec = ControllerSpec()
     gains: Optional[Gains] = None
-    frequency_points: int = Field(200, ge=20, le=2000, description="Frequencies per decade")
+    frequency_points: int = Field(100, ge=20, le=2000, description="Frequencies per decade "
+                                  "(log part; the bands' edges are added exactly)")
 
 
 class SeriesVariators(_M):
