@@ -51,19 +51,19 @@ def _geometry():
 def test_belt_lengths_conserved_and_coverage_is_the_product(truck_run):
     res = truck_run.stage("series").result
     A, B = _geometry()
-    assert np.all(ser.belt_residual(A.a, A.L, res.radius_primary_A, res.radius_secondary_A) < 1e-9)
-    assert np.all(ser.belt_residual(B.a, B.L, res.radius_primary_B, res.radius_secondary_B) < 1e-9)
+    assert np.all(ser.belt_residual(A.a, A.L, res.radius_primary_a, res.radius_secondary_a) < 1e-9)
+    assert np.all(ser.belt_residual(B.a, B.L, res.radius_primary_b, res.radius_secondary_b) < 1e-9)
     # coverage of the set = product of each variator's coverage at the coupled extremes
-    cA = res.ratio_A[-1] / res.ratio_A[0]
-    cB = res.ratio_B[-1] / res.ratio_B[0]
+    cA = res.ratio_a[-1] / res.ratio_a[0]
+    cB = res.ratio_b[-1] / res.ratio_b[0]
     assert res.coverage == pytest.approx(cA * cB, rel=1e-12)
-    assert res.ratio == pytest.approx(res.ratio_A * res.ratio_B, rel=1e-12)
+    assert res.ratio == pytest.approx(res.ratio_a * res.ratio_b, rel=1e-12)
     # with matched sheave spans both variators reach their own full coverage
-    assert res.coverage_A == pytest.approx(res.coverage_A_full, rel=1e-9)
-    assert res.coverage_B == pytest.approx(res.coverage_B_full, rel=1e-9)
+    assert res.coverage_a == pytest.approx(res.coverage_a_full, rel=1e-9)
+    assert res.coverage_b == pytest.approx(res.coverage_b_full, rel=1e-9)
     # every radius stays inside its limits over the coupled travel
-    for R, lo, hi in ((res.radius_primary_A, A.R_min, A.R_max), (res.radius_secondary_A, A.R_min, A.R_max),
-                      (res.radius_primary_B, B.R_min, B.R_max), (res.radius_secondary_B, B.R_min, B.R_max)):
+    for R, lo, hi in ((res.radius_primary_a, A.R_min, A.R_max), (res.radius_secondary_a, A.R_min, A.R_max),
+                      (res.radius_primary_b, B.R_min, B.R_max), (res.radius_secondary_b, B.R_min, B.R_max)):
         assert np.all(R >= lo - 1e-12) and np.all(R <= hi + 1e-12)
 
 
@@ -76,21 +76,21 @@ def test_intermediate_shaft_force_balance_and_kappa_chain(truck_run):
     A, B = _geometry()
     cft = CftKappa()
     for c in res.cases:
-        assert np.array_equal(c.force_secondary_A, c.force_primary_B)
-        assert c.force_primary_A == pytest.approx(c.kappa_A * c.kappa_B * c.force_secondary_B, rel=1e-12)
+        assert np.array_equal(c.force_secondary_a, c.force_primary_b)
+        assert c.force_primary_a == pytest.approx(c.kappa_a * c.kappa_b * c.force_secondary_b, rel=1e-12)
         for (a, R_p, R_s, r, F_p, F_s, F_min) in (
-                (A.a, res.radius_primary_A, res.radius_secondary_A, res.ratio_A, c.force_primary_A,
-                 c.force_secondary_A, c.force_min_A),
-                (B.a, res.radius_primary_B, res.radius_secondary_B, res.ratio_B, c.force_primary_B,
-                 c.force_secondary_B, c.force_min_B)):
+                (A.a, res.radius_primary_a, res.radius_secondary_a, res.ratio_a, c.force_primary_a,
+                 c.force_secondary_a, c.force_min_a),
+                (B.a, res.radius_primary_b, res.radius_secondary_b, res.ratio_b, c.force_primary_b,
+                 c.force_secondary_b, c.force_min_b)):
             _, php, phs = geo.wrap_angles(a, R_p, R_s)
             k = cft.kappa(KappaInputs(r, php, phs, 0.09, math.radians(11)), F_min / F_s)
             assert F_p / F_s == pytest.approx(k, rel=1e-9)
-        for s in (c.safety_primary_A, c.safety_secondary_A, c.safety_primary_B, c.safety_secondary_B):
+        for s in (c.safety_primary_a, c.safety_secondary_a, c.safety_primary_b, c.safety_secondary_b):
             assert np.all(s >= 1.3 * (1 - 1e-9))
         # B carries more torque than A's input wherever A reduces speed (r_A < 1)
-        lower = res.ratio_A < 1
-        assert np.all(c.torque_intermediate[lower] > c.torque_primary_A)
+        lower = res.ratio_a < 1
+        assert np.all(c.torque_intermediate[lower] > c.torque_primary_a)
 
 
 def test_b_locked_at_one_to_one_reduces_to_variator_a():
@@ -217,3 +217,22 @@ def test_pto_spec_is_unchanged_by_the_layout(reference_run):
                                                       "hydraulics", "control"]
     kin = reference_run.stage("kinematics").result
     assert kin.initial_belt_ratio == 2.4 and kin.final_belt_ratio == 1.22
+
+
+def test_constant_speed_load_variant(runner, truck_variant):
+    """The SCVT serving a constant-speed load (as the CS-PTO): the coverage it needs is the
+    engine band over-speed/idle (eq. 2.1), the rated torque is the load power at idle."""
+    old = TRUCK.read_text()
+    start, end = old.index("driveline:"), old.index("load_cases:")
+    spec = truck_variant(old[start:end], "load:\n  kind: generator\n  speed: 3000 rpm\n"
+                                         "  tolerance: 5 %\n  power: 60 kW\n\n")
+    doc = json.loads(runner.invoke(app, ["check", str(spec), "-f", "json"]).stdout)
+    cov = next(c for c in doc["checks"] if c["id"] == "series.coverage")
+    assert cov["limit"] == pytest.approx(2500 / 600) and cov["passed"]
+    case = doc["results"]["series"]["cases"][0]
+    assert case["torque_primary_a"] == pytest.approx(60e3 / (600 * 2 * math.pi / 60))
+    both = truck_variant("  required_coverage: 11.6\n",
+                         "  required_coverage: 11.6\nload: {speed: 3000 rpm, tolerance: 5 %, power: 60 kW}\n",
+                         name="both.yaml")
+    r = runner.invoke(app, ["check", str(both)])
+    assert r.exit_code == 2 and "exactly one application" in r.stderr

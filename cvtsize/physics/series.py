@@ -19,7 +19,7 @@ SeriesGeometry          the coupled set: .at(x) → radii, ratios, wrap angles, 
                         .x_range() → (0, x_max) where the first radius reaches its limit
                         (B=None: B locked at 1:1, the degenerate case of the tests)
 torques(tau_pA, r_A, r_B)             τ_pA, τ_sA = τ_pB, τ_sB (lossless)
-clamp_chain(F_min_A, F_min_B, kappa_A, kappa_B, s_req)
+clamp_chain(F_min_A, F_min_B, kappa_a, kappa_b, s_req)
                         forces on all four pulleys with the intermediate shaft balanced
                         (F_sA = F_pB) and every pulley at s_f ≥ s_req; the critical pulley
 shift rates:   ide_rate (eq. 2.14), shafai_rate (eq. 4.14), cmm_rate (eq. 4.16/4.17),
@@ -115,7 +115,7 @@ def torques(tau_pA, r_A, r_B):
     return tau_pA * np.ones_like(tau_sA), tau_sA, tau_sA / r_B
 
 
-def clamp_chain(F_min_A, F_min_B, kappa_A, kappa_B, s_req, iters=100):
+def clamp_chain(F_min_A, F_min_B, kappa_a, kappa_b, s_req, iters=100):
     """Forces on all four pulleys [N] with every s_f ≥ s_req.
 
     Steady state: the intermediate shaft is not actuated, so F_sA = F_pB; with
@@ -123,14 +123,14 @@ def clamp_chain(F_min_A, F_min_B, kappa_A, kappa_B, s_req, iters=100):
     F_pA = κ_A κ_B F_sB.  F_sB is the least force for which all four pulleys hold:
         F_sB ≥ s F_min,B,  κ_B F_sB ≥ s F_min,B,  κ_B F_sB ≥ s F_min,A,  κ_A κ_B F_sB ≥ s F_min,A
     with κ_A(Ψ_sA = F_min,A/F_sA), κ_B(Ψ_sB = F_min,B/F_sB) re-evaluated (fixed point).
-    ``kappa_A(psi)``, ``kappa_B(psi)``: the κ maps at the current ratios.
+    ``kappa_a(psi)``, ``kappa_b(psi)``: the κ maps at the current ratios.
     Returns dict with F_pA, F_sA, F_pB, F_sB, κ_A, κ_B, safety of each, critical index.
     """
     F_sB = s_req * np.maximum(F_min_A, F_min_B)
     for _ in range(iters):
-        kB = kappa_B(F_min_B / F_sB)
+        kB = kappa_b(F_min_B / F_sB)
         F_sA = kB * F_sB
-        kA = kappa_A(F_min_A / F_sA)
+        kA = kappa_a(F_min_A / F_sA)
         need = np.stack([s_req * F_min_B, s_req * F_min_B / kB, s_req * F_min_A / kB,
                          s_req * F_min_A / (kA * kB)])
         new = np.max(need, axis=0)
@@ -138,14 +138,14 @@ def clamp_chain(F_min_A, F_min_B, kappa_A, kappa_B, s_req, iters=100):
             F_sB = new
             break
         F_sB = new
-    kB = kappa_B(F_min_B / F_sB)
+    kB = kappa_b(F_min_B / F_sB)
     F_pB = kB * F_sB
     F_sA = F_pB
-    kA = kappa_A(F_min_A / F_sA)
+    kA = kappa_a(F_min_A / F_sA)
     F_pA = kA * F_sA
     with np.errstate(divide="ignore"):   # F_min = 0 (a locked variator): s_f = ∞
         sf = np.stack([F_pA / F_min_A, F_sA / F_min_A, F_pB / F_min_B, F_sB / F_min_B])
-    return dict(F_pA=F_pA, F_sA=F_sA, F_pB=F_pB, F_sB=F_sB, kappa_A=kA, kappa_B=kB,
+    return dict(F_pA=F_pA, F_sA=F_sA, F_pB=F_pB, F_sB=F_sB, kappa_a=kA, kappa_b=kB,
                 safety=sf, critical=np.argmin(sf, axis=0))
 
 

@@ -138,8 +138,8 @@ def _series(res):
     def ratios(fig):
         ax = fig.add_subplot()
         x = to_unit(res.travel, "mm")
-        ax.semilogy(x, res.ratio_A, label="r_A")
-        ax.semilogy(x, res.ratio_B, label="r_B")
+        ax.semilogy(x, res.ratio_a, label="r_A")
+        ax.semilogy(x, res.ratio_b, label="r_B")
         ax.semilogy(x, res.ratio, "k", lw=2, label=f"r = r_A r_B (coverage {res.coverage:.2f})")
         ax.set_xlabel("intermediate sheave travel x [mm]")
         ax.set_ylabel("ratio [-]")
@@ -149,8 +149,8 @@ def _series(res):
     def safety(fig):
         axes = fig.subplots(1, len(res.cases), sharey=True, squeeze=False)[0]
         for ax, c in zip(axes, res.cases):
-            for s, lab in ((c.safety_primary_A, "A primary"), (c.safety_secondary_A, "A secondary"),
-                           (c.safety_primary_B, "B primary"), (c.safety_secondary_B, "B secondary")):
+            for s, lab in ((c.safety_primary_a, "A primary"), (c.safety_secondary_a, "A secondary"),
+                           (c.safety_primary_b, "B primary"), (c.safety_secondary_b, "B secondary")):
                 ax.semilogx(res.ratio, s, label=lab)
             ax.set_title(c.name)
             ax.set_xlabel("overall ratio r [-]")

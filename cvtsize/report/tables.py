@@ -286,18 +286,18 @@ def _series(res) -> list[Table]:
         [_h("travel x", "mm"), _h("R_pA", "mm"), _h("R_sA", "mm"), _h("r_A", "-"),
          _h("R_pB", "mm"), _h("R_sB", "mm"), _h("r_B", "-"), _h("r = r_A r_B", "-"),
          _h("x_pA", "mm"), _h("x_sB", "mm")],
-        [[_u(res.travel[i], "mm", 2), _u(res.radius_primary_A[i], "mm", 2),
-          _u(res.radius_secondary_A[i], "mm", 2), fmt(res.ratio_A[i], 3),
-          _u(res.radius_primary_B[i], "mm", 2), _u(res.radius_secondary_B[i], "mm", 2),
-          fmt(res.ratio_B[i], 3), fmt(res.ratio[i], 3), _u(res.travel_primary_A[i], "mm", 2),
-          _u(res.travel_secondary_B[i], "mm", 2)] for i in picks],
+        [[_u(res.travel[i], "mm", 2), _u(res.radius_primary_a[i], "mm", 2),
+          _u(res.radius_secondary_a[i], "mm", 2), fmt(res.ratio_a[i], 3),
+          _u(res.radius_primary_b[i], "mm", 2), _u(res.radius_secondary_b[i], "mm", 2),
+          fmt(res.ratio_b[i], 3), fmt(res.ratio[i], 3), _u(res.travel_primary_a[i], "mm", 2),
+          _u(res.travel_secondary_b[i], "mm", 2)] for i in picks],
         note=f"Coupling '{res.coupling}'; the travel ends when the {res.travel_limit}. Belt "
-             f"lengths A {_u(res.belt_length_A, 'mm', 1)} mm, B {_u(res.belt_length_B, 'mm', 1)} mm.")
+             f"lengths A {_u(res.belt_length_a, 'mm', 1)} mm, B {_u(res.belt_length_b, 'mm', 1)} mm.")
     cov = Table("Coverage of the set", ["quantity", "value", "unit"], [
         ["UD … OD (overall)", f"{res.ud:.4f} … {res.od:.4f}", "-"],
         ["coverage of the set", fmt(res.coverage, 2), "-"],
-        ["A over the coupled travel / A's own OD/UD", f"{res.coverage_A:.3f} / {res.coverage_A_full:.3f}", "-"],
-        ["B over the coupled travel / B's own OD/UD", f"{res.coverage_B:.3f} / {res.coverage_B_full:.3f}", "-"],
+        ["A over the coupled travel / A's own OD/UD", f"{res.coverage_a:.3f} / {res.coverage_a_full:.3f}", "-"],
+        ["B over the coupled travel / B's own OD/UD", f"{res.coverage_b:.3f} / {res.coverage_b_full:.3f}", "-"],
         ["required (driveline)", fmt(res.coverage_required, 2), "-"],
     ])
     out = [rmap, cov]
@@ -305,16 +305,16 @@ def _series(res) -> list[Table]:
         rows = []
         for i in picks:
             rows.append([fmt(res.ratio[i], 3), fmt(c.torque_intermediate[i], 0),
-                         fmt(c.torque_secondary_B[i], 0), _u(c.force_min_A[i], "kN", 2),
-                         _u(c.force_min_B[i], "kN", 2), _u(c.force_primary_A[i], "kN", 2),
-                         _u(c.force_secondary_A[i], "kN", 2), _u(c.force_secondary_B[i], "kN", 2),
-                         fmt(c.kappa_A[i], 3), fmt(c.kappa_B[i], 3),
-                         " / ".join(fmt(s[i], 2) for s in (c.safety_primary_A, c.safety_secondary_A,
-                                                           c.safety_primary_B, c.safety_secondary_B)),
-                         c.critical[i], _u(c.pressure_primary_A[i], "bar", 1),
-                         _u(c.pressure_secondary_B[i], "bar", 1)])
+                         fmt(c.torque_secondary_b[i], 0), _u(c.force_min_a[i], "kN", 2),
+                         _u(c.force_min_b[i], "kN", 2), _u(c.force_primary_a[i], "kN", 2),
+                         _u(c.force_secondary_a[i], "kN", 2), _u(c.force_secondary_b[i], "kN", 2),
+                         fmt(c.kappa_a[i], 3), fmt(c.kappa_b[i], 3),
+                         " / ".join(fmt(s[i], 2) for s in (c.safety_primary_a, c.safety_secondary_a,
+                                                           c.safety_primary_b, c.safety_secondary_b)),
+                         c.critical[i], _u(c.pressure_primary_a[i], "bar", 1),
+                         _u(c.pressure_secondary_b[i], "bar", 1)])
         out.append(Table(
-            f"{c.name} — forces on all four pulleys (τ_pA = {c.torque_primary_A:.0f} N·m; {c.basis})",
+            f"{c.name} — forces on all four pulleys (τ_pA = {c.torque_primary_a:.0f} N·m; {c.basis})",
             [_h("r", "-"), _h("τ_sA = τ_pB", "N*m"), _h("τ_sB", "N*m"), _h("F_min A", "kN"),
              _h("F_min B", "kN"), _h("F_pA", "kN"), _h("F_sA = F_pB", "kN"), _h("F_sB", "kN"),
              _h("κ_A", "-"), _h("κ_B", "-"), "s_f pA / sA / pB / sB", "critical",
@@ -325,7 +325,7 @@ def _series(res) -> list[Table]:
     out.append(Table("Servo-pump actuation (section 4.2, fig. 4.2)", ["quantity", "value", "unit"], [
         ["sized shift rate |ṙ|", fmt(res.max_shift_rate, 3), "1/s"],
         ["axial speed A primary / B secondary (peak)",
-         f"{_u(np.max(res.axial_speed_primary_A), 'mm/s', 2)} / {_u(np.max(res.axial_speed_secondary_B), 'mm/s', 2)}", "mm/s"],
+         f"{_u(np.max(res.axial_speed_primary_a), 'mm/s', 2)} / {_u(np.max(res.axial_speed_secondary_b), 'mm/s', 2)}", "mm/s"],
         ["shift-pump flow (peak)", _u(np.max(res.shift_pump_flow), "L/min", 2), "L/min"],
         ["pressure-pump flow (peak)", _u(np.max(res.pressure_pump_flow), "L/min", 2), "L/min"],
         ["shift pump Δp / pressure pump Δp at the worst point",

@@ -219,7 +219,7 @@ def consistency(spec: Spec) -> list[tuple[tuple, str]]:
 
 
 #: sections each layout needs, and the ones that belong to the other layout
-LAYOUT_SECTIONS = {"pto": ("load", "variator"), "scvt": ("variators", "driveline")}
+LAYOUT_SECTIONS = {"pto": ("load", "variator"), "scvt": ("variators",)}
 
 
 def _layout_consistency(spec: Spec) -> list[tuple[tuple, str]]:
@@ -228,11 +228,14 @@ def _layout_consistency(spec: Spec) -> list[tuple[tuple, str]]:
         if getattr(spec, key) is None:
             out.append(((key,), f"layout {spec.layout!r} needs a '{key}' section"))
     other = {"pto": ("variators", "driveline", "servo_pumps", "shift_models"),
-             "scvt": ("load", "variator", "hydraulics", "control")}[spec.layout]
+             "scvt": ("variator", "hydraulics", "control")}[spec.layout]
     for key in other:
         if getattr(spec, key) is not None:
             out.append(((key,), f"'{key}' is not used by layout {spec.layout!r}"))
     if spec.layout == "scvt":
+        if (spec.driveline is None) == (spec.load is None):
+            out.append((("driveline",), "layout 'scvt' needs exactly one application: a "
+                                        "'driveline' or a constant-speed 'load'"))
         for i, case in enumerate(spec.load_cases):
             if case.torque is not None and case.shaft != "engine":
                 out.append((("load_cases", i, "shaft"), "an SCVT load case's torque acts on the "

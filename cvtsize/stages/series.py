@@ -49,24 +49,24 @@ class SeriesCase:
     basis: str
     critical: list[str]                 # critical pulley at each grid point
     kappa_in_range: np.ndarray
-    torque_primary_A: float = quantity("N*m")
+    torque_primary_a: float = quantity("N*m")
     torque_intermediate: np.ndarray = quantity("N*m", "τ_sA = τ_pB")
-    torque_secondary_B: np.ndarray = quantity("N*m")
+    torque_secondary_b: np.ndarray = quantity("N*m")
     engine_speed: float = quantity("rpm", "speed the pressures are taken at")
-    force_min_A: np.ndarray = quantity("kN")
-    force_min_B: np.ndarray = quantity("kN")
-    force_primary_A: np.ndarray = quantity("kN", "actuated")
-    force_secondary_A: np.ndarray = quantity("kN", "= force_primary_B (intermediate shaft)")
-    force_primary_B: np.ndarray = quantity("kN")
-    force_secondary_B: np.ndarray = quantity("kN", "actuated")
-    kappa_A: np.ndarray = quantity("-")
-    kappa_B: np.ndarray = quantity("-")
-    safety_primary_A: np.ndarray = quantity("-")
-    safety_secondary_A: np.ndarray = quantity("-")
-    safety_primary_B: np.ndarray = quantity("-")
-    safety_secondary_B: np.ndarray = quantity("-")
-    pressure_primary_A: np.ndarray = quantity("bar")
-    pressure_secondary_B: np.ndarray = quantity("bar")
+    force_min_a: np.ndarray = quantity("kN")
+    force_min_b: np.ndarray = quantity("kN")
+    force_primary_a: np.ndarray = quantity("kN", "actuated")
+    force_secondary_a: np.ndarray = quantity("kN", "= force_primary_b (intermediate shaft)")
+    force_primary_b: np.ndarray = quantity("kN")
+    force_secondary_b: np.ndarray = quantity("kN", "actuated")
+    kappa_a: np.ndarray = quantity("-")
+    kappa_b: np.ndarray = quantity("-")
+    safety_primary_a: np.ndarray = quantity("-")
+    safety_secondary_a: np.ndarray = quantity("-")
+    safety_primary_b: np.ndarray = quantity("-")
+    safety_secondary_b: np.ndarray = quantity("-")
+    pressure_primary_a: np.ndarray = quantity("bar")
+    pressure_secondary_b: np.ndarray = quantity("bar")
     safety_min: float = quantity("-")
     pressure_max: float = quantity("bar")
 
@@ -93,28 +93,28 @@ class SeriesResult:
     shift_models: list[ShiftModel]
     shift_point: str
     travel: np.ndarray = quantity("mm", "intermediate sheaves from the UD end")
-    ratio_A: np.ndarray = quantity("-")
-    ratio_B: np.ndarray = quantity("-")
+    ratio_a: np.ndarray = quantity("-")
+    ratio_b: np.ndarray = quantity("-")
     ratio: np.ndarray = quantity("-", "overall r = r_A r_B")
-    radius_primary_A: np.ndarray = quantity("mm")
-    radius_secondary_A: np.ndarray = quantity("mm")
-    radius_primary_B: np.ndarray = quantity("mm")
-    radius_secondary_B: np.ndarray = quantity("mm")
-    travel_primary_A: np.ndarray = quantity("mm", "actuated sheave of A's primary")
-    travel_secondary_B: np.ndarray = quantity("mm", "actuated sheave of B's secondary")
-    belt_length_A: float = quantity("mm")
-    belt_length_B: float = quantity("mm")
+    radius_primary_a: np.ndarray = quantity("mm")
+    radius_secondary_a: np.ndarray = quantity("mm")
+    radius_primary_b: np.ndarray = quantity("mm")
+    radius_secondary_b: np.ndarray = quantity("mm")
+    travel_primary_a: np.ndarray = quantity("mm", "actuated sheave of A's primary")
+    travel_secondary_b: np.ndarray = quantity("mm", "actuated sheave of B's secondary")
+    belt_length_a: float = quantity("mm")
+    belt_length_b: float = quantity("mm")
     ud: float = quantity("-")
     od: float = quantity("-")
     coverage: float = quantity("-")
-    coverage_A: float = quantity("-", "A over the coupled travel")
-    coverage_B: float = quantity("-", "B over the coupled travel")
-    coverage_A_full: float = quantity("-", "A's own OD/UD")
-    coverage_B_full: float = quantity("-", "B's own OD/UD")
+    coverage_a: float = quantity("-", "A over the coupled travel")
+    coverage_b: float = quantity("-", "B over the coupled travel")
+    coverage_a_full: float = quantity("-", "A's own OD/UD")
+    coverage_b_full: float = quantity("-", "B's own OD/UD")
     coverage_required: float = quantity("-")
     max_shift_rate: float = quantity("1/s")
-    axial_speed_primary_A: np.ndarray = quantity("mm/s", "at the max shift rate")
-    axial_speed_secondary_B: np.ndarray = quantity("mm/s")
+    axial_speed_primary_a: np.ndarray = quantity("mm/s", "at the max shift rate")
+    axial_speed_secondary_b: np.ndarray = quantity("mm/s")
     shift_pump_flow: np.ndarray = quantity("L/min")
     pressure_pump_flow: np.ndarray = quantity("L/min")
     shift_pump_pressure: np.ndarray = quantity("bar", "|p_pA − p_sB|")
@@ -128,8 +128,8 @@ class SeriesResult:
     valve_power: float = quantity("W", "p_line Q / η, continuous")
     shift_model_spread: float = quantity("%", "largest (max − min)/|mean| of the models' ṙ "
                                               "over the evaluation points")
-    residual_A: float = field(default=0.0, metadata=NOJSON)
-    residual_B: float = field(default=0.0, metadata=NOJSON)
+    residual_a: float = field(default=0.0, metadata=NOJSON)
+    residual_b: float = field(default=0.0, metadata=NOJSON)
 
 
 def _variator(v):
@@ -144,20 +144,48 @@ def _kappa_fn(model, a, r, R_p, R_s, mu, beta):
     return (lambda psi: model.kappa(inp, psi)), (lambda psi: model.in_range(inp, psi))
 
 
-def _case_torque(case, dl, spec):
+@dataclass
+class _Application:
+    """The SCVT's application, from ``driveline`` or from a constant-speed ``load``."""
+
+    kind: str
+    input_ratio: float
+    max_power: float
+    max_torque: float          # inf for a constant-speed load (power-limited)
+    required_coverage: float
+    coverage_path: str
+    power_path: str
+
+
+def _application(spec) -> _Application:
+    dl = spec.driveline
+    if dl is not None:
+        return _Application("driveline", dl.input_ratio, dl.max_power, dl.max_torque,
+                            dl.required_coverage, "driveline.required_coverage",
+                            "driveline.max_power")
+    ld = spec.load   # as the CS-PTO: hold the load's speed over idle … over-speed (eq. 2.1)
+    P = ld.power / (ld.efficiency if ld.power_basis == "electrical" else 1.0)
+    sp = spec.engine.speeds
+    return _Application("constant-speed load", 1.0, P, math.inf, sp.overspeed / sp.idle,
+                        "engine.speeds", "load.power")
+
+
+def _case_torque(case, app, spec):
     """(τ at the engine [N·m], engine speed [rad/s], text)."""
     if case.power is not None:
-        P = dl.max_power if case.power == "rated" else case.power
-        t = min(dl.max_torque, P / spec.engine.speeds.idle)
+        P = app.max_power if case.power == "rated" else case.power
+        t = min(app.max_torque, P / spec.engine.speeds.idle)
         w = P / t
+        where = ("the full-load curve's corner" if app.kind == "driveline" else
+                 "idle: the largest torque a constant-speed load puts on the engine")
         return t, w, (f"{'rated ' if case.power == 'rated' else ''}{P / 1e3:g} kW: "
-                      f"{t:.0f} N·m at {w * 60 / (2 * math.pi):.0f} rpm (the full-load curve's corner)")
+                      f"{t:.0f} N·m at {w * 60 / (2 * math.pi):.0f} rpm ({where})")
     return case.torque, spec.engine.speeds.idle, f"{case.torque:g} N·m on the engine at idle"
 
 
 def run(loaded, previous) -> StageOutput:
     spec = loaded.spec
-    sv, dl = spec.variators, spec.driveline
+    sv, dl = spec.variators, _application(spec)
     A, B = _variator(sv.A), _variator(sv.B)
     g = ser.SeriesGeometry(A, B, sv.coupling)
     _, x_max, which, _lims = g.x_range()
@@ -181,9 +209,9 @@ def run(loaded, previous) -> StageOutput:
                            f"(A {A.L * 1e3:.1f} mm, B {B.L * 1e3:.1f} mm)"),
         make_check("series.coverage", NAME, passed=cov >= req * (1 + margin) * (1 - 1e-12),
                    value=cov, limit=req * (1 + margin), unit="-",
-                   spec_path="driveline.required_coverage",
+                   spec_path=dl.coverage_path,
                    message=f"set coverage {cov:.2f} = A {covA:.2f} × B {covB:.2f} over the coupled "
-                           f"travel (travel ends with {which}); the driveline needs {req:g}"
+                           f"travel (travel ends with {which}); the {dl.kind} needs {req:.3g}"
                            + (f" + {margin * 100:g} %" if margin else "")),
     ]
     # speeds and ratings
@@ -201,8 +229,9 @@ def run(loaded, previous) -> StageOutput:
     checks.append(make_check(
         "series.rated_power", NAME, passed=dl.max_power <= min(sv.A.rated_power, sv.B.rated_power),
         value=dl.max_power, limit=min(sv.A.rated_power, sv.B.rated_power), unit="kW",
-        spec_path="driveline.max_power",
-        message="engine power within both variators' ratings"))
+        spec_path=dl.power_path,
+        message=f"{'engine' if dl.kind == 'driveline' else 'load'} power within both variators' "
+                "ratings"))
 
     # forces per load case
     model = make_model(spec.clamping)
@@ -231,7 +260,7 @@ def run(loaded, previous) -> StageOutput:
         sf = ch["safety"]
         sc = SeriesCase(case.name, basis, [ser.PULLEYS[i] for i in ch["critical"]], ok,
                         float(t_pA), tI, tsB, float(w_e), Fmin_A, Fmin_B, ch["F_pA"], ch["F_sA"],
-                        ch["F_pB"], ch["F_sB"], ch["kappa_A"], ch["kappa_B"], *sf, pA, pB,
+                        ch["F_pB"], ch["F_sB"], ch["kappa_a"], ch["kappa_b"], *sf, pA, pB,
                         float(np.nanmin(sf)), float(np.nanmax(np.maximum(pA, pB))))
         cases.append(sc)
         slug = _slug(case.name)
@@ -267,8 +296,8 @@ def run(loaded, previous) -> StageOutput:
     Q_sp = actA.piston_area * v_pA
     leak = sp.leakage_flow if sp else 0.0
     Q_pp = leak + actB.piston_area * v_sB
-    p_sB = np.maximum(worst.pressure_secondary_B, 0.0)
-    p_pA = np.maximum(worst.pressure_primary_A, 0.0)
+    p_sB = np.maximum(worst.pressure_secondary_b, 0.0)
+    p_pA = np.maximum(worst.pressure_primary_a, 0.0)
     dp_sp = np.abs(p_pA - p_sB)
     eta_pp = sp.pressure_pump.efficiency if sp else 1.0
     eta_sp = sp.shift_pump.efficiency if sp else 1.0
@@ -316,11 +345,11 @@ def _point_state(spec, g, at, case, pt, offset):
     x0 = float(np.interp(pt.ratio, r[order], at["x"][order]))
     p = g.at(np.array([x0]))
     F = {k: float(np.interp(x0, at["x"], getattr(case, k))) for k in
-         ("force_primary_A", "force_secondary_A", "force_secondary_B", "kappa_A", "kappa_B")}
-    w_pA = pt.engine_speed * spec.driveline.input_ratio
+         ("force_primary_a", "force_secondary_a", "force_secondary_b", "kappa_a", "kappa_b")}
+    w_pA = pt.engine_speed * _application(spec).input_ratio
     rA, rB = float(p["r_A"][0]), float(p["r_B"][0])
-    return dict(F_pA=F["force_primary_A"] + offset, F_sA=F["force_secondary_A"],
-                F_sB=F["force_secondary_B"], kA=F["kappa_A"], kB=F["kappa_B"], w_pA=w_pA,
+    return dict(F_pA=F["force_primary_a"] + offset, F_sA=F["force_secondary_a"],
+                F_sB=F["force_secondary_b"], kA=F["kappa_a"], kB=F["kappa_b"], w_pA=w_pA,
                 w_sA=w_pA * rA, w_sB=w_pA * rA * rB, rA=rA, rB=rB,
                 drA=float(p["dr_A"][0]), drB=float(p["dr_B"][0]), dr=float(p["dr"][0]),
                 dRpA=float(p["dR_pA"][0]), dRpB=float(p["dR_pB"][0]),
