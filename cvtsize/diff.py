@@ -59,8 +59,11 @@ def _walk(obj, prefix: str, out: dict):
         if dataclasses.is_dataclass(v):
             _walk(v, key, out)
         elif isinstance(v, list) and v and dataclasses.is_dataclass(v[0]):
-            for i, item in enumerate(v):
-                _walk(item, f"{prefix}.{f.name}[{_label(item, i)}]", out)
+            labels = [_label(item, i) for i, item in enumerate(v)]
+            if len(set(labels)) < len(labels):   # e.g. one row per model and point: number them
+                labels = [f"{lab}#{i}" for i, lab in enumerate(labels)]
+            for lab, item in zip(labels, v):
+                _walk(item, f"{prefix}.{f.name}[{lab}]", out)
         elif isinstance(v, np.ndarray) and v.dtype.kind == "f" and v.size:
             shown = to_unit(v, unit) if unit else v
             finite = shown[np.isfinite(shown)]

@@ -333,3 +333,15 @@ def test_readme_documents_every_command():
     for name in names:
         assert f"cvtsize {name}" in readme, name
     assert "actions/upload-artifact" in readme and "--format github" in readme
+
+
+def test_diff_keeps_rows_with_the_same_label_apart(runner, tmp_path):
+    """Shift-model rows repeat per evaluation point: every one must be compared."""
+    from conftest import ROOT
+
+    truck = ROOT / "specs" / "scvt-truck.yaml"
+    new = tmp_path / "t.yaml"
+    new.write_text(truck.read_text().replace("force_offset: 2 kN", "force_offset: 3 kN"))
+    md = runner.invoke(app, ["diff", str(truck), str(new), "-f", "markdown"]).stdout
+    rates = [ln for ln in md.splitlines() if ".ratio_rate " in ln and "shift_models[" in ln]
+    assert len(rates) == 12   # 4 models × 3 points, none hidden behind a shared key
