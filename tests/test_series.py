@@ -236,3 +236,9 @@ def test_constant_speed_load_variant(runner, truck_variant):
                          name="both.yaml")
     r = runner.invoke(app, ["check", str(both)])
     assert r.exit_code == 2 and "exactly one application" in r.stderr
+
+
+def test_truck_json_is_byte_identical(runner):
+    a = runner.invoke(app, ["check", str(TRUCK), "-f", "json"]).stdout
+    b = runner.invoke(app, ["check", str(TRUCK), "-f", "json"]).stdout
+    assert a == b and a
