@@ -139,7 +139,7 @@ def _render_check(outcomes, fmt: Format, strict: bool) -> None:
             terminal.render(o.run, console=console, strict=strict)
         if many:
             console.rule("Summary")
-            console.print(terminal._rich_table(summary_table(outcomes, strict)))
+            console.print(terminal.rich_table(summary_table(outcomes, strict)))
 
 
 @app.command()

@@ -184,8 +184,8 @@ def render_markdown(d: DesignDiff) -> str:
 def render_text(d: DesignDiff, console) -> None:
     if d.empty:
         return
-    from .report.terminal import _rich_table
+    from .report.terminal import rich_table
 
     console.print(f"cvtsize diff: {d.old_label} → {d.new_label}", markup=False)
     for t in tables(d):
-        console.print(_rich_table(t))
+        console.print(rich_table(t))

@@ -123,7 +123,6 @@ _FAST: dict[str, tuple[float, tuple, bool]] = {
     "N/rpm": (60.0 / TWO_PI, _D(mass=1, length=1, time=-1), True),
     "N/s": (1.0, _D(mass=1, length=1, time=-3), False),
     "N*s/m": (1.0, _D(mass=1, time=-1), False),
-    "kN*s/mm": (1e6, _D(mass=1, time=-1), False),
     "rad/s/N": (1.0, _D(mass=-1, length=-1, time=1), True),
     "rad/s^2/N": (1.0, _D(mass=-1, length=-1), True),
     "rad/s^2/(N*m)": (1.0, _D(mass=-1, length=-2), True),

@@ -12,7 +12,7 @@ import math
 import numpy as np
 import pytest
 
-from conftest import ROOT, SPEC
+from conftest import ROOT
 from cvtsize.cli import app
 from cvtsize.physics import geometry as geo
 from cvtsize.physics import series as ser

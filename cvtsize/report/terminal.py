@@ -7,7 +7,7 @@ from __future__ import annotations
 from .tables import checks_table, stage_tables
 
 
-def _rich_table(t):
+def rich_table(t):
     from rich.table import Table as RTable
     from rich.text import Text
 
@@ -48,9 +48,9 @@ def render(run, console=None, strict: bool = False) -> None:
     for stage in run.stages:
         console.rule(escape(stage.title))
         for t in stage_tables(stage):
-            console.print(_rich_table(t))
+            console.print(rich_table(t))
     console.rule("Checks")
-    console.print(_rich_table(checks_table(run)))
+    console.print(rich_table(checks_table(run)))
     failed = run.failed(strict)
     warns = [c for c in run.checks if not c.passed and c.severity == "warning"]
     if failed:

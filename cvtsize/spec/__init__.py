@@ -72,7 +72,7 @@ def _model_at(model: type[BaseModel], loc) -> type[BaseModel] | None:
 
 
 def _message(err: dict) -> str:
-    t, msg, loc = err["type"], err["msg"], err["loc"]
+    t, msg = err["type"], err["msg"]
     if t == "extra_forbidden":
         return "unknown key"
     if t == "missing":
@@ -128,15 +128,9 @@ def load_spec(path: str | Path, raw: bytes | None = None) -> LoadedSpec:
     """Load, validate and check a spec file (or ``raw`` bytes named ``path``).  Never writes."""
     data, lines, raw = load_yaml(path, raw)
     spec = validate_data(data, lines, str(path))
-    if spec.control is not None:
-        missing = [SpecError(str(path), lines.line(("control", "valve", i, "frf_file")),
-                             f"control.valve[{i}].frf_file",
-                             f"file not found: {Path(path).parent / v.frf_file}")
-                   for i, v in enumerate(spec.control.valve)
-                   if v.frf_file is not None and not (Path(path).parent / v.frf_file).is_file()]
-        problems = missing + _files(spec, str(path))
-        if problems:
-            raise SpecErrors(problems)
+    problems = _files(spec, str(path), lines)
+    if problems:
+        raise SpecErrors(problems)
     digest = hashlib.sha256(raw).hexdigest()
     return LoadedSpec(str(path), spec, lines, digest, raw.decode("utf-8"), data)
 
@@ -144,8 +138,6 @@ def load_spec(path: str | Path, raw: bytes | None = None) -> LoadedSpec:
 # ---------------------------------------------------------------------------
 def consistency(spec: Spec) -> list[tuple[tuple, str]]:
     """Values that are valid one by one but contradict each other."""
-    from ..physics import geometry
-
     out: list[tuple[tuple, str]] = []
     rpm = 60 / (2 * math.pi)
 
@@ -340,22 +332,26 @@ def _control_consistency(spec: Spec) -> list[tuple[tuple, str]]:
     return out
 
 
-def _files(spec: Spec, path: str) -> list[SpecError]:
-    """Errors in the files a spec names (valve FRF CSVs), at their own file:line."""
+def _files(spec: Spec, path: str, lines: LineMap) -> list[SpecError]:
+    """Errors in the files a spec names (valve FRF CSVs): a missing file at the spec's line,
+    a bad row at the CSV's own file:line."""
     errors: list[SpecError] = []
     if spec.control is None:
         return errors
     from .frf import read_frf
 
-    for v in spec.control.valve:
-        if v.frf_file is not None:
-            f = Path(path).parent / v.frf_file
-            if not f.is_file():
-                continue   # reported by load_spec at the spec's line
-            try:
-                read_frf(f, v.frf_magnitude)
-            except SpecErrors as exc:
-                errors += exc.errors
+    for i, v in enumerate(spec.control.valve):
+        if v.frf_file is None:
+            continue
+        f = Path(path).parent / v.frf_file
+        if not f.is_file():
+            errors.append(SpecError(path, lines.line(("control", "valve", i, "frf_file")),
+                                    f"control.valve[{i}].frf_file", f"file not found: {f}"))
+            continue
+        try:
+            read_frf(f, v.frf_magnitude)
+        except SpecErrors as exc:
+            errors += exc.errors
     return errors
 
 

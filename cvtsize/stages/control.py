@@ -204,25 +204,37 @@ def speed_loop(spec, kin) -> tuple[SpeedLoop, Solved, object]:
     return loop, geo, model
 
 
-def _valve_response(valve, w, base: Path):
-    """G_h(jω) [N per unit command] of one valve point on the grid ω, and its source text."""
-    if valve.frf_file is None:
-        k = valve.gain if valve.gain is not None else valve.integrator_gain
-        h = ctl.rational(w, k, valve.zeros, valve.poles,
-                         [(r.frequency, r.damping) for r in valve.resonances],
-                         integrators=0 if valve.gain is not None else 1)
-        parts = [f"{'K' if valve.gain is not None else 'K/s'}"]
-        parts += [f"{len(valve.poles)} pole(s)"] * bool(valve.poles)
-        parts += [f"{len(valve.zeros)} zero(s)"] * bool(valve.zeros)
-        parts += [f"{len(valve.resonances)} resonance(s)"] * bool(valve.resonances)
-        return h * ctl.delay(w, valve.delay), \
-            f"parametric ({', '.join(parts)}, delay {valve.delay * 1e3:g} ms)", None
-    from ..spec.frf import read_frf
+class _Valve:
+    """One valve point's G_h(jω) [N per unit command]: parametric, or measured FRF data read
+    once (log-magnitude and unwrapped phase interpolated in log ω)."""
 
-    wd, hd = read_frf(base / valve.frf_file, valve.frf_magnitude)
-    logm = np.interp(np.log(w), np.log(wd), np.log(np.abs(hd)))
-    ph = np.interp(np.log(w), np.log(wd), np.unwrap(np.angle(hd)))
-    return np.exp(logm + 1j * ph), f"measured FRF {valve.frf_file} ({len(wd)} points)", wd[-1]
+    def __init__(self, valve, base: Path):
+        self.spec = valve
+        self.data_end = None           # last measured frequency [rad/s] (FRF only)
+        if valve.frf_file is None:
+            parts = [f"{'K' if valve.gain is not None else 'K/s'}"]
+            parts += [f"{len(valve.poles)} pole(s)"] * bool(valve.poles)
+            parts += [f"{len(valve.zeros)} zero(s)"] * bool(valve.zeros)
+            parts += [f"{len(valve.resonances)} resonance(s)"] * bool(valve.resonances)
+            self.source = f"parametric ({', '.join(parts)}, delay {valve.delay * 1e3:g} ms)"
+            return
+        from ..spec.frf import read_frf
+
+        self.wd, hd = read_frf(base / valve.frf_file, valve.frf_magnitude)
+        self.log_mag, self.phase = np.log(np.abs(hd)), np.unwrap(np.angle(hd))
+        self.data_end = float(self.wd[-1])
+        self.source = f"measured FRF {valve.frf_file} ({len(self.wd)} points)"
+
+    def response(self, w):
+        v = self.spec
+        if v.frf_file is None:
+            k = v.gain if v.gain is not None else v.integrator_gain
+            h = ctl.rational(w, k, v.zeros, v.poles, [(r.frequency, r.damping) for r in v.resonances],
+                             integrators=0 if v.gain is not None else 1)
+            return h * ctl.delay(w, v.delay)
+        lw = np.log(w)
+        return np.exp(np.interp(lw, np.log(self.wd), self.log_mag)
+                      + 1j * np.interp(lw, np.log(self.wd), self.phase))
 
 
 def _controller(w, ti):
@@ -313,7 +325,20 @@ def _gain_margin_db(K, stable_sets, gm_up):
     return np.array(out)
 
 
-def _best_compromise(L0, w, P, origin, cs, bands, bounds_db, stable, mf, cap, G_extra=None):
+def _bound_margins(L0, gains, cs, bands, bounds_db):
+    """Per bound: (margin [dB] (gains, models), index of the worst band frequency), using
+    |1 + K L0|² = |L0|² K² + 2 Re(L0) K + 1 for every gain at once."""
+    out = []
+    for c, band, bdb in zip(cs, bands, bounds_db):
+        L = L0[:, band]
+        q = (np.abs(L) ** 2)[None] * gains[:, None, None] ** 2 \
+            + 2 * L.real[None] * gains[:, None, None] + 1
+        s_db = 20 * np.log10(np.abs(c[1][:, band])[None]) - 10 * np.log10(np.maximum(q, 1e-300))
+        out.append((bdb - np.max(s_db, axis=2), np.argmax(s_db, axis=2)))
+    return out
+
+
+def _best_compromise(L0, cs, bands, bounds_db, stable, mf, cap):
     """When nothing is feasible: the gain with the least bound violation among the gains
     that are stable with the margins (or merely stable), and that violation."""
     ok = ctl.complement(np.concatenate([mf[0], np.array([[cap, np.inf]])]))
@@ -327,33 +352,19 @@ def _best_compromise(L0, w, P, origin, cs, bands, bounds_db, stable, mf, cap, G_
         return None, np.nan, "no gain stabilizes every point", []
     grid = np.concatenate([np.geomspace(max(lo, hi * 1e-6, 1e-300), hi if np.isfinite(hi) else
                                         max(lo, 1e-300) * 1e6, 48)[1:-1] for lo, hi in ok])
-    # |1 + K L0|² = |L0|² K² + 2 Re(L0) K + 1: every gain at once, (gains, models, band)
-    per_bound = []
-    for c, band, bdb in zip(cs, bands, bounds_db):
-        L = L0[:, band]
-        q = (np.abs(L) ** 2)[None] * grid[:, None, None] ** 2 \
-            + 2 * L.real[None] * grid[:, None, None] + 1
-        s_db = 20 * np.log10(np.abs(c[1][:, band])[None]) - 10 * np.log10(np.maximum(q, 1e-300))
-        idx = np.argmax(s_db, axis=2)
-        per_bound.append((bdb - np.max(s_db, axis=2), idx))      # margins (gains, models)
-    worst = np.min(np.stack([m.min(axis=1) for m, _ in per_bound]), axis=0)
-    g = int(np.argmax(worst))
-    best, best_val = grid[g], worst[g]
-    best_detail = [(m[g], idx[g]) for m, idx in per_bound]
+
+    def best_of(gains):
+        per_bound = _bound_margins(L0, gains, cs, bands, bounds_db)
+        worst = np.min(np.stack([m.min(axis=1) for m, _ in per_bound]), axis=0)
+        g = int(np.argmax(worst))
+        return g, gains[g], worst[g], [(m[g], idx[g]) for m, idx in per_bound]
+
+    g, best, best_val, best_detail = best_of(grid)
     if grid.size > 2:   # refine between the neighbours of the best grid gain
         fine = np.geomspace(grid[max(g - 1, 0)], grid[min(g + 1, grid.size - 1)], 49)
-        per_fine = []
-        for c, band, bdb in zip(cs, bands, bounds_db):
-            L = L0[:, band]
-            q = (np.abs(L) ** 2)[None] * fine[:, None, None] ** 2 \
-                + 2 * L.real[None] * fine[:, None, None] + 1
-            s_db = 20 * np.log10(np.abs(c[1][:, band])[None]) - 10 * np.log10(np.maximum(q, 1e-300))
-            per_fine.append((bdb - np.max(s_db, axis=2), np.argmax(s_db, axis=2)))
-        wf = np.min(np.stack([m.min(axis=1) for m, _ in per_fine]), axis=0)
-        f = int(np.argmax(wf))
-        if wf[f] > best_val and ctl.intersect(ok, np.array([[fine[f] * 0.999999, fine[f] * 1.000001]])).size:
-            best, best_val = fine[f], wf[f]
-            best_detail = [(m[f], idx[f]) for m, idx in per_fine]
+        _, k, val, detail = best_of(fine)
+        if val > best_val and ctl.intersect(ok, np.array([[k * 0.999999, k * 1.000001]])).size:
+            best, best_val, best_detail = k, val, detail
     return best, -best_val, basis, best_detail
 
 
@@ -410,8 +421,8 @@ def _design(loop, structure, tis, L0_of, w, P, origin_of, bounds, gm, pm, cap_of
     tries = []
     for ti, L0, total, stable, mf, per_model, cap, bsets in results:
         cs = [(b[0], np.broadcast_to(b[4], L0.shape)) for b in bounds]
-        Kb, short, basis, detail = _best_compromise(L0, w, P, origin_of(ti), cs, bands,
-                                                    [b[3] for b in bounds], stable, mf, cap)
+        Kb, short, basis, detail = _best_compromise(L0, cs, bands, [b[3] for b in bounds],
+                                                    stable, mf, cap)
         tries.append((np.inf if Kb is None else short, ti, L0, stable, Kb, short, basis, detail))
     _, ti, L0, stable, Kb, short, basis, detail = min(tries, key=lambda t: t[0])
     if Kb is None:
@@ -456,7 +467,6 @@ def run(loaded, previous) -> StageOutput:
     in_ratio = (r >= kin.ud * (1 - 1e-9)) & (r <= kin.od * (1 + 1e-9))
     sig = loop.sigma.value(r)
 
-    models = []   # (direction, index arrays)
     per_dir = {}
     for d in DIRECTIONS:
         with np.errstate(invalid="ignore", divide="ignore"):
@@ -468,12 +478,12 @@ def run(loaded, previous) -> StageOutput:
         per_dir[d] = (F, M, parts)
     pts: list[OperatingPoint] = []
     valid_idx = []
+    at_r = geo.at(r)
+    inp = KappaInputs(r, at_r["wrap_primary"], at_r["wrap_secondary"],
+                      spec.variator.traction_coefficient, spec.variator.half_sheave_angle)
     for d in DIRECTIONS:
         F, M, parts = per_dir[d]
         psi = parts["psi"]
-        at_r = geo.at(r) if d == DIRECTIONS[0] else at_r
-        inp = KappaInputs(r, *[at_r[k] for k in ("wrap_primary", "wrap_secondary")],
-                          spec.variator.traction_coefficient, spec.variator.half_sheave_angle)
         k_ok = np.asarray(kmodel.in_range(inp, psi), bool)
         for i in range(n_pts):
             slip = np.isfinite(F[i]) and parts["F_min"][i] >= F[i]
@@ -552,9 +562,9 @@ def run(loaded, previous) -> StageOutput:
     base = Path(loaded.path).parent
     t_max = max((v.delay for v in c.valve), default=0.0)
     coarse = np.geomspace(w_lo, 1e7, 1400)
-    Hc = np.array([_valve_response(v, coarse, base)[0] for v in c.valve])
-    frf_last = [_valve_response(v, coarse[:2], base)[2] for v in c.valve]
-    data_end = [x for x in frf_last if x is not None]
+    valves_h = [_Valve(v, base) for v in c.valve]
+    Hc = np.array([v.response(coarse) for v in valves_h])
+    data_end = [v.data_end for v in valves_h if v.data_end is not None]
     need_h = 1 / (10 ** (b.inner_sensitivity.max / 20))
     wb_h = b.inner_sensitivity.below
     inner_cap = _cap(Hc, coarse, need_h, wb_h)
@@ -562,11 +572,11 @@ def run(loaded, previous) -> StageOutput:
     if data_end:   # measured data: the grid ends with the data; gains still loud there are unproven
         w_top = min(w_top, min(data_end))
         inner_cap = min(inner_cap, 0.5 / float(np.max(np.abs(
-            np.array([_valve_response(v, np.array([w_top]), base)[0] for v in c.valve])))))
+            np.array([v.response(np.array([w_top])) for v in valves_h])))))
     edges = [x.below for _, x in bands]
     w = ctl.frequency_grid(w_lo, w_top, t_max, c.frequency_points, anchors=edges)
-    H = np.array([_valve_response(v, w, base)[0] for v in c.valve])
-    sources = [_valve_response(v, w[:2], base)[1] for v in c.valve]
+    H = np.array([v.response(w) for v in valves_h])
+    sources = [v.source for v in valves_h]
     gm_req = 10 ** (c.margins.gain / 20)
     pm_req = c.margins.phase
     valve_labels = [f"valve '{v.name}'" for v in c.valve]
@@ -603,7 +613,7 @@ def run(loaded, previous) -> StageOutput:
         if top_o > w_top and not data_end:
             w_top = top_o
             w = ctl.frequency_grid(w_lo, w_top, t_max, c.frequency_points, anchors=edges)
-            H = np.array([_valve_response(v, w, base)[0] for v in c.valve])
+            H = np.array([v.response(w) for v in valves_h])
     else:
         outer_cap = np.inf
     band_h = _band(w, wb_h)

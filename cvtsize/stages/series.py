@@ -188,7 +188,7 @@ def run(loaded, previous) -> StageOutput:
     sv, dl = spec.variators, _application(spec)
     A, B = _variator(sv.A), _variator(sv.B)
     g = ser.SeriesGeometry(A, B, sv.coupling)
-    _, x_max, which, _lims = g.x_range()
+    _, x_max, which, _ = g.x_range()
     x = np.linspace(0.0, x_max, GRID)
     at = g.at(x)
     resA = float(np.max(ser.belt_residual(A.a, A.L, at["R_pA"], at["R_sA"])))
@@ -393,7 +393,6 @@ def _shift_models(spec, g, model, at, cases, s_req):
     # identify the constants left out: each variator's own rate equals Ide's at calibrate_at
     # (every model is linear in its constant: 1/b_s, σ_CMM, σ_n), at Ide's intermediate force
     cal = _point_state(spec, g, at, case, sm.calibrate_at, sm.force_offset)
-    unit = {"ide": cA["ide"], "shafai": 1.0, "cmm": 1.0, "new": 1.0}
     _, F_cal, _ = _coupled(cal, *_rates(cal, cA, cB)["ide"])
     identified = []
     for key in ("shafai", "cmm", "new"):
