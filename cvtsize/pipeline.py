@@ -13,8 +13,9 @@ Outcome      one spec of a command line: run or spec errors, and its exit code
 quantity(unit, doc)  dataclass field metadata: SI value shown in ``unit``
 run(loaded)  → RunResult
 
-A stage module may define ``applies(spec) -> bool``; it is skipped when False
-(e.g. hydraulics without a ``hydraulics`` section).
+LAYOUT_STAGES names each layout's stages, in order (only those are imported). A
+stage module may define ``applies(spec) -> bool``; it is skipped when False (e.g.
+hydraulics without a ``hydraulics`` section).
 """
 from __future__ import annotations
 
@@ -100,11 +101,19 @@ class Outcome:
     code: int = 0
 
 
-def stages():
-    """The ordered stage modules; each one's ``applies(spec)`` picks the layout's."""
-    from .stages import clamping, control, geometry, hydraulics, kinematics, series
+#: the ordered stages of each layout (cvtsize/stages/<name>.py); only these are imported
+LAYOUT_STAGES = {
+    "pto": ("kinematics", "geometry", "clamping", "hydraulics", "control"),
+    "scvt": ("series",),
+}
 
-    return [kinematics, geometry, clamping, hydraulics, control, series]
+
+def stages(layout: str = "pto"):
+    """The ordered stage modules of ``layout``; a module's ``applies(spec)`` may still skip
+    it (e.g. hydraulics without a ``hydraulics`` section)."""
+    from importlib import import_module
+
+    return [import_module(f".stages.{name}", __package__) for name in LAYOUT_STAGES[layout]]
 
 
 def run(loaded) -> RunResult:
@@ -114,7 +123,7 @@ def run(loaded) -> RunResult:
     from .spec.provenance import provenance
 
     previous: dict[str, StageOutput] = {}
-    for mod in stages():
+    for mod in stages(loaded.spec.layout):
         if getattr(mod, "applies", None) is None or mod.applies(loaded.spec):
             out = mod.run(loaded, previous)
             out.checks = [replace(c, spec_line=loaded.line(c.spec_path) if c.spec_path else 1)

@@ -29,9 +29,6 @@ from .geometry import Solved
 
 NAME = "clamping"
 
-
-def applies(spec) -> bool:
-    return spec.layout == "pto"
 TITLE = "Clamping forces and safety (eq. 2.5–2.10, 2.27, A.18, 4.12–4.13)"
 
 GRID_POINTS = 41

@@ -48,7 +48,7 @@ NOPLOT = {"json": False}
 
 
 def applies(spec) -> bool:
-    return spec.layout == "pto" and spec.control is not None
+    return spec.control is not None
 
 
 @dataclass

@@ -16,9 +16,6 @@ from ..pipeline import StageOutput, make_check, quantity
 
 NAME = "geometry"
 
-
-def applies(spec) -> bool:
-    return spec.layout == "pto"
 TITLE = "Variator geometry (eq. 2.2–2.4, 3.7)"
 
 GRID_POINTS = 41

@@ -33,7 +33,7 @@ TWO_PI = 2 * np.pi
 
 
 def applies(spec) -> bool:
-    return spec.layout == "pto" and spec.hydraulics is not None
+    return spec.hydraulics is not None
 
 
 @dataclass

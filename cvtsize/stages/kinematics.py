@@ -18,9 +18,6 @@ from ..pipeline import StageOutput, make_check, quantity
 
 NAME = "kinematics"
 
-
-def applies(spec) -> bool:
-    return spec.layout == "pto"
 TITLE = "Kinematics (eq. 2.1, fig. 2.8)"
 
 BANDS = ("idle", "cruise", "nominal", "overspeed", "peak", "misuse")

@@ -39,9 +39,6 @@ GRID = 61
 NOJSON = {"json": False}
 
 
-def applies(spec) -> bool:
-    return spec.layout == "scvt"
-
 
 @dataclass
 class SeriesCase:
