@@ -41,3 +41,9 @@ def reference_run():
     from cvtsize.spec import load_spec
 
     return run(load_spec(SPEC))
+
+
+def pytest_addoption(parser):
+    parser.addoption("--update-goldens", action="store_true", default=False,
+                     help="rewrite tests/golden/ from the current outputs (a behaviour change, "
+                          "committed on its own with the reason)")
