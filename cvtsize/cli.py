@@ -45,7 +45,8 @@ def main(version: bool = typer.Option(False, "--version", callback=_version, is_
 
 def _outcome(spec: Path, strict: bool):
     """Load and run one spec; never raises (bad spec → code 2, a crash → code 3)."""
-    from .pipeline import Outcome, run
+    from .pipeline import run
+    from .results import Outcome
     from .spec import SpecError, SpecErrors, load_spec
 
     try:

@@ -1,133 +1,83 @@
-"""The pipeline: an explicit ordered list of stages over a validated spec.
+"""The pipeline: an explicit, ordered table of stages per layout over a validated spec.
 
-Each stage module (cvtsize/stages/) exposes ``NAME``, ``TITLE`` and
-``run(loaded, previous) -> StageOutput``: typed result objects plus checks.
-Renderers (cvtsize/report/) only read the ``RunResult``.
+A stage module (cvtsize/stages/) declares
 
-Objects
--------
-Check        id, stage, severity, passed, value, limit, unit, message, spec_path
-StageOutput  name, title, result (a dataclass), checks
-RunResult    the spec's identity and every StageOutput, in order
-Outcome      one spec of a command line: run or spec errors, and its exit code
-quantity(unit, doc)  dataclass field metadata: SI value shown in ``unit``
-run(loaded)  → RunResult
+    NAME, TITLE                      its name (check-id prefix) and report title
+    Needs                            a dataclass whose fields are the typed results it reads,
+                                     e.g. ``kinematics: KinematicsResult``; ``Optional[...]``
+                                     for a stage that may be absent
+    run(loaded, needs) -> StageOutput
+    applies(spec) -> bool            optional: skipped when False (a section not in the spec)
 
-LAYOUT_STAGES names each layout's stages, in order (only those are imported). A
-stage module may define ``applies(spec) -> bool``; it is skipped when False (e.g.
-hydraulics without a ``hydraulics`` section).
+and receives exactly the results it declares, by type — never another stage's output by
+name or position.  Renderers (cvtsize/report/) only read the RunResult.
+
+Functions
+---------
+stages(layout)   the layout's stage modules, in order (only those are imported)
+run(loaded)      → RunResult
 """
 from __future__ import annotations
 
-import math
-from dataclasses import dataclass, field
-from typing import Any, Literal
+import dataclasses
+import typing
 
-from . import __version__
-from .units import to_unit
-
-Severity = Literal["error", "warning"]
+from .results import RunResult, StageOutput
 
 
-def quantity(unit: str, doc: str = "", **kw):
-    """A result field holding an SI value that is shown (and keyed in JSON) in ``unit``."""
-    return field(metadata={"unit": unit, "doc": doc}, **kw)
+def _pto():
+    from .stages import clamping, control, geometry, hydraulics, kinematics
+
+    return (kinematics, geometry, clamping, hydraulics, control)
 
 
-@dataclass(frozen=True)
-class Check:
-    """One verdict.  ``value`` and ``limit`` are in ``unit`` (already converted)."""
+def _scvt():
+    from .stages import series
 
-    id: str
-    stage: str
-    severity: Severity
-    passed: bool
-    value: float | None
-    limit: float | None
-    unit: str
-    message: str
-    spec_path: str = ""   # the spec input this check depends on most
-    spec_line: int = 0    # its line in the spec file (filled in by run())
+    return (series,)
 
 
-def make_check(id, stage, *, passed, value, limit, unit, message, severity="error", spec_path=""):
-    """Build a Check from SI ``value``/``limit``, converting them to ``unit``."""
-    def conv(x):   # NaN / inf (no solution) is reported as "no value"
-        return None if x is None or not math.isfinite(float(x)) else round(float(to_unit(x, unit)), 10)
-
-    return Check(id, stage, severity, bool(passed), conv(value), conv(limit), unit, message,
-                 spec_path)
-
-
-@dataclass
-class StageOutput:
-    name: str
-    title: str
-    result: Any
-    checks: list[Check] = field(default_factory=list)
-
-
-@dataclass
-class RunResult:
-    spec_path: str
-    spec_name: str
-    spec_sha256: str
-    stages: list[StageOutput]
-    version: str = __version__
-    provenance: list = field(default_factory=list)   # spec.provenance.Provenance items
-
-    @property
-    def checks(self) -> list[Check]:
-        return [c for s in self.stages for c in s.checks]
-
-    def failed(self, strict: bool = False) -> list[Check]:
-        return [c for c in self.checks
-                if not c.passed and (c.severity == "error" or strict)]
-
-    def passed(self, strict: bool = False) -> bool:
-        return not self.failed(strict)
-
-    def stage(self, name: str) -> StageOutput:
-        return next(s for s in self.stages if s.name == name)
-
-
-@dataclass
-class Outcome:
-    """One spec of a command line: its run (None if it could not be read) and exit code."""
-
-    path: str
-    run: RunResult | None
-    errors: list = field(default_factory=list)   # SpecError items (file:line: path: message)
-    code: int = 0
-
-
-#: the ordered stages of each layout (cvtsize/stages/<name>.py); only these are imported
-LAYOUT_STAGES = {
-    "pto": ("kinematics", "geometry", "clamping", "hydraulics", "control"),
-    "scvt": ("series",),
-}
+#: the ordered stages of each layout; a layout's modules are imported only when it runs
+LAYOUT_STAGES = {"pto": _pto, "scvt": _scvt}
 
 
 def stages(layout: str = "pto"):
-    """The ordered stage modules of ``layout``; a module's ``applies(spec)`` may still skip
-    it (e.g. hydraulics without a ``hydraulics`` section)."""
-    from importlib import import_module
+    """The ordered stage modules of ``layout``."""
+    return LAYOUT_STAGES[layout]()
 
-    return [import_module(f".stages.{name}", __package__) for name in LAYOUT_STAGES[layout]]
+
+def _needs(mod, produced: list) -> object | None:
+    """The ``Needs`` of a stage, filled with the produced results of the declared types."""
+    needs = getattr(mod, "Needs", None)
+    if needs is None:
+        return None
+    hints = typing.get_type_hints(needs)
+    values = {}
+    for f in dataclasses.fields(needs):
+        hint = hints[f.name]
+        args = [a for a in typing.get_args(hint) if a is not type(None)]
+        optional = typing.get_origin(hint) is typing.Union and type(None) in typing.get_args(hint)
+        want = args[0] if optional else hint
+        found = next((r for r in produced if isinstance(r, want)), None)
+        if found is None and not optional:
+            raise RuntimeError(f"stage {mod.NAME!r} needs a {want.__name__}, which no earlier "
+                               "stage produced (pipeline order)")
+        values[f.name] = found
+    return needs(**values)
 
 
 def run(loaded) -> RunResult:
-    """Run every stage in order on a LoadedSpec."""
-    from dataclasses import replace
-
+    """Run every stage of the spec's layout in order on a LoadedSpec."""
     from .spec.provenance import provenance
 
-    previous: dict[str, StageOutput] = {}
+    outputs: list[StageOutput] = []
     for mod in stages(loaded.spec.layout):
-        if getattr(mod, "applies", None) is None or mod.applies(loaded.spec):
-            out = mod.run(loaded, previous)
-            out.checks = [replace(c, spec_line=loaded.line(c.spec_path) if c.spec_path else 1)
-                          for c in out.checks]
-            previous[mod.NAME] = out
-    return RunResult(loaded.path, loaded.spec.name, loaded.sha256, list(previous.values()),
+        applies = getattr(mod, "applies", None)
+        if applies is not None and not applies(loaded.spec):
+            continue
+        out = mod.run(loaded, _needs(mod, [o.result for o in outputs]))
+        out.checks = [dataclasses.replace(c, spec_line=loaded.line(c.spec_path) if c.spec_path
+                                          else 1) for c in out.checks]
+        outputs.append(out)
+    return RunResult(loaded.path, loaded.spec.name, loaded.sha256, outputs,
                      provenance=provenance(loaded, loaded.text))

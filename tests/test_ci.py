@@ -77,7 +77,7 @@ def test_github_annotates_the_failed_check_at_its_input_line(runner, one_failure
 
 
 def test_github_escapes_properties_and_messages(reference_run):
-    from cvtsize.pipeline import Outcome
+    from cvtsize.results import Outcome
     from cvtsize.report.ci import github
 
     c = replace(reference_run.checks[0], passed=False, id="a:b,c",

@@ -25,8 +25,10 @@ def loop_and_kin():
     from cvtsize.stages import control, kinematics
 
     loaded = load_spec(SPEC)
-    kin = kinematics.run(loaded, {}).result
-    loop, geo, model = control.speed_loop(loaded.spec, kin)
+    kin = kinematics.run(loaded).result
+    from cvtsize.stages import geometry
+    geo_res = geometry.run(loaded, geometry.Needs(kin)).result
+    loop, geo, model = control.speed_loop(loaded.spec, kin, geo_res.solved)
     return loop, kin, loaded
 
 

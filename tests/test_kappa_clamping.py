@@ -4,7 +4,10 @@ import pytest
 
 from cvtsize.physics import clamping as cl
 from cvtsize.physics import geometry as geo
-from cvtsize.physics.kappa import CftKappa, FitKappa, KappaInputs, TableKappa
+from cvtsize.models.kappa import KappaInputs
+from cvtsize.models.kappa.cft import CftKappa
+from cvtsize.models.kappa.fit import FitKappa
+from cvtsize.models.kappa.table import TableKappa
 
 A, L = 0.14, float(geo.belt_length(0.14, 0.0676, 0.0277))
 BETA, MU = np.radians(11), 0.09

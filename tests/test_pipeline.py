@@ -3,7 +3,8 @@ import numpy as np
 import pytest
 
 from cvtsize.physics import geometry as geo
-from cvtsize.physics.kappa import FitKappa, KappaInputs
+from cvtsize.models.kappa import KappaInputs
+from cvtsize.models.kappa.fit import FitKappa
 
 
 def _case(run, name):

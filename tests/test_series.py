@@ -16,7 +16,8 @@ from conftest import ROOT
 from cvtsize.cli import app
 from cvtsize.physics import geometry as geo
 from cvtsize.physics import series as ser
-from cvtsize.physics.kappa import FitKappa, KappaInputs
+from cvtsize.models.kappa import KappaInputs
+from cvtsize.models.kappa.fit import FitKappa
 
 TRUCK = ROOT / "specs" / "scvt-truck.yaml"
 
@@ -70,7 +71,7 @@ def test_belt_lengths_conserved_and_coverage_is_the_product(truck_run):
 def test_intermediate_shaft_force_balance_and_kappa_chain(truck_run):
     """F_sA = F_pB (not actuated), κ_A = F_pA/F_sA and κ_B = F_pB/F_sB at every point, κ from
     the CFT evaluated independently at each pulley pair's own Ψ_s; every s_f ≥ required."""
-    from cvtsize.physics.kappa import CftKappa
+    from cvtsize.models.kappa.cft import CftKappa
 
     res = truck_run.stage("series").result
     A, B = _geometry()

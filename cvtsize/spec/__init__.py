@@ -14,13 +14,18 @@ import math
 from dataclasses import dataclass
 from pathlib import Path
 
-from pydantic import BaseModel, ValidationError
-
 from .errors import SpecError, SpecErrors
 from .loader import LineMap, _dotted, load_yaml
-from .model import Spec
 
 __all__ = ["LoadedSpec", "Spec", "SpecError", "SpecErrors", "load_spec", "validate_data"]
+
+
+def __getattr__(name):   # the pydantic models load on first use (model families import .fields)
+    if name == "Spec":
+        from .model import Spec
+
+        return Spec
+    raise AttributeError(name)
 
 
 @dataclass(frozen=True)
@@ -43,9 +48,11 @@ class LoadedSpec:
         return self.lines.line(tuple(dotted_or_tuple))
 
 
-def _model_at(model: type[BaseModel], loc) -> type[BaseModel] | None:
+def _model_at(model, loc):
     """The pydantic model class that owns the last element of ``loc``."""
     import typing
+
+    from pydantic import BaseModel
 
     cur = model
     for part in loc[:-1]:
@@ -96,8 +103,12 @@ def _clean_loc(loc) -> tuple:
     return tuple(out)
 
 
-def validate_data(data: dict, lines: LineMap, file: str) -> Spec:
-    """Validate loaded YAML data; raise SpecErrors with the line of each error."""
+def validate_data(data: dict, lines: LineMap, file: str):
+    """Validate loaded YAML data into a Spec; raise SpecErrors with the line of each error."""
+    from pydantic import ValidationError
+
+    from .model import Spec
+
     try:
         spec = Spec.model_validate(data)
     except ValidationError as exc:
@@ -136,7 +147,7 @@ def load_spec(path: str | Path, raw: bytes | None = None) -> LoadedSpec:
 
 
 # ---------------------------------------------------------------------------
-def consistency(spec: Spec) -> list[tuple[tuple, str]]:
+def consistency(spec) -> list[tuple[tuple, str]]:
     """Values that are valid one by one but contradict each other."""
     out: list[tuple[tuple, str]] = []
     rpm = 60 / (2 * math.pi)
@@ -214,7 +225,7 @@ def consistency(spec: Spec) -> list[tuple[tuple, str]]:
 LAYOUT_SECTIONS = {"pto": ("load", "variator"), "scvt": ("variators",)}
 
 
-def _layout_consistency(spec: Spec) -> list[tuple[tuple, str]]:
+def _layout_consistency(spec) -> list[tuple[tuple, str]]:
     out = []
     for key in LAYOUT_SECTIONS[spec.layout]:
         if getattr(spec, key) is None:
@@ -272,7 +283,7 @@ def _increasing(xs) -> bool:
     return all(b > a for a, b in zip(xs, xs[1:]))
 
 
-def _control_consistency(spec: Spec) -> list[tuple[tuple, str]]:
+def _control_consistency(spec) -> list[tuple[tuple, str]]:
     c = spec.control
     if c is None:
         return []
@@ -332,7 +343,7 @@ def _control_consistency(spec: Spec) -> list[tuple[tuple, str]]:
     return out
 
 
-def _files(spec: Spec, path: str, lines: LineMap) -> list[SpecError]:
+def _files(spec, path: str, lines: LineMap) -> list[SpecError]:
     """Errors in the files a spec names (valve FRF CSVs): a missing file at the spec's line,
     a bad row at the CSV's own file:line."""
     errors: list[SpecError] = []
@@ -359,7 +370,7 @@ def _files(spec: Spec, path: str, lines: LineMap) -> list[SpecError]:
 LAYOUT_SHAFTS = {"pto": ("engine", "primary", "secondary", "generator", "electric")}
 
 
-def _hydraulics_consistency(spec: Spec) -> list[tuple[tuple, str]]:
+def _hydraulics_consistency(spec) -> list[tuple[tuple, str]]:
     h = spec.hydraulics
     if h is None:
         return []

@@ -26,64 +26,14 @@ ControlSpec     σ_Ide, operating grid, valve G_h, bounds, margins, controllers,
 # no `from __future__ import annotations`: pydantic would re-evaluate every Q(...) string
 
 import math
-from typing import Annotated, Literal, Optional, Union
+from typing import Literal, Optional, Union
 
-from pydantic import BaseModel, BeforeValidator, ConfigDict, Field, WithJsonSchema
+from pydantic import Field
 
-from ..units import KINDS, UnitError, parse_quantity, pretty, si_factor
-
-
-def Q(kind: str, description: str, *, gt=None, ge=None, lt=None, le=None):
-    """A quantity field of ``kind`` (see units.KINDS); bounds are given in SI.
-
-    Bounds are checked in the validator so that a violation is reported in the
-    field's own unit ("must be below 45 deg", not "less than 0.785").
-    """
-    default_unit = KINDS[kind][1]
-    f = si_factor(default_unit) if default_unit != "-" else 1.0
-    shown = "" if default_unit == "-" else f" {default_unit}"
-
-    def _parse(v):
-        try:
-            x = parse_quantity(v, kind)
-        except UnitError as exc:
-            raise ValueError(str(exc)) from None
-        for bound, ok, word in ((gt, lambda b: x > b, "greater than"),
-                                (ge, lambda b: x >= b, "at least"),
-                                (lt, lambda b: x < b, "below"),
-                                (le, lambda b: x <= b, "at most")):
-            if bound is not None and not ok(bound):
-                raise ValueError(f"must be {word} {bound / f:g}{shown} (got {x / f:g}{shown})")
-        return x
-
-    limits = ", ".join(f"{w} {b / f:g}{shown}" for b, w in ((gt, ">"), (ge, "≥"), (lt, "<"), (le, "≤"))
-                       if b is not None)
-    desc = (f"{description} [{pretty(default_unit)}; a bare number is read in {default_unit}]"
-            + (f" ({limits})" if limits else ""))
-    number = {"type": "number"}   # a bare number is in the default unit: its range applies
-    for key, b in (("exclusiveMinimum", gt), ("minimum", ge), ("exclusiveMaximum", lt),
-                   ("maximum", le)):
-        if b is not None:
-            number[key] = float(f"{b / f:.12g}")
-    schema = {
-        "anyOf": [
-            number,
-            {"type": "string", "pattern": r"^\s*[-+]?(\d+\.?\d*|\.\d+)([eE][-+]?\d+)?\s*\S.*$"},
-        ],
-        "description": desc,
-        "x-unit": default_unit,
-        "x-kind": kind,
-    }
-    return Annotated[float, BeforeValidator(_parse), Field(description=desc),
-                     WithJsonSchema(schema)]
-
-
-class _M(BaseModel):
-    model_config = ConfigDict(extra="forbid", frozen=True)
-
-
-DEG = math.pi / 180
-RPM = 2 * math.pi / 60
+from ..models.kappa import REGISTRY as _KAPPA
+from ..models.kappa.fit import KappaFit
+from ..models.kappa.table import KappaTable
+from .fields import DEG, RPM, Q, _M
 
 
 class EngineSpeeds(_M):
@@ -155,31 +105,13 @@ class VariatorSpec(_M):
     max_input_speed: Q("angular_speed", "Largest continuous primary speed", gt=0)
 
 
-class KappaFit(_M):
-    """Constants of the fitted thrust-ratio map, eq. A.18 (defaults: the thesis's)."""
-
-    c_k: float = 0.45
-    c_i: float = 1.0
-    c_l: float = 0.38
-    c_j: float = 0.73
-    c_h: float = 1.2
-
-
-class KappaTable(_M):
-    """Measured κ(r, Ψ_s) on a grid: kappa[i][j] at ratio[i], psi[j]."""
-
-    ratio: list[Q("dimensionless", "Ratio r_ω grid", gt=0)] = Field(min_length=2)
-    psi: list[Q("dimensionless", "Normalized torque Ψ_s grid", gt=0, le=1)] = Field(min_length=2)
-    kappa: list[list[Q("dimensionless", "κ values", gt=0)]] = Field(min_length=2)
-
-
 class ClampingSpec(_M):
     """Absolute safety strategy, eq. 2.27: F_κ,d = cos β (τ_s + c_s τ_max) / (2 μ R_s)."""
 
     c_s: Q("dimensionless", "Safety constant c_s", ge=0)
     tau_max: Q("torque", "Torque τ_max of the absolute reserve (secondary shaft)", gt=0)
     required_safety_factor: Q("dimensionless", "Least safety factor s_f on every pulley", gt=0)
-    kappa_model: Literal["fit", "cft", "table"] = "fit"
+    kappa_model: Literal[_KAPPA.names()] = "fit"
     kappa_fit: KappaFit = KappaFit()
     kappa_table: Optional[KappaTable] = None
     speed_side_floor: bool = Field(

@@ -11,7 +11,7 @@ With ``clamping.speed_side_floor`` the speed-controlled side is never below
 s_f,req · F_min; the clamped side is then raised to keep the equilibrium.
 
 Equations: F_min eq. 2.5 (secondary-side variables, as the thesis), Ψ eq. 2.7,
-s_f eq. 2.6, κ eq. 2.13 via physics.kappa, pressures eq. 2.8–2.10, c_f C.1.
+s_f eq. 2.6, κ eq. 2.13 via the κ registry (models/kappa), pressures eq. 2.8–2.10, c_f C.1.
 
 Checks per load case and arrangement: clamping.safety.*, clamping.pressure.*,
 clamping.kappa_range.* (warning); and clamping.rated_power.
@@ -22,10 +22,12 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..models.kappa import KappaInputs, make_model
 from ..physics import clamping as cl
-from ..physics.kappa import KappaInputs, make_model
-from ..pipeline import StageOutput, make_check, quantity
-from .geometry import Solved
+from ..results import StageOutput, StageResult, make_check, quantity, slug
+from .build import Actuator, actuator, pto_secondary_torque
+from .geometry import GeometryResult
+from .kinematics import KinematicsResult
 
 NAME = "clamping"
 
@@ -36,17 +38,6 @@ ARRANGEMENTS = {
     "up": "up-shift / hold: secondary at F_κ,d, primary at κ·F_s",
     "down": "down-shift: primary at F_κ,d, secondary at F_p/κ",
 }
-
-
-@dataclass
-class Actuator:
-    side: str
-    area_source: str
-    centrifugal_source: str
-    piston_area: float = quantity("cm^2")
-    centrifugal_coefficient: float = quantity("N*s^2")
-    spring_preload: float = quantity("N")
-    spring_stiffness: float = quantity("N/mm")
 
 
 @dataclass
@@ -83,13 +74,13 @@ class LoadCaseResult:
 
 
 @dataclass
-class ClampingResult:
+class ClampingResult(StageResult):
     kappa_model: str
     kappa_source: str
     kappa_validity: str
     speed_side_floor: bool
     band_labels: list[str]            # label per grid point ("" between bands)
-    actuators: list[Actuator]
+    actuators: list[Actuator]         # primary, secondary (see .actuator(side))
     cases: list[LoadCaseResult]
     engine_speed: np.ndarray = quantity("rpm")
     ratio: np.ndarray = quantity("-")
@@ -105,45 +96,9 @@ class ClampingResult:
     tau_max: float = quantity("N*m")
     max_pressure: float = quantity("bar")
 
-
-def _actuator(side, pa, rho) -> Actuator:
-    g = pa.piston_geometry
-    if pa.piston_area is not None:
-        area, a_src = pa.piston_area, "given"
-    else:
-        area, a_src = np.pi * (g.outer_radius ** 2 - g.inner_radius ** 2), "piston_geometry"
-    if pa.centrifugal_coefficient is not None:
-        cf, c_src = pa.centrifugal_coefficient, "given"
-    else:
-        cf = float(cl.centrifugal_coefficient(rho, g.outer_radius, g.inner_radius, g.feed_radius,
-                                              g.compensation_radius))
-        c_src = ("appendix C.1, compensated" if g.compensation_radius is not None
-                 else "appendix C.1, no compensation chamber")
-    sp = pa.spring
-    return Actuator(side, a_src, c_src, area, cf, sp.preload if sp else 0.0,
-                    sp.stiffness if sp else 0.0)
-
-
-def _secondary_torque(case, spec, kin, r):
-    """τ_s [N·m] on the grid for a load case, and a statement of how."""
-    load, drive = spec.load, spec.drive
-    eta_bf, eta_bi = drive.final_belt.efficiency, drive.initial_belt.efficiency
-    w_s = kin.secondary_speed
-    ones = np.ones_like(r)
-    if case.power is not None:
-        if case.power == "rated":
-            p = load.power / (load.efficiency if load.power_basis == "electrical" else 1.0)
-            basis = f"rated {load.power / 1e3:g} kW ({load.power_basis})"
-        else:
-            p, basis = case.power, f"{case.power / 1e3:g} kW"
-        return ones * p / (eta_bf * w_s), basis + " at the generator shaft ÷ final-belt efficiency"
-    t = case.torque
-    if case.shaft == "secondary":
-        return ones * t, f"{t:g} N·m on the secondary shaft"
-    if case.shaft == "generator":
-        return ones * t * kin.final_belt_ratio / eta_bf, f"{t:g} N·m on the generator shaft"
-    tau_p = t if case.shaft == "primary" else t * eta_bi / kin.initial_belt_ratio
-    return tau_p / r, f"{t:g} N·m on the {case.shaft} shaft (lossless variator)"
+    def actuator(self, side: str) -> Actuator:
+        """The primary's or the secondary's actuator."""
+        return next(a for a in self.actuators if a.side == side)
 
 
 def _arrangement(name, model, inp, F_min, F_k, s_req, floor):
@@ -171,12 +126,18 @@ def _arrangement(name, model, inp, F_min, F_k, s_req, floor):
     return Fp, Fs, k, low
 
 
-def run(loaded, previous) -> StageOutput:
+@dataclass(frozen=True)
+class Needs:
+    kinematics: KinematicsResult
+    geometry: GeometryResult
+
+
+def run(loaded, needs: Needs) -> StageOutput:
     spec = loaded.spec
-    kin = previous["kinematics"].result
+    kin = needs.kinematics
     c, act, v = spec.clamping, spec.actuation, spec.variator
     mu, beta = v.traction_coefficient, v.half_sheave_angle
-    g = Solved(spec, kin)
+    g = needs.geometry.solved
     model = make_model(c)
 
     sp = spec.engine.speeds
@@ -191,8 +152,8 @@ def run(loaded, previous) -> StageOutput:
     w_s = np.full_like(r, kin.secondary_speed)
     w_p = w_s / r
 
-    actuators = [_actuator("primary", act.primary, act.oil_density),
-                 _actuator("secondary", act.secondary, act.oil_density)]
+    actuators = [actuator("primary", act.primary, act.oil_density),
+                 actuator("secondary", act.secondary, act.oil_density)]
     a_p, a_s = actuators
     x_open_s = g.Rs_ud - Rs                                   # opening from UD [m]
     F_spring_s = cl.spring_force(a_s.spring_preload, a_s.spring_stiffness,
@@ -204,7 +165,7 @@ def run(loaded, previous) -> StageOutput:
     s_req = c.required_safety_factor
     cases, checks = [], []
     for case in spec.load_cases:
-        tau_s, basis = _secondary_torque(case, spec, kin, r)
+        tau_s, basis = pto_secondary_torque(case, spec, kin, r)
         F_min = cl.f_min(tau_s, Rs, mu, beta)
         F_k = cl.f_kappa(tau_s, Rs, c.c_s, c.tau_max, mu, beta)
         arrs = []
@@ -223,7 +184,7 @@ def run(loaded, previous) -> StageOutput:
             p_max = float(np.max(np.maximum(pp, ps)))   # NaN where κ has no solution
             arrs.append(Arrangement(aname, desc, low, in_range, Fp, Fs, k, psi_p, psi_s, sf_p,
                                     sf_s, sf, pp, ps, sf_min, p_max))
-            tag = f"{_slug(case.name)}.{aname}"
+            tag = f"{slug(case.name)}.{aname}"
             path = _case_path(spec, case)
             if not np.all(np.isfinite(k)):
                 bad = ~np.isfinite(k)
@@ -277,10 +238,6 @@ def run(loaded, previous) -> StageOutput:
         required_safety_factor=s_req, c_s=c.c_s, tau_max=c.tau_max,
         max_pressure=act.max_pressure)
     return StageOutput(NAME, TITLE, result, checks)
-
-
-def _slug(name: str) -> str:
-    return "".join(ch if ch.isalnum() else "_" for ch in name.lower()).strip("_")
 
 
 def _span(x) -> str:

@@ -31,11 +31,13 @@ from pathlib import Path
 
 import numpy as np
 
+from ..models.kappa import KappaInputs, make_model
 from ..physics import control as ctl
-from ..physics.kappa import FitKappa, KappaInputs, make_model
 from ..physics.shift import SigmaIde, SpeedLoop
-from ..pipeline import StageOutput, make_check, quantity
-from .geometry import Solved
+from ..results import NOJSON, StageOutput, StageResult, make_check, quantity
+from .build import pto_secondary_torque
+from .geometry import GeometryResult, Solved
+from .kinematics import KinematicsResult
 
 NAME = "control"
 TITLE = "Control: shift dynamics, pressure and speed loops (section 2.4, eq. 2.17–2.38)"
@@ -44,7 +46,6 @@ INNER_UNIT, OUTER_UNIT = "1/N", "N/(rad/s)"
 DIRECTIONS = ("up", "down")
 GAIN_HEADROOM = 1e3      # gains searched up to this factor above the bound's need …
 STABILITY_HEADROOM = 4   # … and above the largest gain at the first two critical crossings
-NOPLOT = {"json": False}
 
 
 def applies(spec) -> bool:
@@ -117,7 +118,7 @@ class LoopDesign:
 
 
 @dataclass
-class ControlResult:
+class ControlResult(StageResult):
     model: str
     strategy: str
     sigma_source: str
@@ -138,10 +139,10 @@ class ControlResult:
     gain_margin_required: float = quantity("dB")
     phase_margin_required: float = quantity("deg")
     # figures only (not in JSON): |S| over the grid
-    freq: np.ndarray = field(default=None, metadata=NOPLOT)
-    s_h: np.ndarray = field(default=None, metadata=NOPLOT)
-    s_v: np.ndarray = field(default=None, metadata=NOPLOT)
-    s_d: np.ndarray = field(default=None, metadata=NOPLOT)
+    freq: np.ndarray = field(default=None, metadata=NOJSON)
+    s_h: np.ndarray = field(default=None, metadata=NOJSON)
+    s_v: np.ndarray = field(default=None, metadata=NOJSON)
+    s_d: np.ndarray = field(default=None, metadata=NOJSON)
 
 
 # --- model construction ------------------------------------------------------------------
@@ -154,53 +155,31 @@ def _sigma(spec_sigma) -> tuple[SigmaIde, str]:
         f"table of {len(s.ratio)} points, linear interpolation"
 
 
-def _kappa_fn(model, geo, mu, beta):
-    """(r, Ψ_s) → (κ, ∂κ/∂r, ∂κ/∂Ψ_s): closed form for the A.18 fit, central differences
-    (with the wrap angles re-solved at r ± h) for the CFT and table models."""
-    def inputs(r):
-        g = geo.at(r)
-        return KappaInputs(np.asarray(r, float), g["wrap_primary"], g["wrap_secondary"], mu, beta)
-
-    if isinstance(model, FitKappa):
-        def fit(r, psi):
-            r = np.asarray(r, float)
-            x = (r - 1) / (r + 1)
-            k = model.kappa(KappaInputs(r, r, r, mu, beta), psi)
-            k_r = model.c_k * model.c_i * np.abs(x) ** (model.c_i - 1) * 2 / (r + 1) ** 2
-            k_psi = model.c_l * model.c_j * np.abs(psi) ** (model.c_j - 1)
-            return k, k_r, k_psi
-        return fit
-
-    def numeric(r, psi):
-        r = np.asarray(r, float)
-        psi = np.broadcast_to(np.asarray(psi, float), r.shape)
-        hr, hp = 1e-6 * r, 1e-6 * np.maximum(psi, 1e-6)
-        k = model.kappa(inputs(r), psi)
-        k_r = (model.kappa(inputs(r + hr), psi) - model.kappa(inputs(r - hr), psi)) / (2 * hr)
-        k_p = (model.kappa(inputs(r), psi + hp) - model.kappa(inputs(r), psi - hp)) / (2 * hp)
-        return k, k_r, k_p
-    return numeric
-
-
-def speed_loop(spec, kin) -> tuple[SpeedLoop, Solved, object]:
+def speed_loop(spec, kin, geo: Solved) -> tuple[SpeedLoop, Solved, object]:
     """The SpeedLoop of a spec (also used by the tests)."""
-    geo = Solved(spec, kin)
     v, c = spec.variator, spec.clamping
     model = make_model(c)
 
+    mu = v.traction_coefficient
     cache: dict = {}
 
-    def radius(r):   # the same ratios are asked for again and again: solve them once
+    def solved(r):   # the same ratios are asked for again and again: solve them once
         key = np.asarray(r, float).tobytes()
         if key not in cache:
             g = geo.at(r)
-            cache[key] = (g["radius_secondary"], g["dradius_secondary_dratio"])
+            cache[key] = (g["radius_secondary"], g["dradius_secondary_dratio"],
+                          geo.kappa_inputs(r, mu))
         return cache[key]
+
+    def radius(r):
+        return solved(r)[:2]
+
+    def kappa(r, psi):   # (κ, ∂κ/∂r, ∂κ/∂Ψ_s) of the κ model: closed form or its differences
+        return model.derivatives(solved(r)[2], psi)
 
     sigma, _ = _sigma(spec.control.sigma_ide)
     loop = SpeedLoop(kin.initial_belt_ratio, kin.final_belt_ratio, v.half_sheave_angle,
-                     v.traction_coefficient, c.c_s, c.tau_max, sigma, radius,
-                     _kappa_fn(model, geo, v.traction_coefficient, v.half_sheave_angle))
+                     mu, c.c_s, c.tau_max, sigma, radius, kappa)
     return loop, geo, model
 
 
@@ -442,11 +421,17 @@ def _design(loop, structure, tis, L0_of, w, P, origin_of, bounds, gm, pm, cap_of
 
 
 # --- the stage ---------------------------------------------------------------------------
-def run(loaded, previous) -> StageOutput:
+@dataclass(frozen=True)
+class Needs:
+    kinematics: KinematicsResult
+    geometry: GeometryResult
+
+
+def run(loaded, needs: Needs) -> StageOutput:
     spec = loaded.spec
     c = spec.control
-    kin = previous["kinematics"].result
-    loop, geo, kmodel = speed_loop(spec, kin)
+    kin = needs.kinematics
+    loop, geo, kmodel = speed_loop(spec, kin, needs.geometry.solved)
     checks = []
     rpm = 2 * math.pi / 60
 
@@ -454,9 +439,7 @@ def run(loaded, previous) -> StageOutput:
     w_g = c.grid.load_speed or spec.load.speed
     case = (next(lc for lc in spec.load_cases if lc.name == c.grid.load_case)
             if c.grid.load_case else next(lc for lc in spec.load_cases if lc.kind == "continuous"))
-    from .clamping import _secondary_torque
-
-    tau_s = float(_secondary_torque(case, spec, kin, np.ones(1))[0][0])
+    tau_s = float(pto_secondary_torque(case, spec, kin, np.ones(1))[0][0])
     if case.power is not None:     # a power case: the torque at this grid's generator speed
         tau_s *= spec.load.speed / w_g
     we, ae = np.meshgrid(np.asarray(c.grid.engine_speed), np.asarray(c.grid.engine_acceleration),

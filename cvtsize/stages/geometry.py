@@ -7,12 +7,14 @@ Checks: geometry.length_conserved (the root finder's residual on eq. 2.2).
 """
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
+from ..models.kappa import KappaInputs
 from ..physics import geometry as geo
-from ..pipeline import StageOutput, make_check, quantity
+from ..results import NOJSON, StageOutput, StageResult, make_check, quantity
+from .kinematics import KinematicsResult
 
 NAME = "geometry"
 
@@ -47,7 +49,7 @@ class GeometryGrid:
 
 
 @dataclass
-class GeometryResult:
+class GeometryResult(StageResult):
     belt_length_source: str
     rows: list[GeometryRow]           # UD, the served bands, OD
     grid: GeometryGrid                # UD … OD
@@ -61,6 +63,7 @@ class GeometryResult:
     stroke_primary: float = quantity("mm")
     stroke_secondary: float = quantity("mm")
     length_residual_max: float = quantity("mm", "largest |L(R_p, R_s) − L| over all solved points")
+    solved: "Solved" = field(default=None, metadata=NOJSON)   # the solver, for later stages
 
 
 class Solved:
@@ -89,11 +92,26 @@ class Solved:
                     dradius_primary_dratio=dp, dradius_secondary_dratio=ds,
                     residual=np.abs(geo.belt_length(self.a, Rp, Rs) - self.L))
 
+    def kappa_inputs(self, r, mu: float) -> KappaInputs:
+        """What a κ model reads at ratios r: wrap angles and their slopes along the belt-length
+        constraint, dφ_p/dr = −dφ_s/dr = 2 (dR_p/dr − dR_s/dr)/(a cos φ) (eq. 2.3, 2.4)."""
+        r = np.asarray(r, dtype=float)
+        Rp, Rs = geo.radii_at_ratio(self.a, self.L, r)
+        phi, php, phs = geo.wrap_angles(self.a, Rp, Rs)
+        dp, ds = geo.radius_derivatives(self.a, Rp, Rs)
+        dphi = 2 * (dp - ds) / (self.a * np.cos(phi))
+        return KappaInputs(r, php, phs, mu, self.beta, dphi, -dphi)
 
-def run(loaded, previous) -> StageOutput:
+
+@dataclass(frozen=True)
+class Needs:
+    kinematics: KinematicsResult
+
+
+def run(loaded, needs: Needs) -> StageOutput:
     spec = loaded.spec
     v = spec.variator
-    kin = previous["kinematics"].result
+    kin = needs.kinematics
     g = Solved(spec, kin)
 
     r_grid = np.geomspace(g.ud, g.od, GRID_POINTS)
@@ -113,7 +131,7 @@ def run(loaded, previous) -> StageOutput:
         radius_min=v.radius_min, radius_max=v.radius_max, ud=g.ud, od=g.od,
         stroke_primary=float(geo.axial_travel(g.Rp_od, g.Rp_ud, g.beta)),
         stroke_secondary=float(geo.axial_travel(g.Rs_ud, g.Rs_od, g.beta)),
-        length_residual_max=residual)
+        length_residual_max=residual, solved=g)
 
     checks = [
         make_check("geometry.length_conserved", NAME, passed=residual <= 1e-9,

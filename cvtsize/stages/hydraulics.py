@@ -25,7 +25,9 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..physics import hydraulics as hy
-from ..pipeline import StageOutput, make_check, quantity
+from ..results import StageOutput, StageResult, make_check, quantity
+from .clamping import ClampingResult
+from .kinematics import KinematicsResult
 
 NAME = "hydraulics"
 TITLE = "Hydraulic actuation (section 2.3.2, eq. 2.39–2.40)"
@@ -51,7 +53,7 @@ class HydraulicCase:
 
 
 @dataclass
-class HydraulicsResult:
+class HydraulicsResult(StageResult):
     acceleration_source: str
     axial_speed_peak_pulley: str
     pump_drive: str
@@ -109,13 +111,16 @@ def _pump_speed(spec, kin, clamp, w_e):
     return shaft[p.drive] * p.speed_ratio
 
 
-def run(loaded, previous) -> StageOutput:
+@dataclass(frozen=True)
+class Needs:
+    kinematics: KinematicsResult
+    clamping: ClampingResult
+
+
+def run(loaded, needs: Needs) -> StageOutput:
     spec = loaded.spec
     h = spec.hydraulics
-    kin = previous["kinematics"].result
-    clamp_out = previous["clamping"]
-    clamp = clamp_out.result
-    act = clamp.actuators
+    kin, clamp = needs.kinematics, needs.clamping
     beta = spec.variator.half_sheave_angle
 
     w_e, r = clamp.engine_speed, clamp.ratio
@@ -127,7 +132,7 @@ def run(loaded, previous) -> StageOutput:
     xs_acc = hy.axial_speed(beta, ds, rd_acc)
     xp_dec = hy.axial_speed(beta, dp, rd_dec)
     xs_dec = hy.axial_speed(beta, ds, rd_dec)
-    a_p, a_s = act[0].piston_area, act[1].piston_area
+    a_p, a_s = clamp.actuator("primary").piston_area, clamp.actuator("secondary").piston_area
     q_fill = np.maximum(hy.piston_flow(a_s, np.maximum(xs_acc, 0)),
                         hy.piston_flow(a_p, np.maximum(xp_dec, 0)))
     q_fixed = h.clutch_flow + h.lubrication_flow + h.leakage_flow

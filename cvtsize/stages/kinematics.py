@@ -14,7 +14,7 @@ import numpy as np
 
 from ..physics import geometry as geo
 from ..physics import kinematics as kin
-from ..pipeline import StageOutput, make_check, quantity
+from ..results import StageOutput, StageResult, make_check, quantity
 
 NAME = "kinematics"
 
@@ -37,7 +37,7 @@ class BandRow:
 
 
 @dataclass
-class KinematicsResult:
+class KinematicsResult(StageResult):
     bands: list[BandRow]
     belt_length_source: str
     belt_rule: str
@@ -71,7 +71,7 @@ def variator_limits(spec):
     return L, src, ud, od
 
 
-def run(loaded, previous) -> StageOutput:
+def run(loaded, needs=None) -> StageOutput:
     spec = loaded.spec
     sp, load, drive, req = spec.engine.speeds, spec.load, spec.drive, spec.requirements
     L, L_src, ud, od = variator_limits(spec)

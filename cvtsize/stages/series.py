@@ -29,14 +29,13 @@ import numpy as np
 from ..physics import clamping as cl
 from ..physics import geometry as geo
 from ..physics import series as ser
-from ..physics.kappa import KappaInputs, make_model
-from ..pipeline import StageOutput, make_check, quantity
-from .clamping import _actuator, _slug
+from ..models.kappa import KappaInputs, make_model
+from ..results import NOJSON, StageOutput, StageResult, make_check, quantity, slug
+from .build import actuator
 
 NAME = "series"
 TITLE = "Series CVT: coupled ratio map, four-pulley forces, servo pumps, shift models (ch. 4)"
 GRID = 61
-NOJSON = {"json": False}
 
 
 
@@ -82,7 +81,7 @@ class ShiftModel:
 
 
 @dataclass
-class SeriesResult:
+class SeriesResult(StageResult):
     coupling: str
     travel_limit: str                  # which radius ends the travel
     kappa_model: str
@@ -180,7 +179,7 @@ def _case_torque(case, app, spec):
     return case.torque, spec.engine.speeds.idle, f"{case.torque:g} N·m on the engine at idle"
 
 
-def run(loaded, previous) -> StageOutput:
+def run(loaded, needs=None) -> StageOutput:
     spec = loaded.spec
     sv, dl = spec.variators, _application(spec)
     A, B = _variator(sv.A), _variator(sv.B)
@@ -237,8 +236,8 @@ def run(loaded, previous) -> StageOutput:
     mu_A, mu_B = sv.A.traction_coefficient, sv.B.traction_coefficient
     kA, kA_ok = _kappa_fn(model, A.a, at["r_A"], at["R_pA"], at["R_sA"], mu_A, A.beta)
     kB, kB_ok = _kappa_fn(model, B.a, at["r_B"], at["R_pB"], at["R_sB"], mu_B, B.beta)
-    actA = _actuator("primary", spec.actuation.primary, spec.actuation.oil_density)
-    actB = _actuator("secondary", spec.actuation.secondary, spec.actuation.oil_density)
+    actA = actuator("primary", spec.actuation.primary, spec.actuation.oil_density)
+    actB = actuator("secondary", spec.actuation.secondary, spec.actuation.oil_density)
     xsB = geo.axial_travel(at["R_sB"], float(np.min(at["R_sB"])), B.beta)
     cases = []
     for case in spec.load_cases:
@@ -260,22 +259,22 @@ def run(loaded, previous) -> StageOutput:
                         ch["F_pB"], ch["F_sB"], ch["kappa_a"], ch["kappa_b"], *sf, pA, pB,
                         float(np.nanmin(sf)), float(np.nanmax(np.maximum(pA, pB))))
         cases.append(sc)
-        slug = _slug(case.name)
+        tag = slug(case.name)
         i_crit = int(np.nanargmin(np.min(sf, axis=0)))
         checks.append(make_check(
-            f"series.safety.{slug}", NAME, passed=bool(np.all(sf >= s_req * (1 - 1e-9))),
+            f"series.safety.{tag}", NAME, passed=bool(np.all(sf >= s_req * (1 - 1e-9))),
             value=sc.safety_min, limit=s_req, unit="-", spec_path="clamping.required_safety_factor",
             message=f"{case.name}: least safety factor {sc.safety_min:.3f} on the {sc.critical[i_crit]} "
                     f"at r = {r[i_crit]:.3f} (critical pulley: "
                     + ", ".join(f"{p} at {sum(1 for q in sc.critical if q == p)} pts"
                                 for p in ser.PULLEYS if p in sc.critical) + ")"))
         checks.append(make_check(
-            f"series.pressure.{slug}", NAME, passed=sc.pressure_max <= spec.actuation.max_pressure,
+            f"series.pressure.{tag}", NAME, passed=sc.pressure_max <= spec.actuation.max_pressure,
             value=sc.pressure_max, limit=spec.actuation.max_pressure, unit="bar",
             spec_path="actuation.max_pressure",
             message=f"{case.name}: highest actuated pressure {sc.pressure_max / 1e5:.1f} bar"))
         checks.append(make_check(
-            f"series.kappa_range.{slug}", NAME, passed=bool(np.all(ok)), value=int(np.sum(~ok)),
+            f"series.kappa_range.{tag}", NAME, passed=bool(np.all(ok)), value=int(np.sum(~ok)),
             limit=0, unit="-", severity="warning", spec_path="clamping.kappa_model",
             message=(f"{case.name}: κ model '{model.name}' inside its range ({model.validity})"
                      if np.all(ok) else

@@ -1,0 +1,94 @@
+"""The κ-model interface (κ = F_p*/F_s*, eq. 2.13) and what every model receives.
+
+KappaInputs    r [-], φ_p, φ_s [rad], μ [-], β [rad], and dφ_p/dr, dφ_s/dr [rad] when known
+KappaModel     name, section (spec key of its parameters under ``clamping``), Params,
+               order, source, fitted_on, validity;  from_spec(params) → instance;
+               kappa, kappa_primary_clamped, in_range, derivatives
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, replace
+from typing import ClassVar
+
+import numpy as np
+
+from .. import FittedOn
+
+
+@dataclass(frozen=True)
+class KappaInputs:
+    r: np.ndarray       # geometric ratio R_p/R_s [-]
+    phi_p: np.ndarray   # wrapped angle, primary [rad]
+    phi_s: np.ndarray   # wrapped angle, secondary [rad]
+    mu: float           # traction coefficient [-]
+    beta: float         # half sheave angle [rad]
+    dphi_p: np.ndarray | None = None   # dφ_p/dr along the belt-length constraint [rad]
+    dphi_s: np.ndarray | None = None   # dφ_s/dr [rad]
+
+    def shifted(self, h) -> "KappaInputs":
+        """The inputs at r + h, the wrap angles moved along their slopes (first order)."""
+        dp = 0.0 if self.dphi_p is None else self.dphi_p * h
+        ds = 0.0 if self.dphi_s is None else self.dphi_s * h
+        return replace(self, r=self.r + h, phi_p=_add(self.phi_p, dp), phi_s=_add(self.phi_s, ds))
+
+
+def _add(x, dx):
+    return None if x is None else x + dx
+
+
+class KappaModel:
+    """Base of the κ models.  A subclass sets the class attributes and ``kappa``.
+
+    ``derivatives`` defaults to vectorized central differences (in r along the belt-length
+    constraint, so the wrap angles move with r; and in Ψ_s); a model overrides it with its
+    closed form where it has one.  ``kappa_primary_clamped`` defaults to the fixed point
+    κ = f(r, Ψ_p κ).
+    """
+
+    name: ClassVar[str] = ""
+    section: ClassVar[str | None] = None   # e.g. "kappa_fit": clamping.kappa_fit
+    Params: ClassVar[type | None] = None   # pydantic model of that section
+    params_required: ClassVar[bool] = False   # the section has no defaults: the spec must give it
+    order: ClassVar[int] = 100
+    source: str = ""
+    validity: str = ""
+    fitted_on: FittedOn = FittedOn("")
+
+    @classmethod
+    def from_spec(cls, params) -> "KappaModel":
+        """The model with the spec's parameters (``params``: its section, or None)."""
+        return cls()
+
+    def kappa(self, inp: KappaInputs, psi_s):  # pragma: no cover - interface
+        raise NotImplementedError
+
+    def in_range(self, inp: KappaInputs, psi_s):
+        return np.isfinite(self.kappa(inp, psi_s))
+
+    def kappa_primary_clamped(self, inp: KappaInputs, psi_p):
+        """κ and Ψ_s [-] when the primary's Ψ_p is known: κ = f(r, Ψ_p κ) (fixed point).
+
+        Converges when |∂κ/∂Ψ_s| Ψ_p < 1, true for the fitted and tabulated maps
+        (∂κ/∂Ψ_s ≈ 0.3 … 0.6).  Non-converged entries are returned as NaN.
+        """
+        psi_p = np.asarray(psi_p, dtype=float)
+        k = np.ones(np.broadcast(inp.r, psi_p).shape)
+        for _ in range(200):
+            k_new = self.kappa(inp, psi_p * k)
+            if np.all(np.abs(k_new - k) < 1e-13):
+                k = k_new
+                break
+            k = k_new
+        bad = np.abs(self.kappa(inp, psi_p * k) - k) > 1e-9
+        k = np.where(bad, np.nan, k)
+        return k, psi_p * k
+
+    def derivatives(self, inp: KappaInputs, psi_s):
+        """(κ, ∂κ/∂r, ∂κ/∂Ψ_s) [-] by vectorized central differences (relative step 1e-6)."""
+        r = np.asarray(inp.r, float)
+        psi = np.broadcast_to(np.asarray(psi_s, float), r.shape)
+        hr, hp = 1e-6 * r, 1e-6 * np.maximum(psi, 1e-6)
+        k = self.kappa(inp, psi)
+        k_r = (self.kappa(inp.shifted(hr), psi) - self.kappa(inp.shifted(-hr), psi)) / (2 * hr)
+        k_p = (self.kappa(inp, psi + hp) - self.kappa(inp, psi - hp)) / (2 * hp)
+        return k, k_r, k_p

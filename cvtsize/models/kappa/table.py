@@ -1,0 +1,69 @@
+"""κ from a measured κ(r, Ψ_s) grid (figures 2.11, 4.7), bilinear interpolation.
+
+Valid inside the grid; outside it the table's edge values are used and the run flags it.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from pydantic import Field
+
+from .. import FittedOn
+from ...spec.fields import Q, _M
+from . import REGISTRY
+from ._base import KappaModel
+
+
+class KappaTable(_M):
+    """Measured κ(r, Ψ_s) on a grid: kappa[i][j] at ratio[i], psi[j]."""
+
+    ratio: list[Q("dimensionless", "Ratio r_ω grid", gt=0)] = Field(min_length=2)
+    psi: list[Q("dimensionless", "Normalized torque Ψ_s grid", gt=0, le=1)] = Field(min_length=2)
+    kappa: list[list[Q("dimensionless", "κ values", gt=0)]] = Field(min_length=2)
+
+
+@REGISTRY.register
+@dataclass(frozen=True)
+class TableKappa(KappaModel):
+    """Bilinear interpolation in a measured κ(r, Ψ_s) grid (figures 2.11, 4.7)."""
+
+    name = "table"
+    section = "kappa_table"
+    Params = KappaTable
+    params_required = True
+    order = 2
+
+    ratio: tuple = ()
+    psi: tuple = ()
+    values: tuple = ()
+    source: str = "measured κ(r, Ψ_s) table from the spec, bilinear interpolation"
+
+    @classmethod
+    def from_spec(cls, t):
+        return cls(tuple(t.ratio), tuple(t.psi), tuple(tuple(row) for row in t.kappa))
+
+    @property
+    def validity(self):
+        return (f"r_ω {self.ratio[0]:g} … {self.ratio[-1]:g}, Ψ_s {self.psi[0]:g} … "
+                f"{self.psi[-1]:g} (the table's grid)")
+
+    @property
+    def fitted_on(self):
+        return FittedOn("measured κ(r, Ψ_s) table of the spec", None,
+                        (self.ratio[0], self.ratio[-1]), (self.psi[0], self.psi[-1]))
+
+    def kappa(self, inp, psi_s):
+        rg, pg, K = np.asarray(self.ratio), np.asarray(self.psi), np.asarray(self.values)
+        r = np.clip(np.broadcast_to(inp.r, np.broadcast(inp.r, psi_s).shape), rg[0], rg[-1])
+        p = np.clip(np.broadcast_to(psi_s, r.shape), pg[0], pg[-1])
+        i = np.clip(np.searchsorted(rg, r, side="right") - 1, 0, len(rg) - 2)
+        j = np.clip(np.searchsorted(pg, p, side="right") - 1, 0, len(pg) - 2)
+        tr = (r - rg[i]) / (rg[i + 1] - rg[i])
+        tp = (p - pg[j]) / (pg[j + 1] - pg[j])
+        return ((1 - tr) * (1 - tp) * K[i, j] + tr * (1 - tp) * K[i + 1, j]
+                + (1 - tr) * tp * K[i, j + 1] + tr * tp * K[i + 1, j + 1])
+
+    def in_range(self, inp, psi_s):
+        return ((inp.r >= self.ratio[0]) & (inp.r <= self.ratio[-1])
+                & (psi_s >= self.psi[0]) & (psi_s <= self.psi[-1]))

@@ -1,0 +1,118 @@
+"""What a run produces: checks, stage outputs, the run, and one spec's outcome.
+
+Objects
+-------
+Check         id, stage, severity, passed, value, limit, unit, message, spec_path, spec_line
+make_check    build a Check from SI value/limit, converted to the check's display unit
+StageResult   base of every stage's typed result: ``tables()`` and ``plots()`` (its presenters)
+StageOutput   name, title, result (a StageResult), checks
+RunResult     the spec's identity and every StageOutput, in order
+Outcome       one spec of a command line: run or spec errors, and its exit code
+quantity(unit, doc)   dataclass field metadata: an SI value shown (and keyed in JSON) in ``unit``
+NOJSON        field metadata for data that only figures use (not in JSON, not in diffs)
+slug(name)    a load-case or valve name as it appears in a check id
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Any, Literal
+
+from . import __version__
+from .units import to_unit
+
+Severity = Literal["error", "warning"]
+
+#: metadata of a result field that only the figures read (frequency responses, solvers)
+NOJSON = {"json": False}
+
+
+def quantity(unit: str, doc: str = "", **kw):
+    """A result field holding an SI value that is shown (and keyed in JSON) in ``unit``."""
+    return field(metadata={"unit": unit, "doc": doc}, **kw)
+
+
+def slug(name: str) -> str:
+    """``name`` as it appears in a check id: lower case, non-alphanumerics as '_'."""
+    return "".join(ch if ch.isalnum() else "_" for ch in name.lower()).strip("_")
+
+
+@dataclass(frozen=True)
+class Check:
+    """One verdict.  ``value`` and ``limit`` are in ``unit`` (already converted)."""
+
+    id: str
+    stage: str
+    severity: Severity
+    passed: bool
+    value: float | None
+    limit: float | None
+    unit: str
+    message: str
+    spec_path: str = ""   # the spec input this check depends on most
+    spec_line: int = 0    # its line in the spec file (filled in by pipeline.run)
+
+
+def make_check(id, stage, *, passed, value, limit, unit, message, severity="error", spec_path=""):
+    """Build a Check from SI ``value``/``limit``, converting them to ``unit``."""
+    def conv(x):   # NaN / inf (no solution) is reported as "no value"
+        return None if x is None or not math.isfinite(float(x)) else round(float(to_unit(x, unit)), 10)
+
+    return Check(id, stage, severity, bool(passed), conv(value), conv(limit), unit, message,
+                 spec_path)
+
+
+class StageResult:
+    """Base of the stages' result dataclasses: a result knows its presenters.
+
+    ``tables()`` → [report.tables.Table] and ``plots()`` → [report.plots.Plot]; a stage's
+    result class overrides them (usually by delegating to its module in report/presenters/).
+    """
+
+    def tables(self) -> list:
+        return []
+
+    def plots(self) -> list:
+        return []
+
+
+@dataclass
+class StageOutput:
+    name: str
+    title: str
+    result: Any
+    checks: list[Check] = field(default_factory=list)
+
+
+@dataclass
+class RunResult:
+    spec_path: str
+    spec_name: str
+    spec_sha256: str
+    stages: list[StageOutput]
+    version: str = __version__
+    provenance: list = field(default_factory=list)   # spec.provenance.Provenance items
+
+    @property
+    def checks(self) -> list[Check]:
+        return [c for s in self.stages for c in s.checks]
+
+    def failed(self, strict: bool = False) -> list[Check]:
+        return [c for c in self.checks
+                if not c.passed and (c.severity == "error" or strict)]
+
+    def passed(self, strict: bool = False) -> bool:
+        return not self.failed(strict)
+
+    def stage(self, name: str) -> StageOutput:
+        return next(s for s in self.stages if s.name == name)
+
+
+@dataclass
+class Outcome:
+    """One spec of a command line: its run (None if it could not be read) and exit code."""
+
+    path: str
+    run: RunResult | None
+    errors: list = field(default_factory=list)   # SpecError items (file:line: path: message)
+    code: int = 0

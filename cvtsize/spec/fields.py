@@ -1,0 +1,71 @@
+"""Spec field building blocks: quantity fields with units and ranges, the strict base model.
+
+Q(kind, description, gt=, ge=, lt=, le=)   a float field of a unit kind (units.KINDS): a bare
+                                          number in the kind's default unit or "3000 rpm";
+                                          bounds in SI, reported in the field's own unit
+_M                                         base model: unknown keys are errors, frozen
+
+Kept apart from spec/model.py so that model families (cvtsize/models/) can declare their
+own spec sections without importing the whole spec.
+"""
+# no `from __future__ import annotations`: pydantic would re-evaluate every Q(...) string
+
+import math
+from typing import Annotated
+
+from pydantic import BaseModel, BeforeValidator, ConfigDict, Field, WithJsonSchema
+
+from ..units import KINDS, UnitError, parse_quantity, pretty, si_factor
+
+DEG = math.pi / 180
+RPM = 2 * math.pi / 60
+
+
+def Q(kind: str, description: str, *, gt=None, ge=None, lt=None, le=None):
+    """A quantity field of ``kind`` (see units.KINDS); bounds are given in SI.
+
+    Bounds are checked in the validator so that a violation is reported in the
+    field's own unit ("must be below 45 deg", not "less than 0.785").
+    """
+    default_unit = KINDS[kind][1]
+    f = si_factor(default_unit) if default_unit != "-" else 1.0
+    shown = "" if default_unit == "-" else f" {default_unit}"
+
+    def _parse(v):
+        try:
+            x = parse_quantity(v, kind)
+        except UnitError as exc:
+            raise ValueError(str(exc)) from None
+        for bound, ok, word in ((gt, lambda b: x > b, "greater than"),
+                                (ge, lambda b: x >= b, "at least"),
+                                (lt, lambda b: x < b, "below"),
+                                (le, lambda b: x <= b, "at most")):
+            if bound is not None and not ok(bound):
+                raise ValueError(f"must be {word} {bound / f:g}{shown} (got {x / f:g}{shown})")
+        return x
+
+    limits = ", ".join(f"{w} {b / f:g}{shown}" for b, w in ((gt, ">"), (ge, "≥"), (lt, "<"), (le, "≤"))
+                       if b is not None)
+    desc = (f"{description} [{pretty(default_unit)}; a bare number is read in {default_unit}]"
+            + (f" ({limits})" if limits else ""))
+    number = {"type": "number"}   # a bare number is in the default unit: its range applies
+    for key, b in (("exclusiveMinimum", gt), ("minimum", ge), ("exclusiveMaximum", lt),
+                   ("maximum", le)):
+        if b is not None:
+            number[key] = float(f"{b / f:.12g}")
+    schema = {
+        "anyOf": [
+            number,
+            {"type": "string", "pattern": r"^\s*[-+]?(\d+\.?\d*|\.\d+)([eE][-+]?\d+)?\s*\S.*$"},
+        ],
+        "description": desc,
+        "x-unit": default_unit,
+        "x-kind": kind,
+    }
+    return Annotated[float, BeforeValidator(_parse), Field(description=desc),
+                     WithJsonSchema(schema)]
+
+
+class _M(BaseModel):
+    model_config = ConfigDict(extra="forbid", frozen=True)
+

@@ -1,0 +1,69 @@
+"""Spec → the physics objects that several stages share (one place, one convention).
+
+Objects / functions
+-------------------
+Actuator                    a pulley's piston: area [m²], c_f [N·s²], spring [N, N/m] (eq. 2.8–2.10)
+actuator(side, pulley, rho) the Actuator of ``actuation.primary`` / ``.secondary`` (C.1 for c_f)
+pto_secondary_torque(case, spec, kin, r)
+                            τ_s [N·m] of a load case on the CS-PTO's secondary, and how
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..physics import clamping as cl
+from ..results import quantity
+
+
+@dataclass
+class Actuator:
+    side: str
+    area_source: str
+    centrifugal_source: str
+    piston_area: float = quantity("cm^2")
+    centrifugal_coefficient: float = quantity("N*s^2")
+    spring_preload: float = quantity("N")
+    spring_stiffness: float = quantity("N/mm")
+
+
+def actuator(side: str, pa, rho: float) -> Actuator:
+    """The Actuator of one pulley section (``piston_area`` or ``piston_geometry``, C.1)."""
+    g = pa.piston_geometry
+    if pa.piston_area is not None:
+        area, a_src = pa.piston_area, "given"
+    else:
+        area, a_src = np.pi * (g.outer_radius ** 2 - g.inner_radius ** 2), "piston_geometry"
+    if pa.centrifugal_coefficient is not None:
+        cf, c_src = pa.centrifugal_coefficient, "given"
+    else:
+        cf = float(cl.centrifugal_coefficient(rho, g.outer_radius, g.inner_radius, g.feed_radius,
+                                              g.compensation_radius))
+        c_src = ("appendix C.1, compensated" if g.compensation_radius is not None
+                 else "appendix C.1, no compensation chamber")
+    sp = pa.spring
+    return Actuator(side, a_src, c_src, area, cf, sp.preload if sp else 0.0,
+                    sp.stiffness if sp else 0.0)
+
+
+def pto_secondary_torque(case, spec, kin, r):
+    """τ_s [N·m] on the grid ``r`` for a load case of the CS-PTO, and a statement of how."""
+    load, drive = spec.load, spec.drive
+    eta_bf, eta_bi = drive.final_belt.efficiency, drive.initial_belt.efficiency
+    w_s = kin.secondary_speed
+    ones = np.ones_like(r)
+    if case.power is not None:
+        if case.power == "rated":
+            p = load.power / (load.efficiency if load.power_basis == "electrical" else 1.0)
+            basis = f"rated {load.power / 1e3:g} kW ({load.power_basis})"
+        else:
+            p, basis = case.power, f"{case.power / 1e3:g} kW"
+        return ones * p / (eta_bf * w_s), basis + " at the generator shaft ÷ final-belt efficiency"
+    t = case.torque
+    if case.shaft == "secondary":
+        return ones * t, f"{t:g} N·m on the secondary shaft"
+    if case.shaft == "generator":
+        return ones * t * kin.final_belt_ratio / eta_bf, f"{t:g} N·m on the generator shaft"
+    tau_p = t if case.shaft == "primary" else t * eta_bi / kin.initial_belt_ratio
+    return tau_p / r, f"{t:g} N·m on the {case.shaft} shaft (lossless variator)"
