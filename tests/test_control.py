@@ -82,11 +82,11 @@ def test_up_shift_steady_force_is_a25(loop_and_kin):
     loop, *_ = loop_and_kin
     args = (3000 * RPM, 1300 * RPM, 0.0, 116.5)
     F_up = float(loop.steady_force(*args, "up"))
-    p = loop._parts(3000 * RPM, 1300 * RPM, F_up, 116.5, "up")
-    assert F_up == pytest.approx(float(p["k"] * p["F_k"]), rel=1e-12)
+    p = loop.state(3000 * RPM, 1300 * RPM, F_up, 116.5, "up")
+    assert F_up == pytest.approx(float(p.kappa * p.F_held), rel=1e-12)
     F_dn = float(loop.steady_force(*args, "down"))
-    q = loop._parts(3000 * RPM, 1300 * RPM, F_dn, 116.5, "down")
-    assert float(q["F_k"]) == pytest.approx(float(q["k"]) * F_dn, rel=1e-9)
+    q = loop.state(3000 * RPM, 1300 * RPM, F_dn, 116.5, "down")
+    assert float(q.F_held) == pytest.approx(float(q.kappa) * F_dn, rel=1e-9)
 
 
 # --- loop analysis against closed forms --------------------------------------------------

@@ -16,6 +16,7 @@ from conftest import ROOT
 from cvtsize.cli import app
 from cvtsize.physics import geometry as geo
 from cvtsize.physics import series as ser
+from cvtsize.models.shift import cmm, ide, new, shafai
 from cvtsize.models.kappa import KappaInputs
 from cvtsize.models.kappa.fit import FitKappa
 
@@ -133,17 +134,17 @@ def test_ratio_derivative_matches_finite_difference():
 
 def test_shift_models_at_hand_computed_points():
     # eq. 2.14: 100 · 2e-7 · (20000 − 1.5 · 10000) = 0.1
-    assert ser.ide_rate(100.0, 2e-7, 20000.0, 10000.0, 1.5) == pytest.approx(0.1)
+    assert ide.kernel(100.0, 2e-7, 20000.0, 10000.0, 1.5) == pytest.approx(0.1)
     # eq. 4.14: ẋ_p = 5000 N / 1e5 N·s/m = 0.05 m/s; ṙ = 5 /m · 0.05 = 0.25
-    assert ser.shafai_rate(1e5, 20000.0, 10000.0, 1.5, 5.0) == pytest.approx(0.25)
+    assert shafai.kernel(1e5, 20000.0, 10000.0, 1.5, 5.0) == pytest.approx(0.25)
     # eq. 4.16/4.17: Δ = (1 + 0.02 (10 − 20)) 1e-3 = 8e-4; 100 · 8e-4 · 0.5 · ln(4/3)
-    assert ser.cmm_rate(100.0, 0.5, 20000.0, 10000.0, 1.5) == pytest.approx(
+    assert cmm.kernel(100.0, 0.5, 20000.0, 10000.0, 1.5) == pytest.approx(
         100 * 8e-4 * 0.5 * math.log(4 / 3))
     # eq. 4.20: ω_min = 100 (the primary), F_def = F_p; 2e-7 · 1.2 · (50 + 100 + 1e-4 · 20000) · 5000
-    assert ser.new_rate(1.2, 100.0, 120.0, 2e-7, 50.0, 1e-4, 20000.0, 10000.0, 1.5) == pytest.approx(
+    assert new.kernel(1.2, 100.0, 120.0, 2e-7, 50.0, 1e-4, 20000.0, 10000.0, 1.5) == pytest.approx(
         2e-7 * 1.2 * 152 * 5000)
     # the slower side is the secondary when r < 1: ω_min = ω_s = 80, F_def = F_s
-    assert ser.new_rate(0.8, 100.0, 80.0, 2e-7, 0.0, 1e-4, 20000.0, 10000.0, 1.5) == pytest.approx(
+    assert new.kernel(0.8, 100.0, 80.0, 2e-7, 0.0, 1e-4, 20000.0, 10000.0, 1.5) == pytest.approx(
         2e-7 * 0.8 * (80 + 1.0) * 5000)
 
 
@@ -151,8 +152,8 @@ def test_ide_and_new_model_coincide_where_the_terms_reduce():
     """Eq. 4.20 with c_ω = c_p = 0 and r ≥ 1 (ω_min = ω_p) and σ_n = σ_Ide / r is eq. 2.14."""
     for r in (1.0, 1.4, 2.2):
         w_p = 150.0
-        a = ser.ide_rate(w_p, 3e-7, 25000.0, 12000.0, 1.3)
-        b = ser.new_rate(r, w_p, r * w_p, 3e-7 / r, 0.0, 0.0, 25000.0, 12000.0, 1.3)
+        a = ide.kernel(w_p, 3e-7, 25000.0, 12000.0, 1.3)
+        b = new.kernel(r, w_p, r * w_p, 3e-7 / r, 0.0, 0.0, 25000.0, 12000.0, 1.3)
         assert b == pytest.approx(a, rel=1e-12)
 
 

@@ -22,9 +22,7 @@ torques(tau_pA, r_A, r_B)             τ_pA, τ_sA = τ_pB, τ_sB (lossless)
 clamp_chain(F_min_A, F_min_B, kappa_a, kappa_b, s_req)
                         forces on all four pulleys with the intermediate shaft balanced
                         (F_sA = F_pB) and every pulley at s_f ≥ s_req; the critical pulley
-shift rates:   ide_rate (eq. 2.14), shafai_rate (eq. 4.14), cmm_rate (eq. 4.16/4.17),
-               new_rate (eq. 4.20) — ratio rate of ONE variator from its forces
-coupled_rate(model, …)  the set's overall ṙ: the intermediate force F_sA = F_pB that makes
+coupled_rate(rate_A, rate_B, …)  the set's overall ṙ: the intermediate force F_sA = F_pB that makes
                         both variators move the shared sheaves at the same speed
 """
 from __future__ import annotations
@@ -150,35 +148,6 @@ def clamp_chain(F_min_A, F_min_B, kappa_a, kappa_b, s_req, iters=100):
 
 
 PULLEYS = ("A primary", "A secondary", "B primary", "B secondary")
-
-
-# --- shift models: the ratio rate of one variator -----------------------------------
-def ide_rate(w_p, sigma, F_p, F_s, kappa):
-    """Ide: ṙ = ω_p σ (F_p − κ F_s) [1/s] (eq. 2.14).  σ [1/(rad·N)]."""
-    return w_p * sigma * (F_p - kappa * F_s)
-
-
-def shafai_rate(b_s, F_p, F_s, kappa, dr_dxp):
-    """Shafai: ẋ_p = (F_p − F_p*)/b_s with F_p* = κ F_s (eq. 4.14); ṙ = (dr/dx_p) ẋ_p [1/s].
-    b_s [N·s/m]; dr/dx_p [1/m] along the belt-length constraint."""
-    return dr_dxp * (F_p - kappa * F_s) / b_s
-
-
-def cmm_rate(w_p, sigma, F_p, F_s, kappa):
-    """CMM: ṙ = ω_p Δ(F_s) σ ln(F_p/(κ F_s)), Δ = (1 + 0.02 (F_s/kN − 20)) · 1e-3
-    (eq. 4.16/4.17, F_s in kN as printed); σ [-]."""
-    delta = (1 + 0.02 * (F_s / 1e3 - 20)) * 1e-3
-    return w_p * delta * sigma * np.log(F_p / (kappa * F_s))
-
-
-def new_rate(r, w_p, w_s, sigma, c_w, c_p, F_p, F_s, kappa):
-    """New model (eq. 4.20): ṙ = σ_n r (c_ω + ω_min + c_p F_def)(F_p − κ F_s), ω_min the
-    slower pulley's speed, F_def the force on that slower side.  σ_n [1/(rad·N)],
-    c_ω [rad/s], c_p [rad/s per N]."""
-    slower_p = w_p <= w_s
-    w_min = np.where(slower_p, w_p, w_s)
-    F_def = np.where(slower_p, F_p, F_s)
-    return sigma * r * (c_w + w_min + c_p * F_def) * (F_p - kappa * F_s)
 
 
 def coupled_rate(rate_A, rate_B, dr_A_dx, dr_B_dx, dr_dx, F_lo, F_hi, iters=200):

@@ -33,7 +33,9 @@ import numpy as np
 
 from ..models.kappa import KappaInputs, make_model
 from ..physics import control as ctl
-from ..physics.shift import SigmaIde, SpeedLoop
+from ..models.shift import REGISTRY as SHIFT_MODELS
+from ..models.shift.ide import SigmaIde
+from ..models.speedloop import SpeedLoop
 from ..results import NOJSON, StageOutput, StageResult, make_check, quantity
 from .build import pto_secondary_torque
 from .geometry import GeometryResult, Solved
@@ -146,40 +148,37 @@ class ControlResult(StageResult):
 
 
 # --- model construction ------------------------------------------------------------------
-def _sigma(spec_sigma) -> tuple[SigmaIde, str]:
-    s = spec_sigma
-    if s.kind == "piecewise":
-        return (SigmaIde("piecewise", tuple(s.breaks), tuple(s.c_m), tuple(s.c_n)),
-                f"piecewise linear σ = c_m r + c_n, {len(s.c_m)} segments (table 2.1 form)")
-    return SigmaIde("table", ratio=tuple(s.ratio), sigma=tuple(s.sigma)), \
-        f"table of {len(s.ratio)} points, linear interpolation"
-
-
 def speed_loop(spec, kin, geo: Solved) -> tuple[SpeedLoop, Solved, object]:
-    """The SpeedLoop of a spec (also used by the tests)."""
+    """The SpeedLoop of a spec (also used by the tests): the control section's shift model,
+    the clamping section's κ model, the solved geometry (each ratio solved once)."""
     v, c = spec.variator, spec.clamping
     model = make_model(c)
-
-    mu = v.traction_coefficient
+    mu, t2 = v.traction_coefficient, 2 * np.tan(v.half_sheave_angle)
     cache: dict = {}
 
     def solved(r):   # the same ratios are asked for again and again: solve them once
-        key = np.asarray(r, float).tobytes()
+        r = np.asarray(r, float)
+        key = r.tobytes()
         if key not in cache:
             g = geo.at(r)
-            cache[key] = (g["radius_secondary"], g["dradius_secondary_dratio"],
-                          geo.kappa_inputs(r, mu))
+            h = 1e-6 * r
+            ddp = (geo.at(r + h)["dradius_primary_dratio"]
+                   - geo.at(r - h)["dradius_primary_dratio"]) / (2 * h)
+            dr_dxp = 1 / (t2 * g["dradius_primary_dratio"])
+            cache[key] = ((g["radius_secondary"], g["dradius_secondary_dratio"], dr_dxp,
+                           -dr_dxp ** 2 * t2 * ddp), geo.kappa_inputs(r, mu))
         return cache[key]
 
-    def radius(r):
-        return solved(r)[:2]
-
     def kappa(r, psi):   # (κ, ∂κ/∂r, ∂κ/∂Ψ_s) of the κ model: closed form or its differences
-        return model.derivatives(solved(r)[2], psi)
+        return model.derivatives(solved(r)[1], psi)
 
-    sigma, _ = _sigma(spec.control.sigma_ide)
-    loop = SpeedLoop(kin.initial_belt_ratio, kin.final_belt_ratio, v.half_sheave_angle,
-                     mu, c.c_s, c.tau_max, sigma, radius, kappa)
+    def kappa_p(r, psi_p):
+        return model.kappa_primary_clamped(solved(r)[1], psi_p)
+
+    shift = SHIFT_MODELS.get("ide")
+    loop = SpeedLoop(kin.initial_belt_ratio, kin.final_belt_ratio, v.half_sheave_angle, mu,
+                     c.c_s, c.tau_max, shift.from_control(getattr(spec.control, shift.section)),
+                     lambda r: solved(r)[0], kappa, kappa_p)
     return loop, geo, model
 
 
@@ -448,7 +447,7 @@ def run(loaded, needs: Needs) -> StageOutput:
     n_pts = len(we)
     r = loop.ratio(w_g, we)
     in_ratio = (r >= kin.ud * (1 - 1e-9)) & (r <= kin.od * (1 + 1e-9))
-    sig = loop.sigma.value(r)
+    sig = loop.model.sigma.value(r)
 
     per_dir = {}
     for d in DIRECTIONS:
@@ -457,7 +456,7 @@ def run(loaded, needs: Needs) -> StageOutput:
             F = np.where(in_ratio, F, np.nan)
             Fs = np.where(np.isfinite(F), F, 1.0)
             M = loop.jacobian(w_g, we, ae, Fs, tau_s, d)
-            parts = loop._parts(w_g, we, Fs, tau_s, d)
+            parts = loop.state(w_g, we, Fs, tau_s, d)
         per_dir[d] = (F, M, parts)
     pts: list[OperatingPoint] = []
     valid_idx = []
@@ -466,21 +465,21 @@ def run(loaded, needs: Needs) -> StageOutput:
                       spec.variator.traction_coefficient, spec.variator.half_sheave_angle)
     for d in DIRECTIONS:
         F, M, parts = per_dir[d]
-        psi = parts["psi"]
+        psi = parts.psi
         k_ok = np.asarray(kmodel.in_range(inp, psi), bool)
         for i in range(n_pts):
-            slip = np.isfinite(F[i]) and parts["F_min"][i] >= F[i]
+            slip = np.isfinite(F[i]) and parts.F_min[i] >= F[i]
             why = ("ratio outside UD … OD" if not in_ratio[i] else
                    f"σ_Ide = {sig[i]:.3g} 1/(rad·N) ≤ 0" if sig[i] <= 0 else
                    "no positive F_σ holds the point" if not np.isfinite(F[i]) else
-                   f"F_σ = {F[i] / 1e3:.2f} kN is below F_min = {parts['F_min'][i] / 1e3:.2f} kN: "
+                   f"F_σ = {F[i] / 1e3:.2f} kN is below F_min = {parts.F_min[i] / 1e3:.2f} kN: "
                    "the σ side would slip (Ψ ≥ 1)" if slip else
                    "κ or its derivatives undefined here (no κ equilibrium)"
                    if not all(np.isfinite(m[i]) for m in M) else "")
             pts.append(OperatingPoint(
                 d, not why, why, bool(k_ok[i]), bool(not why and M[0][i] > 0), None, None, "",
-                float(we[i]), float(ae[i]), float(r[i]), float(sig[i]), float(parts["k"][i]),
-                float(psi[i]), float(parts["F_k"][i]), float(F[i]),
+                float(we[i]), float(ae[i]), float(r[i]), float(sig[i]), float(parts.kappa[i]),
+                float(psi[i]), float(parts.F_held[i]), float(F[i]),
                 *(float(m[i]) if not why else float("nan") for m in M),
                 *([float("nan")] * 9)))
             if not why:
@@ -489,10 +488,10 @@ def run(loaded, needs: Needs) -> StageOutput:
     # σ validity over the ratio range actually used
     r_lo, r_hi = float(np.min(r[in_ratio])) if in_ratio.any() else kin.ud, \
         float(np.max(r[in_ratio])) if in_ratio.any() else kin.od
-    zeros = loop.sigma.zero_crossings(min(r_lo, kin.ud), max(r_hi, kin.od))
+    zeros = loop.model.sigma.zero_crossings(min(r_lo, kin.ud), max(r_hi, kin.od))
     bad_sigma = [p for p in pts[:n_pts] if p.sigma <= 0 and in_ratio[pts.index(p)]]
     rng = np.linspace(kin.ud, kin.od, 2001)
-    sig_rng = loop.sigma.value(rng)
+    sig_rng = loop.model.sigma.value(rng)
     neg = rng[sig_rng <= 0]
     msg = ("σ_Ide > 0 over UD … OD" if not len(neg) else
            f"σ_Ide ≤ 0 for r_ω {neg.min():.3g} … {neg.max():.3g} inside the variator's range "
@@ -716,7 +715,7 @@ def run(loaded, needs: Needs) -> StageOutput:
     res = ControlResult(
         model="Ide (eq. 2.14) in the generator-speed loop (eq. 2.17), linearized (eq. 2.19)",
         strategy="appendix A.1: up-shift F_s = F_κ, F_p = F_σ; down-shift F_p = F_κ, F_s = F_σ",
-        sigma_source=_sigma(c.sigma_ide)[1], sigma_zero_ratios=[float(z) for z in zeros],
+        sigma_source=SigmaIde.from_spec(c.sigma_ide).description, sigma_zero_ratios=[float(z) for z in zeros],
         kappa_model=f"{kmodel.name}: {kmodel.source}", load_case=case.name,
         bounds=[{"name": n, "max_db": x.max, "below_hz": x.below / (2 * math.pi),
                  "below_rad_s": x.below} for n, x in bands],

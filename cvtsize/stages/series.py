@@ -30,6 +30,8 @@ from ..physics import clamping as cl
 from ..physics import geometry as geo
 from ..physics import series as ser
 from ..models.kappa import KappaInputs, make_model
+from ..models.shift import REGISTRY as SHIFT_MODELS
+from ..models.shift import ShiftState
 from ..results import NOJSON, StageOutput, StageResult, make_check, quantity, slug
 from .build import actuator
 
@@ -325,15 +327,6 @@ def run(loaded, needs=None) -> StageOutput:
     return StageOutput(NAME, TITLE, res, checks)
 
 
-MODEL_INFO = {
-    "ide": ("Ide", "eq. 2.14", "ṙ = ω_p σ (F_p − κ F_s)", "micro-slip; σ identified per variator"),
-    "shafai": ("Shafai", "eq. 4.14", "ẋ_p = (F_p − κ F_s)/b_s", "micro-slip; b_s identified"),
-    "cmm": ("CMM", "eq. 4.16/4.17", "ṙ = ω_p Δ(F_s) σ ln(F_p/(κ F_s))", "micro- and macro-slip"),
-    "new": ("new", "eq. 4.20", "ṙ = σ_n r (c_ω + ω_min + c_p F_def)(F_p − κ F_s)",
-            "fitted to unloaded LAS data (section 4.4); not validated loaded"),
-}
-
-
 def _point_state(spec, g, at, case, pt, offset):
     """Forces, speeds and derivatives at one (engine speed, overall ratio) point."""
     r = at["r"]
@@ -352,23 +345,18 @@ def _point_state(spec, g, at, case, pt, offset):
                 tA=2 * np.tan(g.A.beta), tB=2 * np.tan(g.B.beta))
 
 
-def _rates(st, cA, cB):
-    """Per model: (ṙ_A(F), ṙ_B(F)) with F the intermediate force; c*: constants dicts."""
-    s = st
-    return {
-        "ide": (lambda F: ser.ide_rate(s["w_pA"], cA["ide"], s["F_pA"], F, s["kA"]),
-                lambda F: ser.ide_rate(s["w_sA"], cB["ide"], F, s["F_sB"], s["kB"])),
-        "shafai": (lambda F: ser.shafai_rate(cA["shafai"], s["F_pA"], F, s["kA"],
-                                             s["drA"] / (s["tA"] * s["dRpA"])),
-                   lambda F: ser.shafai_rate(cB["shafai"], F, s["F_sB"], s["kB"],
-                                             s["drB"] / (s["tB"] * s["dRpB"]))),
-        "cmm": (lambda F: ser.cmm_rate(s["w_pA"], cA["cmm"], s["F_pA"], F, s["kA"]),
-                lambda F: ser.cmm_rate(s["w_sA"], cB["cmm"], F, s["F_sB"], s["kB"])),
-        "new": (lambda F: ser.new_rate(s["rA"], s["w_pA"], s["w_sA"], cA["new"], cA["c_w"],
-                                       cA["c_p"], s["F_pA"], F, s["kA"]),
-                lambda F: ser.new_rate(s["rB"], s["w_sA"], s["w_sB"], cB["new"], cB["c_w"],
-                                       cB["c_p"], F, s["F_sB"], s["kB"])),
-    }
+def _states(st, F):
+    """A's and B's ShiftState when the intermediate force (F_sA = F_pB) is F."""
+    A = ShiftState(st["rA"], st["w_pA"], st["w_sA"], st["F_pA"], F, st["kA"],
+                   st["drA"] / (st["tA"] * st["dRpA"]))
+    B = ShiftState(st["rB"], st["w_sA"], st["w_sB"], F, st["F_sB"], st["kB"],
+                   st["drB"] / (st["tB"] * st["dRpB"]))
+    return A, B
+
+
+def _rates(st, mA, mB):
+    """(ṙ_A(F), ṙ_B(F)) of one shift model per variator, F the intermediate force."""
+    return (lambda F: mA.rate(_states(st, F)[0]), lambda F: mB.rate(_states(st, F)[1]))
 
 
 def _coupled(st, ra, rb):
@@ -376,37 +364,42 @@ def _coupled(st, ra, rb):
     return ser.coupled_rate(ra, rb, st["drA"], st["drB"], st["dr"], 1e-6 * hi, hi)
 
 
+def _calibrated_models(sm, cal):
+    """Per variator, every registered shift model with its constants; a constant the spec left
+    out is identified so that the model's own rate equals Ide's at ``calibrate_at`` (at Ide's
+    intermediate force; every bundled model is linear in its constant)."""
+    ide = SHIFT_MODELS.get("ide")
+    ides = (ide.from_scvt(sm.A), ide.from_scvt(sm.B))
+    _, F_cal, _ = _coupled(cal, *_rates(cal, *ides))
+    models, identified = ({}, {}), []
+    for cls in SHIFT_MODELS:
+        for side, prm, m_ide in (("A", sm.A, ides[0]), ("B", sm.B, ides[1])):
+            if cls.constant is None or getattr(prm, cls.constant) is not None:
+                models[side == "B"][cls.name] = cls.from_scvt(prm)
+                continue
+            k = side == "B"
+            one = cls.from_scvt(prm, constant=1.0).rate(_states(cal, F_cal)[k])
+            ref = m_ide.rate(_states(cal, F_cal)[k])
+            models[k][cls.name] = cls.from_scvt(prm, constant=cls.calibrated(prm, ref, one))
+            identified.append(f"{cls.name} {side}")
+    return models, identified
+
+
 def _shift_models(spec, g, model, at, cases, s_req):
     sm = spec.shift_models
     if sm is None:
         return [], "", float("nan")
     case = next((k for k in cases if k.name == sm.load_case), cases[0])
-    consts = []
-    for prm in (sm.A, sm.B):
-        consts.append({"ide": prm.sigma_ide, "shafai": prm.shafai_damping, "cmm": prm.sigma_cmm,
-                       "new": prm.sigma_new, "c_w": prm.c_omega, "c_p": prm.c_p})
-    cA, cB = consts
-    # identify the constants left out: each variator's own rate equals Ide's at calibrate_at
-    # (every model is linear in its constant: 1/b_s, σ_CMM, σ_n), at Ide's intermediate force
     cal = _point_state(spec, g, at, case, sm.calibrate_at, sm.force_offset)
-    _, F_cal, _ = _coupled(cal, *_rates(cal, cA, cB)["ide"])
-    identified = []
-    for key in ("shafai", "cmm", "new"):
-        for side, c in (("A", cA), ("B", cB)):
-            if c[key] is None:
-                trial = dict(c, **{key: 1.0})
-                ide = _rates(cal, dict(c), dict(c))["ide"][0 if side == "A" else 1](F_cal)
-                one = _rates(cal, trial, trial)[key][0 if side == "A" else 1](F_cal)
-                c[key] = (one / ide) if key == "shafai" else (ide / one)
-                identified.append(f"{key} {side}")
+    (mA, mB), identified = _calibrated_models(sm, cal)
     out = []
     for pt in sm.evaluate_at:
         st = _point_state(spec, g, at, case, pt, sm.force_offset)
-        for key, (ra, rb) in _rates(st, cA, cB).items():
-            rdot, Fi, xdot = _coupled(st, ra, rb)
-            name, eq, basis, validity = MODEL_INFO[key]
-            out.append(ShiftModel(name, eq, basis, validity, float(pt.engine_speed),
-                                  float(pt.ratio), float(rdot), float(Fi), float(xdot)))
+        for cls in SHIFT_MODELS:
+            rdot, Fi, xdot = _coupled(st, *_rates(st, mA[cls.name], mB[cls.name]))
+            out.append(ShiftModel(cls.label, cls.equation, cls.basis, cls.validity,
+                                  float(pt.engine_speed), float(pt.ratio), float(rdot), float(Fi),
+                                  float(xdot)))
     spreads = []
     for pt in sm.evaluate_at:
         vals = np.array([m.ratio_rate for m in out if m.ratio == float(pt.ratio)

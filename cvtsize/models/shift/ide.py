@@ -1,0 +1,131 @@
+"""Ide's shift model, eq. 2.14:  ṙ = ω_p σ_Ide(r) (F_p − κ F_s).
+
+σ_Ide [1/(rad·N)] is a function of the ratio: piecewise linear c_m r + c_n (table 2.1's form)
+or a table; a series-CVT variator gives one constant.  Valid in micro-slip (no gross slip);
+a non-positive σ is not physical (table 2.1's first segment is ≤ 0 below r ≈ 0.474).
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Literal
+
+import numpy as np
+
+from ...spec.fields import Q, _M
+from . import REGISTRY
+from ._base import Partials, ShiftModel
+
+
+def kernel(w_p, sigma, F_p, F_s, kappa):
+    """ṙ = ω_p σ (F_p − κ F_s) [1/s] (eq. 2.14)."""
+    return w_p * sigma * (F_p - kappa * F_s)
+
+
+class SigmaIdeSpec(_M):
+    """σ_Ide(r) of the Ide shift model ṙ = ω_p σ (F_p − κ F_s) (eq. 2.14, table 2.1).
+
+    ``piecewise``: σ = c_m r + c_n on the segments split at ``breaks`` (n breaks,
+    n + 1 segments, UD … OD); ``table``: linear interpolation in (ratio, sigma).
+    """
+
+    kind: Literal["piecewise", "table"] = "piecewise"
+    breaks: list[Q("dimensionless", "Ratios r_ω where the segments meet (increasing)", gt=0)] = []
+    c_m: list[Q("shift_constant", "Slope c_m of each segment")] = []
+    c_n: list[Q("shift_constant", "Offset c_n of each segment")] = []
+    ratio: list[Q("dimensionless", "Table ratios (increasing)", gt=0)] = []
+    sigma: list[Q("shift_constant", "σ_Ide at each table ratio")] = []
+
+
+@dataclass(frozen=True)
+class SigmaIde:
+    """σ_Ide(r) [1/(rad·N)].  ``piecewise``: σ = c_m r + c_n on segments split at ``breaks``
+    (table 2.1); ``table``: linear interpolation in (ratio, sigma), constant outside."""
+
+    kind: str
+    breaks: tuple = ()
+    c_m: tuple = ()
+    c_n: tuple = ()
+    ratio: tuple = ()
+    sigma: tuple = ()
+
+    @classmethod
+    def constant(cls, sigma: float) -> "SigmaIde":
+        return cls("piecewise", (), (0.0,), (sigma,))
+
+    @classmethod
+    def from_spec(cls, s: SigmaIdeSpec) -> "SigmaIde":
+        if s.kind == "piecewise":
+            return cls("piecewise", tuple(s.breaks), tuple(s.c_m), tuple(s.c_n))
+        return cls("table", ratio=tuple(s.ratio), sigma=tuple(s.sigma))
+
+    @property
+    def description(self) -> str:
+        if self.kind == "piecewise":
+            return (f"piecewise linear σ = c_m r + c_n, {len(self.c_m)} segments "
+                    "(table 2.1 form)")
+        return f"table of {len(self.ratio)} points, linear interpolation"
+
+    def _segment(self, r):
+        return np.searchsorted(np.asarray(self.breaks), r, side="right")
+
+    def value(self, r):
+        r = np.asarray(r, dtype=float)
+        if self.kind == "piecewise":
+            i = self._segment(r)
+            return np.asarray(self.c_m)[i] * r + np.asarray(self.c_n)[i]
+        return np.interp(r, self.ratio, self.sigma)
+
+    def slope(self, r):
+        """dσ/dr [1/(rad·N)] (one-sided at a break or table node: the segment to the right)."""
+        r = np.asarray(r, dtype=float)
+        if self.kind == "piecewise":
+            return np.asarray(self.c_m)[self._segment(r)]
+        x, y = np.asarray(self.ratio), np.asarray(self.sigma)
+        j = np.clip(np.searchsorted(x, r, side="right") - 1, 0, len(x) - 2)
+        inside = (r >= x[0]) & (r <= x[-1])
+        return np.where(inside, (y[j + 1] - y[j]) / (x[j + 1] - x[j]), 0.0)
+
+    def zero_crossings(self, lo: float, hi: float) -> list[float]:
+        """Ratios in [lo, hi] where σ changes sign or touches zero (for the validity report)."""
+        r = np.linspace(lo, hi, 20001)
+        s = self.value(r)
+        idx = np.nonzero(np.diff(np.sign(s)) != 0)[0]
+        return [float(r[i] - s[i] * (r[i + 1] - r[i]) / (s[i + 1] - s[i])) for i in idx]
+
+
+@REGISTRY.register
+@dataclass(frozen=True)
+class Ide(ShiftModel):
+    name = "ide"
+    label = "Ide"
+    equation = "eq. 2.14"
+    basis = "ṙ = ω_p σ (F_p − κ F_s)"
+    validity = "micro-slip; σ identified per variator"
+    order = 0
+    scvt_fields = {"sigma_ide": (Q("shift_constant", "Ide constant σ_Ide (eq. 2.14)", gt=0), ...)}
+    constant = None               # given: the reference the others are identified from
+    section = "sigma_ide"
+    Params = SigmaIdeSpec
+
+    sigma: SigmaIde = SigmaIde.constant(0.0)
+
+    @classmethod
+    def from_scvt(cls, params, constant=None):
+        return cls(SigmaIde.constant(params.sigma_ide))
+
+    @classmethod
+    def from_control(cls, params: SigmaIdeSpec):
+        return cls(SigmaIde.from_spec(params))
+
+    def rate(self, s):
+        return kernel(s.w_p, self.sigma.value(s.r), s.F_p, s.F_s, s.kappa)
+
+    def linear_gain(self, s):
+        return s.w_p * self.sigma.value(s.r)
+
+    def partials(self, s):
+        sig, dsig = self.sigma.value(s.r), self.sigma.slope(s.r)
+        D = s.F_p - s.kappa * s.F_s
+        g = s.w_p * sig
+        zero = np.zeros_like(D)
+        return Partials(g, -g * s.kappa, -g * s.F_s, s.w_p * dsig * D, sig * D, zero)

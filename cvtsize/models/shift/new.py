@@ -1,0 +1,51 @@
+"""The thesis's new shift model, eq. 4.20:
+ṙ = σ_n r (c_ω + ω_min + c_p F_def)(F_p − κ F_s), ω_min = min(ω_p, ω_s), F_def the force on
+the slower side.  Fitted to unloaded LAS data (section 4.4): c_ω = 50 rad/s, c_p = 0.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Optional
+
+import numpy as np
+
+from ...spec.fields import Q
+from . import REGISTRY
+from ._base import ShiftModel
+
+
+def kernel(r, w_p, w_s, sigma, c_w, c_p, F_p, F_s, kappa):
+    """ṙ [1/s] of eq. 4.20.  σ_n [1/(rad·N)], c_ω [rad/s], c_p [rad/s per N]."""
+    slower_p = w_p <= w_s
+    w_min = np.where(slower_p, w_p, w_s)
+    F_def = np.where(slower_p, F_p, F_s)
+    return sigma * r * (c_w + w_min + c_p * F_def) * (F_p - kappa * F_s)
+
+
+@REGISTRY.register
+@dataclass(frozen=True)
+class New(ShiftModel):
+    name = "new"
+    label = "new"
+    equation = "eq. 4.20"
+    basis = "ṙ = σ_n r (c_ω + ω_min + c_p F_def)(F_p − κ F_s)"
+    validity = "fitted to unloaded LAS data (section 4.4); not validated loaded"
+    order = 3
+    scvt_fields = {
+        "sigma_new": (Optional[Q("shift_constant", "σ_n of eq. 4.20", gt=0)], None),
+        "c_omega": (Q("angular_speed", "c_ω of eq. 4.20 (the thesis's fit: 50 rad/s)", ge=0), 50.0),
+        "c_p": (Q("compliance_rate", "c_p of eq. 4.20 (per N of F_def; the thesis's fit: 0)",
+                  ge=0), 0.0),
+    }
+    constant = "sigma_new"
+
+    sigma: float = 1.0
+    c_w: float = 50.0
+    c_p: float = 0.0
+
+    @classmethod
+    def from_scvt(cls, params, constant=None):
+        return cls(params.sigma_new if constant is None else constant, params.c_omega, params.c_p)
+
+    def rate(self, s):
+        return kernel(s.r, s.w_p, s.w_s, self.sigma, self.c_w, self.c_p, s.F_p, s.F_s, s.kappa)

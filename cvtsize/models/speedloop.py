@@ -1,0 +1,206 @@
+"""The CS-PTO's generator-speed loop (eq. 2.17, A.11) composed from any shift model, any κ
+model and the exact geometry, under appendix A.1's clamping strategy; its steady state and
+its linearization (eq. 2.19) by the chain rule through the models' own derivatives.
+
+Units: speeds [rad/s], accelerations [rad/s²], forces [N], torques [N·m], radii [m].
+
+    ω_g = r_bi r_bf ω_e r    ⇒    g = ω̇_g = ω̇_e ω_g/ω_e + c ṙ(r, ω_p, ω_s, F_p, F_s, κ),
+    c = r_bi r_bf ω_e,  r = ω_g/c,  ω_p = r_bi ω_e,  ω_s = ω_g/r_bf                (eq. 2.17)
+
+With Ide's model (eq. 2.14) c ṙ = r_bi² r_bf ω_e² σ (F_p − κ F_s), the thesis's form.
+
+Arrangements (appendix A.1): the speed controller's force F_σ = u goes to one pulley, the
+other is *held* at F_h = cos β (a τ_s + b)/(2 μ R_s):
+``up``   (ṙ > 0): F_p = u, F_s = F_h;   ``down`` (ṙ < 0): F_s = u, F_p = F_h;
+with (a, b) = (1, c_s τ_max) the absolute safety strategy F_κ of eq. 2.27.
+κ = κ(r, Ψ_s), Ψ_s = F_min/F_s, F_min = cos β τ_s/(2 μ R_s) (eq. 2.5): held secondary
+Ψ_s = τ_s/(a τ_s + b) (A.17); controlled secondary Ψ_s = F_min/u, so κ depends on F_σ
+(the thesis's A.26 keeps A.17's Ψ there — an approximation).
+
+Linearization (M1 … M5 of eq. 2.19), ρ = ṙ and its partials ρ_x from the shift model:
+    dρ/dr = ρ_r + ρ_Fp F_p' + ρ_Fs F_s' + ρ_κ (κ_r + κ_Ψ Ψ'),   (·)' = d/dr at fixed u, τ_s
+    F_h' = −F_h R_s'/R_s,  Ψ' = Ψ (F_min'/F_min − F_s'/F_s),  F_min' = −F_min R_s'/R_s
+    M1 = ω̇_e/ω_e + c (dρ/dr · r/ω_g + ρ_ωs/r_bf)
+    M2 = −ω̇_e ω_g/ω_e² + r_bi r_bf ρ + c (−dρ/dr · r/ω_e + ρ_ωp r_bi)
+    M3 = ω_g/ω_e                                                         (A.32)
+    M4 = c (ρ_Fin + ρ_κ κ_Ψ ∂Ψ/∂u),          ∂Ψ/∂u = −Ψ/u for a controlled secondary
+    M5 = c (ρ_Fh ∂F_h/∂τ_s + ρ_κ κ_Ψ ∂Ψ/∂τ_s), ∂F_h/∂τ_s = cos β a/(2 μ R_s),
+         ∂Ψ/∂τ_s = Ψ (1/τ_s − ∂F_s/∂τ_s / F_s)
+
+Classes
+-------
+Arrangement     which pulley takes F_σ, and the held force law (a, b)
+LoopState       every intermediate of g at a point (radii, forces, Ψ_s, κ and its slopes)
+SpeedLoop       .state, .g, .steady_force, .jacobian
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Callable
+
+import numpy as np
+
+from ..physics.geometry import bisect
+from .shift import ShiftModel, ShiftState
+
+
+@dataclass(frozen=True)
+class Arrangement:
+    name: str
+    input_side: str      # "p": F_σ on the primary (up-shift); "s": on the secondary
+    a: float             # held force F_h = cos β (a τ_s + b)/(2 μ R_s)
+    b: float
+
+
+@dataclass(frozen=True)
+class LoopState:
+    r: np.ndarray
+    w_p: np.ndarray
+    w_s: np.ndarray
+    R_s: np.ndarray
+    dR_s: np.ndarray          # dR_s/dr [m]
+    F_held: np.ndarray        # the held pulley's force F_h [N] (F_κ of eq. 2.27 for (1, c_s τ_max))
+    F_min: np.ndarray
+    F_p: np.ndarray
+    F_s: np.ndarray
+    psi: np.ndarray           # Ψ_s = F_min/F_s
+    kappa: np.ndarray
+    kappa_r: np.ndarray
+    kappa_psi: np.ndarray
+    shift: ShiftState
+
+    @property
+    def F_k(self):            # the thesis's name for the held force
+        return self.F_held
+
+
+@dataclass(frozen=True)
+class SpeedLoop:
+    """The generator-speed function g and its linearization (module docstring).
+
+    ``geometry(r)`` → (R_s [m], dR_s/dr [m], dr/dx_p [1/m], d(dr/dx_p)/dr [1/m]);
+    ``kappa(r, Ψ_s)`` → (κ, ∂κ/∂r, ∂κ/∂Ψ_s);  ``kappa_p(r, Ψ_p)`` → (κ, Ψ_s) with the primary's
+    Ψ given (the κ model's primary-clamped solve).
+    """
+
+    r_bi: float
+    r_bf: float
+    beta: float
+    mu: float
+    c_s: float
+    tau_max: float
+    model: ShiftModel
+    geometry: Callable
+    kappa: Callable
+    kappa_p: Callable
+
+    def arrangement(self, name: str) -> Arrangement:
+        """A.1's arrangements with the held side at F_κ of eq. 2.27."""
+        return Arrangement(name, "p" if name == "up" else "s", 1.0, self.c_s * self.tau_max)
+
+    def ratio(self, w_g, w_e):
+        return np.asarray(w_g) / (self.r_bi * self.r_bf * np.asarray(w_e))
+
+    def state(self, w_g, w_e, F_sigma, tau_s, arr) -> LoopState:
+        arr = self.arrangement(arr) if isinstance(arr, str) else arr
+        r = self.ratio(w_g, w_e)
+        Rs, dRs, dr_dxp, d_dr_dxp = self.geometry(r)
+        cb = np.cos(self.beta) / (2 * self.mu)
+        F_h = cb * (arr.a * tau_s + arr.b) / Rs
+        F_min = cb * tau_s / Rs
+        F_sigma = F_sigma * np.ones_like(r)
+        F_p, F_s = (F_sigma, F_h) if arr.input_side == "p" else (F_h, F_sigma)
+        if arr.input_side == "p":
+            psi = tau_s / (arr.a * tau_s + arr.b) * np.ones_like(r)
+        else:
+            psi = F_min / F_sigma
+        k, k_r, k_psi = self.kappa(r, psi)
+        w_p = self.r_bi * np.asarray(w_e) * np.ones_like(r)
+        w_s = np.asarray(w_g) / self.r_bf * np.ones_like(r)
+        sh = ShiftState(r, w_p, w_s, F_p, F_s, k, dr_dxp, d_dr_dxp)
+        return LoopState(r, w_p, w_s, Rs, dRs, F_h, F_min, F_p, F_s, psi, k, k_r, k_psi, sh)
+
+    def g(self, w_g, w_e, dw_e, F_sigma, tau_s, arr):
+        """ω̇_g [rad/s²] (eq. 2.17 / A.11)."""
+        st = self.state(w_g, w_e, F_sigma, tau_s, arr)
+        c = self.r_bi * self.r_bf * np.asarray(w_e)
+        return dw_e * w_g / w_e + c * self.model.rate(st.shift)
+
+    def steady_force(self, w_g, w_e, dw_e, tau_s, arr):
+        """F_σ [N] with ω̇_g = 0: the shift rate ṙ* = −r ω̇_e/ω_e that holds ω_g.
+
+        A model of the form ṙ = G (F_p − κ F_s) is solved directly: up-shifting
+        F_σ = κ F_h + ṙ*/G (A.25); down-shifting κ(Ψ_s(F_σ)) F_σ = F_h − ṙ*/G, the κ model's
+        primary-clamped solve at Ψ_p = F_min/(F_h − ṙ*/G).  Other models: bisection on ṙ(F_σ).
+        NaN where no positive force holds the point (G ≤ 0, or the demand needs F_σ ≤ 0).
+        """
+        arr = self.arrangement(arr) if isinstance(arr, str) else arr
+        w_g, w_e, dw_e, tau_s = np.broadcast_arrays(*(np.asarray(v, dtype=float)
+                                                      for v in (w_g, w_e, dw_e, tau_s)))
+        r = self.ratio(w_g, w_e)
+        target = -r * dw_e / w_e
+        probe = self.state(w_g, w_e, np.ones_like(r), tau_s, self.arrangement("up"))
+        G = self.model.linear_gain(probe.shift)
+        if G is None:
+            return self._steady_bisect(w_g, w_e, tau_s, arr, target, probe)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            D_star = np.where(G > 0, target / G, np.nan)
+        held = self.state(w_g, w_e, np.ones_like(r), tau_s, arr)
+        if arr.input_side == "p":
+            F = held.kappa * held.F_held + D_star
+        else:
+            T = held.F_held - D_star            # κ(r, F_min/F) F = T
+            ok = np.isfinite(T) & (T > 0)
+            tgt = np.where(ok, T, 1.0)
+            k, _ = self.kappa_p(r, held.F_min / tgt)
+            F = np.where(ok, tgt / k, np.nan)
+        return np.where(F > 0, F, np.nan)
+
+    def _steady_bisect(self, w_g, w_e, tau_s, arr, target, probe):
+        """Steady F_σ for a model without a linear gain: ṙ is monotone in F_σ (rising with a
+        controlled primary, falling with a controlled secondary)."""
+        lo = np.full(probe.r.shape, 1e-3)
+        hi = 1e3 * (probe.F_held + 1.0)
+        sign = 1.0 if arr.input_side == "p" else -1.0
+
+        def too_high(F):
+            with np.errstate(divide="ignore", invalid="ignore"):
+                rate = self.model.rate(self.state(w_g, w_e, F, tau_s, arr).shift)
+            return ~(sign * (rate - target) < 0)
+
+        F = bisect(too_high, lo, hi, iters=100)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            res = self.model.rate(self.state(w_g, w_e, F, tau_s, arr).shift) - target
+        ok = np.abs(res) <= 1e-9 * np.maximum(np.abs(target), 1e-12)
+        return np.where(ok, F, np.nan)
+
+    def jacobian(self, w_g, w_e, dw_e, F_sigma, tau_s, arr):
+        """(M1, M2, M3, M4, M5) of eq. 2.19 at the point (module docstring).
+
+        Units: M1, M2 [1/s]; M3 [-]; M4 [rad/s² per N]; M5 [rad/s² per N·m].
+        """
+        arr = self.arrangement(arr) if isinstance(arr, str) else arr
+        st = self.state(w_g, w_e, F_sigma, tau_s, arr)
+        rho = self.model.rate(st.shift)
+        d = self.model.partials(st.shift)
+        ln_R = st.dR_s / st.R_s                                   # R_s'/R_s
+        held_p = arr.input_side == "s"
+        dFh_dr = -st.F_held * ln_R
+        dFp_dr, dFs_dr = (dFh_dr, 0.0) if held_p else (0.0, dFh_dr)
+        dpsi_dr = st.psi * (-ln_R - dFs_dr / st.F_s)
+        drho_dr = (d.r + d.F_p * dFp_dr + d.F_s * dFs_dr
+                   + d.kappa * (st.kappa_r + st.kappa_psi * dpsi_dr))
+        cb = np.cos(self.beta) / (2 * self.mu)
+        dFh_dtau = cb * arr.a / st.R_s
+        dFs_dtau = dFh_dtau if not held_p else 0.0
+        dpsi_dtau = st.psi * (1 / tau_s - dFs_dtau / st.F_s)
+        dpsi_du = -st.psi / st.F_s if held_p else 0.0
+        rho_in, rho_held = (d.F_s, d.F_p) if held_p else (d.F_p, d.F_s)
+        c = self.r_bi * self.r_bf * np.asarray(w_e)
+        M1 = dw_e / w_e + c * (drho_dr * st.r / w_g + d.w_s / self.r_bf)
+        M2 = (-dw_e * w_g / w_e ** 2 + self.r_bi * self.r_bf * rho
+              + c * (-drho_dr * st.r / w_e + d.w_p * self.r_bi))
+        M3 = w_g / w_e * np.ones_like(st.r)
+        M4 = c * (rho_in + d.kappa * st.kappa_psi * dpsi_du)
+        M5 = c * (rho_held * dFh_dtau + d.kappa * st.kappa_psi * dpsi_dtau)
+        return M1, M2, M3, M4, M5
