@@ -22,6 +22,14 @@ merge / complement / intersect / widest   unions of intervals
 unstable_poles(L, w, P, origin)       Z = number of closed-loop RHP poles at a fixed gain
 margins(L, w)                         (gain margin, phase margin, crossover) at a fixed gain
 
+Gain design (one loop, every model at once)
+controller(w, ti)                     1 (P) or 1 + 1/(T_i jω) (PI)
+search_cap / grid_top                 the largest gain worth searching; the grid's top frequency
+design_gain(...)                      → GainDesign: feasible K intervals and the recommended K
+                                      (the geometric centre of the widest), or the best
+                                      compromise and its shortfall in dB; PI searches T_i
+gain_margins_at(K, stable_sets, gm)   upper and lower gain margins [dB] of a fixed gain
+
 Nyquist count.  With P open-loop RHP poles, Z = P − W(−1/K), W(p) = counter-clockwise
 winding number of the closed curve L0(jω), ω ∈ (−∞, ∞), around the point p.  W(p) is
 the signed count of the curve's crossings of the real axis left of p: a crossing at
@@ -35,6 +43,9 @@ checks that.
 Gain sets are unions of disjoint open intervals, as an (n, 2) array of [lo, hi].
 """
 from __future__ import annotations
+
+import math
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -314,3 +325,237 @@ def widest(ivs: np.ndarray):
     lo = np.maximum(ivs[:, 0], 1e-300)
     width = np.log10(ivs[:, 1] / lo)
     return ivs[int(np.argmax(width))]
+
+
+# --- gain design -------------------------------------------------------------------------
+GAIN_HEADROOM = 1e3      # gains searched up to this factor above the bound's need …
+STABILITY_HEADROOM = 4   # … and above the largest gain at the first two critical crossings
+
+
+def controller(w, ti):
+    """c(jω) of C = K c: 1 (P, ``ti`` None) or 1 + 1/(T_i jω) (PI)."""
+    return np.ones_like(w, dtype=complex) if ti is None else 1 + 1 / (1j * w * ti)
+
+
+def worst_in_band(mag_db, band):
+    """Worst (largest) |S| in dB within the band and the frequency index, per model."""
+    m = np.where(band[None, :], mag_db, -np.inf)
+    i = np.argmax(m, axis=1)
+    return m[np.arange(m.shape[0]), i], i
+
+
+def search_cap(L0c, wc, need, wb):
+    """Largest gain worth searching: min(GAIN_HEADROOM × the bound's need at its band edge,
+    STABILITY_HEADROOM × the largest gain at the first two negative-real-axis crossings of
+    any model — beyond those a delayed loop is unstable).  ``need``: 1/bound."""
+    i_b = min(int(np.searchsorted(wc, wb)), len(wc) - 1)
+    cap_need = GAIN_HEADROOM * float(np.max(need / np.abs(L0c[:, i_b])))
+    m, x, _ = crossings(L0c, wc)
+    neg = x < 0
+    ks = [float(np.max(1 / np.abs(x[neg & (m == k)][:2])))
+          for k in range(L0c.shape[0]) if np.any(neg & (m == k))]
+    return min(cap_need, STABILITY_HEADROOM * max(ks)) if ks else cap_need
+
+
+def grid_top(L0c, wc, cap):
+    """A frequency beyond which cap·|L0| < 0.5 for every model (no crossover above it)."""
+    loud = np.nonzero(np.any(cap * np.abs(L0c) >= 0.5, axis=0))[0]
+    return float(wc[min(loud[-1] + 1, len(wc) - 1)]) * 1.5 if len(loud) else float(wc[0])
+
+
+def gain_margins_at(K, stable_sets, gm_up):
+    """(upper, lower) gain margin [dB] of K within its stable interval, per model: how far
+    K may rise or fall before a closed-loop pole crosses (∞ where no end; −∞ if unstable)."""
+    up_db, down_db = [], []
+    for s, g in zip(stable_sets, gm_up):
+        inside = [(lo, hi) for lo, hi in s if lo < K < hi]
+        if not inside:
+            up_db.append(-np.inf)
+            down_db.append(-np.inf)
+            continue
+        lo, hi = inside[0]
+        up_db.append(20 * math.log10(hi / K) if np.isfinite(hi) else
+                     20 * math.log10(g) if np.isfinite(g) else np.inf)
+        down_db.append(20 * math.log10(K / lo) if lo > 0 else np.inf)
+    return np.array(up_db), np.array(down_db)
+
+
+@dataclass
+class Bound:
+    """A sensitivity bound |N S| ≤ 10^(max_db/20) on the band (N = 1 for |S|, |G_d| for |S_d|)."""
+
+    name: str
+    c: object               # 10^(−max_db/20)·|N|: scalar or (models, freq)
+    band: np.ndarray        # frequency mask
+    max_db: float
+    numerator: object       # |N|: scalar or (models, freq)
+
+
+@dataclass
+class GainDesign:
+    """The outcome of one loop's design: the feasible gains, a recommendation, or why not."""
+
+    feasible: bool
+    reason: str
+    limits: list[str]
+    intervals: list[list[float]]
+    gain: float
+    integral_time: float     # NaN for P
+    shortfall: float         # NaN when feasible
+    L0: np.ndarray           # the base loop of the chosen T_i
+    stable: tuple            # gain_segments of that loop
+
+
+def admissible(L0, w, P, origin, gm, pm, bound_sets, cap):
+    """The gains meeting stability, margins and every bound at every model, capped at ``cap``
+    (∩ of the complements = complement of the union of everything forbidden)."""
+    seg = gain_segments(L0, w, P, origin)
+    mf = margin_forbidden(L0, w, seg, gm, pm, cap)
+    ivs = np.concatenate([mf[0]] + [b[0] for b in bound_sets] + [np.array([[cap, np.inf]])])
+    mods = np.concatenate([mf[1]] + [b[1] for b in bound_sets] + [np.array([-1])])
+    below = ivs[:, 0] < cap              # gains above the cap are out anyway
+    below[-1] = True
+    ivs, mods = ivs[below], mods[below]
+    total = complement(ivs)
+
+    def per_model(m):
+        return complement(ivs[(mods == m) | (mods == -1)])
+    return total, seg, mf, per_model
+
+
+def recommend(total):
+    """Geometric centre of the widest feasible interval (equal dB to both ends)."""
+    iv = widest(total)
+    if iv is None:
+        return None, ""
+    lo, hi = iv
+    if not np.isfinite(hi):
+        return lo * 2, "the feasible set is unbounded above; 6 dB above its lower end"
+    k = math.sqrt(lo * hi)
+    return k, (f"geometric centre of the widest feasible interval: the gain can vary by "
+               f"±{10 * math.log10(hi / lo):.1f} dB and every bound still holds at every point")
+
+
+def bound_margins(L0, gains, bounds):
+    """Per bound: (margin [dB] (gains, models), index of the worst band frequency), using
+    |1 + K L0|² = |L0|² K² + 2 Re(L0) K + 1 for every gain at once."""
+    out = []
+    for b in bounds:
+        L = L0[:, b.band]
+        q = (np.abs(L) ** 2)[None] * gains[:, None, None] ** 2 \
+            + 2 * L.real[None] * gains[:, None, None] + 1
+        num = np.broadcast_to(b.numerator, L0.shape)
+        s_db = 20 * np.log10(np.abs(num[:, b.band])[None]) - 10 * np.log10(np.maximum(q, 1e-300))
+        out.append((b.max_db - np.max(s_db, axis=2), np.argmax(s_db, axis=2)))
+    return out
+
+
+def best_compromise(L0, bounds, stable, mf, cap):
+    """When nothing is feasible: the gain with the least bound violation among the gains
+    that are stable with the margins (or merely stable), and that violation."""
+    ok = complement(np.concatenate([mf[0], np.array([[cap, np.inf]])]))
+    basis = "stable with the required margins at every point"
+    if not len(ok):
+        lo, hi, _, good = stable     # gain_segments of every model
+        ok = complement(np.concatenate([np.column_stack([lo[~good], hi[~good]]),
+                                        np.array([[cap, np.inf]])]))
+        basis = "stable at every point (the margins cannot be met)"
+    if not len(ok):
+        return None, np.nan, "no gain stabilizes every point", []
+    grid = np.concatenate([np.geomspace(max(lo, hi * 1e-6, 1e-300), hi if np.isfinite(hi) else
+                                        max(lo, 1e-300) * 1e6, 48)[1:-1] for lo, hi in ok])
+
+    def best_of(gains):
+        per_bound = bound_margins(L0, gains, bounds)
+        worst = np.min(np.stack([m.min(axis=1) for m, _ in per_bound]), axis=0)
+        g = int(np.argmax(worst))
+        return g, gains[g], worst[g], [(m[g], idx[g]) for m, idx in per_bound]
+
+    g, best, best_val, best_detail = best_of(grid)
+    if grid.size > 2:   # refine between the neighbours of the best grid gain
+        fine = np.geomspace(grid[max(g - 1, 0)], grid[min(g + 1, grid.size - 1)], 49)
+        _, k, val, detail = best_of(fine)
+        if val > best_val and intersect(ok, np.array([[k * 0.999999, k * 1.000001]])).size:
+            best, best_val, best_detail = k, val, detail
+    return best, -best_val, basis, best_detail
+
+
+def _search_integral_times(structure, tis, attempt, width):
+    """PI: every other T_i first, then the neighbours of the best (all of them if none is
+    feasible, for the least shortfall); P: the one attempt."""
+    tis = list(tis) if structure == "PI" else [None]
+    done = {i: attempt(tis[i]) for i in range(0, len(tis), 2)}
+    best = max(done, key=lambda i: width(done[i]))
+    todo = [i for i in range(len(tis)) if i not in done and
+            (width(done[best]) == -np.inf or abs(i - best) == 1)]
+    done.update({i: attempt(tis[i]) for i in todo})
+    return [done[i] for i in sorted(done)]
+
+
+def _ends_set_by(total, L0, per_model, labels):
+    """Which model's own admissible set ends where the widest feasible interval ends."""
+    limits = []
+    best = widest(total)
+    for end, which in ((best[0], 0), (best[1], 1)):
+        for m in range(L0.shape[0]):
+            if any(abs(iv[which] - end) <= 1e-9 * max(end, 1e-300) for iv in per_model(m)):
+                limits.append(f"{'lower' if which == 0 else 'upper'} end set by {labels[m]}")
+                break
+    return limits
+
+
+def _infeasible(results, bounds, w, labels, ti_of):
+    """No T_i gives a feasible gain: the best compromise and the shortfall, for each T_i."""
+    tries = []
+    for ti, L0, total, stable, mf, per_model, cap in results:
+        Kb, short, basis, detail = best_compromise(L0, bounds, stable, mf, cap)
+        tries.append((np.inf if Kb is None else short, ti, L0, stable, Kb, short, basis, detail))
+    _, ti, L0, stable, Kb, short, basis, detail = min(tries, key=lambda t: t[0])
+    if Kb is None:
+        return GainDesign(False, "no gain stabilizes every point", ["no stabilizing gain"], [],
+                          float("nan"), ti_of(ti), float("nan"), L0, stable)
+    limits = []
+    for b, (margin, idx) in zip(bounds, detail):
+        for m in np.argsort(margin)[:3]:
+            if margin[m] < 0:
+                limits.append(f"{b.name} at {labels[m]}: short by {-margin[m]:.1f} dB at "
+                              f"{w[b.band][idx[m]] / (2 * math.pi):.3g} Hz")
+    reason = (f"no gain meets every bound at every point with the margins; the best gain "
+              f"{basis} leaves the worst bound {short:.1f} dB short")
+    return GainDesign(False, reason, limits, [], Kb, ti_of(ti), short, L0, stable)
+
+
+def design_gain(structure, tis, L0_of, w, P, origin_of, bounds, gm, pm, cap, labels):
+    """Design the gain K > 0 of one loop over every model: the feasible intervals and the
+    recommendation (``recommend``), or the best compromise and its shortfall.
+
+    ``L0_of(ti)`` → (models, freq) base loop for integral time ``ti`` (None: P);
+    ``origin_of(ti)`` → the s = 0 indentation (see gain_segments); ``bounds``: [Bound];
+    ``gm`` [-] and ``pm`` [rad] the least margins; ``cap``: the largest gain searched;
+    ``labels``: a name per model for the messages.
+    """
+    def attempt(ti):
+        L0 = L0_of(ti)
+        bsets = [bound_forbidden(L0[:, b.band], b.c if np.isscalar(b.c) else b.c[:, b.band])
+                 for b in bounds]
+        total, stable, mf, per_model = admissible(L0, w, P, origin_of(ti), gm, pm, bsets, cap)
+        return (ti, L0, total, stable, mf, per_model, cap)
+
+    def width(r):
+        iv = widest(r[2])
+        return -np.inf if iv is None else np.log10(iv[1] / max(iv[0], 1e-300))
+
+    def ti_of(ti):
+        return float("nan") if ti is None else ti
+
+    results = _search_integral_times(structure, tis, attempt, width)
+    feasible = [r for r in results if width(r) > -np.inf]
+    if not feasible:
+        return _infeasible(results, bounds, w, labels, ti_of)
+    ti, L0, total, stable, mf, per_model, _ = max(feasible, key=width)
+    K, reason = recommend(total)
+    if structure == "PI" and len(results) > 1:
+        reason += f"; T_i = {ti:.3g} s gives the widest interval of the {len(results)} searched"
+    return GainDesign(True, reason, _ends_set_by(total, L0, per_model, labels),
+                      [[float(a), float(b)] for a, b in total], K, ti_of(ti), float("nan"),
+                      L0, stable)

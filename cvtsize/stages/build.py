@@ -6,6 +6,7 @@ Actuator                    a pulley's piston: area [m²], c_f [N·s²], spring 
 actuator(side, pulley, rho) the Actuator of ``actuation.primary`` / ``.secondary`` (C.1 for c_f)
 pto_secondary_torque(case, spec, kin, r)
                             τ_s [N·m] of a load case on the CS-PTO's secondary, and how
+Valve(valve, base)          G_h(jω) of one control.valve[] entry: parametric or measured FRF
 """
 from __future__ import annotations
 
@@ -67,3 +68,39 @@ def pto_secondary_torque(case, spec, kin, r):
         return ones * t * kin.final_belt_ratio / eta_bf, f"{t:g} N·m on the generator shaft"
     tau_p = t if case.shaft == "primary" else t * eta_bi / kin.initial_belt_ratio
     return tau_p / r, f"{t:g} N·m on the {case.shaft} shaft (lossless variator)"
+
+
+class Valve:
+    """One valve point's G_h(jω) [N per unit command] (``control.valve[]``): parametric with
+    an exact delay, or measured FRF data read once (log-magnitude and unwrapped phase
+    interpolated in log ω)."""
+
+    def __init__(self, valve, base):
+        from ..physics import control as ctl
+
+        self.spec, self._ctl = valve, ctl
+        self.data_end = None           # last measured frequency [rad/s] (FRF only)
+        if valve.frf_file is None:
+            parts = [f"{'K' if valve.gain is not None else 'K/s'}"]
+            parts += [f"{len(valve.poles)} pole(s)"] * bool(valve.poles)
+            parts += [f"{len(valve.zeros)} zero(s)"] * bool(valve.zeros)
+            parts += [f"{len(valve.resonances)} resonance(s)"] * bool(valve.resonances)
+            self.source = f"parametric ({', '.join(parts)}, delay {valve.delay * 1e3:g} ms)"
+            return
+        from ..spec.frf import read_frf
+
+        self.wd, hd = read_frf(base / valve.frf_file, valve.frf_magnitude)
+        self.log_mag, self.phase = np.log(np.abs(hd)), np.unwrap(np.angle(hd))
+        self.data_end = float(self.wd[-1])
+        self.source = f"measured FRF {valve.frf_file} ({len(self.wd)} points)"
+
+    def response(self, w):
+        v, ctl = self.spec, self._ctl
+        if v.frf_file is None:
+            k = v.gain if v.gain is not None else v.integrator_gain
+            h = ctl.rational(w, k, v.zeros, v.poles, [(r.frequency, r.damping) for r in v.resonances],
+                             integrators=0 if v.gain is not None else 1)
+            return h * ctl.delay(w, v.delay)
+        lw = np.log(w)
+        return np.exp(np.interp(lw, np.log(self.wd), self.log_mag)
+                      + 1j * np.interp(lw, np.log(self.wd), self.phase))
