@@ -132,6 +132,124 @@ class Needs:
     geometry: GeometryResult
 
 
+@dataclass
+class _Grid:
+    """The served band on a grid, its ratios, geometry, speeds and spring forces (SI)."""
+
+    w_e: np.ndarray
+    labels: list
+    r: np.ndarray
+    geom: dict
+    inp: KappaInputs
+    w_p: np.ndarray
+    w_s: np.ndarray
+    spring_p: np.ndarray
+    spring_s: np.ndarray
+
+    @property
+    def Rp(self):
+        return self.geom["radius_primary"]
+
+    @property
+    def Rs(self):
+        return self.geom["radius_secondary"]
+
+
+def _grid(spec, kin, g, a_p, a_s) -> _Grid:
+    v, sp = spec.variator, spec.engine.speeds
+    served = [b for b in kin.bands if b.served]
+    w_e = np.unique(np.concatenate([np.linspace(sp.idle, sp.overspeed, GRID_POINTS),
+                                    [b.engine_speed for b in served]]))
+    labels = [next((b.band for b in served if abs(b.engine_speed - w) < 1e-9), "") for w in w_e]
+    r = np.clip(kin.load_speed / (kin.initial_belt_ratio * kin.final_belt_ratio * w_e), g.ud, g.od)
+    geom = g.at(r)
+    beta = v.half_sheave_angle
+    inp = KappaInputs(r, geom["wrap_primary"], geom["wrap_secondary"], v.traction_coefficient, beta)
+    w_s = np.full_like(r, kin.secondary_speed)
+    Rp, Rs = geom["radius_primary"], geom["radius_secondary"]
+    x_open_s = g.Rs_ud - Rs                                   # opening from UD [m]
+    F_spring_s = cl.spring_force(a_s.spring_preload, a_s.spring_stiffness,
+                                 2 * np.tan(beta) * x_open_s)
+    x_open_p = 2 * np.tan(beta) * (g.Rp_od - Rp)
+    F_spring_p = cl.spring_force(a_p.spring_preload, a_p.spring_stiffness, x_open_p) \
+        if a_p.spring_preload or a_p.spring_stiffness else np.zeros_like(r)
+    return _Grid(w_e, labels, r, geom, inp, w_s / r, w_s, F_spring_p, F_spring_s)
+
+
+def _solve_arrangement(aname, desc, model, grid, tau_s, F_min, F_k, spec, a_p, a_s):
+    """One arrangement's forces, Ψ, safety factors and pressures over the grid."""
+    c, v = spec.clamping, spec.variator
+    mu, beta, r = v.traction_coefficient, v.half_sheave_angle, grid.r
+    Fp, Fs, k, low = _arrangement(aname, model, grid.inp, F_min, F_k,
+                                  c.required_safety_factor, c.speed_side_floor)
+    psi_s = cl.normalized_torque(tau_s, grid.Rs, Fs, mu, beta)
+    psi_p = cl.normalized_torque(tau_s * r, grid.Rp, Fp, mu, beta)
+    sf_p, sf_s = Fp / F_min, Fs / F_min
+    sf = np.minimum(sf_p, sf_s)          # NaN (no equilibrium) stays NaN
+    pp = np.maximum(cl.pressure(Fp, a_p.piston_area, a_p.centrifugal_coefficient, grid.w_p,
+                                grid.spring_p), 0.0)
+    ps = np.maximum(cl.pressure(Fs, a_s.piston_area, a_s.centrifugal_coefficient, grid.w_s,
+                                grid.spring_s), 0.0)
+    in_range = model.in_range(grid.inp, psi_s) & np.isfinite(k)
+    sf_min = float(np.nanmin(sf)) if np.any(np.isfinite(sf)) else float("nan")
+    p_max = float(np.max(np.maximum(pp, ps)))   # NaN where κ has no solution
+    return Arrangement(aname, desc, low, in_range, Fp, Fs, k, psi_p, psi_s, sf_p, sf_s, sf, pp,
+                       ps, sf_min, p_max)
+
+
+def _arrangement_checks(spec, case, arr, grid, model) -> list:
+    r, k, sf = grid.r, arr.kappa, arr.safety
+    s_req, p_lim = spec.clamping.required_safety_factor, spec.actuation.max_pressure
+    tag, aname = f"{slug(case.name)}.{arr.name}", arr.name
+    checks = []
+    if not np.all(np.isfinite(k)):
+        bad = ~np.isfinite(k)
+        checks.append(make_check(
+            f"clamping.kappa_solved.{tag}", NAME, passed=False, value=None, limit=None,
+            unit="-", spec_path="clamping.kappa_model",
+            message=f"{case.name}, {aname}: κ model '{model.name}' has no equilibrium at "
+                    f"r = {_span(r[bad])} (beyond its slip limit)"))
+    i_w = int(np.nanargmin(sf)) if np.any(np.isfinite(sf)) else 0
+    crit = "primary" if arr.safety_primary[i_w] <= arr.safety_secondary[i_w] else "secondary"
+    checks.append(make_check(
+        f"clamping.safety.{tag}", NAME,
+        passed=bool(np.all(np.isfinite(sf))) and arr.safety_min >= s_req * (1 - 1e-12),
+        value=arr.safety_min, limit=s_req, unit="-",
+        spec_path="clamping.speed_side_floor" if aname == "down" else "clamping.c_s",
+        message=f"{case.name}, {arr.description.split(':')[0]}: least safety factor "
+                f"{arr.safety_min:.3f} ({crit} pulley, r = {r[i_w]:.3f}) ≥ required {s_req:g}"))
+    pp, ps = arr.pressure_primary, arr.pressure_secondary
+    i_p = int(np.nanargmax(np.maximum(pp, ps))) if np.any(np.isfinite(pp + ps)) else 0
+    side = "primary" if pp[i_p] >= ps[i_p] else "secondary"
+    checks.append(make_check(
+        f"clamping.pressure.{tag}", NAME, passed=arr.pressure_max <= p_lim,
+        value=arr.pressure_max, limit=p_lim, unit="bar", spec_path="actuation.max_pressure",
+        message=f"{case.name}, {aname}: highest pulley pressure ({side}, r = "
+                f"{r[i_p]:.3f}) within the maximum"))
+    out = ~arr.kappa_in_range & np.isfinite(k)
+    psi_s = arr.psi_secondary
+    checks.append(make_check(
+        f"clamping.kappa_range.{tag}", NAME, passed=not np.any(out), severity="warning",
+        value=float(np.max(psi_s[out])) if np.any(out) else float(np.max(psi_s)),
+        limit=None, unit="-", spec_path=_case_path(spec, case) or "clamping.kappa_model",
+        message=(f"{case.name}, {aname}: κ model '{model.name}' used outside its range "
+                 f"(valid: {model.validity}) at {int(out.sum())} of {out.size} points: "
+                 f"r = {_span(r[out])}, Ψ_s = {_span(psi_s[out])}") if np.any(out) else
+                f"{case.name}, {aname}: κ model '{model.name}' inside its range "
+                f"({model.validity})"))
+    return checks
+
+
+def _rated_power_check(spec, cases):
+    v = spec.variator
+    p_s_max = max(float(np.max(cr.power_secondary)) for cr in cases if cr.kind == "continuous") \
+        if any(cr.kind == "continuous" for cr in cases) else 0.0
+    return make_check(
+        "clamping.rated_power", NAME, passed=p_s_max <= v.rated_power * (1 + 1e-12),
+        value=p_s_max, limit=v.rated_power, unit="kW", spec_path="variator.rated_power",
+        message="largest continuous power through the variator within its rating")
+
+
 def run(loaded, needs: Needs) -> StageOutput:
     spec = loaded.spec
     kin = needs.kinematics
@@ -139,104 +257,34 @@ def run(loaded, needs: Needs) -> StageOutput:
     mu, beta = v.traction_coefficient, v.half_sheave_angle
     g = needs.geometry.solved
     model = make_model(c)
-
-    sp = spec.engine.speeds
-    served = [b for b in kin.bands if b.served]
-    w_e = np.unique(np.concatenate([np.linspace(sp.idle, sp.overspeed, GRID_POINTS),
-                                    [b.engine_speed for b in served]]))
-    labels = [next((b.band for b in served if abs(b.engine_speed - w) < 1e-9), "") for w in w_e]
-    r = np.clip(kin.load_speed / (kin.initial_belt_ratio * kin.final_belt_ratio * w_e), g.ud, g.od)
-    geom = g.at(r)
-    Rp, Rs = geom["radius_primary"], geom["radius_secondary"]
-    inp = KappaInputs(r, geom["wrap_primary"], geom["wrap_secondary"], mu, beta)
-    w_s = np.full_like(r, kin.secondary_speed)
-    w_p = w_s / r
-
     actuators = [actuator("primary", act.primary, act.oil_density),
                  actuator("secondary", act.secondary, act.oil_density)]
     a_p, a_s = actuators
-    x_open_s = g.Rs_ud - Rs                                   # opening from UD [m]
-    F_spring_s = cl.spring_force(a_s.spring_preload, a_s.spring_stiffness,
-                                 2 * np.tan(beta) * x_open_s)
-    x_open_p = 2 * np.tan(beta) * (g.Rp_od - Rp)
-    F_spring_p = cl.spring_force(a_p.spring_preload, a_p.spring_stiffness, x_open_p) \
-        if a_p.spring_preload or a_p.spring_stiffness else np.zeros_like(r)
+    grid = _grid(spec, kin, g, a_p, a_s)
+    r, Rs = grid.r, grid.Rs
 
-    s_req = c.required_safety_factor
     cases, checks = [], []
     for case in spec.load_cases:
         tau_s, basis = pto_secondary_torque(case, spec, kin, r)
         F_min = cl.f_min(tau_s, Rs, mu, beta)
         F_k = cl.f_kappa(tau_s, Rs, c.c_s, c.tau_max, mu, beta)
-        arrs = []
-        for aname, desc in ARRANGEMENTS.items():
-            Fp, Fs, k, low = _arrangement(aname, model, inp, F_min, F_k, s_req, c.speed_side_floor)
-            psi_s = cl.normalized_torque(tau_s, Rs, Fs, mu, beta)
-            psi_p = cl.normalized_torque(tau_s * r, Rp, Fp, mu, beta)
-            sf_p, sf_s = Fp / F_min, Fs / F_min
-            sf = np.minimum(sf_p, sf_s)          # NaN (no equilibrium) stays NaN
-            pp = np.maximum(cl.pressure(Fp, a_p.piston_area, a_p.centrifugal_coefficient, w_p,
-                                        F_spring_p), 0.0)
-            ps = np.maximum(cl.pressure(Fs, a_s.piston_area, a_s.centrifugal_coefficient, w_s,
-                                        F_spring_s), 0.0)
-            in_range = model.in_range(inp, psi_s) & np.isfinite(k)
-            sf_min = float(np.nanmin(sf)) if np.any(np.isfinite(sf)) else float("nan")
-            p_max = float(np.max(np.maximum(pp, ps)))   # NaN where κ has no solution
-            arrs.append(Arrangement(aname, desc, low, in_range, Fp, Fs, k, psi_p, psi_s, sf_p,
-                                    sf_s, sf, pp, ps, sf_min, p_max))
-            tag = f"{slug(case.name)}.{aname}"
-            path = _case_path(spec, case)
-            if not np.all(np.isfinite(k)):
-                bad = ~np.isfinite(k)
-                checks.append(make_check(
-                    f"clamping.kappa_solved.{tag}", NAME, passed=False, value=None, limit=None,
-                    unit="-", spec_path="clamping.kappa_model",
-                    message=f"{case.name}, {aname}: κ model '{model.name}' has no equilibrium at "
-                            f"r = {_span(r[bad])} (beyond its slip limit)"))
-            i_w = int(np.nanargmin(sf)) if np.any(np.isfinite(sf)) else 0
-            crit = "primary" if sf_p[i_w] <= sf_s[i_w] else "secondary"
-            checks.append(make_check(
-                f"clamping.safety.{tag}", NAME, passed=bool(np.all(np.isfinite(sf))) and sf_min >= s_req * (1 - 1e-12),
-                value=sf_min, limit=s_req, unit="-",
-                spec_path="clamping.speed_side_floor" if aname == "down" else "clamping.c_s",
-                message=f"{case.name}, {desc.split(':')[0]}: least safety factor {sf_min:.3f} "
-                        f"({crit} pulley, r = {r[i_w]:.3f}) ≥ required {s_req:g}"))
-            i_p = int(np.nanargmax(np.maximum(pp, ps))) if np.any(np.isfinite(pp + ps)) else 0
-            side = "primary" if pp[i_p] >= ps[i_p] else "secondary"
-            checks.append(make_check(
-                f"clamping.pressure.{tag}", NAME, passed=p_max <= act.max_pressure,
-                value=p_max, limit=act.max_pressure, unit="bar", spec_path="actuation.max_pressure",
-                message=f"{case.name}, {aname}: highest pulley pressure ({side}, r = "
-                        f"{r[i_p]:.3f}) within the maximum"))
-            out = ~in_range & np.isfinite(k)
-            checks.append(make_check(
-                f"clamping.kappa_range.{tag}", NAME, passed=not np.any(out), severity="warning",
-                value=float(np.max(psi_s[out])) if np.any(out) else float(np.max(psi_s)),
-                limit=None, unit="-", spec_path=path or "clamping.kappa_model",
-                message=(f"{case.name}, {aname}: κ model '{model.name}' used outside its range "
-                         f"(valid: {model.validity}) at {int(out.sum())} of {out.size} points: "
-                         f"r = {_span(r[out])}, Ψ_s = {_span(psi_s[out])}") if np.any(out) else
-                        f"{case.name}, {aname}: κ model '{model.name}' inside its range "
-                        f"({model.validity})"))
+        arrs = [_solve_arrangement(aname, desc, model, grid, tau_s, F_min, F_k, spec, a_p, a_s)
+                for aname, desc in ARRANGEMENTS.items()]
+        for arr in arrs:
+            checks += _arrangement_checks(spec, case, arr, grid, model)
         cases.append(LoadCaseResult(case.name, case.kind, basis, arrs, tau_s, tau_s * r,
-                                    tau_s * w_s, F_min, F_k))
-
-    p_s_max = max(float(np.max(cr.power_secondary)) for cr in cases if cr.kind == "continuous") \
-        if any(cr.kind == "continuous" for cr in cases) else 0.0
-    checks.append(make_check(
-        "clamping.rated_power", NAME, passed=p_s_max <= v.rated_power * (1 + 1e-12),
-        value=p_s_max, limit=v.rated_power, unit="kW", spec_path="variator.rated_power",
-        message="largest continuous power through the variator within its rating"))
+                                    tau_s * grid.w_s, F_min, F_k))
+    checks.append(_rated_power_check(spec, cases))
 
     result = ClampingResult(
         kappa_model=model.name, kappa_source=model.source, kappa_validity=model.validity,
-        speed_side_floor=c.speed_side_floor, band_labels=labels, actuators=actuators,
-        cases=cases, engine_speed=w_e, ratio=r, primary_speed=w_p, secondary_speed=w_s,
-        radius_primary=Rp, radius_secondary=Rs,
-        dradius_primary_dratio=geom["dradius_primary_dratio"],
-        dradius_secondary_dratio=geom["dradius_secondary_dratio"], spring_force=F_spring_s,
-        required_safety_factor=s_req, c_s=c.c_s, tau_max=c.tau_max,
-        max_pressure=act.max_pressure)
+        speed_side_floor=c.speed_side_floor, band_labels=grid.labels, actuators=actuators,
+        cases=cases, engine_speed=grid.w_e, ratio=r, primary_speed=grid.w_p,
+        secondary_speed=grid.w_s, radius_primary=grid.Rp, radius_secondary=Rs,
+        dradius_primary_dratio=grid.geom["dradius_primary_dratio"],
+        dradius_secondary_dratio=grid.geom["dradius_secondary_dratio"],
+        spring_force=grid.spring_s, required_safety_factor=c.required_safety_factor, c_s=c.c_s,
+        tau_max=c.tau_max, max_pressure=act.max_pressure)
     return StageOutput(NAME, TITLE, result, checks)
 
 

@@ -117,78 +117,55 @@ class Needs:
     clamping: ClampingResult
 
 
-def run(loaded, needs: Needs) -> StageOutput:
-    spec = loaded.spec
-    h = spec.hydraulics
-    kin, clamp = needs.kinematics, needs.clamping
-    beta = spec.variator.half_sheave_angle
-
+def _demand(spec, clamp):
+    """Shift demand over the band: ṙ, axial sheave speeds and the filling flows."""
+    h, beta = spec.hydraulics, spec.variator.half_sheave_angle
     w_e, r = clamp.engine_speed, clamp.ratio
     acc, dec, acc_src = _envelope(spec, w_e)
     rd_acc = hy.shift_rate(r, w_e, acc)            # < 0: down-shift
     rd_dec = hy.shift_rate(r, w_e, -dec)           # > 0: up-shift
     dp, ds = clamp.dradius_primary_dratio, clamp.dradius_secondary_dratio
-    xp_acc = hy.axial_speed(beta, dp, rd_acc)
-    xs_acc = hy.axial_speed(beta, ds, rd_acc)
-    xp_dec = hy.axial_speed(beta, dp, rd_dec)
-    xs_dec = hy.axial_speed(beta, ds, rd_dec)
+    x = dict(xp_acc=hy.axial_speed(beta, dp, rd_acc), xs_acc=hy.axial_speed(beta, ds, rd_acc),
+             xp_dec=hy.axial_speed(beta, dp, rd_dec), xs_dec=hy.axial_speed(beta, ds, rd_dec))
     a_p, a_s = clamp.actuator("primary").piston_area, clamp.actuator("secondary").piston_area
-    q_fill = np.maximum(hy.piston_flow(a_s, np.maximum(xs_acc, 0)),
-                        hy.piston_flow(a_p, np.maximum(xp_dec, 0)))
-    q_fixed = h.clutch_flow + h.lubrication_flow + h.leakage_flow
-    q_dem = q_fill + q_fixed
+    q_fill = np.maximum(hy.piston_flow(a_s, np.maximum(x["xs_acc"], 0)),
+                        hy.piston_flow(a_p, np.maximum(x["xp_dec"], 0)))
+    q_dem = q_fill + (h.clutch_flow + h.lubrication_flow + h.leakage_flow)
+    return dict(acc=acc, dec=dec, acc_src=acc_src, rd_acc=rd_acc, rd_dec=rd_dec, q_fill=q_fill,
+                q_dem=q_dem, **x)
 
-    n_pump = _pump_speed(spec, kin, clamp, w_e)    # [rad/s]
-    v_min = hy.min_displacement(q_dem, n_pump / TWO_PI, h.pump.volumetric_efficiency, h.flow_margin)
-    if h.pump.displacement == "auto":
-        v_d, v_src = v_min, "auto: smallest that covers the peak demand with the margin"
-    else:
-        v_d, v_src = h.pump.displacement, "given"
-    q_pump = hy.pump_flow(v_d, n_pump / TWO_PI, h.pump.volumetric_efficiency)
 
-    b = h.baseline
-    p_base = float(hy.actuation_power(b.pressure, b.flow, b.efficiency))
+def _cases(h, clamp, q_pump, p_base):
+    """Line pressure, actuation power and saving per load case (eq. 2.39–2.40)."""
     cases = []
     for cr in clamp.cases:
         p_need = np.maximum.reduce([np.maximum(a.pressure_primary, a.pressure_secondary)
-                                    for a in cr.arrangements] + [np.full_like(r, h.clutch_pressure)])
+                                    for a in cr.arrangements]
+                                   + [np.full_like(clamp.ratio, h.clutch_pressure)])
         p_line = hy.line_pressure(p_need, h.line_pressure.strategy, h.line_pressure.margin,
                                   h.line_pressure.value)
         power = hy.actuation_power(p_line, q_pump, h.pump.efficiency)
         p_in = cr.power_secondary
         cases.append(HydraulicCase(cr.name, cr.kind, p_need, p_line, power, p_in, power / p_in,
-                                   p_base - power, float(power.max()), float((p_base - power).min())))
+                                   p_base - power, float(power.max()),
+                                   float((p_base - power).min())))
+    return cases
 
-    ax = np.abs(np.stack([xp_acc, xs_acc, xp_dec, xs_dec]))
-    k, i_ax = np.unravel_index(int(np.argmax(ax)), ax.shape)
-    i_q = int(np.argmax(q_dem))
-    result = HydraulicsResult(
-        acceleration_source=acc_src, pump_drive=h.pump.drive, displacement_source=v_src,
-        band_labels=clamp.band_labels, cases=cases, baseline_name=b.name, engine_speed=w_e,
-        ratio=r, acceleration=acc, deceleration=dec, ratio_rate_accelerating=rd_acc,
-        ratio_rate_decelerating=rd_dec, axial_speed_primary_acc=xp_acc,
-        axial_speed_secondary_acc=xs_acc, axial_speed_primary_dec=xp_dec,
-        axial_speed_secondary_dec=xs_dec, shift_flow=q_fill, demand_flow=q_dem,
-        pump_speed=n_pump, pump_flow=q_pump, axial_speed_peak=float(ax.max()),
-        axial_speed_peak_engine_speed=float(w_e[i_ax]),
-        axial_speed_peak_pulley=("primary", "secondary")[k % 2],
-        demand_flow_peak=float(q_dem[i_q]), demand_flow_peak_engine_speed=float(w_e[i_q]),
-        displacement=v_d, displacement_min=v_min, clutch_flow=h.clutch_flow,
-        lubrication_flow=h.lubrication_flow, leakage_flow=h.leakage_flow,
-        flow_margin=h.flow_margin, baseline_flow=b.flow, baseline_pressure=b.pressure,
-        baseline_power=p_base, max_axial_speed=h.max_axial_speed)
 
+def _checks(h, res, w_e):
     rpm = 60 / TWO_PI
+    q_pump, q_dem = res.pump_flow, res.demand_flow
     ratio_ok = q_pump / q_dem
     i_w = int(np.argmin(ratio_ok))
-    p_line_max = max(float(c.line_pressure.max()) for c in cases)   # NaN: clamping unsolved
+    p_line_max = max(float(c.line_pressure.max()) for c in res.cases)   # NaN: clamping unsolved
     p_rating = min(h.pump.max_pressure, h.component_max_pressure)
     checks = [
-        make_check("hydraulics.axial_speed", NAME, passed=result.axial_speed_peak <= h.max_axial_speed,
-                   value=result.axial_speed_peak, limit=h.max_axial_speed, unit="mm/s",
+        make_check("hydraulics.axial_speed", NAME, passed=res.axial_speed_peak <= h.max_axial_speed,
+                   value=res.axial_speed_peak, limit=h.max_axial_speed, unit="mm/s",
                    spec_path="hydraulics.max_axial_speed",
-                   message=f"peak axial sheave speed ({result.axial_speed_peak_pulley}, at "
-                           f"{w_e[i_ax] * rpm:.0f} rpm engine speed) within the actuation limit"),
+                   message=f"peak axial sheave speed ({res.axial_speed_peak_pulley}, at "
+                           f"{res.axial_speed_peak_engine_speed * rpm:.0f} rpm engine speed) "
+                           "within the actuation limit"),
         make_check("hydraulics.pump_flow", NAME, passed=bool(np.all(q_pump >= q_dem * (1 - 1e-12))),
                    value=float(ratio_ok[i_w]), limit=1.0, unit="-",
                    spec_path="hydraulics.pump.displacement",
@@ -198,14 +175,53 @@ def run(loaded, needs: Needs) -> StageOutput:
         make_check("hydraulics.line_pressure", NAME, passed=p_line_max <= p_rating,
                    value=p_line_max, limit=p_rating, unit="bar",
                    spec_path="hydraulics.component_max_pressure",
-                   message="line pressure within the pump and component ratings" if np.isfinite(p_line_max)
+                   message="line pressure within the pump and component ratings"
+                   if np.isfinite(p_line_max)
                    else "line pressure undefined where the clamping stage found no κ equilibrium "
                         "(see clamping.kappa_solved)"),
     ]
     if h.max_actuation_power is not None:
-        pmax = max(c.power_max for c in cases if c.kind == "continuous")
+        pmax = max(c.power_max for c in res.cases if c.kind == "continuous")
         checks.append(make_check(
             "hydraulics.power", NAME, passed=pmax <= h.max_actuation_power, value=pmax,
             limit=h.max_actuation_power, unit="W", spec_path="hydraulics.max_actuation_power",
             message="actuation power of the continuous load cases within the limit"))
-    return StageOutput(NAME, TITLE, result, checks)
+    return checks
+
+
+def run(loaded, needs: Needs) -> StageOutput:
+    spec = loaded.spec
+    h = spec.hydraulics
+    kin, clamp = needs.kinematics, needs.clamping
+    w_e, r = clamp.engine_speed, clamp.ratio
+    d = _demand(spec, clamp)
+    q_dem = d["q_dem"]
+    n_pump = _pump_speed(spec, kin, clamp, w_e)    # [rad/s]
+    v_min = hy.min_displacement(q_dem, n_pump / TWO_PI, h.pump.volumetric_efficiency, h.flow_margin)
+    if h.pump.displacement == "auto":
+        v_d, v_src = v_min, "auto: smallest that covers the peak demand with the margin"
+    else:
+        v_d, v_src = h.pump.displacement, "given"
+    q_pump = hy.pump_flow(v_d, n_pump / TWO_PI, h.pump.volumetric_efficiency)
+    b = h.baseline
+    p_base = float(hy.actuation_power(b.pressure, b.flow, b.efficiency))
+    ax = np.abs(np.stack([d["xp_acc"], d["xs_acc"], d["xp_dec"], d["xs_dec"]]))
+    k, i_ax = np.unravel_index(int(np.argmax(ax)), ax.shape)
+    i_q = int(np.argmax(q_dem))
+    result = HydraulicsResult(
+        acceleration_source=d["acc_src"], pump_drive=h.pump.drive, displacement_source=v_src,
+        band_labels=clamp.band_labels, cases=_cases(h, clamp, q_pump, p_base),
+        baseline_name=b.name, engine_speed=w_e, ratio=r, acceleration=d["acc"],
+        deceleration=d["dec"], ratio_rate_accelerating=d["rd_acc"],
+        ratio_rate_decelerating=d["rd_dec"], axial_speed_primary_acc=d["xp_acc"],
+        axial_speed_secondary_acc=d["xs_acc"], axial_speed_primary_dec=d["xp_dec"],
+        axial_speed_secondary_dec=d["xs_dec"], shift_flow=d["q_fill"], demand_flow=q_dem,
+        pump_speed=n_pump, pump_flow=q_pump, axial_speed_peak=float(ax.max()),
+        axial_speed_peak_engine_speed=float(w_e[i_ax]),
+        axial_speed_peak_pulley=("primary", "secondary")[k % 2],
+        demand_flow_peak=float(q_dem[i_q]), demand_flow_peak_engine_speed=float(w_e[i_q]),
+        displacement=v_d, displacement_min=v_min, clutch_flow=h.clutch_flow,
+        lubrication_flow=h.lubrication_flow, leakage_flow=h.leakage_flow,
+        flow_margin=h.flow_margin, baseline_flow=b.flow, baseline_pressure=b.pressure,
+        baseline_power=p_base, max_axial_speed=h.max_axial_speed)
+    return StageOutput(NAME, TITLE, result, _checks(h, result, w_e))

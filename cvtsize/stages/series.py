@@ -181,9 +181,38 @@ def _case_torque(case, app, spec):
     return case.torque, spec.engine.speeds.idle, f"{case.torque:g} N·m on the engine at idle"
 
 
-def run(loaded, needs=None) -> StageOutput:
-    spec = loaded.spec
-    sv, dl = spec.variators, _application(spec)
+@dataclass
+class _Map:
+    """The coupled ratio map over the travel (SI), its limits and coverages."""
+
+    A: ser.Variator
+    B: ser.Variator
+    g: ser.SeriesGeometry
+    x: np.ndarray
+    at: dict
+    which: str
+    resA: float
+    resB: float
+
+    @property
+    def r(self):
+        return self.at["r"]
+
+    @property
+    def ud(self):
+        return float(min(self.r[0], self.r[-1]))
+
+    @property
+    def od(self):
+        return float(max(self.r[0], self.r[-1]))
+
+    def coverage_of(self, key):
+        v = self.at[key]
+        return float(max(v[-1] / v[0], v[0] / v[-1]))
+
+
+def _coupled_map(spec) -> _Map:
+    sv = spec.variators
     A, B = _variator(sv.A), _variator(sv.B)
     g = ser.SeriesGeometry(A, B, sv.coupling)
     _, x_max, which, _ = g.x_range()
@@ -191,102 +220,105 @@ def run(loaded, needs=None) -> StageOutput:
     at = g.at(x)
     resA = float(np.max(ser.belt_residual(A.a, A.L, at["R_pA"], at["R_sA"])))
     resB = float(np.max(ser.belt_residual(B.a, B.L, at["R_pB"], at["R_sB"])))
-    r = at["r"]
-    ud, od = float(min(r[0], r[-1])), float(max(r[0], r[-1]))
-    cov = od / ud
-    covA = float(max(at["r_A"][-1] / at["r_A"][0], at["r_A"][0] / at["r_A"][-1]))
-    covB = float(max(at["r_B"][-1] / at["r_B"][0], at["r_B"][0] / at["r_B"][-1]))
-    udA, odA = geo.ratio_limits(A.a, A.L, A.R_min, A.R_max)
-    udB, odB = geo.ratio_limits(B.a, B.L, B.R_min, B.R_max)
-    req = dl.required_coverage
-    margin = spec.requirements.coverage_margin
-    checks = [
-        make_check("series.length_conserved", NAME, passed=max(resA, resB) <= 1e-9,
-                   value=max(resA, resB), limit=1e-9, unit="mm", spec_path="variators",
+    return _Map(A, B, g, x, at, which, resA, resB)
+
+
+def _map_checks(spec, m: _Map, dl) -> list:
+    sv, at = spec.variators, m.at
+    cov, covA, covB = m.od / m.ud, m.coverage_of("r_A"), m.coverage_of("r_B")
+    req, margin = dl.required_coverage, spec.requirements.coverage_margin
+    w_pA_max = spec.engine.speeds.overspeed * dl.input_ratio
+    w_pB_max = float(w_pA_max * np.max(at["r_A"]))
+    rpm = 60 / (2 * math.pi)
+    return [
+        make_check("series.length_conserved", NAME, passed=max(m.resA, m.resB) <= 1e-9,
+                   value=max(m.resA, m.resB), limit=1e-9, unit="mm", spec_path="variators",
                    message=f"both belt lengths conserved at all {GRID} solved positions "
-                           f"(A {A.L * 1e3:.1f} mm, B {B.L * 1e3:.1f} mm)"),
+                           f"(A {m.A.L * 1e3:.1f} mm, B {m.B.L * 1e3:.1f} mm)"),
         make_check("series.coverage", NAME, passed=cov >= req * (1 + margin) * (1 - 1e-12),
                    value=cov, limit=req * (1 + margin), unit="-",
                    spec_path=dl.coverage_path,
                    message=f"set coverage {cov:.2f} = A {covA:.2f} × B {covB:.2f} over the coupled "
-                           f"travel (travel ends with {which}); the {dl.kind} needs {req:.3g}"
+                           f"travel (travel ends with {m.which}); the {dl.kind} needs {req:.3g}"
                            + (f" + {margin * 100:g} %" if margin else "")),
+        make_check(
+            "series.input_speed", NAME, passed=w_pA_max <= sv.A.max_input_speed and
+            w_pB_max <= sv.B.max_input_speed, value=max(w_pA_max / sv.A.max_input_speed,
+                                                         w_pB_max / sv.B.max_input_speed),
+            limit=1.0, unit="-", spec_path="engine.speeds.overspeed",
+            message=f"at the engine's over-speed A's primary turns {w_pA_max * rpm:.0f} rpm "
+                    f"(limit {sv.A.max_input_speed * rpm:.0f}), B's primary up to "
+                    f"{w_pB_max * rpm:.0f} rpm (limit {sv.B.max_input_speed * rpm:.0f})"),
+        make_check(
+            "series.rated_power", NAME,
+            passed=dl.max_power <= min(sv.A.rated_power, sv.B.rated_power),
+            value=dl.max_power, limit=min(sv.A.rated_power, sv.B.rated_power), unit="kW",
+            spec_path=dl.power_path,
+            message=f"{'engine' if dl.kind == 'driveline' else 'load'} power within both "
+                    "variators' ratings"),
     ]
-    # speeds and ratings
-    w_e_max = spec.engine.speeds.overspeed
-    w_pA_max = w_e_max * dl.input_ratio
-    w_pB_max = float(w_pA_max * np.max(at["r_A"]))
-    checks.append(make_check(
-        "series.input_speed", NAME, passed=w_pA_max <= sv.A.max_input_speed and
-        w_pB_max <= sv.B.max_input_speed, value=max(w_pA_max / sv.A.max_input_speed,
-                                                     w_pB_max / sv.B.max_input_speed),
-        limit=1.0, unit="-", spec_path="engine.speeds.overspeed",
-        message=f"at the engine's over-speed A's primary turns {w_pA_max * 60 / (2 * math.pi):.0f} rpm "
-                f"(limit {sv.A.max_input_speed * 60 / (2 * math.pi):.0f}), B's primary up to "
-                f"{w_pB_max * 60 / (2 * math.pi):.0f} rpm (limit {sv.B.max_input_speed * 60 / (2 * math.pi):.0f})"))
-    checks.append(make_check(
-        "series.rated_power", NAME, passed=dl.max_power <= min(sv.A.rated_power, sv.B.rated_power),
-        value=dl.max_power, limit=min(sv.A.rated_power, sv.B.rated_power), unit="kW",
-        spec_path=dl.power_path,
-        message=f"{'engine' if dl.kind == 'driveline' else 'load'} power within both variators' "
-                "ratings"))
 
-    # forces per load case
-    model = make_model(spec.clamping)
-    c = spec.clamping
-    s_req = c.required_safety_factor
-    mu_A, mu_B = sv.A.traction_coefficient, sv.B.traction_coefficient
-    kA, kA_ok = _kappa_fn(model, A.a, at["r_A"], at["R_pA"], at["R_sA"], mu_A, A.beta)
-    kB, kB_ok = _kappa_fn(model, B.a, at["r_B"], at["R_pB"], at["R_sB"], mu_B, B.beta)
-    actA = actuator("primary", spec.actuation.primary, spec.actuation.oil_density)
-    actB = actuator("secondary", spec.actuation.secondary, spec.actuation.oil_density)
-    xsB = geo.axial_travel(at["R_sB"], float(np.min(at["R_sB"])), B.beta)
-    cases = []
-    for case in spec.load_cases:
-        t_e, w_e, basis = _case_torque(case, dl, spec)
-        t_pA = t_e / dl.input_ratio
-        tpA, tI, tsB = ser.torques(t_pA, at["r_A"], at["r_B"])
-        Fmin_A = cl.f_min(tpA, at["R_pA"], mu_A, A.beta)
-        Fmin_B = cl.f_min(tI, at["R_pB"], mu_B, B.beta)
-        ch = ser.clamp_chain(Fmin_A, Fmin_B, kA, kB, s_req)
-        w_pA = w_e * dl.input_ratio
-        w_sB = w_pA * r
-        spring = cl.spring_force(actB.spring_preload, actB.spring_stiffness, xsB)
-        pA = cl.pressure(ch["F_pA"], actA.piston_area, actA.centrifugal_coefficient, w_pA)
-        pB = cl.pressure(ch["F_sB"], actB.piston_area, actB.centrifugal_coefficient, w_sB, spring)
-        ok = np.asarray(kA_ok(Fmin_A / ch["F_sA"]) & kB_ok(Fmin_B / ch["F_sB"]), bool)
-        sf = ch["safety"]
-        sc = SeriesCase(case.name, basis, [ser.PULLEYS[i] for i in ch["critical"]], ok,
-                        float(t_pA), tI, tsB, float(w_e), Fmin_A, Fmin_B, ch["F_pA"], ch["F_sA"],
-                        ch["F_pB"], ch["F_sB"], ch["kappa_a"], ch["kappa_b"], *sf, pA, pB,
-                        float(np.nanmin(sf)), float(np.nanmax(np.maximum(pA, pB))))
-        cases.append(sc)
-        tag = slug(case.name)
-        i_crit = int(np.nanargmin(np.min(sf, axis=0)))
-        checks.append(make_check(
+
+def _case(spec, m: _Map, case, dl, kappas, acts) -> SeriesCase:
+    """Forces on all four pulleys, κ chain, safety factors and pressures for one load case."""
+    sv, at, r = spec.variators, m.at, m.r
+    (kA, kA_ok), (kB, kB_ok) = kappas
+    actA, actB, xsB = acts
+    t_e, w_e, basis = _case_torque(case, dl, spec)
+    t_pA = t_e / dl.input_ratio
+    tpA, tI, tsB = ser.torques(t_pA, at["r_A"], at["r_B"])
+    Fmin_A = cl.f_min(tpA, at["R_pA"], sv.A.traction_coefficient, m.A.beta)
+    Fmin_B = cl.f_min(tI, at["R_pB"], sv.B.traction_coefficient, m.B.beta)
+    ch = ser.clamp_chain(Fmin_A, Fmin_B, kA, kB, spec.clamping.required_safety_factor)
+    w_pA = w_e * dl.input_ratio
+    w_sB = w_pA * r
+    spring = cl.spring_force(actB.spring_preload, actB.spring_stiffness, xsB)
+    pA = cl.pressure(ch["F_pA"], actA.piston_area, actA.centrifugal_coefficient, w_pA)
+    pB = cl.pressure(ch["F_sB"], actB.piston_area, actB.centrifugal_coefficient, w_sB, spring)
+    ok = np.asarray(kA_ok(Fmin_A / ch["F_sA"]) & kB_ok(Fmin_B / ch["F_sB"]), bool)
+    sf = ch["safety"]
+    return SeriesCase(case.name, basis, [ser.PULLEYS[i] for i in ch["critical"]], ok,
+                      float(t_pA), tI, tsB, float(w_e), Fmin_A, Fmin_B, ch["F_pA"], ch["F_sA"],
+                      ch["F_pB"], ch["F_sB"], ch["kappa_a"], ch["kappa_b"], *sf, pA, pB,
+                      float(np.nanmin(sf)), float(np.nanmax(np.maximum(pA, pB))))
+
+
+def _case_checks(spec, sc: SeriesCase, r, model) -> list:
+    s_req = spec.clamping.required_safety_factor
+    tag = slug(sc.name)
+    sf = np.stack([sc.safety_primary_a, sc.safety_secondary_a, sc.safety_primary_b,
+                   sc.safety_secondary_b])
+    ok = sc.kappa_in_range
+    i_crit = int(np.nanargmin(np.min(sf, axis=0)))
+    return [
+        make_check(
             f"series.safety.{tag}", NAME, passed=bool(np.all(sf >= s_req * (1 - 1e-9))),
             value=sc.safety_min, limit=s_req, unit="-", spec_path="clamping.required_safety_factor",
-            message=f"{case.name}: least safety factor {sc.safety_min:.3f} on the {sc.critical[i_crit]} "
-                    f"at r = {r[i_crit]:.3f} (critical pulley: "
+            message=f"{sc.name}: least safety factor {sc.safety_min:.3f} on the "
+                    f"{sc.critical[i_crit]} at r = {r[i_crit]:.3f} (critical pulley: "
                     + ", ".join(f"{p} at {sum(1 for q in sc.critical if q == p)} pts"
-                                for p in ser.PULLEYS if p in sc.critical) + ")"))
-        checks.append(make_check(
+                                for p in ser.PULLEYS if p in sc.critical) + ")"),
+        make_check(
             f"series.pressure.{tag}", NAME, passed=sc.pressure_max <= spec.actuation.max_pressure,
             value=sc.pressure_max, limit=spec.actuation.max_pressure, unit="bar",
             spec_path="actuation.max_pressure",
-            message=f"{case.name}: highest actuated pressure {sc.pressure_max / 1e5:.1f} bar"))
-        checks.append(make_check(
+            message=f"{sc.name}: highest actuated pressure {sc.pressure_max / 1e5:.1f} bar"),
+        make_check(
             f"series.kappa_range.{tag}", NAME, passed=bool(np.all(ok)), value=int(np.sum(~ok)),
             limit=0, unit="-", severity="warning", spec_path="clamping.kappa_model",
-            message=(f"{case.name}: κ model '{model.name}' inside its range ({model.validity})"
+            message=(f"{sc.name}: κ model '{model.name}' inside its range ({model.validity})"
                      if np.all(ok) else
-                     f"{case.name}: κ model '{model.name}' used outside its range "
-                     f"({model.validity}) at {int(np.sum(~ok))} of {GRID} points")))
+                     f"{sc.name}: κ model '{model.name}' used outside its range "
+                     f"({model.validity}) at {int(np.sum(~ok))} of {GRID} points")),
+    ]
 
-    # servo pumps at the largest shift rate, for the case with the highest pressures
-    sp = spec.servo_pumps
+
+def _servo_pumps(spec, m: _Map, cases, actA, actB):
+    """Servo pumps (fig. 4.2) at the largest shift rate, for the case with the highest
+    pressures; the valve-based system compared against; the pump-pressure checks."""
+    sp, at = spec.servo_pumps, m.at
     worst = max(cases, key=lambda k: k.pressure_max)
-    tA, tB = 2 * np.tan(A.beta), 2 * np.tan(B.beta)
+    tA, tB = 2 * np.tan(m.A.beta), 2 * np.tan(m.B.beta)
     rate = sp.max_shift_rate if sp else 0.0
     xdot = rate / np.abs(at["dr"])
     v_pA = tA * np.abs(at["dR_pA"]) * xdot
@@ -301,29 +333,63 @@ def run(loaded, needs=None) -> StageOutput:
     eta_sp = sp.shift_pump.efficiency if sp else 1.0
     P_pp = p_sB * Q_pp / eta_pp
     P_sp = dp_sp * Q_sp / eta_sp
-    P_hold = float(np.max(p_sB * leak / eta_pp))
     p_line = (sp.valve_line_pressure if sp and sp.valve_line_pressure else
               float(np.max(np.maximum(p_pA, p_sB))))
     Q_valve = float(np.max(Q_sp + Q_pp))
-    P_valve = p_line * Q_valve / (sp.valve_pump_efficiency if sp else 1.0)
-    if sp:
-        for name, p, pump in (("pressure", p_sB, sp.pressure_pump), ("shift", dp_sp, sp.shift_pump)):
-            if pump.max_pressure is not None:
-                checks.append(make_check(
-                    f"series.pump_pressure.{name}", NAME, passed=float(np.max(p)) <= pump.max_pressure,
-                    value=float(np.max(p)), limit=pump.max_pressure, unit="bar",
-                    spec_path=f"servo_pumps.{name}_pump.max_pressure",
-                    message=f"{name} pump Δp up to {float(np.max(p)) / 1e5:.1f} bar ({worst.name})"))
+    out = dict(max_shift_rate=rate, axial_speed_primary_a=v_pA, axial_speed_secondary_b=v_sB,
+               shift_pump_flow=Q_sp, pressure_pump_flow=Q_pp, shift_pump_pressure=dp_sp,
+               pressure_pump_pressure=p_sB, shift_pump_power=P_sp, pressure_pump_power=P_pp,
+               servo_power_max=float(np.max(P_sp + P_pp)),
+               servo_power_hold=float(np.max(p_sB * leak / eta_pp)), valve_line_pressure=p_line,
+               valve_flow=Q_valve,
+               valve_power=p_line * Q_valve / (sp.valve_pump_efficiency if sp else 1.0))
+    checks = []
+    for name, p, pump in ((("pressure", p_sB, sp.pressure_pump), ("shift", dp_sp, sp.shift_pump))
+                          if sp else ()):
+        if pump.max_pressure is not None:
+            checks.append(make_check(
+                f"series.pump_pressure.{name}", NAME, passed=float(np.max(p)) <= pump.max_pressure,
+                value=float(np.max(p)), limit=pump.max_pressure, unit="bar",
+                spec_path=f"servo_pumps.{name}_pump.max_pressure",
+                message=f"{name} pump Δp up to {float(np.max(p)) / 1e5:.1f} bar ({worst.name})"))
+    return out, checks
 
-    # shift models
-    models, point, spread = _shift_models(spec, g, model, at, cases, s_req)
+
+def run(loaded, needs=None) -> StageOutput:
+    spec = loaded.spec
+    sv, dl = spec.variators, _application(spec)
+    m = _coupled_map(spec)
+    at = m.at
+    checks = _map_checks(spec, m, dl)
+    model = make_model(spec.clamping)
+    kappas = (_kappa_fn(model, m.A.a, at["r_A"], at["R_pA"], at["R_sA"],
+                        sv.A.traction_coefficient, m.A.beta),
+              _kappa_fn(model, m.B.a, at["r_B"], at["R_pB"], at["R_sB"],
+                        sv.B.traction_coefficient, m.B.beta))
+    actA = actuator("primary", spec.actuation.primary, spec.actuation.oil_density)
+    actB = actuator("secondary", spec.actuation.secondary, spec.actuation.oil_density)
+    xsB = geo.axial_travel(at["R_sB"], float(np.min(at["R_sB"])), m.B.beta)
+    cases = []
+    for case in spec.load_cases:
+        cases.append(_case(spec, m, case, dl, kappas, (actA, actB, xsB)))
+        checks += _case_checks(spec, cases[-1], m.r, model)
+    pumps, pump_checks = _servo_pumps(spec, m, cases, actA, actB)
+    checks += pump_checks
+    models, point, spread = _shift_models(spec, m.g, model, at, cases,
+                                          spec.clamping.required_safety_factor)
+    udA, odA = geo.ratio_limits(m.A.a, m.A.L, m.A.R_min, m.A.R_max)
+    udB, odB = geo.ratio_limits(m.B.a, m.B.L, m.B.R_min, m.B.R_max)
     res = SeriesResult(
-        sv.coupling, which, f"{model.name}: {model.source}", cases, models, point,
-        x, at["r_A"], at["r_B"], r, at["R_pA"], at["R_sA"], at["R_pB"], at["R_sB"],
-        geo.axial_travel(at["R_pA"], float(at["R_pA"][0]), A.beta), xsB,
-        A.L, B.L, ud, od, cov, covA, covB, odA / udA, odB / udB, req, rate,
-        v_pA, v_sB, Q_sp, Q_pp, dp_sp, p_sB, P_sp, P_pp, float(np.max(P_sp + P_pp)), P_hold,
-        p_line, Q_valve, P_valve, spread, resA, resB)
+        coupling=sv.coupling, travel_limit=m.which, kappa_model=f"{model.name}: {model.source}",
+        cases=cases, shift_models=models, shift_point=point, travel=m.x, ratio_a=at["r_A"],
+        ratio_b=at["r_B"], ratio=m.r, radius_primary_a=at["R_pA"], radius_secondary_a=at["R_sA"],
+        radius_primary_b=at["R_pB"], radius_secondary_b=at["R_sB"],
+        travel_primary_a=geo.axial_travel(at["R_pA"], float(at["R_pA"][0]), m.A.beta),
+        travel_secondary_b=xsB, belt_length_a=m.A.L, belt_length_b=m.B.L, ud=m.ud, od=m.od,
+        coverage=m.od / m.ud, coverage_a=m.coverage_of("r_A"), coverage_b=m.coverage_of("r_B"),
+        coverage_a_full=odA / udA, coverage_b_full=odB / udB,
+        coverage_required=dl.required_coverage, shift_model_spread=spread, residual_a=m.resA,
+        residual_b=m.resB, **pumps)
     return StageOutput(NAME, TITLE, res, checks)
 
 
