@@ -21,12 +21,13 @@ app = typer.Typer(add_completion=False, no_args_is_help=True,
                   pretty_exceptions_enable=False)
 
 
-class Format(str, Enum):
-    text = "text"
-    json = "json"
-    markdown = "markdown"
-    junit = "junit"
-    github = "github"
+def _format_enum():
+    from .report.formats import formats
+
+    return Enum("Format", {n: n for n in formats()}, type=str)
+
+
+Format = _format_enum()   # one member per module of cvtsize/report/formats/
 
 
 def _version(value: bool):
@@ -89,58 +90,17 @@ def _code(run, strict):
     return EXIT_PASS if run.passed(strict) else EXIT_FAIL
 
 
-def _render_check(outcomes, fmt: Format, strict: bool) -> None:
-    """Write the outcomes of `check` in ``fmt`` to stdout (spec errors to stderr)."""
-    if fmt is not Format.github:
+def _render_check(outcomes, fmt, strict: bool) -> None:
+    """Write the outcomes of `check` in format ``fmt`` to stdout (spec errors to stderr unless
+    the format carries them)."""
+    from .report import formats
+
+    mod = formats.get(fmt.value)
+    if mod.SPEC_ERRORS_ON_STDERR:
         for o in outcomes:
             for e in o.errors:
                 typer.echo(str(e), err=True)
-    runs = [o for o in outcomes if o.run is not None]
-    many = len(outcomes) > 1
-    if fmt is Format.junit:
-        from .report import ci
-
-        sys.stdout.write(ci.junit(outcomes, strict))
-    elif fmt is Format.github:
-        from .report import ci
-
-        sys.stdout.write(ci.github(outcomes, strict))
-    elif fmt is Format.json:
-        import json
-
-        from .report import jsonout
-
-        if not many:
-            if runs:
-                sys.stdout.write(jsonout.render(runs[0].run, strict))
-            return
-        docs = [jsonout.document(o.run, strict) if o.run is not None else
-                {"spec": {"path": o.path}, "errors": [str(e) for e in o.errors]}
-                for o in outcomes]
-        for d, o in zip(docs, outcomes):
-            d["exit_code"] = o.code
-        sys.stdout.write(json.dumps({"runs": docs, "exit_code": max(o.code for o in outcomes)},
-                                    indent=2, ensure_ascii=False, allow_nan=False) + "\n")
-    elif fmt is Format.markdown:
-        from .report import markdown
-        from .report.tables import summary_table
-
-        parts = []
-        if many:
-            parts.append("# cvtsize check\n\n" + markdown.md_table(summary_table(outcomes, strict))
-                         + "\n")
-        parts += [markdown.render(o.run, strict=strict) for o in runs]
-        sys.stdout.write("\n".join(parts))
-    else:
-        from .report import terminal
-        from .report.tables import summary_table
-
-        console = terminal.make_console()
-        for o in runs:
-            terminal.render(o.run, console=console, strict=strict)
-        if many:
-            console.rule("Summary")
-            console.print(terminal.rich_table(summary_table(outcomes, strict)))
+    mod.write(outcomes, strict, sys.stdout)
 
 
 @app.command()
@@ -157,8 +117,8 @@ def check(
     """Run the pipeline on each SPEC; exit with the worst code: 0 pass, 1 a check failed, 2 bad spec."""
 
     def go():
-        fmt = format or (Format.github if os.environ.get("GITHUB_ACTIONS") == "true"
-                         else Format.text)
+        fmt = format or (Format("github") if os.environ.get("GITHUB_ACTIONS") == "true"
+                         else Format("text"))
         outcomes = [_outcome(p, strict) for p in specs]
         _render_check(outcomes, fmt, strict)
         code = max(o.code for o in outcomes)

@@ -14,8 +14,13 @@ import math
 from dataclasses import dataclass
 from pathlib import Path
 
+from typing import TYPE_CHECKING
+
 from .errors import SpecError, SpecErrors
 from .loader import LineMap, _dotted, load_yaml
+
+if TYPE_CHECKING:
+    from .model import Spec
 
 __all__ = ["LoadedSpec", "Spec", "SpecError", "SpecErrors", "load_spec", "validate_data"]
 

@@ -100,6 +100,15 @@ class ClampingResult(StageResult):
         """The primary's or the secondary's actuator."""
         return next(a for a in self.actuators if a.side == side)
 
+    def tables(self):
+        from ..report.presenters import clamping as presenter
+
+        return presenter.tables(self)
+
+    def plots(self):
+        from ..report.presenters import clamping as presenter
+
+        return presenter.plots(self)
 
 def _arrangement(name, model, inp, F_min, F_k, s_req, floor):
     """Forces of one arrangement (SI arrays over the grid)."""

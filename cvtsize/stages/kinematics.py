@@ -58,6 +58,15 @@ class KinematicsResult(StageResult):
     engine_speed_held_min: float = quantity("rpm", "lowest engine speed with the load in tolerance")
     engine_speed_held_max: float = quantity("rpm", "highest engine speed with the load in tolerance")
 
+    def tables(self):
+        from ..report.presenters import kinematics as presenter
+
+        return presenter.tables(self)
+
+    def plots(self):
+        from ..report.presenters import kinematics as presenter
+
+        return presenter.plots(self)
 
 def variator_limits(spec):
     """(belt length [m], its source, UD [-], OD [-]) of the spec's variator."""

@@ -129,6 +129,15 @@ class SeriesResult(StageResult):
     residual_a: float = field(default=0.0, metadata=NOJSON)
     residual_b: float = field(default=0.0, metadata=NOJSON)
 
+    def tables(self):
+        from ..report.presenters import series as presenter
+
+        return presenter.tables(self)
+
+    def plots(self):
+        from ..report.presenters import series as presenter
+
+        return presenter.plots(self)
 
 def _variator(v):
     L = v.belt_length if v.belt_length is not None else float(

@@ -1,0 +1,13 @@
+"""``--format github``: GitHub Actions workflow commands (annotations on the spec lines)."""
+from __future__ import annotations
+
+NAME = "github"
+ORDER = 4
+HELP = "GitHub Actions annotations"
+SPEC_ERRORS_ON_STDERR = False   # spec errors are annotations too
+
+
+def write(outcomes, strict: bool, out) -> None:
+    from .. import ci
+
+    out.write(ci.github(outcomes, strict))

@@ -1,0 +1,1 @@
+"""One presenter module per stage result type: ``tables(result)`` and ``plots(result)``."""

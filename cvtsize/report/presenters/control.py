@@ -1,0 +1,133 @@
+"""Presenter of the control stage's result: its tables (loop design summary, valve points, operating points) and figures.
+
+Called through ``ControlResult.tables()`` / ``.plots()``; reads the result only.
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from ...units import pretty
+from ..plots import Plot
+from ..tables import Table, fmt, header, shown
+
+
+def _gain(k, unit):
+    return "–" if k is None or not np.isfinite(k) else f"{k:.4g} {pretty(unit)}"
+
+
+def tables(res) -> list[Table]:
+    deg = math.pi / 180
+    rpm = 2 * math.pi / 60
+    hz = 2 * math.pi
+    bounds = {b["name"]: b for b in res.bounds}
+    summary_rows = [
+        ["shift model", res.model, ""],
+        ["clamping strategy", res.strategy, ""],
+        ["σ_Ide", res.sigma_source, "1/(rad·N)"],
+        ["κ", res.kappa_model, "-"],
+        ["operating point", f"ω_g = {res.load_speed / rpm:.0f} rpm, τ_s = {res.torque_secondary:.1f} "
+                            f"N·m ({res.load_case})", ""],
+        ["frequency grid", res.frequency_note, ""],
+    ]
+    for name, b in bounds.items():
+        summary_rows.append([f"bound {name}", f"< {b['max_db']:g} dB below {b['below_hz']:.4g} Hz "
+                             f"({b['below_rad_s']:.4g} rad/s)", "dB"])
+    summary_rows.append(["least margins", f"gain {res.gain_margin_required:g} dB, phase "
+                         f"{res.phase_margin_required / deg:g}°", ""])
+    for d in (res.inner, res.outer):
+        name = "C_h (pressure loop)" if d.loop == "inner" else "C_v (speed loop)"
+        ti = "" if not np.isfinite(d.integral_time) else f", T_i = {d.integral_time:.4g} s"
+        verdict = ("as built" if d.mode == "check" else
+                   "recommended" if d.feasible else "best compromise (infeasible)")
+        summary_rows.append([name, f"{d.structure}: {_gain(d.gain, d.gain_unit)}{ti} ({verdict})",
+                             pretty(d.gain_unit)])
+        if d.mode == "design":
+            ivs = ", ".join(f"[{a:.4g}, {b:.4g}]" for a, b in d.intervals) or "none"
+            summary_rows.append([f"{name} feasible set", ivs, pretty(d.gain_unit)])
+            summary_rows.append([f"{name} why", d.reason + ("; " + "; ".join(d.limits) if d.limits
+                                                           else ""), ""])
+    summary = Table("Control design summary (eq. 2.19–2.38)", ["item", "value", "unit"], summary_rows,
+                    note="Gains: C_h in valve command per N of force error, C_v in N of F_σ per "
+                         "rad/s of generator-speed error (1 N/(rad/s) = 0.1047 N/rpm). The speed "
+                         "controller acts with sign(M4), so a down-shift plant (M4 < 0) gets "
+                         "negative feedback from a positive gain.")
+    vrows = [[v.name, v.source, fmt(v.sensitivity, 1), fmt(v.sensitivity_frequency / hz, 3),
+              fmt(v.margin, 1), fmt(v.gain_margin, 1),
+              "–" if not np.isfinite(v.phase_margin) else f"{v.phase_margin / deg:.0f}",
+              fmt(v.crossover / hz, 2), fmt(v.stable), fmt(v.passed)] for v in res.valves]
+    valves = Table(
+        f"Pressure loop S_h = 1/(1 + G_h C_h) per valve point (bound "
+        f"{bounds['|S_h|']['max_db']:g} dB below {bounds['|S_h|']['below_hz']:.3g} Hz)",
+        ["valve", "G_h", header("worst |S_h|", "dB"), header("at", "Hz"), header("margin", "dB"),
+         header("GM", "dB"), header("PM", "deg"), header("crossover", "Hz"), "stable", "pass"], vrows,
+        highlight=[v.passed is False for v in res.valves])
+    prow, hl = [], []
+    for p in res.points:
+        if not p.valid:
+            prow.append([p.direction, shown(p.engine_speed, "rpm", 0), shown(p.engine_acceleration, "rpm/s", 0),
+                         fmt(p.ratio, 3), f"{p.sigma:.3g}", "–", "–", "–", "–", "–", "–", "–", "–",
+                         "excluded: " + p.excluded])
+            hl.append(False)
+            continue
+        prow.append([p.direction, shown(p.engine_speed, "rpm", 0), shown(p.engine_acceleration, "rpm/s", 0),
+                     fmt(p.ratio, 3), f"{p.sigma:.3g}", shown(p.force_sigma, "kN", 2),
+                     f"{p.m1:.3g}", f"{p.m4:.3g}", fmt(p.speed_sensitivity, 1),
+                     fmt(p.disturbance_sensitivity, 1), fmt(p.gain_margin, 1),
+                     "–" if not np.isfinite(p.phase_margin) else f"{p.phase_margin / deg:.0f}",
+                     fmt(p.stable), "pass" if p.passed else "FAIL" if p.passed is False else "–"])
+        hl.append(p.passed is False)
+    points = Table(
+        f"Speed loop per operating point (S_v bound {bounds['|S_v|']['max_db']:g} dB, S_d bound "
+        f"{bounds['|S_d|']['max_db']:g} dB, below {bounds['|S_v|']['below_hz']:.3g} Hz)",
+        ["dir", header("ω_e", "rpm"), header("ω̇_e", "rpm/s"), header("r", "-"), header("σ", "1/(rad*N)"),
+         header("F_σ", "kN"), header("M1", "1/s"), header("M4", "rad/s^2/N"), header("worst |S_v|", "dB"),
+         header("worst |S_d|", "dB"), header("GM", "dB"), header("PM", "deg"), "stable", "verdict"], prow,
+        highlight=hl,
+        note="M1 > 0: the open loop is unstable there (the Nyquist count includes the pole). "
+             "GM: the least of the upper and lower gain margins within the stable gain range.")
+    return [summary, valves, points]
+
+
+def plots(res) -> list[Plot]:
+    f = res.freq / (2 * np.pi)
+    bounds = {b["name"]: b for b in res.bounds}
+
+    def sens(fig, which, name, title):
+        axes = fig.subplots(1, 2, sharey=True)
+        data = getattr(res, which)
+        b = bounds[name]
+        for ax, d in zip(axes, ("up", "down")):
+            for p, row in zip(res.points, data):
+                if p.direction != d or not p.valid or not np.all(np.isfinite(row)):
+                    continue
+                ax.semilogx(f, 20 * np.log10(row), lw=0.8, label=f"{p.engine_speed * 60 / (2 * np.pi):.0f} "
+                            f"rpm {p.engine_acceleration * 60 / (2 * np.pi):+.0f} rpm/s")
+            ax.plot([f[0], b["below_hz"]], [b["max_db"]] * 2, "r--", lw=1.5, label=f"bound {b['max_db']:g} dB")
+            ax.set_title(f"{d}-shifting")
+            ax.set_xlabel("frequency [Hz]")
+            ax.set_xlim(f[0], max(b["below_hz"] * 1e3, f[0] * 10))
+        axes[0].set_ylabel(f"{name} [dB]")
+        axes[0].set_ylim(-80, 20)
+        axes[1].legend(fontsize=5, ncol=2, loc="lower right")
+        fig.suptitle(title)
+
+    def inner(fig):
+        ax = fig.add_subplot()
+        b = bounds["|S_h|"]
+        for v, row in zip(res.valves, res.s_h):
+            if np.all(np.isfinite(row)):
+                ax.semilogx(f, 20 * np.log10(row), label=f"valve {v.name}")
+        ax.plot([f[0], b["below_hz"]], [b["max_db"]] * 2, "r--", lw=1.5, label=f"bound {b['max_db']:g} dB")
+        ax.set_xlabel("frequency [Hz]")
+        ax.set_ylabel("|S_h| [dB]")
+        ax.set_ylim(-80, 20)
+        ax.set_title("Pressure-loop sensitivity S_h (eq. 2.35)")
+        ax.legend(fontsize=8)
+
+    return [Plot("|S_h| against frequency with the bound", "control-sh", inner),
+            Plot("|S_v| against frequency for every operating point (cf. fig. 2.19/2.20)",
+                 "control-sv", lambda fig: sens(fig, "s_v", "|S_v|", "Speed-loop sensitivity S_v (eq. 2.36)")),
+            Plot("|S_d| against frequency for every operating point (cf. fig. 2.19/2.20)",
+                 "control-sd", lambda fig: sens(fig, "s_d", "|S_d|", "Disturbance sensitivity S_d = G_d S_v (eq. 2.37)"))]
