@@ -257,7 +257,7 @@ def test_schema_carries_units_ranges_and_rejects_bad_values(runner):
     messages = [e.message for e in jsonschema.Draft7Validator(schema).iter_errors(data)]
     assert any("idel" in m for m in messages) and len(messages) == 2
     # descriptions survive the draft-07 rewrite of $ref (siblings of $ref are ignored there)
-    hydraulics = schema["properties"]["hydraulics"]
+    hydraulics = schema["definitions"]["PtoSpec"]["properties"]["hydraulics"]
     assert "$ref" not in hydraulics or len(hydraulics) == 1
 
 

@@ -11,28 +11,37 @@ checked in cvtsize.spec.consistency, which knows the dotted path of each value.
 
 Models
 ------
-Spec            the whole file (layout: pto)
+Spec            the whole file: a union on ``layout`` of PtoSpec (engine → belt → variator →
+                belt → generator) and ScvtSpec (series CVT); each layout class declares its
+                sections, the shafts a pump may be driven by, and nothing of the other's
 EngineSpec      speed bands (fig. 2.8) and maximum acceleration
 LoadSpec        generator target speed, tolerance, power, efficiency
 LoadCase        a torque or power to size the variator for
 DriveSpec       initial / final belt drives (eq. 2.1), ratio or "auto"
 VariatorSpec    chain/pushbelt, β, μ, centre distance, belt length, radii
-ClampingSpec    absolute safety strategy (eq. 2.27) and κ model by name
+ClampingSpec    absolute safety strategy (eq. 2.27) and κ model by name, with a section per
+                κ model that has parameters (from the κ-model registry)
 ActuationSpec   pistons, springs, centrifugal terms (eq. 2.8–2.10, C.1)
 RequirementsSpec margins on the ratio range
 HydraulicsSpec  shift-speed demand, flows, pump, line pressure, power (section 2.3.2)
-ControlSpec     σ_Ide, operating grid, valve G_h, bounds, margins, controllers, gains (§5–§8)
+ControlSpec     σ_Ide, operating grid, valve G_h, bounds, margins, controllers, gains
+ShiftModelsSpec series CVT: every registered shift model's constants per variator
+
+The sections that depend on the model registries (ClampingSpec, ShiftModelParams,
+ShiftModelsSpec, ControlSpec, PtoSpec, ScvtSpec, Spec) are built by ``current()``, again
+whenever a model is registered; ``from cvtsize.spec.model import Spec`` gives the current.
 """
 # no `from __future__ import annotations`: pydantic would re-evaluate every Q(...) string
 
 import math
-from typing import Literal, Optional, Union
+from types import SimpleNamespace
+from typing import Annotated, ClassVar, Literal, Optional, Union
 
-from pydantic import Field
+from pydantic import Field, create_model
 
-from ..models.kappa import REGISTRY as _KAPPA
-from ..models.kappa.fit import KappaFit
-from ..models.kappa.table import KappaTable
+from ..models.kappa import REGISTRY as KAPPA_MODELS
+from ..models.shift import REGISTRY as SHIFT_MODELS
+from ..models.shift.ide import SigmaIdeSpec
 from .fields import DEG, RPM, Q, _M
 
 
@@ -103,20 +112,6 @@ class VariatorSpec(_M):
     radius_max: Q("length", "Largest running radius", gt=0)
     rated_power: Q("power", "Rated power", gt=0)
     max_input_speed: Q("angular_speed", "Largest continuous primary speed", gt=0)
-
-
-class ClampingSpec(_M):
-    """Absolute safety strategy, eq. 2.27: F_κ,d = cos β (τ_s + c_s τ_max) / (2 μ R_s)."""
-
-    c_s: Q("dimensionless", "Safety constant c_s", ge=0)
-    tau_max: Q("torque", "Torque τ_max of the absolute reserve (secondary shaft)", gt=0)
-    required_safety_factor: Q("dimensionless", "Least safety factor s_f on every pulley", gt=0)
-    kappa_model: Literal[_KAPPA.names()] = "fit"
-    kappa_fit: KappaFit = KappaFit()
-    kappa_table: Optional[KappaTable] = None
-    speed_side_floor: bool = Field(
-        False, description="Never command the speed-controlled (σ) side below "
-        "required_safety_factor · F_min; raise the other side to keep the ratio")
 
 
 class PistonGeometry(_M):
@@ -214,21 +209,6 @@ class HydraulicsSpec(_M):
     max_actuation_power: Optional[Q("power", "Limit on the actuation power", gt=0)] = None
 
 
-class SigmaIdeSpec(_M):
-    """σ_Ide(r) of the Ide shift model ṙ = ω_p σ (F_p − κ F_s) (eq. 2.14, table 2.1).
-
-    ``piecewise``: σ = c_m r + c_n on the segments split at ``breaks`` (n breaks,
-    n + 1 segments, UD … OD); ``table``: linear interpolation in (ratio, sigma).
-    """
-
-    kind: Literal["piecewise", "table"] = "piecewise"
-    breaks: list[Q("dimensionless", "Ratios r_ω where the segments meet (increasing)", gt=0)] = []
-    c_m: list[Q("shift_constant", "Slope c_m of each segment")] = []
-    c_n: list[Q("shift_constant", "Offset c_n of each segment")] = []
-    ratio: list[Q("dimensionless", "Table ratios (increasing)", gt=0)] = []
-    sigma: list[Q("shift_constant", "σ_Ide at each table ratio")] = []
-
-
 class OperatingGrid(_M):
     """Points to linearize at (eq. 2.18): engine speed × engine acceleration."""
 
@@ -303,21 +283,6 @@ class Gains(_M):
     outer_integral_time: Optional[Q("time", "T_i of C_v (PI)", gt=0)] = None
 
 
-class ControlSpec(_M):
-    """Shift dynamics and controller design (section 2.4, appendix A, equations.md §5–§8)."""
-
-    sigma_ide: SigmaIdeSpec
-    grid: OperatingGrid = OperatingGrid()
-    valve: list[ValveSpec] = Field(min_length=1)
-    bounds: Bounds = Bounds()
-    margins: Margins = Margins()
-    inner: ControllerSpec = ControllerSpec()
-    outer: ControllerSpec = ControllerSpec()
-    gains: Optional[Gains] = None
-    frequency_points: int = Field(100, ge=20, le=2000, description="Frequencies per decade "
-                                  "(log part; the bands' edges are added exactly)")
-
-
 class SeriesVariators(_M):
     """The two variators of a series CVT (chapter 4): A's secondary and B's primary share the
     intermediate shaft, their movable sheaves fixed to each other axially."""
@@ -357,52 +322,138 @@ class ServoPumps(_M):
     valve_pump_efficiency: Q("dimensionless", "Pump efficiency of that system", gt=0, le=1) = 0.9
 
 
-class ShiftModelParams(_M):
-    """Per-variator constants of the shift models (eq. 2.14, 4.14–4.20).  A constant left
-    out is identified from the Ide model at ``shift_models.calibrate_at`` (the models then
-    agree there and their spread elsewhere is their structural difference)."""
-
-    sigma_ide: Q("shift_constant", "Ide constant σ_Ide (eq. 2.14)", gt=0)
-    shafai_damping: Optional[Q("damping", "Shafai b_s: ẋ_p = (F_p − F_p*)/b_s", gt=0)] = None
-    sigma_cmm: Optional[Q("dimensionless", "CMM constant σ_CMM", gt=0)] = None
-    sigma_new: Optional[Q("shift_constant", "σ_n of eq. 4.20", gt=0)] = None
-    c_omega: Q("angular_speed", "c_ω of eq. 4.20 (the thesis's fit: 50 rad/s)", ge=0) = 50.0
-    c_p: Q("compliance_rate", "c_p of eq. 4.20 (per N of F_def; the thesis's fit: 0)", ge=0) = 0.0
-
-
 class ShiftPoint(_M):
     engine_speed: Q("angular_speed", "Engine speed", gt=0)
     ratio: Q("dimensionless", "Overall ratio r = r_A r_B", gt=0)
 
 
-class ShiftModelsSpec(_M):
-    """Shift-model comparison (section 4.3–4.4): the overall ṙ each model predicts."""
+def _clamping_spec():
+    """ClampingSpec: eq. 2.27's constants, the κ model by name and a section per model."""
+    kappa = {}
+    for cls in KAPPA_MODELS:
+        if cls.section:
+            kappa[cls.section] = ((Optional[cls.Params], None) if cls.params_required
+                                  else (cls.Params, cls.Params()))
+    return create_model(
+        "ClampingSpec", __base__=_M,
+        __doc__="Absolute safety strategy, eq. 2.27: F_κ,d = cos β (τ_s + c_s τ_max) / (2 μ R_s).",
+        c_s=(Q("dimensionless", "Safety constant c_s", ge=0), ...),
+        tau_max=(Q("torque", "Torque τ_max of the absolute reserve (secondary shaft)", gt=0), ...),
+        required_safety_factor=(Q("dimensionless", "Least safety factor s_f on every pulley",
+                                  gt=0), ...),
+        kappa_model=(Literal[KAPPA_MODELS.names()], "fit"),
+        **kappa,
+        speed_side_floor=(bool, Field(
+            False, description="Never command the speed-controlled (σ) side below "
+            "required_safety_factor · F_min; raise the other side to keep the ratio")))
 
-    A: ShiftModelParams
-    B: ShiftModelParams
-    calibrate_at: ShiftPoint
-    evaluate_at: list[ShiftPoint] = Field(min_length=1)
-    force_offset: Q("force", "Actuated primary force above its equilibrium (the shift force)")
-    load_case: Optional[str] = None
+
+def _shift_model_params():
+    """Per-variator constants of every registered shift model (series CVT)."""
+    fields = {}
+    for cls in SHIFT_MODELS:
+        fields.update(cls.scvt_fields)
+    return create_model(
+        "ShiftModelParams", __base__=_M,
+        __doc__="Per-variator constants of the shift models (eq. 2.14, 4.14–4.20).  A constant "
+                "left out is identified from the Ide model at ``shift_models.calibrate_at`` (the "
+                "models then agree there and their spread elsewhere is their structural "
+                "difference).", **fields)
 
 
-class Spec(_M):
-    """A cvtsize design spec: layout 'pto' (engine → belt → variator → belt → generator) or
-    'scvt' (engine → variator A → intermediate shaft → variator B → final drive)."""
+def _build() -> SimpleNamespace:
+    ClampingSpec = _clamping_spec()
+    ShiftModelParams = _shift_model_params()
 
-    name: str = ""
-    layout: Literal["pto", "scvt"] = "pto"
-    engine: EngineSpec
-    load: Optional[LoadSpec] = Field(None, description="pto: the driven load")
-    load_cases: list[LoadCase] = Field(min_length=1)
-    drive: DriveSpec = DriveSpec()
-    variator: Optional[VariatorSpec] = Field(None, description="pto: the variator")
-    variators: Optional[SeriesVariators] = Field(None, description="scvt: variators A and B")
-    driveline: Optional[DrivelineSpec] = Field(None, description="scvt: the application")
-    servo_pumps: Optional[ServoPumps] = Field(None, description="scvt: servo-pump actuation")
-    shift_models: Optional[ShiftModelsSpec] = Field(None, description="scvt: shift-model spread")
-    clamping: ClampingSpec
-    actuation: ActuationSpec
-    requirements: RequirementsSpec = RequirementsSpec()
-    hydraulics: Optional[HydraulicsSpec] = None
-    control: Optional[ControlSpec] = None
+    class ShiftModelsSpec(_M):
+        """Shift-model comparison (section 4.3–4.4): the overall ṙ each model predicts."""
+
+        A: ShiftModelParams
+        B: ShiftModelParams
+        calibrate_at: ShiftPoint
+        evaluate_at: list[ShiftPoint] = Field(min_length=1)
+        force_offset: Q("force", "Actuated primary force above its equilibrium (the shift force)")
+        load_case: Optional[str] = None
+
+    class ControlSpec(_M):
+        """Shift dynamics and controller design (section 2.4, appendix A)."""
+
+        sigma_ide: SigmaIdeSpec
+        grid: OperatingGrid = OperatingGrid()
+        valve: list[ValveSpec] = Field(min_length=1)
+        bounds: Bounds = Bounds()
+        margins: Margins = Margins()
+        inner: ControllerSpec = ControllerSpec()
+        outer: ControllerSpec = ControllerSpec()
+        gains: Optional[Gains] = None
+        frequency_points: int = Field(100, ge=20, le=2000, description="Frequencies per decade "
+                                      "(log part; the bands' edges are added exactly)")
+
+    class PtoSpec(_M):
+        """Layout 'pto': engine → belt drive → variator → belt drive → generator (ch. 2)."""
+
+        REQUIRED: ClassVar[tuple] = ("load", "variator")
+        SHAFTS: ClassVar[tuple] = ("engine", "primary", "secondary", "generator", "electric")
+
+        name: str = ""
+        layout: Literal["pto"] = "pto"
+        engine: EngineSpec
+        load: LoadSpec = Field(description="The driven load")
+        load_cases: list[LoadCase] = Field(min_length=1)
+        drive: DriveSpec = DriveSpec()
+        variator: VariatorSpec = Field(description="The variator")
+        clamping: ClampingSpec
+        actuation: ActuationSpec
+        requirements: RequirementsSpec = RequirementsSpec()
+        hydraulics: Optional[HydraulicsSpec] = None
+        control: Optional[ControlSpec] = None
+
+    class ScvtSpec(_M):
+        """Layout 'scvt': engine → variator A → intermediate shaft → variator B (ch. 4)."""
+
+        REQUIRED: ClassVar[tuple] = ("variators",)
+        SHAFTS: ClassVar[tuple] = ()
+
+        name: str = ""
+        layout: Literal["scvt"]
+        engine: EngineSpec
+        load: Optional[LoadSpec] = Field(None, description="A constant-speed load (or a driveline)")
+        load_cases: list[LoadCase] = Field(min_length=1)
+        drive: DriveSpec = DriveSpec()
+        variators: SeriesVariators = Field(description="Variators A and B")
+        driveline: Optional[DrivelineSpec] = Field(None, description="The application (or a load)")
+        servo_pumps: Optional[ServoPumps] = Field(None, description="Servo-pump actuation")
+        shift_models: Optional[ShiftModelsSpec] = Field(None, description="Shift-model spread")
+        clamping: ClampingSpec
+        actuation: ActuationSpec
+        requirements: RequirementsSpec = RequirementsSpec()
+
+    layouts = {"pto": PtoSpec, "scvt": ScvtSpec}
+    Spec = Annotated[Union[PtoSpec, ScvtSpec], Field(discriminator="layout")]
+    return SimpleNamespace(ClampingSpec=ClampingSpec, ShiftModelParams=ShiftModelParams,
+                           ShiftModelsSpec=ShiftModelsSpec, ControlSpec=ControlSpec,
+                           PtoSpec=PtoSpec, ScvtSpec=ScvtSpec, layouts=layouts, Spec=Spec)
+
+
+_CURRENT: tuple | None = None
+
+
+def current() -> SimpleNamespace:
+    """The spec models for the models registered now (rebuilt after a registration)."""
+    global _CURRENT
+    key = (KAPPA_MODELS.version, SHIFT_MODELS.version)
+    if _CURRENT is None or _CURRENT[0] != key:
+        _CURRENT = (key, _build())
+    return _CURRENT[1]
+
+
+def layout_of(data) -> str:
+    """The layout a spec's data asks for ('pto' when it does not say)."""
+    return data.get("layout", "pto") if isinstance(data, dict) else "pto"
+
+
+def __getattr__(name):   # Spec, PtoSpec, ClampingSpec, …: the current ones
+    ns = current()
+    if hasattr(ns, name):
+        return getattr(ns, name)
+    raise AttributeError(name)

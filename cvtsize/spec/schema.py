@@ -18,6 +18,7 @@ from __future__ import annotations
 SCHEMA_URL = "http://json-schema.org/draft-07/schema#"
 
 
+
 def _draft7(node):
     if isinstance(node, dict):
         out = {}
@@ -37,11 +38,34 @@ def _draft7(node):
 
 
 def json_schema() -> dict:
-    """The spec's JSON Schema (draft-07), with descriptions, units and ranges."""
-    from .. import __version__
-    from .model import Spec
+    """The spec's JSON Schema (draft-07), with descriptions, units and ranges.
 
-    schema = _draft7(Spec.model_json_schema(mode="validation"))
-    head = {"$schema": SCHEMA_URL,
-            "title": f"cvtsize spec (cvtsize {__version__})"}
-    return {**head, **{k: v for k, v in schema.items() if k != "title"}}
+    The layouts are a union on ``layout``; draft-07 has no discriminator, so each layout's
+    model applies through ``if``/``then`` on the value of ``layout`` (absent: 'pto'), which
+    keeps an editor's messages on the right layout's keys.
+    """
+    from pydantic import TypeAdapter
+
+    from .. import __version__
+    from .model import current
+
+    ns = current()
+    union = _draft7(TypeAdapter(ns.Spec).json_schema(mode="validation"))
+    branches = []
+    for name, cls in ns.layouts.items():
+        cond = {"properties": {"layout": {"const": name}}}
+        if cls.model_fields["layout"].is_required():
+            cond["required"] = ["layout"]
+        branches.append({"if": cond, "then": {"$ref": f"#/definitions/{cls.__name__}"}})
+    return {
+        "$schema": SCHEMA_URL,
+        "title": f"cvtsize spec (cvtsize {__version__})",
+        "description": "A cvtsize design spec; ``layout`` chooses the system (default 'pto').",
+        "type": "object",
+        "properties": {"layout": {"enum": list(ns.layouts), "default": "pto",
+                                  "description": "pto: engine → belt → variator → belt → "
+                                                 "generator; scvt: a series CVT"}},
+        "required": ["engine"],
+        "allOf": branches,
+        "definitions": union["definitions"],
+    }

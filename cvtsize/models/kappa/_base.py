@@ -59,6 +59,11 @@ class KappaModel:
         """The model with the spec's parameters (``params``: its section, or None)."""
         return cls()
 
+    @classmethod
+    def check_params(cls, params) -> list[tuple[tuple, str]]:
+        """Contradictions inside the model's section: (path below the section, message)."""
+        return []
+
     def kappa(self, inp: KappaInputs, psi_s):  # pragma: no cover - interface
         raise NotImplementedError
 

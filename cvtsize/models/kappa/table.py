@@ -43,6 +43,18 @@ class TableKappa(KappaModel):
     def from_spec(cls, t):
         return cls(tuple(t.ratio), tuple(t.psi), tuple(tuple(row) for row in t.kappa))
 
+    @classmethod
+    def check_params(cls, t):
+        out = []
+        if any(b <= a for a, b in zip(t.ratio, t.ratio[1:])):
+            out.append((("ratio",), "must be strictly increasing"))
+        if any(b <= a for a, b in zip(t.psi, t.psi[1:])):
+            out.append((("psi",), "must be strictly increasing"))
+        if len(t.kappa) != len(t.ratio) or any(len(row) != len(t.psi) for row in t.kappa):
+            out.append((("kappa",), f"must be {len(t.ratio)} rows (one per ratio) of "
+                                    f"{len(t.psi)} values (one per psi)"))
+        return out
+
     @property
     def validity(self):
         return (f"r_ω {self.ratio[0]:g} … {self.ratio[-1]:g}, Ψ_s {self.psi[0]:g} … "

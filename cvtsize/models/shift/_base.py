@@ -107,3 +107,8 @@ class ShiftModel:
     @classmethod
     def from_control(cls, params) -> "ShiftModel":  # pragma: no cover
         raise NotImplementedError(f"shift model {cls.name!r} has no single-variator form")
+
+    @classmethod
+    def check_params(cls, params) -> list[tuple[tuple, str]]:
+        """Contradictions inside the model's control section: (path below it, message)."""
+        return []

@@ -21,6 +21,10 @@ def kernel(w_p, sigma, F_p, F_s, kappa):
     return w_p * sigma * (F_p - kappa * F_s)
 
 
+def _increasing(xs) -> bool:
+    return all(b > a for a, b in zip(xs, xs[1:]))
+
+
 class SigmaIdeSpec(_M):
     """σ_Ide(r) of the Ide shift model ṙ = ω_p σ (F_p − κ F_s) (eq. 2.14, table 2.1).
 
@@ -116,6 +120,27 @@ class Ide(ShiftModel):
     @classmethod
     def from_control(cls, params: SigmaIdeSpec):
         return cls(SigmaIde.from_spec(params))
+
+    @classmethod
+    def check_params(cls, s: SigmaIdeSpec):
+        out = []
+        if s.kind == "piecewise":
+            n = len(s.breaks) + 1
+            if not s.c_m or len(s.c_m) != n or len(s.c_n) != n:
+                out.append((("c_m",), f"piecewise σ needs {n} c_m and {n} c_n values "
+                                      f"({len(s.breaks)} breaks → {n} segments)"))
+            if not _increasing(s.breaks):
+                out.append((("breaks",), "must be strictly increasing"))
+            if s.ratio or s.sigma:
+                out.append((("ratio",), "'ratio'/'sigma' are for kind 'table'"))
+            return out
+        if len(s.ratio) < 2 or len(s.ratio) != len(s.sigma):
+            out.append((("sigma",), "a σ table needs ≥ 2 ratios and one sigma per ratio"))
+        elif not _increasing(s.ratio):
+            out.append((("ratio",), "must be strictly increasing"))
+        if s.breaks or s.c_m or s.c_n:
+            out.append((("breaks",), "'breaks'/'c_m'/'c_n' are for kind 'piecewise'"))
+        return out
 
     def rate(self, s):
         return kernel(s.w_p, self.sigma.value(s.r), s.F_p, s.F_s, s.kappa)

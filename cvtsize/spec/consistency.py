@@ -1,0 +1,247 @@
+"""Values that are valid one by one but contradict each other.
+
+``consistency(spec)`` → [(path tuple, message)]: the rules of the spec's layout (``RULES``),
+each a small function of the validated spec.  A model family's own parameters are checked
+by the model (``check_params``), so a new κ or shift model brings its rules with it.
+"""
+from __future__ import annotations
+
+import math
+
+RPM = 60 / (2 * math.pi)
+
+
+def _band_order(spec):
+    """Engine bands must be ordered (fig. 2.8)."""
+    out = []
+    sp = spec.engine.speeds
+    order = [(n, getattr(sp, n)) for n in ("idle", "cruise", "nominal", "overspeed", "peak", "misuse")
+             if getattr(sp, n) is not None]
+    for (n1, v1), (n2, v2) in zip(order, order[1:]):
+        strict = n2 in ("cruise", "nominal", "overspeed")
+        if (v1 >= v2) if strict else (v1 > v2):
+            out.append((("engine", "speeds", n1),
+                        f"{n1} ({v1 * RPM:.0f} rpm) must be {'below' if strict else 'at most'} "
+                        f"{n2} ({v2 * RPM:.0f} rpm)"))
+    return out
+
+
+def _load_cases(spec):
+    out = []
+    for i, case in enumerate(spec.load_cases):
+        p = ("load_cases", i)
+        if (case.power is None) == (case.torque is None):
+            out.append((p, "give either 'power' or 'torque' (with 'shaft'), not both or neither"))
+        if case.torque is not None and case.shaft is None:
+            out.append((p + ("torque",), "a torque needs 'shaft' (engine, primary, secondary, generator)"))
+        if case.power is not None and case.shaft is not None:
+            out.append((p + ("shaft",), "'shaft' applies to a torque; a power acts at the generator"))
+    names = [c.name for c in spec.load_cases]
+    for i, n in enumerate(names):
+        if names.index(n) != i:
+            out.append((("load_cases", i, "name"), f"load case name {n!r} is used twice"))
+    return out
+
+
+def variator(v, p: tuple):
+    """Radii, centre distance and belt length of one variator (eq. 2.2, 2.3)."""
+    from ..physics import geometry
+
+    a, rmin, rmax = v.centre_distance, v.radius_min, v.radius_max
+    if rmin >= rmax:
+        return [(p + ("radius_min",),
+                 f"radius_min ({rmin * 1e3:g} mm) must be below radius_max ({rmax * 1e3:g} mm)")]
+    if rmax - rmin >= a:
+        return [(p + ("centre_distance",),
+                 f"a belt cannot wrap pulleys of {rmax * 1e3:g} and {rmin * 1e3:g} mm at "
+                 f"{a * 1e3:g} mm centre distance (needs a > r_max - r_min, eq. 2.3)")]
+    if 2 * rmax >= a:
+        return [(p + ("centre_distance",),
+                 f"sheaves of radius_max {rmax * 1e3:g} mm collide at {a * 1e3:g} mm centre "
+                 f"distance (needs a > 2 r_max = {2 * rmax * 1e3:g} mm)")]
+    if v.belt_length is not None:
+        lo = float(geometry.belt_length(a, rmin, rmin))
+        hi = float(geometry.belt_length(a, rmax, rmax))
+        if not lo < v.belt_length < hi:
+            return [(p + ("belt_length",),
+                     f"no running radii within {rmin * 1e3:g} … {rmax * 1e3:g} mm give a "
+                     f"{v.belt_length * 1e3:g} mm belt at {a * 1e3:g} mm centre distance "
+                     f"(needs {lo * 1e3:.1f} < L < {hi * 1e3:.1f} mm, eq. 2.2)")]
+    return []
+
+
+def _kappa_section(spec):
+    """The κ model named needs its section (if it has parameters without defaults)."""
+    from ..models.kappa import REGISTRY
+
+    c = spec.clamping
+    cls = REGISTRY.get(c.kappa_model)
+    if not cls.section:
+        return []
+    params = getattr(c, cls.section)
+    if params is None:
+        return [(("clamping", "kappa_model"),
+                 f"kappa_model {cls.name!r} needs a {cls.section!r}")]
+    return [(("clamping", cls.section) + sub, msg) for sub, msg in cls.check_params(params)]
+
+
+def _actuators(spec):
+    out = []
+    for side in ("primary", "secondary"):
+        pa = getattr(spec.actuation, side)
+        p = ("actuation", side)
+        g = pa.piston_geometry
+        if g is not None and g.inner_radius >= g.outer_radius:
+            out.append((p + ("piston_geometry", "inner_radius"),
+                        "inner_radius must be below outer_radius"))
+            continue
+        if pa.piston_area is None and g is None:
+            out.append((p, "give piston_area or piston_geometry"))
+        if pa.centrifugal_coefficient is None and g is None:
+            out.append((p, "give centrifugal_coefficient or piston_geometry (appendix C.1)"))
+        if pa.piston_area is not None and g is not None:
+            ag = math.pi * (g.outer_radius ** 2 - g.inner_radius ** 2)
+            if abs(ag - pa.piston_area) > 0.01 * pa.piston_area:
+                out.append((p + ("piston_area",),
+                            f"piston_area {pa.piston_area * 1e4:.1f} cm² differs from the "
+                            f"{ag * 1e4:.1f} cm² of piston_geometry by more than 1 %"))
+    return out
+
+
+# --- layout pto --------------------------------------------------------------------------
+def _pto_variator(spec):
+    return variator(spec.variator, ("variator",))
+
+
+def _pump(spec, h):
+    out = []
+    shafts = type(spec).SHAFTS
+    if h.pump.drive not in shafts:
+        out.append((("hydraulics", "pump", "drive"),
+                    f"layout {spec.layout!r} has no shaft {h.pump.drive!r} to drive the pump "
+                    f"(choose {', '.join(shafts)})"))
+    if h.pump.drive == "electric" and h.pump.speed is None:
+        out.append((("hydraulics", "pump", "speed"), "an electric pump drive needs 'speed'"))
+    if h.pump.drive != "electric" and h.pump.speed is not None:
+        out.append((("hydraulics", "pump", "speed"),
+                    "'speed' is for an electric drive; a shaft drive uses speed_ratio"))
+    lp = h.line_pressure
+    if lp.strategy == "fixed" and lp.value is None:
+        out.append((("hydraulics", "line_pressure", "value"), "a 'fixed' line pressure needs 'value'"))
+    if lp.strategy == "regulated" and lp.value is not None:
+        out.append((("hydraulics", "line_pressure", "value"),
+                    "'value' is for strategy 'fixed'; 'regulated' follows the highest need"))
+    return out
+
+
+def _hydraulics(spec):
+    h = spec.hydraulics
+    if h is None:
+        return []
+    out = _pump(spec, h)
+    t = h.acceleration
+    if t is not None:
+        n = len(t.engine_speed)
+        for key in ("acceleration", "deceleration"):
+            if len(getattr(t, key)) != n:
+                out.append((("hydraulics", "acceleration", key),
+                            f"needs {n} values, one per engine_speed"))
+        if any(b <= a for a, b in zip(t.engine_speed, t.engine_speed[1:])):
+            out.append((("hydraulics", "acceleration", "engine_speed"), "must be strictly increasing"))
+        sp = spec.engine.speeds
+        if t.engine_speed[0] > sp.idle or t.engine_speed[-1] < sp.overspeed:
+            out.append((("hydraulics", "acceleration", "engine_speed"),
+                        "must span the served band idle … overspeed"))
+    return out
+
+
+def _control_grid(spec, c):
+    names = [lc.name for lc in spec.load_cases]
+    if c.grid.load_case is not None and c.grid.load_case not in names:
+        return [(("control", "grid", "load_case"),
+                 f"no load case {c.grid.load_case!r} (have: {', '.join(names)})")]
+    if c.grid.load_case is None and not any(lc.kind == "continuous" for lc in spec.load_cases):
+        return [(("control", "grid", "load_case"), "name the load case (none is continuous)")]
+    return []
+
+
+def _control_valves(c):
+    out, seen = [], set()
+    for i, v in enumerate(c.valve):
+        vp = ("control", "valve", i)
+        if v.name in seen:
+            out.append((vp + ("name",), f"duplicate valve name {v.name!r}"))
+        seen.add(v.name)
+        given = [k for k in ("gain", "integrator_gain", "frf_file") if getattr(v, k) is not None]
+        if len(given) != 1:
+            out.append((vp, "give exactly one of gain, integrator_gain (parametric) or "
+                            f"frf_file (measured){'; got ' + ', '.join(given) if given else ''}"))
+        if v.frf_file is not None and (v.zeros or v.poles or v.resonances or v.delay):
+            out.append((vp + ("frf_file",), "measured data already contain the dynamics and "
+                                            "delay; drop zeros/poles/resonances/delay"))
+        if c.inner.structure == "PI" and v.integrator_gain is not None:
+            out.append((("control", "inner", "structure"),
+                        f"valve {v.name!r} integrates; a PI inner controller would put a "
+                        "double pole at s = 0 (not supported: use 'P')"))
+    return out
+
+
+def _control_controllers(c):
+    out = []
+    for side in ("inner", "outer"):
+        ctl = getattr(c, side)
+        if ctl.structure == "P" and ctl.integral_times:
+            out.append((("control", side, "integral_times"), "only for structure 'PI'"))
+        g = c.gains
+        if g is not None:
+            ti = getattr(g, f"{side}_integral_time")
+            if (ti is not None) != (ctl.structure == "PI"):
+                out.append((("control", "gains", f"{side}_integral_time"),
+                            f"give it exactly when control.{side}.structure is 'PI'"))
+    return out
+
+
+def _control(spec):
+    from ..models.shift import REGISTRY
+
+    c = spec.control
+    if c is None:
+        return []
+    ide = REGISTRY.get("ide")
+    shift = [(("control", ide.section) + sub, msg) for sub, msg in ide.check_params(c.sigma_ide)]
+    return shift + _control_grid(spec, c) + _control_valves(c) + _control_controllers(c)
+
+
+# --- layout scvt -------------------------------------------------------------------------
+def _scvt_application(spec):
+    out = []
+    if (spec.driveline is None) == (spec.load is None):
+        out.append((("driveline",), "layout 'scvt' needs exactly one application: a "
+                                    "'driveline' or a constant-speed 'load'"))
+    for i, case in enumerate(spec.load_cases):
+        if case.torque is not None and case.shaft != "engine":
+            out.append((("load_cases", i, "shaft"), "an SCVT load case's torque acts on the "
+                                                    "'engine' shaft"))
+    sm = spec.shift_models
+    if sm is not None and sm.load_case is not None and \
+            sm.load_case not in [c.name for c in spec.load_cases]:
+        out.append((("shift_models", "load_case"), f"no load case {sm.load_case!r}"))
+    return out
+
+
+def _scvt_variators(spec):
+    return (variator(spec.variators.A, ("variators", "A"))
+            + variator(spec.variators.B, ("variators", "B")))
+
+
+_COMMON = (_band_order, _load_cases, _kappa_section, _actuators)
+#: the rules of each layout
+RULES = {
+    "pto": _COMMON + (_pto_variator, _hydraulics, _control),
+    "scvt": _COMMON + (_scvt_application, _scvt_variators),
+}
+
+
+def consistency(spec) -> list[tuple[tuple, str]]:
+    """Every contradiction of the spec's layout rules, as (path tuple, message)."""
+    return [problem for rule in RULES[spec.layout] for problem in rule(spec)]
