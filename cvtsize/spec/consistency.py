@@ -207,8 +207,14 @@ def _control(spec):
     c = spec.control
     if c is None:
         return []
-    ide = REGISTRY.get("ide")
-    shift = [(("control", ide.section) + sub, msg) for sub, msg in ide.check_params(c.sigma_ide)]
+    model = REGISTRY.get(c.shift_model)
+    params = getattr(c, model.section)
+    if params is None:
+        shift = [(("control", "shift_model"),
+                  f"shift model {model.name!r} needs its section 'control.{model.section}'")]
+    else:
+        shift = [(("control", model.section) + sub, msg)
+                 for sub, msg in model.check_params(params)]
     return shift + _control_grid(spec, c) + _control_valves(c) + _control_controllers(c)
 
 

@@ -41,7 +41,6 @@ from pydantic import Field, create_model
 
 from ..models.kappa import REGISTRY as KAPPA_MODELS
 from ..models.shift import REGISTRY as SHIFT_MODELS
-from ..models.shift.ide import SigmaIdeSpec
 from .fields import DEG, RPM, Q, _M
 
 
@@ -361,6 +360,30 @@ def _shift_model_params():
                 "difference).", **fields)
 
 
+def _control_spec():
+    """ControlSpec: the shift model by name (those with a single-variator form) and a section
+    per such model, then the loop design's settings."""
+    models = [cls for cls in SHIFT_MODELS if cls.section]
+    sections = {cls.section: (Optional[cls.Params], Field(
+        None, description=f"Parameters of shift model {cls.name!r} ({cls.equation})"))
+        for cls in models}
+    return create_model(
+        "ControlSpec", __base__=_M,
+        __doc__="Shift dynamics and controller design (section 2.4, appendix A).",
+        shift_model=(Literal[tuple(c.name for c in models)], Field(
+            "ide", description="Shift model linearized in the speed loop (by name)")),
+        **sections,
+        grid=(OperatingGrid, OperatingGrid()),
+        valve=(list[ValveSpec], Field(min_length=1)),
+        bounds=(Bounds, Bounds()),
+        margins=(Margins, Margins()),
+        inner=(ControllerSpec, ControllerSpec()),
+        outer=(ControllerSpec, ControllerSpec()),
+        gains=(Optional[Gains], None),
+        frequency_points=(int, Field(100, ge=20, le=2000, description="Frequencies per decade "
+                                     "(log part; the bands' edges are added exactly)")))
+
+
 def _build() -> SimpleNamespace:
     ClampingSpec = _clamping_spec()
     ShiftModelParams = _shift_model_params()
@@ -375,19 +398,7 @@ def _build() -> SimpleNamespace:
         force_offset: Q("force", "Actuated primary force above its equilibrium (the shift force)")
         load_case: Optional[str] = None
 
-    class ControlSpec(_M):
-        """Shift dynamics and controller design (section 2.4, appendix A)."""
-
-        sigma_ide: SigmaIdeSpec
-        grid: OperatingGrid = OperatingGrid()
-        valve: list[ValveSpec] = Field(min_length=1)
-        bounds: Bounds = Bounds()
-        margins: Margins = Margins()
-        inner: ControllerSpec = ControllerSpec()
-        outer: ControllerSpec = ControllerSpec()
-        gains: Optional[Gains] = None
-        frequency_points: int = Field(100, ge=20, le=2000, description="Frequencies per decade "
-                                      "(log part; the bands' edges are added exactly)")
+    ControlSpec = _control_spec()
 
     class PtoSpec(_M):
         """Layout 'pto': engine → belt drive → variator → belt drive → generator (ch. 2)."""

@@ -38,7 +38,6 @@ import numpy as np
 
 from ..models.kappa import KappaInputs, make_model
 from ..models.shift import REGISTRY as SHIFT_MODELS
-from ..models.shift.ide import SigmaIde
 from ..models.speedloop import SpeedLoop
 from ..physics import control as ctl
 from ..results import NOJSON, StageOutput, StageResult, make_check, quantity
@@ -195,7 +194,7 @@ def speed_loop(spec, kin, geo: Solved) -> tuple[SpeedLoop, Solved, object]:
     def kappa_p(r, psi_p):
         return model.kappa_primary_clamped(solved(r)[1], psi_p)
 
-    shift = SHIFT_MODELS.get("ide")
+    shift = SHIFT_MODELS.get(spec.control.shift_model)
     loop = SpeedLoop(kin.initial_belt_ratio, kin.final_belt_ratio, v.half_sheave_angle, mu,
                      c.c_s, c.tau_max, shift.from_control(getattr(spec.control, shift.section)),
                      lambda r: solved(r)[0], kappa, kappa_p)
@@ -232,12 +231,12 @@ def _grid(spec, kin, loop) -> _Grid:
 
 
 # --- 2. steady state and linearization ---------------------------------------------------
-def _exclusion(grid, i, sig, F, F_min, M, rpm) -> str:
+def _exclusion(grid, i, model, bad, F, F_min, M, rpm) -> str:
     """Why point i is left out of the design ("" if it is designed on)."""
     if not grid.in_ratio[i]:
         return "ratio outside UD … OD"
-    if sig[i] <= 0:
-        return f"σ_Ide = {sig[i]:.3g} 1/(rad·N) ≤ 0"
+    if bad[i]:
+        return model.not_physical_reason(grid.r[i])
     if not np.isfinite(F[i]):
         return "no positive F_σ holds the point"
     if F_min[i] >= F[i]:
@@ -253,7 +252,7 @@ def _points(spec, loop, geo, kmodel, grid) -> tuple[list, list[int]]:
     out of the design; with the indices of the points designed on."""
     rpm = 2 * math.pi / 60
     v = spec.variator
-    sig = loop.model.sigma.value(grid.r)
+    sig, bad = loop.model.shift_constant(grid.r), loop.model.not_physical(grid.r)
     at_r = geo.at(grid.r)
     inp = KappaInputs(grid.r, at_r["wrap_primary"], at_r["wrap_secondary"],
                       v.traction_coefficient, v.half_sheave_angle)
@@ -267,7 +266,7 @@ def _points(spec, loop, geo, kmodel, grid) -> tuple[list, list[int]]:
             st = loop.state(grid.w_g, grid.we, Fs, grid.tau_s, d)
         k_ok = np.asarray(kmodel.in_range(inp, st.psi), bool)
         for i in range(len(grid.we)):
-            why = _exclusion(grid, i, sig, F, st.F_min, M, rpm)
+            why = _exclusion(grid, i, loop.model, bad, F, st.F_min, M, rpm)
             m = [float(x[i]) if not why else NAN for x in M]
             pts.append(OperatingPoint(
                 d, not why, why, bool(k_ok[i]), bool(not why and M[0][i] > 0),
@@ -286,10 +285,11 @@ def _sigma_check(loop, kin, grid, pts, rpm):
     r, in_ratio = grid.r, grid.in_ratio
     r_lo, r_hi = float(np.min(r[in_ratio])) if in_ratio.any() else kin.ud, \
         float(np.max(r[in_ratio])) if in_ratio.any() else kin.od
-    zeros = loop.model.sigma.zero_crossings(min(r_lo, kin.ud), max(r_hi, kin.od))
-    bad_sigma = [p for p in pts[:n_pts] if p.sigma <= 0 and in_ratio[pts.index(p)]]
+    zeros = loop.model.sign_changes(min(r_lo, kin.ud), max(r_hi, kin.od))
+    bad = loop.model.not_physical(r[:n_pts])
+    bad_sigma = [p for k, p in enumerate(pts[:n_pts]) if bad[k] and in_ratio[k]]
     rng = np.linspace(kin.ud, kin.od, 2001)
-    neg = rng[loop.model.sigma.value(rng) <= 0]
+    neg = rng[loop.model.not_physical(rng)]
     msg = ("σ_Ide > 0 over UD … OD" if not len(neg) else
            f"σ_Ide ≤ 0 for r_ω {neg.min():.3g} … {neg.max():.3g} inside the variator's range "
            f"{kin.ud:.3g} … {kin.od:.3g} (sign change at r ≈ "
@@ -601,18 +601,19 @@ def run(loaded, needs: Needs) -> StageOutput:
         Sv_all, Sd_all = _outer_evaluation(c, om, w, outer, L0v, stable_v, pts, vi)
 
     checks += _checks(c, inner, outer, valves, pts, rpm)
-    return StageOutput(NAME, TITLE, _result(c, grid, kmodel, zeros, w, valves, pts, inner, outer,
-                                            Sh, Sv_all, Sd_all), checks)
+    return StageOutput(NAME, TITLE, _result(c, grid, loop, kmodel, zeros, w, valves, pts, inner,
+                                            outer, Sh, Sv_all, Sd_all), checks)
 
 
-def _result(c, grid, kmodel, zeros, w, valves, pts, inner, outer, Sh, Sv_all, Sd_all):
-    b = c.bounds
+def _result(c, grid, loop, kmodel, zeros, w, valves, pts, inner, outer, Sh, Sv_all, Sd_all):
+    b, m = c.bounds, loop.model
     bands = [("|S_h|", b.inner_sensitivity), ("|S_v|", b.speed_sensitivity),
              ("|S_d|", b.disturbance_sensitivity)]
     return ControlResult(
-        model="Ide (eq. 2.14) in the generator-speed loop (eq. 2.17), linearized (eq. 2.19)",
+        model=f"{m.label} ({m.equation}) in the generator-speed loop (eq. 2.17), linearized "
+              "(eq. 2.19)",
         strategy="appendix A.1: up-shift F_s = F_κ, F_p = F_σ; down-shift F_p = F_κ, F_s = F_σ",
-        sigma_source=SigmaIde.from_spec(c.sigma_ide).description,
+        sigma_source=m.description,
         sigma_zero_ratios=[float(z) for z in zeros],
         kappa_model=f"{kmodel.name}: {kmodel.source}", load_case=grid.case.name,
         bounds=[{"name": n, "max_db": x.max, "below_hz": x.below / (2 * math.pi),

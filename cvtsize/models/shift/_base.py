@@ -112,3 +112,23 @@ class ShiftModel:
     def check_params(cls, params) -> list[tuple[tuple, str]]:
         """Contradictions inside the model's control section: (path below it, message)."""
         return []
+
+    @property
+    def description(self) -> str:
+        """How the model's constants are given (for the report)."""
+        return f"{self.label} ({self.equation})"
+
+    def shift_constant(self, r):
+        """The model's shift constant at ratios r, for the report (NaN if it has none)."""
+        return np.full(np.shape(r), np.nan)
+
+    def not_physical(self, r):
+        """Where the model makes no physical sense (e.g. a non-positive σ): a bool mask."""
+        return np.zeros(np.shape(r), bool)
+
+    def not_physical_reason(self, r) -> str:
+        return f"{self.label} is not physical at r = {float(r):.3g}"
+
+    def sign_changes(self, lo: float, hi: float) -> list[float]:
+        """Ratios in [lo, hi] where the model's constant changes sign (none by default)."""
+        return []

@@ -142,6 +142,22 @@ class Ide(ShiftModel):
             out.append((("breaks",), "'breaks'/'c_m'/'c_n' are for kind 'piecewise'"))
         return out
 
+    @property
+    def description(self):
+        return self.sigma.description
+
+    def shift_constant(self, r):
+        return self.sigma.value(r)
+
+    def not_physical(self, r):
+        return self.sigma.value(r) <= 0
+
+    def not_physical_reason(self, r):
+        return f"σ_Ide = {float(self.sigma.value(r)):.3g} 1/(rad·N) ≤ 0"
+
+    def sign_changes(self, lo, hi):
+        return self.sigma.zero_crossings(lo, hi)
+
     def rate(self, s):
         return kernel(s.w_p, self.sigma.value(s.r), s.F_p, s.F_s, s.kappa)
 
