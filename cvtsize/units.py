@@ -7,7 +7,6 @@ Functions
 ---------
 parse_quantity(value, kind)   spec value (bare number or "3000 rpm") → SI float
 to_unit(x, unit)              SI value(s) → value(s) in a display unit
-from_unit(x, unit)            value(s) in a display unit → SI
 json_suffix(unit)             JSON key suffix of a display unit ("" for plain SI)
 
 Reading rules
@@ -245,11 +244,6 @@ def to_unit(x, unit: str):
     if isinstance(x, np.ndarray):
         return x / f
     return None if x is None else x / f
-
-
-def from_unit(x, unit: str):
-    """Value(s) in ``unit`` → SI."""
-    return x * si_factor(unit)
 
 
 def json_suffix(unit: str) -> str:

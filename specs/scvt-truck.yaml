@@ -17,7 +17,6 @@ driveline:                     # section 4.2
   max_torque: 700 N*m
   max_power: 136 kW
   input_ratio: 1.0             # ASSUMPTION: engine drives A's primary directly
-  final_drive: 4.1             # ASSUMPTION
   required_coverage: 11.6
 
 load_cases:

@@ -4,7 +4,6 @@ Speeds [rad/s], ratios [-] (output/input: UD is the smallest ratio).
 
 Functions
 ---------
-primary_speed(w_e, r_bi)                 ω_p = r_bi ω_e                        eq. 2.1
 ratio_needed(w_g, w_e, r_bi, r_bf)       r_ω = ω_g / (r_bi r_bf ω_e)           eq. 2.1
 required_coverage(w_e_min, w_e_max)      c_req = ω_e,max / ω_e,min
 auto_initial_ratio(w_p_max, w_e_max, step)
@@ -28,11 +27,6 @@ AUTO_RULE = (
     "over-speed still needs at least UD·(1 + ratio margin), so the served band starts at the "
     "variator's UD end and the rest of the coverage is left at OD."
 )
-
-
-def primary_speed(w_e, r_bi):
-    """ω_p = r_bi · ω_e [rad/s] (eq. 2.1)."""
-    return r_bi * np.asarray(w_e)
 
 
 def ratio_needed(w_g, w_e, r_bi, r_bf):

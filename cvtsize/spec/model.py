@@ -299,7 +299,6 @@ class DrivelineSpec(_M):
     max_torque: Q("torque", "Engine maximum torque", gt=0)
     max_power: Q("power", "Engine maximum power", gt=0)
     input_ratio: Q("dimensionless", "Speed ratio engine → A's primary", gt=0) = 1.0
-    final_drive: Q("dimensionless", "Final-drive reduction after B's secondary", gt=0) = 1.0
     required_coverage: Q("dimensionless", "Ratio coverage the driveline needs", gt=1)
 
 
@@ -430,7 +429,6 @@ def _build() -> SimpleNamespace:
         engine: EngineSpec
         load: Optional[LoadSpec] = Field(None, description="A constant-speed load (or a driveline)")
         load_cases: list[LoadCase] = Field(min_length=1)
-        drive: DriveSpec = DriveSpec()
         variators: SeriesVariators = Field(description="Variators A and B")
         driveline: Optional[DrivelineSpec] = Field(None, description="The application (or a load)")
         servo_pumps: Optional[ServoPumps] = Field(None, description="Servo-pump actuation")
