@@ -8,6 +8,8 @@ Functions
 parse_quantity(value, kind)   spec value (bare number or "3000 rpm") → SI float
 to_unit(x, unit)              SI value(s) → value(s) in a display unit
 json_suffix(unit)             JSON key suffix of a display unit ("" for plain SI)
+fmt(x, unit, spec)            an SI value as text in a display unit, with the unit ("550 rpm")
+num(x, unit, spec)            the same number without the unit
 
 Reading rules
 -------------
@@ -244,6 +246,18 @@ def to_unit(x, unit: str):
     if isinstance(x, np.ndarray):
         return x / f
     return None if x is None else x / f
+
+
+def num(x, unit: str, spec: str = "g") -> str:
+    """SI value ``x`` as a number in display ``unit`` (format ``spec``), without the unit."""
+    return format(float(to_unit(x, unit)), spec)
+
+
+def fmt(x, unit: str, spec: str = "g") -> str:
+    """SI value ``x`` as text in display ``unit`` with the unit: fmt(57.6, "rpm", ".0f") →
+    '550 rpm'.  Messages and tables convert through here, never by hand."""
+    shown = "" if unit == "-" else f" {pretty(unit)}"
+    return num(x, unit, spec) + shown
 
 
 def json_suffix(unit: str) -> str:

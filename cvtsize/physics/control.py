@@ -49,6 +49,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..units import fmt
+
 INF = np.inf
 
 
@@ -519,7 +521,7 @@ def _infeasible(results, bounds, w, labels, ti_of):
         for m in np.argsort(margin)[:3]:
             if margin[m] < 0:
                 limits.append(f"{b.name} at {labels[m]}: short by {-margin[m]:.1f} dB at "
-                              f"{w[b.band][idx[m]] / (2 * math.pi):.3g} Hz")
+                              f"{fmt(w[b.band][idx[m]], 'Hz', '.3g')}")
     reason = (f"no gain meets every bound at every point with the margins; the best gain "
               f"{basis} leaves the worst bound {short:.1f} dB short")
     return GainDesign(False, reason, limits, [], Kb, ti_of(ti), short, L0, stable)

@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import math
 
-RPM = 60 / (2 * math.pi)
+from ..units import fmt, num
 
 
 def _band_order(spec):
@@ -21,8 +21,8 @@ def _band_order(spec):
         strict = n2 in ("cruise", "nominal", "overspeed")
         if (v1 >= v2) if strict else (v1 > v2):
             out.append((("engine", "speeds", n1),
-                        f"{n1} ({v1 * RPM:.0f} rpm) must be {'below' if strict else 'at most'} "
-                        f"{n2} ({v2 * RPM:.0f} rpm)"))
+                        f"{n1} ({fmt(v1, 'rpm', '.0f')}) must be "
+                        f"{'below' if strict else 'at most'} {n2} ({fmt(v2, 'rpm', '.0f')})"))
     return out
 
 
@@ -50,23 +50,23 @@ def variator(v, p: tuple):
     a, rmin, rmax = v.centre_distance, v.radius_min, v.radius_max
     if rmin >= rmax:
         return [(p + ("radius_min",),
-                 f"radius_min ({rmin * 1e3:g} mm) must be below radius_max ({rmax * 1e3:g} mm)")]
+                 f"radius_min ({fmt(rmin, 'mm')}) must be below radius_max ({fmt(rmax, 'mm')})")]
     if rmax - rmin >= a:
         return [(p + ("centre_distance",),
-                 f"a belt cannot wrap pulleys of {rmax * 1e3:g} and {rmin * 1e3:g} mm at "
-                 f"{a * 1e3:g} mm centre distance (needs a > r_max - r_min, eq. 2.3)")]
+                 f"a belt cannot wrap pulleys of {num(rmax, 'mm')} and {fmt(rmin, 'mm')} at "
+                 f"{fmt(a, 'mm')} centre distance (needs a > r_max - r_min, eq. 2.3)")]
     if 2 * rmax >= a:
         return [(p + ("centre_distance",),
-                 f"sheaves of radius_max {rmax * 1e3:g} mm collide at {a * 1e3:g} mm centre "
-                 f"distance (needs a > 2 r_max = {2 * rmax * 1e3:g} mm)")]
+                 f"sheaves of radius_max {fmt(rmax, 'mm')} collide at {fmt(a, 'mm')} centre "
+                 f"distance (needs a > 2 r_max = {fmt(2 * rmax, 'mm')})")]
     if v.belt_length is not None:
         lo = float(geometry.belt_length(a, rmin, rmin))
         hi = float(geometry.belt_length(a, rmax, rmax))
         if not lo < v.belt_length < hi:
             return [(p + ("belt_length",),
-                     f"no running radii within {rmin * 1e3:g} … {rmax * 1e3:g} mm give a "
-                     f"{v.belt_length * 1e3:g} mm belt at {a * 1e3:g} mm centre distance "
-                     f"(needs {lo * 1e3:.1f} < L < {hi * 1e3:.1f} mm, eq. 2.2)")]
+                     f"no running radii within {num(rmin, 'mm')} … {fmt(rmax, 'mm')} give a "
+                     f"{fmt(v.belt_length, 'mm')} belt at {fmt(a, 'mm')} centre distance "
+                     f"(needs {num(lo, 'mm', '.1f')} < L < {fmt(hi, 'mm', '.1f')}, eq. 2.2)")]
     return []
 
 
@@ -103,8 +103,8 @@ def _actuators(spec):
             ag = math.pi * (g.outer_radius ** 2 - g.inner_radius ** 2)
             if abs(ag - pa.piston_area) > 0.01 * pa.piston_area:
                 out.append((p + ("piston_area",),
-                            f"piston_area {pa.piston_area * 1e4:.1f} cm² differs from the "
-                            f"{ag * 1e4:.1f} cm² of piston_geometry by more than 1 %"))
+                            f"piston_area {fmt(pa.piston_area, 'cm^2', '.1f')} differs from "
+                            f"the {fmt(ag, 'cm^2', '.1f')} of piston_geometry by more than 1 %"))
     return out
 
 

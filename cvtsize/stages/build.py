@@ -16,6 +16,7 @@ import numpy as np
 
 from ..physics import clamping as cl
 from ..results import quantity
+from ..units import fmt
 
 
 @dataclass
@@ -57,17 +58,17 @@ def pto_secondary_torque(case, spec, kin, r):
     if case.power is not None:
         if case.power == "rated":
             p = load.power / (load.efficiency if load.power_basis == "electrical" else 1.0)
-            basis = f"rated {load.power / 1e3:g} kW ({load.power_basis})"
+            basis = f"rated {fmt(load.power, 'kW')} ({load.power_basis})"
         else:
-            p, basis = case.power, f"{case.power / 1e3:g} kW"
+            p, basis = case.power, fmt(case.power, "kW")
         return ones * p / (eta_bf * w_s), basis + " at the generator shaft ÷ final-belt efficiency"
     t = case.torque
     if case.shaft == "secondary":
-        return ones * t, f"{t:g} N·m on the secondary shaft"
+        return ones * t, f"{fmt(t, 'N*m')} on the secondary shaft"
     if case.shaft == "generator":
-        return ones * t * kin.final_belt_ratio / eta_bf, f"{t:g} N·m on the generator shaft"
+        return ones * t * kin.final_belt_ratio / eta_bf, f"{fmt(t, 'N*m')} on the generator shaft"
     tau_p = t if case.shaft == "primary" else t * eta_bi / kin.initial_belt_ratio
-    return tau_p / r, f"{t:g} N·m on the {case.shaft} shaft (lossless variator)"
+    return tau_p / r, f"{fmt(t, 'N*m')} on the {case.shaft} shaft (lossless variator)"
 
 
 class Valve:
@@ -85,7 +86,7 @@ class Valve:
             parts += [f"{len(valve.poles)} pole(s)"] * bool(valve.poles)
             parts += [f"{len(valve.zeros)} zero(s)"] * bool(valve.zeros)
             parts += [f"{len(valve.resonances)} resonance(s)"] * bool(valve.resonances)
-            self.source = f"parametric ({', '.join(parts)}, delay {valve.delay * 1e3:g} ms)"
+            self.source = f"parametric ({', '.join(parts)}, delay {fmt(valve.delay, 'ms')})"
             return
         from ..spec.frf import read_frf
 

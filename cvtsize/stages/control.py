@@ -40,6 +40,7 @@ from ..models.kappa import KappaInputs, make_model
 from ..models.shift import REGISTRY as SHIFT_MODELS
 from ..models.speedloop import SpeedLoop
 from ..physics import control as ctl
+from ..units import fmt, num, to_unit
 from ..results import NOJSON, StageOutput, StageResult, make_check, quantity
 from .build import Valve, pto_secondary_torque
 from .geometry import GeometryResult, Solved
@@ -231,7 +232,7 @@ def _grid(spec, kin, loop) -> _Grid:
 
 
 # --- 2. steady state and linearization ---------------------------------------------------
-def _exclusion(grid, i, model, bad, F, F_min, M, rpm) -> str:
+def _exclusion(grid, i, model, bad, F, F_min, M) -> str:
     """Why point i is left out of the design ("" if it is designed on)."""
     if not grid.in_ratio[i]:
         return "ratio outside UD … OD"
@@ -240,7 +241,7 @@ def _exclusion(grid, i, model, bad, F, F_min, M, rpm) -> str:
     if not np.isfinite(F[i]):
         return "no positive F_σ holds the point"
     if F_min[i] >= F[i]:
-        return (f"F_σ = {F[i] / 1e3:.2f} kN is below F_min = {F_min[i] / 1e3:.2f} kN: "
+        return (f"F_σ = {fmt(F[i], 'kN', '.2f')} is below F_min = {fmt(F_min[i], 'kN', '.2f')}: "
                 "the σ side would slip (Ψ ≥ 1)")
     if not all(np.isfinite(m[i]) for m in M):
         return "κ or its derivatives undefined here (no κ equilibrium)"
@@ -250,7 +251,6 @@ def _exclusion(grid, i, model, bad, F, F_min, M, rpm) -> str:
 def _points(spec, loop, geo, kmodel, grid) -> tuple[list, list[int]]:
     """Every grid point in both directions: steady F_σ, M1 … M5, and why a point is left
     out of the design; with the indices of the points designed on."""
-    rpm = 2 * math.pi / 60
     v = spec.variator
     sig, bad = loop.model.shift_constant(grid.r), loop.model.not_physical(grid.r)
     at_r = geo.at(grid.r)
@@ -266,7 +266,7 @@ def _points(spec, loop, geo, kmodel, grid) -> tuple[list, list[int]]:
             st = loop.state(grid.w_g, grid.we, Fs, grid.tau_s, d)
         k_ok = np.asarray(kmodel.in_range(inp, st.psi), bool)
         for i in range(len(grid.we)):
-            why = _exclusion(grid, i, loop.model, bad, F, st.F_min, M, rpm)
+            why = _exclusion(grid, i, loop.model, bad, F, st.F_min, M)
             m = [float(x[i]) if not why else NAN for x in M]
             pts.append(OperatingPoint(
                 d, not why, why, bool(k_ok[i]), bool(not why and M[0][i] > 0),
@@ -280,7 +280,7 @@ def _points(spec, loop, geo, kmodel, grid) -> tuple[list, list[int]]:
 
 
 # --- 3. validity checks ------------------------------------------------------------------
-def _sigma_check(loop, kin, grid, pts, rpm):
+def _sigma_check(loop, kin, grid, pts):
     n_pts = len(grid.we)
     r, in_ratio = grid.r, grid.in_ratio
     r_lo, r_hi = float(np.min(r[in_ratio])) if in_ratio.any() else kin.ud, \
@@ -295,14 +295,15 @@ def _sigma_check(loop, kin, grid, pts, rpm):
            f"{kin.ud:.3g} … {kin.od:.3g} (sign change at r ≈ "
            f"{', '.join(f'{z:.3f}' for z in zeros)}): the Ide model is not physical there; "
            + (f"{len(bad_sigma)} engine speed(s) × accelerations left out of the design: "
-              + ", ".join(sorted({f'{p.engine_speed / rpm:.0f} rpm (r = {p.ratio:.3f})' for p in bad_sigma}))
+              + ", ".join(sorted({f"{fmt(p.engine_speed, 'rpm', '.0f')} (r = {p.ratio:.3f})"
+                                  for p in bad_sigma}))
               if bad_sigma else "no grid point falls there"))
     return zeros, make_check("control.sigma_valid", NAME, passed=not len(neg),
                              value=float(neg.max()) if len(neg) else None, limit=None, unit="-",
                              message=msg, severity="warning", spec_path="control.sigma_ide")
 
 
-def _model_checks(kmodel, pts, n_valid, rpm):
+def _model_checks(kmodel, pts, n_valid):
     """κ range, slip and open-loop stability over the grid (warnings)."""
     krange = [p for p in pts if p.valid and not p.kappa_in_range]
     slipping = [p for p in pts if "slip" in p.excluded]
@@ -323,14 +324,13 @@ def _model_checks(kmodel, pts, n_valid, rpm):
             message=("no operating point needs the σ side below F_min" if not slipping else
                      f"{len(slipping)} point(s) would need F_σ < F_min (the σ side slips; the Ide "
                      "model assumes no gross slip) and are left out of the design: "
-                     + _pts(slipping, rpm))),
+                     + _pts(slipping))),
         make_check(
             "control.open_loop", NAME, passed=not unstable_ol, value=len(unstable_ol), limit=0,
             unit="-", severity="warning", spec_path="control.grid",
             message=("every design point's open loop is stable (M1 < 0)" if not unstable_ol else
                      f"open loop unstable (M1 > 0) at {len(unstable_ol)} point(s): "
-                     + ", ".join(f"{p.direction} {p.engine_speed / rpm:.0f} rpm "
-                                 f"{p.engine_acceleration / rpm:+.0f} rpm/s"
+                     + ", ".join(_point_label(p)
                                  for p in unstable_ol[:6])
                      + (" …" if len(unstable_ol) > 6 else "")
                      + "; the Nyquist count includes these poles")),
@@ -496,15 +496,14 @@ class _OuterModels:
         return self.Gv * self.Th * ctl.controller(w, ti)[None, :]
 
 
-def _outer_models(c, pts, vi, w, Th, rpm) -> _OuterModels:
+def _outer_models(c, pts, vi, w, Th) -> _OuterModels:
     M1, M2, M3, M4 = (np.array([getattr(pts[i], m) for i in vi]) for m in ("m1", "m2", "m3", "m4"))
     s = 1j * w[None, :]
     Gv = (np.abs(M4)[:, None]) / (s - M1[:, None])      # sign(M4) G_v
     Gd = (M3[:, None] * s + M2[:, None]) / (s - M1[:, None])
     nv = len(c.valve)
-    labels = [f"{pts[i].direction} {pts[i].engine_speed / rpm:.0f} rpm "
-              f"{pts[i].engine_acceleration / rpm:+.0f} rpm/s"
-              + (f" (valve '{v.name}')" if nv > 1 else "") for i in vi for v in c.valve]
+    labels = [_point_label(pts[i]) + (f" (valve '{v.name}')" if nv > 1 else "")
+              for i in vi for v in c.valve]
     return _OuterModels(M1, M2, M3, M4, np.repeat(Gv, nv, axis=0), np.repeat(Gd, nv, axis=0),
                         np.tile(Th, (len(vi), 1)), np.repeat((M1 > 0).astype(int), nv), nv, labels)
 
@@ -579,12 +578,11 @@ def run(loaded, needs: Needs) -> StageOutput:
     spec = loaded.spec
     c = spec.control
     kin = needs.kinematics
-    rpm = 2 * math.pi / 60
     loop, geo, kmodel = speed_loop(spec, kin, needs.geometry.solved)
     grid = _grid(spec, kin, loop)
     pts, vi = _points(spec, loop, geo, kmodel, grid)
-    zeros, sigma_check = _sigma_check(loop, kin, grid, pts, rpm)
-    checks = [sigma_check] + _model_checks(kmodel, pts, len(vi), rpm)
+    zeros, sigma_check = _sigma_check(loop, kin, grid, pts)
+    checks = [sigma_check] + _model_checks(kmodel, pts, len(vi))
 
     fq = _frequencies(c, Path(loaded.path).parent)
     inner = _inner_design(c, fq)
@@ -596,11 +594,11 @@ def run(loaded, needs: Needs) -> StageOutput:
                        [], [], NAN)
     Sv_all = Sd_all = np.full((len(pts), len(w)), np.nan)
     if Th is not None and len(vi):
-        om = _outer_models(c, pts, vi, w, Th, rpm)
+        om = _outer_models(c, pts, vi, w, Th)
         outer, L0v, stable_v = _outer_design(c, om, w, outer_cap)
         Sv_all, Sd_all = _outer_evaluation(c, om, w, outer, L0v, stable_v, pts, vi)
 
-    checks += _checks(c, inner, outer, valves, pts, rpm)
+    checks += _checks(c, inner, outer, valves, pts)
     return StageOutput(NAME, TITLE, _result(c, grid, loop, kmodel, zeros, w, valves, pts, inner,
                                             outer, Sh, Sv_all, Sd_all), checks)
 
@@ -616,11 +614,11 @@ def _result(c, grid, loop, kmodel, zeros, w, valves, pts, inner, outer, Sh, Sv_a
         sigma_source=m.description,
         sigma_zero_ratios=[float(z) for z in zeros],
         kappa_model=f"{kmodel.name}: {kmodel.source}", load_case=grid.case.name,
-        bounds=[{"name": n, "max_db": x.max, "below_hz": x.below / (2 * math.pi),
+        bounds=[{"name": n, "max_db": x.max, "below_hz": to_unit(x.below, "Hz"),
                  "below_rad_s": x.below} for n, x in bands],
         frequency_count=len(w),
-        frequency_note=(f"{len(w)} frequencies, {w[0] / (2 * math.pi):.3g} … "
-                        f"{w[-1] / (2 * math.pi):.4g} Hz: every band and past the last crossover "
+        frequency_note=(f"{len(w)} frequencies, {num(w[0], 'Hz', '.3g')} … "
+                        f"{fmt(w[-1], 'Hz', '.4g')}: every band and past the last crossover "
                         f"of every gain searched (up to {ctl.GAIN_HEADROOM:g}× the bounds' need); "
                         f"refined so the delay turns < 0.25 rad per step"),
         valves=valves, points=pts, inner=inner, outer=outer, load_speed=grid.w_g,
@@ -633,10 +631,10 @@ def _fmt_gain(k, unit):
     return "–" if not np.isfinite(k) else f"{k:.4g} {unit}"
 
 
-def _checks(c, inner, outer, valves, pts, rpm):
+def _checks(c, inner, outer, valves, pts):
     design = [p for p in pts if p.valid and p.passed is not None]
     return (_design_checks(inner, outer) + _inner_checks(c, inner, valves)
-            + _outer_checks(c, outer, design, rpm))
+            + _outer_checks(c, outer, design))
 
 
 def _design_checks(*loops):
@@ -684,9 +682,9 @@ def _inner_checks(c, inner, valves):
                    passed=bool(np.isfinite(worst.margin) and worst.margin >= 0),
                    value=worst.sensitivity, limit=bound.max, unit="dB",
                    spec_path="control.bounds.inner_sensitivity",
-                   message=f"worst |S_h| below {bound.below / (2 * math.pi):.3g} Hz: "
+                   message=f"worst |S_h| below {fmt(bound.below, 'Hz', '.3g')}: "
                            f"{worst.sensitivity:.1f} dB at "
-                           f"{worst.sensitivity_frequency / (2 * math.pi):.3g} Hz "
+                           f"{fmt(worst.sensitivity_frequency, 'Hz', '.3g')} "
                            f"(valve '{worst.name}'; bound {bound.max:g} dB)"),
         make_check("control.inner.margins", NAME, passed=not low,
                    value=min(v.gain_margin for v in valves), limit=gm, unit="dB",
@@ -699,22 +697,20 @@ def _inner_checks(c, inner, valves):
     ]
 
 
-def _bound_check(key, attr, bound, path, design, rpm):
+def _bound_check(key, attr, bound, path, design):
     short = [p for p in design if not getattr(p, attr) >= 0]
     worst = max(design, key=lambda p: getattr(p, key))
     name = "|S_v|" if key == "speed_sensitivity" else "|S_d|"
     return make_check(
         f"control.outer.{key}", NAME, passed=not short, value=getattr(worst, key),
         limit=bound.max, unit="dB", spec_path=path,
-        message=(f"worst {name} below {bound.below / (2 * math.pi):.3g} Hz: "
-                 f"{getattr(worst, key):.1f} dB ({worst.direction} "
-                 f"{worst.engine_speed / rpm:.0f} rpm {worst.engine_acceleration / rpm:+.0f} "
-                 f"rpm/s; bound {bound.max:g} dB)"
-                 + (f"; short at {len(short)} of {len(design)} points: " + _pts(short, rpm)
+        message=(f"worst {name} below {fmt(bound.below, 'Hz', '.3g')}: "
+                 f"{getattr(worst, key):.1f} dB ({_point_label(worst)}; bound {bound.max:g} dB)"
+                 + (f"; short at {len(short)} of {len(design)} points: " + _pts(short)
                     if short else "")))
 
 
-def _outer_checks(c, outer, design, rpm):
+def _outer_checks(c, outer, design):
     """The speed loop at its gain: stable, |S_v| and |S_d| bounds, margins, at every point."""
     if not design:
         return []
@@ -729,21 +725,26 @@ def _outer_checks(c, outer, design, rpm):
                    message=(f"speed loop stable at all {len(design)} design points with "
                             f"C_v = {_fmt_gain(outer.gain, OUTER_UNIT)}" if not bad else
                             f"speed loop unstable at {len(bad)} of {len(design)} points: "
-                            + _pts(bad, rpm))),
+                            + _pts(bad))),
         _bound_check("speed_sensitivity", "speed_margin", b.speed_sensitivity,
-                     "control.bounds.speed_sensitivity", design, rpm),
+                     "control.bounds.speed_sensitivity", design),
         _bound_check("disturbance_sensitivity", "disturbance_margin", b.disturbance_sensitivity,
-                     "control.bounds.disturbance_sensitivity", design, rpm),
+                     "control.bounds.disturbance_sensitivity", design),
         make_check("control.outer.margins", NAME, passed=not low,
                    value=min(p.gain_margin for p in design), limit=gm, unit="dB",
                    spec_path="control.margins",
                    message=("gain and phase margins met at every design point" if not low
                             else f"margins below {gm:g} dB / {math.degrees(pm):g}° at "
-                            f"{len(low)} point(s): " + _pts(low, rpm))),
+                            f"{len(low)} point(s): " + _pts(low))),
     ]
 
 
-def _pts(ps, rpm, n=6):
-    s = ", ".join(f"{p.direction} {p.engine_speed / rpm:.0f} rpm {p.engine_acceleration / rpm:+.0f} rpm/s"
-                  for p in ps[:n])
+def _point_label(p) -> str:
+    """"up 550 rpm -600 rpm/s": an operating point in messages."""
+    return (f"{p.direction} {fmt(p.engine_speed, 'rpm', '.0f')} "
+            f"{fmt(p.engine_acceleration, 'rpm/s', '+.0f')}")
+
+
+def _pts(ps, n=6):
+    s = ", ".join(_point_label(p) for p in ps[:n])
     return s + (f" … (+{len(ps) - n})" if len(ps) > n else "")

@@ -25,6 +25,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..physics import hydraulics as hy
+from ..units import fmt, num
 from ..results import StageOutput, StageResult, make_check, quantity
 from .clamping import ClampingResult
 from .kinematics import KinematicsResult
@@ -162,7 +163,6 @@ def _cases(h, clamp, q_pump, p_base):
 
 
 def _checks(h, res, w_e):
-    rpm = 60 / TWO_PI
     q_pump, q_dem = res.pump_flow, res.demand_flow
     ratio_ok = q_pump / q_dem
     i_w = int(np.argmin(ratio_ok))
@@ -173,14 +173,14 @@ def _checks(h, res, w_e):
                    value=res.axial_speed_peak, limit=h.max_axial_speed, unit="mm/s",
                    spec_path="hydraulics.max_axial_speed",
                    message=f"peak axial sheave speed ({res.axial_speed_peak_pulley}, at "
-                           f"{res.axial_speed_peak_engine_speed * rpm:.0f} rpm engine speed) "
+                           f"{fmt(res.axial_speed_peak_engine_speed, 'rpm', '.0f')} engine speed) "
                            "within the actuation limit"),
         make_check("hydraulics.pump_flow", NAME, passed=bool(np.all(q_pump >= q_dem * (1 - 1e-12))),
                    value=float(ratio_ok[i_w]), limit=1.0, unit="-",
                    spec_path="hydraulics.pump.displacement",
                    message=f"pump delivers the demand everywhere in the band; weakest at "
-                           f"{w_e[i_w] * rpm:.0f} rpm engine speed: {q_pump[i_w] * 6e4:.2f} of "
-                           f"{q_dem[i_w] * 6e4:.2f} L/min"),
+                           f"{fmt(w_e[i_w], 'rpm', '.0f')} engine speed: "
+                           f"{num(q_pump[i_w], 'L/min', '.2f')} of {fmt(q_dem[i_w], 'L/min', '.2f')}"),
         make_check("hydraulics.line_pressure", NAME, passed=p_line_max <= p_rating,
                    value=p_line_max, limit=p_rating, unit="bar",
                    spec_path="hydraulics.component_max_pressure",

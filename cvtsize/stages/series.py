@@ -32,6 +32,7 @@ from ..physics import series as ser
 from ..models.kappa import KappaInputs, make_model
 from ..models.shift import REGISTRY as SHIFT_MODELS
 from ..models.shift import ShiftState
+from ..units import fmt, num
 from ..results import NOJSON, StageOutput, StageResult, make_check, quantity, slug
 from .build import actuator
 
@@ -185,8 +186,8 @@ def _case_torque(case, app, spec):
         w = P / t
         where = ("the full-load curve's corner" if app.kind == "driveline" else
                  "idle: the largest torque a constant-speed load puts on the engine")
-        return t, w, (f"{'rated ' if case.power == 'rated' else ''}{P / 1e3:g} kW: "
-                      f"{t:.0f} N·m at {w * 60 / (2 * math.pi):.0f} rpm ({where})")
+        return t, w, (f"{'rated ' if case.power == 'rated' else ''}{fmt(P, 'kW')}: "
+                      f"{fmt(t, 'N*m', '.0f')} at {fmt(w, 'rpm', '.0f')} ({where})")
     return case.torque, spec.engine.speeds.idle, f"{case.torque:g} N·m on the engine at idle"
 
 
@@ -238,12 +239,11 @@ def _map_checks(spec, m: _Map, dl) -> list:
     req, margin = dl.required_coverage, spec.requirements.coverage_margin
     w_pA_max = spec.engine.speeds.overspeed * dl.input_ratio
     w_pB_max = float(w_pA_max * np.max(at["r_A"]))
-    rpm = 60 / (2 * math.pi)
     return [
         make_check("series.length_conserved", NAME, passed=max(m.resA, m.resB) <= 1e-9,
                    value=max(m.resA, m.resB), limit=1e-9, unit="mm", spec_path="variators",
                    message=f"both belt lengths conserved at all {GRID} solved positions "
-                           f"(A {m.A.L * 1e3:.1f} mm, B {m.B.L * 1e3:.1f} mm)"),
+                           f"(A {fmt(m.A.L, 'mm', '.1f')}, B {fmt(m.B.L, 'mm', '.1f')})"),
         make_check("series.coverage", NAME, passed=cov >= req * (1 + margin) * (1 - 1e-12),
                    value=cov, limit=req * (1 + margin), unit="-",
                    spec_path=dl.coverage_path,
@@ -255,9 +255,9 @@ def _map_checks(spec, m: _Map, dl) -> list:
             w_pB_max <= sv.B.max_input_speed, value=max(w_pA_max / sv.A.max_input_speed,
                                                          w_pB_max / sv.B.max_input_speed),
             limit=1.0, unit="-", spec_path="engine.speeds.overspeed",
-            message=f"at the engine's over-speed A's primary turns {w_pA_max * rpm:.0f} rpm "
-                    f"(limit {sv.A.max_input_speed * rpm:.0f}), B's primary up to "
-                    f"{w_pB_max * rpm:.0f} rpm (limit {sv.B.max_input_speed * rpm:.0f})"),
+            message=f"at the engine's over-speed A's primary turns {fmt(w_pA_max, 'rpm', '.0f')} "
+                    f"(limit {num(sv.A.max_input_speed, 'rpm', '.0f')}), B's primary up to "
+                    f"{fmt(w_pB_max, 'rpm', '.0f')} (limit {num(sv.B.max_input_speed, 'rpm', '.0f')})"),
         make_check(
             "series.rated_power", NAME,
             passed=dl.max_power <= min(sv.A.rated_power, sv.B.rated_power),
@@ -311,7 +311,7 @@ def _case_checks(spec, sc: SeriesCase, r, model) -> list:
             f"series.pressure.{tag}", NAME, passed=sc.pressure_max <= spec.actuation.max_pressure,
             value=sc.pressure_max, limit=spec.actuation.max_pressure, unit="bar",
             spec_path="actuation.max_pressure",
-            message=f"{sc.name}: highest actuated pressure {sc.pressure_max / 1e5:.1f} bar"),
+            message=f"{sc.name}: highest actuated pressure {fmt(sc.pressure_max, 'bar', '.1f')}"),
         make_check(
             f"series.kappa_range.{tag}", NAME, passed=bool(np.all(ok)), value=int(np.sum(~ok)),
             limit=0, unit="-", severity="warning", spec_path="clamping.kappa_model",
@@ -360,7 +360,7 @@ def _servo_pumps(spec, m: _Map, cases, actA, actB):
                 f"series.pump_pressure.{name}", NAME, passed=float(np.max(p)) <= pump.max_pressure,
                 value=float(np.max(p)), limit=pump.max_pressure, unit="bar",
                 spec_path=f"servo_pumps.{name}_pump.max_pressure",
-                message=f"{name} pump Δp up to {float(np.max(p)) / 1e5:.1f} bar ({worst.name})"))
+                message=f"{name} pump Δp up to {fmt(float(np.max(p)), 'bar', '.1f')} ({worst.name})"))
     return out, checks
 
 
@@ -480,8 +480,8 @@ def _shift_models(spec, g, model, at, cases, s_req):
         vals = np.array([m.ratio_rate for m in out if m.ratio == float(pt.ratio)
                          and m.engine_speed == float(pt.engine_speed)])
         spreads.append((vals.max() - vals.min()) / abs(vals.mean()))
-    point = (f"{case.name}; primary force +{sm.force_offset / 1e3:g} kN over its equilibrium, "
+    point = (f"{case.name}; primary force +{fmt(sm.force_offset, 'kN')} over its equilibrium, "
              f"secondary held, κ at the steady values; constants "
-             + (f"identified from Ide at {sm.calibrate_at.engine_speed * 60 / (2 * math.pi):.0f} rpm, "
+             + (f"identified from Ide at {fmt(sm.calibrate_at.engine_speed, 'rpm', '.0f')}, "
                 f"r = {sm.calibrate_at.ratio:g}: {', '.join(identified)}" if identified else "as given"))
     return out, point, float(max(spreads))

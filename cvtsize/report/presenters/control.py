@@ -4,11 +4,11 @@ Called through ``ControlResult.tables()`` / ``.plots()``; reads the result only.
 """
 from __future__ import annotations
 
-import math
 
 import numpy as np
 
-from ...units import pretty
+from ...units import fmt as fmt_unit
+from ...units import num, pretty, to_unit
 from ..plots import Plot
 from ..tables import Table, fmt, header, shown
 
@@ -18,16 +18,13 @@ def _gain(k, unit):
 
 
 def tables(res) -> list[Table]:
-    deg = math.pi / 180
-    rpm = 2 * math.pi / 60
-    hz = 2 * math.pi
     bounds = {b["name"]: b for b in res.bounds}
     summary_rows = [
         ["shift model", res.model, ""],
         ["clamping strategy", res.strategy, ""],
         ["σ_Ide", res.sigma_source, "1/(rad·N)"],
         ["κ", res.kappa_model, "-"],
-        ["operating point", f"ω_g = {res.load_speed / rpm:.0f} rpm, τ_s = {res.torque_secondary:.1f} "
+        ["operating point", f"ω_g = {fmt_unit(res.load_speed, 'rpm', '.0f')}, τ_s = {res.torque_secondary:.1f} "
                             f"N·m ({res.load_case})", ""],
         ["frequency grid", res.frequency_note, ""],
     ]
@@ -35,7 +32,7 @@ def tables(res) -> list[Table]:
         summary_rows.append([f"bound {name}", f"< {b['max_db']:g} dB below {b['below_hz']:.4g} Hz "
                              f"({b['below_rad_s']:.4g} rad/s)", "dB"])
     summary_rows.append(["least margins", f"gain {res.gain_margin_required:g} dB, phase "
-                         f"{res.phase_margin_required / deg:g}°", ""])
+                         f"{num(res.phase_margin_required, 'deg')}°", ""])
     for d in (res.inner, res.outer):
         name = "C_h (pressure loop)" if d.loop == "inner" else "C_v (speed loop)"
         ti = "" if not np.isfinite(d.integral_time) else f", T_i = {d.integral_time:.4g} s"
@@ -53,10 +50,10 @@ def tables(res) -> list[Table]:
                          "rad/s of generator-speed error (1 N/(rad/s) = 0.1047 N/rpm). The speed "
                          "controller acts with sign(M4), so a down-shift plant (M4 < 0) gets "
                          "negative feedback from a positive gain.")
-    vrows = [[v.name, v.source, fmt(v.sensitivity, 1), fmt(v.sensitivity_frequency / hz, 3),
+    vrows = [[v.name, v.source, fmt(v.sensitivity, 1), shown(v.sensitivity_frequency, "Hz", 3),
               fmt(v.margin, 1), fmt(v.gain_margin, 1),
-              "–" if not np.isfinite(v.phase_margin) else f"{v.phase_margin / deg:.0f}",
-              fmt(v.crossover / hz, 2), fmt(v.stable), fmt(v.passed)] for v in res.valves]
+              "–" if not np.isfinite(v.phase_margin) else num(v.phase_margin, "deg", ".0f"),
+              shown(v.crossover, "Hz", 2), fmt(v.stable), fmt(v.passed)] for v in res.valves]
     valves = Table(
         f"Pressure loop S_h = 1/(1 + G_h C_h) per valve point (bound "
         f"{bounds['|S_h|']['max_db']:g} dB below {bounds['|S_h|']['below_hz']:.3g} Hz)",
@@ -75,7 +72,7 @@ def tables(res) -> list[Table]:
                      fmt(p.ratio, 3), f"{p.sigma:.3g}", shown(p.force_sigma, "kN", 2),
                      f"{p.m1:.3g}", f"{p.m4:.3g}", fmt(p.speed_sensitivity, 1),
                      fmt(p.disturbance_sensitivity, 1), fmt(p.gain_margin, 1),
-                     "–" if not np.isfinite(p.phase_margin) else f"{p.phase_margin / deg:.0f}",
+                     "–" if not np.isfinite(p.phase_margin) else num(p.phase_margin, "deg", ".0f"),
                      fmt(p.stable), "pass" if p.passed else "FAIL" if p.passed is False else "–"])
         hl.append(p.passed is False)
     points = Table(
@@ -91,7 +88,7 @@ def tables(res) -> list[Table]:
 
 
 def plots(res) -> list[Plot]:
-    f = res.freq / (2 * np.pi)
+    f = to_unit(res.freq, "Hz")
     bounds = {b["name"]: b for b in res.bounds}
 
     def sens(fig, which, name, title):
@@ -102,8 +99,8 @@ def plots(res) -> list[Plot]:
             for p, row in zip(res.points, data):
                 if p.direction != d or not p.valid or not np.all(np.isfinite(row)):
                     continue
-                ax.semilogx(f, 20 * np.log10(row), lw=0.8, label=f"{p.engine_speed * 60 / (2 * np.pi):.0f} "
-                            f"rpm {p.engine_acceleration * 60 / (2 * np.pi):+.0f} rpm/s")
+                ax.semilogx(f, 20 * np.log10(row), lw=0.8, label=f"{fmt_unit(p.engine_speed, 'rpm', '.0f')} "
+                            f"{fmt_unit(p.engine_acceleration, 'rpm/s', '+.0f')}")
             ax.plot([f[0], b["below_hz"]], [b["max_db"]] * 2, "r--", lw=1.5, label=f"bound {b['max_db']:g} dB")
             ax.set_title(f"{d}-shifting")
             ax.set_xlabel("frequency [Hz]")
