@@ -28,7 +28,7 @@ from .results import RunResult, StageOutput
 def _pto():
     from .stages import clamping, control, geometry, hydraulics, kinematics
 
-    return (kinematics, geometry, clamping, hydraulics, control)
+    return (kinematics, geometry, clamping, control, hydraulics)
 
 
 def _scvt():

@@ -97,13 +97,13 @@ def test_the_kappa_and_shift_model_examples_run_through_the_registries(examples,
     for p in designed:
         # steady state: g (F_p − κ F_s) = ṙ* = −r ω̇_e/ω_e  (κ = 1.3 does not depend on Ψ here)
         r_dot = -p.ratio * p.engine_acceleration / p.engine_speed
-        if p.direction == "up":
-            assert 1.5e-4 * (p.force_sigma - 1.3 * p.force_kappa) == pytest.approx(r_dot, rel=1e-7, abs=1e-12)
-            # M4 = ∂ω̇_g/∂F_σ = c ω_e g (eq. 2.17 with ṙ = g D)
-            assert p.m4 == pytest.approx(c * p.engine_speed * 1.5e-4, rel=1e-9)
-        else:
-            assert 1.5e-4 * (p.force_kappa - 1.3 * p.force_sigma) == pytest.approx(r_dot, rel=1e-7, abs=1e-12)
-            assert p.m4 == pytest.approx(-c * p.engine_speed * 1.5e-4 * 1.3, rel=1e-6)
+        assert 1.5e-4 * (p.force_primary - 1.3 * p.force_secondary) == \
+            pytest.approx(r_dot, rel=1e-7, abs=1e-12)
+        # M4 = ∂ω̇_g/∂F_σ = c ω_e ∂ṙ/∂F_σ (eq. 2.17 with ṙ = g D): g on the primary, −κ g on
+        # the secondary, whichever pulley the arrangement gives the speed controller
+        on_primary = p.arrangement in ("up", "down, floored")
+        expected = c * p.engine_speed * 1.5e-4 * (1.0 if on_primary else -1.3)
+        assert p.m4 == pytest.approx(expected, rel=1e-6)
         assert p.m3 == pytest.approx(3000 * RPM / p.engine_speed)
 
 

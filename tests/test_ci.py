@@ -42,7 +42,7 @@ def test_junit_parses_and_counts_match(runner, one_failure):
     # grouped by stage: a suite per stage, each counting its own cases and failures
     suites = root.findall("testsuite")
     assert [s.get("name").split("::")[1] for s in suites] == \
-        ["kinematics", "geometry", "clamping", "hydraulics", "control"]
+        ["kinematics", "geometry", "clamping", "control", "hydraulics"]
     for s in suites:
         assert int(s.get("tests")) == len(s.findall("testcase"))
         assert int(s.get("failures")) == len(s.findall(".//failure"))

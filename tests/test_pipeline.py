@@ -12,8 +12,7 @@ def _case(run, name):
 
 
 def test_stages_are_ordered_and_each_has_checks(reference_run):
-    assert [s.name for s in reference_run.stages] == ["kinematics", "geometry", "clamping",
-                                                      "hydraulics", "control"]
+    assert [s.name for s in reference_run.stages] == ["kinematics", "geometry", "clamping", "control", "hydraulics"]
     assert all(s.checks for s in reference_run.stages)
     for c in reference_run.checks:
         assert c.severity in ("error", "warning") and c.unit and c.message

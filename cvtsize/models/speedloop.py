@@ -12,7 +12,11 @@ With Ide's model (eq. 2.14) c ṙ = r_bi² r_bf ω_e² σ (F_p − κ F_s), the 
 Arrangements (appendix A.1): the speed controller's force F_σ = u goes to one pulley, the
 other is *held* at F_h = cos β (a τ_s + b)/(2 μ R_s):
 ``up``   (ṙ > 0): F_p = u, F_s = F_h;   ``down`` (ṙ < 0): F_s = u, F_p = F_h;
-with (a, b) = (1, c_s τ_max) the absolute safety strategy F_κ of eq. 2.27.
+with (a, b) = (1, c_s τ_max) the absolute safety strategy F_κ of eq. 2.27.  With the
+speed-side floor (clamping.speed_side_floor) a point whose F_σ would fall below
+s_f,req F_min holds the σ side there instead, (a, b) = (s_f,req, 0), and the speed
+controller acts on the other pulley (``up, floored``: F_p held, F_s = u; ``down, floored``:
+F_s held, F_p = u) — the strategy the clamping stage sizes, in motion.
 κ = κ(r, Ψ_s), Ψ_s = F_min/F_s, F_min = cos β τ_s/(2 μ R_s) (eq. 2.5): held secondary
 Ψ_s = τ_s/(a τ_s + b) (A.17); controlled secondary Ψ_s = F_min/u, so κ depends on F_σ
 (the thesis's A.26 keeps A.17's Ψ there — an approximation).
@@ -50,6 +54,10 @@ class Arrangement:
     input_side: str      # "p": F_σ on the primary (up-shift); "s": on the secondary
     a: float             # held force F_h = cos β (a τ_s + b)/(2 μ R_s)
     b: float
+
+    @property
+    def held_side(self) -> str:
+        return "s" if self.input_side == "p" else "p"
 
 
 @dataclass(frozen=True)
@@ -93,9 +101,14 @@ class SpeedLoop:
     geometry: Callable
     kappa: Callable
     kappa_p: Callable
+    s_req: float = 1.0    # the speed-side floor's s_f,req (floored arrangements)
 
     def arrangement(self, name: str) -> Arrangement:
-        """A.1's arrangements with the held side at F_κ of eq. 2.27."""
+        """A.1's arrangements with the held side at F_κ of eq. 2.27 ('up', 'down'), or the
+        floored ones ('up, floored', 'down, floored': the σ side held at s_f,req F_min)."""
+        if name.endswith(", floored"):
+            d = name.split(",")[0]
+            return Arrangement(name, "s" if d == "up" else "p", self.s_req, 0.0)
         return Arrangement(name, "p" if name == "up" else "s", 1.0, self.c_s * self.tau_max)
 
     def ratio(self, w_g, w_e):

@@ -21,11 +21,12 @@ DEG = math.pi / 180
 RPM = 2 * math.pi / 60
 
 
-def Q(kind: str, description: str, *, gt=None, ge=None, lt=None, le=None):
+def Q(kind: str, description: str, *, gt=None, ge=None, lt=None, le=None, why: str = ""):
     """A quantity field of ``kind`` (see units.KINDS); bounds are given in SI.
 
     Bounds are checked in the validator so that a violation is reported in the
-    field's own unit ("must be below 45 deg", not "less than 0.785").
+    field's own unit ("must be below 45 deg", not "less than 0.785"); ``why`` is appended
+    to that message (e.g. the physics a bound stands for).
     """
     default_unit = KINDS[kind][1]
     f = si_factor(default_unit) if default_unit != "-" else 1.0
@@ -41,7 +42,8 @@ def Q(kind: str, description: str, *, gt=None, ge=None, lt=None, le=None):
                                 (lt, lambda b: x < b, "below"),
                                 (le, lambda b: x <= b, "at most")):
             if bound is not None and not ok(bound):
-                raise ValueError(f"must be {word} {bound / f:g}{shown} (got {x / f:g}{shown})")
+                raise ValueError(f"must be {word} {bound / f:g}{shown} (got {x / f:g}{shown})"
+                                 + (f": {why}" if why else ""))
         return x
 
     limits = ", ".join(f"{w} {b / f:g}{shown}" for b, w in ((gt, ">"), (ge, "≥"), (lt, "<"), (le, "≤"))

@@ -337,8 +337,10 @@ def _clamping_spec():
         __doc__="Absolute safety strategy, eq. 2.27: F_κ,d = cos β (τ_s + c_s τ_max) / (2 μ R_s).",
         c_s=(Q("dimensionless", "Safety constant c_s", ge=0), ...),
         tau_max=(Q("torque", "Torque τ_max of the absolute reserve (secondary shaft)", gt=0), ...),
-        required_safety_factor=(Q("dimensionless", "Least safety factor s_f on every pulley",
-                                  gt=0), ...),
+        required_safety_factor=(Q("dimensionless", "Least safety factor s_f on every pulley: a "
+                                  "margin on top of the physical s_f ≥ 1", ge=1,
+                                  why="a pulley below s_f = 1 slips; the factor is a margin "
+                                      "on top of that, never a replacement"), ...),
         kappa_model=(Literal[KAPPA_MODELS.names()], "fit"),
         **kappa,
         speed_side_floor=(bool, Field(

@@ -2,11 +2,14 @@
 
 Objects / functions
 -------------------
-Actuator                    a pulley's piston: area [m²], c_f [N·s²], spring [N, N/m] (eq. 2.8–2.10)
-actuator(side, pulley, rho) the Actuator of ``actuation.primary`` / ``.secondary`` (C.1 for c_f)
+Actuator                    a pulley's piston: area [m²], c_f [N·s²], spring [N, N/m]; its spring,
+                            zero-pressure floor and pressure at (ω, R) (eq. 2.8–2.10)
+actuator(side, pulley, rho, closed_radius, beta)
+                            the Actuator of ``actuation.primary`` / ``.secondary`` (C.1 for c_f)
 pto_secondary_torque(case, spec, kin, r)
                             τ_s [N·m] of a load case on the CS-PTO's secondary, and how
 Valve(valve, base)          G_h(jω) of one control.valve[] entry: parametric or measured FRF
+provenance_check(...)       warning: a κ model used on a variator type it was not fitted on
 """
 from __future__ import annotations
 
@@ -15,12 +18,22 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..physics import clamping as cl
-from ..results import quantity
+from ..results import make_check, quantity
 from ..units import fmt
 
 
 @dataclass
 class Actuator:
+    """A pulley's piston and spring, with the one convention both layouts use (eq. 2.8–2.10):
+
+        F = A p + c_f ω² + F_k,   F_k = F_k,0 + k x_open,   x_open = 2 tan β (R_closed − R)
+
+    the spring holds its preload with the sheaves closed (the pulley's largest running
+    radius R_closed) and is compressed as the sheave opens.  A chamber pressure cannot be
+    negative, so the least force the pulley can have is ``floor(ω, R)`` = c_f ω² + F_k (at
+    p = 0); a force below it is not commanded but raised to it (and the partner follows).
+    """
+
     side: str
     area_source: str
     centrifugal_source: str
@@ -28,10 +41,27 @@ class Actuator:
     centrifugal_coefficient: float = quantity("N*s^2")
     spring_preload: float = quantity("N")
     spring_stiffness: float = quantity("N/mm")
+    closed_radius: float = quantity("mm", "running radius with the sheaves closed: the spring "
+                                          "holds its preload there")
+    half_sheave_angle: float = quantity("deg")
+
+    def spring(self, R):
+        """Spring force F_k [N] at running radius R [m] (eq. 2.10)."""
+        x_open = 2 * np.tan(self.half_sheave_angle) * (self.closed_radius - np.asarray(R))
+        return cl.spring_force(self.spring_preload, self.spring_stiffness, x_open)
+
+    def floor(self, w, R):
+        """The force at zero chamber pressure [N]: c_f ω² + F_k (ω [rad/s], R [m])."""
+        return self.centrifugal_coefficient * np.asarray(w) ** 2 + self.spring(R)
+
+    def pressure(self, F, w, R):
+        """Chamber pressure [Pa] that makes the total force F (eq. 2.8/2.9 solved for p)."""
+        return cl.pressure(F, self.piston_area, self.centrifugal_coefficient, w, self.spring(R))
 
 
-def actuator(side: str, pa, rho: float) -> Actuator:
-    """The Actuator of one pulley section (``piston_area`` or ``piston_geometry``, C.1)."""
+def actuator(side: str, pa, rho: float, closed_radius: float, beta: float) -> Actuator:
+    """The Actuator of one pulley section (``piston_area`` or ``piston_geometry``, C.1), the
+    pulley's sheaves closed at ``closed_radius`` [m], half sheave angle ``beta`` [rad]."""
     g = pa.piston_geometry
     if pa.piston_area is not None:
         area, a_src = pa.piston_area, "given"
@@ -46,7 +76,7 @@ def actuator(side: str, pa, rho: float) -> Actuator:
                  else "appendix C.1, no compensation chamber")
     sp = pa.spring
     return Actuator(side, a_src, c_src, area, cf, sp.preload if sp else 0.0,
-                    sp.stiffness if sp else 0.0)
+                    sp.stiffness if sp else 0.0, closed_radius, beta)
 
 
 def pto_secondary_torque(case, spec, kin, r):
@@ -105,3 +135,18 @@ class Valve:
         lw = np.log(w)
         return np.exp(np.interp(lw, np.log(self.wd), self.log_mag)
                       + 1j * np.interp(lw, np.log(self.wd), self.phase))
+
+
+def provenance_check(stage: str, model, variator_type: str, spec_path: str, tag: str = ""):
+    """Warning when a κ model fitted on one variator type is used on another (its FittedOn)."""
+    fitted = model.fitted_on.variator_type
+    ok = fitted is None or fitted == variator_type
+    return make_check(
+        f"{stage}.kappa_provenance{tag}", stage, passed=ok, value=None, limit=None, unit="-",
+        severity="warning", spec_path=spec_path,
+        message=(f"κ model '{model.name}' ({model.fitted_on.source}) used on a {variator_type} "
+                 "variator" + ("" if fitted is None else ", which it was fitted on")
+                 if ok else
+                 f"κ model '{model.name}' was fitted on a {fitted} variator "
+                 f"({model.fitted_on.source}) and is used on a {variator_type}: outside what it "
+                 "was fitted on"))

@@ -7,14 +7,19 @@ clamping arrangements of the CS-PTO strategy (appendix A.1):
 * ``down`` — down-shift: primary at F_κ,d, secondary at F_p / κ (the ṙ → 0⁻
   limit of eq. A.6, the least secondary force the strategy gives).
 
-With ``clamping.speed_side_floor`` the speed-controlled side is never below
-s_f,req · F_min; the clamped side is then raised to keep the equilibrium.
+Both arrangements hold the ratio with the least forces that meet every lower bound
+(models/strategy.py): the strategy's F_κ,d on the torque side; with
+``clamping.speed_side_floor`` s_f,req · F_min on the speed-controlled side; and on both
+pulleys the zero-pressure floor c_f ω² + F_k (a chamber pressure cannot be negative).  Where
+a bound raises one pulley the partner follows the equilibrium — nothing is clipped.
 
 Equations: F_min eq. 2.5 (secondary-side variables, as the thesis), Ψ eq. 2.7,
 s_f eq. 2.6, κ eq. 2.13 via the κ registry (models/kappa), pressures eq. 2.8–2.10, c_f C.1.
 
-Checks per load case and arrangement: clamping.safety.*, clamping.pressure.*,
-clamping.kappa_range.* (warning); and clamping.rated_power.
+Checks per load case and arrangement: clamping.no_slip.* (s_f ≥ 1 and Ψ ≤ 1 on both
+pulleys: physics, no spec value relaxes it), clamping.safety.* (s_f ≥ the required margin),
+clamping.pressure.*, clamping.kappa_range.* (warning); clamping.kappa_provenance (warning:
+the κ model was fitted on another variator type); clamping.rated_power.
 """
 from __future__ import annotations
 
@@ -23,9 +28,10 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..models.kappa import KappaInputs, make_model
+from ..models.strategy import hold_ratio
 from ..physics import clamping as cl
 from ..results import StageOutput, StageResult, make_check, quantity, slug
-from .build import Actuator, actuator, pto_secondary_torque
+from .build import Actuator, actuator, provenance_check, pto_secondary_torque
 from .geometry import GeometryResult
 from .kinematics import KinematicsResult
 
@@ -45,6 +51,7 @@ class Arrangement:
     name: str
     description: str
     floor_active: np.ndarray          # speed-side floor raised the forces here
+    pressure_floor_active: np.ndarray  # a chamber at zero pressure raised the forces here
     kappa_in_range: np.ndarray        # κ model inside its validity range here
     force_primary: np.ndarray = quantity("kN")
     force_secondary: np.ndarray = quantity("kN")
@@ -110,29 +117,23 @@ class ClampingResult(StageResult):
 
         return presenter.plots(self)
 
-def _arrangement(name, model, inp, F_min, F_k, s_req, floor):
-    """Forces of one arrangement (SI arrays over the grid)."""
-    if name == "up":
-        Fs = F_k
-        k = model.kappa(inp, F_min / Fs)
-        Fp = k * Fs
-        low = floor & ~(Fp >= s_req * F_min)      # also where κ has no solution (NaN)
-        if np.any(low):   # primary (speed side) floored: secondary follows equilibrium
-            k_f, _ = model.kappa_primary_clamped(inp, np.full_like(F_min, 1 / s_req))
-            Fp = np.where(low, s_req * F_min, Fp)
-            Fs = np.where(low, Fp / k_f, Fs)
-            k = np.where(low, k_f, k)
-    else:
-        Fp = F_k
-        k, _ = model.kappa_primary_clamped(inp, F_min / Fp)
-        Fs = Fp / k
-        low = floor & ~(Fs >= s_req * F_min)      # also where κ has no solution (NaN)
-        if np.any(low):   # secondary (speed side) floored: primary follows equilibrium
-            k_f = model.kappa(inp, np.full_like(F_min, 1 / s_req))
-            Fs = np.where(low, s_req * F_min, Fs)
-            Fp = np.where(low, k_f * Fs, Fp)
-            k = np.where(low, k_f, k)
-    return Fp, Fs, k, low
+def _bounds(name, F_min, F_k, F0_p, F0_s, s_req, floor):
+    """Lower bounds (primary, secondary) [N] of an arrangement: F_κ,d on the clamped side,
+    the speed-side floor on the other (when on), the zero-pressure floor on both."""
+    speed = s_req * F_min if floor else 0.0
+    if name == "up":      # secondary clamped at F_κ,d, primary speed-controlled
+        return np.maximum(F0_p, speed), np.maximum(F0_s, F_k)
+    return np.maximum(F0_p, F_k), np.maximum(F0_s, speed)
+
+
+def _arrangement(name, model, inp, F_min, F_k, F0_p, F0_s, s_req, floor):
+    """Forces of one arrangement (SI arrays over the grid) and which bound set them."""
+    lo_p, lo_s = _bounds(name, F_min, F_k, F0_p, F0_s, s_req, floor)
+    held = hold_ratio(model, inp, F_min, lo_p, lo_s)
+    binds = held.p_binds if name == "up" else ~held.p_binds   # the speed side's bound set it
+    speed_floor = floor & binds & ((s_req * F_min) >= (F0_p if name == "up" else F0_s))
+    zero_p = (held.p_binds & (F0_p >= lo_p)) | (~held.p_binds & (F0_s >= lo_s))
+    return held.F_p, held.F_s, held.kappa, speed_floor, zero_p
 
 
 @dataclass(frozen=True)
@@ -152,8 +153,6 @@ class _Grid:
     inp: KappaInputs
     w_p: np.ndarray
     w_s: np.ndarray
-    spring_p: np.ndarray
-    spring_s: np.ndarray
 
     @property
     def Rp(self):
@@ -164,7 +163,7 @@ class _Grid:
         return self.geom["radius_secondary"]
 
 
-def _grid(spec, kin, g, a_p, a_s) -> _Grid:
+def _grid(spec, kin, g) -> _Grid:
     v, sp = spec.variator, spec.engine.speeds
     served = [b for b in kin.bands if b.served]
     w_e = np.unique(np.concatenate([np.linspace(sp.idle, sp.overspeed, GRID_POINTS),
@@ -175,35 +174,28 @@ def _grid(spec, kin, g, a_p, a_s) -> _Grid:
     beta = v.half_sheave_angle
     inp = KappaInputs(r, geom["wrap_primary"], geom["wrap_secondary"], v.traction_coefficient, beta)
     w_s = np.full_like(r, kin.secondary_speed)
-    Rp, Rs = geom["radius_primary"], geom["radius_secondary"]
-    x_open_s = g.Rs_ud - Rs                                   # opening from UD [m]
-    F_spring_s = cl.spring_force(a_s.spring_preload, a_s.spring_stiffness,
-                                 2 * np.tan(beta) * x_open_s)
-    x_open_p = 2 * np.tan(beta) * (g.Rp_od - Rp)
-    F_spring_p = cl.spring_force(a_p.spring_preload, a_p.spring_stiffness, x_open_p) \
-        if a_p.spring_preload or a_p.spring_stiffness else np.zeros_like(r)
-    return _Grid(w_e, labels, r, geom, inp, w_s / r, w_s, F_spring_p, F_spring_s)
+    return _Grid(w_e, labels, r, geom, inp, w_s / r, w_s)
 
 
 def _solve_arrangement(aname, desc, model, grid, tau_s, F_min, F_k, spec, a_p, a_s):
     """One arrangement's forces, Ψ, safety factors and pressures over the grid."""
     c, v = spec.clamping, spec.variator
     mu, beta, r = v.traction_coefficient, v.half_sheave_angle, grid.r
-    Fp, Fs, k, low = _arrangement(aname, model, grid.inp, F_min, F_k,
-                                  c.required_safety_factor, c.speed_side_floor)
+    F0_p, F0_s = a_p.floor(grid.w_p, grid.Rp), a_s.floor(grid.w_s, grid.Rs)
+    Fp, Fs, k, low, zero_p = _arrangement(aname, model, grid.inp, F_min, F_k, F0_p, F0_s,
+                                          c.required_safety_factor, c.speed_side_floor)
     psi_s = cl.normalized_torque(tau_s, grid.Rs, Fs, mu, beta)
     psi_p = cl.normalized_torque(tau_s * r, grid.Rp, Fp, mu, beta)
     sf_p, sf_s = Fp / F_min, Fs / F_min
     sf = np.minimum(sf_p, sf_s)          # NaN (no equilibrium) stays NaN
-    pp = np.maximum(cl.pressure(Fp, a_p.piston_area, a_p.centrifugal_coefficient, grid.w_p,
-                                grid.spring_p), 0.0)
-    ps = np.maximum(cl.pressure(Fs, a_s.piston_area, a_s.centrifugal_coefficient, grid.w_s,
-                                grid.spring_s), 0.0)
+    # ≥ 0 by construction (the forces are at least the zero-pressure floors); only rounding
+    pp = np.maximum(a_p.pressure(Fp, grid.w_p, grid.Rp), 0.0)
+    ps = np.maximum(a_s.pressure(Fs, grid.w_s, grid.Rs), 0.0)
     in_range = model.in_range(grid.inp, psi_s) & np.isfinite(k)
     sf_min = float(np.nanmin(sf)) if np.any(np.isfinite(sf)) else float("nan")
     p_max = float(np.max(np.maximum(pp, ps)))   # NaN where κ has no solution
-    return Arrangement(aname, desc, low, in_range, Fp, Fs, k, psi_p, psi_s, sf_p, sf_s, sf, pp,
-                       ps, sf_min, p_max)
+    return Arrangement(aname, desc, low, zero_p, in_range, Fp, Fs, k, psi_p, psi_s, sf_p, sf_s,
+                       sf, pp, ps, sf_min, p_max)
 
 
 def _arrangement_checks(spec, case, arr, grid, model) -> list:
@@ -220,6 +212,15 @@ def _arrangement_checks(spec, case, arr, grid, model) -> list:
                     f"r = {_span(r[bad])} (beyond its slip limit)"))
     i_w = int(np.nanargmin(sf)) if np.any(np.isfinite(sf)) else 0
     crit = "primary" if arr.safety_primary[i_w] <= arr.safety_secondary[i_w] else "secondary"
+    slip = ~(sf >= 1.0 - 1e-12)               # NaN (no equilibrium) counts as slipping
+    checks.append(make_check(
+        f"clamping.no_slip.{tag}", NAME, passed=not np.any(slip), value=arr.safety_min, limit=1.0,
+        unit="-", spec_path="clamping.speed_side_floor" if aname == "down" else "clamping.c_s",
+        message=(f"{case.name}, {aname}: both pulleys hold the torque (s_f ≥ 1, Ψ ≤ 1) at every "
+                 "point" if not np.any(slip) else
+                 f"{case.name}, {aname}: the {crit} pulley slips (s_f = {arr.safety_min:.3f} < 1, "
+                 f"Ψ = {1 / arr.safety_min:.3f} > 1) at {int(slip.sum())} of {slip.size} points, "
+                 f"r = {_span(r[slip])}")))
     checks.append(make_check(
         f"clamping.safety.{tag}", NAME,
         passed=bool(np.all(np.isfinite(sf))) and arr.safety_min >= s_req * (1 - 1e-12),
@@ -266,10 +267,10 @@ def run(loaded, needs: Needs) -> StageOutput:
     mu, beta = v.traction_coefficient, v.half_sheave_angle
     g = needs.geometry.solved
     model = make_model(c)
-    actuators = [actuator("primary", act.primary, act.oil_density),
-                 actuator("secondary", act.secondary, act.oil_density)]
+    actuators = [actuator("primary", act.primary, act.oil_density, v.radius_max, beta),
+                 actuator("secondary", act.secondary, act.oil_density, v.radius_max, beta)]
     a_p, a_s = actuators
-    grid = _grid(spec, kin, g, a_p, a_s)
+    grid = _grid(spec, kin, g)
     r, Rs = grid.r, grid.Rs
 
     cases, checks = [], []
@@ -284,6 +285,7 @@ def run(loaded, needs: Needs) -> StageOutput:
         cases.append(LoadCaseResult(case.name, case.kind, basis, arrs, tau_s, tau_s * r,
                                     tau_s * grid.w_s, F_min, F_k))
     checks.append(_rated_power_check(spec, cases))
+    checks.append(provenance_check(NAME, model, v.type, "clamping.kappa_model"))
 
     result = ClampingResult(
         kappa_model=model.name, kappa_source=model.source, kappa_validity=model.validity,
@@ -292,7 +294,7 @@ def run(loaded, needs: Needs) -> StageOutput:
         secondary_speed=grid.w_s, radius_primary=grid.Rp, radius_secondary=Rs,
         dradius_primary_dratio=grid.geom["dradius_primary_dratio"],
         dradius_secondary_dratio=grid.geom["dradius_secondary_dratio"],
-        spring_force=grid.spring_s, required_safety_factor=c.required_safety_factor, c_s=c.c_s,
+        spring_force=a_s.spring(Rs), required_safety_factor=c.required_safety_factor, c_s=c.c_s,
         tau_max=c.tau_max, max_pressure=act.max_pressure)
     return StageOutput(NAME, TITLE, result, checks)
 

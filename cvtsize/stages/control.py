@@ -43,6 +43,7 @@ from ..physics import control as ctl
 from ..units import fmt, num, to_unit
 from ..results import NOJSON, StageOutput, StageResult, make_check, quantity
 from .build import Valve, pto_secondary_torque
+from .clamping import ClampingResult
 from .geometry import GeometryResult, Solved
 from .kinematics import KinematicsResult
 
@@ -65,6 +66,8 @@ class OperatingPoint:
     excluded: str                          # why it is left out of the design ("" if not)
     kappa_in_range: bool
     open_loop_unstable: bool
+    arrangement: str = ""                  # A.1's up/down, or floored (the σ side at its floor)
+    arrangement_reason: str = ""           # why that arrangement at this point
     stable: bool | None = None             # at the chosen / as-built gains (evaluation)
     passed: bool | None = None
     worst_bound: str = ""                  # which outer bound has the least margin
@@ -74,8 +77,17 @@ class OperatingPoint:
     sigma: float = quantity("1/(rad*N)", "σ_Ide(r), table 2.1", default=NAN)
     kappa: float = quantity("-", default=NAN)
     psi_secondary: float = quantity("-", default=NAN)
-    force_kappa: float = quantity("kN", "F_κ, eq. 2.27", default=NAN)
-    force_sigma: float = quantity("kN", "steady F_σ (A.25/A.26)", default=NAN)
+    force_held: float = quantity("kN", "the held pulley's force: F_κ (eq. 2.27), or s_f,req "
+                                       "F_min where floored", default=NAN)
+    force_sigma: float = quantity("kN", "the speed-controlled pulley's steady F_σ (A.25/A.26)",
+                                  default=NAN)
+    force_primary: float = quantity("kN", default=NAN)
+    force_secondary: float = quantity("kN", default=NAN)
+    safety_primary: float = quantity("-", "F_p/F_min", default=NAN)
+    safety_secondary: float = quantity("-", "F_s/F_min", default=NAN)
+    pressure_primary: float = quantity("bar", "commanded chamber pressure (eq. 2.8)", default=NAN)
+    pressure_secondary: float = quantity("bar", "commanded chamber pressure (eq. 2.9)",
+                                         default=NAN)
     m1: float = quantity("1/s", "∂ω̇_g/∂ω_g", default=NAN)
     m2: float = quantity("1/s", "∂ω̇_g/∂ω_e", default=NAN)
     m3: float = quantity("-", "∂ω̇_g/∂ω̇_e = ω_g/ω_e", default=NAN)
@@ -87,8 +99,10 @@ class OperatingPoint:
     disturbance_sensitivity_frequency: float = quantity("Hz", default=NAN)
     speed_margin: float = quantity("dB", "bound − worst |S_v| (> 0: met)", default=NAN)
     disturbance_margin: float = quantity("dB", "bound − worst |S_d| (> 0: met)", default=NAN)
-    gain_margin: float = quantity("dB", "least of the upper and lower gain margins",
-                                  default=NAN)
+    gain_margin_upper: float = quantity("dB", "how far the gain may rise before a pole crosses "
+                                              "(null: no limit)", default=NAN)
+    gain_margin_lower: float = quantity("dB", "how far it may fall (null: no limit, the open "
+                                              "loop is stable)", default=NAN)
     phase_margin: float = quantity("deg", default=NAN)
     crossover: float = quantity("Hz", default=NAN)
 
@@ -103,7 +117,8 @@ class ValvePoint:
     sensitivity: float = quantity("dB", "worst |S_h| in its band", default=NAN)
     sensitivity_frequency: float = quantity("Hz", default=NAN)
     margin: float = quantity("dB", "bound − worst |S_h| (> 0: met)", default=NAN)
-    gain_margin: float = quantity("dB", default=NAN)
+    gain_margin_upper: float = quantity("dB", "null: no limit", default=NAN)
+    gain_margin_lower: float = quantity("dB", "null: no limit", default=NAN)
     phase_margin: float = quantity("deg", default=NAN)
     crossover: float = quantity("Hz", default=NAN)
 
@@ -165,6 +180,7 @@ class ControlResult(StageResult):
 class Needs:
     kinematics: KinematicsResult
     geometry: GeometryResult
+    clamping: ClampingResult
 
 
 # --- model construction ------------------------------------------------------------------
@@ -198,7 +214,7 @@ def speed_loop(spec, kin, geo: Solved) -> tuple[SpeedLoop, Solved, object]:
     shift = SHIFT_MODELS.get(spec.control.shift_model)
     loop = SpeedLoop(kin.initial_belt_ratio, kin.final_belt_ratio, v.half_sheave_angle, mu,
                      c.c_s, c.tau_max, shift.from_control(getattr(spec.control, shift.section)),
-                     lambda r: solved(r)[0], kappa, kappa_p)
+                     lambda r: solved(r)[0], kappa, kappa_p, c.required_safety_factor)
     return loop, geo, model
 
 
@@ -232,48 +248,125 @@ def _grid(spec, kin, loop) -> _Grid:
 
 
 # --- 2. steady state and linearization ---------------------------------------------------
-def _exclusion(grid, i, model, bad, F, F_min, M) -> str:
-    """Why point i is left out of the design ("" if it is designed on)."""
+SIDE = {"p": "primary", "s": "secondary"}
+
+
+def _exclusion(grid, i, model, bad, d, M) -> str:
+    """Why point i is left out of the design ("" if it is designed on); ``d`` a _Direction."""
+    F, st = d.F, d.st
     if not grid.in_ratio[i]:
         return "ratio outside UD … OD"
     if bad[i]:
         return model.not_physical_reason(grid.r[i])
     if not np.isfinite(F[i]):
         return "no positive F_σ holds the point"
-    if F_min[i] >= F[i]:
-        return (f"F_σ = {fmt(F[i], 'kN', '.2f')} is below F_min = {fmt(F_min[i], 'kN', '.2f')}: "
-                "the σ side would slip (Ψ ≥ 1)")
+    if st.F_min[i] >= F[i]:
+        return (f"F_σ = {fmt(F[i], 'kN', '.2f')} is below F_min = {fmt(st.F_min[i], 'kN', '.2f')}: "
+                f"the σ side ({SIDE[d.input[i]]}) would slip (Ψ ≥ 1)")
+    for side, F_side, F0 in (("p", d.F_p, d.F0_p), ("s", d.F_s, d.F0_s)):
+        if F_side[i] < F0[i]:
+            role = "σ" if side == d.input[i] else "held"
+            return (f"the {role} pulley ({SIDE[side]}) at {fmt(F_side[i], 'kN', '.2f')} is below "
+                    f"its zero-pressure force c_f ω² + F_k = {fmt(F0[i], 'kN', '.2f')}: its "
+                    "chamber would need p < 0")
     if not all(np.isfinite(m[i]) for m in M):
         return "κ or its derivatives undefined here (no κ equilibrium)"
     return ""
 
 
-def _points(spec, loop, geo, kmodel, grid) -> tuple[list, list[int]]:
-    """Every grid point in both directions: steady F_σ, M1 … M5, and why a point is left
-    out of the design; with the indices of the points designed on."""
+@dataclass
+class _Direction:
+    """One direction's steady state over the grid (floored where the floor binds)."""
+
+    F: np.ndarray            # the speed-controlled force F_σ [N]
+    M: list                  # M1 … M5
+    st: object               # LoopState at F
+    arrangement: list        # name per point
+    reason: list             # why per point
+    input: list              # "p" / "s": the speed-controlled pulley per point
+    F_p: np.ndarray = None
+    F_s: np.ndarray = None
+    F0_p: np.ndarray = None
+    F0_s: np.ndarray = None
+
+
+def _merge(mask, a, b):
+    """a where mask is False, b where True, field by field (LoopState / ShiftState / arrays)."""
+    if hasattr(a, "__dataclass_fields__"):
+        return replace(a, **{f: _merge(mask, getattr(a, f), getattr(b, f))
+                             for f in a.__dataclass_fields__})
+    return np.where(mask, b, a)
+
+
+def _solve(loop, grid, arr):
+    with np.errstate(invalid="ignore", divide="ignore"):
+        F = loop.steady_force(grid.w_g, grid.we, grid.ae, grid.tau_s, arr)
+        F = np.where(grid.in_ratio, F, np.nan)
+        Fs = np.where(np.isfinite(F), F, 1.0)   # only to evaluate; these points are excluded
+        M = loop.jacobian(grid.w_g, grid.we, grid.ae, Fs, grid.tau_s, arr)
+        st = loop.state(grid.w_g, grid.we, Fs, grid.tau_s, arr)
+    return F, list(M), st
+
+
+def _direction(loop, grid, d, floor_on, acts) -> _Direction:
+    """A.1's arrangement for direction d, and the floored one where F_σ < s_f,req F_min."""
+    base = loop.arrangement(d)
+    F, M, st = _solve(loop, grid, base)
+    n = len(F)
+    names, reasons = [d] * n, ["appendix A.1's " + ("up" if d == "up" else "down")
+                               + "-shift arrangement"] * n
+    inputs = [base.input_side] * n
+    floored = floor_on & np.isfinite(F) & (F < loop.s_req * st.F_min)
+    if np.any(floored):
+        fa = loop.arrangement(f"{d}, floored")
+        F2, M2, st2 = _solve(loop, grid, fa)
+        for i in np.nonzero(floored)[0]:
+            names[i], inputs[i] = fa.name, fa.input_side
+            reasons[i] = (f"A.1's F_σ = {fmt(F[i], 'kN', '.2f')} would be below s_f,req F_min = "
+                          f"{fmt(loop.s_req * st.F_min[i], 'kN', '.2f')} "
+                          "(clamping.speed_side_floor): the σ side is held there and the speed "
+                          f"controller acts on the {SIDE[fa.input_side]}")
+        F = np.where(floored, F2, F)
+        M = [np.where(floored, b, a) for a, b in zip(M, M2)]
+        st = _merge(floored, st, st2)
+    act_p, act_s = acts
+    R_p = st.r * st.R_s
+    return _Direction(F, M, st, names, reasons, inputs, st.F_p, st.F_s,
+                      act_p.floor(st.w_p, R_p), act_s.floor(st.w_s, st.R_s))
+
+
+def _points(spec, loop, geo, kmodel, grid, acts) -> tuple[list, list[int]]:
+    """Every grid point in both directions: its arrangement, steady F_σ, forces, pressures,
+    M1 … M5, and why a point is left out of the design; with the indices designed on."""
     v = spec.variator
     sig, bad = loop.model.shift_constant(grid.r), loop.model.not_physical(grid.r)
     at_r = geo.at(grid.r)
     inp = KappaInputs(grid.r, at_r["wrap_primary"], at_r["wrap_secondary"],
                       v.traction_coefficient, v.half_sheave_angle)
+    act_p, act_s = acts
     pts, valid = [], []
     for d in DIRECTIONS:
-        with np.errstate(invalid="ignore", divide="ignore"):
-            F = loop.steady_force(grid.w_g, grid.we, grid.ae, grid.tau_s, d)
-            F = np.where(grid.in_ratio, F, np.nan)
-            Fs = np.where(np.isfinite(F), F, 1.0)
-            M = loop.jacobian(grid.w_g, grid.we, grid.ae, Fs, grid.tau_s, d)
-            st = loop.state(grid.w_g, grid.we, Fs, grid.tau_s, d)
+        dd = _direction(loop, grid, d, spec.clamping.speed_side_floor, acts)
+        st, F, M = dd.st, dd.F, dd.M
         k_ok = np.asarray(kmodel.in_range(inp, st.psi), bool)
+        R_p = st.r * st.R_s
+        p_p = act_p.pressure(dd.F_p, st.w_p, R_p)
+        p_s = act_s.pressure(dd.F_s, st.w_s, st.R_s)
         for i in range(len(grid.we)):
-            why = _exclusion(grid, i, loop.model, bad, F, st.F_min, M)
+            why = _exclusion(grid, i, loop.model, bad, dd, M)
             m = [float(x[i]) if not why else NAN for x in M]
+            solved = np.isfinite(F[i])         # κ, Ψ_s, forces are defined only at a solution
+            val = (lambda x: float(x[i]) if solved else NAN)   # noqa: E731
             pts.append(OperatingPoint(
                 d, not why, why, bool(k_ok[i]), bool(not why and M[0][i] > 0),
+                arrangement=dd.arrangement[i], arrangement_reason=dd.reason[i],
                 engine_speed=float(grid.we[i]), engine_acceleration=float(grid.ae[i]),
-                ratio=float(grid.r[i]), sigma=float(sig[i]), kappa=float(st.kappa[i]),
-                psi_secondary=float(st.psi[i]), force_kappa=float(st.F_held[i]),
-                force_sigma=float(F[i]), m1=m[0], m2=m[1], m3=m[2], m4=m[3], m5=m[4]))
+                ratio=float(grid.r[i]), sigma=float(sig[i]), kappa=val(st.kappa),
+                psi_secondary=val(st.psi), force_held=float(st.F_held[i]), force_sigma=val(F),
+                force_primary=val(dd.F_p), force_secondary=val(dd.F_s),
+                safety_primary=val(dd.F_p / st.F_min), safety_secondary=val(dd.F_s / st.F_min),
+                pressure_primary=val(p_p), pressure_secondary=val(p_s),
+                m1=m[0], m2=m[1], m3=m[2], m4=m[3], m5=m[4]))
             if not why:
                 valid.append(len(pts) - 1)
     return pts, valid
@@ -461,14 +554,14 @@ def _inner_evaluation(c, fq, inner):
     worst_h, ih = ctl.worst_in_band(20 * np.log10(np.abs(Sh)), band)
     Z = ctl.unstable_poles(Lh, w, 0, origin)
     gm_up, pm, wc = ctl.margins(Lh, w)
-    gmdb = np.minimum(*ctl.gain_margins_at(inner.gain, stable_h, gm_up))
+    gm_hi, gm_lo = ctl.gain_margins_at(inner.gain, stable_h, gm_up)
     valves = []
     for j, v in enumerate(c.valve):
         ok = (Z[j] == 0 and worst_h[j] <= b.max
-              and gmdb[j] >= c.margins.gain - 1e-9 and pm[j] >= pm_req - 1e-12)
+              and min(gm_hi[j], gm_lo[j]) >= c.margins.gain - 1e-9 and pm[j] >= pm_req - 1e-12)
         valves.append(ValvePoint(v.name, sources[j], bool(Z[j] == 0), bool(ok), v.delay,
                                  float(worst_h[j]), float(w[band][ih[j]]),
-                                 float(b.max - worst_h[j]), float(gmdb[j]),
+                                 float(b.max - worst_h[j]), float(gm_hi[j]), float(gm_lo[j]),
                                  float(pm[j]) if np.isfinite(pm[j]) else NAN, float(wc[j])))
     return valves, Sh, Lh * Sh
 
@@ -545,7 +638,7 @@ def _outer_evaluation(c, om, w, outer, L0v, stable_v, pts, vi):
     origin = om.origin(ti)
     Z = ctl.unstable_poles(Lv, w, om.P, origin)
     gm_up, pm, wc = ctl.margins(Lv, w)
-    gmdb = np.minimum(*ctl.gain_margins_at(Kv, stable_v, gm_up))
+    gm_hi, gm_lo = ctl.gain_margins_at(Kv, stable_v, gm_up)
     wv, iv_ = ctl.worst_in_band(20 * np.log10(np.abs(Sv)), band_v)
     wd, id_ = ctl.worst_in_band(20 * np.log10(np.abs(Sd)), band_d)
     for n, i in enumerate(vi):
@@ -556,7 +649,8 @@ def _outer_evaluation(c, om, w, outer, L0v, stable_v, pts, vi):
                   speed_sensitivity_frequency=float(w[band_v][iv_[jv]]),
                   disturbance_sensitivity=float(np.max(wd[sl])),
                   disturbance_sensitivity_frequency=float(w[band_d][id_[jd]]),
-                  gain_margin=float(np.min(gmdb[sl])),
+                  gain_margin_upper=float(np.min(gm_hi[sl])),
+                  gain_margin_lower=float(np.min(gm_lo[sl])),
                   phase_margin=float(np.min(pm[sl])) if np.all(np.isfinite(pm[sl])) else NAN,
                   crossover=float(wc[jv]))
         ev["speed_margin"] = sv.max - ev["speed_sensitivity"]
@@ -564,7 +658,7 @@ def _outer_evaluation(c, om, w, outer, L0v, stable_v, pts, vi):
         ev["worst_bound"] = "|S_v|" if ev["speed_margin"] <= ev["disturbance_margin"] else "|S_d|"
         ev["passed"] = bool(ev["stable"] and ev["speed_margin"] >= 0
                             and ev["disturbance_margin"] >= 0
-                            and ev["gain_margin"] >= c.margins.gain - 1e-9
+                            and _least_gm(ev) >= c.margins.gain - 1e-9
                             and (np.isnan(ev["phase_margin"])
                                  or ev["phase_margin"] >= c.margins.phase - 1e-12))
         pts[i] = replace(pts[i], **ev)
@@ -580,7 +674,8 @@ def run(loaded, needs: Needs) -> StageOutput:
     kin = needs.kinematics
     loop, geo, kmodel = speed_loop(spec, kin, needs.geometry.solved)
     grid = _grid(spec, kin, loop)
-    pts, vi = _points(spec, loop, geo, kmodel, grid)
+    acts = (needs.clamping.actuator("primary"), needs.clamping.actuator("secondary"))
+    pts, vi = _points(spec, loop, geo, kmodel, grid, acts)
     zeros, sigma_check = _sigma_check(loop, kin, grid, pts)
     checks = [sigma_check] + _model_checks(kmodel, pts, len(vi))
 
@@ -599,18 +694,46 @@ def run(loaded, needs: Needs) -> StageOutput:
         Sv_all, Sd_all = _outer_evaluation(c, om, w, outer, L0v, stable_v, pts, vi)
 
     checks += _checks(c, inner, outer, valves, pts)
+    checks.append(_pressure_check(spec, pts))
     return StageOutput(NAME, TITLE, _result(c, grid, loop, kmodel, zeros, w, valves, pts, inner,
-                                            outer, Sh, Sv_all, Sd_all), checks)
+                                            outer, Sh, Sv_all, Sd_all,
+                                            spec.clamping.speed_side_floor), checks)
 
 
-def _result(c, grid, loop, kmodel, zeros, w, valves, pts, inner, outer, Sh, Sv_all, Sd_all):
+def _pressure_check(spec, pts):
+    """The pulley pressures the strategy commands at every design point ≤ actuation.max_pressure."""
+    design = [p for p in pts if p.valid]
+    limit = spec.actuation.max_pressure
+    worst = max(design, key=lambda p: max(p.pressure_primary, p.pressure_secondary), default=None)
+    if worst is None:
+        return make_check("control.pressure", NAME, passed=True, value=None, limit=limit,
+                          unit="bar", spec_path="actuation.max_pressure",
+                          message="no design point to command a pressure at")
+    high = max(worst.pressure_primary, worst.pressure_secondary)
+    side = "primary" if worst.pressure_primary >= worst.pressure_secondary else "secondary"
+    over = [p for p in design if max(p.pressure_primary, p.pressure_secondary) > limit]
+    return make_check(
+        "control.pressure", NAME, passed=not over, value=high, limit=limit, unit="bar",
+        spec_path="actuation.max_pressure",
+        message=(f"highest commanded pulley pressure {fmt(high, 'bar', '.1f')} ({side}, "
+                 f"{_point_label(worst)}) within the pulleys' maximum" if not over else
+                 f"the strategy commands more than the pulleys' {fmt(limit, 'bar', '.0f')} at "
+                 f"{len(over)} design point(s): " + _pts(over)))
+
+
+def _result(c, grid, loop, kmodel, zeros, w, valves, pts, inner, outer, Sh, Sv_all, Sd_all,
+            floor):
     b, m = c.bounds, loop.model
     bands = [("|S_h|", b.inner_sensitivity), ("|S_v|", b.speed_sensitivity),
              ("|S_d|", b.disturbance_sensitivity)]
     return ControlResult(
         model=f"{m.label} ({m.equation}) in the generator-speed loop (eq. 2.17), linearized "
               "(eq. 2.19)",
-        strategy="appendix A.1: up-shift F_s = F_κ, F_p = F_σ; down-shift F_p = F_κ, F_s = F_σ",
+        strategy=("appendix A.1: up-shift F_s = F_κ, F_p = F_σ; down-shift F_p = F_κ, F_s = F_σ"
+                  + ("; with the speed-side floor, a point whose F_σ would fall below "
+                     "s_f,req F_min holds that side at the floor and the speed controller acts "
+                     "on the other (floored) — the strategy the clamping stage sizes"
+                     if floor else "")),
         sigma_source=m.description,
         sigma_zero_ratios=[float(z) for z in zeros],
         kappa_model=f"{kmodel.name}: {kmodel.source}", load_case=grid.case.name,
@@ -657,6 +780,12 @@ def _design_checks(*loops):
     return out
 
 
+def _least_gm(x) -> float:
+    """The smaller of the upper and lower gain margins [dB] (of a point, valve or dict)."""
+    get = x.get if isinstance(x, dict) else (lambda k: getattr(x, k))
+    return min(get("gain_margin_upper"), get("gain_margin_lower"))
+
+
 def _margins_met(gm_db, pm, gm_req, pm_req) -> bool:
     return gm_db >= gm_req - 1e-9 and (not np.isfinite(pm) or pm >= pm_req - 1e-12)
 
@@ -669,7 +798,7 @@ def _inner_checks(c, inner, valves):
     bound = c.bounds.inner_sensitivity
     unstable = [v for v in valves if not v.stable]
     worst = min(valves, key=lambda v: v.margin if np.isfinite(v.margin) else -np.inf)
-    low = [v for v in valves if not _margins_met(v.gain_margin, v.phase_margin, gm, pm)]
+    low = [v for v in valves if not _margins_met(_least_gm(v), v.phase_margin, gm, pm)]
     gain = _fmt_gain(inner.gain, INNER_UNIT)
     return [
         make_check("control.inner.stable", NAME, passed=not unstable,
@@ -687,12 +816,12 @@ def _inner_checks(c, inner, valves):
                            f"{fmt(worst.sensitivity_frequency, 'Hz', '.3g')} "
                            f"(valve '{worst.name}'; bound {bound.max:g} dB)"),
         make_check("control.inner.margins", NAME, passed=not low,
-                   value=min(v.gain_margin for v in valves), limit=gm, unit="dB",
+                   value=min(_least_gm(v) for v in valves), limit=gm, unit="dB",
                    spec_path="control.margins",
                    message=("gain and phase margins met at every valve point" if not low else
                             "margins below the required "
                             f"{gm:g} dB / {math.degrees(pm):g}° at "
-                            + ", ".join(f"{v.name} (GM {v.gain_margin:.1f} dB, PM "
+                            + ", ".join(f"{v.name} (GM {_least_gm(v):.1f} dB, PM "
                                         f"{math.degrees(v.phase_margin):.0f}°)" for v in low))),
     ]
 
@@ -716,7 +845,7 @@ def _outer_checks(c, outer, design):
         return []
     gm, pm = c.margins.gain, c.margins.phase
     bad = [p for p in design if not p.stable]
-    low = [p for p in design if not (p.gain_margin >= gm - 1e-9 and
+    low = [p for p in design if not (_least_gm(p) >= gm - 1e-9 and
                                      (np.isnan(p.phase_margin) or p.phase_margin >= pm - 1e-12))]
     b = c.bounds
     return [
@@ -731,7 +860,7 @@ def _outer_checks(c, outer, design):
         _bound_check("disturbance_sensitivity", "disturbance_margin", b.disturbance_sensitivity,
                      "control.bounds.disturbance_sensitivity", design),
         make_check("control.outer.margins", NAME, passed=not low,
-                   value=min(p.gain_margin for p in design), limit=gm, unit="dB",
+                   value=min(_least_gm(p) for p in design), limit=gm, unit="dB",
                    spec_path="control.margins",
                    message=("gain and phase margins met at every design point" if not low
                             else f"margins below {gm:g} dB / {math.degrees(pm):g}° at "

@@ -11,16 +11,20 @@ Runs when the spec has a ``hydraulics`` section (section 2.3.2; equations.md §6
   smallest that covers the demand with the margin at every operating point.
 * Pressures: the clamping stage's pulley pressures (both arrangements) and the
   clutch pressure; line pressure 'regulated' (highest need + margin) or 'fixed'.
-  Shift force increments (eq. A.5/A.6) are not included here.
+  While shifting, the pulley pressures the control strategy commands at every design point
+  of the control stage (the shift forces of eq. A.5/A.6 included) must be within reach:
+  a regulated line follows them (up to the pump and component ratings), a fixed one must
+  be at least as high.
 * Power: P_act = p_line Q_pump / η_pump (eq. 2.39), efficiency loss P_act / P_in
   (eq. 2.40), against the baseline system and the saving.
 
 Checks: hydraulics.axial_speed, hydraulics.pump_flow, hydraulics.line_pressure,
-hydraulics.power (when a limit is given).
+hydraulics.shift_pressure (with a control section), hydraulics.power (when a limit is given).
 """
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Optional
 
 import numpy as np
 
@@ -28,6 +32,7 @@ from ..physics import hydraulics as hy
 from ..units import fmt, num
 from ..results import StageOutput, StageResult, make_check, quantity
 from .clamping import ClampingResult
+from .control import ControlResult
 from .kinematics import KinematicsResult
 
 NAME = "hydraulics"
@@ -54,6 +59,22 @@ class HydraulicCase:
 
 
 @dataclass
+class ShiftPressure:
+    """A control design point: the pulley pressures the strategy commands, the line pressure
+    it needs and whether the hydraulic system delivers it."""
+
+    direction: str
+    arrangement: str
+    passed: bool
+    engine_speed: float = quantity("rpm")
+    engine_acceleration: float = quantity("rpm/s")
+    pressure_primary: float = quantity("bar")
+    pressure_secondary: float = quantity("bar")
+    line_pressure_needed: float = quantity("bar", "highest commanded (or clutch) + margin")
+    line_pressure_available: float = quantity("bar", "fixed value, or the ratings' limit")
+
+
+@dataclass
 class HydraulicsResult(StageResult):
     acceleration_source: str
     axial_speed_peak_pulley: str
@@ -61,6 +82,8 @@ class HydraulicsResult(StageResult):
     displacement_source: str
     band_labels: list[str]
     cases: list[HydraulicCase]
+    shift_points: list[ShiftPressure]     # every control design point (empty without control)
+    shift_case: str                       # the control grid's load case
     baseline_name: str
     engine_speed: np.ndarray = quantity("rpm")
     ratio: np.ndarray = quantity("-")
@@ -125,6 +148,7 @@ def _pump_speed(spec, kin, clamp, w_e):
 class Needs:
     kinematics: KinematicsResult
     clamping: ClampingResult
+    control: Optional[ControlResult] = None
 
 
 def _demand(spec, clamp):
@@ -162,6 +186,49 @@ def _cases(h, clamp, q_pump, p_base):
     return cases
 
 
+def _shift_points(h, ctl) -> list[ShiftPressure]:
+    """Each control design point against the line pressure the system can give there."""
+    if ctl is None:
+        return []
+    rating = min(h.pump.max_pressure, h.component_max_pressure)
+    lp = h.line_pressure
+    out = []
+    for p in ctl.points:
+        if not p.valid:
+            continue
+        need = max(p.pressure_primary, p.pressure_secondary, h.clutch_pressure)
+        needed = need + (lp.margin if lp.strategy == "regulated" else 0.0)
+        available = lp.value if lp.strategy == "fixed" else rating
+        out.append(ShiftPressure(p.direction, p.arrangement, bool(needed <= available * (1 + 1e-12)),
+                                 p.engine_speed, p.engine_acceleration, p.pressure_primary,
+                                 p.pressure_secondary, needed, available))
+    return out
+
+
+def _shift_check(h, res):
+    pts = res.shift_points
+    if not pts:
+        return []
+    worst = max(pts, key=lambda p: p.line_pressure_needed - p.line_pressure_available)
+    short = [p for p in pts if not p.passed]
+    what = ("the fixed line pressure" if h.line_pressure.strategy == "fixed"
+            else "the pump and component ratings")
+    label = (f"{worst.direction} {fmt(worst.engine_speed, 'rpm', '.0f')} "
+             f"{fmt(worst.engine_acceleration, 'rpm/s', '+.0f')}")
+    return [make_check(
+        "hydraulics.shift_pressure", NAME, passed=not short, value=worst.line_pressure_needed,
+        limit=worst.line_pressure_available, unit="bar",
+        spec_path=("hydraulics.line_pressure.value" if h.line_pressure.strategy == "fixed"
+                   else "hydraulics.component_max_pressure"),
+        message=(f"while shifting, the line pressure the strategy needs (highest "
+                 f"{fmt(worst.line_pressure_needed, 'bar', '.1f')} at {label}, {res.shift_case}) is "
+                 f"within {what} at all {len(pts)} design points" if not short else
+                 f"while shifting, the strategy needs more line pressure than {what} "
+                 f"({fmt(worst.line_pressure_available, 'bar', '.1f')}) at {len(short)} of "
+                 f"{len(pts)} design points; worst {fmt(worst.line_pressure_needed, 'bar', '.1f')} "
+                 f"at {label} ({res.shift_case})"))]
+
+
 def _checks(h, res, w_e):
     q_pump, q_dem = res.pump_flow, res.demand_flow
     ratio_ok = q_pump / q_dem
@@ -195,7 +262,7 @@ def _checks(h, res, w_e):
             "hydraulics.power", NAME, passed=pmax <= h.max_actuation_power, value=pmax,
             limit=h.max_actuation_power, unit="W", spec_path="hydraulics.max_actuation_power",
             message="actuation power of the continuous load cases within the limit"))
-    return checks
+    return checks + _shift_check(h, res)
 
 
 def run(loaded, needs: Needs) -> StageOutput:
@@ -220,7 +287,8 @@ def run(loaded, needs: Needs) -> StageOutput:
     result = HydraulicsResult(
         acceleration_source=d["acc_src"], pump_drive=h.pump.drive, displacement_source=v_src,
         band_labels=clamp.band_labels, cases=_cases(h, clamp, q_pump, p_base),
-        baseline_name=b.name, engine_speed=w_e, ratio=r, acceleration=d["acc"],
+        shift_points=_shift_points(h, needs.control),
+        shift_case=needs.control.load_case if needs.control else "", baseline_name=b.name, engine_speed=w_e, ratio=r, acceleration=d["acc"],
         deceleration=d["dec"], ratio_rate_accelerating=d["rd_acc"],
         ratio_rate_decelerating=d["rd_dec"], axial_speed_primary_acc=d["xp_acc"],
         axial_speed_secondary_acc=d["xs_acc"], axial_speed_primary_dec=d["xp_dec"],

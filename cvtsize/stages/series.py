@@ -34,7 +34,7 @@ from ..models.shift import REGISTRY as SHIFT_MODELS
 from ..models.shift import ShiftState
 from ..units import fmt, num
 from ..results import NOJSON, StageOutput, StageResult, make_check, quantity, slug
-from .build import actuator
+from .build import actuator, provenance_check
 
 NAME = "series"
 TITLE = "Series CVT: coupled ratio map, four-pulley forces, servo pumps, shift models (ch. 4)"
@@ -47,6 +47,8 @@ class SeriesCase:
     name: str
     basis: str
     critical: list[str]                 # critical pulley at each grid point
+    binding: list[str]                  # what sets the forces there: a safety factor, or an
+                                        # actuated chamber at zero pressure (c_f ω² + spring)
     kappa_in_range: np.ndarray
     torque_primary_a: float = quantity("N*m")
     torque_intermediate: np.ndarray = quantity("N*m", "τ_sA = τ_pB")
@@ -91,6 +93,8 @@ class SeriesResult(StageResult):
     cases: list[SeriesCase]
     shift_models: list[ShiftModel]
     shift_point: str
+    pressure_pump_case: str            # the load case that sets the pressure pump's Δp
+    shift_pump_case: str               # … and the shift pump's
     travel: np.ndarray = quantity("mm", "intermediate sheaves from the UD end")
     ratio_a: np.ndarray = quantity("-")
     ratio_b: np.ndarray = quantity("-")
@@ -100,7 +104,8 @@ class SeriesResult(StageResult):
     radius_primary_b: np.ndarray = quantity("mm")
     radius_secondary_b: np.ndarray = quantity("mm")
     travel_primary_a: np.ndarray = quantity("mm", "actuated sheave of A's primary")
-    travel_secondary_b: np.ndarray = quantity("mm", "actuated sheave of B's secondary")
+    travel_secondary_b: np.ndarray = quantity("mm", "actuated sheave of B's secondary, opening "
+                                                    "from closed (radius_max)")
     belt_length_a: float = quantity("mm")
     belt_length_b: float = quantity("mm")
     ud: float = quantity("-")
@@ -116,8 +121,9 @@ class SeriesResult(StageResult):
     axial_speed_secondary_b: np.ndarray = quantity("mm/s")
     shift_pump_flow: np.ndarray = quantity("L/min")
     pressure_pump_flow: np.ndarray = quantity("L/min")
-    shift_pump_pressure: np.ndarray = quantity("bar", "|p_pA − p_sB|")
-    pressure_pump_pressure: np.ndarray = quantity("bar", "p_sB")
+    shift_pump_pressure: np.ndarray = quantity("bar", "|p_pA − p_sB|, the largest over the load "
+                                                      "cases at each position")
+    pressure_pump_pressure: np.ndarray = quantity("bar", "p_sB, the largest over the load cases")
     shift_pump_power: np.ndarray = quantity("W")
     pressure_pump_power: np.ndarray = quantity("W")
     servo_power_max: float = quantity("W", "both pumps, worst point, shifting at the max rate")
@@ -268,25 +274,30 @@ def _map_checks(spec, m: _Map, dl) -> list:
     ]
 
 
+BINDING = ("safety factor", "B secondary at zero pressure", "A primary at zero pressure")
+
+
 def _case(spec, m: _Map, case, dl, kappas, acts) -> SeriesCase:
-    """Forces on all four pulleys, κ chain, safety factors and pressures for one load case."""
+    """Forces on all four pulleys, κ chain, safety factors and pressures for one load case;
+    the actuated chambers never below zero pressure (the forces are raised, the chain follows)."""
     sv, at, r = spec.variators, m.at, m.r
     (kA, kA_ok), (kB, kB_ok) = kappas
-    actA, actB, xsB = acts
+    actA, actB = acts
     t_e, w_e, basis = _case_torque(case, dl, spec)
     t_pA = t_e / dl.input_ratio
     tpA, tI, tsB = ser.torques(t_pA, at["r_A"], at["r_B"])
     Fmin_A = cl.f_min(tpA, at["R_pA"], sv.A.traction_coefficient, m.A.beta)
     Fmin_B = cl.f_min(tI, at["R_pB"], sv.B.traction_coefficient, m.B.beta)
-    ch = ser.clamp_chain(Fmin_A, Fmin_B, kA, kB, spec.clamping.required_safety_factor)
     w_pA = w_e * dl.input_ratio
     w_sB = w_pA * r
-    spring = cl.spring_force(actB.spring_preload, actB.spring_stiffness, xsB)
-    pA = cl.pressure(ch["F_pA"], actA.piston_area, actA.centrifugal_coefficient, w_pA)
-    pB = cl.pressure(ch["F_sB"], actB.piston_area, actB.centrifugal_coefficient, w_sB, spring)
+    ch = ser.clamp_chain(Fmin_A, Fmin_B, kA, kB, spec.clamping.required_safety_factor,
+                         floor_pA=actA.floor(w_pA, at["R_pA"]), floor_sB=actB.floor(w_sB, at["R_sB"]))
+    pA = np.maximum(actA.pressure(ch["F_pA"], w_pA, at["R_pA"]), 0.0)   # ≥ 0 up to rounding
+    pB = np.maximum(actB.pressure(ch["F_sB"], w_sB, at["R_sB"]), 0.0)
     ok = np.asarray(kA_ok(Fmin_A / ch["F_sA"]) & kB_ok(Fmin_B / ch["F_sB"]), bool)
     sf = ch["safety"]
-    return SeriesCase(case.name, basis, [ser.PULLEYS[i] for i in ch["critical"]], ok,
+    return SeriesCase(case.name, basis, [ser.PULLEYS[i] for i in ch["critical"]],
+                      [BINDING[i] for i in ch["binding"]], ok,
                       float(t_pA), tI, tsB, float(w_e), Fmin_A, Fmin_B, ch["F_pA"], ch["F_sA"],
                       ch["F_pB"], ch["F_sB"], ch["kappa_a"], ch["kappa_b"], *sf, pA, pB,
                       float(np.nanmin(sf)), float(np.nanmax(np.maximum(pA, pB))))
@@ -299,7 +310,15 @@ def _case_checks(spec, sc: SeriesCase, r, model) -> list:
                    sc.safety_secondary_b])
     ok = sc.kappa_in_range
     i_crit = int(np.nanargmin(np.min(sf, axis=0)))
+    slip = ~np.all(sf >= 1.0 - 1e-12, axis=0)
     return [
+        make_check(
+            f"series.no_slip.{tag}", NAME, passed=not np.any(slip), value=sc.safety_min,
+            limit=1.0, unit="-", spec_path="clamping.required_safety_factor",
+            message=(f"{sc.name}: all four pulleys hold the torque (s_f ≥ 1, Ψ ≤ 1)"
+                     if not np.any(slip) else
+                     f"{sc.name}: the {sc.critical[i_crit]} slips (s_f = {sc.safety_min:.3f} < 1) "
+                     f"at {int(slip.sum())} of {slip.size} positions")),
         make_check(
             f"series.safety.{tag}", NAME, passed=bool(np.all(sf >= s_req * (1 - 1e-9))),
             value=sc.safety_min, limit=s_req, unit="-", spec_path="clamping.required_safety_factor",
@@ -323,10 +342,10 @@ def _case_checks(spec, sc: SeriesCase, r, model) -> list:
 
 
 def _servo_pumps(spec, m: _Map, cases, actA, actB):
-    """Servo pumps (fig. 4.2) at the largest shift rate, for the case with the highest
-    pressures; the valve-based system compared against; the pump-pressure checks."""
+    """Servo pumps (fig. 4.2) at the largest shift rate, sized over every load case at every
+    position (the binding case named); the valve-based system compared against; the
+    pump-pressure checks."""
     sp, at = spec.servo_pumps, m.at
-    worst = max(cases, key=lambda k: k.pressure_max)
     tA, tB = 2 * np.tan(m.A.beta), 2 * np.tan(m.B.beta)
     rate = sp.max_shift_rate if sp else 0.0
     xdot = rate / np.abs(at["dr"])
@@ -335,32 +354,37 @@ def _servo_pumps(spec, m: _Map, cases, actA, actB):
     Q_sp = actA.piston_area * v_pA
     leak = sp.leakage_flow if sp else 0.0
     Q_pp = leak + actB.piston_area * v_sB
-    p_sB = np.maximum(worst.pressure_secondary_b, 0.0)
-    p_pA = np.maximum(worst.pressure_primary_a, 0.0)
-    dp_sp = np.abs(p_pA - p_sB)
+    p_sB_c = np.stack([c.pressure_secondary_b for c in cases])          # (cases, positions)
+    dp_c = np.abs(np.stack([c.pressure_primary_a for c in cases]) - p_sB_c)
+    p_sB, dp_sp = p_sB_c.max(axis=0), dp_c.max(axis=0)
+    case_pp = cases[int(np.unravel_index(np.argmax(p_sB_c), p_sB_c.shape)[0])].name
+    case_sp = cases[int(np.unravel_index(np.argmax(dp_c), dp_c.shape)[0])].name
     eta_pp = sp.pressure_pump.efficiency if sp else 1.0
     eta_sp = sp.shift_pump.efficiency if sp else 1.0
     P_pp = p_sB * Q_pp / eta_pp
     P_sp = dp_sp * Q_sp / eta_sp
     p_line = (sp.valve_line_pressure if sp and sp.valve_line_pressure else
-              float(np.max(np.maximum(p_pA, p_sB))))
+              max(c.pressure_max for c in cases))
     Q_valve = float(np.max(Q_sp + Q_pp))
     out = dict(max_shift_rate=rate, axial_speed_primary_a=v_pA, axial_speed_secondary_b=v_sB,
                shift_pump_flow=Q_sp, pressure_pump_flow=Q_pp, shift_pump_pressure=dp_sp,
                pressure_pump_pressure=p_sB, shift_pump_power=P_sp, pressure_pump_power=P_pp,
-               servo_power_max=float(np.max(P_sp + P_pp)),
+               servo_power_max=float(np.max(P_sp + P_pp)), pressure_pump_case=case_pp,
+               shift_pump_case=case_sp,
                servo_power_hold=float(np.max(p_sB * leak / eta_pp)), valve_line_pressure=p_line,
                valve_flow=Q_valve,
                valve_power=p_line * Q_valve / (sp.valve_pump_efficiency if sp else 1.0))
     checks = []
-    for name, p, pump in ((("pressure", p_sB, sp.pressure_pump), ("shift", dp_sp, sp.shift_pump))
-                          if sp else ()):
+    for name, p, pump, case in ((("pressure", p_sB, sp.pressure_pump, case_pp),
+                                 ("shift", dp_sp, sp.shift_pump, case_sp)) if sp else ()):
         if pump.max_pressure is not None:
+            i = int(np.argmax(p))
             checks.append(make_check(
-                f"series.pump_pressure.{name}", NAME, passed=float(np.max(p)) <= pump.max_pressure,
-                value=float(np.max(p)), limit=pump.max_pressure, unit="bar",
+                f"series.pump_pressure.{name}", NAME, passed=float(p[i]) <= pump.max_pressure,
+                value=float(p[i]), limit=pump.max_pressure, unit="bar",
                 spec_path=f"servo_pumps.{name}_pump.max_pressure",
-                message=f"{name} pump Δp up to {fmt(float(np.max(p)), 'bar', '.1f')} ({worst.name})"))
+                message=f"{name} pump Δp up to {fmt(float(p[i]), 'bar', '.1f')} at r = "
+                        f"{m.r[i]:.3f} ({case}, the binding load case over every position)"))
     return out, checks
 
 
@@ -375,13 +399,16 @@ def run(loaded, needs=None) -> StageOutput:
                         sv.A.traction_coefficient, m.A.beta),
               _kappa_fn(model, m.B.a, at["r_B"], at["R_pB"], at["R_sB"],
                         sv.B.traction_coefficient, m.B.beta))
-    actA = actuator("primary", spec.actuation.primary, spec.actuation.oil_density)
-    actB = actuator("secondary", spec.actuation.secondary, spec.actuation.oil_density)
-    xsB = geo.axial_travel(at["R_sB"], float(np.min(at["R_sB"])), m.B.beta)
+    act = spec.actuation
+    actA = actuator("primary", act.primary, act.oil_density, sv.A.radius_max, m.A.beta)
+    actB = actuator("secondary", act.secondary, act.oil_density, sv.B.radius_max, m.B.beta)
+    xsB = 2 * np.tan(m.B.beta) * (sv.B.radius_max - at["R_sB"])     # opening from closed
     cases = []
     for case in spec.load_cases:
-        cases.append(_case(spec, m, case, dl, kappas, (actA, actB, xsB)))
+        cases.append(_case(spec, m, case, dl, kappas, (actA, actB)))
         checks += _case_checks(spec, cases[-1], m.r, model)
+    checks += [provenance_check(NAME, model, sv.A.type, "variators.A.type", ".a"),
+               provenance_check(NAME, model, sv.B.type, "variators.B.type", ".b")]
     pumps, pump_checks = _servo_pumps(spec, m, cases, actA, actB)
     checks += pump_checks
     models, point, spread = _shift_models(spec, m.g, model, at, cases,

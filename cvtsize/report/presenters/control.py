@@ -51,27 +51,31 @@ def tables(res) -> list[Table]:
                          "controller acts with sign(M4), so a down-shift plant (M4 < 0) gets "
                          "negative feedback from a positive gain.")
     vrows = [[v.name, v.source, fmt(v.sensitivity, 1), shown(v.sensitivity_frequency, "Hz", 3),
-              fmt(v.margin, 1), fmt(v.gain_margin, 1),
+              fmt(v.margin, 1), _gm(v.gain_margin_upper), _gm(v.gain_margin_lower),
               "–" if not np.isfinite(v.phase_margin) else num(v.phase_margin, "deg", ".0f"),
               shown(v.crossover, "Hz", 2), fmt(v.stable), fmt(v.passed)] for v in res.valves]
     valves = Table(
         f"Pressure loop S_h = 1/(1 + G_h C_h) per valve point (bound "
         f"{bounds['|S_h|']['max_db']:g} dB below {bounds['|S_h|']['below_hz']:.3g} Hz)",
         ["valve", "G_h", header("worst |S_h|", "dB"), header("at", "Hz"), header("margin", "dB"),
-         header("GM", "dB"), header("PM", "deg"), header("crossover", "Hz"), "stable", "pass"], vrows,
+         header("GM ↑", "dB"), header("GM ↓", "dB"), header("PM", "deg"), header("crossover", "Hz"),
+         "stable", "pass"], vrows,
         highlight=[v.passed is False for v in res.valves])
     prow, hl = [], []
     for p in res.points:
         if not p.valid:
             prow.append([p.direction, shown(p.engine_speed, "rpm", 0), shown(p.engine_acceleration, "rpm/s", 0),
-                         fmt(p.ratio, 3), f"{p.sigma:.3g}", "–", "–", "–", "–", "–", "–", "–", "–",
-                         "excluded: " + p.excluded])
+                         fmt(p.ratio, 3), f"{p.sigma:.3g}", p.arrangement, "–", "–", "–", "–", "–",
+                         "–", "–", "–", "–", "–", "–", "excluded: " + p.excluded])
             hl.append(False)
             continue
         prow.append([p.direction, shown(p.engine_speed, "rpm", 0), shown(p.engine_acceleration, "rpm/s", 0),
-                     fmt(p.ratio, 3), f"{p.sigma:.3g}", shown(p.force_sigma, "kN", 2),
+                     fmt(p.ratio, 3), f"{p.sigma:.3g}", p.arrangement,
+                     shown(p.force_primary, "kN", 2), shown(p.force_secondary, "kN", 2),
+                     shown(p.pressure_primary, "bar", 1), shown(p.pressure_secondary, "bar", 1),
                      f"{p.m1:.3g}", f"{p.m4:.3g}", fmt(p.speed_sensitivity, 1),
-                     fmt(p.disturbance_sensitivity, 1), fmt(p.gain_margin, 1),
+                     fmt(p.disturbance_sensitivity, 1), _gm(p.gain_margin_upper),
+                     _gm(p.gain_margin_lower),
                      "–" if not np.isfinite(p.phase_margin) else num(p.phase_margin, "deg", ".0f"),
                      fmt(p.stable), "pass" if p.passed else "FAIL" if p.passed is False else "–"])
         hl.append(p.passed is False)
@@ -79,12 +83,23 @@ def tables(res) -> list[Table]:
         f"Speed loop per operating point (S_v bound {bounds['|S_v|']['max_db']:g} dB, S_d bound "
         f"{bounds['|S_d|']['max_db']:g} dB, below {bounds['|S_v|']['below_hz']:.3g} Hz)",
         ["dir", header("ω_e", "rpm"), header("ω̇_e", "rpm/s"), header("r", "-"), header("σ", "1/(rad*N)"),
-         header("F_σ", "kN"), header("M1", "1/s"), header("M4", "rad/s^2/N"), header("worst |S_v|", "dB"),
-         header("worst |S_d|", "dB"), header("GM", "dB"), header("PM", "deg"), "stable", "verdict"], prow,
+         "arrangement", header("F_p", "kN"), header("F_s", "kN"), header("p_p", "bar"),
+         header("p_s", "bar"), header("M1", "1/s"), header("M4", "rad/s^2/N"),
+         header("worst |S_v|", "dB"), header("worst |S_d|", "dB"), header("GM ↑", "dB"),
+         header("GM ↓", "dB"), header("PM", "deg"), "stable", "verdict"], prow,
         highlight=hl,
-        note="M1 > 0: the open loop is unstable there (the Nyquist count includes the pole). "
-             "GM: the least of the upper and lower gain margins within the stable gain range.")
+        note="Arrangement: A.1's up (F_s = F_κ, F_p = F_σ) or down (F_p = F_κ, F_s = F_σ); "
+             "'floored' where A.1's F_σ would fall below s_f,req F_min, so that side is held at "
+             "the floor and the speed controller acts on the other pulley. p_p, p_s: the "
+             "commanded chamber pressures. M1 > 0: the open loop is unstable there (the Nyquist "
+             "count includes the pole). GM ↑ / ↓: how far the gain may rise / fall within the "
+             "stable gain range (∞: no limit).")
     return [summary, valves, points]
+
+
+def _gm(x) -> str:
+    """A gain margin [dB]: ∞ where there is no limit."""
+    return "∞" if x is not None and np.isinf(x) and x > 0 else fmt(x, 1)
 
 
 def plots(res) -> list[Plot]:

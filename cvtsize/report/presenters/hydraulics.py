@@ -60,7 +60,24 @@ def tables(res) -> list[Table]:
         note=f"Saving against the baseline's {fmt(res.baseline_power, 0)} W. Pressures are the "
              "clamping stage's steady needs (both arrangements) and the clutch's; shift force "
              "increments are not included.")
-    return [demand, pump, power]
+    out = [demand, pump, power]
+    if res.shift_points:
+        out.append(Table(
+            f"Line pressure while shifting: every control design point ({res.shift_case})",
+            ["dir", header("ω_e", "rpm"), header("ω̇_e", "rpm/s"), "arrangement",
+             header("p_p", "bar"), header("p_s", "bar"), header("line needed", "bar"),
+             header("available", "bar"), "verdict"],
+            [[p.direction, shown(p.engine_speed, "rpm", 0), shown(p.engine_acceleration, "rpm/s", 0),
+              p.arrangement, shown(p.pressure_primary, "bar", 1), shown(p.pressure_secondary, "bar", 1),
+              shown(p.line_pressure_needed, "bar", 1), shown(p.line_pressure_available, "bar", 1),
+              "pass" if p.passed else "FAIL"] for p in res.shift_points],
+            highlight=[not p.passed for p in res.shift_points],
+            note="The pulley pressures the control strategy commands at its design points (the "
+                 "shift force included); a regulated line follows the highest (+ margin) up to "
+                 "the pump and component ratings, a fixed line must be at least as high. The "
+                 "actuation power above is for holding (steady needs); while shifting it rises "
+                 "with the line pressure."))
+    return out
 
 
 def plots(res) -> list[Plot]:

@@ -1,0 +1,50 @@
+"""Holding a ratio with the least clamping forces that meet every lower bound.
+
+At steady ratio (ṙ = 0) the forces lie on the thrust-ratio equilibrium (eq. 2.13)
+
+    F_p = h(F_s) = κ(r, Ψ_s) F_s,   Ψ_s = F_min/F_s,
+
+and h rises with F_s (dh/dF_s = κ − κ_Ψ Ψ_s > 0 for the κ models used).  A clamping
+strategy gives each pulley a lower bound — the force the strategy commands there (F_κ of
+eq. 2.27 on the torque side), the speed-side floor s_f,req F_min when it is on, and the
+zero-pressure floor c_f ω² + F_k that a chamber cannot go below.  The least pair on the
+equilibrium meeting both bounds is
+
+    F_s = max(lower_s, h⁻¹(lower_p)),   F_p = h(F_s)
+
+(h⁻¹ by the κ model's primary-clamped solve), so raising one pulley raises its partner:
+the ratio is held, nothing is clipped after the fact.
+
+Functions
+---------
+hold_ratio(model, inp, F_min, lower_p, lower_s) → HeldForces
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+
+@dataclass(frozen=True)
+class HeldForces:
+    F_p: np.ndarray        # [N]
+    F_s: np.ndarray        # [N]
+    kappa: np.ndarray      # [-] (NaN where the κ model has no equilibrium)
+    p_binds: np.ndarray    # True where the primary's bound sets the pair, False: the secondary's
+
+
+def hold_ratio(model, inp, F_min, lower_p, lower_s) -> HeldForces:
+    """The least (F_p, F_s) [N] on the equilibrium with F_p ≥ lower_p, F_s ≥ lower_s (module
+    docstring); ``model`` a κ model, ``inp`` its KappaInputs, all arrays over the grid."""
+    F_min, lower_p, lower_s = np.broadcast_arrays(*(np.asarray(x, float)
+                                                    for x in (F_min, lower_p, lower_s)))
+    with np.errstate(divide="ignore", invalid="ignore"):
+        k_s = model.kappa(inp, F_min / lower_s)                       # secondary at its bound
+        k_p, _ = model.kappa_primary_clamped(inp, F_min / np.where(lower_p > 0, lower_p, 1.0))
+        Fs_from_p = np.where(lower_p > 0, lower_p / k_p, 0.0)         # h⁻¹(lower_p)
+    p_binds = np.asarray(Fs_from_p > lower_s)                         # NaN compares False
+    F_s = np.where(p_binds, Fs_from_p, lower_s)
+    F_p = np.where(p_binds, lower_p, k_s * lower_s)
+    kappa = np.where(p_binds, k_p, k_s)
+    return HeldForces(F_p, F_s, kappa, p_binds)
