@@ -4,7 +4,7 @@
 # Everything else is the reference spec.  `cvtsize check` shows where the gains fall
 # short; `cvtsize diff specs/cs-pto.yaml specs/cs-pto-thesis-gains.yaml` shows how.
 # Values marked ASSUMPTION are not given by the thesis; see
-# ../shared/reference/equations.md §12 for how they were chosen.
+# docs/models.md §10 for how they were chosen.
 # A bare number is read in the unit named in the field's description
 # (README, "The spec"); a string may carry its own unit ("3000 rpm", "40 bar").
 name: CS-PTO with the thesis's gains (eq. 2.38)
@@ -53,11 +53,11 @@ drive:
 variator:
   type: chain
   name: PIV RHVF 143           # section 2.3.2, rated output 40 kW
-  half_sheave_angle: 11 deg    # ASSUMPTION: common half sheave angle (equations.md §12)
+  half_sheave_angle: 11 deg    # ASSUMPTION: common half sheave angle (docs/models.md §10)
   traction_coefficient: 0.09   # eq. 2.27
   centre_distance: 140 mm      # ASSUMPTION: A.13 fits 120 … 160 mm; 140 mm keeps sheaves
                                # of radius_max clear of each other (a > 2 r_max)
-  radius_min: 27.7 mm          # ASSUMPTION: the radii A.13 implies (equations.md §12)
+  radius_min: 27.7 mm          # ASSUMPTION: the radii A.13 implies (docs/models.md §10)
   radius_max: 67.6 mm          # ASSUMPTION: idem; belt length derived from both radii
   rated_power: 40 kW
   max_input_speed: 6000 rpm    # fig. 2.8: primary speed at the long-term over-speed
@@ -75,7 +75,7 @@ actuation:
   max_pressure: 60 bar         # ASSUMPTION: the original system ran 40 bar
   oil_density: 870 kg/m^3      # ASSUMPTION: mineral ATF
   primary:
-    piston_geometry:           # ASSUMPTION: area 117 cm² (equations.md §12: 7 L/min at 10 mm/s)
+    piston_geometry:           # ASSUMPTION: area 117 cm² (docs/models.md §10: 7 L/min at 10 mm/s)
       outer_radius: 64.2 mm
       inner_radius: 20 mm
       feed_radius: 20 mm
@@ -92,7 +92,7 @@ requirements:
   ratio_margin: 0              # the thesis uses the variator down to its UD
   coverage_margin: 0.2
 
-hydraulics:                    # section 2.3.2; equations.md §6, §9
+hydraulics:                    # section 2.3.2; docs/models.md §6, §9
   acceleration:                # ASSUMPTION: the thesis gives one maximum, ~1200 rpm/s, and
                                # designs for 10 mm/s; with this geometry 1200 rpm/s gives
                                # 9.9 mm/s at cruise, so it is read as holding from cruise up.
@@ -124,12 +124,16 @@ hydraulics:                    # section 2.3.2; equations.md §6, §9
     pressure: 40 bar
     efficiency: 0.98
 
-control:                       # section 2.4, appendix A; equations.md §5–§8
+control:                       # section 2.4, appendix A; docs/models.md §5–§8
   sigma_ide:                   # table 2.1 [1/(rad·N)]; goes ≤ 0 below r ≈ 0.474 (reported)
     kind: piecewise
     breaks: [0.67, 0.88, 1.02, 1.39]
     c_m: [7.8e-7, 3.5e-7, 19e-7, 5.5e-7, 19e-7]
     c_n: [-3.7e-7, -0.83e-7, -14e-7, -0.76e-7, -20e-7]
+    fitted_on:                 # table 2.1: identified on the CS-PTO's chain variator over
+      source: table 2.1 (identified on the PIV RHVF 143 chain variator)   # its band UD … OD
+      variator_type: chain
+      ratio: [0.409, 1.863]     # the band 2500 … 550 rpm (fig. 2.8 prints 0.41 … 1.86)
   grid:                        # eq. 2.18: the thesis's 5 × 6 points at 3000 rpm, rated load
     engine_speed: [550 rpm, 900 rpm, 1300 rpm, 1700 rpm, 2500 rpm]
     engine_acceleration: [-600 rpm/s, -100 rpm/s, -10 rpm/s, 10 rpm/s, 100 rpm/s, 600 rpm/s]

@@ -72,3 +72,17 @@ def test_layers_import_only_downwards(folder):
             if top in FORBIDDEN[folder]:
                 bad.append(f"{f.relative_to(ROOT)} imports {mod}")
     assert not bad, bad
+
+
+def test_the_package_stands_alone():
+    """Nothing a user gets (package, specs, README, docs) points at files outside the repository."""
+    import re
+
+    bad = []
+    for f in [*PACKAGE.rglob("*"), *(ROOT / "specs").rglob("*"), *(ROOT / "docs").rglob("*"),
+              ROOT / "README.md"]:
+        if f.is_file() and f.suffix in (".py", ".yaml", ".md", ".j2", ".json", ".csv", ".tsv"):
+            for n, line in enumerate(f.read_text(encoding="utf-8").splitlines(), 1):
+                if re.search(r"\.\./shared|equations\.md", line):
+                    bad.append(f"{f.relative_to(ROOT)}:{n}: {line.strip()[:80]}")
+    assert not bad, bad

@@ -47,7 +47,7 @@ def test_radius_derivative_matches_central_difference():
 
 
 def test_radii_close_to_the_thesis_secondary_map_A13():
-    """A.13: R_s(x = ω_g/ω_e) cubic of the RHVF 143; equations.md §12 implies this geometry."""
+    """A.13: R_s(x = ω_g/ω_e) cubic of the RHVF 143; docs/models.md §10 implies this geometry."""
     c3, c2, c1, c0 = -6.714e-5, 163.7e-5, -1622.8e-5, 8480.1e-5
     for we in (550, 1200, 1900, 2500):
         x = 3000 / we

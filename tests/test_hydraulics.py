@@ -1,4 +1,4 @@
-"""Hydraulic actuation (section 2.3.2; equations.md §6, §9): thesis numbers, invariants, CLI."""
+"""Hydraulic actuation (section 2.3.2; docs/models.md §6, §9): thesis numbers, invariants, CLI."""
 import json
 
 import numpy as np
@@ -11,7 +11,7 @@ from cvtsize.physics import hydraulics as hy
 
 
 def test_seven_litres_per_minute_at_ten_mm_per_s():
-    """Section 2.3.2: ~7 L/min for 10 mm/s; equations.md §12: area ≈ 117 cm² (122 mm piston)."""
+    """Section 2.3.2: ~7 L/min for 10 mm/s; docs/models.md §10: area ≈ 117 cm² (122 mm piston)."""
     area = np.pi * (0.0642**2 - 0.020**2)          # the reference spec's piston geometry
     assert area == pytest.approx(117e-4, rel=0.01)
     assert hy.piston_flow(area, 10e-3) * 6e4 == pytest.approx(7.0, rel=0.01)

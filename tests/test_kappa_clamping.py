@@ -20,7 +20,7 @@ def inputs(r, mu=MU, beta=BETA):
 
 
 def test_fit_range_matches_fig_2_11():
-    """equations.md §4: κ ≈ 1.17 … 1.58 over r_ω 0.5 … 2 and Ψ_s 0.2 … 0.5."""
+    """docs/models.md §4: κ ≈ 1.17 … 1.58 over r_ω 0.5 … 2 and Ψ_s 0.2 … 0.5."""
     r, psi = np.meshgrid(np.linspace(0.5, 2, 31), np.linspace(0.2, 0.5, 31))
     k = FitKappa().kappa(KappaInputs(r, None, None, MU, BETA), psi)
     assert k.min() == pytest.approx(1.17, abs=0.01)

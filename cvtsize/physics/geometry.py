@@ -1,4 +1,4 @@
-"""Variator geometry (eq. 2.2–2.4, 3.7; reference equations.md §2).
+"""Variator geometry (eq. 2.2–2.4, 3.7; docs/models.md §2).
 
 All lengths [m], angles [rad].  Every function broadcasts over numpy arrays.
 

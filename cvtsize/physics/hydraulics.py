@@ -1,4 +1,4 @@
-"""Hydraulic actuation (section 2.3.2, eq. 2.39–2.40; equations.md §6, §9).
+"""Hydraulic actuation (section 2.3.2, eq. 2.39–2.40; docs/models.md §6, §9).
 
 Flows [m³/s], pressures [Pa], speeds [rad/s], axial speeds [m/s], power [W].
 

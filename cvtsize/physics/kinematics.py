@@ -1,4 +1,4 @@
-"""Kinematics of the CS-PTO drive chain (eq. 2.1, fig. 2.8; equations.md §1).
+"""Kinematics of the CS-PTO drive chain (eq. 2.1, fig. 2.8; docs/models.md §1).
 
 Speeds [rad/s], ratios [-] (output/input: UD is the smallest ratio).
 

@@ -11,7 +11,7 @@ own spec sections without importing the whole spec.
 # no `from __future__ import annotations`: pydantic would re-evaluate every Q(...) string
 
 import math
-from typing import Annotated
+from typing import Annotated, Literal, Optional
 
 from pydantic import BaseModel, BeforeValidator, ConfigDict, Field, WithJsonSchema
 
@@ -71,3 +71,24 @@ def Q(kind: str, description: str, *, gt=None, ge=None, lt=None, le=None, why: s
 class _M(BaseModel):
     model_config = ConfigDict(extra="forbid", frozen=True)
 
+
+
+class FittedOnSpec(_M):
+    """What a model's constants were fitted on (its provenance); a model used outside it is a
+    model-validity warning."""
+
+    source: str = Field(min_length=1, description="Where the constants come from (a test, a "
+                        "paper, an equation)")
+    variator_type: Optional[Literal["chain", "pushbelt"]] = Field(
+        None, description="The variator type they were measured on (omit: any)")
+    ratio: Optional[list[Q("dimensionless", "Ratio range [lo, hi] they were fitted over", gt=0)]] = \
+        Field(None, min_length=2, max_length=2)
+    psi: Optional[list[Q("dimensionless", "Ψ_s range [lo, hi] they were fitted over", gt=0)]] = \
+        Field(None, min_length=2, max_length=2)
+
+    def as_fitted_on(self):
+        from ..models import FittedOn
+
+        return FittedOn(self.source, self.variator_type,
+                        tuple(self.ratio) if self.ratio else None,
+                        tuple(self.psi) if self.psi else None)

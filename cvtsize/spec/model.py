@@ -191,7 +191,7 @@ class Baseline(_M):
 
 
 class HydraulicsSpec(_M):
-    """Hydraulic actuation sizing (section 2.3.2, equations.md §6 and §9)."""
+    """Hydraulic actuation sizing (section 2.3.2, docs/models.md §6 and §9)."""
 
     acceleration: Optional[AccelerationTable] = Field(
         None, description="Engine acceleration envelope (omit: engine.max_acceleration everywhere)")

@@ -430,6 +430,33 @@ def _model_checks(kmodel, pts, n_valid):
     ]
 
 
+def _provenance_check(spec, model, pts):
+    """The shift model against what its constants were fitted on: declared at all, the same
+    variator type, the design points' ratios inside the fitted range (warning)."""
+    f, vt = model.fitted_on, spec.variator.type
+    path = f"control.{model.section}.fitted_on"
+    if not f.source:
+        return make_check("control.model_provenance", NAME, passed=False, value=None, limit=None,
+                          unit="-", severity="warning", spec_path=f"control.{model.section}",
+                          message=f"shift model '{model.name}': the provenance of its constants "
+                                  f"is not declared ({path}); its validity cannot be judged")
+    issues = []
+    if f.variator_type is not None and f.variator_type != vt:
+        issues.append(f"fitted on a {f.variator_type} variator, used on a {vt}")
+    design = [p for p in pts if p.valid]
+    if f.ratio is not None:
+        out = [p for p in design if not f.ratio[0] <= p.ratio <= f.ratio[1]]
+        if out:
+            issues.append(f"{len(out)} of {len(design)} design points outside its ratio range "
+                          f"{f.ratio[0]:g} … {f.ratio[1]:g}")
+    return make_check(
+        "control.model_provenance", NAME, passed=not issues, value=None, limit=None, unit="-",
+        severity="warning", spec_path=path,
+        message=(f"shift model '{model.name}' ({f.source}) used inside what it was fitted on"
+                 if not issues else f"shift model '{model.name}' ({f.source}): "
+                 + "; ".join(issues)))
+
+
 # --- 4. frequency grid -------------------------------------------------------------------
 @dataclass
 class _Freq:
@@ -677,7 +704,8 @@ def run(loaded, needs: Needs) -> StageOutput:
     acts = (needs.clamping.actuator("primary"), needs.clamping.actuator("secondary"))
     pts, vi = _points(spec, loop, geo, kmodel, grid, acts)
     zeros, sigma_check = _sigma_check(loop, kin, grid, pts)
-    checks = [sigma_check] + _model_checks(kmodel, pts, len(vi))
+    checks = ([sigma_check] + _model_checks(kmodel, pts, len(vi))
+              + [_provenance_check(spec, loop.model, pts)])
 
     fq = _frequencies(c, Path(loaded.path).parent)
     inner = _inner_design(c, fq)

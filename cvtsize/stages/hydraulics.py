@@ -1,6 +1,6 @@
 """Stage 4 — hydraulic actuation: shift speeds, flows, pump, line pressure, power.
 
-Runs when the spec has a ``hydraulics`` section (section 2.3.2; equations.md §6, §9).
+Runs when the spec has a ``hydraulics`` section (section 2.3.2; docs/models.md §6, §9).
 
 * Shift demand: ṙ = −r ω̇_e/ω_e holds the generator speed; ẋ = 2 tan β (dR/dr) ṙ
   with dR/dr from the solved geometry.  An accelerating engine down-shifts: the

@@ -1,6 +1,6 @@
 """Stage (layout scvt) — series CVT: coupled ratio map, four-pulley forces, servo pumps, shift models.
 
-Thesis chapter 4 (section 4.2), equations.md §1, §5, §9; physics in physics/series.py.
+Thesis chapter 4 (section 4.2), docs/models.md §1, §5, §9; physics in physics/series.py.
 
 1. Geometry: from the intermediate sheaves' travel x, both variators' radii (each belt
    length conserved, eq. 2.2), r_A, r_B, the overall r = r_A r_B, UD/OD and coverage of

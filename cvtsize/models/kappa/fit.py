@@ -13,7 +13,9 @@ from dataclasses import dataclass
 import numpy as np
 
 from .. import FittedOn
-from ...spec.fields import _M
+from typing import Optional
+
+from ...spec.fields import FittedOnSpec, _M
 from . import REGISTRY
 from ._base import KappaModel
 
@@ -26,6 +28,11 @@ class KappaFit(_M):
     c_l: float = 0.38
     c_j: float = 0.73
     c_h: float = 1.2
+    fitted_on: Optional[FittedOnSpec] = None   # omit: A.18's (a chain, r 0.5 … 2, Ψ_s 0.2 … 0.5)
+
+
+A18 = FittedOn("eq. A.18, fitted to fig. 2.11's measurements of the CS-PTO's chain variator "
+               "(PIV RHVF 143)", "chain", (0.5, 2.0), (0.2, 0.5))
 
 
 @REGISTRY.register
@@ -49,14 +56,20 @@ class FitKappa(KappaModel):
     c_j: float = 0.73
     c_h: float = 1.2
     source: str = "fitted map of the CS-PTO chain variator, eq. A.18 (fig. 2.11)"
-    validity: str = "r_ω 0.5 … 2, Ψ_s 0.2 … 0.5 (the measured range of fig. 2.11)"
-    fitted_on: FittedOn = FittedOn("eq. A.18, fitted to fig. 2.11's measurements of the "
-                                   "CS-PTO's chain variator (PIV RHVF 143)", "chain",
-                                   (0.5, 2.0), (0.2, 0.5))
+    fitted_on: FittedOn = A18
 
     @classmethod
     def from_spec(cls, params):
-        return cls(params.c_k, params.c_i, params.c_l, params.c_j, params.c_h)
+        fitted = params.fitted_on.as_fitted_on() if params.fitted_on else A18
+        return cls(params.c_k, params.c_i, params.c_l, params.c_j, params.c_h,
+                   fitted_on=fitted)
+
+    @property
+    def validity(self):
+        f = self.fitted_on
+        r = f"r_ω {f.ratio[0]:g} … {f.ratio[1]:g}" if f.ratio else "any r_ω"
+        psi = f"Ψ_s {f.psi[0]:g} … {f.psi[1]:g}" if f.psi else "any Ψ_s"
+        return f"{r}, {psi} ({f.source})"
 
     @property
     def r_range(self):
@@ -72,8 +85,8 @@ class FitKappa(KappaModel):
         return self.c_k * first + self.c_l * np.abs(psi_s) ** self.c_j + self.c_h
 
     def in_range(self, inp, psi_s):
-        r0, r1 = self.r_range
-        p0, p1 = self.psi_range
+        r0, r1 = self.r_range or (0.0, np.inf)
+        p0, p1 = self.psi_range or (0.0, np.inf)
         return (inp.r >= r0) & (inp.r <= r1) & (psi_s >= p0) & (psi_s <= p1)
 
     def derivatives(self, inp, psi_s):

@@ -7,6 +7,8 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+from typing import Literal, Optional
+
 from pydantic import Field
 
 from .. import FittedOn
@@ -21,6 +23,10 @@ class KappaTable(_M):
     ratio: list[Q("dimensionless", "Ratio r_ω grid", gt=0)] = Field(min_length=2)
     psi: list[Q("dimensionless", "Normalized torque Ψ_s grid", gt=0, le=1)] = Field(min_length=2)
     kappa: list[list[Q("dimensionless", "κ values", gt=0)]] = Field(min_length=2)
+    variator_type: Optional[Literal["chain", "pushbelt"]] = Field(
+        None, description="The variator type the table was measured on (omit: unknown)")
+    source: str = Field("measured κ(r, Ψ_s) table of the spec",
+                        description="Where the table comes from")
 
 
 @REGISTRY.register
@@ -37,11 +43,14 @@ class TableKappa(KappaModel):
     ratio: tuple = ()
     psi: tuple = ()
     values: tuple = ()
+    variator_type: str | None = None
+    table_source: str = "measured κ(r, Ψ_s) table of the spec"
     source: str = "measured κ(r, Ψ_s) table from the spec, bilinear interpolation"
 
     @classmethod
     def from_spec(cls, t):
-        return cls(tuple(t.ratio), tuple(t.psi), tuple(tuple(row) for row in t.kappa))
+        return cls(tuple(t.ratio), tuple(t.psi), tuple(tuple(row) for row in t.kappa),
+                   t.variator_type, t.source)
 
     @classmethod
     def check_params(cls, t):
@@ -62,7 +71,7 @@ class TableKappa(KappaModel):
 
     @property
     def fitted_on(self):
-        return FittedOn("measured κ(r, Ψ_s) table of the spec", None,
+        return FittedOn(self.table_source, self.variator_type,
                         (self.ratio[0], self.ratio[-1]), (self.psi[0], self.psi[-1]))
 
     def kappa(self, inp, psi_s):

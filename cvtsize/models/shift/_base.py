@@ -54,7 +54,7 @@ class ShiftModel:
     equation: ClassVar[str] = ""      # "eq. 2.14"
     basis: ClassVar[str] = ""         # the formula, as printed
     validity: ClassVar[str] = ""
-    fitted_on: ClassVar[FittedOn] = FittedOn("")
+    fitted_on: FittedOn = FittedOn("")     # what its constants were fitted on ("": not said)
     order: ClassVar[int] = 100
     # series CVT: the model's constants in shift_models.A/B and the one identified from Ide
     scvt_fields: ClassVar[dict] = {}  # spec key → (annotation, default)

@@ -11,7 +11,10 @@ from typing import Literal
 
 import numpy as np
 
-from ...spec.fields import Q, _M
+from typing import Optional
+
+from .. import FittedOn
+from ...spec.fields import FittedOnSpec, Q, _M
 from . import REGISTRY
 from ._base import Partials, ShiftModel
 
@@ -38,6 +41,7 @@ class SigmaIdeSpec(_M):
     c_n: list[Q("shift_constant", "Offset c_n of each segment")] = []
     ratio: list[Q("dimensionless", "Table ratios (increasing)", gt=0)] = []
     sigma: list[Q("shift_constant", "σ_Ide at each table ratio")] = []
+    fitted_on: Optional[FittedOnSpec] = None   # omit: unknown (a model-validity warning)
 
 
 @dataclass(frozen=True)
@@ -112,6 +116,7 @@ class Ide(ShiftModel):
     Params = SigmaIdeSpec
 
     sigma: SigmaIde = SigmaIde.constant(0.0)
+    fitted_on: FittedOn = FittedOn("")           # "" : not declared
 
     @classmethod
     def from_scvt(cls, params, constant=None):
@@ -119,7 +124,8 @@ class Ide(ShiftModel):
 
     @classmethod
     def from_control(cls, params: SigmaIdeSpec):
-        return cls(SigmaIde.from_spec(params))
+        fitted = params.fitted_on.as_fitted_on() if params.fitted_on else FittedOn("")
+        return cls(SigmaIde.from_spec(params), fitted)
 
     @classmethod
     def check_params(cls, s: SigmaIdeSpec):
