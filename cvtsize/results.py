@@ -11,6 +11,7 @@ Outcome       one spec of a command line: run or spec errors, and its exit code
 quantity(unit, doc)   dataclass field metadata: an SI value shown (and keyed in JSON) in ``unit``
 NOJSON        field metadata for data that only figures use (not in JSON, not in diffs)
 slug(name)    a load-case or valve name as it appears in a check id
+least / most  the smallest / largest finite value of an array and its index (NaN, 0 if none)
 """
 from __future__ import annotations
 
@@ -30,6 +31,26 @@ NOJSON = {"json": False}
 def quantity(unit: str, doc: str = "", **kw):
     """A result field holding an SI value that is shown (and keyed in JSON) in ``unit``."""
     return field(metadata={"unit": unit, "doc": doc}, **kw)
+
+
+def least(x) -> tuple[float, int]:
+    """(smallest finite value, its flat index) of ``x``; (NaN, 0) when nothing is finite."""
+    import numpy as np
+
+    a = np.asarray(x, dtype=float).ravel()
+    ok = np.isfinite(a)
+    if not ok.any():
+        return float("nan"), 0
+    i = int(np.argmin(np.where(ok, a, np.inf)))
+    return float(a[i]), i
+
+
+def most(x) -> tuple[float, int]:
+    """(largest finite value, its flat index) of ``x``; (NaN, 0) when nothing is finite."""
+    import numpy as np
+
+    v, i = least(-np.asarray(x, dtype=float))
+    return -v, i
 
 
 def slug(name: str) -> str:

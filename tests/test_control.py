@@ -38,7 +38,9 @@ def _control(run):
 
 # --- linearization -----------------------------------------------------------------------
 POINTS = [(900, 100, "up"), (1300, -600, "up"), (1700, 10, "up"), (550, 600, "down"),
-          (1300, 600, "down"), (1700, -100, "down")]
+          (1300, 600, "down"), (1700, -100, "down"),
+          # the floored arrangements (the σ side held at s_f,req F_min, the other controlled)
+          (550, 100, "down, floored"), (1300, -10, "down, floored"), (900, 600, "up, floored")]
 
 
 @pytest.mark.parametrize("we_rpm,ae_rpm,arr", POINTS)
@@ -208,34 +210,23 @@ def test_reference_design_meets_every_bound_with_units(runner):
     assert "N/(rad/s)" in text and "1/N" in text and "Speed loop per operating point" in text
 
 
-def _gain_variant(variant, inner, ti_h, outer, ti_v, name):
-    extra = (f"  gains:\n    inner: {float(inner):.12g} 1/N\n    outer: {float(outer):.12g} N/(rad/s)\n"
-             f"    inner_integral_time: {float(ti_h):.12g} s\n"
-             f"    outer_integral_time: {float(ti_v):.12g} s\n")
-    return variant("  outer:\n    structure: PI\n", "  outer:\n    structure: PI\n" + extra, name=name)
+def test_feasible_interval_endpoints_judged_independently(reference_run):
+    """The design's interval ends, judged by an independent route (tests/independent.py:
+    python-control, the exact delay on its own grid, a 12th-order Padé for the closed-loop
+    poles): 1 % inside every requirement holds at every point, 1 % outside one fails."""
+    import independent as ind
 
-
-def test_feasible_interval_endpoints_just_inside_and_outside(reference_run, runner, variant):
-    """The design's interval ends, checked with `gains:`: 1 % inside passes every check of
-    that loop, 1 % outside fails one of them."""
     res = _control(reference_run)
     inner, outer = res.inner, res.outer
-    assert inner.feasible and outer.feasible and len(inner.intervals) >= 1
+    assert inner.feasible and outer.feasible
     (lo, hi), = [iv for iv in inner.intervals if iv[0] <= inner.gain <= iv[1]]
     (vlo, vhi), = [iv for iv in outer.intervals if iv[0] <= outer.gain <= iv[1]]
-
-    def verdict(Kh, Kv, loop):
-        spec = _gain_variant(variant, Kh, inner.integral_time, Kv, outer.integral_time,
-                             f"g{Kh:.6g}-{Kv:.6g}.yaml")
-        doc = json.loads(runner.invoke(app, ["check", str(spec), "-f", "json"]).stdout)
-        ids = [c for c in doc["checks"] if c["id"].startswith(f"control.{loop}.")]
-        assert ids
-        return all(c["passed"] for c in ids)
-
-    assert verdict(lo * 1.01, outer.gain, "inner") and not verdict(lo * 0.99, outer.gain, "inner")
-    assert verdict(hi * 0.99, outer.gain, "inner") and not verdict(hi * 1.01, outer.gain, "inner")
-    assert verdict(inner.gain, vlo * 1.01, "outer") and not verdict(inner.gain, vlo * 0.99, "outer")
-    assert verdict(inner.gain, vhi * 0.99, "outer") and not verdict(inner.gain, vhi * 1.01, "outer")
+    Th, Tv = inner.integral_time, outer.integral_time
+    for K, ok in ((lo * 1.01, True), (lo * 0.99, False), (hi * 0.99, True), (hi * 1.01, False)):
+        assert ind.inner_verdict(K, Th) == ok, (K, lo, hi)
+    plants = [(p.m1, p.m2, p.m3, p.m4) for p in res.points if p.valid]
+    for K, ok in ((vlo * 1.01, True), (vlo * 0.99, False), (vhi * 0.99, True), (vhi * 1.01, False)):
+        assert ind.outer_verdict(K, Tv, plants, inner.gain, Th) == ok, (K, vlo, vhi)
 
 
 def test_down_shifting_meets_the_bounds_better_than_up_shifting(reference_run):

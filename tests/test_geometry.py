@@ -57,5 +57,18 @@ def test_radii_close_to_the_thesis_secondary_map_A13():
         assert Rs == pytest.approx(Rs_a13, rel=0.01)
 
 
-def test_axial_travel_eq_3_7():
-    assert geo.axial_travel(0.05, 0.03, np.radians(11)) == pytest.approx(2 * np.tan(np.radians(11)) * 0.02)
+def test_axial_travel_eq_3_7_from_the_sheave_construction():
+    """Eq. 3.7 by construction: a belt element of pitch width b sits between a fixed sheave
+    face z = −ρ tan β and a movable one z = s + ρ tan β; moving the sheave by Δs moves the
+    element to the radius where the gap is b again (a root find on the cone faces).  The
+    travel between two such radii is eq. 3.7's 2 tan β ΔR."""
+    from scipy.optimize import brentq
+
+    beta, b = np.radians(11), 0.024
+
+    def radius(s):   # where the two faces are b apart
+        return brentq(lambda rho: (s + rho * np.tan(beta)) - (-rho * np.tan(beta)) - b, 1e-6, 1.0)
+
+    for s1, s2 in ((0.0, 0.004), (-0.002, 0.007), (0.003, 0.0031)):
+        R1, R2 = radius(s1), radius(s2)
+        assert float(geo.axial_travel(R1, R2, beta)) == pytest.approx(s2 - s1, rel=1e-9)

@@ -112,8 +112,13 @@ def test_b_locked_at_one_to_one_reduces_to_variator_a():
     tau = 500.0
     F_min = tau * math.cos(A.beta) / (2 * 0.09 * at["R_pA"])
     inp = KappaInputs(at["r_A"], at["r_A"], at["r_A"], 0.09, A.beta)
-    ch = ser.clamp_chain(F_min, np.zeros_like(F_min), lambda p: fit.kappa(inp, p),
-                         lambda p: np.ones_like(p), 1.3)
+    from cvtsize.models.strategy import HeldForces, hold_ratio
+
+    def locked(lo_p, lo_s):   # B locked at 1:1: κ_B = 1, nothing to hold
+        F = np.maximum(lo_p, lo_s)
+        return HeldForces(F, F, np.ones_like(F), lo_p > lo_s)
+    ch = ser.clamp_chain(F_min, np.zeros_like(F_min),
+                         lambda lo_p, lo_s: hold_ratio(fit, inp, F_min, lo_p, lo_s), locked, 1.3)
     # a single variator with both pulleys at s_f ≥ 1.3: F_s = 1.3 F_min (κ > 1), F_p = κ F_s
     F_s = 1.3 * F_min
     assert np.all(fit.kappa(inp, F_min / F_s) > 1)
@@ -157,16 +162,89 @@ def test_ide_and_new_model_coincide_where_the_terms_reduce():
         assert b == pytest.approx(a, rel=1e-12)
 
 
-def test_shift_models_agree_at_calibration_and_spread_elsewhere(truck_run):
-    res = truck_run.stage("series").result
-    by_point = {}
-    for m in res.shift_models:
-        by_point.setdefault((round(m.engine_speed, 6), m.ratio), []).append(m.ratio_rate)
-    cal = [v for (w, r), v in by_point.items() if r == 1.0]
-    assert cal and max(cal[0]) == pytest.approx(min(cal[0]), rel=1e-6)
-    others = [v for (w, r), v in by_point.items() if r != 1.0]
-    assert any((max(v) - min(v)) / abs(np.mean(v)) > 0.1 for v in others)
-    assert res.shift_model_spread > 0.1
+def _thesis_rates(st, consts):
+    """ṙ of A and B for each model at intermediate force F, from the thesis's formulas
+    (eq. 2.14, 4.14, 4.16/4.17, 4.20), written out here: (rate_A(F), rate_B(F)) per model."""
+    (sA, bA, cA, nA), (sB, bB, cB, nB) = consts
+    d = lambda F_s: (1 + 0.02 * (F_s / 1e3 - 20)) * 1e-3   # noqa: E731  eq. 4.17 (F_s in kN)
+
+    def new(r, w_p, w_s, sig, F_p, F_s, k):   # ω_min and F_def of the slower pulley, c_ω = 50
+        slow_p = w_p <= w_s
+        return sig * r * (50 + (w_p if slow_p else w_s)) * (F_p - k * F_s)
+    A = dict(ide=lambda F: st["w_pA"] * sA * (st["F_pA"] - st["kA"] * F),
+             shafai=lambda F: st["dxpA"] * (st["F_pA"] - st["kA"] * F) / bA,
+             cmm=lambda F: st["w_pA"] * d(F) * cA * math.log(st["F_pA"] / (st["kA"] * F)),
+             new=lambda F: new(st["rA"], st["w_pA"], st["w_sA"], nA, st["F_pA"], F, st["kA"]))
+    B = dict(ide=lambda F: st["w_sA"] * sB * (F - st["kB"] * st["F_sB"]),
+             shafai=lambda F: st["dxpB"] * (F - st["kB"] * st["F_sB"]) / bB,
+             cmm=lambda F: st["w_sA"] * d(st["F_sB"]) * cB * math.log(F / (st["kB"] * st["F_sB"])),
+             new=lambda F: new(st["rB"], st["w_sA"], st["w_sB"], nB, F, st["F_sB"], st["kB"]))
+    return {m: (A[m], B[m]) for m in A}
+
+
+def _state(res, case, g, w_e_rpm, ratio, offset):
+    """One evaluation point from the stage's own arrays (forces interpolated along the travel)."""
+    x_mm, r = np.array(res["travel_mm"]), np.array(res["ratio"])
+    x0 = float(np.interp(ratio, r, x_mm)) * 1e-3
+    p = g.at(np.array([x0]))
+    f = {k: float(np.interp(x0 * 1e3, x_mm, np.array(case[k]))) for k in
+         ("force_primary_a_kn", "force_secondary_a_kn", "force_secondary_b_kn", "kappa_a", "kappa_b")}
+    rA, rB = float(p["r_A"][0]), float(p["r_B"][0])
+    w_pA = w_e_rpm * math.pi / 30
+    t = 2 * math.tan(math.radians(11))
+    return dict(F_pA=f["force_primary_a_kn"] * 1e3 + offset, F_sA=f["force_secondary_a_kn"] * 1e3,
+                F_sB=f["force_secondary_b_kn"] * 1e3, kA=f["kappa_a"], kB=f["kappa_b"], rA=rA,
+                rB=rB, w_pA=w_pA, w_sA=w_pA * rA, w_sB=w_pA * rA * rB, drA=float(p["dr_A"][0]),
+                drB=float(p["dr_B"][0]), dr=float(p["dr"][0]),
+                dxpA=float(p["dr_A"][0]) / (t * float(p["dR_pA"][0])),
+                dxpB=float(p["dr_B"][0]) / (t * float(p["dR_pB"][0])))
+
+
+def _coupled(st, ra, rb):
+    """The intermediate force where both variators move the shared sheaves equally (brentq)."""
+    from scipy.optimize import brentq
+
+    hi = 10 * max(st["F_pA"], st["F_sB"], st["F_sA"])
+    F = brentq(lambda F: ra(F) / st["drA"] - rb(F) / st["drB"], 1e-6 * hi, hi, xtol=1e-12, rtol=1e-14)
+    return st["dr"] * ra(F) / st["drA"]
+
+
+def test_shift_models_recomputed_from_the_thesis_formulas(runner):
+    """The series stage's four predictions at every evaluation point, recomputed independently:
+    the thesis's rate formulas written out here, each omitted constant identified from Ide at
+    calibrate_at (the model's rate = Ide's at Ide's intermediate force), the coupled rate by
+    brentq; and the reported spread from those numbers."""
+    doc = json.loads(runner.invoke(app, ["check", str(TRUCK), "-f", "json"]).stdout)
+    res = doc["results"]["series"]
+    case = res["cases"][0]                          # shift_models.load_case: full load
+    A, B = _geometry()
+    g = ser.SeriesGeometry(A, B)
+    ones = ((3e-7, 1.0, 1.0, 1.0), (3e-7, 1.0, 1.0, 1.0))
+    cal = _state(res, case, g, 1500, 1.0, 2000.0)
+    rates = _thesis_rates(cal, ones)
+    F_cal = None
+    from scipy.optimize import brentq
+
+    hi = 10 * max(cal["F_pA"], cal["F_sB"], cal["F_sA"])
+    F_cal = brentq(lambda F: rates["ide"][0](F) / cal["drA"] - rates["ide"][1](F) / cal["drB"],
+                   1e-6 * hi, hi, xtol=1e-12, rtol=1e-14)
+    consts = []
+    for side in (0, 1):
+        ide = rates["ide"][side](F_cal)
+        consts.append((3e-7, rates["shafai"][side](F_cal) / ide, ide / rates["cmm"][side](F_cal),
+                       ide / rates["new"][side](F_cal)))
+    got = {(m["name"], m["engine_speed_rpm"], m["ratio"]): m["ratio_rate"] for m in res["shift_models"]}
+    spreads = []
+    for w_rpm, ratio in ((800, 0.35), (1500, 1.0), (2200, 2.5)):
+        st = _state(res, case, g, w_rpm, ratio, 2000.0)
+        vals = []
+        for name, (ra, rb) in _thesis_rates(st, consts).items():
+            label = {"ide": "Ide", "shafai": "Shafai", "cmm": "CMM", "new": "new"}[name]
+            v = _coupled(st, ra, rb)
+            assert got[(label, w_rpm, ratio)] == pytest.approx(v, rel=1e-6), (name, w_rpm, ratio)
+            vals.append(v)
+        spreads.append((max(vals) - min(vals)) / abs(np.mean(vals)))
+    assert res["shift_model_spread_pct"] == pytest.approx(100 * max(spreads), rel=1e-6)
 
 
 def test_coupled_rate_moves_both_variators_at_the_same_axial_speed():

@@ -10,13 +10,23 @@ from cvtsize.units import UnitError, parse_quantity
 RPM = 2 * math.pi / 60
 
 
-@pytest.mark.parametrize("unit", sorted(units._FAST))
+@pytest.mark.parametrize("unit", sorted(u for u in units._FAST if u != "-" and u not in units._NOT_PINT))
 def test_fast_table_matches_pint(unit):
     """Every shortcut unit has pint's factor, dimension and angle flag (independent route)."""
-    if unit == "-" or unit in units._NOT_PINT:
-        return
     assert units._FAST[unit][0] == pytest.approx(units._pint_unit(unit)[0], rel=1e-12)
     assert units._FAST[unit][1:] == units._pint_unit(unit)[1:]
+
+
+def test_the_two_entries_pint_cannot_judge():
+    """'-' (a plain number) and 'dB' (kept as its dB number; pint's dB is logarithmic)."""
+    assert units._FAST["-"] == (1.0, (), False)
+    assert units._pint_unit("dimensionless")[0] == 1.0 and units._pint_unit("dimensionless")[1] == ()
+    assert parse_quantity(0.05, "dimensionless") == 0.05 and parse_quantity("5 %", "dimensionless") == 0.05
+    assert units._FAST["dB"] == (1.0, (), False) and "dB" in units._NOT_PINT
+    assert parse_quantity("-30 dB", "level") == -30 and parse_quantity(-30, "level") == -30
+    assert units.to_unit(-26.0, "dB") == -26.0
+    ureg = pint.UnitRegistry()
+    assert ureg.Quantity(-30, "dB").to("dimensionless").magnitude == pytest.approx(1e-3)   # pint's: a ratio
 
 
 def test_bare_numbers_use_the_documented_unit():

@@ -19,7 +19,7 @@ SeriesGeometry          the coupled set: .at(x) → radii, ratios, wrap angles, 
                         .x_range() → (0, x_max) where the first radius reaches its limit
                         (B=None: B locked at 1:1, the degenerate case of the tests)
 torques(tau_pA, r_A, r_B)             τ_pA, τ_sA = τ_pB, τ_sB (lossless)
-clamp_chain(F_min_A, F_min_B, kappa_a, kappa_b, s_req, floor_pA, floor_sB)
+clamp_chain(F_min_A, F_min_B, hold_A, hold_B, s_req, floor_pA, floor_sB)
                         forces on all four pulleys with the intermediate shaft balanced
                         (F_sA = F_pB), every pulley at s_f ≥ s_req and both actuated chambers
                         at p ≥ 0; the critical pulley and the binding bound
@@ -114,46 +114,45 @@ def torques(tau_pA, r_A, r_B):
     return tau_pA * np.ones_like(tau_sA), tau_sA, tau_sA / r_B
 
 
-def clamp_chain(F_min_A, F_min_B, kappa_a, kappa_b, s_req, floor_pA=0.0, floor_sB=0.0,
-                iters=100):
+def clamp_chain(F_min_A, F_min_B, hold_A, hold_B, s_req, floor_pA=0.0, floor_sB=0.0,
+                iters=50):
     """Forces on all four pulleys [N] with every s_f ≥ s_req and no negative chamber pressure.
 
     Steady state: the intermediate shaft is not actuated, so F_sA = F_pB; with
-    κ_A = F_pA/F_sA and κ_B = F_pB/F_sB the actuated forces are tied,
-    F_pA = κ_A κ_B F_sB.  F_sB is the least force for which all four pulleys hold and both
-    actuated chambers have p ≥ 0:
-        F_sB ≥ s F_min,B,  κ_B F_sB ≥ s F_min,B,  κ_B F_sB ≥ s F_min,A,  κ_A κ_B F_sB ≥ s F_min,A,
-        F_sB ≥ floor_sB,   κ_A κ_B F_sB ≥ floor_pA        (floor = c_f ω² + spring at p = 0)
-    with κ_A(Ψ_sA = F_min,A/F_sA), κ_B(Ψ_sB = F_min,B/F_sB) re-evaluated (fixed point).
-    ``kappa_a(psi)``, ``kappa_b(psi)``: the κ maps at the current ratios.
+    κ_A = F_pA/F_sA and κ_B = F_pB/F_sB the actuated forces are tied, F_pA = κ_A κ_B F_sB.
+    Each variator holds its ratio with the least pair on its own equilibrium that meets its
+    lower bounds (``hold_X(lower_p, lower_s)`` → models.strategy.HeldForces):
+
+        B: F_pB ≥ s max(F_min,A, F_min,B) (it is A's secondary too),  F_sB ≥ max(s F_min,B, floor_sB)
+        A: F_pA ≥ max(s F_min,A, floor_pA),                           F_sA ≥ F_pB
+
+    and where A needs its secondary above B's primary, B's primary is raised to it (and B's
+    secondary follows) until F_sA = F_pB.  The forces only rise, so this converges; a κ model
+    without an equilibrium at some bound never stalls it (the other bound sets the pair).
+    ``floor_*``: c_f ω² + spring, the force at zero chamber pressure.
     Returns dict with F_pA, F_sA, F_pB, F_sB, κ_A, κ_B, safety of each, critical index, and
     ``binding``: 0 a safety factor, 1 B's secondary at zero pressure, 2 A's primary at zero
     pressure.
     """
-    F_sB = np.maximum(s_req * np.maximum(F_min_A, F_min_B), floor_sB)
+    F_min_A, F_min_B = np.asarray(F_min_A, float), np.asarray(F_min_B, float)
+    lo_pA = np.maximum(s_req * F_min_A, floor_pA)
+    lo_sB = np.maximum(s_req * F_min_B, floor_sB)
+    lo_pB = s_req * np.maximum(F_min_A, F_min_B)
     for _ in range(iters):
-        kB = kappa_b(F_min_B / F_sB)
-        F_sA = kB * F_sB
-        kA = kappa_a(F_min_A / F_sA)
-        need = np.stack(np.broadcast_arrays(
-            s_req * F_min_B, s_req * F_min_B / kB, s_req * F_min_A / kB,
-            s_req * F_min_A / (kA * kB), floor_sB, floor_pA / (kA * kB)))
-        new = np.max(need, axis=0)
-        if np.all(np.abs(new - F_sB) <= 1e-12 * new):
-            F_sB = new
+        B = hold_B(lo_pB, lo_sB)
+        A = hold_A(lo_pA, B.F_p)
+        done = ~(A.F_s > B.F_p * (1 + 1e-12))         # NaN: nothing better to find
+        if np.all(done):
             break
-        F_sB = new
-    kB = kappa_b(F_min_B / F_sB)
-    F_pB = kB * F_sB
-    F_sA = F_pB
-    kA = kappa_a(F_min_A / F_sA)
-    F_pA = kA * F_sA
-    with np.errstate(divide="ignore"):   # F_min = 0 (a locked variator): s_f = ∞
-        sf = np.stack([F_pA / F_min_A, F_sA / F_min_A, F_pB / F_min_B, F_sB / F_min_B])
-    top = np.argmax(need, axis=0)
-    binding = np.where(top == 4, 1, np.where(top == 5, 2, 0))
-    return dict(F_pA=F_pA, F_sA=F_sA, F_pB=F_pB, F_sB=F_sB, kappa_a=kA, kappa_b=kB,
-                safety=sf, critical=np.argmin(sf, axis=0), binding=binding)
+        lo_pB = np.where(done, lo_pB, A.F_s)
+    F_pA, F_sB, F_pB = A.F_p, B.F_s, B.F_p
+    with np.errstate(divide="ignore", invalid="ignore"):   # F_min = 0 (locked): s_f = ∞
+        sf = np.stack([F_pA / F_min_A, F_pB / F_min_A, F_pB / F_min_B, F_sB / F_min_B])
+    zero_sB = ~B.p_binds & (np.broadcast_to(floor_sB, F_sB.shape) >= s_req * F_min_B)
+    zero_pA = A.p_binds & (np.broadcast_to(floor_pA, F_pA.shape) >= s_req * F_min_A)
+    crit = np.argmin(np.where(np.isfinite(sf), sf, -np.inf), axis=0)
+    return dict(F_pA=F_pA, F_sA=F_pB, F_pB=F_pB, F_sB=F_sB, kappa_a=A.kappa, kappa_b=B.kappa,
+                safety=sf, critical=crit, binding=np.where(zero_sB, 1, np.where(zero_pA, 2, 0)))
 
 
 PULLEYS = ("A primary", "A secondary", "B primary", "B secondary")

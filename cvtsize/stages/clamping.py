@@ -30,7 +30,7 @@ import numpy as np
 from ..models.kappa import KappaInputs, make_model
 from ..models.strategy import hold_ratio
 from ..physics import clamping as cl
-from ..results import StageOutput, StageResult, make_check, quantity, slug
+from ..results import StageOutput, StageResult, least, make_check, most, quantity, slug
 from .build import Actuator, actuator, provenance_check, pto_secondary_torque
 from .geometry import GeometryResult
 from .kinematics import KinematicsResult
@@ -192,7 +192,7 @@ def _solve_arrangement(aname, desc, model, grid, tau_s, F_min, F_k, spec, a_p, a
     pp = np.maximum(a_p.pressure(Fp, grid.w_p, grid.Rp), 0.0)
     ps = np.maximum(a_s.pressure(Fs, grid.w_s, grid.Rs), 0.0)
     in_range = model.in_range(grid.inp, psi_s) & np.isfinite(k)
-    sf_min = float(np.nanmin(sf)) if np.any(np.isfinite(sf)) else float("nan")
+    sf_min = least(sf)[0]
     p_max = float(np.max(np.maximum(pp, ps)))   # NaN where κ has no solution
     return Arrangement(aname, desc, low, zero_p, in_range, Fp, Fs, k, psi_p, psi_s, sf_p, sf_s,
                        sf, pp, ps, sf_min, p_max)
@@ -210,7 +210,7 @@ def _arrangement_checks(spec, case, arr, grid, model) -> list:
             unit="-", spec_path="clamping.kappa_model",
             message=f"{case.name}, {aname}: κ model '{model.name}' has no equilibrium at "
                     f"r = {_span(r[bad])} (beyond its slip limit)"))
-    i_w = int(np.nanargmin(sf)) if np.any(np.isfinite(sf)) else 0
+    i_w = least(sf)[1]
     crit = "primary" if arr.safety_primary[i_w] <= arr.safety_secondary[i_w] else "secondary"
     slip = ~(sf >= 1.0 - 1e-12)               # NaN (no equilibrium) counts as slipping
     checks.append(make_check(
@@ -229,7 +229,7 @@ def _arrangement_checks(spec, case, arr, grid, model) -> list:
         message=f"{case.name}, {arr.description.split(':')[0]}: least safety factor "
                 f"{arr.safety_min:.3f} ({crit} pulley, r = {r[i_w]:.3f}) ≥ required {s_req:g}"))
     pp, ps = arr.pressure_primary, arr.pressure_secondary
-    i_p = int(np.nanargmax(np.maximum(pp, ps))) if np.any(np.isfinite(pp + ps)) else 0
+    i_p = most(np.maximum(pp, ps))[1]
     side = "primary" if pp[i_p] >= ps[i_p] else "secondary"
     checks.append(make_check(
         f"clamping.pressure.{tag}", NAME, passed=arr.pressure_max <= p_lim,

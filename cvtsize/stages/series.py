@@ -32,8 +32,9 @@ from ..physics import series as ser
 from ..models.kappa import KappaInputs, make_model
 from ..models.shift import REGISTRY as SHIFT_MODELS
 from ..models.shift import ShiftState
+from ..models.strategy import hold_ratio
 from ..units import fmt, num
-from ..results import NOJSON, StageOutput, StageResult, make_check, quantity, slug
+from ..results import NOJSON, StageOutput, StageResult, least, make_check, most, quantity, slug
 from .build import actuator, provenance_check
 
 NAME = "series"
@@ -153,9 +154,15 @@ def _variator(v):
 
 
 def _kappa_fn(model, a, r, R_p, R_s, mu, beta):
+    """(hold_for(F_min) → hold(lower_p, lower_s), in_range(Ψ_s)) of one variator over the
+    travel: its least forces on its own equilibrium (models.strategy.hold_ratio)."""
     _, php, phs = geo.wrap_angles(a, R_p, R_s)
     inp = KappaInputs(r, php, phs, mu, beta)
-    return (lambda psi: model.kappa(inp, psi)), (lambda psi: model.in_range(inp, psi))
+
+    def hold_for(F_min):
+        return lambda lower_p, lower_s: hold_ratio(model, inp, F_min, lower_p, lower_s)
+
+    return hold_for, (lambda psi: model.in_range(inp, psi))
 
 
 @dataclass
@@ -290,7 +297,7 @@ def _case(spec, m: _Map, case, dl, kappas, acts) -> SeriesCase:
     Fmin_B = cl.f_min(tI, at["R_pB"], sv.B.traction_coefficient, m.B.beta)
     w_pA = w_e * dl.input_ratio
     w_sB = w_pA * r
-    ch = ser.clamp_chain(Fmin_A, Fmin_B, kA, kB, spec.clamping.required_safety_factor,
+    ch = ser.clamp_chain(Fmin_A, Fmin_B, kA(Fmin_A), kB(Fmin_B), spec.clamping.required_safety_factor,
                          floor_pA=actA.floor(w_pA, at["R_pA"]), floor_sB=actB.floor(w_sB, at["R_sB"]))
     pA = np.maximum(actA.pressure(ch["F_pA"], w_pA, at["R_pA"]), 0.0)   # ≥ 0 up to rounding
     pB = np.maximum(actB.pressure(ch["F_sB"], w_sB, at["R_sB"]), 0.0)
@@ -300,7 +307,7 @@ def _case(spec, m: _Map, case, dl, kappas, acts) -> SeriesCase:
                       [BINDING[i] for i in ch["binding"]], ok,
                       float(t_pA), tI, tsB, float(w_e), Fmin_A, Fmin_B, ch["F_pA"], ch["F_sA"],
                       ch["F_pB"], ch["F_sB"], ch["kappa_a"], ch["kappa_b"], *sf, pA, pB,
-                      float(np.nanmin(sf)), float(np.nanmax(np.maximum(pA, pB))))
+                      least(sf)[0], most(np.maximum(pA, pB))[0])
 
 
 def _case_checks(spec, sc: SeriesCase, r, model) -> list:
@@ -309,7 +316,7 @@ def _case_checks(spec, sc: SeriesCase, r, model) -> list:
     sf = np.stack([sc.safety_primary_a, sc.safety_secondary_a, sc.safety_primary_b,
                    sc.safety_secondary_b])
     ok = sc.kappa_in_range
-    i_crit = int(np.nanargmin(np.min(sf, axis=0)))
+    i_crit = least(np.min(sf, axis=0))[1]
     slip = ~np.all(sf >= 1.0 - 1e-12, axis=0)
     return [
         make_check(

@@ -8,6 +8,7 @@ from __future__ import annotations
 import numpy as np
 
 from ...units import to_unit
+from ...results import least, most
 from ..plots import Plot
 from ..tables import Table, fmt, header, shown
 
@@ -24,8 +25,8 @@ def tables(res) -> list[Table]:
     for case in res.cases:
         for arr in case.arrangements:
             pick = list(idx)
-            i_sf = int(np.nanargmin(arr.safety)) if np.any(np.isfinite(arr.safety)) else 0
-            i_p = int(np.nanargmax(np.maximum(arr.pressure_primary, arr.pressure_secondary)))
+            i_sf = least(arr.safety)[1]
+            i_p = most(np.maximum(arr.pressure_primary, arr.pressure_secondary))[1]
             rows, hl = [], []
             for i, lab in [(i, res.band_labels[i]) for i in pick] + [(i_sf, "least s_f"),
                                                                      (i_p, "highest p")]:
