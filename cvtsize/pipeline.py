@@ -15,6 +15,7 @@ name or position.  Renderers (cvtsize/report/) only read the RunResult.
 Functions
 ---------
 stages(layout)   the layout's stage modules, in order (only those are imported)
+needs_of(mod, results)  the Needs of a stage from earlier results (by type)
 run(loaded)      → RunResult
 """
 from __future__ import annotations
@@ -46,7 +47,7 @@ def stages(layout: str = "pto"):
     return LAYOUT_STAGES[layout]()
 
 
-def _needs(mod, produced: list) -> object | None:
+def needs_of(mod, produced: list) -> object | None:
     """The ``Needs`` of a stage, filled with the produced results of the declared types."""
     needs = getattr(mod, "Needs", None)
     if needs is None:
@@ -75,7 +76,7 @@ def run(loaded) -> RunResult:
         applies = getattr(mod, "applies", None)
         if applies is not None and not applies(loaded.spec):
             continue
-        out = mod.run(loaded, _needs(mod, [o.result for o in outputs]))
+        out = mod.run(loaded, needs_of(mod, [o.result for o in outputs]))
         out.checks = [dataclasses.replace(c, spec_line=loaded.line(c.spec_path) if c.spec_path
                                           else 1) for c in out.checks]
         outputs.append(out)

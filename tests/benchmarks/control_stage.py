@@ -4,7 +4,8 @@
 
 Prints, in one run:
 1. the whole control stage (operating grid, linearization, gain search of both loops,
-   evaluation) on specs/cs-pto.yaml: median wall time of N runs (goal ≤ 100 ms);
+   evaluation) on specs/cs-pto.yaml: median wall time of N runs (goal ≤ 100 ms), and the
+   same with the CFT κ model (numeric κ derivatives; goal ≤ 200 ms);
 2. the same |S_v| evaluation — 60 models (the thesis's 30 points × up/down: the designed
    linearizations, cycled to 60) × 1000 frequencies, and the stage's own models × its
    whole grid — S_v = 1/(1 + C_v G_v T_h) with the chosen gains, done (a) with cvtsize's numpy
@@ -30,18 +31,52 @@ ROOT = Path(__file__).resolve().parents[2]
 sys.path.insert(0, str(ROOT))
 
 
+def _cft_stage(repeat):
+    """The same stage with the CFT κ model (numeric κ derivatives): goal ≤ 200 ms."""
+    import tempfile
+
+    from cvtsize import pipeline
+    from cvtsize.spec import load_spec
+    from cvtsize.stages import control
+
+    text = (ROOT / "specs" / "cs-pto.yaml").read_text().replace("kappa_model: fit ", "kappa_model: cft ")
+    with tempfile.TemporaryDirectory() as tmp:
+        f = Path(tmp) / "cft.yaml"
+        f.write_text(text)
+        loaded = load_spec(f)
+        results = []
+        for mod in pipeline.stages("pto"):
+            if mod is control:
+                break
+            results.append(mod.run(loaded, pipeline.needs_of(mod, results)).result)
+        needs = pipeline.needs_of(control, results)
+        control.run(loaded, needs)
+        times = []
+        for _ in range(repeat):
+            t0 = time.perf_counter()
+            control.run(loaded, needs)
+            times.append(time.perf_counter() - t0)
+    ms = statistics.median(times) * 1e3
+    print(f"control stage with the CFT κ model: median {ms:7.1f} ms over {repeat} runs  "
+          f"goal ≤ 200 ms: {'met' if ms <= 200 else 'NOT met'}")
+
+
 def main() -> int:
     ap = argparse.ArgumentParser()
     ap.add_argument("--repeat", type=int, default=9)
     args = ap.parse_args()
 
+    from cvtsize import pipeline
     from cvtsize.spec import load_spec
-    from cvtsize.stages import clamping, control, geometry, hydraulics, kinematics
+    from cvtsize.stages import control
 
     loaded = load_spec(ROOT / "specs" / "cs-pto.yaml")
-    prev = {}
-    for mod in (kinematics, geometry, clamping, hydraulics):
-        prev[mod.NAME] = mod.run(loaded, prev)
+    results = []
+    for mod in pipeline.stages("pto"):   # the stages before control, through their contracts
+        if mod is control:
+            break
+        results.append(mod.run(loaded, pipeline.needs_of(mod, results)).result)
+    prev = pipeline.needs_of(control, results)
     control.run(loaded, prev)   # warm-up
     times = []
     for _ in range(args.repeat):
@@ -56,6 +91,8 @@ def main() -> int:
           f"({len(res.points)} models, {len(pts)} designed, {len(w)} frequencies, "
           f"{res.inner.structure}/{res.outer.structure} gain search)  goal ≤ 100 ms: "
           f"{'met' if stage_ms <= 100 else 'NOT met'}")
+
+    _cft_stage(args.repeat)
 
     spec = loaded.spec.control
     v = spec.valve[0]

@@ -89,11 +89,25 @@ class KappaModel:
         return k, psi_p * k
 
     def derivatives(self, inp: KappaInputs, psi_s):
-        """(κ, ∂κ/∂r, ∂κ/∂Ψ_s) [-] by vectorized central differences (relative step 1e-6)."""
-        r = np.asarray(inp.r, float)
-        psi = np.broadcast_to(np.asarray(psi_s, float), r.shape)
+        """(κ, ∂κ/∂r, ∂κ/∂Ψ_s) [-] by central differences (relative step 1e-6), the five
+        evaluations stacked into one call of ``kappa`` (one root find for an implicit model)."""
+        shape = np.broadcast(np.asarray(inp.r), np.asarray(psi_s)).shape
+        r = np.atleast_1d(np.broadcast_to(np.asarray(inp.r, float), shape)).ravel()
+        psi = np.atleast_1d(np.broadcast_to(np.asarray(psi_s, float), shape)).ravel()
+        flat = KappaInputs(r, *(None if v is None else
+                                np.atleast_1d(np.broadcast_to(v, shape)).ravel()
+                                for v in (inp.phi_p, inp.phi_s)), inp.mu, inp.beta,
+                           *(None if v is None else np.atleast_1d(np.broadcast_to(v, shape)).ravel()
+                             for v in (inp.dphi_p, inp.dphi_s)))
         hr, hp = 1e-6 * r, 1e-6 * np.maximum(psi, 1e-6)
-        k = self.kappa(inp, psi)
-        k_r = (self.kappa(inp.shifted(hr), psi) - self.kappa(inp.shifted(-hr), psi)) / (2 * hr)
-        k_p = (self.kappa(inp, psi + hp) - self.kappa(inp, psi - hp)) / (2 * hp)
-        return k, k_r, k_p
+        parts = [flat, flat.shifted(hr), flat.shifted(-hr), flat, flat]
+        psis = [psi, psi, psi, psi + hp, psi - hp]
+
+        def stack(name):
+            vals = [getattr(q, name) for q in parts]
+            if any(v is None for v in vals):
+                return None
+            return np.concatenate([np.broadcast_to(v, r.shape) for v in vals])
+        big = KappaInputs(stack("r"), stack("phi_p"), stack("phi_s"), inp.mu, inp.beta)
+        k0, kr1, kr2, kp1, kp2 = np.split(self.kappa(big, np.concatenate(psis)), 5)
+        return tuple(x.reshape(shape) for x in (k0, (kr1 - kr2) / (2 * hr), (kp1 - kp2) / (2 * hp)))

@@ -1,0 +1,239 @@
+"""Every number the README states is asserted here, with a stated tolerance.
+
+Each claim is a pattern that must occur in the README (its numbers captured) and the route
+that computes those numbers now: a run of a bundled spec, a spec value, or a constant of the
+code.  Change a result and the README claim fails; change the README and this fails.
+
+Not claims: equation and figure numbers, the example error lines, goals ("goal ≤ 100 ms"),
+and the Performance section's timings — those are the benchmark scripts' to measure
+(tests/benchmarks/), never a timed test's.
+"""
+from __future__ import annotations
+
+import math
+import re
+
+import numpy as np
+import pytest
+
+from conftest import ROOT, RPM, SPEC
+
+README = (ROOT / "README.md").read_text()
+TRUCK = ROOT / "specs" / "scvt-truck.yaml"
+GAINS = ROOT / "specs" / "cs-pto-thesis-gains.yaml"
+
+
+@pytest.fixture(scope="module")
+def runs():
+    from cvtsize.pipeline import run
+    from cvtsize.spec import load_spec
+
+    return {"pto": run(load_spec(SPEC)), "scvt": run(load_spec(TRUCK)),
+            "gains": run(load_spec(GAINS))}
+
+
+def _variant(tmp_path, path, old, new):
+    from cvtsize.pipeline import run
+    from cvtsize.spec import load_spec
+
+    text = path.read_text()
+    assert old in text
+    f = tmp_path / path.name
+    f.write_text(text.replace(old, new, 1))
+    return run(load_spec(f))
+
+
+def _check(run, cid):
+    return next(c for c in run.checks if c.id == cid)
+
+
+def _claim(pattern):
+    """The numbers the README states where ``pattern`` matches (its groups, as floats)."""
+    m = re.search(pattern, README, flags=re.S)
+    assert m, f"README no longer says: {pattern}"
+    return [float(g.replace("−", "-")) for g in m.groups()]
+
+
+def _agree(stated, now, rel=None, abs_=None):
+    for s, v in zip(stated, now):
+        assert s == pytest.approx(v, rel=rel, abs=abs_), (stated, now)
+
+
+# --- kinematics, clamping ----------------------------------------------------------------
+def test_belt_ratios(runs):
+    k = runs["pto"].stage("kinematics").result
+    _agree(_claim(r"`r_bi = ([\d.]+)` and `r_bf = ([\d.]+)`"),
+           (k.initial_belt_ratio, k.final_belt_ratio), abs_=1e-9)
+
+
+def test_the_thesis_strategy_slips(tmp_path):
+    run = _variant(tmp_path, SPEC, "speed_side_floor: true", "speed_side_floor: false")
+    cl = run.stage("clamping").result
+    rated, peak = cl.cases[0].arrangements[1], cl.cases[2].arrangements[1]
+    i_idle = cl.band_labels.index("idle")
+    _agree(_claim(r"secondary at s_f = ([\d.]+) at idle \(([\d.]+) for the 120"),
+           (rated.safety[i_idle], peak.safety_min), abs_=5e-4)
+    assert not _check(run, "clamping.no_slip.rated.down").passed
+
+
+def test_the_fit_is_used_outside_its_range(runs):
+    cl = runs["pto"].stage("clamping").result
+    psi, r = _claim(r"runs the fit at Ψ_s ≈ ([\d.]+) \(30 kW\) and down to r = ([\d.]+)")
+    _agree([psi], [cl.cases[0].arrangements[0].psi_secondary[0]], abs_=0.005)
+    _agree([r], [cl.ratio.min()], abs_=0.005)
+
+
+# --- hydraulics --------------------------------------------------------------------------
+def test_cruise_demand_and_baseline(runs):
+    h = runs["pto"].stage("hydraulics").result
+    i = h.band_labels.index("cruise")
+    xdot = max(abs(h.axial_speed_primary_dec[i]), abs(h.axial_speed_secondary_acc[i]))
+    _agree(_claim(r"1200 rpm/s at cruise gives ([\d.]+) mm/s and ([\d.]+) L/min"),
+           (xdot * 1e3, h.shift_flow[i] * 6e4), abs_=0.05)
+    _agree(_claim(r"10 L/min at 40 bar, η 0\.98 → (\d+) W"), [h.baseline_power], abs_=0.5)
+
+
+def test_a_flat_acceleration_needs_twice_the_flow_at_idle(tmp_path):
+    run = _variant(tmp_path, SPEC, "acceleration: [600 rpm/s, 1200 rpm/s, 1200 rpm/s]",
+                   "acceleration: [1200 rpm/s, 1200 rpm/s, 1200 rpm/s]")
+    h = run.stage("hydraulics").result
+    (stated,) = _claim(r"A flat\s+1200 rpm/s would need about (\d+) mm/s at idle")
+    assert stated == pytest.approx(h.axial_speed_secondary_acc[0] * 1e3, abs=1.5)
+
+
+def test_the_worst_commanded_shift_pressure(runs):
+    ctl = runs["pto"].stage("control").result
+    w = max((p for p in ctl.points if p.valid),
+            key=lambda p: max(p.pressure_primary, p.pressure_secondary))
+    we, ae, F, p, line, rating = _claim(
+        r"at (\d+) rpm (−\d+) rpm/s: F_σ = ([\d.]+) kN, ([\d.]+) bar on the primary, a ([\d.]+) bar "
+        r"line\s+within the (\d+) bar ratings")
+    assert (we, ae) == (round(w.engine_speed / RPM), round(w.engine_acceleration / RPM))
+    _agree((F, p, line), (w.force_primary / 1e3, w.pressure_primary / 1e5,
+                          w.pressure_primary / 1e5 + 2), abs_=0.05)
+    assert rating == 50 and _check(runs["pto"], "hydraulics.shift_pressure").passed
+
+
+# --- control -----------------------------------------------------------------------------
+def test_sigma_sign_change():
+    (r0,) = _claim(r"negative below r ≈ ([\d.]+)")
+    assert r0 == pytest.approx(3.7 / 7.8, abs=5e-4)
+
+
+def test_the_reference_control_design(runs):
+    ctl = runs["pto"].stage("control").result
+    n_valid, n_grid, n_bad, w_bad, n_floored = _claim(
+        r"designed on (\d+) of its (\d+) linearizations \(30 grid points × up/down; the (\d+) at\s+"
+        r"(\d+) rpm have σ_Ide ≤ 0; (\d+) down-shift points are floored")
+    assert n_valid == sum(p.valid for p in ctl.points) and n_grid == len(ctl.points)
+    assert n_bad == sum("σ_Ide" in p.excluded for p in ctl.points) and w_bad == 2500
+    assert n_floored == sum(p.arrangement == "down, floored" for p in ctl.points)
+    Kh, ti_h, lo_h, hi_h, db_h, Kv, ti_v, lo_v, hi_v, db_v, nf = _claim(
+        r"C_h = ([\d.e-]+) 1/N,\s+T_i = ([\d.]+) s \(feasible ([\d.e-]+) … ([\d.e-]+) 1/N, ±([\d.]+) dB\) "
+        r"and C_v = (\d+) N/\(rad/s\),\s+T_i = ([\d.]+) s \(feasible (\d+) … (\d+) N/\(rad/s\), "
+        r"±([\d.]+) dB\), on (\d+) frequencies")
+    (ilo, ihi), = ctl.inner.intervals
+    (olo, ohi), = ctl.outer.intervals
+    _agree((Kh, lo_h, hi_h), (ctl.inner.gain, ilo, ihi), rel=0.01)
+    _agree((Kv, lo_v, hi_v), (ctl.outer.gain, olo, ohi), rel=0.005)
+    _agree((ti_h, ti_v), (ctl.inner.integral_time, ctl.outer.integral_time), rel=0.02)
+    _agree((db_h, db_v), (10 * math.log10(ihi / ilo), 10 * math.log10(ohi / olo)), abs_=0.05)
+    assert nf == ctl.frequency_count
+
+
+def test_the_thesis_gains(runs):
+    run = runs["gains"]
+    ctl = run.stage("control").result
+    n, gm, sh = _claim(r"stable at all (\d+) design points but misses.*?its gain margin is ([\d.]+) dB "
+                       r"at the two open-loop-unstable points.*?reaches only\s+(−[\d.]+) dB")
+    design = [p for p in ctl.points if p.valid]
+    assert n == len(design) and all(p.stable for p in design)
+    assert all(p.speed_margin < 0 and p.disturbance_margin < 0 for p in design)
+    unstable = [p for p in design if p.open_loop_unstable]
+    assert len(unstable) == 2
+    _agree([gm], [min(min(p.gain_margin_upper, p.gain_margin_lower) for p in unstable)], abs_=0.05)
+    _agree([sh], [ctl.valves[0].sensitivity], abs_=0.05)
+    _agree(_claim(r"C_h = ([\d.]+) read per bar\s+over the (\d+) cm² piston, C_v = (\d+) read"),
+           (0.01, 117, 80), rel=0.01)
+
+
+def test_control_constants():
+    from cvtsize.physics import control as ctl
+    from cvtsize.units import to_unit
+
+    assert _claim(r"1 N/\(rad/s\) = ([\d.]+) N/rpm")[0] == pytest.approx(to_unit(1.0, "N/rpm"), abs=5e-5)
+    lo, stab, need = _claim(r"From 1/(\d+) of the lowest band.*?up to (\d+)× the gain.*?and (\d+)× "
+                            r"the bound's need")
+    assert (stab, need) == (ctl.STABILITY_HEADROOM, ctl.GAIN_HEADROOM) and lo == 1000
+    (step,) = _claim(r"the delay turns < ([\d.]+) rad per step")
+    assert step == 0.25
+    g, pm = _claim(r"default (\d+) dB and (\d+)°\)")
+    from cvtsize.spec.model import Margins
+    assert (g, pm) == (Margins().gain, round(math.degrees(Margins().phase)))
+
+
+def test_the_literal_valve_reading_is_a_15_ms_delay():
+    """−600° at 100 Hz less the 5 Hz lag's phase there, as a pure delay."""
+    (T,) = _claim(r"−600° at 100 Hz would mean a ~(\d+) ms delay")
+    lag = math.degrees(math.atan(100 / 5))
+    assert T == pytest.approx((600 - lag) / 360 / 100 * 1e3, abs=1.0)
+
+
+# --- series CVT --------------------------------------------------------------------------
+def test_the_series_cvt(runs):
+    res = runs["scvt"].stage("series").result
+    full, peak = res.cases
+    cov, a, b = _claim(r"gives coverage ([\d.]+) = ([\d.]+) × ([\d.]+)")
+    _agree((cov, a, b), (res.coverage, res.coverage_a, res.coverage_b), abs_=0.005)
+    (sf,) = _claim(r"s_f ≥ ([\d.]+) on all four pulleys")
+    assert min(c.safety_min for c in res.cases) >= sf * (1 - 1e-9)
+    we, r0, p_od, F_sB, F_pA, p_max = _claim(
+        r"At full load \((\d+) rpm\).*?from r = ([\d.]+) up its chamber is at\s+zero pressure.*?— "
+        r"([\d.]+) bar at OD\s+\(F_sB ([\d.]+) kN, F_pA ([\d.]+) kN\)\. At most ([\d.]+) bar")
+    zero = [i for i, bnd in enumerate(full.binding) if bnd != "safety factor"]
+    _agree([we], [full.engine_speed / RPM], abs_=0.5)
+    _agree([r0], [res.ratio[zero[0]]], abs_=0.005)
+    _agree((p_od, F_sB, F_pA), (full.pressure_primary_a[-1] / 1e5, full.force_secondary_b[-1] / 1e3,
+                                full.force_primary_a[-1] / 1e3), abs_=0.05)
+    _agree([p_max], [max(c.pressure_max for c in res.cases) / 1e5], abs_=0.05)
+    dp_s, dp_p, servo, hold, valve, spread = _claim(
+        r"shift pump's\s+Δp reaches ([\d.]+) bar \(full load\), the pressure pump's ([\d.]+) bar "
+        r"\(torque peak\); ~([\d.]+) kW.*?\((\d+) W\s+holding\) against ([\d.]+) kW for the valve\s+"
+        r"system, and a shift-model spread of (\d+) %")
+    assert (res.shift_pump_case, res.pressure_pump_case) == ("full load", "torque peak")
+    _agree((dp_s, dp_p), (res.shift_pump_pressure.max() / 1e5, res.pressure_pump_pressure.max() / 1e5),
+           abs_=0.05)
+    _agree((servo, valve), (res.servo_power_max / 1e3, res.valve_power / 1e3), abs_=0.05)
+    _agree([hold], [res.servo_power_hold], abs_=0.5)
+    _agree([spread], [res.shift_model_spread * 100], abs_=0.5)
+
+
+# --- inputs the README quotes: they are the bundled specs' --------------------------------
+def test_quoted_inputs_are_the_specs(runs):
+    from cvtsize.spec import load_spec
+
+    pto, truck = load_spec(SPEC).spec, load_spec(TRUCK).spec
+    idle, over, g = _claim(r"Diesel engine \((\d+) … (\d+) rpm\) and a generator held at\s+(\d+) rpm")
+    _agree((idle, over, g), (pto.engine.speeds.idle / RPM, pto.engine.speeds.overspeed / RPM,
+                             pto.load.speed / RPM), abs_=1e-6)
+    cs, P = _claim(r"with the thesis's c_s = ([\d.]+) at (\d+) kW")
+    _agree((cs, P), (pto.clamping.c_s, pto.load.power / 1e3), abs_=1e-9)
+    tq, pw, cov = _claim(r"DAF LF45: (\d+) N·m, (\d+) kW, coverage ([\d.]+)")
+    _agree((tq, pw, cov), (truck.driveline.max_torque, truck.driveline.max_power / 1e3,
+                           truck.driveline.required_coverage), abs_=1e-9)
+    grid = pto.control.grid
+    lo, hi, alo, ahi = _claim(r"ω_e ∈ \{(\d+) … (\d+)\} rpm × ω̇_e ∈ \{(−\d+) … (\d+)\} rpm/s")
+    _agree((lo, hi, alo, ahi), (min(grid.engine_speed) / RPM, max(grid.engine_speed) / RPM,
+                                min(grid.engine_acceleration) / RPM,
+                                max(grid.engine_acceleration) / RPM), abs_=1e-6)
+    assert np.isclose(_claim(r"limits\s+the loaded engine to (\d+) rpm/s at idle")[0],
+                      pto.hydraulics.acceleration.acceleration[0] / RPM)
+
+
+def test_output_conventions():
+    from cvtsize import diff
+    from cvtsize.report import jsonout
+
+    assert _claim(r"moved by more than ([\d.e-]+) relative")[0] == diff.REL_TOL
+    assert _claim(r"Numbers have (\d+)\s+significant digits")[0] == 10
+    assert jsonout._num(1.23456789012345) == 1.234567890
