@@ -47,3 +47,18 @@ def pytest_addoption(parser):
     parser.addoption("--update-goldens", action="store_true", default=False,
                      help="rewrite tests/golden/ from the current outputs (a behaviour change, "
                           "committed on its own with the reason)")
+
+
+def md_table(markdown: str, title: str) -> list[dict]:
+    """The rows of the markdown table under heading ``### title`` as {header: cell} dicts."""
+    lines = markdown.splitlines()
+    start = next(i for i, ln in enumerate(lines) if ln.startswith("### ") and title in ln)
+    block = []
+    for ln in lines[start + 1:]:
+        if ln.startswith("### ") or (block and not ln.startswith("|")):
+            break
+        if ln.startswith("|"):
+            block.append(ln)
+    cells = [[c.strip() for c in ln.strip().strip("|").split("|")] for ln in block]
+    head, body = cells[0], cells[2:]
+    return [dict(zip(head, r)) for r in body]

@@ -163,13 +163,31 @@ def test_json_and_markdown_are_byte_identical(runner, tmp_path):
 
 
 def test_report_has_every_stage(runner, tmp_path):
+    """Every stage's tables are in the report and carry the run's numbers (checked against the
+    JSON of the same spec, cell by cell)."""
+    from conftest import md_table
+
     out = tmp_path / "report.md"
     r = runner.invoke(app, ["report", str(SPEC), "-o", str(out)])
     assert r.exit_code == 0
     md = out.read_text()
-    for s in ("## Summary", "## Kinematics", "## Variator geometry", "## Clamping",
-              "| band", "[rpm]", "sha256"):
-        assert s in md
+    doc = json.loads(runner.invoke(app, ["check", str(SPEC), "-f", "json"]).stdout)
+    kin, clamp = doc["results"]["kinematics"], doc["results"]["clamping"]
+    speed = {row["band"]: row for row in md_table(md, "Speed map")}
+    for band in kin["bands"]:
+        assert speed[band["band"]]["primary speed [rpm]"] == f"{band['primary_speed_rpm']:.0f}"
+        assert speed[band["band"]]["ratio needed [-]"] == f"{band['ratio_needed']:.3f}"
+    up = clamp["cases"][0]["arrangements"][0]
+    table = md_table(md, "rated — up-shift")
+    least = next(row for row in table if row["point"] == "least s_f")
+    assert min(float(least["s_f,p [-]"]), float(least["s_f,s [-]"])) == pytest.approx(up["safety_min"], abs=0.005)
+    hyd = md_table(md, "Shift-speed demand")
+    cruise = next(row for row in hyd if row["point"] == "cruise")
+    i = doc["results"]["hydraulics"]["band_labels"].index("cruise")
+    assert float(cruise["Q shift [L/min]"]) == pytest.approx(doc["results"]["hydraulics"]["shift_flow_l_min"][i], abs=0.005)
+    for title in ("Variator geometry", "Control design summary", "Speed loop per operating point",
+                  "Line pressure while shifting"):
+        assert md_table(md, title), title
     assert not [p for p in tmp_path.iterdir() if p.name.startswith(".")]
 
 

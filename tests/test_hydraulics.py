@@ -125,8 +125,15 @@ def test_hydraulics_in_json_and_markdown(runner, tmp_path):
     assert "shift_flow_l_min" in h and "displacement_cm3" in h and "axial_speed_peak_mm_s" in h
     out = tmp_path / "r.md"
     assert runner.invoke(app, ["report", str(SPEC), "-o", str(out)]).exit_code == 0
+    from conftest import md_table
+
     md = out.read_text()
-    assert "## Hydraulic actuation" in md and "saving [W]" in md
+    rows = md_table(out.read_text(), "Line pressure, actuation power and saving")
+    idle = next(r for r in rows if r["load case"] == "rated" and r["point"] == "idle")
+    i = h["band_labels"].index("idle")
+    assert float(idle["saving [W]"]) == pytest.approx(h["cases"][0]["saving"][i], abs=0.5)
+    assert float(idle["p line [bar]"]) == pytest.approx(h["cases"][0]["line_pressure_bar"][i], abs=0.05)
+    assert "## Hydraulic actuation" in md
 
 
 def test_actuation_power_limit_fails_when_exceeded(runner, variant):

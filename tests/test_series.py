@@ -266,8 +266,15 @@ def test_truck_check_passes_and_prints_the_layout(runner):
     assert [k for k in doc["results"]] == ["series"]
     s = doc["results"]["series"]
     assert s["coverage"] >= 11.6 and len(s["shift_models"]) == 12
+    from conftest import md_table
+
     md = runner.invoke(app, ["check", str(TRUCK), "-f", "markdown"]).stdout
-    assert "Shift models" in md and "Servo-pump actuation" in md
+    rows = md_table(md, "Shift models")
+    assert len(rows) == len(s["shift_models"])
+    for row, m in zip(rows, s["shift_models"]):
+        assert row["model"] == m["name"] and float(row["ṙ [1/s]"]) == pytest.approx(m["ratio_rate"], rel=1e-3)
+    pumps = {row["quantity"]: row["value"] for row in md_table(md, "Servo-pump actuation")}
+    assert float(pumps["servo power while shifting (worst point)"]) == pytest.approx(s["servo_power_max"], abs=0.5)
 
 
 def test_coverage_requirement_above_the_set_exits_1(runner, truck_variant):
