@@ -162,9 +162,11 @@ def report(
         try:
             links = ({k: [(t, f"{assets.name}/{n}") for t, n in v] for k, v in staged[1].items()}
                      if staged else {})
+            data = ({st.name: [(n, f"{assets.name}/{n}") for n, _ in st.result.files()]
+                     for st in run.stages} if staged else {})
             try:
                 text = markdown.render(run, template=str(template) if template else None,
-                                       strict=strict, plots=links, plots_note=note)
+                                       strict=strict, plots=links, plots_note=note, data=data)
             except Exception as exc:  # a user's template error is a usage error
                 if template is None:
                     raise
@@ -261,6 +263,122 @@ def diff(
         raise typer.Exit(EXIT_FAIL if (exit_code and not d.empty) else EXIT_PASS)
 
     _guard(go)
+
+
+class SimFormat(str, Enum):
+    text = "text"
+    json = "json"
+    markdown = "markdown"
+
+
+def _with_cycle(loaded, cycle: str):
+    """The loaded spec with its simulation's cycle replaced by ``cycle`` ('whtc' or a CSV path,
+    relative to the current directory); a spec without a simulation section gets a default one."""
+    import dataclasses
+
+    from .spec import SpecError, SpecErrors
+    from .spec.model import SimulationSpec
+
+    spec = loaded.spec
+    sim = spec.simulation or SimulationSpec()
+    value = cycle if cycle == "whtc" else str(Path(cycle).resolve())
+    if value != "whtc":
+        from .spec.cycle import read_cycle
+
+        if not Path(value).is_file():
+            raise SpecErrors([SpecError(cycle, 0, "--cycle", "file not found")])
+        read_cycle(value)   # bad rows: exit 2 at the CSV's file:line
+    elif sim.whtc is None:
+        raise SpecErrors([SpecError(loaded.path, loaded.line(("simulation",)), "simulation.whtc",
+                                    "the WHTC's denormalization needs simulation.whtc "
+                                    "(low_speed, preferred_speed, high_speed)")])
+    new = spec.model_copy(update={"simulation": sim.model_copy(update={"cycle": value})})
+    return dataclasses.replace(loaded, spec=new)
+
+
+@app.command()
+def simulate(
+    spec: Path = typer.Argument(..., help="Spec YAML file (layout pto, with a control section)."),
+    cycle: Optional[str] = typer.Option(None, "--cycle",
+                                        help="'whtc' or a CSV (time_s, engine_speed_rpm[, "
+                                             "load_power_kw]); default: the spec's."),
+    format: SimFormat = typer.Option(SimFormat.text, "--format", "-f", help="text, json or markdown."),
+    output: Optional[Path] = typer.Option(None, "--output", "-o",
+                                          help="Folder for the time series (CSV) and the figure."),
+):
+    """Run the design through a drive cycle; exit 1 when a simulation check fails."""
+
+    def go():
+        from .pipeline import run
+        from .spec import SpecErrors, load_spec
+
+        try:
+            loaded = load_spec(spec)
+            if cycle is not None:
+                loaded = _with_cycle(loaded, cycle)
+            if getattr(loaded.spec, "simulation", None) is None:
+                typer.echo(f"{spec}:1: simulation: the spec has no simulation section (or give "
+                           "--cycle)", err=True)
+                raise typer.Exit(EXIT_SPEC)
+            result = run(loaded)
+        except SpecErrors as exc:
+            for e in exc.errors:
+                typer.echo(str(e), err=True)
+            raise typer.Exit(EXIT_SPEC)
+        stage = result.stage("simulation")
+        _render_simulation(result, stage, format)
+        if output is not None:
+            _write_simulation(result, stage, output)
+        failed = [c for c in stage.checks if not c.passed and c.severity == "error"]
+        raise typer.Exit(EXIT_FAIL if failed else EXIT_PASS)
+
+    _guard(go)
+
+
+def _render_simulation(result, stage, format):
+    import dataclasses
+
+    if format is SimFormat.json:
+        import json
+
+        from .report import jsonout
+
+        doc = {"spec": {"path": result.spec_path, "name": result.spec_name,
+                        "sha256": result.spec_sha256, "cvtsize_version": result.version},
+               "passed": not [c for c in stage.checks if not c.passed and c.severity == "error"],
+               "checks": [dataclasses.asdict(c) for c in stage.checks],
+               "results": {"simulation": jsonout.serialize(stage.result)}}
+        sys.stdout.write(json.dumps(doc, indent=2, ensure_ascii=False, allow_nan=False) + "\n")
+        return
+    from .report.tables import checks_table
+
+    tables = stage.result.tables()
+    checks = checks_table(dataclasses.replace(result, stages=[stage]))
+    if format is SimFormat.markdown:
+        from .report.markdown import md_table
+
+        parts = [f"## {stage.title}\n"] + [f"### {t.title}\n\n{md_table(t)}\n" +
+                                            (f"\n{t.note}\n" if t.note else "")
+                                            for t in tables + [checks]]
+        sys.stdout.write("\n".join(parts))
+        return
+    from .report import terminal
+
+    console = terminal.make_console()
+    for t in tables + [checks]:
+        console.print(terminal.rich_table(t))
+
+
+def _write_simulation(result, stage, folder: Path):
+    """The time series (CSV) and the figure into ``folder`` (the report's own writer)."""
+    import dataclasses
+
+    from .report.plots import write_plots
+
+    written = write_plots(dataclasses.replace(result, stages=[stage]), folder)
+    names = [n for _, n in written.get(stage.name, [])] + [n for n, _ in stage.result.files()]
+    for name in names:
+        typer.echo(f"wrote {folder / name}", err=True)
 
 
 @app.command()

@@ -27,9 +27,9 @@ from .results import RunResult, StageOutput
 
 
 def _pto():
-    from .stages import clamping, control, geometry, hydraulics, kinematics
+    from .stages import clamping, control, geometry, hydraulics, kinematics, simulation
 
-    return (kinematics, geometry, clamping, control, hydraulics)
+    return (kinematics, geometry, clamping, control, hydraulics, simulation)
 
 
 def _scvt():

@@ -86,14 +86,19 @@ def make_check(id, stage, *, passed, value, limit, unit, message, severity="erro
 class StageResult:
     """Base of the stages' result dataclasses: a result knows its presenters.
 
-    ``tables()`` → [report.tables.Table] and ``plots()`` → [report.plots.Plot]; a stage's
-    result class overrides them (usually by delegating to its module in report/presenters/).
+    ``tables()`` → [report.tables.Table], ``plots()`` → [report.plots.Plot] and ``files()`` →
+    [(name, text)]; a stage's result class overrides them (usually by delegating to its module
+    in report/presenters/).
     """
 
     def tables(self) -> list:
         return []
 
     def plots(self) -> list:
+        return []
+
+    def files(self) -> list:
+        """[(file name, text)] the result ships next to a report (e.g. a time series CSV)."""
         return []
 
 

@@ -103,6 +103,8 @@ _FAST: dict[str, tuple[float, tuple, bool]] = {
     "N*m": (1.0, _D(mass=1, length=2, time=-2), False),
     "W": (1.0, _D(mass=1, length=2, time=-3), False),
     "kW": (1e3, _D(mass=1, length=2, time=-3), False),
+    "J": (1.0, _D(mass=1, length=2, time=-2), False),
+    "kJ": (1e3, _D(mass=1, length=2, time=-2), False),
     "Pa": (1.0, _D(mass=1, length=-1, time=-2), False),
     "kPa": (1e3, _D(mass=1, length=-1, time=-2), False),
     "MPa": (1e6, _D(mass=1, length=-1, time=-2), False),
@@ -136,7 +138,7 @@ _SUFFIX = {
     "bar": "bar", "kW": "kw", "kN": "kn", "L/min": "l_min", "mm/s": "mm_s",
     "N/mm": "n_mm", "%": "pct", "cm^3": "cm3", "ms": "ms",
     "Hz": "hz", "dB": "db", "deg/s": "deg_s", "1/(rad*N)": "per_rad_n", "1/N": "per_n",
-    "N/(rad/s)": "n_per_rad_s", "N/rpm": "n_per_rpm", "N/s": "n_s",
+    "N/(rad/s)": "n_per_rad_s", "N/rpm": "n_per_rpm", "N/s": "n_s", "kJ": "kj",
 }
 
 _NUM_RE = re.compile(r"^\s*([-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?)\s*(.*?)\s*$")

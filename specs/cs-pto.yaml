@@ -153,3 +153,13 @@ control:                       # section 2.4, appendix A; docs/models.md §5–�
     structure: PI              # no P gain is feasible for either loop (README "Control")
   outer:
     structure: PI
+
+simulation:                    # the design through the WHTC in the time domain
+  cycle: whtc                  # UN GTR No. 4, bundled
+  whtc:                        # the cycle's denormalization needs the engine's map speeds
+    low_speed: 1000 rpm        # ASSUMPTION: n_lo of a 9 L truck Diesel (the thesis's rig engine,
+    preferred_speed: 1300 rpm  # ASSUMPTION: the DAF PR 9.2L: its map is not in the text)
+    high_speed: 2200 rpm       # ASSUMPTION
+  switch_blend: 0.5 s          # ASSUMPTION: not in the thesis. A.1 switches arrangements as a
+                               # step; the pressure loop's step response then dips the σ side
+                               # to s_f 1.175 (3.1 s below 1.2 over the WHTC): 0.5 s blends it out

@@ -9,7 +9,22 @@ import pytest
 from typer.testing import CliRunner
 
 ROOT = Path(__file__).resolve().parents[1]
-SPEC = ROOT / "specs" / "cs-pto.yaml"
+REFERENCE = ROOT / "specs" / "cs-pto.yaml"   # the reference spec, with its WHTC simulation
+
+
+def _without_simulation(path: Path) -> Path:
+    """The reference spec without its simulation section: what the tests of the other stages
+    run (the simulation has its own tests; it costs ~2 s a run)."""
+    import tempfile
+
+    text = path.read_text()
+    cut = text.index("\nsimulation:")
+    out = Path(tempfile.mkdtemp(prefix="cvtsize-tests-")) / path.name
+    out.write_text(text[:cut] + "\n")
+    return out
+
+
+SPEC = _without_simulation(REFERENCE)
 RPM = 2 * math.pi / 60
 ERROR_LINE = re.compile(r"^(?P<file>[^:\n]+):(?P<line>\d+): (?P<path>[^:\n]+): (?P<msg>.+)$")
 
@@ -23,8 +38,8 @@ def runner():
 def variant(tmp_path):
     """Write a copy of the reference spec with text replacements: variant(old, new, ...)."""
 
-    def make(*pairs, name="variant.yaml"):
-        text = SPEC.read_text()
+    def make(*pairs, name="variant.yaml", base=None):
+        text = (base or SPEC).read_text()
         for old, new in zip(pairs[::2], pairs[1::2]):
             assert old in text, f"{old!r} not in the reference spec"
             text = text.replace(old, new, 1)

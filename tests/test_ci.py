@@ -345,3 +345,50 @@ def test_diff_keeps_rows_with_the_same_label_apart(runner, tmp_path):
     md = runner.invoke(app, ["diff", str(truck), str(new), "-f", "markdown"]).stdout
     rates = [ln for ln in md.splitlines() if ".ratio_rate " in ln and "shift_models[" in ln]
     assert len(rates) == 12   # 4 models × 3 points, none hidden behind a shared key
+
+
+def test_a_check_without_a_simulation_imports_no_heavy_module():
+    """The start-up path of `check` (README "Performance"): no numba, scipy, matplotlib, pint,
+    jinja2 or tabulate for a spec without a simulation section."""
+    import subprocess
+    import sys
+
+    from conftest import SPEC
+
+    code = ("import sys, runpy\n"
+            f"sys.argv = ['cvtsize', 'check', {str(SPEC)!r}, '--format', 'json']\n"
+            "try:\n    runpy.run_module('cvtsize', run_name='__main__')\n"
+            "except SystemExit:\n    pass\n"
+            "heavy = ('numba', 'scipy', 'matplotlib', 'pint', 'jinja2', 'tabulate')\n"
+            "print(','.join(m for m in heavy if m in sys.modules), file=sys.stderr)\n")
+    r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
+    assert r.stdout.startswith("{"), r.stderr
+    assert r.stderr.strip().splitlines()[-1:] in ([], [""]), r.stderr
+
+
+def test_the_installed_package_has_every_module_and_data_file():
+    """What `pip install .` put in site-packages holds every module of the source tree and the
+    data it reads (a sub-package without __init__.py would be left out by find_packages).
+    Run from outside the repository, so the installed copy is the one found."""
+    import subprocess
+    import sys
+    import tempfile
+
+    from conftest import ROOT
+
+    src = ROOT / "cvtsize"
+    mods = sorted(".".join(("cvtsize",) + p.relative_to(src).with_suffix("").parts)
+                  .removesuffix(".__init__") for p in src.rglob("*.py"))
+    data = sorted(str(p.relative_to(src)) for d in ("data", "templates", "starters")
+                  for p in (src / d).iterdir() if p.is_file())
+    code = ("import importlib.util, sys, pathlib, cvtsize\n"
+            "root = pathlib.Path(cvtsize.__file__).parent\n"
+            "missing = [m for m in sys.argv[1].split(',') if importlib.util.find_spec(m) is None]\n"
+            "missing += [d for d in sys.argv[2].split(',') if not (root / d).is_file()]\n"
+            "print(root); print(','.join(missing))\n")
+    with tempfile.TemporaryDirectory() as cwd:
+        r = subprocess.run([sys.executable, "-c", code, ",".join(mods), ",".join(data)],
+                           capture_output=True, text=True, cwd=cwd)
+    assert r.returncode == 0, r.stderr
+    where, missing = (r.stdout.splitlines() + [""])[:2]
+    assert not missing, f"not in the installed package at {where}: {missing}"

@@ -237,3 +237,90 @@ def test_output_conventions():
     assert _claim(r"moved by more than ([\d.e-]+) relative")[0] == diff.REL_TOL
     assert _claim(r"Numbers have (\d+)\s+significant digits")[0] == 10
     assert jsonout._num(1.23456789012345) == 1.234567890
+
+
+# --- the drive-cycle simulation ------------------------------------------------------------
+@pytest.fixture(scope="module")
+def whtc():
+    """The reference spec with its simulation section: the run, and variants of its
+    simulation section run through the stage on the same stage results."""
+    import dataclasses
+
+    from cvtsize.pipeline import needs_of, run
+    from cvtsize.spec import load_spec
+    from cvtsize.stages import simulation as stage
+    from conftest import REFERENCE
+
+    loaded = load_spec(REFERENCE)
+    ref = run(loaded)
+    needs = needs_of(stage, [s.result for s in ref.stages])
+
+    def variant(**update):
+        sim = loaded.spec.simulation.model_copy(update=update)
+        spec = loaded.spec.model_copy(update={"simulation": sim})
+        return stage.run(dataclasses.replace(loaded, spec=spec), needs)
+
+    return ref, variant
+
+
+def test_the_simulation_step(whtc):
+    ref, _ = whtc
+    res = ref.stage("simulation").result
+    step, ms, n = _claim(r"crossover period \(([\d.]+) ms, the (\d+) ms delay in (\d) steps")
+    _agree([step, ms, n], [res.step * 1e3, 2.0, res.delay_steps], rel=1e-4)
+    _agree(_claim(r"time series \(CSV, figure\) every `output_interval` \((\d+) ms\)"),
+           [res.output_interval * 1e3], rel=1e-9)
+
+
+def test_the_reference_over_the_whtc(whtc):
+    ref, _ = whtc
+    r = ref.stage("simulation").result
+    (T, dev, when, rms, outside, sp, ss, pp, ps, pl, energy, mean, base, saving) = _claim(
+        r"over the WHTC \((\d+) s\):\*\* the generator speed stays within\s+([\d.]+) % of 3000 rpm "
+        r"\(at ([\d.]+) s; RMS ([\d.]+) %\), (\d+) s outside ±5 %; least s_f ([\d.]+) on the\s+"
+        r"primary and ([\d.]+) on the secondary.*?peak pressures ([\d.]+) bar primary, ([\d.]+) bar "
+        r"secondary,\s+([\d.]+) bar line.*?actuation takes (\d+) kJ, a mean of (\d+) W against the "
+        r"constant-flow system's (\d+) W: a\s+saving of (\d+) W")
+    _agree([T], [r.duration], abs_=1)
+    _agree([dev, rms], [100 * r.max_deviation, 100 * r.rms_deviation], rel=0.03)
+    _agree([when], [r.max_deviation_time], abs_=0.1)
+    assert outside == r.time_outside == 0 and r.time_slipping == 0
+    _agree([sp, ss], [r.safety_primary_min, r.safety_secondary_min], abs_=5e-4)
+    _agree([pp, ps, pl], [r.pressure_primary_max / 1e5, r.pressure_secondary_max / 1e5,
+                          r.line_pressure_max / 1e5], abs_=0.05)
+    _agree([energy, mean, base, saving], [r.actuation_energy / 1e3, r.actuation_power_mean,
+                                          r.baseline_power, r.saving_mean], abs_=0.5)
+    assert r.time_flow_limited == r.time_end_stop == r.time_pressure_line == 0
+    assert r.time_pressure_zero == 0 and r.time_out_of_band == 0
+    assert r.time_kappa_out == pytest.approx(r.duration)
+    lo, hi = _claim(r"\(Ψ_s ≈ ([\d.]+)–([\d.]+) against")
+    sf_s = r.series[:, r.channels.index("safety_secondary")]
+    _agree([lo, hi], [1 / sf_s.max(), 1 / sf_s.min()], abs_=0.005)
+
+
+def test_what_would_change_the_verdict(whtc):
+    _, variant = whtc
+    step = variant(switch_blend=0.0)
+    sf, below = _claim(r"dips the σ side to s_f ([\d.]+), ([\d.]+) s\s+below 1.2 over the cycle")
+    r = step.result
+    _agree([sf, below], [min(r.safety_primary_min, r.safety_secondary_min), r.time_below_required],
+           abs_=0.05)
+    assert not next(c for c in step.checks if c.id == "simulation.safety").passed
+    half_dev, s2, dev2, out2 = _claim(r"shifting at half\s+the modelled rate the largest deviation "
+                                      r"grows to ([\d.]+) %; at ([\d.]+) to ([\d.]+) % \(([\d.]+) s "
+                                      r"outside")
+    half = variant(plant_shift_scale=0.5).result
+    _agree([half_dev], [100 * half.max_deviation], rel=0.05)
+    assert half.time_outside == 0
+    slow = variant(plant_shift_scale=s2)
+    _agree([dev2, out2], [100 * slow.result.max_deviation, slow.result.time_outside], rel=0.05)
+    assert not next(c for c in slow.checks if c.id == "simulation.tolerance").passed
+
+
+def test_halving_the_step(whtc):
+    _, variant = whtc
+    one = variant(start=100.0, duration=60.0).result
+    half = variant(start=100.0, duration=60.0, step=one.step / 2).result
+    assert one.max_deviation_time == pytest.approx(127.9, abs=0.05)   # the WHTC's worst stretch
+    _agree(_claim(r"halving the step\s+moves the largest deviation by ([\d.]+) %"),
+           [100 * abs(half.max_deviation / one.max_deviation - 1)], abs_=0.02)

@@ -33,10 +33,11 @@ def default_template() -> str:
 
 
 def render(run, template: str | None = None, strict: bool = False,
-           plots: dict | None = None, plots_note: str = "") -> str:
+           plots: dict | None = None, plots_note: str = "", data: dict | None = None) -> str:
     """Render the report; ``template`` is a path to a user template (or None).
 
-    ``plots``: stage name → [(title, image path relative to the report)].
+    ``plots``: stage name → [(title, image path relative to the report)];
+    ``data``: stage name → [(file name, path relative to the report)] (e.g. a time series).
     """
     from jinja2 import StrictUndefined
     from jinja2.sandbox import SandboxedEnvironment
@@ -48,9 +49,9 @@ def render(run, template: str | None = None, strict: bool = False,
     tpl = env.from_string(source)
     failed = run.failed(strict)
     warnings = [c for c in run.checks if not c.passed and c.severity == "warning"]
-    plots = plots or {}
+    plots, data = plots or {}, data or {}
     stages = [{"name": s.name, "title": s.title, "tables": stage_tables(s), "checks": s.checks,
-               "plots": plots.get(s.name, [])} for s in run.stages]
+               "plots": plots.get(s.name, []), "data": data.get(s.name, [])} for s in run.stages]
     summary = {
         "passed": not failed, "n_checks": len(run.checks), "n_failed": len(failed),
         "n_warnings": len(warnings), "failed": failed, "warnings": warnings,

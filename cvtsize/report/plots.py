@@ -3,7 +3,8 @@
 Functions
 ---------
 stage_plots(stage)            → [Plot]  the figures of one StageOutput (its result's presenter)
-write_plots(run, folder)      → {stage name: [(title, file name)]}  PNGs written into ``folder``
+write_plots(run, folder)      → {stage name: [(title, file name)]}  PNGs written into ``folder``,
+                                with the data files the results ship (``result.files()``)
 
 A ``Plot`` is a title, a file stem and a ``draw(fig)`` callable that fills a
 matplotlib Figure from the result object only.  PNGs are written without a
@@ -11,6 +12,7 @@ timestamp or software tag, so the same spec gives the same files.
 """
 from __future__ import annotations
 
+import os
 from dataclasses import dataclass
 from typing import Callable
 
@@ -22,6 +24,7 @@ class Plot:
     title: str
     stem: str
     draw: Callable
+    size: tuple = (7.5, 4.5)     # inches (at the report's dpi)
 
 
 def stage_plots(stage) -> list[Plot]:
@@ -44,12 +47,20 @@ def write_plots(run, folder, prefix: str = "") -> dict[str, list[tuple[str, str]
                          "axes.grid": True, "grid.alpha": 0.3}):
         for stage in run.stages:
             for p in stage_plots(stage):
-                fig = plt.figure(figsize=(7.5, 4.5), layout="constrained")
+                fig = plt.figure(figsize=p.size, layout="constrained")
                 try:
                     p.draw(fig)
                     name = f"{prefix}{p.stem}.png"
-                    fig.savefig(folder / name, format="png", metadata={"Software": None})
+                    tmp = folder / f".{name}.tmp"      # no half-written figure on a crash
+                    fig.savefig(tmp, format="png", metadata={"Software": None})
+                    os.replace(tmp, folder / name)
                 finally:
                     plt.close(fig)
                 out.setdefault(stage.name, []).append((p.title, name))
+    for stage in run.stages:   # the data files a result ships (e.g. a time series CSV)
+        for name, text in stage.result.files():
+            tmp = folder / f".{prefix}{name}.tmp"
+            tmp.write_text(text, encoding="utf-8", newline="\n")
+            os.replace(tmp, folder / f"{prefix}{name}")
+            out.setdefault(stage.name, [])
     return out

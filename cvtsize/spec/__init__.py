@@ -178,23 +178,29 @@ def load_spec(path: str | Path, raw: bytes | None = None) -> LoadedSpec:
 
 
 def _files(spec, path: str, lines: LineMap) -> list[SpecError]:
-    """Errors in the files a spec names (valve FRF CSVs): a missing file at the spec's line,
-    a bad row at the CSV's own file:line."""
-    errors: list[SpecError] = []
-    if getattr(spec, "control", None) is None:
-        return errors
+    """Errors in the files a spec names (valve FRF CSVs, a cycle CSV): a missing file at the
+    spec's line, a bad row at the data file's own file:line."""
     from .frf import read_frf
 
-    for i, v in enumerate(spec.control.valve):
-        if v.frf_file is None:
-            continue
-        f = Path(path).parent / v.frf_file
+    errors: list[SpecError] = []
+    named = []
+    control = getattr(spec, "control", None)
+    for i, v in enumerate(control.valve if control is not None else []):
+        if v.frf_file is not None:
+            named.append((("control", "valve", i, "frf_file"), v.frf_file,
+                          lambda f, v=v: read_frf(f, v.frf_magnitude)))
+    sim = getattr(spec, "simulation", None)
+    if sim is not None and sim.cycle != "whtc":
+        from .cycle import read_cycle
+
+        named.append((("simulation", "cycle"), sim.cycle, read_cycle))
+    for where, name, reader in named:
+        f = Path(name) if Path(name).is_absolute() else Path(path).parent / name
         if not f.is_file():
-            errors.append(SpecError(path, lines.line(("control", "valve", i, "frf_file")),
-                                    f"control.valve[{i}].frf_file", f"file not found: {f}"))
+            errors.append(SpecError(path, lines.line(where), _dotted(where), f"file not found: {f}"))
             continue
         try:
-            read_frf(f, v.frf_magnitude)
+            reader(f)
         except SpecErrors as exc:
             errors += exc.errors
     return errors

@@ -218,6 +218,35 @@ def _control(spec):
     return shift + _control_grid(spec, c) + _control_valves(c) + _control_controllers(c)
 
 
+def _simulation(spec):
+    sim = spec.simulation
+    if sim is None:
+        return []
+    out = []
+    p = ("simulation",)
+    if spec.control is None:
+        out.append((p, "a simulation runs the control stage's design: the spec needs a "
+                       "'control' section"))
+    elif sim.valve is not None and sim.valve not in [v.name for v in spec.control.valve]:
+        out.append((p + ("valve",), f"no control.valve named {sim.valve!r}"))
+    else:
+        v = next(x for x in spec.control.valve if sim.valve in (None, x.name))
+        if v.frf_file is not None or v.integrator_gain is not None:
+            out.append((p + ("valve",), f"valve {v.name!r} is {'measured data' if v.frf_file else 'integrating'}: "
+                                        "the time domain needs a parametric valve with a 'gain' "
+                                        "(poles, zeros, resonances, delay)"))
+    if sim.cycle == "whtc":
+        w = sim.whtc
+        if w is None:
+            out.append((p + ("whtc",), "the WHTC's denormalization (UN GTR No. 4) needs "
+                                       "simulation.whtc: low_speed, preferred_speed, high_speed"))
+        elif not spec.engine.speeds.idle < w.low_speed <= w.preferred_speed <= w.high_speed:
+            out.append((p + ("whtc",), "needs idle < low_speed ≤ preferred_speed ≤ high_speed"))
+    elif sim.whtc is not None:
+        out.append((p + ("whtc",), "only for cycle 'whtc'"))
+    return out
+
+
 # --- layout scvt -------------------------------------------------------------------------
 def _scvt_application(spec):
     out = []
@@ -243,7 +272,7 @@ def _scvt_variators(spec):
 _COMMON = (_band_order, _load_cases, _kappa_section, _actuators)
 #: the rules of each layout
 RULES = {
-    "pto": _COMMON + (_pto_variator, _hydraulics, _control),
+    "pto": _COMMON + (_pto_variator, _hydraulics, _control, _simulation),
     "scvt": _COMMON + (_scvt_application, _scvt_variators),
 }
 

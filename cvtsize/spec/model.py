@@ -282,6 +282,46 @@ class Gains(_M):
     outer_integral_time: Optional[Q("time", "T_i of C_v (PI)", gt=0)] = None
 
 
+class WhtcSpeeds(_M):
+    """The engine speeds of the WHTC's denormalization (UN GTR No. 4; the idle speed is
+    engine.speeds.idle): n = n_norm/100 (0.45 n_lo + 0.45 n_pref + 0.1 n_hi − n_idle) 2.0327
+    + n_idle."""
+
+    low_speed: Q("angular_speed", "n_lo: the lowest speed with 55 % of the maximum power", gt=0)
+    preferred_speed: Q("angular_speed", "n_pref: the engine's preferred speed", gt=0)
+    high_speed: Q("angular_speed", "n_hi: the highest speed with 70 % of the maximum power", gt=0)
+
+
+class SimulationSpec(_M):
+    """Closed-loop drive-cycle simulation of the CS-PTO (the control stage's design in time)."""
+
+    cycle: str = Field("whtc", min_length=1, description="'whtc' (bundled, UN GTR No. 4) or a "
+                       "CSV file with time_s, engine_speed_rpm and optionally load_power_kw, "
+                       "relative to the spec")
+    whtc: Optional[WhtcSpeeds] = None
+    start: Q("time", "Start of the cycle segment run", ge=0) = 0.0
+    duration: Optional[Q("time", "Length of the segment run (omit: to the cycle's end)",
+                         gt=0)] = None
+    step: Optional[Q("time", "Fixed integration step (omit: from the valve delay and the "
+                             "inner loop's crossover)", gt=0)] = None
+    output_interval: Q("time", "Spacing of the time series written and drawn; the metrics use "
+                               "every step", gt=0) = 0.05
+    valve: Optional[str] = Field(None, description="The control.valve point simulated (omit: "
+                                 "the first; it must be parametric)")
+    feedforward: bool = Field(True, description="Appendix A.1's shift-force feedforward from "
+                              "the engine acceleration (false: the steady F_σ of the start)")
+    shift_deadband: Q("angular_acceleration", "Engine acceleration beyond which the strategy "
+                      "changes arrangement: down-shift above it, up-shift / hold below its "
+                      "negative", ge=0) = 10 * RPM
+    allowed_time_outside: Q("time", "Time the generator speed may spend outside "
+                            "load.tolerance", ge=0) = 0.0
+    switch_blend: Q("time", "Time over which the commanded forces move from one arrangement "
+                    "to the other at a switch (0: a step, as A.1 writes it)", ge=0) = 0.0
+    plant_shift_scale: Q("dimensionless", "The plant's shift rate relative to the "
+                         "controller's model (1: the same model; 0.7: the variator shifts 30 % "
+                         "slower than the controller thinks)", gt=0) = 1.0
+
+
 class SeriesVariators(_M):
     """The two variators of a series CVT (chapter 4): A's secondary and B's primary share the
     intermediate shaft, their movable sheaves fixed to each other axially."""
@@ -419,6 +459,7 @@ def _build() -> SimpleNamespace:
         requirements: RequirementsSpec = RequirementsSpec()
         hydraulics: Optional[HydraulicsSpec] = None
         control: Optional[ControlSpec] = None
+        simulation: Optional[SimulationSpec] = None
 
     class ScvtSpec(_M):
         """Layout 'scvt': engine → variator A → intermediate shaft → variator B (ch. 4)."""

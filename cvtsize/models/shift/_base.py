@@ -132,3 +132,13 @@ class ShiftModel:
     def sign_changes(self, lo: float, hi: float) -> list[float]:
         """Ratios in [lo, hi] where the model's constant changes sign (none by default)."""
         return []
+
+    # --- time domain (cvtsize/sim) ---------------------------------------------------
+    #: the simulation kernel's code for this model's ``kernel`` (None: not in the simulation)
+    sim_id: ClassVar[int | None] = None
+
+    def sim_coefficients(self, r, rate_scale: float = 1.0) -> np.ndarray:
+        """(3, len(r)) array of the model's constants at ratios r, in the order its kernel
+        takes them (unused rows 0), scaled so that the rate is ``rate_scale`` times the
+        model's; the simulation interpolates them per step."""
+        return np.zeros((3, np.size(r)))

@@ -37,5 +37,11 @@ class Cmm(ShiftModel):
     def from_scvt(cls, params, constant=None):
         return cls(params.sigma_cmm if constant is None else constant)
 
+    sim_id = 2
+
+    def sim_coefficients(self, r, rate_scale=1.0):
+        r = np.asarray(r, dtype=float)
+        return np.stack([np.full_like(r, rate_scale * self.sigma), np.zeros_like(r), np.zeros_like(r)])
+
     def rate(self, s):
         return kernel(s.w_p, self.sigma, s.F_p, s.F_s, s.kappa)

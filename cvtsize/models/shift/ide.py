@@ -164,6 +164,12 @@ class Ide(ShiftModel):
     def sign_changes(self, lo, hi):
         return self.sigma.zero_crossings(lo, hi)
 
+    sim_id = 0
+
+    def sim_coefficients(self, r, rate_scale=1.0):
+        r = np.asarray(r, dtype=float)
+        return np.stack([rate_scale * self.sigma.value(r), np.zeros_like(r), np.zeros_like(r)])
+
     def rate(self, s):
         return kernel(s.w_p, self.sigma.value(s.r), s.F_p, s.F_s, s.kappa)
 

@@ -16,9 +16,9 @@ from ._base import ShiftModel
 
 def kernel(r, w_p, w_s, sigma, c_w, c_p, F_p, F_s, kappa):
     """ṙ [1/s] of eq. 4.20.  σ_n [1/(rad·N)], c_ω [rad/s], c_p [rad/s per N]."""
-    slower_p = w_p <= w_s
-    w_min = np.where(slower_p, w_p, w_s)
-    F_def = np.where(slower_p, F_p, F_s)
+    p = 1.0 * (w_p <= w_s)          # 1 where the primary is the slower pulley (no branches:
+    w_min = p * w_p + (1 - p) * w_s  # numpy arrays here, compiled scalars in the simulation)
+    F_def = p * F_p + (1 - p) * F_s
     return sigma * r * (c_w + w_min + c_p * F_def) * (F_p - kappa * F_s)
 
 
@@ -46,6 +46,12 @@ class New(ShiftModel):
     @classmethod
     def from_scvt(cls, params, constant=None):
         return cls(params.sigma_new if constant is None else constant, params.c_omega, params.c_p)
+
+    sim_id = 3
+
+    def sim_coefficients(self, r, rate_scale=1.0):
+        r = np.asarray(r, dtype=float)
+        return np.stack([np.full_like(r, rate_scale * self.sigma), np.full_like(r, self.c_w), np.full_like(r, self.c_p)])
 
     def rate(self, s):
         return kernel(s.r, s.w_p, s.w_s, self.sigma, self.c_w, self.c_p, s.F_p, s.F_s, s.kappa)

@@ -6,6 +6,8 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Optional
 
+import numpy as np
+
 from ...spec.fields import Q
 from . import REGISTRY
 from ._base import ShiftModel
@@ -38,6 +40,12 @@ class Shafai(ShiftModel):
     @classmethod
     def calibrated(cls, params, ide_rate, unit_rate):
         return unit_rate / ide_rate      # ṙ ∝ 1/b_s
+
+    sim_id = 1
+
+    def sim_coefficients(self, r, rate_scale=1.0):
+        r = np.asarray(r, dtype=float)
+        return np.stack([np.full_like(r, self.b_s / rate_scale), np.zeros_like(r), np.zeros_like(r)])
 
     def rate(self, s):
         return kernel(self.b_s, s.F_p, s.F_s, s.kappa, s.dr_dxp)

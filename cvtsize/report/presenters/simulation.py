@@ -1,0 +1,177 @@
+"""Presenter of the simulation stage's result: its setup, its verdict and metrics, the time
+series as CSV, and one figure of the whole run (engine speed; ratio with UD/OD; generator
+speed with the tolerance band; pulley and line pressures; safety factors with the required
+and the physical line).  Drawing is decimated to a min/max envelope per pixel column; the
+metrics and the CSV are not.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from ...units import fmt as fmt_unit
+from ...units import to_unit
+from ..plots import Plot
+from ..tables import Table, fmt, shown
+
+# CSV columns: (channel, header, display unit)
+CSV = (("time_s", "time_s", "s"), ("engine_speed", "engine_speed_rpm", "rpm"),
+       ("engine_acceleration", "engine_acceleration_rpm_s", "rpm/s"), ("ratio", "ratio", "-"),
+       ("generator_speed", "generator_speed_rpm", "rpm"), ("deviation", "deviation_pct", "%"),
+       ("force_primary", "force_primary_kn", "kN"), ("force_secondary", "force_secondary_kn", "kN"),
+       ("pressure_primary", "pressure_primary_bar", "bar"),
+       ("pressure_secondary", "pressure_secondary_bar", "bar"),
+       ("line_pressure", "line_pressure_bar", "bar"), ("safety_primary", "safety_primary", "-"),
+       ("safety_secondary", "safety_secondary", "-"), ("arrangement", "arrangement", "-"),
+       ("power", "actuation_power_w", "W"), ("pump_flow", "pump_flow_l_min", "L/min"),
+       ("flags", "flags", "-"))
+ARRANGEMENTS = ("up", "down", "up, floored", "down, floored")
+
+
+def tables(res) -> list[Table]:
+    setup = Table("Drive-cycle simulation: what ran", ["item", "value", "unit"], [
+        ["cycle", res.cycle, ""],
+        ["simulated", f"{fmt(res.duration, 1)}", "s"],
+        ["fixed step", shown(res.step, "ms", 4), "ms"],
+        ["valve delay", f"{res.delay_steps} steps", ""],
+        ["time series spacing", shown(res.output_interval, "ms", 1), "ms"],
+        ["valve point", res.valve, ""],
+        ["load", (f"{shown(res.load_power, 'kW', 2)} kW ({res.load_case})"
+                  if np.isfinite(res.load_power) else "from the cycle (load_power_kw)"), ""],
+        ["shift-force feedforward", "A.1's F_Δ,d" if res.feedforward else "off", ""],
+    ], note="Assumptions: " + "; ".join(res.assumptions) + ".")
+    rows = [
+        ["largest generator-speed deviation", shown(res.max_deviation, "%", 3),
+         f"% at {fmt(res.max_deviation_time, 1)} s"],
+        ["RMS deviation", shown(res.rms_deviation, "%", 4), "%"],
+        ["time outside the tolerance", f"{fmt(res.time_outside, 3)} ({shown(res.fraction_outside, '%', 3)} %)",
+         f"s (±{shown(res.tolerance, '%', 1)} %)"],
+        ["engine outside the served band", f"{fmt(res.time_out_of_band, 1)} ({shown(res.fraction_out_of_band, '%', 2)} %)", "s"],
+        ["least s_f, primary", f"{fmt(res.safety_primary_min, 3)} at {fmt(res.safety_primary_min_time, 1)} s", "-"],
+        ["least s_f, secondary", f"{fmt(res.safety_secondary_min, 3)} at {fmt(res.safety_secondary_min_time, 1)} s", "-"],
+        ["time below the required s_f", fmt(res.time_below_required, 3), f"s (required {fmt(res.required_safety_factor, 2)})"],
+        ["time slipping (s_f < 1)", fmt(res.time_slipping, 3), "s"],
+        ["peak pressure primary / secondary / line",
+         f"{shown(res.pressure_primary_max, 'bar', 1)} / {shown(res.pressure_secondary_max, 'bar', 1)} / "
+         f"{shown(res.line_pressure_max, 'bar', 1)}", "bar"],
+        ["time at p = 0 / at the line", f"{fmt(res.time_pressure_zero, 3)} / {fmt(res.time_pressure_line, 3)}", "s"],
+        ["time flow-limited / at an end stop", f"{fmt(res.time_flow_limited, 3)} / {fmt(res.time_end_stop, 3)}", "s"],
+        ["time outside the models (σ ≤ 0 / κ fit)", f"{fmt(res.time_model_invalid, 1)} / {fmt(res.time_kappa_out, 1)}", "s"],
+        ["actuation energy over the run", shown(res.actuation_energy, "kJ", 1), "kJ"],
+        ["mean actuation power / baseline / saving",
+         f"{fmt(res.actuation_power_mean, 0)} / {fmt(res.baseline_power, 0)} / {fmt(res.saving_mean, 0)}", "W"],
+    ]
+    return [setup, Table("Drive-cycle simulation: results", ["quantity", "value", "unit"], rows,
+                         note="Metrics from every step; the time series (CSV, figure) every "
+                              f"{shown(res.output_interval, 'ms', 1)} ms.")]
+
+
+def csv_text(res) -> str:
+    """The time series as CSV, every output interval, in display units."""
+    col = {c: i for i, c in enumerate(res.channels)}
+    head = ",".join(h for _, h, _ in CSV)
+    data = np.column_stack([to_unit(res.series[:, col[c]], u) if u not in ("-", "s")
+                            else res.series[:, col[c]] for c, _, u in CSV])
+    lines = [",".join(f"{x:.10g}" for x in row) for row in data]
+    return head + "\n" + "\n".join(lines) + "\n"
+
+
+def files(res) -> list[tuple[str, str]]:
+    return [("simulation.csv", csv_text(res))] if res.series is not None else []
+
+
+def _envelope(t, y, buckets=1500):
+    """Min/max per time bucket (for drawing only): a 1800 s run stays readable."""
+    if len(t) <= 2 * buckets:
+        return t, y
+    edges = np.linspace(0, len(t), buckets + 1).astype(int)
+    tt, yy = [], []
+    for a, b in zip(edges[:-1], edges[1:]):
+        seg = y[a:b]
+        i, j = int(np.argmin(seg)), int(np.argmax(seg))
+        for k in sorted((i, j)):
+            tt.append(t[a + k])
+            yy.append(seg[k])
+    return np.array(tt), np.array(yy)
+
+
+def _panel(ax, t, y, **kw):
+    tt, yy = _envelope(t, y)
+    ax.plot(tt, yy, lw=0.7, **kw)
+
+
+def _legend(ax):
+    """Legends outside the panel, on its right: nothing drawn under them."""
+    ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=8, borderaxespad=0)
+
+
+def _engine(ax, res, t, S, col):
+    _panel(ax, t, to_unit(S[:, col["engine_speed"]], "rpm"), color="C0", label="engine")
+    for lim, name, ls in ((res.idle_speed, "idle", ":"), (res.overspeed, "over-speed", "-.")):
+        ax.axhline(to_unit(lim, "rpm"), color="k", lw=0.8, ls=ls,
+                   label=f"{name} {to_unit(lim, 'rpm'):.0f} rpm")
+    ax.set_ylabel("engine\nspeed [rpm]")
+    _legend(ax)
+
+
+def _ratio(ax, res, t, S, col):
+    _panel(ax, t, S[:, col["ratio"]], color="C1", label="ratio")
+    for lim, name, ls in ((res.ud, "UD", ":"), (res.od, "OD", "-.")):
+        ax.axhline(lim, color="k", lw=0.8, ls=ls, label=f"{name} {lim:.3f}")
+    ax.set_ylabel("ratio r [-]")
+    _legend(ax)
+
+
+def _deviation(ax, res, t, S, col):
+    dev = 100 * S[:, col["deviation"]]
+    tol, top = 100 * res.tolerance, max(100 * res.max_deviation, 1e-9)
+    _panel(ax, t, dev, color="C2", label=f"every {fmt_unit(res.output_interval, 'ms', '.3g')}")
+    ax.axvline(res.max_deviation_time, color="C2", lw=0.8, ls="--",
+               label=f"largest {100 * res.max_deviation:.3g} % at {res.max_deviation_time:.1f} s"
+                     "\n(every step)")
+    if top >= tol / 5:     # the band is on this scale: draw it
+        ax.axhspan(-tol, tol, color="0.9", zorder=0, label=f"±{tol:g} % tolerance")
+        ax.set_ylim(-1.2 * max(tol, top), 1.2 * max(tol, top))
+    else:                  # a deviation far inside the band: its own scale, the band named
+        ax.set_ylim(-1.3 * top, 1.3 * top)
+        ax.plot([], [], " ", label=f"tolerance ±{tol:g} %:\n{tol / top:.0f}× this scale")
+    ax.set_ylabel("generator speed\ndeviation [%]")
+    _legend(ax)
+
+
+def _pressures(ax, res, t, S, col):
+    for c, lab, colr in (("pressure_primary", "primary", "C3"),
+                         ("pressure_secondary", "secondary", "C4"), ("line_pressure", "line", "0.4")):
+        _panel(ax, t, to_unit(S[:, col[c]], "bar"), color=colr, label=lab)
+    ax.set_ylabel("pressure\n[bar]")
+    _legend(ax)
+
+
+def _safety(ax, res, t, S, col):
+    for c, lab, colr in (("safety_primary", "primary", "C3"), ("safety_secondary", "secondary", "C4")):
+        _panel(ax, t, np.minimum(S[:, col[c]], 10), color=colr, label=lab)
+    ax.axhline(res.required_safety_factor, color="k", ls="--", lw=1,
+               label=f"required {res.required_safety_factor:g}")
+    ax.axhline(1.0, color="r", ls=":", lw=1.2, label="slip (s_f = 1)")
+    ax.set_ylabel("safety\nfactor [-]")
+    ax.set_xlabel("time [s]")
+    _legend(ax)
+
+
+def plots(res) -> list[Plot]:
+    if res.series is None or not len(res.series):
+        return []
+    col = {c: i for i, c in enumerate(res.channels)}
+    S = res.series
+    t = S[:, col["time_s"]]
+
+    def draw(fig):
+        axes = fig.subplots(5, 1, sharex=True)
+        for ax, panel in zip(axes, (_engine, _ratio, _deviation, _pressures, _safety)):
+            panel(ax, res, t, S, col)
+            ax.grid(True, alpha=0.3)
+        axes[-1].set_xlim(t[0], t[-1])
+        fig.suptitle(f"Closed loop over {res.cycle.split(',')[0]} "
+                     f"(step {fmt_unit(res.step, 'ms', '.3g')})")
+
+    return [Plot("The drive cycle through the closed loop: engine, ratio, generator speed, "
+                 "pressures, safety factors", "simulation-cycle", draw, size=(11, 10))]

@@ -1,0 +1,134 @@
+"""What the simulation kernel reads, built from the stages' own models and results.
+
+Functions
+---------
+default_step(delay, crossover)      the fixed step [s]: a whole fraction of the valve delay,
+                                    ≤ 1 ms and ≤ 1/40 of the pressure loop's crossover period
+valve_state_space(valve, dt)        G_h without its delay, zero-order-hold discretized
+tables(geo, kmodel, smodel, mu, beta)  ratio-grid tables: radii, dR/dr, dr/dx_p, the shift
+                                    model's constants and validity, κ(r, Ψ_s) and its
+                                    primary-clamped form, where κ has an equilibrium and is
+                                    inside its fitted range
+cycle_inputs(cycle, dt, start, duration, load_power)
+                                    engine speed and acceleration per step (a monotone cubic
+                                    through the samples, PCHIP), the load power per step
+pack(**values)                      the kernel's parameters (kernel.Params)
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+N_R, N_PSI, PSI_MAX = 801, 161, 2.0
+
+
+def default_step(delay: float, crossover: float) -> float:
+    """A whole fraction of the delay (the delay line is exact), ≤ 1 ms and ≤ 1/40 of the
+    inner loop's crossover period."""
+    cap = min(1e-3, 2 * math.pi / crossover / 40 if crossover and np.isfinite(crossover) else 1e-3)
+    if delay <= 0:
+        return cap
+    return delay / math.ceil(delay / cap - 1e-9)
+
+
+def _valve_tf(v):
+    """Numerator, denominator of G_h(s) without the delay (control.valve[] parametric form)."""
+    num, den = np.array([v.gain]), np.array([1.0])
+    for z in v.zeros:
+        num = np.polymul(num, [1 / z, 1])
+    for p in v.poles:
+        den = np.polymul(den, [1 / p, 1])
+    for res in v.resonances:
+        wn, zeta = res.frequency, res.damping
+        num = num * wn ** 2
+        den = np.polymul(den, [1, 2 * zeta * wn, wn ** 2])
+    return num, den
+
+
+def valve_state_space(v, dt):
+    """(Ad, Bd, Cd, Dd) of the valve's G_h (command → pressure force [N]), ZOH at step dt."""
+    from scipy import signal
+
+    num, den = _valve_tf(v)
+    if len(den) == 1:   # a pure gain: one inert state
+        return np.zeros((1, 1)), np.zeros(1), np.zeros(1), float(num[0] / den[0])
+    A, B, C, D = signal.tf2ss(num, den)
+    Ad, Bd, Cd, Dd, _ = signal.cont2discrete((A, B, C, D), dt, method="bilinear")
+    return Ad, Bd.ravel(), Cd.ravel(), float(Dd.ravel()[0])
+
+
+@dataclass
+class Tables:
+    r: np.ndarray
+    geo: np.ndarray          # (5, n): R_s, R_p, dR_p/dr, dR_s/dr, dr/dx_p
+    coeff: np.ndarray        # (3, n): the plant's shift-model constants
+    coeff_ff: np.ndarray     # (3, n): the controller's (its feedforward)
+    bad: np.ndarray          # (n,): 1 where the shift model is not physical
+    kappa: np.ndarray        # (n, m): κ(r, Ψ_s)
+    kappa_ok: np.ndarray     # (n, m): 1 where κ has an equilibrium
+    kappa_p: np.ndarray      # (n, m): κ with the primary's Ψ_p
+    kappa_in: np.ndarray     # (n, m): 1 inside the κ model's fitted range
+    psi_step: float
+
+
+def _filled(k):
+    """κ table with its no-equilibrium holes filled from the nearest valid Ψ (the holes are
+    reported separately, as slip)."""
+    k = k.copy()
+    for i in range(k.shape[0]):
+        row, ok = k[i], np.isfinite(k[i])
+        if not ok.any():
+            row[:] = 1.0
+            continue
+        idx = np.arange(row.size)
+        row[:] = np.interp(idx, idx[ok], row[ok])
+    return k
+
+
+def tables(geo, kmodel, smodel, mu, beta, plant_scale=1.0) -> Tables:
+    r = np.linspace(geo.ud, geo.od, N_R)
+    g = geo.at(r)
+    dRp, dRs = g["dradius_primary_dratio"], g["dradius_secondary_dratio"]
+    dr_dxp = 1 / (2 * np.tan(beta) * dRp)
+    psi = np.linspace(0.0, PSI_MAX, N_PSI)
+    inp = geo.kappa_inputs(r, mu)
+    R, Pg = np.meshgrid(np.arange(N_R), psi, indexing="ij")
+    from ..models.kappa import KappaInputs
+
+    grid = KappaInputs(inp.r[R], inp.phi_p[R], inp.phi_s[R], mu, beta)
+    with np.errstate(all="ignore"):
+        k = kmodel.kappa(grid, np.maximum(Pg, 1e-6))
+        kp, _ = kmodel.kappa_primary_clamped(grid, np.maximum(Pg, 1e-6))
+        k_in = np.asarray(kmodel.in_range(grid, np.maximum(Pg, 1e-6)), float)
+    return Tables(r, np.stack([g["radius_secondary"], g["radius_primary"], dRp, dRs, dr_dxp]),
+                  smodel.sim_coefficients(r, plant_scale), smodel.sim_coefficients(r),
+                  np.asarray(smodel.not_physical(r), float),
+                  _filled(k), np.isfinite(k).astype(float), _filled(kp), k_in,
+                  float(psi[1] - psi[0]))
+
+
+def cycle_inputs(cycle, dt, start, duration, load_power):
+    """(time, ω_e, ω̇_e, P_load) per step over [start, start + duration] of the cycle."""
+    from scipy.interpolate import PchipInterpolator
+
+    t0 = cycle.time[0] + start
+    t1 = cycle.time[-1] if duration is None else min(cycle.time[-1], t0 + duration)
+    n = int(math.floor((t1 - t0) / dt + 1e-9)) + 1
+    t = t0 + dt * np.arange(n)
+    f = PchipInterpolator(cycle.time, cycle.engine_speed)
+    P = (np.interp(t, cycle.time, cycle.load_power) if cycle.load_power is not None
+         else np.full(n, load_power))
+    return t, f(t), f.derivative()(t), P
+
+
+def pack(**values):
+    """The kernel's parameters (kernel.Params), every name of kernel.NAMES given exactly once."""
+    from .kernel import NAMES, Params
+
+    missing = [n for n in NAMES if n not in values]
+    extra = [n for n in values if n not in NAMES]
+    if missing or extra:
+        raise KeyError(f"simulation parameters: missing {missing}, unknown {extra}")
+    return Params(**{n: float(values[n]) for n in NAMES})

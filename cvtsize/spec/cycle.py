@@ -1,0 +1,117 @@
+"""Engine-speed cycles from data files: the bundled WHTC (UN GTR No. 4) or a CSV of one's own.
+
+Functions
+---------
+whtc()                          → (time [s], normalized speed [%]) of cvtsize/data/whtc.tsv
+whtc_engine_speed(norm, idle, n_lo, n_pref, n_hi)   the GTR's denormalization [rad/s]
+read_cycle(path)                → Cycle from a CSV; raises SpecErrors at file:line
+
+CSV format: a header line naming the columns ``time_s`` and ``engine_speed_rpm`` (and
+optionally ``load_power_kw``), then one row per sample, comma-separated; ``#`` starts a
+comment line.  Time strictly increasing and uniformly spaced; speeds ≥ 0; power ≥ 0; every
+number finite.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from importlib import resources
+from pathlib import Path
+
+import numpy as np
+
+from .errors import SpecError, SpecErrors
+
+RPM = 2 * math.pi / 60
+
+
+@dataclass(frozen=True)
+class Cycle:
+    source: str                 # what it is, for the report
+    time: np.ndarray            # [s], uniform
+    engine_speed: np.ndarray    # [rad/s]
+    load_power: np.ndarray | None = None   # [W] at the generator shaft, or None
+
+
+def whtc():
+    """(time [s], normalized engine speed [%]) of the bundled WHTC schedule."""
+    text = resources.files("cvtsize").joinpath("data/whtc.tsv").read_text("utf-8")
+    rows = [ln.split("\t") for ln in text.splitlines()[2:] if ln.strip()]
+    return (np.array([float(r[0]) for r in rows]), np.array([float(r[1]) for r in rows]))
+
+
+def whtc_engine_speed(norm, idle, n_lo, n_pref, n_hi):
+    """UN GTR No. 4: n = n_norm/100 (0.45 n_lo + 0.45 n_pref + 0.1 n_hi − n_idle) 2.0327 + n_idle."""
+    return np.asarray(norm) / 100 * (0.45 * n_lo + 0.45 * n_pref + 0.1 * n_hi - idle) * 2.0327 + idle
+
+
+def _header(file, n, s):
+    cols = [c.strip() for c in s.split(",")]
+    missing = [c for c in ("time_s", "engine_speed_rpm") if c not in cols]
+    if missing:
+        raise SpecErrors([SpecError(file, n, "header", f"missing column {missing[0]!r} (the header "
+                                    "needs time_s, engine_speed_rpm and may have load_power_kw)")])
+    unknown = [c for c in cols if c not in ("time_s", "engine_speed_rpm", "load_power_kw")]
+    if unknown:
+        raise SpecErrors([SpecError(file, n, "header", f"unknown column {unknown[0]!r} (known: "
+                                    "time_s, engine_speed_rpm, load_power_kw)")])
+    return cols
+
+
+def _row(file, n, s, cols, rows):
+    parts = [p.strip() for p in s.split(",")]
+    if len(parts) != len(cols):
+        return SpecError(file, n, "row", f"{len(parts)} values for {len(cols)} columns")
+    try:
+        vals = dict(zip(cols, (float(p) for p in parts)))
+    except ValueError:
+        return SpecError(file, n, "row", f"not numbers: {s!r}")
+    bad = [c for c, v in vals.items() if not math.isfinite(v)]
+    if bad:
+        return SpecError(file, n, bad[0], "must be a finite number (NaN and infinity are not allowed)")
+    if vals["engine_speed_rpm"] < 0 or vals.get("load_power_kw", 0.0) < 0:
+        col = "engine_speed_rpm" if vals["engine_speed_rpm"] < 0 else "load_power_kw"
+        return SpecError(file, n, col, f"must not be negative (got {vals[col]:g})")
+    if rows and vals["time_s"] <= rows[-1][1]["time_s"]:
+        return SpecError(file, n, "time_s", f"must increase (got {vals['time_s']:g} after "
+                                            f"{rows[-1][1]['time_s']:g})")
+    if len(rows) >= 2:
+        dt0 = rows[1][1]["time_s"] - rows[0][1]["time_s"]
+        dt = vals["time_s"] - rows[-1][1]["time_s"]
+        if abs(dt - dt0) > 1e-6 * dt0:
+            return SpecError(file, n, "time_s", f"must be uniformly spaced: a step of {dt:g} s "
+                                                f"after steps of {dt0:g} s")
+    rows.append((n, vals))
+    return None
+
+
+def read_cycle(path) -> Cycle:
+    """A cycle CSV (module docstring); raises SpecErrors with the file and line of each error."""
+    file = str(path)
+    try:
+        text = Path(path).read_text("utf-8")
+    except (OSError, UnicodeDecodeError) as exc:
+        raise SpecErrors([SpecError(file, 0, "<document>", f"cannot read: {exc}")]) from None
+    cols, rows, errors = None, [], []
+    for n, line in enumerate(text.splitlines(), 1):
+        s = line.strip()
+        if not s or s.startswith("#"):
+            continue
+        if cols is None:
+            cols = _header(file, n, s)
+            continue
+        err = _row(file, n, s, cols, rows)
+        if err:
+            errors.append(err)
+            if len(errors) >= 20:
+                break
+    if cols is None:
+        errors.append(SpecError(file, 1, "header", "empty file: needs a header and rows"))
+    elif not errors and len(rows) < 2:
+        errors.append(SpecError(file, 1, "<document>", "needs at least two rows"))
+    if errors:
+        raise SpecErrors(errors)
+    col = lambda c: np.array([r[1][c] for r in rows])   # noqa: E731
+    power = col("load_power_kw") * 1e3 if "load_power_kw" in cols else None
+    return Cycle(f"{Path(path).name} ({len(rows)} samples)", col("time_s"),
+                 col("engine_speed_rpm") * RPM, power)

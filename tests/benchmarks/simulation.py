@@ -1,0 +1,138 @@
+"""Benchmark: the drive-cycle simulation of the reference design (issue 12).
+
+    python tests/benchmarks/simulation.py [--repeat N] [--variants M]
+
+Prints, in one run:
+1. the WHTC (1800 s) through specs/cs-pto.yaml in a warm process (the kernel compiled, or
+   loaded from numba's cache, by a first run that is not timed): median wall time of N runs
+   and the real-time factor, simulated time / wall time (goal ≥ 1000×, i.e. ≤ 1.8 s);
+2. a batch of M cycle variants — the WHTC denormalized with other engine map speeds
+   (n_lo, n_pref, n_hi) and run at other constant loads, the seed of the sweeps to come —
+   serially in this process and then on 2 worker processes (each builds its Setup once and
+   loads the compiled kernel from the cache): variants per minute of both (goal ≥ 100 per
+   minute on this 2-core machine) and their ratio (the parallel speed-up, ideally 2).
+The time of building a Setup (the stages and the κ tables) is printed on its own; it is paid
+once per process, not per cycle.
+"""
+from __future__ import annotations
+
+import argparse
+import math
+import multiprocessing as mp
+import statistics
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+ROOT = Path(__file__).resolve().parents[2]
+sys.path.insert(0, str(ROOT))
+SPEC = ROOT / "specs" / "cs-pto.yaml"
+RPM = 2 * math.pi / 60
+
+_STATE = {}
+
+
+def _setup():
+    """The reference spec's stages up to the simulation, and its simulation Setup."""
+    from cvtsize import pipeline
+    from cvtsize.spec import load_spec
+    from cvtsize.stages import simulation as stage
+
+    loaded = load_spec(SPEC)
+    produced = []
+    for mod in pipeline.stages(loaded.spec.layout):
+        if mod is stage:
+            break
+        produced.append(mod.run(loaded, pipeline.needs_of(mod, produced)).result)
+    return loaded, stage.prepare(loaded.spec, pipeline.needs_of(stage, produced))
+
+
+def _variants(m):
+    """M cycle variants: (n_lo, n_pref, n_hi) [rpm] and a constant load [kW], on a lattice."""
+    out = []
+    for i in range(m):
+        out.append((900 + 25 * (i % 9), 1200 + 25 * ((i // 9) % 9), 2000 + 50 * (i % 8),
+                    10.0 + 20.0 * ((i * 7) % 11) / 10))
+    return out
+
+
+def _cycle(loaded, v):
+    from cvtsize.spec.cycle import Cycle, whtc, whtc_engine_speed
+
+    t, norm = whtc()
+    n = whtc_engine_speed(norm, loaded.spec.engine.speeds.idle, v[0] * RPM, v[1] * RPM,
+                          v[2] * RPM)
+    return Cycle("WHTC variant", t, n, np.full(len(t), v[3] * 1e3))
+
+
+def _init():
+    _STATE["loaded"], _STATE["setup"] = _setup()
+    _one(_variants(1)[0])                      # the kernel from the cache, before timing
+
+
+def _one(v):
+    from cvtsize.sim import run as sim_run
+
+    o = sim_run.run(_STATE["setup"], _cycle(_STATE["loaded"], v), output_interval=1.0)
+    return o.metrics["max_dev"], o.duration
+
+
+def _realtime(repeat):
+    from cvtsize.sim import run as sim_run
+    from cvtsize.stages import simulation as stage
+
+    loaded, setup = _STATE["loaded"], _STATE["setup"]
+    cyc = stage.load_cycle(loaded.spec.simulation, loaded.spec.engine, SPEC.parent)
+    times = []
+    for _ in range(repeat):
+        t0 = time.perf_counter()
+        o = sim_run.run(setup, cyc, output_interval=loaded.spec.simulation.output_interval)
+        times.append(time.perf_counter() - t0)
+    med = statistics.median(times)
+    factor = o.duration / med
+    print(f"WHTC {o.duration:.0f} s, step {setup.step * 1e3:.4g} ms "
+          f"({len(o.time)} steps): median {med:.3f} s of {repeat} → {factor:.0f}× real time "
+          f"(goal ≥ 1000×: {'met' if factor >= 1000 else 'NOT met'})")
+    return factor
+
+
+def _batch(m):
+    vs = _variants(m)
+    t0 = time.perf_counter()
+    serial = [_one(v) for v in vs]
+    ts = time.perf_counter() - t0
+    with mp.get_context("fork").Pool(2, initializer=_init) as pool:
+        pool.map(_one, vs[:2], chunksize=1)    # both workers warm before timing
+        t0 = time.perf_counter()
+        parallel = pool.map(_one, vs, chunksize=1)
+        tp = time.perf_counter() - t0
+    assert serial == parallel, "a variant gave a different result in a worker"
+    rs, rp = 60 * m / ts, 60 * m / tp
+    print(f"batch of {m} WHTC variants: serial {ts:.1f} s ({rs:.0f}/min), 2 processes "
+          f"{tp:.1f} s ({rp:.0f}/min; goal ≥ 100/min: {'met' if rp >= 100 else 'NOT met'}), "
+          f"speed-up {ts / tp:.2f}×")
+    worst = max(d for d, _ in serial)
+    print(f"  (largest generator-speed deviation over the variants: {100 * worst:.3g} %)")
+    return rp
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("--repeat", type=int, default=5)
+    ap.add_argument("--variants", type=int, default=20)
+    a = ap.parse_args(argv)
+    t0 = time.perf_counter()
+    _STATE["loaded"], _STATE["setup"] = _setup()
+    print(f"setup (stages + κ tables): {time.perf_counter() - t0:.2f} s once per process")
+    t0 = time.perf_counter()
+    _one(_variants(1)[0])
+    print(f"first run (kernel compiled or loaded from the cache + one WHTC): "
+          f"{time.perf_counter() - t0:.2f} s")
+    _realtime(a.repeat)
+    _batch(a.variants)
+
+
+if __name__ == "__main__":
+    main()
