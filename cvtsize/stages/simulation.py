@@ -233,7 +233,8 @@ def _checks(spec, res: SimulationResult) -> list:
         _warning("model_validity", res.time_model_invalid + res.time_kappa_out, T,
                  "clamping.kappa_model",
                  f"outside the models' range (σ ≤ 0, ratio held: {_secs(res.time_model_invalid)}; "
-                 f"κ outside its fitted range: {_secs(res.time_kappa_out)})"),
+                 "κ outside its fitted range, the model extrapolated: "
+                 f"{_secs(res.time_kappa_out)})"),
     ]
 
 
