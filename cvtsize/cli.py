@@ -335,38 +335,40 @@ def simulate(
     _guard(go)
 
 
-def _render_simulation(result, stage, format):
-    import dataclasses
-
-    if format is SimFormat.json:
+def render_tables(tables, fmt: str, doc: dict, title: str) -> None:
+    """A result's tables on stdout: JSON (``doc``), markdown sections, or terminal tables."""
+    if fmt == "json":
         import json
 
-        from .report import jsonout
-
-        doc = {"spec": {"path": result.spec_path, "name": result.spec_name,
-                        "sha256": result.spec_sha256, "cvtsize_version": result.version},
-               "passed": not [c for c in stage.checks if not c.passed and c.severity == "error"],
-               "checks": [dataclasses.asdict(c) for c in stage.checks],
-               "results": {"simulation": jsonout.serialize(stage.result)}}
         sys.stdout.write(json.dumps(doc, indent=2, ensure_ascii=False, allow_nan=False) + "\n")
         return
-    from .report.tables import checks_table
-
-    tables = stage.result.tables()
-    checks = checks_table(dataclasses.replace(result, stages=[stage]))
-    if format is SimFormat.markdown:
+    if fmt == "markdown":
         from .report.markdown import md_table
 
-        parts = [f"## {stage.title}\n"] + [f"### {t.title}\n\n{md_table(t)}\n" +
-                                            (f"\n{t.note}\n" if t.note else "")
-                                            for t in tables + [checks]]
+        parts = [f"## {title}\n"] + [f"### {t.title}\n\n{md_table(t)}\n" +
+                                      (f"\n{t.note}\n" if t.note else "") for t in tables]
         sys.stdout.write("\n".join(parts))
         return
     from .report import terminal
 
     console = terminal.make_console()
-    for t in tables + [checks]:
+    for t in tables:
         console.print(terminal.rich_table(t))
+
+
+def _render_simulation(result, stage, format):
+    import dataclasses
+
+    from .report import jsonout
+    from .report.tables import checks_table
+
+    doc = {"spec": {"path": result.spec_path, "name": result.spec_name,
+                    "sha256": result.spec_sha256, "cvtsize_version": result.version},
+           "passed": not [c for c in stage.checks if not c.passed and c.severity == "error"],
+           "checks": [dataclasses.asdict(c) for c in stage.checks],
+           "results": {"simulation": jsonout.serialize(stage.result)}}
+    checks = checks_table(dataclasses.replace(result, stages=[stage]))
+    render_tables(stage.result.tables() + [checks], format.value, doc, stage.title)
 
 
 def _write_simulation(result, stage, folder: Path):
@@ -505,3 +507,8 @@ def _write_atomic(path: Path, text: str) -> None:
 def entry() -> None:
     """Console-script entry point."""
     app()
+
+
+from . import cli_ident  # noqa: E402
+
+cli_ident.register(app)   # `excite` and `identify`

@@ -42,6 +42,8 @@ FORBIDDEN = {
     "stages": ("cli", "pipeline"),
     "spec": ("stages", "report", "cli", "pipeline"),
     "report": ("stages", "cli", "pipeline"),
+    "sim": ("stages", "report", "cli", "pipeline"),
+    "ident": ("stages", "models", "cli", "pipeline"),
 }
 
 

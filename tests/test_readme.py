@@ -324,3 +324,31 @@ def test_halving_the_step(whtc):
     assert one.max_deviation_time == pytest.approx(127.9, abs=0.05)   # the WHTC's worst stretch
     _agree(_claim(r"halving the step\s+moves the largest deviation by ([\d.]+) %"),
            [100 * abs(half.max_deviation / one.max_deviation - 1)], abs_=0.02)
+
+
+# --- identification ------------------------------------------------------------------------
+def test_the_slip_criterions_constants():
+    from cvtsize.ident import slip
+
+    first, last, ref, measured, thr = _claim(
+        r"e_θ = Σ_\{i=(\d+)…(\d+)\} \|θ_ref − ∠G_BLA,i\(1,1\)\| \(eq\. 3\.32\) with θ_ref = (\d+)° "
+        r"\(eq\. 3\.32;\s+fig\. 3\.15 measured ~(\d+)°: `--slip-reference`\) and macro-slip above "
+        r"(\d+)°")
+    assert (first, last, ref, thr) == (*slip.BINS, slip.THETA_REF, slip.THRESHOLD)
+    assert measured == 100
+
+
+def test_the_readme_excite_line_runs(tmp_path, runner, monkeypatch):
+    """The identification example's `cvtsize excite …` line, as written."""
+    import shlex
+
+    from cvtsize.cli import app
+
+    line = next(ln for ln in README.splitlines() if ln.startswith("cvtsize excite -o exc.csv"))
+    monkeypatch.chdir(tmp_path)
+    r = runner.invoke(app, shlex.split(line)[1:])
+    assert r.exit_code == 0, r.output
+    import json
+
+    desc = json.loads((tmp_path / "exc.json").read_text())
+    assert desc["f0_hz"] == 0.5 and desc["band_hz"] == [0.5, 400] and len(desc["lines"]) == 800

@@ -6,7 +6,9 @@ read_frf(path, magnitude)  → (ω [rad/s], complex response); raises SpecErrors
 
 Format: a header line, then ``frequency [Hz], magnitude, phase [deg]`` rows with
 strictly increasing frequency; ``magnitude`` is in dB (``dB``) or absolute (``abs``,
-force per unit command [N]).  ``#`` starts a comment line.
+force per unit command [N]).  ``#`` starts a comment line.  Rows may carry three more
+columns, the standard deviations σ_noise, σ_NL, σ_total of the response (absolute, in the
+unit of |G|, ≥ 0) as `cvtsize identify -o` writes them; they are checked and not used.
 """
 from __future__ import annotations
 
@@ -16,6 +18,20 @@ from pathlib import Path
 import numpy as np
 
 from .errors import SpecError, SpecErrors
+
+
+def _check_row(file, n, vals, rows, magnitude):
+    """The SpecError of one numeric row, or None."""
+    if len(vals) not in (3, 6) or not all(math.isfinite(v) for v in vals):
+        return SpecError(file, n, "row", "needs frequency, magnitude, phase (finite), and "
+                                         "optionally σ_noise, σ_NL, σ_total")
+    if len(vals) == 6 and min(vals[3:]) < 0:
+        return SpecError(file, n, "sigma", "a standard deviation must be ≥ 0")
+    if vals[0] <= 0 or (rows and vals[0] <= rows[-1][1][0]):
+        return SpecError(file, n, "frequency", "must be positive and increasing")
+    if magnitude == "abs" and vals[1] <= 0:
+        return SpecError(file, n, "magnitude", "an absolute magnitude must be > 0")
+    return None
 
 
 def read_frf(path: str | Path, magnitude: str = "dB"):
@@ -38,20 +54,15 @@ def read_frf(path: str | Path, magnitude: str = "dB"):
                 continue
             errors.append(SpecError(file, n, "row", f"not three numbers: {s!r}"))
             continue
-        if len(vals) != 3 or not all(math.isfinite(v) for v in vals):
-            errors.append(SpecError(file, n, "row", "needs frequency, magnitude, phase (finite)"))
-            continue
-        if vals[0] <= 0 or (rows and vals[0] <= rows[-1][1][0]):
-            errors.append(SpecError(file, n, "frequency", "must be positive and increasing"))
-            continue
-        if magnitude == "abs" and vals[1] <= 0:
-            errors.append(SpecError(file, n, "magnitude", "an absolute magnitude must be > 0"))
+        err = _check_row(file, n, vals, rows, magnitude)
+        if err:
+            errors.append(err)
             continue
         rows.append((n, vals))
     if not errors and len(rows) < 2:
         errors.append(SpecError(file, 1, "<document>", "needs at least two data rows"))
     if errors:
         raise SpecErrors(errors)
-    f, mag, ph = (np.array([r[1][i] for r in rows]) for i in range(3))
+    f, mag, ph = (np.array([r[1][i] for r in rows]) for i in range(3))   # σ columns unused
     amp = 10 ** (mag / 20) if magnitude == "dB" else mag
     return 2 * np.pi * f, amp * np.exp(1j * np.radians(ph))

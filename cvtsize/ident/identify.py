@@ -1,0 +1,235 @@
+"""`cvtsize identify`: measured data → the BLA with its noise and nonlinear-distortion levels,
+the FRF files the control stage reads, and optionally chapter 3's slip verdict.
+
+Functions
+---------
+identify(req)        → IdentResult (raises SpecErrors for bad files, ValueError for bad use)
+frf_csv(res, o, i)   → the text of one FRF file (control.valve[].frf_file's format + σ)
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Optional
+
+import numpy as np
+
+from ..results import NOJSON, quantity
+from ..units import TWO_PI, to_unit
+from . import data as dio
+from . import lpm
+from . import slip as slipmod
+
+
+@dataclass(frozen=True)
+class Request:
+    data: Path
+    inputs: tuple
+    outputs: tuple
+    excitation: Optional[Path] = None
+    periods: Optional[int] = None            # use at most this many periods per segment
+    discard: int = 0                         # periods dropped at the start of each segment
+    period: Optional[float] = None           # [s] without a description
+    f0: Optional[float] = None               # [Hz] without a description
+    slip: bool = False
+    slip_bins: tuple = slipmod.BINS
+    slip_reference: float = slipmod.THETA_REF   # [deg]
+    slip_threshold: float = slipmod.THRESHOLD   # [deg]
+
+
+@dataclass
+class PairResult:
+    """One element G(output, input) of the BLA at the excited lines."""
+    output: str
+    input: str
+    magnitude: np.ndarray = quantity("dB", "|G_BLA|")
+    phase: np.ndarray = quantity("deg", "∠G_BLA, unwrapped from the lowest line")
+    sigma_noise: np.ndarray = quantity("dB", "σ of G from the noise")
+    sigma_nl: np.ndarray = quantity("dB", "σ of G from the stochastic nonlinear distortions")
+    sigma_total: np.ndarray = quantity("dB", "σ of G in all")
+    median_noise_rel: float = quantity("dB", "median σ_noise − |G| over the lines")
+    median_nl_rel: float = quantity("dB", "median σ_NL − |G| over the lines")
+    median_total_rel: float = quantity("dB", "median σ_total − |G| over the lines")
+    G: np.ndarray = field(default=None, metadata=NOJSON)
+    var_noise: np.ndarray = field(default=None, metadata=NOJSON)
+    var_nl: np.ndarray = field(default=None, metadata=NOJSON)
+    var_total: np.ndarray = field(default=None, metadata=NOJSON)
+
+
+@dataclass
+class DetectionResult:
+    """Output levels at the non-excited harmonic lines inside the band (odd multisines)."""
+    output: str
+    kind: str                                  # "even" or "odd"
+    count: int
+    level: float = quantity("dB", "mean |Y|² at those lines (transient removed)")
+    noise: float = quantity("dB", "mean noise variance there")
+    excess: float = quantity("dB", "level − noise: > ~3 dB flags a nonlinearity")
+
+
+@dataclass
+class SlipResult:
+    output: str
+    input: str
+    first_line: int
+    last_line: int
+    verdict: str
+    frequencies: np.ndarray = quantity("Hz")
+    phases: np.ndarray = quantity("deg")
+    theta_ref: float = quantity("deg", "θ_ref of eq. 3.32")
+    threshold: float = quantity("deg", "macro-slip above (fig. 3.21)")
+    e_theta: float = quantity("deg", "eq. 3.32")
+
+
+@dataclass
+class IdentResult:
+    data: str
+    excitation: str
+    method: str
+    inputs: list
+    outputs: list
+    kind: str
+    samples_per_period: int
+    periods: int
+    discarded: int
+    realizations: int
+    experiments: int
+    lines: int
+    window: int
+    sampling_rate: float = quantity("Hz")
+    f0: float = quantity("Hz", "frequency resolution: 1/period")
+    frequency: np.ndarray = quantity("Hz", "the excited lines")
+    pairs: list = field(default_factory=list)          # PairResult
+    detection: list = field(default_factory=list)      # DetectionResult
+    slip: Optional[SlipResult] = None
+
+    def pair(self, output, input_):
+        return next(p for p in self.pairs if p.output == output and p.input == input_)
+
+    def tables(self):
+        from ..report.presenters import identification as presenter
+
+        return presenter.tables(self)
+
+    def plots(self):
+        from ..report.presenters import identification as presenter
+
+        return presenter.plots(self)
+
+    def files(self):
+        return []
+
+
+def _db(var):
+    with np.errstate(divide="ignore"):
+        return 10 * np.log10(var)
+
+
+def _pairs(bla, inputs, outputs):
+    out = []
+    for o, yo in enumerate(outputs):
+        for i, ui in enumerate(inputs):
+            G = bla.G[:, o, i]
+            vn, vnl, vt = bla.var_noise[:, o, i], bla.var_nl[:, o, i], bla.var_total[:, o, i]
+            g2 = np.abs(G) ** 2
+            rel = lambda v: float(np.median(_db(v / g2)))   # noqa: E731
+            out.append(PairResult(yo, ui, _db(g2), np.unwrap(np.angle(G)),
+                                  _db(vn), _db(vnl), _db(vt), rel(vn), rel(vnl), rel(vt),
+                                  G, vn, vnl, vt))
+    return out
+
+
+def _detection(bla, outputs):
+    out = []
+    for kind, sel in (("even", bla.detection % 2 == 0), ("odd", bla.detection % 2 == 1)):
+        if not sel.any():
+            continue
+        for o, name in enumerate(outputs):
+            lv, nv = float(np.mean(bla.det_level[o, sel])), float(np.mean(bla.det_noise[o, sel]))
+            out.append(DetectionResult(name, kind, int(sel.sum()), float(_db(lv)), float(_db(nv)),
+                                       float(_db(lv) - _db(nv))))
+    return out
+
+
+def _lines(req, data, desc, N, segs):
+    """(excited, detection, f0 [Hz], kind) from the description or the measured input."""
+    fs = 1 / data.step
+    if desc is not None:
+        return (np.array(desc["lines"], int), np.array(desc.get("detection_lines", []), int),
+                fs / N, desc.get("kind", "full"))
+    s = segs[0]
+    u = np.stack([data.columns[c][s.start:s.start + s.periods * N] for c in req.inputs])
+    k = dio.lines_from_input(lpm.spectrum(u, N, s.periods), s.periods)
+    det = np.setdiff1d(np.arange(k.min(), k.max() + 1), k) if k.size else k
+    odd = k.size and np.all(k % 2 == 1)
+    return k, det, fs / N, "odd (found in the input)" if odd else "found in the input"
+
+
+def _records(req, data, segs, N):
+    out = []
+    for s in segs:
+        sl = slice(s.start, s.start + s.periods * N)
+        u = np.stack([data.columns[c][sl] for c in req.inputs])
+        y = np.stack([data.columns[c][sl] for c in req.outputs])
+        out.append((s.realization, s.experiment, u, y, s.periods))
+    return out
+
+
+def _setup(req):
+    data = dio.read_data(req.data, list(req.inputs) + list(req.outputs))
+    desc = dio.read_description(req.excitation) if req.excitation else None
+    if desc is not None:
+        dio.check_rate(data, desc["sampling_rate_hz"], str(req.excitation))
+        N = int(desc["samples_per_period"])
+        names = [x["name"] for x in desc["inputs"]]
+        if len(names) != len(req.inputs):    # the data's names may differ; the order maps them
+            raise ValueError(f"{len(req.inputs)} --input column(s) for the {len(names)} inputs "
+                             f"of {req.excitation} ({', '.join(names)})")
+    else:
+        if req.period is None and req.f0 is None:
+            raise ValueError("without --excitation, give --period SECONDS or --f0 HZ")
+        N = dio.period_samples(1 / data.step, req.period, req.f0)
+    segs = dio.segments(data, desc, N, req.discard, req.periods, str(req.excitation or ""))
+    return data, desc, N, segs
+
+
+def identify(req: Request) -> IdentResult:
+    data, desc, N, segs = _setup(req)
+    k, det, f0, kind = _lines(req, data, desc, N, segs)
+    if not k.size:
+        raise ValueError("no excited line found in the input's spectrum")
+    bla = lpm.fast_lpm(_records(req, data, segs, N), N, k, det, f0)
+    res = IdentResult(
+        str(req.data), str(req.excitation) if req.excitation else "none (lines from the input)",
+        "Fast LPM (transient from the non-excited bins, BLA by local polynomials)"
+        + (f", averaged over {bla.realizations} realizations" if bla.realizations > 1 else ""),
+        list(req.inputs), list(req.outputs), kind, N, bla.periods, req.discard, bla.realizations,
+        bla.experiments, int(k.size), bla.window, TWO_PI / data.step, TWO_PI * f0,
+        TWO_PI * bla.freq,
+        _pairs(bla, req.inputs, req.outputs), _detection(bla, req.outputs))
+    if req.slip:
+        res.slip = _slip(res, req)
+    return res
+
+
+def _slip(res, req) -> SlipResult:
+    p = res.pairs[0]
+    v = slipmod.criterion(res.frequency / TWO_PI, p.G, req.slip_bins, req.slip_reference,
+                       req.slip_threshold)
+    return SlipResult(p.output, p.input, v.bins[0], v.bins[1], v.verdict, TWO_PI * v.frequencies,
+                      np.radians(v.phases), np.radians(v.theta_ref), np.radians(v.threshold),
+                      np.radians(v.e_theta))
+
+
+def frf_csv(res: IdentResult, output: str, input_: str) -> str:
+    """One element as the FRF CSV control.valve[].frf_file reads (frf_magnitude: dB), with
+    the σ columns it ignores: absolute, in the unit of |G| (output unit per input unit)."""
+    p = res.pair(output, input_)
+    head = (f"# cvtsize identify: BLA {output} / {input_} from {Path(res.data).name}; "
+            f"{res.method}; {res.periods} periods, {res.realizations} realization(s)\n"
+            "frequency_hz,magnitude_db,phase_deg,sigma_noise,sigma_nl,sigma_total\n")
+    rows = [f"{f:.10g},{m:.10g},{ph:.10g},{np.sqrt(a):.6g},{np.sqrt(b):.6g},{np.sqrt(c):.6g}"
+            for f, m, ph, a, b, c in zip(to_unit(res.frequency, "Hz"), p.magnitude,
+                                         to_unit(p.phase, "deg"), p.var_noise, p.var_nl,
+                                         p.var_total)]
+    return head + "\n".join(rows) + "\n"
