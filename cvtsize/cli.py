@@ -16,9 +16,32 @@ import typer
 
 EXIT_PASS, EXIT_FAIL, EXIT_SPEC, EXIT_INTERNAL = 0, 1, 2, 3
 
-app = typer.Typer(add_completion=False, no_args_is_help=True,
+app = typer.Typer(add_completion=False, no_args_is_help=True, rich_markup_mode=None,
+                  context_settings={"help_option_names": ["-h", "--help"],
+                                    "max_content_width": 100},
                   help="Design sizing of pulley-type CVT systems from a YAML spec.",
                   pretty_exceptions_enable=False)
+
+
+def _plain_argument_help():
+    """typer writes a required argument as '{specs}...' with its Python type ('<list[Path]>');
+    show the metavar as given (SPEC...), as click, ruff and pytest do."""
+    from typer import core
+
+    usage, shown = core.TyperArgument._usage_display_name, core.TyperArgument.display_type_rich
+    core.TyperArgument._usage_display_name = (
+        lambda self: self.metavar if self.metavar else usage(self))
+    core.TyperArgument.display_type_rich = (
+        lambda self, ctx: "" if self.metavar else shown(self, ctx))
+
+
+_plain_argument_help()
+
+
+class Color(str, Enum):
+    auto = "auto"
+    always = "always"
+    never = "never"
 
 
 def _format_enum():
@@ -44,7 +67,7 @@ def main(version: bool = typer.Option(False, "--version", callback=_version, is_
     """cvtsize: spec → kinematics, geometry, clamping, hydraulics → report and exit code."""
 
 
-def _outcome(spec: Path, strict: bool):
+def _outcome(spec: Path, strict: bool, ignore=()):
     """Load and run one spec; never raises (bad spec → code 2, a crash → code 3)."""
     from .pipeline import run
     from .results import Outcome
@@ -55,7 +78,7 @@ def _outcome(spec: Path, strict: bool):
     except SpecErrors as exc:
         return Outcome(str(spec), None, list(exc.errors), EXIT_SPEC)
     try:
-        result = run(loaded)
+        result = run(loaded, ignore)
     except Exception as exc:  # noqa: BLE001 - reported per spec, the others still run
         if os.environ.get("CVTSIZE_DEBUG"):
             raise
@@ -73,11 +96,19 @@ def _load_and_run(spec: Path):
 
 
 def _guard(fn):
-    """Map unexpected exceptions to exit 3 with one line (CVTSIZE_DEBUG=1 shows the trace)."""
+    """Map unexpected exceptions to exit 3 with one line (CVTSIZE_DEBUG=1 shows the trace); a
+    path the command line cannot use to exit 2; a closed stdout to a quiet exit."""
+    from .cli_io import UsageError, stdout_closed
+
     try:
         return fn()
     except (typer.Exit, SystemExit):
         raise
+    except UsageError as exc:
+        typer.echo(str(exc), err=True)
+        raise typer.Exit(EXIT_SPEC)
+    except BrokenPipeError:
+        stdout_closed(EXIT_PASS)
     except Exception as exc:  # noqa: BLE001 - the CLI boundary
         if os.environ.get("CVTSIZE_DEBUG"):
             raise
@@ -90,9 +121,9 @@ def _code(run, strict):
     return EXIT_PASS if run.passed(strict) else EXIT_FAIL
 
 
-def _render_check(outcomes, fmt, strict: bool) -> None:
-    """Write the outcomes of `check` in format ``fmt`` to stdout (spec errors to stderr unless
-    the format carries them)."""
+def _render_check(outcomes, fmt, opts, out=None) -> None:
+    """Write the outcomes of `check` in format ``fmt`` to ``out`` (stdout); spec errors to
+    stderr unless the format carries them."""
     from .report import formats
 
     mod = formats.get(fmt.value)
@@ -100,30 +131,86 @@ def _render_check(outcomes, fmt, strict: bool) -> None:
         for o in outcomes:
             for e in o.errors:
                 typer.echo(str(e), err=True)
-    mod.write(outcomes, strict, sys.stdout)
+    mod.write(outcomes, opts, out or sys.stdout)
+
+
+def _write_output(output, render, code):
+    """Render to ``output`` (atomically) or to stdout; a closed stdout exits quietly."""
+    import io
+
+    from .cli_io import stdout_closed, write_atomic
+
+    if output is None:
+        try:
+            render(sys.stdout)
+            sys.stdout.flush()
+        except BrokenPipeError:
+            stdout_closed(code)
+        return
+    buf = io.StringIO()
+    render(buf)
+    write_atomic(output, buf.getvalue())
+    typer.echo(f"wrote {output}", err=True)
+
+
+def _specs(paths, only_specs):
+    from .cli_io import expand_specs
+
+    specs, notes = expand_specs(paths, only_specs)
+    for n in notes:
+        typer.echo(n, err=True)
+    return specs
 
 
 @app.command()
 def check(
-    specs: list[Path] = typer.Argument(..., help="Spec YAML file(s)."),
+    specs: list[Path] = typer.Argument(..., metavar="SPEC...",
+                                       help="Spec YAML files, or folders (their specs)."),
     format: Optional[Format] = typer.Option(
-        None, "--format", "-f",
-        help="Output format (default: text; github when GITHUB_ACTIONS is set)."),
+        None, "--format", "-f", metavar="FORMAT",
+        help="text (default), json, markdown, junit, github (default when GITHUB_ACTIONS is "
+             "set)."),
+    output: Optional[Path] = typer.Option(None, "--output", "-o", metavar="FILE",
+                                          help="Write the output to FILE instead of stdout."),
+    quiet: bool = typer.Option(False, "--quiet", "-q", help="Only the verdict and the failures."),
+    verbose: bool = typer.Option(False, "--details", "-v", "--verbose",
+                                 help="Every stage's tables and every check (text)."),
     strict: bool = typer.Option(False, "--strict", help="Fail on model-validity warnings too."),
+    ignore: list[str] = typer.Option([], "--ignore", metavar="ID",
+                                     help="Waive a check (id or pattern; repeatable)."),
     exit_zero: bool = typer.Option(False, "--exit-zero",
                                    help="Exit 0 even if a design check fails (report-only runs); "
                                         "bad specs still exit 2."),
+    only_specs: bool = typer.Option(False, "--only-specs",
+                                    help="Skip YAML files that do not declare themselves cvtsize "
+                                         "specs (pre-commit)."),
+    color: Color = typer.Option(Color.auto, "--color", metavar="WHEN",
+                                help="auto (default), always or never."),
 ):
-    """Run the pipeline on each SPEC; exit with the worst code: 0 pass, 1 a check failed, 2 bad spec."""
+    """Run the pipeline on each SPEC and print the verdict.
+
+    Exit codes: 0 every check passed (or was waived); 1 a design check failed (with --strict
+    also a model-validity warning); 2 a bad spec, file or option; 3 an internal error. With
+    several specs, the worst of them.
+    """
 
     def go():
+        from .cli_io import ensure_writable
+        from .report.formats import Options
+
         fmt = format or (Format("github") if os.environ.get("GITHUB_ACTIONS") == "true"
                          else Format("text"))
-        outcomes = [_outcome(p, strict) for p in specs]
-        _render_check(outcomes, fmt, strict)
+        if output is not None:
+            ensure_writable(output)
+        paths = _specs(specs, only_specs)
+        if not paths:
+            raise typer.Exit(EXIT_PASS)
+        opts = Options(strict, -1 if quiet else (1 if verbose else 0), color.value)
+        outcomes = [_outcome(p, strict, tuple(ignore)) for p in paths]
         code = max(o.code for o in outcomes)
         if exit_zero and code == EXIT_FAIL:
             code = EXIT_PASS
+        _write_output(output, lambda out: _render_check(outcomes, fmt, opts, out), code)
         raise typer.Exit(code)
 
     _guard(go)

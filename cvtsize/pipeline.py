@@ -21,6 +21,7 @@ run(loaded)      → RunResult
 from __future__ import annotations
 
 import dataclasses
+import time
 import typing
 
 from .results import RunResult, StageOutput
@@ -67,8 +68,10 @@ def needs_of(mod, produced: list) -> object | None:
     return needs(**values)
 
 
-def run(loaded) -> RunResult:
-    """Run every stage of the spec's layout in order on a LoadedSpec."""
+def run(loaded, ignore=()) -> RunResult:
+    """Run every stage of the spec's layout in order on a LoadedSpec; then the waivers (the
+    spec's ``waive:`` and the ``ignore`` patterns) mark the failed checks they accept."""
+    from . import waivers
     from .spec.provenance import provenance
 
     outputs: list[StageOutput] = []
@@ -76,9 +79,13 @@ def run(loaded) -> RunResult:
         applies = getattr(mod, "applies", None)
         if applies is not None and not applies(loaded.spec):
             continue
+        t0 = time.perf_counter()
         out = mod.run(loaded, needs_of(mod, [o.result for o in outputs]))
+        out.seconds = time.perf_counter() - t0
         out.checks = [dataclasses.replace(c, spec_line=loaded.line(c.spec_path) if c.spec_path
                                           else 1) for c in out.checks]
         outputs.append(out)
-    return RunResult(loaded.path, loaded.spec.name, loaded.sha256, outputs,
+    outputs, extra = waivers.apply(outputs, waivers.collect(loaded, ignore), waivers.today())
+    return RunResult(loaded.path, loaded.spec.name, loaded.sha256,
+                     outputs + ([extra] if extra else []),
                      provenance=provenance(loaded, loaded.text))

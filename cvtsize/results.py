@@ -72,6 +72,20 @@ class Check:
     message: str
     spec_path: str = ""   # the spec input this check depends on most
     spec_line: int = 0    # its line in the spec file (filled in by pipeline.run)
+    waiver: dict | None = None   # a failed check accepted by a waiver (cvtsize.waivers)
+
+    @property
+    def waived(self) -> bool:
+        return self.waiver is not None
+
+    @property
+    def status(self) -> str:
+        """pass, FAIL, warn or waived (what every output prints)."""
+        if self.passed:
+            return "pass"
+        if self.waived:
+            return "waived"
+        return "FAIL" if self.severity == "error" else "warn"
 
 
 def make_check(id, stage, *, passed, value, limit, unit, message, severity="error", spec_path=""):
@@ -108,6 +122,7 @@ class StageOutput:
     title: str
     result: Any
     checks: list[Check] = field(default_factory=list)
+    seconds: float = 0.0          # the stage's wall time (JUnit's time; never in JSON/markdown)
 
 
 @dataclass
@@ -124,8 +139,16 @@ class RunResult:
         return [c for s in self.stages for c in s.checks]
 
     def failed(self, strict: bool = False) -> list[Check]:
+        """The checks that fail the run: failed errors (and warnings under ``strict``), not
+        those a waiver accepts."""
         return [c for c in self.checks
-                if not c.passed and (c.severity == "error" or strict)]
+                if not c.passed and not c.waived and (c.severity == "error" or strict)]
+
+    def warnings(self) -> list[Check]:
+        return [c for c in self.checks if not c.passed and not c.waived and c.severity == "warning"]
+
+    def waived(self) -> list[Check]:
+        return [c for c in self.checks if c.waived]
 
     def passed(self, strict: bool = False) -> bool:
         return not self.failed(strict)

@@ -48,14 +48,17 @@ def test_junit_parses_and_counts_match(runner, one_failure):
         assert int(s.get("failures")) == len(s.findall(".//failure"))
 
 
-def test_junit_reports_a_bad_spec_as_an_error(runner, variant):
+def test_junit_reports_a_bad_spec_as_a_failed_case(runner, variant):
+    """The junit schema has no <error> inside a <testcase>: a spec that cannot be read is the
+    failed case spec.valid of its own suite, type SpecError, its errors in the text."""
     bad = variant("c_s: 0.3 ", "c_s: oops ", name="bad.yaml")
     r = runner.invoke(app, ["check", str(bad), str(SPEC), "-f", "junit"])
     assert r.exit_code == 2
     root = ET.fromstring(r.stdout)
-    assert root.get("errors") == "1"
-    err = root.find(".//error")
-    assert "clamping.c_s" in err.text and err.get("type") == "SpecError"
+    suite = next(s for s in root.findall("testsuite") if s.get("name") == f"{bad}::spec")
+    f = suite.find("testcase/failure")
+    assert f.get("type") == "SpecError" and "clamping.c_s" in f.text
+    assert "clamping.c_s" in f.get("message")      # the first error, not "1 SpecError(s)"
     assert any(s.get("name") == f"{SPEC}::clamping" for s in root.findall("testsuite"))
 
 
@@ -151,7 +154,7 @@ def test_many_specs_one_bad_the_others_still_checked(runner, variant, one_failur
     assert r.exit_code == 2   # the worst code
     assert "clamping.c_s" in r.stderr
     summary = r.stdout[r.stdout.index("Summary"):]
-    for name, verdict in ((SPEC.name, "PASSED"), ("bad.yaml", "SPEC ERROR"),
+    for name, verdict in ((SPEC.name, "PASSED"), ("bad.yaml", "SPEC-ERROR"),
                           ("one-failure.yaml", "FAILED")):
         row = next(ln for ln in summary.splitlines() if name in ln)
         assert verdict in row

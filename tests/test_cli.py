@@ -17,13 +17,31 @@ def _errors(result):
     return [ERROR_LINE.match(ln).groupdict() for ln in lines]
 
 
-def test_reference_spec_passes(runner):
+def test_reference_spec_passes_and_the_summary_says_so(runner):
+    """Summary first: the verdict and the counts of the JSON, every warning family at its
+    spec line; -v adds every table of every stage (their titles from the results
+    themselves) and every check."""
     r = runner.invoke(app, ["check", str(SPEC)])
     assert r.exit_code == 0, r.output
-    for title in ("Speed map", "Ratio range", "Variator geometry", "Running radii",
-                  "Pulley actuation", "rated — up-shift", "Checks", "PASSED"):
-        assert title in r.stdout
-    assert "[rpm]" in r.stdout and "[kN]" in r.stdout and "[bar]" in r.stdout
+    doc = json.loads(runner.invoke(app, ["check", str(SPEC), "-f", "json"]).stdout)
+    lines = r.stdout.splitlines()
+    assert lines[0].startswith("PASSED")
+    warns = [c for c in doc["checks"] if c["status"] == "warn"]
+    assert f"{len(doc['checks'])} checks: 0 failed, {len(warns)} warnings, 0 waived" in lines[1]
+    for c in warns:
+        family = ".".join(c["id"].split(".")[:2])
+        assert any(family in ln and ln.strip().startswith("!") for ln in lines), family
+    assert len(lines) < 40
+    from cvtsize.pipeline import run
+    from cvtsize.spec import load_spec
+
+    verbose = runner.invoke(app, ["check", str(SPEC), "-v"]).stdout
+    for stage in run(load_spec(SPEC)).stages:
+        for t in stage.result.tables():
+            assert t.title in verbose, t.title
+    for c in doc["checks"]:
+        assert c["id"] in verbose
+    assert "[rpm]" in verbose and "[kN]" in verbose and "[bar]" in verbose
 
 
 def test_json_carries_the_numbers(runner):

@@ -206,7 +206,7 @@ def test_reference_design_meets_every_bound_with_units(runner):
     ctl_res = doc["results"]["control"]
     assert ctl_res["inner"]["gain_unit"] == "1/N" and ctl_res["outer"]["gain_unit"] == "N/(rad/s)"
     assert ctl_res["frequency_count"] >= 1000
-    text = runner.invoke(app, ["check", str(SPEC)]).stdout
+    text = runner.invoke(app, ["check", str(SPEC), "-v"]).stdout
     assert "N/(rad/s)" in text and "1/N" in text and "Speed loop per operating point" in text
 
 

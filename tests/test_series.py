@@ -257,7 +257,7 @@ def test_coupled_rate_moves_both_variators_at_the_same_axial_speed():
 
 
 def test_truck_check_passes_and_prints_the_layout(runner):
-    r = runner.invoke(app, ["check", str(TRUCK)])
+    r = runner.invoke(app, ["check", str(TRUCK), "-v"])
     assert r.exit_code == 0, r.output
     for s in ("Coupled ratio map", "Coverage of the set", "forces on all four pulleys", "critical",
               "Servo-pump actuation", "Shift models", "[kN]", "[bar]", "[1/s]"):

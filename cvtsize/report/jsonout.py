@@ -61,7 +61,7 @@ def document(run, strict: bool = False) -> dict:
                  "cvtsize_version": run.version},
         "passed": run.passed(strict),
         "strict": strict,
-        "checks": [dataclasses.asdict(c) for c in run.checks],
+        "checks": [dict(dataclasses.asdict(c), status=c.status) for c in run.checks],
         "results": {s.name: serialize(s.result) for s in run.stages},
     }
 

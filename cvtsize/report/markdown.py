@@ -14,7 +14,7 @@ from __future__ import annotations
 from importlib import resources
 from pathlib import Path
 
-from .tables import Table, checks_table, provenance_table, stage_tables
+from .tables import Table, check_value, checks_table, provenance_table, stage_tables
 
 
 def md_table(t: Table) -> str:
@@ -48,13 +48,15 @@ def render(run, template: str | None = None, strict: bool = False,
     env.filters["table"] = md_table
     tpl = env.from_string(source)
     failed = run.failed(strict)
-    warnings = [c for c in run.checks if not c.passed and c.severity == "warning"]
+    warnings = run.warnings()
     plots, data = plots or {}, data or {}
     stages = [{"name": s.name, "title": s.title, "tables": stage_tables(s), "checks": s.checks,
                "plots": plots.get(s.name, []), "data": data.get(s.name, [])} for s in run.stages]
     summary = {
         "passed": not failed, "n_checks": len(run.checks), "n_failed": len(failed),
         "n_warnings": len(warnings), "failed": failed, "warnings": warnings,
+        "waived": run.waived(), "n_waived": len(run.waived()),
+        "value": check_value,
     }
     return tpl.render(run=run, stages=stages, checks=checks_table(run), summary=summary,
                       strict=strict, provenance=provenance_table(run), plots_note=plots_note)

@@ -58,13 +58,28 @@ def stage_tables(stage) -> list[Table]:
     return stage.result.tables()
 
 
+def check_value(c) -> str:
+    """"45 kW against the limit 40 kW" ("" when the check has neither)."""
+    if c.value is None and c.limit is None:
+        return ""
+    unit = "" if c.unit in ("-", "") else f" {pretty(c.unit)}"
+    return f"{sig5(c.value)}{unit} against the limit {sig5(c.limit)}{unit}"
+
+
+def check_message(c) -> str:
+    """A check's message, with the waiver's reason in front when a waiver accepts it."""
+    if c.waived:
+        return f"waived ({c.waiver['reason']}): {c.message}"
+    return c.message
+
+
 def checks_table(run) -> Table:
     rows, hl = [], []
     for c in run.checks:
-        status = "pass" if c.passed else ("FAIL" if c.severity == "error" else "warn")
-        rows.append([status, c.id, sig5(c.value), sig5(c.limit), pretty(c.unit), c.message])
-        hl.append(not c.passed and c.severity == "error")
-    return Table("Checks", ["status", "check", "value", "limit", "unit", "message"], rows,
+        rows.append([c.status, c.id, sig5(c.value), sig5(c.limit), pretty(c.unit),
+                     str(c.spec_line) if c.spec_line else "–", check_message(c)])
+        hl.append(c.status == "FAIL")
+    return Table("Checks", ["status", "check", "value", "limit", "unit", "line", "message"], rows,
                  highlight=hl)
 
 
@@ -73,17 +88,17 @@ def summary_table(outcomes, strict: bool = False) -> Table:
     rows, hl = [], []
     for o in outcomes:
         if o.run is None:
-            verdict = "SPEC ERROR" if o.code == 2 else "INTERNAL ERROR"
-            rows.append([str(o.path), verdict, "–", "–", "–", str(len(o.errors)), str(o.code)])
+            verdict = "SPEC-ERROR" if o.code == 2 else "INTERNAL-ERROR"   # one word: never wrapped
+            rows.append([str(o.path), verdict, "–", "–", "–", "–", str(len(o.errors)), str(o.code)])
         else:
             r = o.run
-            warns = sum(1 for c in r.checks if not c.passed and c.severity == "warning")
             failed = r.failed(strict)
             rows.append([str(o.path), "FAILED" if failed else "PASSED", str(len(r.checks)),
-                         str(len(failed)), str(warns), "0", str(o.code)])
+                         str(len(failed)), str(len(r.warnings())), str(len(r.waived())), "0",
+                         str(o.code)])
         hl.append(o.code != 0)
-    return Table("Summary", ["spec", "verdict", "checks", "failed", "warnings", "spec errors",
-                             "exit code"], rows, highlight=hl)
+    return Table("Summary", ["spec", "verdict", "checks", "failed", "warnings", "waived",
+                             "spec errors", "exit code"], rows, highlight=hl)
 
 
 def provenance_table(run) -> Table:

@@ -33,6 +33,7 @@ whenever a model is registered; ``from cvtsize.spec.model import Spec`` gives th
 """
 # no `from __future__ import annotations`: pydantic would re-evaluate every Q(...) string
 
+import datetime
 import math
 from types import SimpleNamespace
 from typing import Annotated, ClassVar, Literal, Optional, Union
@@ -322,6 +323,19 @@ class SimulationSpec(_M):
                          "slower than the controller thinks)", gt=0) = 1.0
 
 
+class WaiverSpec(_M):
+    """An accepted finding: a check (id or fnmatch pattern, e.g. ``clamping.kappa_range.*``)
+    that may fail without failing the run, with the reason it is accepted. Shown as waived in
+    every output; past ``expires`` the waiver is itself a failure; one that matches no failing
+    check is a warning."""
+
+    check: str = Field(min_length=1, description="Check id or pattern (* ? [..]) it waives")
+    reason: str = Field(min_length=3, description="Why the finding is accepted (shown with it)")
+    expires: Optional[datetime.date] = Field(None, description="Date after which the waiver "
+                                             "fails the run (YYYY-MM-DD)")
+    owner: Optional[str] = Field(None, description="Who accepted it")
+
+
 class SeriesVariators(_M):
     """The two variators of a series CVT (chapter 4): A's secondary and B's primary share the
     intermediate shaft, their movable sheaves fixed to each other axially."""
@@ -460,6 +474,7 @@ def _build() -> SimpleNamespace:
         hydraulics: Optional[HydraulicsSpec] = None
         control: Optional[ControlSpec] = None
         simulation: Optional[SimulationSpec] = None
+        waive: list[WaiverSpec] = Field([], description="Accepted findings, each with its reason")
 
     class ScvtSpec(_M):
         """Layout 'scvt': engine → variator A → intermediate shaft → variator B (ch. 4)."""
@@ -479,6 +494,7 @@ def _build() -> SimpleNamespace:
         clamping: ClampingSpec
         actuation: ActuationSpec
         requirements: RequirementsSpec = RequirementsSpec()
+        waive: list[WaiverSpec] = Field([], description="Accepted findings, each with its reason")
 
     layouts = {"pto": PtoSpec, "scvt": ScvtSpec}
     Spec = Annotated[Union[PtoSpec, ScvtSpec], Field(discriminator="layout")]

@@ -7,7 +7,8 @@ HELP = "GitHub Actions annotations"
 SPEC_ERRORS_ON_STDERR = False   # spec errors are annotations too
 
 
-def write(outcomes, strict: bool, out) -> None:
+def write(outcomes, opts, out) -> None:
+    strict = opts.strict
     from .. import ci
 
     out.write(ci.github(outcomes, strict))

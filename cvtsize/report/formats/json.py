@@ -1,4 +1,7 @@
-"""``--format json``: one document per spec (several specs: ``{"runs": [...], "exit_code"}``)."""
+"""``--format json``: one document per spec (several specs: ``{"runs": [...], "exit_code"}``).
+
+Every document carries ``exit_code``; a spec that could not be read is a document too, with
+``errors``: ``[{file, line, path, message}]`` (also printed on stderr)."""
 from __future__ import annotations
 
 NAME = "json"
@@ -7,20 +10,24 @@ HELP = "JSON document(s)"
 SPEC_ERRORS_ON_STDERR = True
 
 
-def write(outcomes, strict: bool, out) -> None:
-    import json
-
+def _doc(o, strict):
     from .. import jsonout
 
-    runs = [o for o in outcomes if o.run is not None]
-    if len(outcomes) == 1:
-        if runs:
-            out.write(jsonout.render(runs[0].run, strict))
-        return
-    docs = [jsonout.document(o.run, strict) if o.run is not None else
-            {"spec": {"path": o.path}, "errors": [str(e) for e in o.errors]}
-            for o in outcomes]
-    for d, o in zip(docs, outcomes):
-        d["exit_code"] = o.code
-    out.write(json.dumps({"runs": docs, "exit_code": max(o.code for o in outcomes)},
-                         indent=2, ensure_ascii=False, allow_nan=False) + "\n")
+    if o.run is not None:
+        d = jsonout.document(o.run, strict)
+    else:
+        d = {"spec": {"path": str(o.path)}, "passed": False, "strict": strict, "checks": [],
+             "results": {}}
+    d["errors"] = [{"file": e.file, "line": e.line or None, "path": e.path, "message": e.message}
+                   for e in o.errors]
+    d["exit_code"] = o.code
+    return d
+
+
+def write(outcomes, opts, out) -> None:
+    import json
+
+    docs = [_doc(o, opts.strict) for o in outcomes]
+    doc = docs[0] if len(docs) == 1 else {"runs": docs,
+                                          "exit_code": max(o.code for o in outcomes)}
+    out.write(json.dumps(doc, indent=2, ensure_ascii=False, allow_nan=False) + "\n")

@@ -7,7 +7,8 @@ HELP = "JUnit XML (GitLab, Jenkins)"
 SPEC_ERRORS_ON_STDERR = True
 
 
-def write(outcomes, strict: bool, out) -> None:
+def write(outcomes, opts, out) -> None:
+    strict = opts.strict
     from .. import ci
 
     out.write(ci.junit(outcomes, strict))

@@ -7,7 +7,8 @@ HELP = "markdown report"
 SPEC_ERRORS_ON_STDERR = True
 
 
-def write(outcomes, strict: bool, out) -> None:
+def write(outcomes, opts, out) -> None:
+    strict = opts.strict
     from .. import markdown
     from ..tables import summary_table
 

@@ -1,20 +1,23 @@
-"""``--format text``: the terminal report (rich), and a summary table for several specs."""
+"""``--format text``: summary first (-q: failures only, -v: every table), and a summary
+table for several specs."""
 from __future__ import annotations
 
 NAME = "text"
 ORDER = 0
-HELP = "terminal report"
+HELP = "terminal report: summary first (-v: every table, -q: failures only)"
 SPEC_ERRORS_ON_STDERR = True
 
 
-def write(outcomes, strict: bool, out) -> None:
+def write(outcomes, opts, out) -> None:
     from .. import terminal
     from ..tables import summary_table
 
-    console = terminal.make_console()
-    for o in outcomes:
+    console = terminal.make_console(opts.color)
+    for i, o in enumerate(outcomes):
         if o.run is not None:
-            terminal.render(o.run, console=console, strict=strict)
+            if i and opts.verbosity >= 0:
+                console.print()
+            terminal.render(o.run, console=console, opts=opts)
     if len(outcomes) > 1:
         console.rule("Summary")
-        console.print(terminal.rich_table(summary_table(outcomes, strict)))
+        terminal.print_table(console, summary_table(outcomes, opts.strict))

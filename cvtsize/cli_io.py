@@ -1,0 +1,130 @@
+"""What the command line reads and writes, checked at the edge: the spec paths (folders
+expanded to the specs in them), the output paths (a folder or an unwritable place is a
+usage error, exit 2, and nothing is left behind), atomic writes, and a quiet exit when
+the reader of stdout goes away (``| head``).
+
+Functions
+---------
+is_cvtsize_spec(path)          a YAML file that declares itself a spec (schema modeline or a
+                               top-level ``layout:`` key)
+expand_specs(paths, only)      → (specs to check, notes of what was skipped)
+write_atomic(path, text)       through a temporary file in the same folder
+ensure_writable(path, option)  raise UsageError before any work when ``path`` cannot be written
+stdout_closed(code)            exit quietly with ``code`` after a broken pipe
+"""
+from __future__ import annotations
+
+import os
+import re
+import sys
+import tempfile
+from pathlib import Path
+
+SPEC_SUFFIXES = (".yaml", ".yml")
+_MODELINE = re.compile(r"^#\s*yaml-language-server:\s*\$schema=\S*cvtsize", re.M)
+_LAYOUT = re.compile(r"^layout\s*:", re.M)
+
+
+class UsageError(Exception):
+    """A command-line mistake about a path: printed as one line, exit 2."""
+
+
+def is_cvtsize_spec(path: Path) -> bool:
+    try:
+        with open(path, "rb") as fh:
+            head = fh.read(65536).decode("utf-8", "replace")
+    except OSError:
+        return False
+    return bool(_MODELINE.search(head) or _LAYOUT.search(head))
+
+
+def expand_specs(paths, only_specs: bool = False):
+    """Folders become the cvtsize specs inside them (recursively, sorted, hidden folders
+    left out); files that are not YAML are skipped with a note; with ``only_specs`` (the
+    pre-commit hook) a YAML file that does not declare itself a spec is skipped too."""
+    out, notes = [], []
+    for raw in paths:
+        text = str(raw)
+        p = Path(raw)
+        if text.endswith(("/", os.sep)) and p.is_file():
+            raise UsageError(f"{text.rstrip('/')}: SPEC: is a file, not a folder (drop the "
+                             "trailing '/')")
+        if p.is_dir():
+            found = sorted(f for f in p.rglob("*") if f.suffix in SPEC_SUFFIXES and f.is_file()
+                           and not any(part.startswith(".") for part in f.relative_to(p).parts)
+                           and is_cvtsize_spec(f))
+            if not found:
+                notes.append(f"{p}: no cvtsize spec in this folder")
+            out += found
+            continue
+        if p.exists() and not p.is_file():
+            raise UsageError(f"{p}: SPEC: not a regular file")
+        if p.exists() and p.suffix not in SPEC_SUFFIXES:
+            notes.append(f"{p}: skipped: not a YAML file")
+            continue
+        if only_specs and p.exists() and not is_cvtsize_spec(p):
+            continue
+        out.append(p)
+    return out, notes
+
+
+def ensure_writable(path: Path, option: str = "-o", folder: bool = False) -> None:
+    """Fail early (UsageError) when ``path`` is a folder where a file is meant (or a file
+    where a folder is meant), or its folder cannot take a new file."""
+    path = Path(path)
+    if not folder and path.is_dir():
+        raise UsageError(f"{path}: {option}: is a folder; give a file name")
+    if folder and path.exists() and not path.is_dir():
+        raise UsageError(f"{path}: {option}: is a file; give a folder")
+    if path.exists() and not folder and not path.is_file():
+        raise UsageError(f"{path}: {option}: not a regular file")
+    parent = path if folder else path.parent
+    probe = parent
+    while not probe.exists() and probe != probe.parent:
+        probe = probe.parent
+    if not probe.is_dir() or not os.access(probe, os.W_OK | os.X_OK):
+        raise UsageError(f"{path}: {option}: cannot write into {probe}")
+    try:   # a real write in the folder: /proc and read-only mounts say no only when tried
+        parent.mkdir(parents=True, exist_ok=True)
+        fd, tmp = tempfile.mkstemp(prefix=".cvtsize-probe.", dir=parent)
+        os.close(fd)
+        os.unlink(tmp)
+    except OSError as exc:
+        raise UsageError(f"{path}: {option}: cannot write there ({exc.strerror or exc})") from None
+
+
+def _umask() -> int:
+    mask = os.umask(0)
+    os.umask(mask)
+    return mask
+
+
+def write_atomic(path: Path, text: str, option: str = "-o") -> None:
+    """Write via a temporary file in the same folder: no partial file is ever left; an
+    OSError is a UsageError naming the path."""
+    path = Path(path)
+    tmp = None
+    try:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", dir=path.parent)
+        with os.fdopen(fd, "w", encoding="utf-8", newline="\n") as fh:
+            fh.write(text)
+        os.chmod(tmp, 0o666 & ~_umask())   # mkstemp made it private; a report is not
+        os.replace(tmp, path)
+        tmp = None
+    except OSError as exc:
+        raise UsageError(f"{path}: {option}: cannot write ({exc.strerror or exc})") from None
+    finally:
+        if tmp is not None:
+            Path(tmp).unlink(missing_ok=True)
+
+
+def stdout_closed(code: int):
+    """After a BrokenPipeError: point stdout at /dev/null (no second error at exit) and exit
+    with ``code`` quietly."""
+    try:
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())
+    except (OSError, ValueError):
+        pass
+    raise SystemExit(code)
