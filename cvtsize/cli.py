@@ -218,63 +218,85 @@ def check(
 
 @app.command()
 def report(
-    spec: Path = typer.Argument(..., help="Spec YAML file."),
-    output: Optional[Path] = typer.Option(None, "--output", "-o",
-                                          help="Markdown file to write (default: stdout)."),
-    template: Optional[Path] = typer.Option(None, "--template",
+    specs: list[Path] = typer.Argument(..., metavar="SPEC...", help="Spec YAML files or folders."),
+    output: Optional[Path] = typer.Option(None, "--output", "-o", metavar="PATH",
+                                          help="Markdown file to write (several specs: a folder, "
+                                               "one <spec>.md each; default: stdout)."),
+    template: Optional[Path] = typer.Option(None, "--template", metavar="FILE",
                                             help="A jinja2 template of your own (sandboxed)."),
     strict: bool = typer.Option(False, "--strict", help="Fail on model-validity warnings too."),
+    ignore: list[str] = typer.Option([], "--ignore", metavar="ID",
+                                     help="Waive a check (id or pattern; repeatable)."),
     plots: bool = typer.Option(True, "--plots/--no-plots",
                                help="With -o: draw the figures into <report>_files/ next to it."),
 ):
-    """Write the markdown design report of SPEC; the exit code is that of `check`."""
+    """Write the markdown design report of each SPEC; the exit code is that of `check`
+    (0 pass, 1 a check failed, 2 a bad spec, file or option, 3 an internal error)."""
 
     def go():
+        from .cli_io import ensure_writable
+
         if template is not None and not template.is_file():
             typer.echo(f"{template}:0: --template: file not found", err=True)
             raise typer.Exit(EXIT_SPEC)
-        run, code = _load_and_run(spec)
-        if run is None:
-            raise typer.Exit(code)
-        from .report import markdown
-
-        assets = None
-        if output is not None and plots:
-            assets = Path(output).parent / f"{Path(output).stem}_files"
-            note = ""
-        else:
-            note = ("Figures are drawn only when the report is written to a file "
-                    "(`cvtsize report SPEC -o report.md`).")
-        staged = _draw_plots(run, assets) if assets is not None else None
-        try:
-            links = ({k: [(t, f"{assets.name}/{n}") for t, n in v] for k, v in staged[1].items()}
-                     if staged else {})
-            data = ({st.name: [(n, f"{assets.name}/{n}") for n, _ in st.result.files()]
-                     for st in run.stages} if staged else {})
-            try:
-                text = markdown.render(run, template=str(template) if template else None,
-                                       strict=strict, plots=links, plots_note=note, data=data)
-            except Exception as exc:  # a user's template error is a usage error
-                if template is None:
-                    raise
-                line = getattr(exc, "lineno", 0) or 0
-                typer.echo(f"{template}:{line}: template: {type(exc).__name__}: {exc}", err=True)
-                raise typer.Exit(EXIT_SPEC)
-            if output is None:
-                sys.stdout.write(text)
-            else:
-                if staged:
-                    _replace_dir(staged[0], assets)
-                    staged = None
-                _write_atomic(output, text)
-        finally:
-            if staged:
-                import shutil
-
-                shutil.rmtree(staged[0], ignore_errors=True)
-        raise typer.Exit(_code(run, strict))
+        paths = _specs(specs, False)
+        several = len(paths) > 1
+        if output is not None:
+            ensure_writable(output, folder=several)
+        codes = []
+        for p in paths:
+            target = (output / f"{p.stem}.md" if several else output) if output is not None else None
+            codes.append(_report_one(p, target, template, strict, plots, tuple(ignore)))
+        raise typer.Exit(max(codes, default=EXIT_PASS))
 
     _guard(go)
+
+
+def _report_one(spec, output, template, strict, plots, ignore) -> int:
+    """One spec's report to ``output`` (with its figures) or stdout; its exit code."""
+    o = _outcome(spec, strict, ignore)
+    for e in o.errors:
+        typer.echo(str(e), err=True)
+    if o.run is None:
+        return o.code
+    run = o.run
+    assets = Path(output).parent / f"{Path(output).stem}_files" if output and plots else None
+    note = "" if assets is not None else ("Figures are drawn only when the report is written "
+                                          "to a file (`cvtsize report SPEC -o report.md`).")
+    staged = _draw_plots(run, assets) if assets is not None else None
+    try:
+        text = _render_report(run, staged, assets, template, strict, note)
+        if output is None:
+            _write_output(None, lambda out: out.write(text), o.code)
+            return o.code
+        if staged:
+            _replace_dir(staged[0], assets)
+            staged = None
+        _write_output(output, lambda out: out.write(text), o.code)
+    finally:
+        if staged:
+            import shutil
+
+            shutil.rmtree(staged[0], ignore_errors=True)
+    return o.code
+
+
+def _render_report(run, staged, assets, template, strict, note):
+    from .report import markdown
+
+    links = ({k: [(t, f"{assets.name}/{n}") for t, n in v] for k, v in staged[1].items()}
+             if staged else {})
+    data = ({st.name: [(n, f"{assets.name}/{n}") for n, _ in st.result.files()]
+             for st in run.stages} if staged else {})
+    try:
+        return markdown.render(run, template=str(template) if template else None,
+                               strict=strict, plots=links, plots_note=note, data=data)
+    except Exception as exc:  # a user's template error is a usage error
+        if template is None:
+            raise
+        line = getattr(exc, "lineno", 0) or 0
+        typer.echo(f"{template}:{line}: template: {type(exc).__name__}: {exc}", err=True)
+        raise typer.Exit(EXIT_SPEC)
 
 
 class DiffFormat(str, Enum):
@@ -300,56 +322,100 @@ def _git_show(ref: str, path: Path) -> bytes:
     return proc.stdout
 
 
+class FailOn(str, Enum):
+    never = "never"
+    new_failures = "new-failures"
+    any_change = "any-change"
+
+
 @app.command()
 def diff(
-    old: Path = typer.Argument(..., help="The spec before the change (or the only spec, with --base)."),
-    new: Optional[Path] = typer.Argument(None, help="The spec after the change."),
-    base: Optional[str] = typer.Option(None, "--base",
+    old: Path = typer.Argument(..., metavar="OLD", help="The spec before the change (or the only "
+                                                     "spec, with --base)."),
+    new: Optional[Path] = typer.Argument(None, metavar="[NEW]", help="The spec after the change."),
+    base: Optional[str] = typer.Option(None, "--base", metavar="REF",
                                        help="Take OLD from this git revision of the same file."),
-    format: DiffFormat = typer.Option(DiffFormat.text, "--format", "-f",
+    format: DiffFormat = typer.Option(DiffFormat.text, "--format", "-f", metavar="FORMAT",
                                       help="text, or markdown for a pull-request comment."),
-    exit_code: bool = typer.Option(False, "--exit-code", help="Exit 1 when anything changed."),
+    compact: bool = typer.Option(False, "--compact", help="Group per stage, the largest moves "
+                                                         "first; markdown under 60 000 characters."),
+    rel_tol: float = typer.Option(1e-6, "--rel-tol", metavar="X",
+                                  help="A result moved when it changed by more than this "
+                                       "fraction …"),
+    abs_tol: float = typer.Option(1e-9, "--abs-tol", metavar="X",
+                                  help="… and by more than this, in its display unit."),
+    fail_on: FailOn = typer.Option(FailOn.never, "--fail-on", metavar="WHEN",
+                                   help="Exit 1 on new-failures (a check that now fails) or on "
+                                        "any-change; default never."),
+    exit_code: bool = typer.Option(False, "--exit-code", help="The same as --fail-on any-change."),
+    output: Optional[Path] = typer.Option(None, "--output", "-o", metavar="FILE",
+                                          help="Write the diff to FILE instead of stdout."),
 ):
-    """What a change did to the design: inputs changed, results moved, checks flipped."""
+    """What a change did to the design: checks flipped, inputs changed, results moved."""
 
     def go():
-        from .diff import design_diff, render_markdown, render_text
-        from .pipeline import run
-        from .spec import SpecErrors, load_spec
+        from .cli_io import ensure_writable
+        from .diff import design_diff, new_failures, render_markdown, render_text
 
-        if base is not None:
-            if new is not None:
-                typer.echo("usage: give either OLD NEW or --base REF SPEC", err=True)
-                raise typer.Exit(EXIT_SPEC)
-            pairs = [(f"{base}:{old}", _git_show(base, old)), (str(old), None)]
-        else:
-            if new is None:
-                typer.echo("usage: cvtsize diff OLD NEW (or --base REF SPEC)", err=True)
-                raise typer.Exit(EXIT_SPEC)
-            pairs = [(str(old), None), (str(new), None)]
-        loaded, bad = [], False
-        for label, raw in pairs:
-            try:
-                loaded.append(load_spec(label if raw is not None else Path(label), raw))
-            except SpecErrors as exc:
-                for e in exc.errors:
-                    typer.echo(str(e), err=True)
-                bad = True
-        if bad:
-            raise typer.Exit(EXIT_SPEC)
-        (la, lb) = loaded
-        d = design_diff(la.path, la.data, run(la), lb.path, lb.data, run(lb))
+        if output is not None:
+            ensure_writable(output)
+        la, lb = _diff_pair(old, new, base)
+        d = design_diff(la.path, la.data, _run_loaded(la), lb.path, lb.data, _run_loaded(lb),
+                        rel_tol, abs_tol)
+        when = FailOn.any_change if exit_code else fail_on
+        code = EXIT_FAIL if ((when is FailOn.any_change and not d.empty) or
+                             (when is FailOn.new_failures and new_failures(d))) else EXIT_PASS
         if d.empty:
             typer.echo(f"cvtsize diff: no changes ({la.path} → {lb.path})", err=True)
-        elif format is DiffFormat.markdown:
-            sys.stdout.write(render_markdown(d))
+            raise typer.Exit(code)
+        if format is DiffFormat.markdown:
+            _write_output(output, lambda out: out.write(render_markdown(d, compact)), code)
         else:
             from .report.terminal import make_console
 
-            render_text(d, make_console())
-        raise typer.Exit(EXIT_FAIL if (exit_code and not d.empty) else EXIT_PASS)
+            def text(out):
+                from rich.console import Console
+
+                console = make_console() if out is sys.stdout else Console(file=out, width=120)
+                render_text(d, console, compact)
+
+            _write_output(output, text, code)
+        raise typer.Exit(code)
 
     _guard(go)
+
+
+def _run_loaded(loaded):
+    from .pipeline import run
+
+    return run(loaded)
+
+
+def _diff_pair(old, new, base):
+    """The two loaded specs of `diff` (exit 2 with the errors when one cannot be read)."""
+    from .spec import SpecErrors, load_spec
+
+    if base is not None:
+        if new is not None:
+            typer.echo("usage: give either OLD NEW or --base REF SPEC", err=True)
+            raise typer.Exit(EXIT_SPEC)
+        pairs = [(f"{base}:{old}", _git_show(base, old)), (str(old), None)]
+    else:
+        if new is None:
+            typer.echo("usage: cvtsize diff OLD NEW (or --base REF SPEC)", err=True)
+            raise typer.Exit(EXIT_SPEC)
+        pairs = [(str(old), None), (str(new), None)]
+    loaded, bad = [], False
+    for label, raw in pairs:
+        try:
+            loaded.append(load_spec(label if raw is not None else Path(label), raw))
+        except SpecErrors as exc:
+            for e in exc.errors:
+                typer.echo(str(e), err=True)
+            bad = True
+    if bad:
+        raise typer.Exit(EXIT_SPEC)
+    return loaded
 
 
 class SimFormat(str, Enum):
@@ -483,10 +549,11 @@ def schema(
         from .spec.schema import json_schema
 
         text = json.dumps(json_schema(), indent=2, ensure_ascii=False) + "\n"
-        if output is None:
-            sys.stdout.write(text)
-        else:
-            _write_atomic(output, text)
+        if output is not None:
+            from .cli_io import ensure_writable
+
+            ensure_writable(output)
+        _write_output(output, lambda out: out.write(text), EXIT_PASS)
 
     _guard(go)
 
@@ -547,10 +614,14 @@ def _write_new(path: Path, text: str) -> None:
 
 def _draw_plots(run, assets: Path):
     """Draw into a temporary folder beside ``assets``; (folder, links).  Nothing final yet."""
+    from .cli_io import UsageError
     from .report.plots import write_plots
 
-    assets.parent.mkdir(parents=True, exist_ok=True)
-    tmp = Path(tempfile.mkdtemp(prefix=f".{assets.name}.", dir=assets.parent))
+    try:
+        assets.parent.mkdir(parents=True, exist_ok=True)
+        tmp = Path(tempfile.mkdtemp(prefix=f".{assets.name}.", dir=assets.parent))
+    except OSError as exc:
+        raise UsageError(f"{assets}: -o: cannot write ({exc.strerror or exc})") from None
     try:
         return tmp, write_plots(run, tmp)
     except BaseException:
@@ -577,18 +648,10 @@ def _replace_dir(tmp: Path, final: Path) -> None:
 
 
 def _write_atomic(path: Path, text: str) -> None:
-    """Write via a temporary file in the same folder: no partial report is ever left."""
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", dir=path.parent)
-    try:
-        with os.fdopen(fd, "w", encoding="utf-8", newline="\n") as fh:
-            fh.write(text)
-        os.chmod(tmp, 0o666 & ~_umask())   # mkstemp made it private; a report is not
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
+    """Write via a temporary file in the same folder (cli_io.write_atomic)."""
+    from .cli_io import write_atomic
+
+    write_atomic(path, text)
 
 
 def entry() -> None:

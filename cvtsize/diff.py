@@ -8,9 +8,13 @@ flatten_results(run)          → {key: (value, unit)}   every scalar result in 
 design_diff(old, new)         → DesignDiff   (old, new: RunResult with .inputs set by the caller)
 render_text(d, console) / render_markdown(d)
 
-A result "moved" when it differs by more than 1e-9 relative (well above the
-10-digit rounding of the JSON output, far below anything an engineer reads).
-Checks "flipped" when their verdict changed, appeared or disappeared.
+A result "moved" when |new − old| exceeds both REL_TOL · max(|old|, |new|) and ABS_TOL (in
+its display unit): by default 1e-6 relative and 1e-9 absolute, which hides float noise
+(2.2e-14 → 0) and the 10-digit rounding of the JSON, far below anything an engineer reads.
+Checks "flipped" when their status (pass, FAIL, warn, waived) changed, appeared or
+disappeared; they come first. ``compact`` groups the moved results per stage and keeps the
+markdown under a budget (60 000 characters: a GitHub comment holds 65 536), saying how many
+rows it left out.
 """
 from __future__ import annotations
 
@@ -22,7 +26,10 @@ import numpy as np
 
 from .units import pretty, to_unit
 
-REL_TOL = 1e-9
+REL_TOL = 1e-6
+ABS_TOL = 1e-9
+BUDGET = 60_000          # characters of a compact markdown diff
+ROWS_PER_STAGE = 12      # moved results shown per stage in compact mode
 
 
 def flatten_inputs(data, prefix: str = "") -> dict[str, str]:
@@ -112,17 +119,21 @@ class DesignDiff:
         return not (self.inputs or self.results or self.checks)
 
 
-def _moved(a: float, b: float) -> bool:
+def _moved(a: float, b: float, rel: float = REL_TOL, abs_: float = ABS_TOL) -> bool:
     if math.isnan(a) and math.isnan(b):
         return False
-    return abs(a - b) > REL_TOL * max(abs(a), abs(b), 1e-300)
+    if math.isnan(a) != math.isnan(b):
+        return True
+    d = abs(a - b)
+    return d > rel * max(abs(a), abs(b)) and d > abs_
 
 
 def _status(c) -> str:
-    return "pass" if c.passed else ("FAIL" if c.severity == "error" else "warn")
+    return c.status
 
 
-def design_diff(old_label, old_data, old_run, new_label, new_data, new_run) -> DesignDiff:
+def design_diff(old_label, old_data, old_run, new_label, new_data, new_run, rel_tol=REL_TOL,
+                abs_tol=ABS_TOL) -> DesignDiff:
     d = DesignDiff(old_label, new_label)
     a, b = flatten_inputs(old_data), flatten_inputs(new_data)
     for k in list(a) + [k for k in b if k not in a]:
@@ -133,7 +144,7 @@ def design_diff(old_label, old_data, old_run, new_label, new_data, new_run) -> D
         va, vb = ra.get(k), rb.get(k)
         if va is None or vb is None:
             d.results.append(Moved(k, va and va[0], vb and vb[0], (va or vb)[1]))
-        elif _moved(va[0], vb[0]):
+        elif _moved(va[0], vb[0], rel_tol, abs_tol):
             d.results.append(Moved(k, va[0], vb[0], vb[1]))
     ca = {c.id: c for c in old_run.checks}
     cb = {c.id: c for c in new_run.checks}
@@ -149,43 +160,80 @@ def _num(x) -> str:
     return "–" if x is None or not math.isfinite(x) else f"{x:.6g}"
 
 
-def tables(d: DesignDiff):
+def new_failures(d: DesignDiff) -> list:
+    """Checks that fail now and did not before (pass, warn, waived or absent → FAIL)."""
+    return [r for r in d.checks if r[2] == "FAIL" and r[1] != "FAIL"]
+
+
+def _moved_rows(ms):
+    return [[m.key, _num(m.old), _num(m.new), _num(m.change),
+             "–" if m.change_pct is None else f"{m.change_pct:+.3g} %", pretty(m.unit)]
+            for m in ms]
+
+
+def _result_tables(d, compact):
+    from .report.tables import Table
+
+    head = ["result", "old", "new", "change", "change %", "unit"]
+    note = "An array result is shown by its min and max over the grid."
+    if not compact:
+        return [Table(f"Results moved ({len(d.results)})", head, _moved_rows(d.results), note=note)]
+    by_stage: dict = {}
+    for m in d.results:
+        by_stage.setdefault(m.key.split(".")[0], []).append(m)
+    out = []
+    for stage, ms in by_stage.items():
+        ms = sorted(ms, key=lambda m: -abs(m.change_pct or 0.0))   # the largest moves first
+        shown, rest = ms[:ROWS_PER_STAGE], len(ms) - ROWS_PER_STAGE
+        out.append(Table(f"{stage}: {len(ms)} results moved", head, _moved_rows(shown),
+                         note=(f"… {rest} more rows (the largest relative moves are shown; "
+                               "`cvtsize diff` without --compact lists all)" if rest > 0 else note)))
+    return out
+
+
+def tables(d: DesignDiff, compact: bool = False):
     from .report.tables import Table
 
     out = []
+    if d.checks:   # first: what a reviewer must see
+        out.append(Table(f"Checks flipped ({len(d.checks)})", ["check", "old", "new", "message"],
+                         [list(r) for r in d.checks],
+                         highlight=[r[2] == "FAIL" for r in d.checks]))
     if d.inputs:
         out.append(Table(f"Inputs changed ({len(d.inputs)})", ["spec path", "old", "new"],
                          [list(r) for r in d.inputs]))
     if d.results:
-        rows = [[m.key, _num(m.old), _num(m.new), _num(m.change),
-                 "–" if m.change_pct is None else f"{m.change_pct:+.3g} %", pretty(m.unit)]
-                for m in d.results]
-        out.append(Table(f"Results moved ({len(d.results)})",
-                         ["result", "old", "new", "change", "change %", "unit"], rows,
-                         note="An array result is shown by its min and max over the grid."))
-    if d.checks:
-        out.append(Table(f"Checks flipped ({len(d.checks)})", ["check", "old", "new", "message"],
-                         [list(r) for r in d.checks],
-                         highlight=[r[2] == "FAIL" for r in d.checks]))
+        out += _result_tables(d, compact)
     return out
 
 
-def render_markdown(d: DesignDiff) -> str:
+def render_markdown(d: DesignDiff, compact: bool = False) -> str:
     if d.empty:
         return ""
     from .report.markdown import md_table
 
-    parts = [f"## cvtsize diff: `{d.old_label}` → `{d.new_label}`\n"]
-    for t in tables(d):
-        parts.append(f"### {t.title}\n\n{md_table(t)}\n" + (f"\n{t.note}\n" if t.note else ""))
+    parts = [f"## cvtsize diff: `{d.old_label}` → `{d.new_label}`\n",
+             f"{len(d.checks)} checks flipped ({len(new_failures(d))} new failures), "
+             f"{len(d.inputs)} inputs changed, {len(d.results)} results moved.\n"]
+    used = sum(len(p) for p in parts)
+    tabs = tables(d, compact)
+    for i, t in enumerate(tabs):
+        block = f"### {t.title}\n\n{md_table(t)}\n" + (f"\n{t.note}\n" if t.note else "")
+        if compact and used + len(block) > BUDGET - 200:
+            left = sum(len(x.rows) for x in tabs[i:])
+            parts.append(f"… {len(tabs) - i} more tables, {left} more rows: the comment would "
+                         f"pass {BUDGET} characters; run `cvtsize diff` locally for all.\n")
+            break
+        parts.append(block)
+        used += len(block)
     return "\n".join(parts)
 
 
-def render_text(d: DesignDiff, console) -> None:
+def render_text(d: DesignDiff, console, compact: bool = False) -> None:
     if d.empty:
         return
-    from .report.terminal import rich_table
+    from .report.terminal import print_table
 
     console.print(f"cvtsize diff: {d.old_label} → {d.new_label}", markup=False)
-    for t in tables(d):
-        console.print(rich_table(t))
+    for t in tables(d, compact):
+        print_table(console, t)

@@ -88,12 +88,16 @@ class Check:
         return "FAIL" if self.severity == "error" else "warn"
 
 
-def make_check(id, stage, *, passed, value, limit, unit, message, severity="error", spec_path=""):
-    """Build a Check from SI ``value``/``limit``, converting them to ``unit``."""
+def make_check(id, stage, *, passed, value, limit, unit, message, severity="error", spec_path="",
+               fail=None):
+    """Build a Check from SI ``value``/``limit``, converting them to ``unit``.  ``fail``: the
+    message when the check fails (``message`` then states the pass), so that a failed check
+    never reads like a passed one."""
     def conv(x):   # NaN / inf (no solution) is reported as "no value"
         return None if x is None or not math.isfinite(float(x)) else round(float(to_unit(x, unit)), 10)
 
-    return Check(id, stage, severity, bool(passed), conv(value), conv(limit), unit, message,
+    text = message if passed or fail is None else fail
+    return Check(id, stage, severity, bool(passed), conv(value), conv(limit), unit, text,
                  spec_path)
 
 

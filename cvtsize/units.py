@@ -156,8 +156,7 @@ def _registry():
     return _ureg
 
 
-class UnitError(ValueError):
-    """A spec value whose unit is unknown or of the wrong dimension."""
+from .unit_grammar import UnitError  # noqa: E402  (one error type for every unit problem)
 
 
 def _pint_unit(unit: str) -> tuple[float, tuple, bool]:
@@ -181,11 +180,20 @@ def _pint_unit(unit: str) -> tuple[float, tuple, bool]:
 
 
 def unit_info(unit: str) -> tuple[float, tuple, bool]:
-    """(factor to SI, dimension signature, carries an angle) of a unit string."""
-    u = unit.strip().replace("·", "*").replace(" ", "")
+    """(factor to SI, dimension signature, carries an angle) of a unit string: the table of
+    common spellings, else the unit grammar (unit_grammar.evaluate)."""
+    u = unit.strip().replace("·", "*")
     if u in _FAST:
         return _FAST[u]
-    return _pint_unit(unit.replace("·", "*"))
+    from .unit_grammar import evaluate
+
+    return evaluate(u)
+
+
+def _article(words: str) -> str:
+    """'an angular speed', 'a torque', 'a plain number' (the kind as the user reads it)."""
+    words = "plain number" if words == "dimensionless" else words
+    return ("an " if words[:1].lower() in "aeiou" else "a ") + words
 
 
 def _describe(sig: tuple) -> str:
@@ -209,6 +217,10 @@ def parse_quantity(value, kind: str) -> float:
         m = _NUM_RE.match(value)
         if not m:
             raise UnitError(f"cannot read {value!r} as '<number> <unit>' (e.g. '3000 rpm')")
+        if re.match(r"[eE][-+]?\d*$", m.group(2) or "") and not value[m.end(1):m.start(2)].strip() \
+                and m.start(2) == m.end(1):
+            raise UnitError(f"malformed number {value.strip()!r}: an exponent needs digits "
+                            "(e.g. '3e5')")
         number = float(m.group(1))
         unit = m.group(2) or default
     else:
@@ -218,15 +230,15 @@ def parse_quantity(value, kind: str) -> float:
     factor, usig, has_angle = unit_info(unit)
     if usig != sig:
         raise UnitError(
-            f"unit {unit!r} has dimension {_describe(usig)}; a {kind.replace('_', ' ')} "
-            f"needs {_describe(sig)} (e.g. {default!r})"
+            f"unit {unit!r} has dimension {_describe(usig)}; {_article(kind.replace('_', ' '))} "
+            f"needs {_describe(sig) if sig else 'no dimension'} (e.g. {default!r})"
         )
     if kind == "angle" and not has_angle:
         raise UnitError(f"unit {unit!r} is not an angle (use 'deg' or 'rad')")
     if kind == "dimensionless" and has_angle:
         raise UnitError(f"unit {unit!r} is an angle; this value is a plain number")
     if (unit.strip() == "dB") != (kind == "level"):
-        raise UnitError(f"a {kind.replace('_', ' ')} is not a level in dB" if kind != "level"
+        raise UnitError(f"{_article(kind.replace('_', ' '))} is not a level in dB" if kind != "level"
                         else f"a level is given in dB (got {unit!r})")
     if kind in ("angular_speed", "angular_acceleration", "frequency") and not has_angle:
         # Hz, 1/s, 1/min: cycles per time on a shaft (see module docstring)

@@ -139,9 +139,12 @@ control:                       # section 2.4, appendix A; docs/models.md §5–�
     engine_acceleration: [-600 rpm/s, -100 rpm/s, -10 rpm/s, 10 rpm/s, 100 rpm/s, 600 rpm/s]
   valve:                       # G_h: valve command [-] → clamping force [N]
     - name: nominal            # ASSUMPTION: 100 dB static gain (fig. 2.14's low-frequency
-      gain: 1e5 N              # level), a 5 Hz lag and a 2 ms delay; the text copy gives no
-      poles: [5 Hz]            # curve between (README "Control": fig. 2.14's −600° at
-      delay: 2 ms              # 100 Hz, read as a 15 ms delay, leaves no gain feasible)
+                               # level), a 5 Hz lag and a 2 ms delay; the text copy gives no
+                               # curve between (README "Control": fig. 2.14's −600° at
+                               # 100 Hz, read as a 15 ms delay, leaves no gain feasible)
+      gain: 1e5 N
+      poles: [5 Hz]
+      delay: 2 ms
   bounds:                      # eq. 2.33/2.34
     inner_sensitivity: {max: -30 dB, below: 10 rad/s}   # ASSUMPTION: "ω < 10 Hz" read as
                                # ω in rad/s: in Hz no P or PI gain meets it with this valve
@@ -159,3 +162,12 @@ control:                       # section 2.4, appendix A; docs/models.md §5–�
     inner: 8.547e-6 1/N        # ASSUMPTION: 0.01 per bar of pressure error (the CS-PTO
                                # measures pressures), over the 117 cm² piston: 0.01/1170 N
     outer: 80 N/(rad/s)        # ASSUMPTION: SI, per rad/s of generator speed (A.23 is in SI)
+
+waive:                         # accepted findings: this spec exists to show where eq. 2.38's
+                               # as-built gains fall short of the bounds (README "Control")
+  - check: control.inner.sensitivity
+    reason: eq. 2.38's proportional pressure-loop gain reaches only about -5 dB of the -30 dB bound; shown, not a design
+  - check: control.outer.*_sensitivity
+    reason: eq. 2.38's C_v = 80 N/(rad/s) keeps the speed loop stable but misses |S_v| and |S_d| at every design point; shown, not a design
+  - check: control.outer.margins
+    reason: 80 N/(rad/s) is just above the least stabilizing gain at the two open-loop-unstable points (gain margin about 1.3 dB)

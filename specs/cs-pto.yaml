@@ -137,9 +137,12 @@ control:                       # section 2.4, appendix A; docs/models.md §5–�
     engine_acceleration: [-600 rpm/s, -100 rpm/s, -10 rpm/s, 10 rpm/s, 100 rpm/s, 600 rpm/s]
   valve:                       # G_h: valve command [-] → clamping force [N]
     - name: nominal            # ASSUMPTION: 100 dB static gain (fig. 2.14's low-frequency
-      gain: 1e5 N              # level), a 5 Hz lag and a 2 ms delay; the text copy gives no
-      poles: [5 Hz]            # curve between (README "Control": fig. 2.14's −600° at
-      delay: 2 ms              # 100 Hz, read as a 15 ms delay, leaves no gain feasible)
+                               # level), a 5 Hz lag and a 2 ms delay; the text copy gives no
+                               # curve between (README "Control": fig. 2.14's −600° at
+                               # 100 Hz, read as a 15 ms delay, leaves no gain feasible)
+      gain: 1e5 N
+      poles: [5 Hz]
+      delay: 2 ms
   bounds:                      # eq. 2.33/2.34
     inner_sensitivity: {max: -30 dB, below: 10 rad/s}   # ASSUMPTION: "ω < 10 Hz" read as
                                # ω in rad/s: in Hz no P or PI gain meets it with this valve
@@ -156,10 +159,12 @@ control:                       # section 2.4, appendix A; docs/models.md §5–�
 
 simulation:                    # the design through the WHTC in the time domain
   cycle: whtc                  # UN GTR No. 4, bundled
-  whtc:                        # the cycle's denormalization needs the engine's map speeds
-    low_speed: 1000 rpm        # ASSUMPTION: n_lo of a 9 L truck Diesel (the thesis's rig engine,
-    preferred_speed: 1300 rpm  # ASSUMPTION: the DAF PR 9.2L: its map is not in the text)
-    high_speed: 2200 rpm       # ASSUMPTION
+  whtc:                        # ASSUMPTION: the cycle's denormalization needs the engine's map
+                               # speeds n_lo, n_pref, n_hi; these are a 9 L truck Diesel's (the
+                               # thesis's rig engine, the DAF PR 9.2L: its map is not in the text)
+    low_speed: 1000 rpm
+    preferred_speed: 1300 rpm
+    high_speed: 2200 rpm
   switch_blend: 0.5 s          # ASSUMPTION: not in the thesis. A.1 switches arrangements as a
                                # step; the pressure loop's step response then dips the σ side
                                # to s_f 1.175 (3.1 s below 1.2 over the WHTC): 0.5 s blends it out

@@ -38,7 +38,8 @@ def test_junit_parses_and_counts_match(runner, one_failure):
     failures = root.findall(".//failure")
     assert len(failures) == 1 == int(root.get("failures"))
     f = failures[0]
-    assert "value 30 kW" in f.get("message") and "limit 25 kW" in f.get("message")
+    assert "30 kW against the limit 25 kW" in f.get("message")
+    assert "exceeds its rating" in f.get("message")          # says what failed
     # grouped by stage: a suite per stage, each counting its own cases and failures
     suites = root.findall("testsuite")
     assert [s.get("name").split("::")[1] for s in suites] == \
@@ -318,16 +319,6 @@ def test_report_to_stdout_draws_nothing(runner, tmp_path, monkeypatch):
 
 
 # --- integration -------------------------------------------------------------------------
-def test_pre_commit_hooks_run_cvtsize_check():
-    hooks = yaml.safe_load((ROOT / ".pre-commit-hooks.yaml").read_text())
-    ids = {h["id"]: h for h in hooks}
-    assert ids["cvtsize-check"]["entry"] == "cvtsize check"
-    assert ids["cvtsize-check"]["language"] == "python"
-    import re
-
-    assert re.search(ids["cvtsize-check"]["files"], "specs/cs-pto.yaml")
-
-
 def test_readme_documents_every_command():
     import typer.main
 

@@ -269,10 +269,14 @@ def test_thesis_gains_fall_short_and_say_where(runner):
 
     spec = ROOT / "specs" / "cs-pto-thesis-gains.yaml"
     r = runner.invoke(app, ["check", str(spec), "-f", "json"])
-    assert r.exit_code == 1
+    assert r.exit_code == 0          # its findings are waived, each with the reason
     doc = json.loads(r.stdout)
     failed = [c for c in doc["checks"] if not c["passed"] and c["severity"] == "error"]
-    assert failed and all(c["id"].startswith("control.") for c in failed)
+    assert failed and all(c["id"].startswith("control.") and c["status"] == "waived"
+                          for c in failed)
+    bare = runner.invoke(app, ["check", str(spec), "-f", "json", "--ignore", "none"])
+    assert bare.exit_code == 0
+    assert all(c["waiver"]["reason"] for c in failed)
     assert any("rpm" in c["message"] for c in failed)   # names operating points
     res = doc["results"]["control"]
     assert res["inner"]["mode"] == "check" and res["outer"]["mode"] == "check"
@@ -288,9 +292,9 @@ def test_measured_frf_gives_the_same_design_as_its_model(runner, variant, tmp_pa
     rows += [f"{f:.12g},{m:.12g},{p:.12g}" for f, m, p in
              zip(w / (2 * np.pi), 20 * np.log10(np.abs(h)), np.degrees(np.unwrap(np.angle(h))))]
     csv.write_text("\n".join(rows) + "\n")
-    spec = variant("      gain: 1e5 N ", "      frf_file: valve.csv\n      # gain 1e5 N ",
-                   "      poles: [5 Hz] ", "      # poles [5 Hz] ",
-                   "      delay: 2 ms ", "      # delay 2 ms ")
+    spec = variant("      gain: 1e5 N\n", "      frf_file: valve.csv\n      # gain 1e5 N\n",
+                   "      poles: [5 Hz]\n", "      # poles [5 Hz]\n",
+                   "      delay: 2 ms\n", "      # delay 2 ms\n")
     doc = json.loads(runner.invoke(app, ["check", str(spec), "-f", "json"]).stdout)
     ref = json.loads(runner.invoke(app, ["check", str(SPEC), "-f", "json"]).stdout)
     a, b = doc["results"]["control"]["inner"], ref["results"]["control"]["inner"]
@@ -303,7 +307,7 @@ def test_measured_frf_gives_the_same_design_as_its_model(runner, variant, tmp_pa
 
 
 def test_integrating_valve_with_pi_is_refused(runner, variant):
-    spec = variant("      gain: 1e5 N ", "      integrator_gain: 6e5 N/s ")
+    spec = variant("      gain: 1e5 N\n", "      integrator_gain: 6e5 N/s\n")
     r = runner.invoke(app, ["check", str(spec)])
     assert r.exit_code == 2 and "control.inner.structure" in r.stderr and "double pole" in r.stderr
 
@@ -313,9 +317,9 @@ def test_integrating_valve_with_pi_is_refused(runner, variant):
      "    c_n: [-3.7e-7, -0.83e-7, -14e-7, -0.76e-7]", "control.sigma_ide.c_m", "5 c_m and 5 c_n"),
     ("    breaks: [0.67, 0.88, 1.02, 1.39]", "    breaks: [0.67, 1.02, 0.88, 1.39]",
      "control.sigma_ide.breaks", "strictly increasing"),
-    ("      gain: 1e5 N ", "      gain: 1e5 N\n      integrator_gain: 6e5 N/s ",
+    ("      gain: 1e5 N\n", "      gain: 1e5 N\n      integrator_gain: 6e5 N/s\n",
      "control.valve[0]", "give exactly one of"),
-    ("      delay: 2 ms ", "      delay: 2 rpm ", "control.valve[0].delay", "needs [time]"),
+    ("      delay: 2 ms\n", "      delay: 2 rpm\n", "control.valve[0].delay", "needs [time]"),
     ("max: -30 dB, below: 10 rad/s", "max: -30 %, below: 10 rad/s",
      "control.bounds.inner_sensitivity.max", "in dB"),
 ])
@@ -328,13 +332,16 @@ def test_bad_control_input_exits_2_with_file_line_path(runner, variant, old, new
     hits = [m.groupdict() for m in map(ERROR_LINE.match, r.stderr.splitlines()) if m]
     hit = [h for h in hits if h["path"] == path]
     assert hit and fragment in hit[0]["msg"], hits
-    line = next(i for i, ln in enumerate(spec.read_text().splitlines(), 1)
-                if new.split("\n")[0].strip() in ln)
-    assert abs(int(hit[0]["line"]) - line) <= 1
+    text = spec.read_text().splitlines()
+    line = next(i for i, ln in enumerate(text, 1) if new.split("\n")[0].strip() in ln)
+    item = max(i for i, ln in enumerate(text[:line], 1) if ln.lstrip().startswith("- "))
+    # at the changed line, or (an error about a whole list entry) at that entry's first line
+    assert abs(int(hit[0]["line"]) - line) <= 1 or int(hit[0]["line"]) == item
 
 
 def test_missing_frf_file_is_a_spec_error(runner, variant):
-    spec = variant("      gain: 1e5 N ", "      frf_file: missing.csv\n      # gain 1e5 N ",
-                   "      poles: [5 Hz] ", "      # poles [5 Hz] ", "      delay: 2 ms ", "      # delay ")
+    spec = variant("      gain: 1e5 N\n", "      frf_file: missing.csv\n      # gain 1e5 N\n",
+                   "      poles: [5 Hz]\n", "      # poles [5 Hz]\n", "      delay: 2 ms\n",
+                   "      # delay\n")
     r = runner.invoke(app, ["check", str(spec)])
     assert r.exit_code == 2 and "control.valve[0].frf_file: file not found" in r.stderr

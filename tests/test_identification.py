@@ -276,9 +276,12 @@ def test_an_identified_valve_gives_the_parametric_valves_c_h_interval(runner, tm
     assert r.exit_code == 0, r.output
     spec = variant("""  valve:                       # G_h: valve command [-] → clamping force [N]
     - name: nominal            # ASSUMPTION: 100 dB static gain (fig. 2.14's low-frequency
-      gain: 1e5 N              # level), a 5 Hz lag and a 2 ms delay; the text copy gives no
-      poles: [5 Hz]            # curve between (README "Control": fig. 2.14's −600° at
-      delay: 2 ms              # 100 Hz, read as a 15 ms delay, leaves no gain feasible)""",
+                               # level), a 5 Hz lag and a 2 ms delay; the text copy gives no
+                               # curve between (README "Control": fig. 2.14's −600° at
+                               # 100 Hz, read as a 15 ms delay, leaves no gain feasible)
+      gain: 1e5 N
+      poles: [5 Hz]
+      delay: 2 ms""",
                    f"""  valve:
     - name: measured
       frf_file: {frf}""")

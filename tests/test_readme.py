@@ -51,7 +51,7 @@ def _claim(pattern):
     """The numbers the README states where ``pattern`` matches (its groups, as floats)."""
     m = re.search(pattern, README, flags=re.S)
     assert m, f"README no longer says: {pattern}"
-    return [float(g.replace("−", "-")) for g in m.groups()]
+    return [float(g.replace("−", "-").replace(" ", "")) for g in m.groups()]
 
 
 def _agree(stated, now, rel=None, abs_=None):
@@ -234,7 +234,11 @@ def test_output_conventions():
     from cvtsize import diff
     from cvtsize.report import jsonout
 
-    assert _claim(r"moved by more than ([\d.e-]+) relative")[0] == diff.REL_TOL
+    rel, abs_ = _claim(r"by more than ([\d.e-]+) relative\s+and ([\d.e-]+) absolute")
+    assert (rel, abs_) == (diff.REL_TOL, diff.ABS_TOL)
+    rows, budget, limit = _claim(r"at most (\d+) rows each.*?under ([\d ]+) characters \(a GitHub "
+                                 r"comment holds ([\d ]+)\)")
+    assert (rows, budget) == (diff.ROWS_PER_STAGE, diff.BUDGET) and limit == 65536
     assert _claim(r"Numbers have (\d+)\s+significant digits")[0] == 10
     assert jsonout._num(1.23456789012345) == 1.234567890
 

@@ -557,7 +557,8 @@ def design_gain(structure, tis, L0_of, w, P, origin_of, bounds, gm, pm, cap, lab
     ti, L0, total, stable, mf, per_model, _ = max(feasible, key=width)
     K, reason = recommend(total)
     if structure == "PI" and len(results) > 1:
-        reason += f"; T_i = {ti:.3g} s gives the widest interval of the {len(results)} searched"
+        reason += (f"; T_i = {ti:.3g} s gives the widest interval of the {len(results)} evaluated "
+                   f"(every other of the {len(tis)} candidates, then the best one's neighbours)")
     return GainDesign(True, reason, _ends_set_by(total, L0, per_model, labels),
                       [[float(a), float(b)] for a, b in total], K, ti_of(ti), float("nan"),
                       L0, stable)

@@ -16,11 +16,10 @@ from __future__ import annotations
 
 
 def _detail(c) -> str:
-    def num(x):
-        return "—" if x is None else f"{x:.6g}"
+    from .tables import check_value
 
-    unit = "" if c.unit in ("-", "") else f" {c.unit}"
-    return f"value {num(c.value)}{unit}, limit {num(c.limit)}{unit}: {c.message}"
+    v = check_value(c)
+    return f"{v}: {c.message}" if v else c.message
 
 
 def _case(suite, c, path, stage, strict):

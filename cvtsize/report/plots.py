@@ -19,12 +19,15 @@ from typing import Callable
 
 
 
+DPI = 150      # the report's figures: ≥ 1200 px wide at 8 in and more
+
+
 @dataclass
 class Plot:
     title: str
     stem: str
     draw: Callable
-    size: tuple = (7.5, 4.5)     # inches (at the report's dpi)
+    size: tuple = (8.5, 5.0)     # inches: at the report's 150 dpi ≥ 1200 px wide
 
 
 def stage_plots(stage) -> list[Plot]:
@@ -43,7 +46,7 @@ def write_plots(run, folder, prefix: str = "") -> dict[str, list[tuple[str, str]
     folder = Path(folder)
     folder.mkdir(parents=True, exist_ok=True)
     out: dict[str, list[tuple[str, str]]] = {}
-    with plt.rc_context({"figure.dpi": 100, "savefig.dpi": 100, "font.size": 9,
+    with plt.rc_context({"figure.dpi": DPI, "savefig.dpi": DPI, "font.size": 9,
                          "axes.grid": True, "grid.alpha": 0.3}):
         for stage in run.stages:
             for p in stage_plots(stage):

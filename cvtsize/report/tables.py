@@ -63,6 +63,10 @@ def check_value(c) -> str:
     if c.value is None and c.limit is None:
         return ""
     unit = "" if c.unit in ("-", "") else f" {pretty(c.unit)}"
+    if c.limit is None:
+        return f"value {sig5(c.value)}{unit}"
+    if c.value is None:
+        return f"no value (limit {sig5(c.limit)}{unit})"
     return f"{sig5(c.value)}{unit} against the limit {sig5(c.limit)}{unit}"
 
 

@@ -271,7 +271,11 @@ class ControllerSpec(_M):
     """Controller structure: P (default) or PI, C = K (1 + 1/(T_i s))."""
 
     structure: Literal["P", "PI"] = "P"
-    integral_times: list[Q("time", "PI: integral times T_i to search", gt=0)] = []
+    integral_times: list[Q("time", "PI: integral times T_i to search", gt=0)] = Field(
+        [], description="PI: the integral times T_i to search (empty: nine, log-spaced "
+        "0.001/ω_b … 10/ω_b, ω_b the band edge of the loop's sensitivity bound)",
+        json_schema_extra={"x-default-text": "nine T_i, log-spaced 0.001/ω_b … 10/ω_b "
+                                             "(ω_b: the loop's bound band edge)"})
 
 
 class Gains(_M):

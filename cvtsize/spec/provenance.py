@@ -9,7 +9,7 @@ provenance(loaded)           → defaults_used + assumptions, in spec order
 A reviewer approves a design from the report; the report therefore lists each
 default the run filled in (with its value and unit) and each spec value its
 author marked ``# ASSUMPTION: …`` (with the comment, continued on the
-comment-only lines below it).
+comment-only lines right below it that are indented further than the value's key).
 """
 from __future__ import annotations
 
@@ -69,7 +69,9 @@ def defaults_used(spec: BaseModel, prefix: str = "") -> list[Provenance]:
                 out.extend(defaults_used(item, f"{path}[{i}]"))
         elif name not in spec.model_fields_set and value is not None:
             desc = (info.description or "").split(" [")[0]
-            out.append(Provenance("default", path, 0, _show(value, _unit_of(info)), desc))
+            extra = info.json_schema_extra if isinstance(info.json_schema_extra, dict) else {}
+            shown = extra.get("x-default-text") or _show(value, _unit_of(info))
+            out.append(Provenance("default", path, 0, shown, desc))
     return out
 
 
@@ -87,10 +89,11 @@ def assumptions(text: str, lines) -> list[Provenance]:
             continue
         note = [m.group(1).strip()]
         col = m.start()
-        j = i + 1   # continuation: comment-only lines aligned with (or right of) the mark
+        own = len(line) - len(line.lstrip())     # the value line's own indentation
+        j = i + 1   # continuation: the comment-only lines right below, indented past the key
         while j < len(src):
             c = _COMMENT_ONLY.match(src[j])
-            if not c or len(c.group(1)) < col - 1 or _MARK.search(src[j]):
+            if not c or len(c.group(1)) <= own or _MARK.search(src[j]):
                 break
             note.append(c.group(2).strip())
             j += 1

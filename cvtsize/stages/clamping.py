@@ -31,6 +31,7 @@ from ..models.kappa import KappaInputs, make_model
 from ..models.strategy import hold_ratio
 from ..physics import clamping as cl
 from ..results import StageOutput, StageResult, least, make_check, most, quantity, slug
+from ..units import fmt
 from .build import Actuator, actuator, provenance_check, pto_secondary_torque
 from .geometry import GeometryResult
 from .kinematics import KinematicsResult
@@ -227,7 +228,9 @@ def _arrangement_checks(spec, case, arr, grid, model) -> list:
         value=arr.safety_min, limit=s_req, unit="-",
         spec_path="clamping.speed_side_floor" if aname == "down" else "clamping.c_s",
         message=f"{case.name}, {arr.description.split(':')[0]}: least safety factor "
-                f"{arr.safety_min:.3f} ({crit} pulley, r = {r[i_w]:.3f}) ≥ required {s_req:g}"))
+                f"{arr.safety_min:.3f} ({crit} pulley, r = {r[i_w]:.3f}) ≥ required {s_req:g}",
+        fail=f"{case.name}, {arr.description.split(':')[0]}: the {crit} pulley's safety factor "
+             f"{arr.safety_min:.3f} (r = {r[i_w]:.3f}) is below the required {s_req:g}"))
     pp, ps = arr.pressure_primary, arr.pressure_secondary
     i_p = most(np.maximum(pp, ps))[1]
     side = "primary" if pp[i_p] >= ps[i_p] else "secondary"
@@ -235,7 +238,9 @@ def _arrangement_checks(spec, case, arr, grid, model) -> list:
         f"clamping.pressure.{tag}", NAME, passed=arr.pressure_max <= p_lim,
         value=arr.pressure_max, limit=p_lim, unit="bar", spec_path="actuation.max_pressure",
         message=f"{case.name}, {aname}: highest pulley pressure ({side}, r = "
-                f"{r[i_p]:.3f}) within the maximum"))
+                f"{r[i_p]:.3f}) within the maximum",
+        fail=f"{case.name}, {aname}: the {side} pulley needs {fmt(arr.pressure_max, 'bar', '.1f')} "
+             f"(r = {r[i_p]:.3f}), more than the {fmt(p_lim, 'bar', '.1f')} the actuation gives"))
     out = ~arr.kappa_in_range & np.isfinite(k)
     psi_s = arr.psi_secondary
     checks.append(make_check(
@@ -257,7 +262,9 @@ def _rated_power_check(spec, cases):
     return make_check(
         "clamping.rated_power", NAME, passed=p_s_max <= v.rated_power * (1 + 1e-12),
         value=p_s_max, limit=v.rated_power, unit="kW", spec_path="variator.rated_power",
-        message="largest continuous power through the variator within its rating")
+        message="largest continuous power through the variator within its rating",
+        fail=f"the continuous power through the variator, {fmt(p_s_max, 'kW', '.3g')}, exceeds its "
+             f"rating of {fmt(v.rated_power, 'kW', '.3g')}")
 
 
 def run(loaded, needs: Needs) -> StageOutput:

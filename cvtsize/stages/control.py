@@ -842,7 +842,10 @@ def _inner_checks(c, inner, valves):
                    message=f"worst |S_h| below {fmt(bound.below, 'Hz', '.3g')}: "
                            f"{worst.sensitivity:.1f} dB at "
                            f"{fmt(worst.sensitivity_frequency, 'Hz', '.3g')} "
-                           f"(valve '{worst.name}'; bound {bound.max:g} dB)"),
+                           f"(valve '{worst.name}'; bound {bound.max:g} dB)",
+                   fail=f"|S_h| reaches {worst.sensitivity:.1f} dB at "
+                        f"{fmt(worst.sensitivity_frequency, 'Hz', '.3g')} (valve '{worst.name}'), "
+                        f"above the bound of {bound.max:g} dB below {fmt(bound.below, 'Hz', '.3g')}"),
         make_check("control.inner.margins", NAME, passed=not low,
                    value=min(_least_gm(v) for v in valves), limit=gm, unit="dB",
                    spec_path="control.margins",
@@ -862,9 +865,10 @@ def _bound_check(key, attr, bound, path, design):
         f"control.outer.{key}", NAME, passed=not short, value=getattr(worst, key),
         limit=bound.max, unit="dB", spec_path=path,
         message=(f"worst {name} below {fmt(bound.below, 'Hz', '.3g')}: "
-                 f"{getattr(worst, key):.1f} dB ({_point_label(worst)}; bound {bound.max:g} dB)"
-                 + (f"; short at {len(short)} of {len(design)} points: " + _pts(short)
-                    if short else "")))
+                 f"{getattr(worst, key):.1f} dB ({_point_label(worst)}; bound {bound.max:g} dB)"),
+        fail=(f"{name} exceeds its bound of {bound.max:g} dB below {fmt(bound.below, 'Hz', '.3g')} "
+              f"at {len(short)} of {len(design)} points, worst {getattr(worst, key):.1f} dB at "
+              f"{_point_label(worst)}: " + _pts(short)))
 
 
 def _outer_checks(c, outer, design):

@@ -145,6 +145,8 @@ def run(loaded, needs: Needs) -> StageOutput:
     checks = [
         make_check("geometry.length_conserved", NAME, passed=residual <= 1e-9,
                    value=residual, limit=1e-9, unit="mm", spec_path="variator.belt_length",
-                   message="belt length conserved at every solved ratio (eq. 2.2)"),
+                   message="belt length conserved at every solved ratio (eq. 2.2)",
+                   fail=f"belt length not conserved: off by up to {residual:.3g} mm at a solved "
+                        "ratio (eq. 2.2); the radii cannot be trusted"),
     ]
     return StageOutput(NAME, TITLE, result, checks)

@@ -241,16 +241,26 @@ def _checks(h, res, w_e):
                    spec_path="hydraulics.max_axial_speed",
                    message=f"peak axial sheave speed ({res.axial_speed_peak_pulley}, at "
                            f"{fmt(res.axial_speed_peak_engine_speed, 'rpm', '.0f')} engine speed) "
-                           "within the actuation limit"),
+                           "within the actuation limit",
+                   fail=f"the sheaves must move at {fmt(res.axial_speed_peak, 'mm/s', '.3g')} "
+                        f"({res.axial_speed_peak_pulley}, at "
+                        f"{fmt(res.axial_speed_peak_engine_speed, 'rpm', '.0f')} engine speed), "
+                        f"faster than the actuation's {fmt(h.max_axial_speed, 'mm/s', '.3g')}"),
         make_check("hydraulics.pump_flow", NAME, passed=bool(np.all(q_pump >= q_dem * (1 - 1e-12))),
                    value=float(ratio_ok[i_w]), limit=1.0, unit="-",
                    spec_path="hydraulics.pump.displacement",
                    message=f"pump delivers the demand everywhere in the band; weakest at "
                            f"{fmt(w_e[i_w], 'rpm', '.0f')} engine speed: "
-                           f"{num(q_pump[i_w], 'L/min', '.2f')} of {fmt(q_dem[i_w], 'L/min', '.2f')}"),
+                           f"{num(q_pump[i_w], 'L/min', '.2f')} of {fmt(q_dem[i_w], 'L/min', '.2f')}",
+                   fail=f"the pump falls short of the demand: at {fmt(w_e[i_w], 'rpm', '.0f')} "
+                        f"engine speed it gives {num(q_pump[i_w], 'L/min', '.2f')} of the "
+                        f"{fmt(q_dem[i_w], 'L/min', '.2f')} needed"),
         make_check("hydraulics.line_pressure", NAME, passed=p_line_max <= p_rating,
                    value=p_line_max, limit=p_rating, unit="bar",
                    spec_path="hydraulics.component_max_pressure",
+                   fail=(f"the line must reach {fmt(p_line_max, 'bar', '.1f')}, above the pump "
+                         f"and component rating of {fmt(p_rating, 'bar', '.1f')}"
+                         if np.isfinite(p_line_max) else None),
                    message="line pressure within the pump and component ratings"
                    if np.isfinite(p_line_max)
                    else "line pressure undefined where the clamping stage found no κ equilibrium "
@@ -261,7 +271,9 @@ def _checks(h, res, w_e):
         checks.append(make_check(
             "hydraulics.power", NAME, passed=pmax <= h.max_actuation_power, value=pmax,
             limit=h.max_actuation_power, unit="W", spec_path="hydraulics.max_actuation_power",
-            message="actuation power of the continuous load cases within the limit"))
+            message="actuation power of the continuous load cases within the limit",
+            fail=f"the actuation takes {fmt(pmax, 'W', '.0f')} in a continuous load case, more "
+                 f"than the {fmt(h.max_actuation_power, 'W', '.0f')} allowed"))
     return checks + _shift_check(h, res)
 
 

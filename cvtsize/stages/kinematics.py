@@ -15,6 +15,7 @@ import numpy as np
 from ..physics import geometry as geo
 from ..physics import kinematics as kin
 from ..results import StageOutput, StageResult, make_check, quantity
+from ..units import fmt
 
 NAME = "kinematics"
 
@@ -57,6 +58,8 @@ class KinematicsResult(StageResult):
     coverage_margin: float = quantity("%", "available / required − 1")
     engine_speed_held_min: float = quantity("rpm", "lowest engine speed with the load in tolerance")
     engine_speed_held_max: float = quantity("rpm", "highest engine speed with the load in tolerance")
+    ratio_margin: float = quantity("-", "requirements.ratio_margin: the band keeps UD·(1 + it)",
+                                   default=0.0)
 
     def tables(self):
         from ..report.presenters import kinematics as presenter
@@ -121,33 +124,50 @@ def run(loaded, needs=None) -> StageOutput:
         secondary_speed=w_g / r_bf, load_speed=w_g, ratio_min_needed=r_lo, ratio_max_needed=r_hi,
         coverage_required=c_req, belt_length=L, ud=ud, od=od, coverage_available=c_av,
         coverage_margin=c_av / c_req - 1, engine_speed_held_min=held_min,
-        engine_speed_held_max=held_max)
+        engine_speed_held_max=held_max, ratio_margin=req.ratio_margin)
 
+    return StageOutput(NAME, TITLE, result, _checks(spec, result, rows))
+
+
+def _checks(spec, res, rows) -> list:
+    req, tol = spec.requirements, spec.load.tolerance
+    r_lo, r_hi, ud, od = res.ratio_min_needed, res.ratio_max_needed, res.ud, res.od
+    c_av, c_req = res.coverage_available, res.coverage_required
     m = req.ratio_margin
     served = [r for r in rows if r.served]
     w_p_max = max(r.primary_speed for r in served)
     worst_dev = max(abs(r.load_speed_deviation) for r in served)
-    checks = [
+    return [
         make_check("kinematics.ud_covers", NAME, passed=r_lo >= ud * (1 + m) * (1 - 1e-12),
                    value=r_lo, limit=ud * (1 + m), unit="-", spec_path="variator.radius_min",
                    message=f"ratio needed at the long-term over-speed ({r_lo:.4f}) ≥ UD·(1+margin) "
-                           f"({ud * (1 + m):.4f})"),
+                           f"({ud * (1 + m):.4f})",
+                   fail=f"the long-term over-speed needs ratio {r_lo:.4f}, below UD·(1+margin) "
+                        f"= {ud * (1 + m):.4f}: the variator cannot reach it"),
         make_check("kinematics.od_covers", NAME, passed=r_hi <= od / (1 + m) * (1 + 1e-12),
                    value=r_hi, limit=od / (1 + m), unit="-", spec_path="variator.radius_max",
-                   message=f"ratio needed at idle ({r_hi:.4f}) ≤ OD/(1+margin) ({od / (1 + m):.4f})"),
+                   message=f"ratio needed at idle ({r_hi:.4f}) ≤ OD/(1+margin) ({od / (1 + m):.4f})",
+                   fail=f"idle needs ratio {r_hi:.4f}, above OD/(1+margin) = {od / (1 + m):.4f}: "
+                        "the variator cannot reach it"),
         make_check("kinematics.coverage", NAME,
                    passed=c_av >= c_req * (1 + req.coverage_margin) * (1 - 1e-12),
                    value=c_av, limit=c_req * (1 + req.coverage_margin), unit="-",
                    spec_path="requirements.coverage_margin",
                    message=f"available coverage {c_av:.3f} ≥ required {c_req:.3f} × "
-                           f"(1 + {req.coverage_margin:g})"),
+                           f"(1 + {req.coverage_margin:g})",
+                   fail=f"available coverage {c_av:.3f} is short of the required {c_req:.3f} × "
+                        f"(1 + {req.coverage_margin:g}) = {c_req * (1 + req.coverage_margin):.3f}"),
         make_check("kinematics.primary_speed", NAME,
                    passed=w_p_max <= spec.variator.max_input_speed * (1 + 1e-12),
                    value=w_p_max, limit=spec.variator.max_input_speed, unit="rpm",
                    spec_path="variator.max_input_speed",
-                   message="primary speed in the long-term band within the variator's rating"),
+                   message="primary speed in the long-term band within the variator's rating",
+                   fail=f"the primary turns {fmt(w_p_max, 'rpm', '.0f')} in the long-term band, "
+                        f"above the variator's rating of "
+                        f"{fmt(spec.variator.max_input_speed, 'rpm', '.0f')}"),
         make_check("kinematics.load_speed", NAME, passed=worst_dev <= tol * (1 + 1e-12),
                    value=worst_dev, limit=tol, unit="%", spec_path="load.tolerance",
-                   message="load speed held within tolerance over idle … long-term over-speed"),
+                   message="load speed held within tolerance over idle … long-term over-speed",
+                   fail=f"the load speed leaves its ±{fmt(tol, '%', '.3g')} tolerance inside idle … "
+                        f"long-term over-speed (by up to {fmt(worst_dev, '%', '.3g')})"),
     ]
-    return StageOutput(NAME, TITLE, result, checks)

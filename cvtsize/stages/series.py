@@ -136,6 +136,7 @@ class SeriesResult(StageResult):
                                               "over the evaluation points")
     residual_a: float = field(default=0.0, metadata=NOJSON)
     residual_b: float = field(default=0.0, metadata=NOJSON)
+    required_safety_factor: float = quantity("-", "clamping.required_safety_factor", default=1.0)
 
     def tables(self):
         from ..report.presenters import series as presenter
@@ -256,13 +257,17 @@ def _map_checks(spec, m: _Map, dl) -> list:
         make_check("series.length_conserved", NAME, passed=max(m.resA, m.resB) <= 1e-9,
                    value=max(m.resA, m.resB), limit=1e-9, unit="mm", spec_path="variators",
                    message=f"both belt lengths conserved at all {GRID} solved positions "
-                           f"(A {fmt(m.A.L, 'mm', '.1f')}, B {fmt(m.B.L, 'mm', '.1f')})"),
+                           f"(A {fmt(m.A.L, 'mm', '.1f')}, B {fmt(m.B.L, 'mm', '.1f')})",
+                   fail=f"a belt length is not conserved: off by up to "
+                        f"{max(m.resA, m.resB):.3g} mm; the radii cannot be trusted"),
         make_check("series.coverage", NAME, passed=cov >= req * (1 + margin) * (1 - 1e-12),
                    value=cov, limit=req * (1 + margin), unit="-",
                    spec_path=dl.coverage_path,
                    message=f"set coverage {cov:.2f} = A {covA:.2f} × B {covB:.2f} over the coupled "
                            f"travel (travel ends with {m.which}); the {dl.kind} needs {req:.3g}"
-                           + (f" + {margin * 100:g} %" if margin else "")),
+                           + (f" + {margin * 100:g} %" if margin else ""),
+                   fail=f"set coverage {cov:.2f} = A {covA:.2f} × B {covB:.2f} is short of the "
+                        f"{req * (1 + margin):.3g} the {dl.kind} needs"),
         make_check(
             "series.input_speed", NAME, passed=w_pA_max <= sv.A.max_input_speed and
             w_pB_max <= sv.B.max_input_speed, value=max(w_pA_max / sv.A.max_input_speed,
@@ -270,14 +275,20 @@ def _map_checks(spec, m: _Map, dl) -> list:
             limit=1.0, unit="-", spec_path="engine.speeds.overspeed",
             message=f"at the engine's over-speed A's primary turns {fmt(w_pA_max, 'rpm', '.0f')} "
                     f"(limit {num(sv.A.max_input_speed, 'rpm', '.0f')}), B's primary up to "
-                    f"{fmt(w_pB_max, 'rpm', '.0f')} (limit {num(sv.B.max_input_speed, 'rpm', '.0f')})"),
+                    f"{fmt(w_pB_max, 'rpm', '.0f')} (limit {num(sv.B.max_input_speed, 'rpm', '.0f')})",
+            fail=f"a primary turns too fast at the engine's over-speed: A "
+                 f"{fmt(w_pA_max, 'rpm', '.0f')} (limit {num(sv.A.max_input_speed, 'rpm', '.0f')}), "
+                 f"B {fmt(w_pB_max, 'rpm', '.0f')} (limit {num(sv.B.max_input_speed, 'rpm', '.0f')})"),
         make_check(
             "series.rated_power", NAME,
             passed=dl.max_power <= min(sv.A.rated_power, sv.B.rated_power),
             value=dl.max_power, limit=min(sv.A.rated_power, sv.B.rated_power), unit="kW",
             spec_path=dl.power_path,
             message=f"{'engine' if dl.kind == 'driveline' else 'load'} power within both "
-                    "variators' ratings"),
+                    "variators' ratings",
+            fail=f"the {'engine' if dl.kind == 'driveline' else 'load'} power "
+                 f"{fmt(dl.max_power, 'kW', '.3g')} exceeds a variator's rating "
+                 f"({fmt(min(sv.A.rated_power, sv.B.rated_power), 'kW', '.3g')})"),
     ]
 
 
@@ -332,12 +343,16 @@ def _case_checks(spec, sc: SeriesCase, r, model) -> list:
             message=f"{sc.name}: least safety factor {sc.safety_min:.3f} on the "
                     f"{sc.critical[i_crit]} at r = {r[i_crit]:.3f} (critical pulley: "
                     + ", ".join(f"{p} at {sum(1 for q in sc.critical if q == p)} pts"
-                                for p in ser.PULLEYS if p in sc.critical) + ")"),
+                                for p in ser.PULLEYS if p in sc.critical) + ")",
+            fail=f"{sc.name}: the {sc.critical[i_crit]}'s safety factor {sc.safety_min:.3f} "
+                 f"(r = {r[i_crit]:.3f}) is below the required {s_req:g}"),
         make_check(
             f"series.pressure.{tag}", NAME, passed=sc.pressure_max <= spec.actuation.max_pressure,
             value=sc.pressure_max, limit=spec.actuation.max_pressure, unit="bar",
             spec_path="actuation.max_pressure",
-            message=f"{sc.name}: highest actuated pressure {fmt(sc.pressure_max, 'bar', '.1f')}"),
+            message=f"{sc.name}: highest actuated pressure {fmt(sc.pressure_max, 'bar', '.1f')}",
+            fail=f"{sc.name}: an actuated pressure of {fmt(sc.pressure_max, 'bar', '.1f')} exceeds "
+                 f"the {fmt(spec.actuation.max_pressure, 'bar', '.1f')} the actuation gives"),
         make_check(
             f"series.kappa_range.{tag}", NAME, passed=bool(np.all(ok)), value=int(np.sum(~ok)),
             limit=0, unit="-", severity="warning", spec_path="clamping.kappa_model",
@@ -432,7 +447,7 @@ def run(loaded, needs=None) -> StageOutput:
         coverage=m.od / m.ud, coverage_a=m.coverage_of("r_A"), coverage_b=m.coverage_of("r_B"),
         coverage_a_full=odA / udA, coverage_b_full=odB / udB,
         coverage_required=dl.required_coverage, shift_model_spread=spread, residual_a=m.resA,
-        residual_b=m.resB, **pumps)
+        residual_b=m.resB, required_safety_factor=spec.clamping.required_safety_factor, **pumps)
     return StageOutput(NAME, TITLE, res, checks)
 
 

@@ -74,3 +74,7 @@ requirements:
 
 # Optional: a `hydraulics:` section sizes the pump, line pressure and actuation
 # power (see specs/cs-pto.yaml in the cvtsize repository for a complete one).
+
+waive:                         # accepted findings, each with its reason (cvtsize check shows them)
+  - check: clamping.kappa_range.*
+    reason: eq. A.18's κ fit was measured at Ψ_s 0.2 … 0.5; a clamping design with s_f ≥ 1.2 runs at Ψ_s ≈ 0.7 … 0.83, so the fit is extrapolated until κ is measured on this variator

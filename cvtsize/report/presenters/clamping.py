@@ -60,33 +60,65 @@ def tables(res) -> list[Table]:
     return out
 
 
+# one colour per load case, one line style per arrangement (the same in both figures)
+_STYLE = {"up": "-", "down": "--"}
+
+
+def _case_colours(res):
+    return {c.name: f"C{i % 10}" for i, c in enumerate(res.cases)}
+
+
 def plots(res) -> list[Plot]:
     r = res.ratio
+    colours = _case_colours(res)
 
     def forces(fig):
-        ax = fig.add_subplot()
-        pairs = [(c, a) for c in res.cases for a in c.arrangements]
-        for k, (case, arr) in enumerate(pairs):
-            ax.plot(r, to_unit(arr.force_primary, "kN"), color=f"C{k % 10}",
-                    label=f"{case.name} {arr.name}: F_p")
-            ax.plot(r, to_unit(arr.force_secondary, "kN"), color=f"C{k % 10}", ls="--",
-                    label=f"{case.name} {arr.name}: F_s")
-        ax.set_xlabel("variator ratio r_ω [-]")
+        ax, bx = fig.subplots(1, 2, sharex=True)
+        for case in res.cases:
+            for arr in case.arrangements:
+                ls = _STYLE.get(arr.name, ":")
+                ax.plot(r, to_unit(arr.force_primary, "kN"), color=colours[case.name], ls=ls,
+                        label=f"{case.name}, {arr.name}")
+                bx.plot(r, to_unit(arr.force_secondary, "kN"), color=colours[case.name], ls=ls)
+            for a in (ax, bx):
+                a.plot(r, to_unit(case.force_min, "kN"), color=colours[case.name], lw=0.8,
+                       ls=":", alpha=0.9)
+        ax.plot([], [], color="0.3", ls=":", lw=0.8, label="F_min (s_f = 1), per case")
+        for a, side, title in ((ax, "primary", "primary F_p"), (bx, "secondary", "secondary F_s")):
+            act = res.actuator(side)
+            cap = to_unit(act.piston_area * res.max_pressure, "kN")
+            a.axhline(cap, color="r", lw=1.2, ls="-.")
+            a.annotate(f"pressure limit: A p_max = {cap:.0f} kN (+ centrifugal, spring)",
+                       (0.99, cap), xycoords=("axes fraction", "data"), ha="right", va="bottom",
+                       fontsize=8, color="r")
+            a.set_title(title)
+            a.set_xlabel("variator ratio r_ω [-]")
+            a.grid(True, alpha=0.3)
         ax.set_ylabel("clamping force [kN]")
-        ax.set_title("Clamping forces (eq. 2.27, A.17)")
-        ax.legend(fontsize=7, ncol=2)
+        fig.legend(*ax.get_legend_handles_labels(), loc="outside lower center", ncol=4, fontsize=8)
+        fig.suptitle("Clamping forces (eq. 2.27, A.17) with F_min and the pressure limit")
 
     def safety(fig):
         ax = fig.add_subplot()
-        for case in res.cases:
-            for arr in case.arrangements:
-                ax.plot(r, arr.safety, label=f"{case.name} {arr.name}")
-        ax.axhline(res.required_safety_factor, color="r", lw=1, ls="--",
+        marks = "osv^D<>"
+        n = max(len(r) // 8, 1)
+        for i, case in enumerate(res.cases):
+            for arr in case.arrangements:   # markers staggered per case: curves that coincide
+                ax.plot(r, arr.safety, color=colours[case.name],   # (held at the floor) show
+                        ls=_STYLE.get(arr.name, ":"), lw=1.6, alpha=0.9,
+                        marker=marks[i % len(marks)], ms=5, markevery=(i * n // 3 % n, n),
+                        label=f"{case.name}, {arr.name}")
+        ax.axhline(res.required_safety_factor, color="k", lw=1, ls=(0, (6, 3)), zorder=0,
                    label=f"required {res.required_safety_factor:g}")
+        ax.axhline(1.0, color="0.5", lw=1, ls=":", zorder=0, label="slip (s_f = 1)")
+        top = max(float(np.nanmax(a.safety)) for c in res.cases for a in c.arrangements)
+        ax.set_ylim(0.9, max(top * 1.08, res.required_safety_factor * 1.3))
         ax.set_xlabel("variator ratio r_ω [-]")
         ax.set_ylabel("safety factor s_f [-]")
-        ax.set_title("Safety factor, min over both pulleys (eq. 2.6)")
-        ax.legend(fontsize=7)
+        ax.set_title("Safety factor, the lesser of both pulleys (eq. 2.6); a curve on the "
+                     "required line is held there (floor)", fontsize=9)
+        ax.legend(fontsize=8, loc="upper left", bbox_to_anchor=(1.01, 1.0), borderaxespad=0)
+        ax.grid(True, alpha=0.3)
 
-    return [Plot("Clamping forces against ratio", "clamping-forces", forces),
-            Plot("Safety factor against ratio", "clamping-safety", safety)]
+    return [Plot("Clamping forces against ratio", "clamping-forces", forces, size=(11, 5.5)),
+            Plot("Safety factor against ratio", "clamping-safety", safety, size=(10, 5))]

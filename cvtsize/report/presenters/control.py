@@ -107,22 +107,43 @@ def plots(res) -> list[Plot]:
     bounds = {b["name"]: b for b in res.bounds}
 
     def sens(fig, which, name, title):
+        import matplotlib as mpl
+
         axes = fig.subplots(1, 2, sharey=True)
         data = getattr(res, which)
         b = bounds[name]
+        pts = [(p, row) for p, row in zip(res.points, data)
+               if p.valid and np.all(np.isfinite(row))]
+        speeds = sorted({round(to_unit(p.engine_speed, "rpm")) for p, _ in pts})
+        accs = sorted({round(to_unit(p.engine_acceleration, "rpm/s")) for p, _ in pts})
+        norm = mpl.colors.Normalize(min(speeds), max(speeds) if len(speeds) > 1 else min(speeds) + 1)
+        cmap = mpl.colormaps["viridis"]
+        styles = ["-", "--", "-.", ":", (0, (10, 3)), (0, (3, 1, 1, 1, 1, 1))]
+        style_of = {a: styles[i % len(styles)] for i, a in enumerate(accs)}
         for ax, d in zip(axes, ("up", "down")):
-            for p, row in zip(res.points, data):
-                if p.direction != d or not p.valid or not np.all(np.isfinite(row)):
+            for p, row in pts:
+                if p.direction != d:
                     continue
-                ax.semilogx(f, 20 * np.log10(row), lw=0.8, label=f"{fmt_unit(p.engine_speed, 'rpm', '.0f')} "
-                            f"{fmt_unit(p.engine_acceleration, 'rpm/s', '+.0f')}")
-            ax.plot([f[0], b["below_hz"]], [b["max_db"]] * 2, "r--", lw=1.5, label=f"bound {b['max_db']:g} dB")
+                ax.semilogx(f, 20 * np.log10(row), lw=1.0,
+                            color=cmap(norm(to_unit(p.engine_speed, "rpm"))),
+                            ls=style_of[round(to_unit(p.engine_acceleration, "rpm/s"))])
+            ax.plot([f[0], b["below_hz"]], [b["max_db"]] * 2, color="r", lw=2.2,
+                    solid_capstyle="butt")
+            ax.axvline(b["below_hz"], color="r", lw=0.8, ls=":")
             ax.set_title(f"{d}-shifting")
             ax.set_xlabel("frequency [Hz]")
             ax.set_xlim(f[0], max(b["below_hz"] * 1e3, f[0] * 10))
+            ax.grid(True, which="both", alpha=0.3)
         axes[0].set_ylabel(f"{name} [dB]")
         axes[0].set_ylim(-80, 20)
-        axes[1].legend(fontsize=5, ncol=2, loc="lower right")
+        handles = [mpl.lines.Line2D([], [], color="0.2", ls=style_of[a], label=f"{a:+d} rpm/s")
+                   for a in accs]
+        handles.append(mpl.lines.Line2D([], [], color="r", lw=2.2,
+                                        label=f"bound {b['max_db']:g} dB"))
+        fig.legend(handles=handles, title="engine acceleration", loc="outside lower center",
+                   ncol=len(handles), fontsize=8, title_fontsize=8)
+        sm = mpl.cm.ScalarMappable(norm=norm, cmap=cmap)
+        fig.colorbar(sm, ax=list(axes), label="engine speed [rpm]", ticks=speeds, pad=0.02)
         fig.suptitle(title)
 
     def inner(fig):
@@ -131,7 +152,10 @@ def plots(res) -> list[Plot]:
         for v, row in zip(res.valves, res.s_h):
             if np.all(np.isfinite(row)):
                 ax.semilogx(f, 20 * np.log10(row), label=f"valve {v.name}")
-        ax.plot([f[0], b["below_hz"]], [b["max_db"]] * 2, "r--", lw=1.5, label=f"bound {b['max_db']:g} dB")
+        ax.plot([f[0], b["below_hz"]], [b["max_db"]] * 2, color="r", lw=2.2,
+                label=f"bound {b['max_db']:g} dB")
+        ax.axvline(b["below_hz"], color="r", lw=0.8, ls=":")
+        ax.grid(True, which="both", alpha=0.3)
         ax.set_xlabel("frequency [Hz]")
         ax.set_ylabel("|S_h| [dB]")
         ax.set_ylim(-80, 20)
@@ -140,6 +164,8 @@ def plots(res) -> list[Plot]:
 
     return [Plot("|S_h| against frequency with the bound", "control-sh", inner),
             Plot("|S_v| against frequency for every operating point (cf. fig. 2.19/2.20)",
-                 "control-sv", lambda fig: sens(fig, "s_v", "|S_v|", "Speed-loop sensitivity S_v (eq. 2.36)")),
+                 "control-sv", lambda fig: sens(fig, "s_v", "|S_v|", "Speed-loop sensitivity S_v "
+                                                "(eq. 2.36)"), size=(11, 5.5)),
             Plot("|S_d| against frequency for every operating point (cf. fig. 2.19/2.20)",
-                 "control-sd", lambda fig: sens(fig, "s_d", "|S_d|", "Disturbance sensitivity S_d = G_d S_v (eq. 2.37)"))]
+                 "control-sd", lambda fig: sens(fig, "s_d", "|S_d|", "Disturbance sensitivity "
+                                                "S_d = G_d S_v (eq. 2.37)"), size=(11, 5.5))]

@@ -84,11 +84,15 @@ def plots(res) -> list[Plot]:
     def flows(fig):
         ax = fig.add_subplot()
         ne = to_unit(res.engine_speed, "rpm")
-        ax.plot(ne, to_unit(res.demand_flow, "L/min"), label="demand")
-        ax.plot(ne, to_unit(res.pump_flow, "L/min"), label="pump delivers")
-        ax.plot(ne, to_unit(res.shift_flow, "L/min"), ls="--", label="shift flow")
+        ax.plot(ne, to_unit(res.pump_flow, "L/min"), color="C0", lw=2,
+                label="pump delivers (V_d n η_vol)")
+        ax.plot(ne, to_unit(res.demand_flow, "L/min"), color="C3",
+                label="demand (shift + clutch + lubrication + leakage)")
+        ax.plot(ne, to_unit(res.shift_flow, "L/min"), color="C1", ls="--", label="shift flow")
+        ax.grid(True, alpha=0.3)
         ax.set_xlabel("engine speed [rpm]")
         ax.set_ylabel("flow [L/min]")
         ax.set_title("Pump flow against demand (section 2.3.2)")
-        ax.legend(fontsize=8)
+        ax.set_ylim(bottom=0)
+        ax.legend(fontsize=8, loc="best")
     return [Plot("Pump flow against demand", "hydraulics-flow", flows)]

@@ -46,15 +46,26 @@ def plots(res) -> list[Plot]:
         ax = fig.add_subplot()
         bands = [b for b in res.bands]
         ne = np.array([to_unit(b.engine_speed, "rpm") for b in bands])
-        ax.plot(ne, [b.ratio_needed for b in bands], "o--", label="ratio needed")
-        ax.plot(ne, [b.ratio for b in bands], "s-", label="variator ratio")
-        ax.axhline(res.ud, color="k", lw=0.8, ls=":", label=f"UD {res.ud:.3f}")
-        ax.axhline(res.od, color="k", lw=0.8, ls="-.", label=f"OD {res.od:.3f}")
+        ax.plot(ne, [b.ratio for b in bands], "-", color="C0", lw=4, alpha=0.35,
+                label="variator ratio (held at UD / OD outside the band)")
+        ax.plot(ne, [b.ratio_needed for b in bands], "o--", color="C1", ms=5,
+                label="ratio needed for the generator's speed")
+        ax.axhline(res.ud, color="k", lw=0.9, ls=":", label=f"UD {res.ud:.3f}")
+        ax.axhline(res.od, color="k", lw=0.9, ls="-.", label=f"OD {res.od:.3f}")
+        m = res.ratio_margin
+        if m:
+            ax.axhline(res.ud * (1 + m), color="0.4", lw=0.8, ls="--",
+                       label=f"UD·(1 + ratio margin {m:g})")
+        served = [b for b in bands if b.served]
+        ax.axvspan(to_unit(served[0].engine_speed, "rpm"), to_unit(served[-1].engine_speed, "rpm"),
+                   color="0.93", zorder=0, label="served band (idle … long-term over-speed)")
         for b, x in zip(bands, ne):
-            ax.annotate(b.band, (x, b.ratio_needed), textcoords="offset points", xytext=(4, 4),
+            ax.annotate(b.band, (x, b.ratio_needed), textcoords="offset points", xytext=(5, 6),
                         fontsize=8)
+        ax.set_ylim(0, res.od * 1.4)           # room above OD for the legend
         ax.set_xlabel("engine speed [rpm]")
         ax.set_ylabel("variator ratio r_ω [-]")
         ax.set_title("Speed map (eq. 2.1)")
-        ax.legend(fontsize=8)
+        ax.grid(True, alpha=0.3)
+        ax.legend(fontsize=8, loc="upper right", ncol=2)
     return [Plot("Variator ratio against engine speed", "kinematics-speed-map", draw)]

@@ -86,6 +86,17 @@ def tables(res) -> list[Table]:
     return out
 
 
+def _plain_log_ticks(ax, axis="y"):
+    """Log axes with plain numbers (0.6, 2, 10), not 6×10⁻¹."""
+    from matplotlib.ticker import FuncFormatter, LogLocator
+
+    fmt = FuncFormatter(lambda v, _: f"{v:g}")
+    target = ax.yaxis if axis == "y" else ax.xaxis
+    target.set_major_locator(LogLocator(base=10, subs=(1.0, 2.0, 3.0, 5.0)))
+    target.set_major_formatter(fmt)
+    target.set_minor_formatter(FuncFormatter(lambda v, _: ""))
+
+
 def plots(res) -> list[Plot]:
     def ratios(fig):
         ax = fig.add_subplot()
@@ -93,6 +104,8 @@ def plots(res) -> list[Plot]:
         ax.semilogy(x, res.ratio_a, label="r_A")
         ax.semilogy(x, res.ratio_b, label="r_B")
         ax.semilogy(x, res.ratio, "k", lw=2, label=f"r = r_A r_B (coverage {res.coverage:.2f})")
+        _plain_log_ticks(ax)
+        ax.grid(True, which="both", alpha=0.3)
         ax.set_xlabel("intermediate sheave travel x [mm]")
         ax.set_ylabel("ratio [-]")
         ax.set_title("Coupled ratio map of the series CVT")
@@ -101,14 +114,25 @@ def plots(res) -> list[Plot]:
     def safety(fig):
         axes = fig.subplots(1, len(res.cases), sharey=True, squeeze=False)[0]
         for ax, c in zip(axes, res.cases):
-            for s, lab in ((c.safety_primary_a, "A primary"), (c.safety_secondary_a, "A secondary"),
-                           (c.safety_primary_b, "B primary"), (c.safety_secondary_b, "B secondary")):
-                ax.semilogx(res.ratio, s, label=lab)
-            ax.set_title(c.name)
+            for s, lab, ls in ((c.safety_primary_a, "A primary", "-"),
+                               (c.safety_secondary_a, "A secondary", "--"),
+                               (c.safety_primary_b, "B primary", "-."),
+                               (c.safety_secondary_b, "B secondary", ":")):
+                ax.semilogx(res.ratio, s, ls=ls, lw=1.4, label=lab)
+            ax.axhline(res.required_safety_factor, color="k", lw=1, ls=(0, (6, 3)), zorder=0,
+                       label=f"required {res.required_safety_factor:g}")
+            ax.axhline(1.0, color="0.5", lw=1, ls=":", zorder=0, label="slip (s_f = 1)")
+            _plain_log_ticks(ax, "x")
+            ax.tick_params(axis="x", labelrotation=45, labelsize=8)
+            ax.grid(True, which="both", alpha=0.3)
+            ax.set_title(c.name, fontsize=9)
             ax.set_xlabel("overall ratio r [-]")
         axes[0].set_ylabel("safety factor s_f [-]")
-        axes[0].legend(fontsize=7)
+        handles, labels = axes[0].get_legend_handles_labels()
+        fig.legend(handles, labels, loc="outside lower center", ncol=len(labels), fontsize=8)
         fig.suptitle("Safety factor of all four pulleys")
 
-    return [Plot("Ratios of A, B and the set against the intermediate travel", "series-ratio", ratios),
-            Plot("Safety factor of all four pulleys against the overall ratio", "series-safety", safety)]
+    return [Plot("Ratios of A, B and the set against the intermediate travel", "series-ratio",
+                 ratios),
+            Plot("Safety factor of all four pulleys against the overall ratio", "series-safety",
+                 safety, size=(4.0 * max(2, len(res.cases)) + 1, 5.5))]
