@@ -23,19 +23,34 @@ app = typer.Typer(add_completion=False, no_args_is_help=True, rich_markup_mode=N
                   pretty_exceptions_enable=False)
 
 
-def _plain_argument_help():
-    """typer writes a required argument as '{specs}...' with its Python type ('<list[Path]>');
-    show the metavar as given (SPEC...), as click, ruff and pytest do."""
+def _click_style(label: str) -> str:
+    """typer's '<float>', '<list[str]>', '<float,float>', '<a|b>' as click writes them:
+    FLOAT, TEXT, FLOAT FLOAT, [a|b]."""
+    label = label.removesuffix("...")
+    t = label.strip("<>").replace("list[", "").rstrip("]") if label.startswith("<") else label
+    if "|" in t:
+        return f"[{t}]"
+    names = {"int": "INTEGER", "str": "TEXT", "float": "FLOAT", "path": "PATH", "bool": ""}
+    return " ".join(names.get(x.strip().lower(), x.strip().upper()) for x in t.split(","))
+
+
+def _plain_help():
+    """Help as click, ruff and pytest write it: 'SPEC...' (not '{specs}...') in the usage,
+    no Python types ('<bool>', '<list[Path]>') next to an argument, click's type names next
+    to an option without a metavar."""
     from typer import core
 
     usage, shown = core.TyperArgument._usage_display_name, core.TyperArgument.display_type_rich
     core.TyperArgument._usage_display_name = (
-        lambda self: self.metavar if self.metavar else usage(self))
-    core.TyperArgument.display_type_rich = (
-        lambda self, ctx: "" if self.metavar else shown(self, ctx))
+        lambda self: self.metavar if self.metavar else usage(self).strip("{}").upper()
+        .replace("}", "").replace("{", ""))
+    core.TyperArgument.display_type_rich = lambda self, ctx: ""
+    opt = core.TyperOption.display_type_rich
+    core.TyperOption.display_type_rich = (
+        lambda self, ctx: self.metavar if self.metavar else _click_style(opt(self, ctx)))
 
 
-_plain_argument_help()
+_plain_help()
 
 
 class Color(str, Enum):
@@ -164,8 +179,8 @@ def _specs(paths, only_specs):
 
 @app.command()
 def check(
-    specs: list[Path] = typer.Argument(..., metavar="SPEC...",
-                                       help="Spec YAML files, or folders (their specs)."),
+    specs: list[str] = typer.Argument(..., metavar="SPEC...",
+                                      help="Spec YAML files, or folders (their specs)."),
     format: Optional[Format] = typer.Option(
         None, "--format", "-f", metavar="FORMAT",
         help="text (default), json, markdown, junit, github (default when GITHUB_ACTIONS is "
@@ -218,7 +233,7 @@ def check(
 
 @app.command()
 def report(
-    specs: list[Path] = typer.Argument(..., metavar="SPEC...", help="Spec YAML files or folders."),
+    specs: list[str] = typer.Argument(..., metavar="SPEC...", help="Spec YAML files or folders."),
     output: Optional[Path] = typer.Option(None, "--output", "-o", metavar="PATH",
                                           help="Markdown file to write (several specs: a folder, "
                                                "one <spec>.md each; default: stdout)."),
@@ -566,26 +581,41 @@ class Layout(str, Enum):
 SCHEMA_FILE = "cvtsize.schema.json"
 
 
+EXAMPLES = ("cs-pto", "cs-pto-thesis-gains", "scvt-truck")
+
+
 @app.command()
 def init(
-    path: Path = typer.Argument(Path("cvtsize.yaml"), help="Spec file to create."),
-    layout: Layout = typer.Option(Layout.pto, "--layout", help="pto or scvt."),
+    path: Path = typer.Argument(Path("cvtsize.yaml"), metavar="[PATH]",
+                                help="Spec file to create (default cvtsize.yaml)."),
+    layout: Layout = typer.Option(Layout.pto, "--layout", metavar="LAYOUT", help="pto or scvt."),
+    example: Optional[str] = typer.Option(None, "--example", metavar="NAME",
+                                          help="Write a bundled design instead of a starter: "
+                                               + ", ".join(EXAMPLES) + "."),
 ):
-    """Write a commented starter spec that passes `cvtsize check` (never overwrites)."""
+    """Write a commented starter spec that passes `cvtsize check --strict`, or with --example
+    one of the bundled designs (the thesis's reference CS-PTO, …); never overwrites."""
 
     def go():
         from importlib import resources
 
-        starter = resources.files("cvtsize").joinpath(f"starters/{layout.value}.yaml")
-        if not starter.is_file():
-            typer.echo(f"{path}:0: --layout: layout '{layout.value}' has no starter spec in "
-                       f"this version of cvtsize", err=True)
-            raise typer.Exit(EXIT_SPEC)
+        if example is not None:
+            if example not in EXAMPLES:
+                typer.echo(f"cvtsize init: --example: unknown {example!r} (known: "
+                           f"{', '.join(EXAMPLES)})", err=True)
+                raise typer.Exit(EXIT_SPEC)
+            text = resources.files("cvtsize").joinpath(f"examples/{example}.yaml").read_text("utf-8")
+        else:
+            starter = resources.files("cvtsize").joinpath(f"starters/{layout.value}.yaml")
+            if not starter.is_file():
+                typer.echo(f"{path}:0: --layout: layout '{layout.value}' has no starter spec in "
+                           f"this version of cvtsize", err=True)
+                raise typer.Exit(EXIT_SPEC)
+            text = (starter.read_text("utf-8").replace("{schema}", SCHEMA_FILE)
+                    .replace("{name}", str(path)))
         if path.exists():
             typer.echo(f"{path}:0: init: file exists; not overwritten", err=True)
             raise typer.Exit(EXIT_SPEC)
-        text = (starter.read_text("utf-8").replace("{schema}", SCHEMA_FILE)
-                .replace("{name}", str(path)))
         _write_new(path, text)
         typer.echo(f"wrote {path}")
         schema_path = path.parent / SCHEMA_FILE

@@ -27,7 +27,8 @@ def test_reference_spec_passes_and_the_summary_says_so(runner):
     lines = r.stdout.splitlines()
     assert lines[0].startswith("PASSED")
     warns = [c for c in doc["checks"] if c["status"] == "warn"]
-    assert f"{len(doc['checks'])} checks: 0 failed, {len(warns)} warnings, 0 waived" in lines[1]
+    counts = next(ln for ln in lines if " checks: " in ln)
+    assert f"{len(doc['checks'])} checks: 0 failed, {len(warns)} warnings, 0 waived" in counts
     for c in warns:
         family = ".".join(c["id"].split(".")[:2])
         assert any(family in ln and ln.strip().startswith("!") for ln in lines), family

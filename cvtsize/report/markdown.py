@@ -32,6 +32,24 @@ def default_template() -> str:
     return resources.files("cvtsize").joinpath("templates/report.md.j2").read_text("utf-8")
 
 
+def template_context(run, strict: bool = False, plots: dict | None = None,
+                     plots_note: str = "", data: dict | None = None) -> dict:
+    """Every variable a report template sees (docs/templates.md lists them)."""
+    failed = run.failed(strict)
+    warnings = run.warnings()
+    plots, data = plots or {}, data or {}
+    stages = [{"name": s.name, "title": s.title, "tables": stage_tables(s), "checks": s.checks,
+               "plots": plots.get(s.name, []), "data": data.get(s.name, [])} for s in run.stages]
+    summary = {
+        "passed": not failed, "n_checks": len(run.checks), "n_failed": len(failed),
+        "n_warnings": len(warnings), "failed": failed, "warnings": warnings,
+        "waived": run.waived(), "n_waived": len(run.waived()),
+        "value": check_value,
+    }
+    return dict(run=run, stages=stages, checks=checks_table(run), summary=summary,
+                strict=strict, provenance=provenance_table(run), plots_note=plots_note)
+
+
 def render(run, template: str | None = None, strict: bool = False,
            plots: dict | None = None, plots_note: str = "", data: dict | None = None) -> str:
     """Render the report; ``template`` is a path to a user template (or None).
@@ -47,16 +65,4 @@ def render(run, template: str | None = None, strict: bool = False,
                                trim_blocks=True, lstrip_blocks=True, autoescape=False)
     env.filters["table"] = md_table
     tpl = env.from_string(source)
-    failed = run.failed(strict)
-    warnings = run.warnings()
-    plots, data = plots or {}, data or {}
-    stages = [{"name": s.name, "title": s.title, "tables": stage_tables(s), "checks": s.checks,
-               "plots": plots.get(s.name, []), "data": data.get(s.name, [])} for s in run.stages]
-    summary = {
-        "passed": not failed, "n_checks": len(run.checks), "n_failed": len(failed),
-        "n_warnings": len(warnings), "failed": failed, "warnings": warnings,
-        "waived": run.waived(), "n_waived": len(run.waived()),
-        "value": check_value,
-    }
-    return tpl.render(run=run, stages=stages, checks=checks_table(run), summary=summary,
-                      strict=strict, provenance=provenance_table(run), plots_note=plots_note)
+    return tpl.render(**template_context(run, strict, plots, plots_note, data))

@@ -23,10 +23,16 @@ MARK = {"FAIL": "✗", "warn": "!", "waived": "~", "pass": "✓"}
 
 
 def make_console(color: str = "auto"):
-    """A rich Console on stdout: the real width (COLUMNS when piped), colour as asked."""
+    """A rich Console on stdout: the real width (COLUMNS when piped), colour as asked.  A
+    closed stdout raises BrokenPipeError (rich would exit 1 itself: the CLI exits with the
+    run's own code)."""
     import os
 
-    from rich.console import Console
+    from rich.console import Console as _Rich
+
+    class Console(_Rich):
+        def on_broken_pipe(self) -> None:
+            raise BrokenPipeError
 
     if color == "always":
         return Console(force_terminal=True, no_color=False, highlight=False)
@@ -86,8 +92,8 @@ def _failed(console, run, failed):
     w = console.width
     console.print(f"[bold red]Failed ({len(failed)})[/bold red]", highlight=False)
     for c in failed:
-        head = f"  {MARK['FAIL']} {c.id}   {_where(run, c)}"
-        console.print(head, markup=False, highlight=False, soft_wrap=True)
+        console.print(_wrap(f"{MARK['FAIL']} {c.id}   {_where(run, c)}", w, "  "), markup=False,
+                      highlight=False, soft_wrap=True)
         if _value(c):
             console.print(_wrap(_value(c), w, "      "), markup=False, highlight=False)
         console.print(_wrap(c.message, w, "      "), markup=False, highlight=False)
@@ -107,8 +113,8 @@ def _warnings(console, run, warns, verbose):
     for fam, cs in groups.items():
         c = cs[0]
         extra = f" ({len(cs)} checks)" if len(cs) > 1 else ""
-        console.print(f"  {MARK['warn']} {fam}{extra}   {_where(run, c)}", markup=False,
-                      highlight=False, soft_wrap=True)
+        console.print(_wrap(f"{MARK['warn']} {fam}{extra}   {_where(run, c)}", w, "  "),
+                      markup=False, highlight=False, soft_wrap=True)
         text = c.message if verbose else _one_line(c.message, w - 6)
         console.print(_wrap(text, w, "      "), markup=False, highlight=False)
 
@@ -117,8 +123,8 @@ def _waived(console, run, waived):
     w = console.width
     console.print(f"[cyan]Waived ({len(waived)})[/cyan]: accepted findings", highlight=False)
     for c in waived:
-        console.print(f"  {MARK['waived']} {c.id}   {_where(run, c)}", markup=False,
-                      highlight=False, soft_wrap=True)
+        console.print(_wrap(f"{MARK['waived']} {c.id}   {_where(run, c)}", w, "  "),
+                      markup=False, highlight=False, soft_wrap=True)
         console.print(_wrap(f"reason: {c.waiver['reason']}", w, "      "), markup=False,
                       highlight=False)
 
@@ -142,8 +148,11 @@ def summary(run, console, opts) -> None:
     verdict = "[bold green]PASSED[/bold green]" if ok else "[bold red]FAILED[/bold red]"
     from rich.markup import escape
 
-    console.print(f"{verdict}  {escape(run.spec_name or run.spec_path)} ({escape(run.spec_path)})"
-                  f" · cvtsize {run.version}", highlight=False, soft_wrap=True)
+    head = _wrap(f"{run.spec_name or run.spec_path} ({run.spec_path}) · cvtsize {run.version}",
+                 console.width - 8, "").split("\n")
+    console.print(f"{verdict}  {escape(head[0])}", highlight=False, soft_wrap=True)
+    for more in head[1:]:
+        console.print(f"        {escape(more)}", highlight=False, soft_wrap=True)
     console.print(f"  {len(run.checks)} checks: {len(failed)} failed, {len(warns)} warnings"
                   f"{' (failing: --strict)' if opts.strict and warns else ''}, "
                   f"{len(waived)} waived", highlight=False)

@@ -73,7 +73,7 @@ requirements:
   coverage_margin: 0.1         # the variator must cover 10 % more than the band needs
 
 # Optional: a `hydraulics:` section sizes the pump, line pressure and actuation
-# power (see specs/cs-pto.yaml in the cvtsize repository for a complete one).
+# power (`cvtsize init --example cs-pto` writes the complete reference design).
 
 waive:                         # accepted findings, each with its reason (cvtsize check shows them)
   - check: clamping.kappa_range.*

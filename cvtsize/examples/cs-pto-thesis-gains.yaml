@@ -1,0 +1,173 @@
+# yaml-language-server: $schema=cvtsize.schema.json
+# cvtsize spec: the CS-PTO of specs/cs-pto.yaml with the thesis's as-built controller
+# gains (eq. 2.38: proportional C_h = 0.01, C_v = 80) checked instead of designed.
+# Everything else is the reference spec.  `cvtsize check` shows where the gains fall
+# short; `cvtsize diff specs/cs-pto.yaml specs/cs-pto-thesis-gains.yaml` shows how.
+# Values marked ASSUMPTION are not given by the thesis; see
+# docs/models.md §10 for how they were chosen.
+# A bare number is read in the unit named in the field's description
+# (README, "The spec"); a string may carry its own unit ("3000 rpm", "40 bar").
+name: CS-PTO with the thesis's gains (eq. 2.38)
+layout: pto
+
+engine:
+  name: truck Diesel engine
+  speeds:                      # fig. 2.8
+    idle: 550 rpm
+    cruise: 1200 rpm
+    nominal: 1900 rpm
+    overspeed: 2500 rpm        # long-term over-speed: the top of the served band
+    peak: 3000 rpm             # short-term peak
+    misuse: 3500 rpm
+  max_acceleration: 1200 rpm/s # section 2.3.1
+
+load:
+  kind: generator
+  speed: 3000 rpm              # 400 V at constant frequency
+  tolerance: 5 %
+  power: 30 kW                 # section 2.3.1: up to 30 kW continuous
+  power_basis: shaft           # read at the generator shaft: the 116 N·m it puts on the
+                               # secondary sits just below the 120 N·m measured peak;
+                               # the electrical reading (30 kW / 0.87) would exceed it
+  efficiency: 0.87             # generator efficiency, section 2.5
+
+load_cases:
+  - name: rated
+    kind: continuous
+    power: rated
+  - name: part load
+    kind: continuous
+    power: 10 kW               # the thesis's efficiency measurements (section 2.5.1)
+  - name: start-up peak
+    kind: peak
+    torque: 120 N*m            # section 2.3.1: measured at generator start-up
+    shaft: secondary
+
+drive:
+  initial_belt:
+    ratio: auto                # the rule gives the thesis's 2.4
+  final_belt:
+    ratio: auto                # the rule gives the thesis's 1.22
+  ratio_step: 0.01
+
+variator:
+  type: chain
+  name: PIV RHVF 143           # section 2.3.2, rated output 40 kW
+  half_sheave_angle: 11 deg    # ASSUMPTION: common half sheave angle (docs/models.md §10)
+  traction_coefficient: 0.09   # eq. 2.27
+  centre_distance: 140 mm      # ASSUMPTION: A.13 fits 120 … 160 mm; 140 mm keeps sheaves
+                               # of radius_max clear of each other (a > 2 r_max)
+  radius_min: 27.7 mm          # ASSUMPTION: the radii A.13 implies (docs/models.md §10)
+  radius_max: 67.6 mm          # ASSUMPTION: idem; belt length derived from both radii
+  rated_power: 40 kW
+  max_input_speed: 6000 rpm    # fig. 2.8: primary speed at the long-term over-speed
+
+clamping:
+  c_s: 0.3                     # eq. 2.27
+  tau_max: 120 N*m             # eq. 2.27
+  required_safety_factor: 1.2  # ASSUMPTION: not stated in the thesis
+  kappa_model: fit             # eq. A.18
+  speed_side_floor: true       # NOT in the thesis: without it the down-shift arrangement
+                               # leaves the secondary at F_κ/κ (s_f ≈ 0.8 at 30 kW);
+                               # `cvtsize check` with `false` shows the shortfall
+
+actuation:
+  max_pressure: 60 bar         # ASSUMPTION: the original system ran 40 bar
+  oil_density: 870 kg/m^3      # ASSUMPTION: mineral ATF
+  primary:
+    piston_geometry:           # ASSUMPTION: area 117 cm² (docs/models.md §10: 7 L/min at 10 mm/s)
+      outer_radius: 64.2 mm
+      inner_radius: 20 mm
+      feed_radius: 20 mm
+  secondary:
+    piston_geometry:           # ASSUMPTION: as the primary
+      outer_radius: 64.2 mm
+      inner_radius: 20 mm
+      feed_radius: 20 mm
+    spring:                    # ASSUMPTION: spring to UD (section 2.3.2), values not given
+      preload: 2000 N
+      stiffness: 50 N/mm
+
+requirements:
+  ratio_margin: 0              # the thesis uses the variator down to its UD
+  coverage_margin: 0.2
+
+hydraulics:                    # section 2.3.2; docs/models.md §6, §9
+  acceleration:                # ASSUMPTION: the thesis gives one maximum, ~1200 rpm/s, and
+                               # designs for 10 mm/s; with this geometry 1200 rpm/s gives
+                               # 9.9 mm/s at cruise, so it is read as holding from cruise up.
+                               # Below cruise the loaded engine is taken to reach at most
+                               # 600 rpm/s (the largest of the analysis grid, eq. 2.18).
+                               # A flat 1200 rpm/s would need ~20 mm/s at idle.
+    engine_speed: [550 rpm, 1200 rpm, 2500 rpm]
+    acceleration: [600 rpm/s, 1200 rpm/s, 1200 rpm/s]
+    deceleration: [600 rpm/s, 1200 rpm/s, 1200 rpm/s]
+  max_axial_speed: 12 mm/s     # ASSUMPTION: the thesis's 10 mm/s requirement + 20 %
+  clutch_flow: 0.5 L/min       # ASSUMPTION: not given
+  lubrication_flow: 1 L/min    # ASSUMPTION: not given
+  leakage_flow: 0.5 L/min      # ASSUMPTION: not given
+  clutch_pressure: 15 bar      # ASSUMPTION: not given
+  component_max_pressure: 50 bar  # ASSUMPTION: proportional pressure-reducing valves
+  flow_margin: 0.1
+  pump:
+    drive: generator           # CVT output shaft, constant speed (section 2.3.2)
+    speed_ratio: 1.0           # ASSUMPTION: pump at generator speed
+    displacement: auto
+    volumetric_efficiency: 0.9 # ASSUMPTION: gear pump
+    efficiency: 0.98           # section 2.3.2 (η_pump ≈ 0.98)
+    max_pressure: 60 bar       # ASSUMPTION
+  line_pressure:
+    strategy: regulated        # line-pressure valve holds the highest need (section 2.3.2)
+    margin: 2 bar              # ASSUMPTION: regulation margin
+  baseline:                    # the RHVF 143's own system: 10 L/min at 40 bar, ~700 W
+    flow: 10 L/min
+    pressure: 40 bar
+    efficiency: 0.98
+
+control:                       # section 2.4, appendix A; docs/models.md §5–§8
+  sigma_ide:                   # table 2.1 [1/(rad·N)]; goes ≤ 0 below r ≈ 0.474 (reported)
+    kind: piecewise
+    breaks: [0.67, 0.88, 1.02, 1.39]
+    c_m: [7.8e-7, 3.5e-7, 19e-7, 5.5e-7, 19e-7]
+    c_n: [-3.7e-7, -0.83e-7, -14e-7, -0.76e-7, -20e-7]
+    fitted_on:                 # table 2.1: identified on the CS-PTO's chain variator over
+      source: table 2.1 (identified on the PIV RHVF 143 chain variator)   # its band UD … OD
+      variator_type: chain
+      ratio: [0.409, 1.863]     # the band 2500 … 550 rpm (fig. 2.8 prints 0.41 … 1.86)
+  grid:                        # eq. 2.18: the thesis's 5 × 6 points at 3000 rpm, rated load
+    engine_speed: [550 rpm, 900 rpm, 1300 rpm, 1700 rpm, 2500 rpm]
+    engine_acceleration: [-600 rpm/s, -100 rpm/s, -10 rpm/s, 10 rpm/s, 100 rpm/s, 600 rpm/s]
+  valve:                       # G_h: valve command [-] → clamping force [N]
+    - name: nominal            # ASSUMPTION: 100 dB static gain (fig. 2.14's low-frequency
+                               # level), a 5 Hz lag and a 2 ms delay; the text copy gives no
+                               # curve between (README "Control": fig. 2.14's −600° at
+                               # 100 Hz, read as a 15 ms delay, leaves no gain feasible)
+      gain: 1e5 N
+      poles: [5 Hz]
+      delay: 2 ms
+  bounds:                      # eq. 2.33/2.34
+    inner_sensitivity: {max: -30 dB, below: 10 rad/s}   # ASSUMPTION: "ω < 10 Hz" read as
+                               # ω in rad/s: in Hz no P or PI gain meets it with this valve
+                               # (the thesis says its gains meet the bounds at most points)
+    speed_sensitivity: {max: -26 dB, below: 0.1 rad/s}       # ASSUMPTION: idem
+    disturbance_sensitivity: {max: -16 dB, below: 0.1 rad/s} # ASSUMPTION: idem
+  margins:
+    gain: 6 dB                 # ASSUMPTION: textbook minimum (GM ≥ 2)
+    phase: 30 deg              # ASSUMPTION: textbook minimum
+  inner:
+    structure: P               # eq. 2.38: proportional
+  outer:
+    structure: P
+  gains:                       # eq. 2.38; the text gives no units
+    inner: 8.547e-6 1/N        # ASSUMPTION: 0.01 per bar of pressure error (the CS-PTO
+                               # measures pressures), over the 117 cm² piston: 0.01/1170 N
+    outer: 80 N/(rad/s)        # ASSUMPTION: SI, per rad/s of generator speed (A.23 is in SI)
+
+waive:                         # accepted findings: this spec exists to show where eq. 2.38's
+                               # as-built gains fall short of the bounds (README "Control")
+  - check: control.inner.sensitivity
+    reason: eq. 2.38's proportional pressure-loop gain reaches only about -5 dB of the -30 dB bound; shown, not a design
+  - check: control.outer.*_sensitivity
+    reason: eq. 2.38's C_v = 80 N/(rad/s) keeps the speed loop stable but misses |S_v| and |S_d| at every design point; shown, not a design
+  - check: control.outer.margins
+    reason: 80 N/(rad/s) is just above the least stabilizing gain at the two open-loop-unstable points (gain margin about 1.3 dB)
