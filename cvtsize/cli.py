@@ -268,7 +268,9 @@ def report(
 
 
 def _report_one(spec, output, template, strict, plots, ignore) -> int:
-    """One spec's report to ``output`` (with its figures) or stdout; its exit code."""
+    """One spec's report to ``output`` (with its figures) or stdout; its exit code.  The text
+    is rendered first (a template error costs no figure), then the figures are drawn into a
+    temporary folder, then both are moved into place."""
     o = _outcome(spec, strict, ignore)
     for e in o.errors:
         typer.echo(str(e), err=True)
@@ -278,12 +280,12 @@ def _report_one(spec, output, template, strict, plots, ignore) -> int:
     assets = Path(output).parent / f"{Path(output).stem}_files" if output and plots else None
     note = "" if assets is not None else ("Figures are drawn only when the report is written "
                                           "to a file (`cvtsize report SPEC -o report.md`).")
+    text = _render_report(run, assets, template, strict, note)
+    if output is None:
+        _write_output(None, lambda out: out.write(text), o.code)
+        return o.code
     staged = _draw_plots(run, assets) if assets is not None else None
     try:
-        text = _render_report(run, staged, assets, template, strict, note)
-        if output is None:
-            _write_output(None, lambda out: out.write(text), o.code)
-            return o.code
         if staged:
             _replace_dir(staged[0], assets)
             staged = None
@@ -296,13 +298,16 @@ def _report_one(spec, output, template, strict, plots, ignore) -> int:
     return o.code
 
 
-def _render_report(run, staged, assets, template, strict, note):
+def _render_report(run, assets, template, strict, note):
+    """The report's markdown; the figures' and data files' links are their known names in
+    ``assets`` (report.plots.write_plots writes exactly those)."""
     from .report import markdown
 
-    links = ({k: [(t, f"{assets.name}/{n}") for t, n in v] for k, v in staged[1].items()}
-             if staged else {})
-    data = ({st.name: [(n, f"{assets.name}/{n}") for n, _ in st.result.files()]
-             for st in run.stages} if staged else {})
+    links = ({s.name: [(p.title, f"{assets.name}/{p.stem}.png") for p in s.result.plots()]
+              for s in run.stages} if assets is not None else {})
+    links = {k: v for k, v in links.items() if v}
+    data = ({s.name: [(n, f"{assets.name}/{n}") for n, _ in s.result.files()]
+             for s in run.stages} if assets is not None else {})
     try:
         return markdown.render(run, template=str(template) if template else None,
                                strict=strict, plots=links, plots_note=note, data=data)

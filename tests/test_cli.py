@@ -187,7 +187,7 @@ def test_report_has_every_stage(runner, tmp_path):
     from conftest import md_table
 
     out = tmp_path / "report.md"
-    r = runner.invoke(app, ["report", str(SPEC), "-o", str(out)])
+    r = runner.invoke(app, ["report", str(SPEC), "-o", str(out), "--no-plots"])
     assert r.exit_code == 0
     md = out.read_text()
     doc = json.loads(runner.invoke(app, ["check", str(SPEC), "-f", "json"]).stdout)

@@ -464,3 +464,27 @@ def test_12_series_axes_read_in_plain_numbers_with_the_required_line(runner):
     fig = _drawn(res, "series-safety")
     for ax in fig.axes:
         assert any(line.get_label().startswith("required") for line in ax.get_lines())
+
+
+def test_12_the_speed_map_shows_what_is_needed_over_what_runs(reference_run, variant):
+    from cvtsize.pipeline import run
+    from cvtsize.spec import load_spec
+
+    fig = _drawn(reference_run.stage("kinematics").result, "kinematics-speed-map")
+    lines = {line.get_label(): (i, line) for i, line in enumerate(fig.axes[0].get_lines())}
+    need_i, need = next(v for k, v in lines.items() if k.startswith("ratio needed"))
+    run_i, ran = next(v for k, v in lines.items() if k.startswith("variator ratio"))
+    assert need_i > run_i and need.get_marker() not in (None, "", "None")   # drawn on top
+    assert ran.get_linewidth() > need.get_linewidth()                         # wide under it
+    margin = run(load_spec(variant("ratio_margin: 0 ", "ratio_margin: 0.02 ")))
+    fig = _drawn(margin.stage("kinematics").result, "kinematics-speed-map")
+    assert any("ratio margin" in line.get_label() for line in fig.axes[0].get_lines())
+
+
+# --- done when ---------------------------------------------------------------------------
+def test_the_repositorys_own_specs_are_green_in_the_github_format(runner):
+    r = runner.invoke(app, ["check", str(ROOT / "specs"), "-f", "github"])
+    assert r.exit_code == 0, r.stdout
+    notices = [ln for ln in r.stdout.splitlines() if ln.startswith("::notice ")]
+    assert notices and all("cs-pto-thesis-gains.yaml" in n and "waived: " in n for n in notices)
+    assert not any(ln.startswith("::error ") for ln in r.stdout.splitlines())

@@ -59,9 +59,10 @@ def plots(res) -> list[Plot]:
         served = [b for b in bands if b.served]
         ax.axvspan(to_unit(served[0].engine_speed, "rpm"), to_unit(served[-1].engine_speed, "rpm"),
                    color="0.93", zorder=0, label="served band (idle … long-term over-speed)")
-        for b, x in zip(bands, ne):
-            ax.annotate(b.band, (x, b.ratio_needed), textcoords="offset points", xytext=(5, 6),
-                        fontsize=8)
+        for b, x in zip(bands, ne):   # outside the band the labels go below the needed ratio
+            ax.annotate(b.band, (x, b.ratio_needed), textcoords="offset points",
+                        xytext=(5, 6) if b.served else (-10, -14), fontsize=8)
+        ax.set_xlim(ne.min() - 0.05 * np.ptp(ne), ne.max() + 0.06 * np.ptp(ne))
         ax.set_ylim(0, res.od * 1.4)           # room above OD for the legend
         ax.set_xlabel("engine speed [rpm]")
         ax.set_ylabel("variator ratio r_ω [-]")
