@@ -80,6 +80,12 @@ def _version(value: bool):
 def main(version: bool = typer.Option(False, "--version", callback=_version, is_eager=True,
                                       help="Print the version and exit.")):
     """cvtsize: spec → kinematics, geometry, clamping, hydraulics → report and exit code."""
+    import warnings
+
+    # numeric trouble never reaches stderr as a raw warning (its `file.py:line:` would read
+    # like a spec error): a run records it as the check numerics.runtime; outside a run
+    # (rendering an undefined value) it is the '–' the output shows
+    warnings.filterwarnings("ignore", category=RuntimeWarning)
 
 
 def _outcome(spec: Path, strict: bool, ignore=()):
@@ -94,6 +100,8 @@ def _outcome(spec: Path, strict: bool, ignore=()):
         return Outcome(str(spec), None, list(exc.errors), EXIT_SPEC)
     try:
         result = run(loaded, ignore)
+    except SpecErrors as exc:   # a stage found the spec unrunnable (a derived size …)
+        return Outcome(str(spec), None, list(exc.errors), EXIT_SPEC)
     except Exception as exc:  # noqa: BLE001 - reported per spec, the others still run
         if os.environ.get("CVTSIZE_DEBUG"):
             raise
@@ -252,7 +260,7 @@ def report(
         from .cli_io import ensure_writable
 
         if template is not None and not template.is_file():
-            typer.echo(f"{template}:0: --template: file not found", err=True)
+            typer.echo(f"{template}: --template: file not found", err=True)
             raise typer.Exit(EXIT_SPEC)
         paths = _specs(specs, False)
         several = len(paths) > 1
@@ -333,11 +341,11 @@ def _git_show(ref: str, path: Path) -> bytes:
         proc = subprocess.run(["git", "show", f"{ref}:./{path.name}"], cwd=path.parent,
                               capture_output=True, check=False)
     except FileNotFoundError:
-        typer.echo(f"{path}:0: --base: git is not installed", err=True)
+        typer.echo(f"{path}: --base: git is not installed", err=True)
         raise typer.Exit(EXIT_SPEC)
     if proc.returncode != 0:
         msg = proc.stderr.decode("utf-8", "replace").strip().splitlines()
-        typer.echo(f"{path}:0: --base {ref}: {msg[-1] if msg else 'git show failed'}", err=True)
+        typer.echo(f"{path}: --base {ref}: {msg[-1] if msg else 'git show failed'}", err=True)
         raise typer.Exit(EXIT_SPEC)
     return proc.stdout
 
@@ -613,13 +621,13 @@ def init(
         else:
             starter = resources.files("cvtsize").joinpath(f"starters/{layout.value}.yaml")
             if not starter.is_file():
-                typer.echo(f"{path}:0: --layout: layout '{layout.value}' has no starter spec in "
+                typer.echo(f"{path}: --layout: layout '{layout.value}' has no starter spec in "
                            f"this version of cvtsize", err=True)
                 raise typer.Exit(EXIT_SPEC)
             text = (starter.read_text("utf-8").replace("{schema}", SCHEMA_FILE)
                     .replace("{name}", str(path)))
         if path.exists():
-            typer.echo(f"{path}:0: init: file exists; not overwritten", err=True)
+            typer.echo(f"{path}: init: file exists; not overwritten", err=True)
             raise typer.Exit(EXIT_SPEC)
         _write_new(path, text)
         typer.echo(f"wrote {path}")
@@ -643,7 +651,7 @@ def _write_new(path: Path, text: str) -> None:
         with open(path, "x", encoding="utf-8", newline="\n") as fh:
             fh.write(text)
     except FileExistsError:
-        typer.echo(f"{path}:0: init: file exists; not overwritten", err=True)
+        typer.echo(f"{path}: init: file exists; not overwritten", err=True)
         raise typer.Exit(EXIT_SPEC) from None
 
 

@@ -115,7 +115,7 @@ def identify(
                             period, f0, slip, tuple(slip_lines), slip_reference, slip_threshold)
         for p, opt in ((data, "DATA"), (excitation, "--excitation")):
             if p is not None and not Path(p).is_file():
-                typer.echo(f"{p}:0: {opt}: file not found", err=True)
+                typer.echo(f"{p}: {opt}: file not found", err=True)
                 raise typer.Exit(EXIT_SPEC)
         try:
             res = ident.identify(req)

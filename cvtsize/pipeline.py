@@ -25,18 +25,20 @@ import time
 import typing
 
 from .results import RunResult, StageOutput
+from .spec.errors import SpecError, SpecErrors, SpecProblem
 
 
 def _pto():
-    from .stages import clamping, control, geometry, hydraulics, kinematics, simulation
+    from .stages import (clamping, control, geometry, hydraulics, kinematics, plausibility,
+                         simulation)
 
-    return (kinematics, geometry, clamping, control, hydraulics, simulation)
+    return (plausibility, kinematics, geometry, clamping, control, hydraulics, simulation)
 
 
 def _scvt():
-    from .stages import series
+    from .stages import plausibility, series
 
-    return (series,)
+    return (plausibility, series)
 
 
 #: the ordered stages of each layout; a layout's modules are imported only when it runs
@@ -70,22 +72,60 @@ def needs_of(mod, produced: list) -> object | None:
 
 def run(loaded, ignore=()) -> RunResult:
     """Run every stage of the spec's layout in order on a LoadedSpec; then the waivers (the
-    spec's ``waive:`` and the ``ignore`` patterns) mark the failed checks they accept."""
+    spec's ``waive:`` and the ``ignore`` patterns) mark the failed checks they accept.
+    Numeric trouble (numpy's and Python's RuntimeWarnings) never reaches stderr: it becomes
+    the warning check ``numerics.runtime`` of a last stage."""
+    import warnings
+
     from . import waivers
     from .spec.provenance import provenance
 
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        outputs = _stages(loaded)
+    outputs, extra = waivers.apply(outputs, waivers.collect(loaded, ignore), waivers.today())
+    extras = ([extra] if extra else []) + _numerics(caught)
+    return RunResult(loaded.path, loaded.spec.name, loaded.sha256, outputs + extras,
+                     provenance=provenance(loaded, loaded.text))
+
+
+def _stages(loaded) -> list:
     outputs: list[StageOutput] = []
     for mod in stages(loaded.spec.layout):
         applies = getattr(mod, "applies", None)
         if applies is not None and not applies(loaded.spec):
             continue
         t0 = time.perf_counter()
-        out = mod.run(loaded, needs_of(mod, [o.result for o in outputs]))
+        try:
+            out = mod.run(loaded, needs_of(mod, [o.result for o in outputs]))
+        except SpecProblem as exc:
+            from .spec.loader import _dotted
+
+            raise SpecErrors([SpecError(loaded.path, loaded.line(exc.path), _dotted(exc.path),
+                                        exc.message)]) from None
         out.seconds = time.perf_counter() - t0
         out.checks = [dataclasses.replace(c, spec_line=loaded.line(c.spec_path) if c.spec_path
                                           else 1) for c in out.checks]
         outputs.append(out)
-    outputs, extra = waivers.apply(outputs, waivers.collect(loaded, ignore), waivers.today())
-    return RunResult(loaded.path, loaded.spec.name, loaded.sha256,
-                     outputs + ([extra] if extra else []),
-                     provenance=provenance(loaded, loaded.text))
+    return outputs
+
+
+def _numerics(caught) -> list:
+    """The warnings a run raised, grouped, as one model-validity check (none: no stage)."""
+    if not caught:
+        return []
+    from .results import NumericsResult, make_check
+
+    seen: dict = {}
+    for w in caught:
+        mod = w.filename.replace("\\", "/").split("/cvtsize/")[-1].removesuffix(".py")
+        key = (w.category.__name__, str(w.message), mod.replace("/", "."))
+        seen[key] = seen.get(key, 0) + 1
+    parts = [f"{cat}: {msg} in cvtsize.{mod} ({n}×)" for (cat, msg, mod), n in seen.items()]
+    check = make_check("numerics.runtime", "numerics", passed=False, value=None, limit=None,
+                       unit="-", severity="warning",
+                       message="numeric trouble during the run — " + "; ".join(parts[:5])
+                               + (f"; … {len(parts) - 5} more" if len(parts) > 5 else "")
+                               + ": results that depend on it may be undefined (shown as –)")
+    return [StageOutput("numerics", "Numerics", NumericsResult(parts),
+                        [dataclasses.replace(check, spec_line=1)])]

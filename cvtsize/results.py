@@ -121,6 +121,12 @@ class StageResult:
 
 
 @dataclass
+class NumericsResult(StageResult):
+    """The numeric warnings a run raised (pipeline.run), grouped: what the check reports."""
+    warnings: list = field(default_factory=list)
+
+
+@dataclass
 class StageOutput:
     name: str
     title: str

@@ -72,6 +72,49 @@ KINDS: dict[str, tuple[tuple, str]] = {
     "compliance_rate": (_D(mass=-1, length=-1, time=1), "rad/s/N"),  # c_p of eq. 4.20
 }
 
+# kind → the magnitudes no CVT system can have, SI: |value| beyond ``PHYSICAL[kind]`` is a
+# spec error whatever the field (a field may narrow it with its own bounds). They keep
+# absurd numbers (1e308 mm, 1e9 Hz bounds, 10**400) from ever reaching a stage.
+PHYSICAL: dict[str, float] = {
+    "angular_speed": 1e5 * TWO_PI / 60,      # 100 000 rpm
+    "angular_acceleration": 1e6 * TWO_PI / 60,   # 10⁶ rpm/s
+    "angle": 2 * math.pi,
+    "dimensionless": 1e6,
+    "length": 10.0,                          # 10 m
+    "area": 10.0,                            # 10 m²
+    "volume": 1.0,                           # 1 m³ (per revolution)
+    "force": 1e8,                            # 100 MN
+    "torque": 1e7,                           # 10 MN·m
+    "power": 1e8,                            # 100 MW
+    "pressure": 1e9,                         # 10 000 bar
+    "flow": 1.0,                             # 1 m³/s
+    "velocity": 100.0,                       # 100 m/s
+    "stiffness": 1e10,                       # 10⁷ N/mm
+    "density": 3e4,                          # 30 000 kg/m³
+    "centrifugal_coefficient": 1e3,
+    "time": 1e7,                             # ~4 months
+    "frequency": 1e7,                        # rad/s (1.6 MHz)
+    "level": 400.0,                          # dB
+    "shift_constant": 1e3,
+    "inner_gain": 1e3,
+    "speed_gain": 1e9,
+    "force_rate": 1e12,
+    "rate": 1e4,
+    "damping": 1e12,
+    "compliance_rate": 1e6,
+}
+
+# kind → the magnitude beyond which a value is unusual in CVT systems (SI): a warning, not an
+# error (fields with a range of their own override it).
+USUAL: dict[str, float] = {
+    "angular_speed": 20000 * TWO_PI / 60, "angular_acceleration": 10000 * TWO_PI / 60,
+    "angle": math.pi / 2, "dimensionless": 100.0, "length": 1.0, "area": 0.1, "volume": 1e-3,
+    "force": 1e6, "torque": 5e4, "power": 2e6, "pressure": 300e5, "flow": 200 / 60e3,
+    "velocity": 1.0, "stiffness": 1e7, "density": 2000.0, "centrifugal_coefficient": 10.0,
+    "time": 1e5, "frequency": 1e5, "level": 200.0, "shift_constant": 1.0, "inner_gain": 1.0,
+    "speed_gain": 1e6, "force_rate": 1e9, "rate": 100.0, "damping": 1e9, "compliance_rate": 1e3,
+}
+
 # Display units that are cycles, not radians: shown as x / 2π of the SI rad/s value.
 _CYCLES = {"Hz": TWO_PI, "kHz": TWO_PI * 1e3}
 
@@ -212,7 +255,11 @@ def parse_quantity(value, kind: str) -> float:
     if isinstance(value, bool):
         raise UnitError(f"expected a number or a quantity string, got {value!r}")
     if isinstance(value, (int, float)):
-        number, unit = float(value), default
+        try:
+            number, unit = float(value), default
+        except OverflowError:
+            raise UnitError(f"a number of {len(str(value))} digits is not a number a spec can "
+                            "mean") from None
     elif isinstance(value, str):
         m = _NUM_RE.match(value)
         if not m:
@@ -227,6 +274,8 @@ def parse_quantity(value, kind: str) -> float:
         raise UnitError(f"expected a number or a quantity string, got {type(value).__name__}")
     if not math.isfinite(number):
         raise UnitError("must be a finite number (NaN and infinity are not allowed)")
+    if abs(number) > 1e300:
+        raise UnitError(f"{number:g} is not a number a spec can mean")
     factor, usig, has_angle = unit_info(unit)
     if usig != sig:
         raise UnitError(

@@ -58,6 +58,17 @@ def reference_run():
     return run(load_spec(SPEC))
 
 
+@pytest.fixture(scope="session")
+def spec_report(tmp_path_factory):
+    """`cvtsize report SPEC -o <tmp>/report.md` with its figures, run once for the session:
+    the path of the report (its figures are in report_files/ next to it)."""
+    out = tmp_path_factory.mktemp("spec-report") / "report.md"
+    r = CliRunner().invoke(__import__("cvtsize.cli", fromlist=["app"]).app,
+                           ["report", str(SPEC), "-o", str(out)])
+    assert r.exit_code == 0, r.output
+    return out
+
+
 def pytest_addoption(parser):
     parser.addoption("--update-goldens", action="store_true", default=False,
                      help="rewrite tests/golden/ from the current outputs (a behaviour change, "

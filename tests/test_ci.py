@@ -43,7 +43,7 @@ def test_junit_parses_and_counts_match(runner, one_failure):
     # grouped by stage: a suite per stage, each counting its own cases and failures
     suites = root.findall("testsuite")
     assert [s.get("name").split("::")[1] for s in suites] == \
-        ["kinematics", "geometry", "clamping", "control", "hydraulics"]
+        ["plausibility", "kinematics", "geometry", "clamping", "control", "hydraulics"]
     for s in suites:
         assert int(s.get("tests")) == len(s.findall("testcase"))
         assert int(s.get("failures")) == len(s.findall(".//failure"))
@@ -84,7 +84,7 @@ def test_github_escapes_properties_and_messages(reference_run):
     from cvtsize.results import Outcome
     from cvtsize.report.ci import github
 
-    c = replace(reference_run.checks[0], passed=False, id="a:b,c",
+    c = replace(reference_run.checks[0], passed=False, severity="error", id="a:b,c",
                 message="50 % of 2: a, b\nnext line\r")
     run = replace(reference_run, stages=[replace(reference_run.stages[0], checks=[c])])
     out = github([Outcome("dir,x/spec:1.yaml", run, [], 1)])
@@ -283,10 +283,8 @@ def test_init_writes_a_spec_that_passes_and_never_overwrites(runner, tmp_path, l
 
 
 # --- report ------------------------------------------------------------------------------
-def test_report_is_reviewable(runner, tmp_path):
-    out = tmp_path / "review" / "design.md"
-    r = runner.invoke(app, ["report", str(SPEC), "-o", str(out)])
-    assert r.exit_code == 0, r.output
+def test_report_is_reviewable(spec_report):
+    out = spec_report
     md = out.read_text()
     for section in ("## Summary", "## Model-validity warnings", "## Checks",
                     "## Defaults and assumptions"):

@@ -167,11 +167,10 @@ def test_internal_error_exits_3(runner, monkeypatch):
     assert r.exit_code == 3 and "internal error" in r.stderr and "Traceback" not in r.stderr
 
 
-def test_json_and_markdown_are_byte_identical(runner, tmp_path):
+def test_json_and_markdown_are_byte_identical(runner, tmp_path, spec_report):
     outs = [runner.invoke(app, ["check", str(SPEC), "--format", "json"]).stdout for _ in range(2)]
     assert outs[0] == outs[1]
-    a, b = tmp_path / "a" / "report.md", tmp_path / "b" / "report.md"
-    assert runner.invoke(app, ["report", str(SPEC), "-o", str(a)]).exit_code == 0
+    a, b = spec_report, tmp_path / "b" / "report.md"
     assert runner.invoke(app, ["report", str(SPEC), "-o", str(b)]).exit_code == 0
     assert a.read_bytes() == b.read_bytes()
     images = sorted(p.name for p in (a.parent / "report_files").iterdir())

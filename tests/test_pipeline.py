@@ -12,7 +12,8 @@ def _case(run, name):
 
 
 def test_stages_are_ordered_and_each_has_checks(reference_run):
-    assert [s.name for s in reference_run.stages] == ["kinematics", "geometry", "clamping", "control", "hydraulics"]
+    assert [s.name for s in reference_run.stages] == ["plausibility", "kinematics", "geometry",
+                                                      "clamping", "control", "hydraulics"]
     assert all(s.checks for s in reference_run.stages)
     for c in reference_run.checks:
         assert c.severity in ("error", "warning") and c.unit and c.message
@@ -77,4 +78,5 @@ def test_hydraulics_stage_runs_only_with_its_section(tmp_path):
     text = SPEC.read_text()
     p = tmp_path / "no-hydraulics.yaml"
     p.write_text(text[:text.index("\nhydraulics:")] + "\n")
-    assert [s.name for s in run(load_spec(p)).stages] == ["kinematics", "geometry", "clamping"]
+    assert [s.name for s in run(load_spec(p)).stages] == ["plausibility", "kinematics", "geometry",
+                                                          "clamping"]

@@ -356,3 +356,90 @@ def test_the_readme_excite_line_runs(tmp_path, runner, monkeypatch):
 
     desc = json.loads((tmp_path / "exc.json").read_text())
     assert desc["f0_hz"] == 0.5 and desc["band_hz"] == [0.5, 400] and len(desc["lines"]) == 800
+
+
+# --- hostile input -----------------------------------------------------------------------
+def _schema_of(model, name):
+    """A field's JSON schema (the numeric branch, display units) and its usual range."""
+    prop = model.model_json_schema()["properties"][name]
+    prop = prop.get("allOf", [prop])[0] if "anyOf" not in prop else prop
+    num = next(b for b in prop["anyOf"] if b.get("type") == "number")
+    return num, prop.get("x-usual")
+
+
+def test_the_loader_and_size_limits():
+    from cvtsize.spec import consistency, frf, loader
+
+    (size,) = _claim(r"A spec is at most ([\d ]+) bytes, one YAML document")
+    (depth,) = _claim(r"nested at most\s+(\d+) levels")
+    (nodes,) = _claim(r"and at most ([\d ]+) values once its aliases are expanded")
+    assert (size, depth, nodes) == (loader.MAX_BYTES, loader.MAX_DEPTH, loader.MAX_NODES)
+    (freqs,) = _claim(r"frequency grid is at most ([\d ]+)\s+frequencies")
+    (steps,) = _claim(r"a simulation at most ([\de]+) fixed steps")
+    assert (freqs, steps) == (consistency.MAX_FREQUENCIES, consistency.MAX_SIM_STEPS)
+    db, hz = _claim(r"FRF magnitudes beyond (\d+) dB, frequencies beyond ([\de]+) Hz")
+    assert (db, hz) == (frf.MAX_DB, frf.MAX_FREQUENCY_HZ)
+
+
+def test_the_physical_and_usual_ranges():
+    from cvtsize.spec.model import ActuationSpec, VariatorSpec
+    from cvtsize.units import PHYSICAL, to_unit
+
+    beta, usual = _schema_of(VariatorSpec, "half_sheave_angle")
+    lo, hi = _claim(r"β in \((\d+)°, (\d+)°\)")
+    assert (lo, hi) == (beta["exclusiveMinimum"], beta["exclusiveMaximum"])
+    assert _claim(r"\(β (\d+)–(\d+)°") == usual
+    mu, usual = _schema_of(VariatorSpec, "traction_coefficient")
+    assert (mu["exclusiveMinimum"], mu["exclusiveMaximum"]) == (0, 1)
+    assert _claim(r"μ ([\d.]+)–([\d.]+), oil") == usual
+    rho, usual = _schema_of(ActuationSpec, "oil_density")
+    assert _claim(r"of real oils \((\d+) … ([\d ]+) kg/m³\)") == [rho["minimum"], rho["maximum"]]
+    assert _claim(r"oil (\d+)–([\d ]+) kg/m³") == usual
+    a, usual = _schema_of(VariatorSpec, "centre_distance")
+    assert _claim(r"a centre distance of\s+(\d+)–(\d+) mm") == usual
+    rpm, m, bar, mw = _claim(r"\(([\d ]+) rpm, (\d+) m, ([\d ]+) bar, (\d+) MW, …: `units\.PHYSICAL`\)")
+    assert rpm == pytest.approx(to_unit(PHYSICAL["angular_speed"], "rpm"))
+    assert (m, bar, mw) == (PHYSICAL["length"], to_unit(PHYSICAL["pressure"], "bar"),
+                            to_unit(PHYSICAL["power"], "MW"))
+
+
+def test_the_fuzz_suite_as_described():
+    import fuzz
+    import test_fuzz
+
+    bases, classes = _claim(r"the bundled specs \((\d+) bases:.*?across (\d+) mutation classes")
+    assert (bases, classes) == (len(fuzz.BASES), len(fuzz.CLASSES))
+    limit, with_cycle = _claim(r"at most (\d+) s per case \((\d+) s with the drive cycle\)")
+    assert (limit, with_cycle) == (fuzz.LIMIT, 3 * fuzz.LIMIT)
+    (cases,) = _claim(r"\(`tests/test_fuzz\.py`: (\d+) hypothesis cases")
+    assert cases == test_fuzz.CASES
+    (long_cases,) = _claim(r"python tests/fuzz_long\.py --cases (\d+) --jobs 2")
+    assert long_cases >= 5000
+
+
+def test_every_speed_and_efficiency_in_the_schema_keeps_its_physical_range():
+    """"efficiencies in (0, 1]" and "no shaft speed below 1 rpm", over every field of the schema."""
+    import json
+
+    (rpm,) = _claim(r"no shaft speed below (\d+) rpm")
+    schema = json.loads((ROOT / "specs" / "cvtsize.schema.json").read_text())
+    seen = {"speed": 0, "efficiency": 0}
+
+    def walk(node, name=""):
+        if isinstance(node, dict):
+            num = next((b for b in node.get("anyOf", []) if b.get("type") == "number"), None)
+            if num is not None and node.get("x-kind") == "angular_speed" and name != "c_omega":
+                # (c_ω of eq. 4.20 is a shift-model constant, not a shaft speed: ≥ 0)
+                seen["speed"] += 1
+                assert num.get("minimum", num.get("exclusiveMinimum", -1)) >= rpm, name
+            if num is not None and name.endswith("efficiency"):
+                seen["efficiency"] += 1
+                assert (num.get("exclusiveMinimum"), num.get("maximum")) == (0, 1), name
+            for k, v in node.items():
+                walk(v, k if k not in ("properties", "anyOf", "items", "$defs") else name)
+        elif isinstance(node, list):
+            for v in node:
+                walk(v, name)
+
+    walk(schema)
+    assert seen["speed"] >= 10 and seen["efficiency"] >= 5, seen

@@ -396,13 +396,13 @@ def _png_size(path):
 
 
 @pytest.fixture(scope="module")
-def figures(tmp_path_factory):
+def figures(tmp_path_factory, spec_report):
     out = tmp_path_factory.mktemp("figs")
-    for spec in (SPEC, TRUCK):
+    for spec in (TRUCK,):       # and the reference spec's, from the session's report
         r = subprocess.run([sys.executable, "-m", "cvtsize", "report", str(spec), "-o",
                             str(out / f"{spec.stem}.md")], capture_output=True, text=True)
         assert r.returncode == 0, r.stderr
-    return sorted(out.rglob("*.png"))
+    return sorted(out.rglob("*.png")) + sorted(spec_report.parent.rglob("*.png"))
 
 
 def test_12_every_figure_is_review_sized(figures):

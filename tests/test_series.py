@@ -263,7 +263,7 @@ def test_truck_check_passes_and_prints_the_layout(runner):
               "Servo-pump actuation", "Shift models", "[kN]", "[bar]", "[1/s]"):
         assert s in r.stdout, s
     doc = json.loads(runner.invoke(app, ["check", str(TRUCK), "-f", "json"]).stdout)
-    assert [k for k in doc["results"]] == ["series"]
+    assert [k for k in doc["results"]] == ["plausibility", "series"]
     s = doc["results"]["series"]
     assert s["coverage"] >= 11.6 and len(s["shift_models"]) == 12
     from conftest import md_table
@@ -300,7 +300,8 @@ def test_bad_scvt_input_exits_2(runner, truck_variant, old, new, path, fragment)
 
 def test_pto_spec_is_unchanged_by_the_layout(reference_run):
     """specs/cs-pto.yaml still runs the pto stages only, with its design results."""
-    assert [s.name for s in reference_run.stages] == ["kinematics", "geometry", "clamping", "control", "hydraulics"]
+    assert [s.name for s in reference_run.stages] == ["plausibility", "kinematics", "geometry",
+                                                      "clamping", "control", "hydraulics"]
     kin = reference_run.stage("kinematics").result
     assert kin.initial_belt_ratio == 2.4 and kin.final_belt_ratio == 1.22
 

@@ -9,7 +9,8 @@ segments(data, desc, ...)       → [Segment]: the periods of each realization a
 
 Data CSV: a header line naming the columns (``time_s`` and any others), then one row per
 sample, comma-separated; ``#`` starts a comment line. Time strictly increasing and uniform;
-every value a finite number.
+every value a finite number, 0 or of magnitude 1e-100 … 1e100 (beyond, the spectra's
+squares overflow or vanish).
 """
 from __future__ import annotations
 
@@ -39,6 +40,9 @@ class Segment:
     start: int                 # first sample used
     periods: int               # periods used (after the discarded ones)
     first_line: int            # the data file's line of the segment's first sample
+
+
+MAX_MAGNITUDE = 1e100    # |sample| beyond (or nonzero below its inverse): spectra would overflow
 
 
 def _fail(file, line, path, msg):
@@ -99,6 +103,12 @@ def read_data(path, columns) -> Data:
     if bad.any():
         i, j = np.argwhere(bad)[0]
         _fail(file, int(lines[i]), cols[j], "must be a finite number (NaN and infinity are not allowed)")
+    mag = np.abs(arr)
+    big = (mag > MAX_MAGNITUDE) | ((mag > 0) & (mag < 1 / MAX_MAGNITUDE))
+    if big.any():
+        i, j = np.argwhere(big)[0]
+        _fail(file, int(lines[i]), cols[j], f"{arr[i, j]:g} is outside what a measurement "
+              f"holds (|value| 0 or {1 / MAX_MAGNITUDE:g} … {MAX_MAGNITUDE:g}): rescale the column")
     t = arr[:, cols.index("time_s")]
     dt = np.diff(t)
     if (dt <= 0).any():

@@ -15,6 +15,7 @@ from typing import Optional
 import numpy as np
 
 from ..results import NOJSON, quantity
+from ..spec.errors import SpecError, SpecErrors
 from ..units import TWO_PI, to_unit
 from . import data as dio
 from . import lpm
@@ -190,7 +191,32 @@ def _setup(req):
             raise ValueError("without --excitation, give --period SECONDS or --f0 HZ")
         N = dio.period_samples(1 / data.step, req.period, req.f0)
     segs = dio.segments(data, desc, N, req.discard, req.periods, str(req.excitation or ""))
+    _varies(data, req)
     return data, desc, N, segs
+
+
+def _varies(data, req):
+    """A constant input excites nothing; a constant output did not respond: no BLA."""
+    for c in (*req.inputs, *req.outputs):
+        x = data.columns[c]
+        if np.ptp(x) == 0:
+            what = ("an input that never varies excites nothing" if c in req.inputs else
+                    "an output that never varies did not respond (a sensor not connected?)")
+            raise SpecErrors([SpecError(data.file, int(data.lines[0]), c,
+                                        f"constant at {x[0]:g}: {what}")])
+
+
+def _defined(res: "IdentResult"):
+    """Every element's BLA finite and nonzero on every line, or a data error (no FRF file a
+    design would read as -inf dB)."""
+    for p in res.pairs:
+        bad = ~(np.isfinite(p.magnitude) & np.isfinite(p.phase))
+        if bad.any():
+            f = to_unit(res.frequency[bad], "Hz")
+            raise SpecErrors([SpecError(res.data, 0, p.output, (
+                f"the BLA {p.output} / {p.input} is zero or undefined at {int(bad.sum())} of "
+                f"{bad.size} lines ({f.min():.4g} … {f.max():.4g} Hz): the output does not "
+                "respond to the input there"))])
 
 
 def identify(req: Request) -> IdentResult:
@@ -198,7 +224,12 @@ def identify(req: Request) -> IdentResult:
     k, det, f0, kind = _lines(req, data, desc, N, segs)
     if not k.size:
         raise ValueError("no excited line found in the input's spectrum")
-    bla = lpm.fast_lpm(_records(req, data, segs, N), N, k, det, f0)
+    try:
+        bla = lpm.fast_lpm(_records(req, data, segs, N), N, k, det, f0)
+    except np.linalg.LinAlgError:
+        raise SpecErrors([SpecError(data.file, 0, ", ".join(req.inputs), (
+            "the inputs' spectra are singular (inputs identical or dependent across the "
+            "experiments): they cannot separate the BLA's columns"))]) from None
     res = IdentResult(
         str(req.data), str(req.excitation) if req.excitation else "none (lines from the input)",
         "Fast LPM (transient from the non-excited bins, BLA by local polynomials)"
@@ -207,6 +238,7 @@ def identify(req: Request) -> IdentResult:
         bla.experiments, int(k.size), bla.window, TWO_PI / data.step, TWO_PI * f0,
         TWO_PI * bla.freq,
         _pairs(bla, req.inputs, req.outputs), _detection(bla, req.outputs))
+    _defined(res)
     if req.slip:
         res.slip = _slip(res, req)
     return res

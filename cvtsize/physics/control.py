@@ -71,6 +71,17 @@ def frequency_grid(w_lo: float, w_hi: float, delay: float = 0.0, per_decade: int
     return np.union1d(w, anchors) if anchors else w
 
 
+def grid_size(w_lo: float, w_hi: float, delay: float = 0.0, per_decade: int = 200,
+              max_step: float = 0.25) -> int:
+    """How many points frequency_grid(w_lo, w_hi, delay, per_decade) has, without building
+    it (a guard against grids no run can afford)."""
+    n = max(int(np.ceil(np.log10(w_hi / w_lo) * per_decade)), 1) + 1
+    if delay > 0 and w_hi * delay * (10 ** (1 / per_decade) - 1) > max_step:
+        w_lin0 = max_step / (delay * (10 ** (1 / per_decade) - 1))
+        n += int(np.ceil((w_hi - w_lin0) * delay / max_step)) + 1
+    return n
+
+
 def rational(w, gain=1.0, zeros=(), poles=(), resonances=(), integrators=0):
     """Frequency response of a stable rational model at s = jω (corner frequencies in rad/s)."""
     s = 1j * np.asarray(w, dtype=float)

@@ -45,13 +45,15 @@ def _round_down(x, step):
 
 
 def auto_initial_ratio(w_p_max, w_e_max, step):
-    """Highest r_bi [-] (rounded down to ``step``) with r_bi · ω_e,max ≤ ω_p,max."""
-    return round(_round_down(w_p_max / w_e_max, step), 12)
+    """Highest r_bi [-] (rounded down to ``step``) with r_bi · ω_e,max ≤ ω_p,max; at least one
+    step (a ratio below the rounding step leaves the checks to say it does not fit)."""
+    return max(round(_round_down(w_p_max / w_e_max, step), 12), step)
 
 
 def auto_final_ratio(w_g, w_e_max, r_bi, r_ud, margin, step):
-    """Highest r_bf [-] (rounded down) with ω_g / (r_bi r_bf ω_e,max) ≥ r_UD (1 + margin)."""
-    return round(_round_down(w_g / (r_bi * w_e_max * r_ud * (1 + margin)), step), 12)
+    """Highest r_bf [-] (rounded down) with ω_g / (r_bi r_bf ω_e,max) ≥ r_UD (1 + margin); at
+    least one step."""
+    return max(round(_round_down(w_g / (r_bi * w_e_max * r_ud * (1 + margin)), step), 12), step)
 
 
 def load_speed(w_e, r_bi, r_bf, r_target, ud, od):

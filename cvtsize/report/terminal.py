@@ -22,7 +22,7 @@ from .tables import check_value as _value, checks_table, stage_tables
 MARK = {"FAIL": "✗", "warn": "!", "waived": "~", "pass": "✓"}
 
 
-def make_console(color: str = "auto"):
+def make_console(color: str = "auto", file=None):
     """A rich Console on stdout: the real width (COLUMNS when piped), colour as asked.  A
     closed stdout raises BrokenPipeError (rich would exit 1 itself: the CLI exits with the
     run's own code)."""
@@ -35,10 +35,10 @@ def make_console(color: str = "auto"):
             raise BrokenPipeError
 
     if color == "always":
-        return Console(force_terminal=True, no_color=False, highlight=False)
+        return Console(file=file, force_terminal=True, no_color=False, highlight=False)
     if color == "never":
-        return Console(no_color=True, highlight=False, color_system=None)
-    return Console(no_color=bool(os.environ.get("NO_COLOR")) or None, highlight=False)
+        return Console(file=file, no_color=True, highlight=False, color_system=None)
+    return Console(file=file, no_color=bool(os.environ.get("NO_COLOR")) or None, highlight=False)
 
 
 def rich_table(t, console=None):

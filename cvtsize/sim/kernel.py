@@ -73,7 +73,7 @@ CHANNELS = ("time_s", "engine_speed", "engine_acceleration", "ratio", "generator
 F_SLIP, F_FLOW, F_STOP, F_ZERO, F_LINE, F_INVALID, F_KAPPA = 1, 2, 4, 8, 16, 32, 64
 
 
-@numba.njit(cache=True, inline="always")
+@numba.njit(cache=True, inline="always", error_model="numpy")
 def _lin(table, r0, step, n, x):
     """Linear interpolation in a uniform 1-D table, clamped at its ends."""
     u = (x - r0) / step
@@ -86,7 +86,7 @@ def _lin(table, r0, step, n, x):
     return table[i] * (1.0 - t) + table[i + 1] * t
 
 
-@numba.njit(cache=True, inline="always")
+@numba.njit(cache=True, inline="always", error_model="numpy")
 def _bilin(table, r0, rs, nr, ps, npsi, r, psi):
     """Bilinear interpolation in a uniform (ratio × Ψ) table starting at Ψ = 0, clamped."""
     u = (r - r0) / rs
@@ -109,8 +109,8 @@ def _bilin(table, r0, rs, nr, ps, npsi, r, psi):
 def _compiled_models():
     from ..models.shift import cmm, ide, new, shafai
 
-    jit = numba.njit(cache=True)
-    return jit(ide.kernel), jit(shafai.kernel), jit(cmm.kernel), jit(new.kernel)
+    jit = numba.njit(cache=True, error_model="numpy")   # x/0 → inf/nan, as numpy: the stage
+    return jit(ide.kernel), jit(shafai.kernel), jit(cmm.kernel), jit(new.kernel)   # checks it
 
 
 _IDE, _SHAFAI, _CMM, _NEW = _compiled_models()
@@ -118,7 +118,7 @@ _IDE, _SHAFAI, _CMM, _NEW = _compiled_models()
 MODEL_IDS = {"ide": 0, "shafai": 1, "cmm": 2, "new": 3}
 
 
-@numba.njit(cache=True, inline="always")
+@numba.njit(cache=True, inline="always", error_model="numpy")
 def _rate(model, c0, c1, c2, r, w_p, w_s, F_p, F_s, k, dr_dxp):
     if model == 0:
         return _IDE(w_p, c0, F_p, F_s, k)
@@ -129,7 +129,7 @@ def _rate(model, c0, c1, c2, r, w_p, w_s, F_p, F_s, k, dr_dxp):
     return _NEW(r, w_p, w_s, c0, c1, c2, F_p, F_s, k)
 
 
-@numba.njit(cache=True, inline="always")
+@numba.njit(cache=True, inline="always", error_model="numpy")
 def _gain(model, c0, w_p, dr_dxp):
     """G of ṙ = G (F_p − κ F_s) for the feedforward (0: the model has no such form)."""
     if model == 0:
@@ -139,14 +139,14 @@ def _gain(model, c0, w_p, dr_dxp):
     return 0.0
 
 
-@numba.njit(cache=True, inline="always")
+@numba.njit(cache=True, inline="always", error_model="numpy")
 def _pi(K, Ti, e, integ, dt):
     """PI output K (e + ∫e/T_i) with the integral to this instant by the trapezoid rule
     (``integ`` holds it to the last step: + e dt/2), second order in the step."""
     return K * (e + ((integ + 0.5 * e * dt) / Ti if Ti > 0.0 else 0.0))
 
 
-@numba.njit(cache=True, inline="always")
+@numba.njit(cache=True, inline="always", error_model="numpy")
 def _valve_out(x, Cd, Dd, u):
     """The valve's output (the pressure force [N]) for state x and input u: C x + D u."""
     y = Dd * u
@@ -155,7 +155,7 @@ def _valve_out(x, Cd, Dd, u):
     return y
 
 
-@numba.njit(cache=True, inline="always")
+@numba.njit(cache=True, inline="always", error_model="numpy")
 def _valve_step(x, Ad, Bd, u):
     """Advance the valve's discrete state space by one step with input u (held: ZOH)."""
     n = x.shape[0]
@@ -171,14 +171,14 @@ def _valve_step(x, Ad, Bd, u):
     x[:] = xn
 
 
-@numba.njit(cache=True, inline="always")
+@numba.njit(cache=True, inline="always", error_model="numpy")
 def _shift_force(p, r, w_p, rdot_d, c_tab, dxp, model):
     """A.1's F_Δ,d: the force difference for the shift rate ṙ_d (0 without the G form)."""
     G = _gain(model, _lin(c_tab[0], p.r0, p.r_step, int(p.n_r), r), w_p, dxp)
     return rdot_d / G if G > 0.0 else 0.0
 
 
-@numba.njit(cache=True, inline="always")
+@numba.njit(cache=True, inline="always", error_model="numpy")
 def _equilibria(p, a, r, F_min, F_k, dd, k_tab, kp_tab):
     """The σ side's force of direction a (0 up, 1 down) at which the ratio shifts at A.1's
     rate (dd = F_Δ,d; 0: holds), unfloored and floored: (eq, eq_floored).
@@ -197,7 +197,7 @@ def _equilibria(p, a, r, F_min, F_k, dd, k_tab, kp_tab):
     return T / kp, k * floor + dd
 
 
-@numba.njit(cache=True, inline="always")
+@numba.njit(cache=True, inline="always", error_model="numpy")
 def _commands(p, a, F_min, F_k, u, eq, eq_f):
     """(F_p, F_s, arrangement) of A.1 with the speed controller's u on the σ side: up 0, down 1;
     with the floor and the σ force below s_req F_min, floored: up 2, down 3 (the σ side held
@@ -214,7 +214,7 @@ def _commands(p, a, F_min, F_k, u, eq, eq_f):
     return F_k, Fs, 1
 
 
-@numba.njit(cache=True, inline="always")
+@numba.njit(cache=True, inline="always", error_model="numpy")
 def _pump_flow(p, we, w_p, w_s, wg):
     """Net flow [m³/s] the pump has for filling a piston (after clutch, lubrication, leakage)."""
     drive = int(p.pump_drive)
@@ -232,7 +232,7 @@ def _pump_flow(p, we, w_p, w_s, wg):
     return gross, max(gross - p.q_fixed, 0.0)
 
 
-@numba.njit(cache=True, inline="always")
+@numba.njit(cache=True, inline="always", error_model="numpy")
 def _floors(p, w_p, w_s, Rp, Rs):
     """Zero-pressure forces c_f ω² + F_k of both pulleys [N] (the spring from closed)."""
     t2 = 2.0 * np.tan(p.beta)
@@ -241,7 +241,7 @@ def _floors(p, w_p, w_s, Rp, Rs):
     return Fp0, Fs0
 
 
-@numba.njit(cache=True, inline="always")
+@numba.njit(cache=True, inline="always", error_model="numpy")
 def _limit_rate(p, rdot, r, dRp, dRs, q_net):
     """ṙ within what the pump can fill and the ratio's end stops; (ṙ, flow-limited, at a stop)."""
     t2 = 2.0 * np.tan(p.beta)
@@ -259,7 +259,7 @@ def _limit_rate(p, rdot, r, dRp, dRs, q_net):
     return (0.0 if stop else rdot), flow, stop
 
 
-@numba.njit(cache=True, inline="always")
+@numba.njit(cache=True, inline="always", error_model="numpy")
 def _pressure_loop(p, target, y, integ, ring, idx, x, Ad, Bd, Cd, Dd, lim):
     """One pulley's pressure loop, a sampled controller: measure the chamber's force, run the
     PI (anti-windup), send its command into the delay line, hold the delayed command on the
@@ -283,7 +283,7 @@ def _pressure_loop(p, target, y, integ, ring, idx, x, Ad, Bd, Cd, Dd, lim):
     return y, integ, raw
 
 
-@numba.njit(cache=True, inline="always")
+@numba.njit(cache=True, inline="always", error_model="numpy")
 def _start(p, tp, ts, inv, dc, Bd, x_p, x_s, ring_p, ring_s):
     """The steady state of the first commands (no start-up transient); returns integrators."""
     u0p, u0s = tp / dc, ts / dc
@@ -294,7 +294,7 @@ def _start(p, tp, ts, inv, dc, Bd, x_p, x_s, ring_p, ring_s):
     return 0.0, 0.0
 
 
-@numba.njit(cache=True, inline="always")
+@numba.njit(cache=True, inline="always", error_model="numpy")
 def _blended(p, a, a_old, blend_left, F_min, F_k, u, eqs):
     """The strategy's commands, blended linearly over p.blend after a switch of arrangement.
     ``eqs``: the σ forces (eq, eq_floored) of both directions, [2 a + floored]; with the
@@ -308,7 +308,7 @@ def _blended(p, a, a_old, blend_left, F_min, F_k, u, eqs):
     return Fp, Fs, arr, blend_left
 
 
-@numba.njit(cache=True, inline="always")
+@numba.njit(cache=True, inline="always", error_model="numpy")
 def _update_equilibria(p, eqs, live, fresh, a, r, w_p, F_min, F_k, rdot_d, k_tab, kp_tab,
                        cf_tab, dxp, model):
     """Fill ``eqs`` for direction a: every step with the feedforward (A.1: κ F_κ + F_Δ,d live),
@@ -319,7 +319,7 @@ def _update_equilibria(p, eqs, live, fresh, a, r, w_p, F_min, F_k, rdot_d, k_tab
         eqs[2 * a], eqs[2 * a + 1] = _equilibria(p, a, r, F_min, F_k, dd, k_tab, kp_tab)
 
 
-@numba.njit(cache=True, inline="always")
+@numba.njit(cache=True, inline="always", error_model="numpy")
 def _plant(p, model, r, w_p, w_s, F_p, F_s, F_min, dxp, c_tab, bad_t, k_tab, kok_tab, kin_tab):
     """The shift model's ṙ at the actual forces; (ṙ, κ has a solution, κ in its fit, invalid)."""
     r0, rs, nr, ps, npsi = p.r0, p.r_step, int(p.n_r), p.psi_step, int(p.n_psi)
@@ -336,7 +336,7 @@ def _plant(p, model, r, w_p, w_s, F_p, F_s, F_min, dxp, c_tab, bad_t, k_tab, kok
     return rdot, kok, kin, invalid
 
 
-@numba.njit(cache=True, inline="always")
+@numba.njit(cache=True, inline="always", error_model="numpy")
 def _row(row, t, we, dwe, r, wg, dev, F_p, F_s, pp, pss, line, sf_p, sf_s, arr, power, flow,
          stop, raw_p, raw_s, lim_p, lim_s, invalid, kok, kin, gross):
     """One row of the time series (CHANNELS) with its flags."""
@@ -349,7 +349,7 @@ def _row(row, t, we, dwe, r, wg, dev, F_p, F_s, pp, pss, line, sf_p, sf_s, arr, 
     row[11], row[12], row[13], row[14], row[15], row[16] = sf_p, sf_s, arr, power, flags, gross
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, error_model="numpy")
 def simulate(p, w_e, dw_e, P_load, geo, c_tab, cf_tab, bad_t, k_tab, kok_tab, kp_tab, kin_tab,
              Ad, Bd, Cd, Dd, out, metrics):
     """Run the whole cycle (one entry of w_e, dw_e, P_load per step); fill ``out`` (every
@@ -427,7 +427,7 @@ def simulate(p, w_e, dw_e, P_load, geo, c_tab, cf_tab, bad_t, k_tab, kok_tab, kp
     metrics[M_N_STEPS] = w_e.shape[0]
 
 
-@numba.njit(cache=True, inline="always")
+@numba.njit(cache=True, inline="always", error_model="numpy")
 def _record(m, p, t, dt, dev, sf_p, sf_s, pp, pss, raw_p, raw_s, lim_p, lim_s, flow, stop,
             invalid, kok, kin, power, line, we):
     ad = abs(dev)

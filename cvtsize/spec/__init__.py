@@ -151,7 +151,7 @@ def validate_data(data: dict, lines: LineMap, file: str):
 
     ns = model.current()
     layout = model.layout_of(data)
-    if layout not in ns.layouts:
+    if not isinstance(layout, str) or layout not in ns.layouts:
         names = " or ".join(repr(n) for n in ns.layouts)
         raise SpecErrors([SpecError(file, lines.line(("layout",)), "layout",
                                     f"Input should be {names}, got {layout!r}")])

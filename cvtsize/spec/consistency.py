@@ -215,7 +215,48 @@ def _control(spec):
     else:
         shift = [(("control", model.section) + sub, msg)
                  for sub, msg in model.check_params(params)]
-    return shift + _control_grid(spec, c) + _control_valves(c) + _control_controllers(c)
+    return (shift + _control_grid(spec, c) + _control_valves(c) + _control_controllers(c)
+            + _control_sizes(c))
+
+
+MAX_FREQUENCIES = 50_000         # the control stage's grid: ~1 100 for the reference spec
+MAX_SIM_STEPS = 50_000_000       # ~20 s of the kernel: the WHTC at 0.67 ms is 2.7 million
+
+
+def _control_sizes(c):
+    """The frequency grid reaches at least ten times every bound's band edge, in steps that
+    resolve the longest valve delay (a quarter radian of ωT): bounded, so that a bound
+    'below: 1e9 Hz' is an error and not a run that never ends (control.py's own guard)."""
+    T = max((v.delay for v in c.valve), default=0.0)
+    out = []
+    for name in ("inner_sensitivity", "speed_sensitivity", "disturbance_sensitivity"):
+        b = getattr(c.bounds, name)
+        n = 10 * b.below * T / 0.25 + c.frequency_points * max(math.log10(b.below / 1e-6), 1)
+        if n > MAX_FREQUENCIES:
+            out.append((("control", "bounds", name, "below"),
+                        f"a bound up to {b.below / (2 * math.pi):.3g} Hz with a "
+                        f"{T * 1e3:.3g} ms valve delay needs ~{n:.2g} frequencies (limit "
+                        f"{MAX_FREQUENCIES}): a sensitivity bound that high is not a design "
+                        "requirement"))
+    return out
+
+
+def _simulation_size(spec, sim):
+    """The number of fixed steps a run takes, bounded (MAX_SIM_STEPS)."""
+    if sim.step is None or spec.control is None:
+        return []
+    if sim.duration is not None:
+        T = sim.duration
+    elif sim.cycle == "whtc":
+        T = 1800.0
+    else:
+        return []     # a CSV's length is checked when it is read
+    n = T / sim.step
+    if n > MAX_SIM_STEPS:
+        return [(("simulation", "step"), f"{T:g} s at a step of {sim.step:g} s is {n:.3g} steps "
+                                         f"(limit {MAX_SIM_STEPS:g}): a longer step, or a "
+                                         "shorter duration")]
+    return []
 
 
 def _simulation(spec):
@@ -244,7 +285,7 @@ def _simulation(spec):
             out.append((p + ("whtc",), "needs idle < low_speed ≤ preferred_speed ≤ high_speed"))
     elif sim.whtc is not None:
         out.append((p + ("whtc",), "only for cycle 'whtc'"))
-    return out
+    return out + _simulation_size(spec, sim)
 
 
 # --- layout scvt -------------------------------------------------------------------------

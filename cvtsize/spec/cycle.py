@@ -58,6 +58,10 @@ def _header(file, n, s):
     return cols
 
 
+# The largest magnitudes a cycle column can hold (units.PHYSICAL, in the column's unit).
+_LIMITS = {"time_s": 1e7, "engine_speed_rpm": 1e5, "load_power_kw": 1e5}
+
+
 def _row(file, n, s, cols, rows):
     parts = [p.strip() for p in s.split(",")]
     if len(parts) != len(cols):
@@ -69,6 +73,10 @@ def _row(file, n, s, cols, rows):
     bad = [c for c, v in vals.items() if not math.isfinite(v)]
     if bad:
         return SpecError(file, n, bad[0], "must be a finite number (NaN and infinity are not allowed)")
+    big = [c for c, v in vals.items() if abs(v) > _LIMITS[c]]
+    if big:
+        return SpecError(file, n, big[0], f"{vals[big[0]]:g} is beyond what a cycle can hold "
+                                          f"(|value| ≤ {_LIMITS[big[0]]:g})")
     if vals["engine_speed_rpm"] < 0 or vals.get("load_power_kw", 0.0) < 0:
         col = "engine_speed_rpm" if vals["engine_speed_rpm"] < 0 else "load_power_kw"
         return SpecError(file, n, col, f"must not be negative (got {vals[col]:g})")

@@ -12,6 +12,10 @@ class SpecError:
     message: str
 
     def __str__(self) -> str:
+        """``file:line: path: message``; an error about the whole file (line 0: it cannot
+        be read, it is too large …) names the file alone: ``file: path: message``."""
+        if self.line <= 0:
+            return f"{self.file}: {self.path}: {self.message}"
         return f"{self.file}:{self.line}: {self.path}: {self.message}"
 
 
@@ -21,3 +25,13 @@ class SpecErrors(Exception):
     def __init__(self, errors):
         self.errors = sorted(errors, key=lambda e: (e.line, e.path))
         super().__init__("\n".join(str(e) for e in self.errors))
+
+
+class SpecProblem(Exception):
+    """A stage finding that the spec cannot be run as written (a derived size beyond its
+    limit …): ``path`` (tuple) and ``message``; pipeline.run turns it into a SpecError at
+    the path's line (exit 2)."""
+
+    def __init__(self, path, message):
+        self.path, self.message = tuple(path), message
+        super().__init__(message)

@@ -11,32 +11,54 @@ own spec sections without importing the whole spec.
 # no `from __future__ import annotations`: pydantic would re-evaluate every Q(...) string
 
 import math
+from dataclasses import dataclass
 from typing import Annotated, Literal, Optional
 
 from pydantic import BaseModel, BeforeValidator, ConfigDict, Field, WithJsonSchema
 
-from ..units import KINDS, UnitError, parse_quantity, pretty, si_factor
+from ..units import KINDS, PHYSICAL, USUAL, UnitError, parse_quantity, pretty, si_factor
 
 DEG = math.pi / 180
 RPM = 2 * math.pi / 60
 
 
-def Q(kind: str, description: str, *, gt=None, ge=None, lt=None, le=None, why: str = ""):
+@dataclass(frozen=True)
+class Usual:
+    """The usual engineering range of a field (SI) and where it comes from: a value outside
+    is a model-validity warning (stages/plausibility.py), not an error."""
+    lo: float | None
+    hi: float | None
+    source: str
+
+
+def Q(kind: str, description: str, *, gt=None, ge=None, lt=None, le=None, why: str = "",
+      usual=None, source: str = ""):
     """A quantity field of ``kind`` (see units.KINDS); bounds are given in SI.
 
-    Bounds are checked in the validator so that a violation is reported in the
-    field's own unit ("must be below 45 deg", not "less than 0.785"); ``why`` is appended
-    to that message (e.g. the physics a bound stands for).
+    Two ranges, next to the field: the physically possible one — ``gt``/``ge``/``lt``/``le``
+    within the kind's PHYSICAL magnitude — outside which the spec is an error (exit 2),
+    checked in the validator so that a violation is reported in the field's own unit ("must
+    be below 45 deg", not "less than 0.785"; ``why`` is appended, e.g. the physics a bound
+    stands for); and ``usual`` = (lo, hi), the engineering range with its ``source``, outside
+    which the run warns.
     """
     default_unit = KINDS[kind][1]
     f = si_factor(default_unit) if default_unit != "-" else 1.0
     shown = "" if default_unit == "-" else f" {default_unit}"
+
+    cap = PHYSICAL[kind]
 
     def _parse(v):
         try:
             x = parse_quantity(v, kind)
         except UnitError as exc:
             raise ValueError(str(exc)) from None
+        if abs(x) > cap:
+            raise ValueError(f"{x / f:g}{shown} is not physically possible for a CVT system (a "
+                             f"{kind.replace('_', ' ')} of at most {cap / f:g}{shown})")
+        if gt == 0 and 0 < x < cap * 1e-15:   # a positive quantity, vanishingly small
+            raise ValueError(f"{x / f:g}{shown} is too small to be physically meaningful here "
+                             f"(at least {cap * 1e-15 / f:g}{shown})")
         for bound, ok, word in ((gt, lambda b: x > b, "greater than"),
                                 (ge, lambda b: x >= b, "at least"),
                                 (lt, lambda b: x < b, "below"),
@@ -64,12 +86,19 @@ def Q(kind: str, description: str, *, gt=None, ge=None, lt=None, le=None, why: s
         "x-unit": default_unit,
         "x-kind": kind,
     }
+    if usual is None:   # the kind's usual magnitude
+        u = Usual(-USUAL[kind], USUAL[kind], f"the usual magnitude of a "
+                  f"{kind.replace('_', ' ')} in CVT systems")
+    else:
+        u = Usual(usual[0], usual[1], source or "engineering practice")
+    schema["x-usual"] = [None if b is None else float(f"{b / f:.12g}") for b in (u.lo, u.hi)]
     return Annotated[float, BeforeValidator(_parse), Field(description=desc),
-                     WithJsonSchema(schema)]
+                     WithJsonSchema(schema), u]
 
 
 class _M(BaseModel):
-    model_config = ConfigDict(extra="forbid", frozen=True)
+    # NaN and ±inf are refused in every float field, quantities or not (κ-fit constants …)
+    model_config = ConfigDict(extra="forbid", frozen=True, allow_inf_nan=False)
 
 
 

@@ -20,6 +20,10 @@ import numpy as np
 from .errors import SpecError, SpecErrors
 
 
+MAX_FREQUENCY_HZ = 1e9    # beyond any valve
+MAX_DB = 400.0            # |magnitude| in dB (1e20 as an absolute value)
+
+
 def _check_row(file, n, vals, rows, magnitude):
     """The SpecError of one numeric row, or None."""
     if len(vals) not in (3, 6) or not all(math.isfinite(v) for v in vals):
@@ -29,6 +33,17 @@ def _check_row(file, n, vals, rows, magnitude):
         return SpecError(file, n, "sigma", "a standard deviation must be ≥ 0")
     if vals[0] <= 0 or (rows and vals[0] <= rows[-1][1][0]):
         return SpecError(file, n, "frequency", "must be positive and increasing")
+    if vals[0] > MAX_FREQUENCY_HZ:
+        return SpecError(file, n, "frequency", f"{vals[0]:g} Hz: beyond any valve (limit "
+                                               f"{MAX_FREQUENCY_HZ:g} Hz)")
+    if magnitude == "dB" and abs(vals[1]) > MAX_DB:
+        return SpecError(file, n, "magnitude", f"{vals[1]:g} dB: no response is that large or "
+                                               f"small (limit ±{MAX_DB:g} dB)")
+    if magnitude == "abs" and vals[1] > 10 ** (MAX_DB / 20):
+        return SpecError(file, n, "magnitude", f"{vals[1]:g}: no response is that large "
+                                               f"(limit {10 ** (MAX_DB / 20):g})")
+    if abs(vals[2]) > 1e6:
+        return SpecError(file, n, "phase", f"{vals[2]:g}°: not a phase (limit ±1e6°)")
     if magnitude == "abs" and vals[1] <= 0:
         return SpecError(file, n, "magnitude", "an absolute magnitude must be > 0")
     return None

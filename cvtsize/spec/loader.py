@@ -47,24 +47,68 @@ class LineMap:
         return _dotted(best)
 
 
-def _walk(node, path, lines: LineMap, errors: list, file: str):
-    lines.lines.setdefault(path, node.start_mark.line + 1)
+# A spec is a few kilobytes of plain YAML; anything far beyond is a mistake or an attack.
+MAX_BYTES = 1_000_000          # file size
+MAX_NODES = 50_000             # nodes after alias expansion (a spec has ~1 000)
+MAX_DEPTH = 40                 # nesting levels (a spec has ~6)
+
+
+class _Budget:
+    def __init__(self):
+        self.nodes = 0
+        self.aliased = 0
+
+
+def _key_error(knode, path):
+    """A key must be a plain name: not a mapping, list, date, number or null."""
+    if not isinstance(knode, yaml.ScalarNode):
+        return "a key must be a plain name, not a mapping or a list (a complex '? ' key)"
+    if knode.tag != "tag:yaml.org,2002:str":
+        kind = knode.tag.rsplit(":", 1)[-1]
+        return (f"key {knode.value!r} is read by YAML as a {kind}, not a name: quote it or use "
+                "a name")
+    return None
+
+
+def _walk(node, path, lines: LineMap, errors: list, file: str, budget=None, stack=()):
+    """Record the line of every key and item; refuse what cannot be a spec: duplicate or
+    non-name keys, recursive aliases, more than MAX_DEPTH levels, more than MAX_NODES nodes
+    once aliases are expanded (an 'alias bomb')."""
+    budget = budget or _Budget()
+    budget.nodes += 1
+    line = node.start_mark.line + 1
+    if budget.nodes > MAX_NODES:
+        raise SpecErrors([SpecError(file, line, _dotted(path), f"the YAML expands to more than "
+                                    f"{MAX_NODES} values (aliases repeated into themselves?): "
+                                    "a spec has about a thousand")])
+    if len(stack) > MAX_DEPTH:
+        raise SpecErrors([SpecError(file, line, _dotted(path), f"nested more than {MAX_DEPTH} "
+                                    "levels deep: a spec has about six")])
+    if any(node is n for n in stack):
+        raise SpecErrors([SpecError(file, line, _dotted(path), "a recursive alias (an anchor "
+                                    "used inside itself) is not allowed")])
+    lines.lines.setdefault(path, line)
+    stack = stack + (node,)
     if isinstance(node, yaml.MappingNode):
         seen = {}
         for knode, vnode in node.value:
-            key = knode.value if isinstance(knode, yaml.ScalarNode) else None
             kline = knode.start_mark.line + 1
+            bad = _key_error(knode, path)
+            if bad:
+                errors.append(SpecError(file, kline, _dotted(path) if path else "<document>", bad))
+                continue
+            key = knode.value
             if key in seen:
                 errors.append(SpecError(file, kline, _dotted(path + (key,)),
                                         f"duplicate key (first given on line {seen[key]})"))
                 continue
             seen[key] = kline
             lines.lines[path + (key,)] = kline
-            _walk(vnode, path + (key,), lines, errors, file)
+            _walk(vnode, path + (key,), lines, errors, file, budget, stack)
     elif isinstance(node, yaml.SequenceNode):
         for i, item in enumerate(node.value):
             lines.lines[path + (i,)] = item.start_mark.line + 1
-            _walk(item, path + (i,), lines, errors, file)
+            _walk(item, path + (i,), lines, errors, file, budget, stack)
 
 
 def _dotted(path) -> str:
@@ -85,12 +129,26 @@ def load_yaml(path: str | Path, raw: bytes | None = None):
     """
     file = str(path)
     try:
-        raw = Path(path).read_bytes() if raw is None else raw
+        if raw is None:
+            p = Path(path)
+            if p.exists() and not p.is_file():
+                raise SpecErrors([SpecError(file, 0, "<document>", "not a regular file")])
+            if p.exists() and p.stat().st_size > MAX_BYTES:
+                raise SpecErrors([SpecError(file, 0, "<document>", f"{p.stat().st_size} bytes: "
+                                            f"a spec is a few kB (limit {MAX_BYTES})")])
+            raw = p.read_bytes()
+        if len(raw) > MAX_BYTES:
+            raise SpecErrors([SpecError(file, 0, "<document>", f"{len(raw)} bytes: a spec is a "
+                                        f"few kB (limit {MAX_BYTES})")])
         text = raw.decode("utf-8")
     except FileNotFoundError:
         raise SpecErrors([SpecError(file, 0, "<document>", "file not found")]) from None
-    except (OSError, UnicodeDecodeError) as exc:
-        raise SpecErrors([SpecError(file, 0, "<document>", f"cannot read: {exc}")]) from None
+    except UnicodeDecodeError as exc:
+        raise SpecErrors([SpecError(file, 0, "<document>", f"not UTF-8 text ({exc.reason} at "
+                                    f"byte {exc.start})")]) from None
+    except OSError as exc:
+        raise SpecErrors([SpecError(file, 0, "<document>", f"cannot read: {exc.strerror or exc}")]) \
+            from None
     lines = LineMap()
     try:
         loader = _Loader(text)

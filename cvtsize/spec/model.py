@@ -45,33 +45,42 @@ from ..models.shift import REGISTRY as SHIFT_MODELS
 from .fields import DEG, RPM, Q, _M
 
 
+SLOW = "a shaft turning slower than 1 rpm carries no power a CVT could size for"
+
+
 class EngineSpeeds(_M):
     """Engine speed bands of fig. 2.8 (the band idle … overspeed is served)."""
 
-    idle: Q("angular_speed", "Idle: lower end of the served band", gt=0)
-    cruise: Optional[Q("angular_speed", "Cruising speed", gt=0)] = None
-    nominal: Optional[Q("angular_speed", "Nominal engine speed", gt=0)] = None
-    overspeed: Q("angular_speed", "Long-term over-speed: upper end of the served band", gt=0)
-    peak: Optional[Q("angular_speed", "Short-term peak speed", gt=0)] = None
-    misuse: Optional[Q("angular_speed", "Misuse: speeds above this damage the vehicle", gt=0)] = None
+    idle: Q("angular_speed", "Idle: lower end of the served band", ge=1 * RPM, why=SLOW,
+            usual=(300 * RPM, 1500 * RPM), source="idle speeds of road-vehicle engines")
+    cruise: Optional[Q("angular_speed", "Cruising speed", ge=1 * RPM, why=SLOW)] = None
+    nominal: Optional[Q("angular_speed", "Nominal engine speed", ge=1 * RPM, why=SLOW)] = None
+    overspeed: Q("angular_speed", "Long-term over-speed: upper end of the served band", ge=1 * RPM, why=SLOW,
+                 usual=(1000 * RPM, 10000 * RPM), source="road-vehicle engines")
+    peak: Optional[Q("angular_speed", "Short-term peak speed", ge=1 * RPM, why=SLOW)] = None
+    misuse: Optional[Q("angular_speed", "Misuse: speeds above this damage the vehicle", ge=1 * RPM, why=SLOW)] = None
 
 
 class EngineSpec(_M):
     name: str = "engine"
     speeds: EngineSpeeds
-    max_acceleration: Q("angular_acceleration", "Largest engine acceleration magnitude", gt=0)
+    max_acceleration: Q("angular_acceleration", "Largest engine acceleration magnitude", gt=0,
+                        usual=(50 * RPM, 5000 * RPM), source="road-vehicle engines "
+                        "(section 2.3.1: ~1200 rpm/s for the truck Diesel)")
 
 
 class LoadSpec(_M):
     kind: Literal["generator"] = "generator"
-    speed: Q("angular_speed", "Target load (generator) speed", gt=0)
+    speed: Q("angular_speed", "Target load (generator) speed", ge=1 * RPM, why=SLOW,
+             usual=(300 * RPM, 20000 * RPM), source="generators and pumps on a power take-off")
     tolerance: Q("dimensionless", "Allowed relative deviation of the load speed (0.05 or '5 %')",
                  gt=0, lt=1)
     power: Q("power", "Continuous power", gt=0)
     power_basis: Literal["shaft", "electrical"] = Field(
         "shaft", description="'shaft': power is the mechanical input of the generator; "
         "'electrical': its output, divided by efficiency for the shaft")
-    efficiency: Q("dimensionless", "Generator efficiency (electrical / shaft power)", gt=0, le=1) = 1.0
+    efficiency: Q("dimensionless", "Generator efficiency (electrical / shaft power)", gt=0, le=1,
+                  usual=(0.5, 1.0), source="electric machines") = 1.0
 
 
 Shaft = Literal["engine", "primary", "secondary", "generator"]
@@ -89,7 +98,8 @@ class LoadCase(_M):
 
 class BeltDrive(_M):
     ratio: Union[Literal["auto"], Q("dimensionless", "Speed ratio output/input", gt=0)] = "auto"
-    efficiency: Q("dimensionless", "Belt-drive efficiency", gt=0, le=1) = 1.0
+    efficiency: Q("dimensionless", "Belt-drive efficiency", gt=0, le=1,
+                  usual=(0.8, 1.0), source="belt drives: 0.9 … 0.98") = 1.0
 
 
 class DriveSpec(_M):
@@ -97,21 +107,29 @@ class DriveSpec(_M):
 
     initial_belt: BeltDrive = BeltDrive()
     final_belt: BeltDrive = BeltDrive()
-    ratio_step: Q("dimensionless", "Rounding step of 'auto' belt ratios", gt=0) = 0.01
+    ratio_step: Q("dimensionless", "Rounding step of 'auto' belt ratios", gt=0, le=1,
+                  usual=(1e-4, 0.1), source="a rounding step well below the ratios") = 0.01
 
 
 class VariatorSpec(_M):
     type: Literal["chain", "pushbelt"]
     name: str = ""
-    half_sheave_angle: Q("angle", "Half sheave angle β", gt=0, lt=45 * DEG)
-    traction_coefficient: Q("dimensionless", "Traction coefficient μ", gt=0, lt=1)
-    centre_distance: Q("length", "Pulley centre distance a", gt=0)
+    half_sheave_angle: Q("angle", "Half sheave angle β", gt=0, lt=45 * DEG,
+                         usual=(7 * DEG, 15 * DEG), source="chain and pushbelt variators: "
+                         "about 11°")
+    traction_coefficient: Q("dimensionless", "Traction coefficient μ", gt=0, lt=1,
+                            usual=(0.04, 0.15), source="lubricated steel on steel in chain and "
+                            "pushbelt variators: about 0.09")
+    centre_distance: Q("length", "Pulley centre distance a", gt=0,
+                       usual=(0.05, 0.5), source="automotive and truck variators")
     belt_length: Optional[Q("length", "Belt/chain pitch length L (omit: the belt that "
                               "reaches radius_max against radius_min)", gt=0)] = None
-    radius_min: Q("length", "Smallest running radius", gt=0)
-    radius_max: Q("length", "Largest running radius", gt=0)
+    radius_min: Q("length", "Smallest running radius", gt=0,
+                  usual=(0.01, 0.2), source="automotive and truck variators")
+    radius_max: Q("length", "Largest running radius", gt=0,
+                  usual=(0.02, 0.3), source="automotive and truck variators")
     rated_power: Q("power", "Rated power", gt=0)
-    max_input_speed: Q("angular_speed", "Largest continuous primary speed", gt=0)
+    max_input_speed: Q("angular_speed", "Largest continuous primary speed", ge=1 * RPM, why=SLOW)
 
 
 class PistonGeometry(_M):
@@ -139,28 +157,32 @@ class PulleyActuation(_M):
 
 
 class ActuationSpec(_M):
-    max_pressure: Q("pressure", "Largest pulley pressure", gt=0)
-    oil_density: Q("density", "Oil density ρ", gt=0) = 870.0
+    max_pressure: Q("pressure", "Largest pulley pressure", gt=0,
+                    usual=(5e5, 150e5), source="CVT hydraulics: 50 … 80 bar typical")
+    oil_density: Q("density", "Oil density ρ", ge=87.0, le=8700.0,
+                   why="real oils are within a factor of ten of 870 kg/m^3",
+                   usual=(750.0, 1000.0), source="mineral and synthetic ATF") = 870.0
     primary: PulleyActuation
     secondary: PulleyActuation
 
 
 class RequirementsSpec(_M):
     ratio_margin: Q("dimensionless", "Relative margin kept at both ends of the variator's "
-                                     "ratio range", ge=0, lt=1) = 0.0
+                                     "ratio range", ge=0, lt=1,
+                    usual=(0.0, 0.2), source="a margin of a few %") = 0.0
     coverage_margin: Q("dimensionless", "Relative margin of available over required coverage",
-                       ge=0) = 0.0
+                       ge=0, le=10, usual=(0.0, 1.0), source="a margin, not a multiple") = 0.0
 
 
 class AccelerationTable(_M):
     """Envelope of engine acceleration and deceleration magnitudes against engine speed."""
 
-    engine_speed: list[Q("angular_speed", "Engine speeds of the table (increasing)", gt=0)] = \
-        Field(min_length=2)
+    engine_speed: list[Q("angular_speed", "Engine speeds of the table (increasing)", ge=1 * RPM, why=SLOW)] = \
+        Field(min_length=2, max_length=1000)
     acceleration: list[Q("angular_acceleration", "Largest acceleration at each speed", ge=0)] = \
-        Field(min_length=2)
+        Field(min_length=2, max_length=1000)
     deceleration: list[Q("angular_acceleration", "Largest deceleration magnitude at each speed",
-                         ge=0)] = Field(min_length=2)
+                         ge=0)] = Field(min_length=2, max_length=1000)
 
 
 class PumpSpec(_M):
@@ -169,10 +191,12 @@ class PumpSpec(_M):
     drive: str = Field("generator", description="Shaft that drives the pump: engine, primary, "
                        "secondary, generator (the CS-PTO's constant-speed CVT output) or electric")
     speed_ratio: Q("dimensionless", "Pump speed / driving-shaft speed", gt=0) = 1.0
-    speed: Optional[Q("angular_speed", "Motor speed of an electric drive", gt=0)] = None
+    speed: Optional[Q("angular_speed", "Motor speed of an electric drive", ge=1 * RPM, why=SLOW)] = None
     displacement: Union[Literal["auto"], Q("volume", "Displacement per revolution", gt=0)] = "auto"
-    volumetric_efficiency: Q("dimensionless", "Volumetric efficiency η_vol", gt=0, le=1)
-    efficiency: Q("dimensionless", "Overall pump efficiency η_pump in P = p Q / η", gt=0, le=1)
+    volumetric_efficiency: Q("dimensionless", "Volumetric efficiency η_vol", gt=0, le=1,
+                             usual=(0.5, 1.0), source="gear and vane pumps: 0.85 … 0.97")
+    efficiency: Q("dimensionless", "Overall pump efficiency η_pump in P = p Q / η", gt=0, le=1,
+                  usual=(0.3, 1.0), source="hydraulic pumps: 0.6 … 0.98")
     max_pressure: Q("pressure", "Pump pressure rating", gt=0)
 
 
@@ -202,7 +226,8 @@ class HydraulicsSpec(_M):
     leakage_flow: Q("flow", "Leakage flow", ge=0) = 0.0
     clutch_pressure: Q("pressure", "Pressure the clutch needs", ge=0) = 0.0
     component_max_pressure: Q("pressure", "Pressure rating of valves and lines", gt=0)
-    flow_margin: Q("dimensionless", "Margin of pump flow over the peak demand", ge=0) = 0.0
+    flow_margin: Q("dimensionless", "Margin of pump flow over the peak demand", ge=0, le=10,
+                   usual=(0.0, 1.0), source="a margin, not a multiple") = 0.0
     pump: PumpSpec
     line_pressure: LinePressure = LinePressure()
     baseline: Baseline = Baseline()
@@ -212,11 +237,13 @@ class HydraulicsSpec(_M):
 class OperatingGrid(_M):
     """Points to linearize at (eq. 2.18): engine speed × engine acceleration."""
 
-    engine_speed: list[Q("angular_speed", "Engine speeds ω_e", gt=0)] = Field(
-        default=[550 * RPM, 900 * RPM, 1300 * RPM, 1700 * RPM, 2500 * RPM], min_length=1)
+    engine_speed: list[Q("angular_speed", "Engine speeds ω_e", ge=1 * RPM, why=SLOW)] = Field(
+        default=[550 * RPM, 900 * RPM, 1300 * RPM, 1700 * RPM, 2500 * RPM], min_length=1,
+        max_length=50)
     engine_acceleration: list[Q("angular_acceleration", "Engine accelerations ω̇_e")] = Field(
-        default=[-600 * RPM, -100 * RPM, -10 * RPM, 10 * RPM, 100 * RPM, 600 * RPM], min_length=1)
-    load_speed: Optional[Q("angular_speed", "Generator speed ω_g (omit: load.speed)", gt=0)] = None
+        default=[-600 * RPM, -100 * RPM, -10 * RPM, 10 * RPM, 100 * RPM, 600 * RPM], min_length=1,
+        max_length=50)
+    load_speed: Optional[Q("angular_speed", "Generator speed ω_g (omit: load.speed)", ge=1 * RPM, why=SLOW)] = None
     load_case: Optional[str] = Field(
         None, description="Load case whose secondary torque τ_s is used (omit: the first "
         "continuous one)")
@@ -239,10 +266,11 @@ class ValveSpec(_M):
     gain: Optional[Q("force", "Static gain: force per unit command", gt=0)] = None
     integrator_gain: Optional[Q("force_rate", "Gain of an integrating valve: force rate per "
                                               "unit command", gt=0)] = None
-    zeros: list[Q("frequency", "Real zeros (left half plane)", gt=0)] = []
-    poles: list[Q("frequency", "Real poles (left half plane)", gt=0)] = []
-    resonances: list[Resonance] = []
-    delay: Q("time", "Pure time delay T (exact e^{−sT})", ge=0) = 0.0
+    zeros: list[Q("frequency", "Real zeros (left half plane)", gt=0)] = Field([], max_length=20)
+    poles: list[Q("frequency", "Real poles (left half plane)", gt=0)] = Field([], max_length=20)
+    resonances: list[Resonance] = Field([], max_length=20)
+    delay: Q("time", "Pure time delay T (exact e^{−sT})", ge=0, le=10.0,
+             usual=(0.0, 0.05), source="proportional valves: a few ms") = 0.0
     frf_file: Optional[str] = Field(None, description="CSV: frequency [Hz], magnitude, phase "
                                     "[deg]; path relative to the spec")
     frf_magnitude: Literal["dB", "abs"] = Field("dB", description="Magnitude column: dB or absolute [N]")
@@ -250,7 +278,8 @@ class ValveSpec(_M):
 
 class Bound(_M):
     max: Q("level", "Largest allowed magnitude")
-    below: Q("frequency", "The bound holds for all frequencies below this", gt=0)
+    below: Q("frequency", "The bound holds for all frequencies below this", gt=0,
+             usual=(1e-3, 1e3), source="eq. 2.33/2.34: 0.1 … 10")
 
 
 class Bounds(_M):
@@ -272,7 +301,7 @@ class ControllerSpec(_M):
 
     structure: Literal["P", "PI"] = "P"
     integral_times: list[Q("time", "PI: integral times T_i to search", gt=0)] = Field(
-        [], description="PI: the integral times T_i to search (empty: nine, log-spaced "
+        [], max_length=50, description="PI: the integral times T_i to search (empty: nine, log-spaced "
         "0.001/ω_b … 10/ω_b, ω_b the band edge of the loop's sensitivity bound)",
         json_schema_extra={"x-default-text": "nine T_i, log-spaced 0.001/ω_b … 10/ω_b "
                                              "(ω_b: the loop's bound band edge)"})
@@ -292,9 +321,9 @@ class WhtcSpeeds(_M):
     engine.speeds.idle): n = n_norm/100 (0.45 n_lo + 0.45 n_pref + 0.1 n_hi − n_idle) 2.0327
     + n_idle."""
 
-    low_speed: Q("angular_speed", "n_lo: the lowest speed with 55 % of the maximum power", gt=0)
-    preferred_speed: Q("angular_speed", "n_pref: the engine's preferred speed", gt=0)
-    high_speed: Q("angular_speed", "n_hi: the highest speed with 70 % of the maximum power", gt=0)
+    low_speed: Q("angular_speed", "n_lo: the lowest speed with 55 % of the maximum power", ge=1 * RPM, why=SLOW)
+    preferred_speed: Q("angular_speed", "n_pref: the engine's preferred speed", ge=1 * RPM, why=SLOW)
+    high_speed: Q("angular_speed", "n_hi: the highest speed with 70 % of the maximum power", ge=1 * RPM, why=SLOW)
 
 
 class SimulationSpec(_M):
@@ -379,7 +408,7 @@ class ServoPumps(_M):
 
 
 class ShiftPoint(_M):
-    engine_speed: Q("angular_speed", "Engine speed", gt=0)
+    engine_speed: Q("angular_speed", "Engine speed", ge=1 * RPM, why=SLOW)
     ratio: Q("dimensionless", "Overall ratio r = r_A r_B", gt=0)
 
 
@@ -398,7 +427,8 @@ def _clamping_spec():
         required_safety_factor=(Q("dimensionless", "Least safety factor s_f on every pulley: a "
                                   "margin on top of the physical s_f ≥ 1", ge=1,
                                   why="a pulley below s_f = 1 slips; the factor is a margin "
-                                      "on top of that, never a replacement"), ...),
+                                      "on top of that, never a replacement",
+                                  usual=(1.0, 2.0), source="CVT practice: 1.2 … 1.5"), ...),
         kappa_model=(Literal[KAPPA_MODELS.names()], "fit"),
         **kappa,
         speed_side_floor=(bool, Field(
@@ -433,7 +463,7 @@ def _control_spec():
             "ide", description="Shift model linearized in the speed loop (by name)")),
         **sections,
         grid=(OperatingGrid, OperatingGrid()),
-        valve=(list[ValveSpec], Field(min_length=1)),
+        valve=(list[ValveSpec], Field(min_length=1, max_length=50)),
         bounds=(Bounds, Bounds()),
         margins=(Margins, Margins()),
         inner=(ControllerSpec, ControllerSpec()),
@@ -453,7 +483,7 @@ def _build() -> SimpleNamespace:
         A: ShiftModelParams
         B: ShiftModelParams
         calibrate_at: ShiftPoint
-        evaluate_at: list[ShiftPoint] = Field(min_length=1)
+        evaluate_at: list[ShiftPoint] = Field(min_length=1, max_length=200)
         force_offset: Q("force", "Actuated primary force above its equilibrium (the shift force)")
         load_case: Optional[str] = None
 
@@ -469,7 +499,7 @@ def _build() -> SimpleNamespace:
         layout: Literal["pto"] = "pto"
         engine: EngineSpec
         load: LoadSpec = Field(description="The driven load")
-        load_cases: list[LoadCase] = Field(min_length=1)
+        load_cases: list[LoadCase] = Field(min_length=1, max_length=50)
         drive: DriveSpec = DriveSpec()
         variator: VariatorSpec = Field(description="The variator")
         clamping: ClampingSpec
@@ -490,7 +520,7 @@ def _build() -> SimpleNamespace:
         layout: Literal["scvt"]
         engine: EngineSpec
         load: Optional[LoadSpec] = Field(None, description="A constant-speed load (or a driveline)")
-        load_cases: list[LoadCase] = Field(min_length=1)
+        load_cases: list[LoadCase] = Field(min_length=1, max_length=50)
         variators: SeriesVariators = Field(description="Variators A and B")
         driveline: Optional[DrivelineSpec] = Field(None, description="The application (or a load)")
         servo_pumps: Optional[ServoPumps] = Field(None, description="Servo-pump actuation")

@@ -502,10 +502,28 @@ def _frequencies(c, base) -> _Freq:
         w_top = min(w_top, min(data_end))
         inner_cap = min(inner_cap, 0.5 / float(np.max(np.abs(
             np.array([v.response(np.array([w_top])) for v in valves])))))
-    fq = _Freq(valves, coarse, Hc, w_lo, w_top, max((v.delay for v in c.valve), default=0.0),
-               [x.below for x in bands], data_end, inner_cap)
+    t_max = max((v.delay for v in c.valve), default=0.0)
+    _bounded_grid(c, w_lo, w_top, t_max)
+    fq = _Freq(valves, coarse, Hc, w_lo, w_top, t_max, [x.below for x in bands], data_end,
+               inner_cap)
     fq.regrid(w_top, c.frequency_points)
     return fq
+
+
+def _bounded_grid(c, w_lo, w_top, t_max):
+    """The grid must reach where the loop has lost its gain, in steps that resolve the delay:
+    a valve that never rolls off (a pure gain with a delay) would need hundreds of thousands
+    of frequencies — a spec problem at control.valve, with the limit in the message."""
+    from ..spec.consistency import MAX_FREQUENCIES   # one limit, checked there first
+    from ..spec.errors import SpecProblem
+
+    n = ctl.grid_size(w_lo, w_top, t_max, c.frequency_points)
+    if n > MAX_FREQUENCIES:
+        raise SpecProblem(("control", "valve"), (
+            f"the pressure loop keeps its gain up to {w_top / (2 * math.pi):.3g} Hz, so the "
+            f"frequency grid would need {n} points to resolve the {t_max * 1e3:.3g} ms delay "
+            f"(limit {MAX_FREQUENCIES}): give the valve the poles it has (fig. 2.14 rolls off "
+            "from about 5 Hz)"))
 
 
 # --- 5. the inner (pressure) loop --------------------------------------------------------

@@ -249,13 +249,66 @@ def prepare(spec, needs: Needs):
                          needs.control.torque_secondary)
 
 
+@dataclass
+class SimulationNotRun(StageResult):
+    """The simulation was not run: why (the controllers it would simulate do not exist)."""
+    reason: str
+
+
+def _controllers_missing(ctl) -> str:
+    for loop in (ctl.inner, ctl.outer):
+        if not (np.isfinite(loop.gain) and loop.gain > 0):
+            return (f"the {loop.loop} loop has no gain to simulate ({loop.reason or 'not designed'})")
+    return ""
+
+
+def _defined(o) -> bool:
+    """Every metric and the time series finite where they must be (a run that turned
+    undefined — a division by zero on the way — must not read as a pass)."""
+    keys = ("max_dev", "sum_dev2", "sf_p_min", "sf_s_min", "energy")
+    return all(np.isfinite(o.metrics[k]) for k in keys) and bool(
+        np.all(np.isfinite(o.series[:, 1:6])))
+
+
+def _bounded_run(sim, setup, cycle):
+    """The run must have at least two steps and at most MAX_SIM_STEPS (the spec's own step is
+    checked on reading; the automatic one, from the loops' dynamics, only here)."""
+    from ..spec.consistency import MAX_SIM_STEPS
+    from ..spec.errors import SpecProblem
+
+    t0 = cycle.time[0] + sim.start
+    t1 = cycle.time[-1] if sim.duration is None else min(cycle.time[-1], t0 + sim.duration)
+    if t1 - t0 < 2 * setup.step:
+        raise SpecProblem(("simulation", "start"), (
+            f"starts at {sim.start:g} s into a cycle of {cycle.time[-1] - cycle.time[0]:g} s: "
+            "nothing left to simulate"))
+    n = (t1 - t0) / setup.step
+    if n > MAX_SIM_STEPS:
+        where = ("simulation", "step") if sim.step is not None else ("simulation",)
+        raise SpecProblem(where, (
+            f"{t1 - t0:g} s at a step of {setup.step:.3g} s is {n:.3g} steps (limit "
+            f"{MAX_SIM_STEPS:g}): a longer step or a shorter duration"))
+
+
 def run(loaded, needs: Needs) -> StageOutput:
     from ..sim import run as sim_run
 
     spec = loaded.spec
     sim = spec.simulation
+    missing = _controllers_missing(needs.control)
+    if missing:
+        return StageOutput(NAME, TITLE, SimulationNotRun(missing), [make_check(
+            "simulation.controllers", NAME, passed=False, value=None, limit=None, unit="-",
+            spec_path="control", message=f"not simulated: {missing}")])
     cycle = load_cycle(sim, spec.engine, Path(loaded.path).parent)
     setup = prepare(spec, needs)
+    _bounded_run(sim, setup, cycle)
     o = sim_run.run(setup, cycle, sim.start, sim.duration, sim.output_interval)
     res = _result(sim, spec, setup, cycle, o, needs.hydraulics)
-    return StageOutput(NAME, TITLE, res, _checks(spec, res))
+    checks = _checks(spec, res)
+    if not _defined(o):
+        checks.insert(0, make_check(
+            "simulation.defined", NAME, passed=False, value=None, limit=None, unit="-",
+            spec_path="simulation", message="the run became undefined (a division by zero or "
+            "an overflow on the way: NaN or infinite values): its other checks mean nothing"))
+    return StageOutput(NAME, TITLE, res, checks)

@@ -20,9 +20,10 @@ from ._base import KappaModel
 class KappaTable(_M):
     """Measured κ(r, Ψ_s) on a grid: kappa[i][j] at ratio[i], psi[j]."""
 
-    ratio: list[Q("dimensionless", "Ratio r_ω grid", gt=0)] = Field(min_length=2)
-    psi: list[Q("dimensionless", "Normalized torque Ψ_s grid", gt=0, le=1)] = Field(min_length=2)
-    kappa: list[list[Q("dimensionless", "κ values", gt=0)]] = Field(min_length=2)
+    ratio: list[Q("dimensionless", "Ratio r_ω grid", gt=0)] = Field(min_length=2, max_length=500)
+    psi: list[Q("dimensionless", "Normalized torque Ψ_s grid", gt=0, le=1)] = Field(
+        min_length=2, max_length=500)
+    kappa: list[list[Q("dimensionless", "κ values", gt=0)]] = Field(min_length=2, max_length=500)
     variator_type: Optional[Literal["chain", "pushbelt"]] = Field(
         None, description="The variator type the table was measured on (omit: unknown)")
     source: str = Field("measured κ(r, Ψ_s) table of the spec",

@@ -14,6 +14,8 @@ import numpy as np
 from typing import Optional
 
 from .. import FittedOn
+from pydantic import Field
+
 from ...spec.fields import FittedOnSpec, Q, _M
 from . import REGISTRY
 from ._base import Partials, ShiftModel
@@ -36,11 +38,12 @@ class SigmaIdeSpec(_M):
     """
 
     kind: Literal["piecewise", "table"] = "piecewise"
-    breaks: list[Q("dimensionless", "Ratios r_ω where the segments meet (increasing)", gt=0)] = []
-    c_m: list[Q("shift_constant", "Slope c_m of each segment")] = []
-    c_n: list[Q("shift_constant", "Offset c_n of each segment")] = []
-    ratio: list[Q("dimensionless", "Table ratios (increasing)", gt=0)] = []
-    sigma: list[Q("shift_constant", "σ_Ide at each table ratio")] = []
+    breaks: list[Q("dimensionless", "Ratios r_ω where the segments meet (increasing)",
+                   gt=0)] = Field([], max_length=200)
+    c_m: list[Q("shift_constant", "Slope c_m of each segment")] = Field([], max_length=200)
+    c_n: list[Q("shift_constant", "Offset c_n of each segment")] = Field([], max_length=200)
+    ratio: list[Q("dimensionless", "Table ratios (increasing)", gt=0)] = Field([], max_length=200)
+    sigma: list[Q("shift_constant", "σ_Ide at each table ratio")] = Field([], max_length=200)
     fitted_on: Optional[FittedOnSpec] = None   # omit: unknown (a model-validity warning)
 
 

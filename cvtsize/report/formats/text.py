@@ -12,7 +12,9 @@ def write(outcomes, opts, out) -> None:
     from .. import terminal
     from ..tables import summary_table
 
-    console = terminal.make_console(opts.color)
+    import sys
+
+    console = terminal.make_console(opts.color, None if out is sys.stdout else out)
     for i, o in enumerate(outcomes):
         if o.run is not None:
             if i and opts.verbosity >= 0:

@@ -1,0 +1,117 @@
+"""Stage — plausibility (both layouts, first): every spec value against its usual range.
+
+Each quantity field declares two ranges next to its definition (spec/fields.py: Q): the
+physically possible one, enforced when the spec is read (outside: a spec error, exit 2), and
+the usual engineering range with its source — a value outside that is possible but unusual
+(a μ of 0.9, a pump efficiency of 1e-9, a 2 km centre distance) and gets a model-validity
+warning here, naming the range and where it comes from, at the value's spec line.
+
+Checks: plausibility.<dotted.path> (warning) for each value outside its usual range, or
+plausibility.usual_ranges (passed) when there is none.
+"""
+from __future__ import annotations
+
+import typing
+from dataclasses import dataclass, field
+
+from pydantic import BaseModel
+
+from ..results import StageOutput, StageResult, make_check
+from ..spec.fields import Usual
+
+NAME = "plausibility"
+TITLE = "Plausibility: spec values against their usual ranges"
+
+
+def _usual(annotation, metadata=()) -> Usual | None:
+    for m in metadata:
+        if isinstance(m, Usual):
+            return m
+    for a in typing.get_args(annotation):
+        found = _usual(a, getattr(a, "__metadata__", ()))
+        if found is not None:
+            return found
+    return None
+
+
+def _values(value):
+    if isinstance(value, bool) or value is None:
+        return []
+    if isinstance(value, (int, float)):
+        return [float(value)]
+    if isinstance(value, (list, tuple)):
+        return [x for v in value for x in _values(v)]
+    return []
+
+
+def outside(spec: BaseModel, prefix: str = "", seen: list | None = None
+            ) -> list[tuple[str, float, Usual, str]]:
+    """(dotted path, value, its usual range, unit) of every value outside its usual range;
+    `seen`, when given, collects the path of every value compared."""
+    out = []
+    for name, info in type(spec).model_fields.items():
+        value = getattr(spec, name)
+        path = f"{prefix}.{name}" if prefix else name
+        if isinstance(value, BaseModel):
+            out += outside(value, path, seen)
+            continue
+        if isinstance(value, list) and value and isinstance(value[0], BaseModel):
+            for i, item in enumerate(value):
+                out += outside(item, f"{path}[{i}]", seen)
+            continue
+        u = _usual(info.annotation, info.metadata)
+        if u is None:
+            continue
+        unit = _unit(info)
+        if seen is not None and _values(value):
+            seen.append(path)
+        for x in _values(value):
+            if (u.lo is not None and x < u.lo) or (u.hi is not None and x > u.hi):
+                out.append((path, x, u, unit))
+                break
+    return out
+
+
+def _unit(info) -> str:
+    from ..spec.provenance import _unit_of
+
+    return _unit_of(info) or "-"
+
+
+@dataclass
+class PlausibilityResult(StageResult):
+    rows: list = field(default_factory=list)   # (path, value, range, source)
+    compared: int = 0                          # spec values that have a usual range
+
+    def tables(self):
+        from ..report.tables import Table
+
+        if not self.rows:
+            return [Table("Usual ranges", ["spec values compared", "outside their usual range"],
+                          [[self.compared, 0]])]
+        return [Table("Values outside their usual range", ["spec path", "value", "usual range",
+                                                           "source"], [list(r) for r in self.rows])]
+
+
+def _shown(x, unit):
+    from ..units import fmt
+
+    return "–" if x is None else fmt(x, unit, ".4g")
+
+
+def run(loaded, needs=None) -> StageOutput:
+    rows, checks, seen = [], [], []
+    for path, x, u, unit in outside(loaded.spec, seen=seen):
+        rng = f"{_shown(u.lo, unit)} … {_shown(u.hi, unit)}"
+        rows.append((path, _shown(x, unit), rng, u.source))
+        checks.append(make_check(
+            f"plausibility.{path}", NAME, passed=False, value=None, limit=None, unit="-",
+            severity="warning", spec_path=path,
+            message=f"{path} = {_shown(x, unit)} is outside the usual range {rng} "
+                    f"({u.source}): possible, but check it"))
+    if not checks:   # one passing check says the stage looked
+        checks.append(make_check("plausibility.usual_ranges", NAME, passed=True, value=None,
+                                 limit=None, unit="-", severity="warning",
+                                 message=f"all {len(seen)} spec values that have a usual "
+                                         "engineering range are inside it"))
+    return StageOutput(NAME, TITLE, PlausibilityResult(rows, len(seen)), checks)
