@@ -287,6 +287,24 @@ def mutate(base: str, cls: str, seed: int) -> bytes:
     return out if isinstance(out, bytes) else out.encode("utf-8")
 
 
+_WARM = []
+
+
+def _warm(runner, tmp):
+    """Run the base with the drive cycle once, untimed, per process: the first simulation
+    compiles the numba kernel (~25 s on a fresh installation, then cached) — a cost of the
+    installation, not of a case."""
+    if _WARM:
+        return
+    from cvtsize.cli import app
+
+    spec = tmp / "warm.yaml"
+    spec.write_text(BASES["cs-pto-sim"])
+    runner.invoke(app, ["check", str(spec), "-q"])
+    spec.unlink()
+    _WARM.append(True)
+
+
 @st.composite
 def mutants(draw):
     return (draw(st.sampled_from(sorted(BASES))), draw(st.sampled_from(sorted(CLASSES))),
@@ -305,6 +323,7 @@ def check_case(runner, tmp: Path, base: str, cls: str, seed: int, report: bool =
     from cvtsize.cli import _outcome, app
     from cvtsize.report import formats
 
+    _warm(runner, tmp)
     spec = tmp / "spec.yaml"
     spec.write_bytes(mutate(base, cls, seed))
     gc.collect()
