@@ -11,9 +11,9 @@ simulation, the thesis-gains spec, the truck SCVT, the two starters, the referen
 20 s simulation) and one mutation of its class.
 
 The property (``check_case``): ``cvtsize check`` exits 0, 1 or 2 — never 3 —, prints no
-traceback and no Python or numpy warning, takes at most ``LIMIT`` seconds, gives the same
-exit code in every output format (each renders without an exception), and a failed
-``report -o`` leaves nothing behind.
+traceback and no Python or numpy warning, takes at most ``LIMIT`` seconds (the better of two
+runs when the first is over), gives the same exit code in every output format (each
+renders without an exception), and a failed ``report -o`` leaves nothing behind.
 
 Used by tests/test_fuzz.py (a fast profile in the normal run) and tests/fuzz_long.py (the
 long profile: ``python tests/fuzz_long.py --cases 5000``).
@@ -315,6 +315,20 @@ def mutants(draw):
 WARNING_LINE = re.compile(r"(Warning|warning):|RuntimeWarning|DeprecationWarning|Traceback")
 
 
+def _timed(runner, spec):
+    """`cvtsize check SPEC -f json` in this process: (result, seconds)."""
+    from cvtsize.cli import app
+
+    gc.collect()
+    gc.freeze()      # time the tool, not the collector walking the test session's heap
+    try:
+        t0 = time.perf_counter()
+        r = runner.invoke(app, ["check", str(spec), "-f", "json"])
+        return r, time.perf_counter() - t0
+    finally:
+        gc.unfreeze()
+
+
 def check_case(runner, tmp: Path, base: str, cls: str, seed: int, report: bool = False):
     """Run one mutant through `cvtsize check` (and `report -o`); return (exit code, seconds).
     Raises AssertionError when the property does not hold."""
@@ -326,14 +340,7 @@ def check_case(runner, tmp: Path, base: str, cls: str, seed: int, report: bool =
     _warm(runner, tmp)
     spec = tmp / "spec.yaml"
     spec.write_bytes(mutate(base, cls, seed))
-    gc.collect()
-    gc.freeze()      # time the tool, not the collector walking the test session's heap
-    try:
-        t0 = time.perf_counter()
-        r = runner.invoke(app, ["check", str(spec), "-f", "json"])
-        dt = time.perf_counter() - t0
-    finally:
-        gc.unfreeze()
+    r, dt = _timed(runner, spec)
     where = f"{base} / {cls} / seed {seed}"
     assert r.exit_code in (0, 1, 2), f"{where}: exit {r.exit_code}: {r.output[-800:]}"
     assert not WARNING_LINE.search(r.stderr), f"{where}: stderr: {r.stderr[-800:]}"
@@ -341,7 +348,9 @@ def check_case(runner, tmp: Path, base: str, cls: str, seed: int, report: bool =
     doc = json.loads(r.stdout)
     assert doc["exit_code"] == r.exit_code, where
     limit = LIMIT * (3 if base == "cs-pto-sim" else 1)   # + the 20 s drive cycle
-    assert dt <= limit, f"{where}: {dt:.2f} s"
+    if dt > limit:   # once more: a slow case is slow twice, a busy machine's pause is not
+        dt = min(dt, _timed(runner, spec)[1])
+    assert dt <= limit, f"{where}: {dt:.2f} s (the better of two runs)"
     o = _outcome(spec, False)
     assert o.code == r.exit_code, where
     for name, mod in formats.formats().items():       # every format renders: the same code

@@ -78,8 +78,22 @@ def test_2_a_valve_that_never_rolls_off_is_an_error_not_a_hang(runner, variant):
     r, dt = _check(runner, spec)
     assert r.exit_code == 2 and dt < 2
     m = _first_error(r)
-    assert m["path"] == "control.valve" and "limit 50000" in m["msg"]
+    assert m["path"] == "control.valve" and "limit 20000" in m["msg"]
 
+
+
+def test_2_a_shift_model_far_faster_than_a_variator_is_an_error_at_its_section(runner, variant):
+    """Found by the fuzz suite: c_n = 0.083 1/(rad·N) (table 2.1's is −8.3e-8) keeps the speed
+    loop's gain to ~1 MHz; the grid it would need is an error at control.sigma_ide, fast."""
+    spec = variant("c_n: [-3.7e-7, -0.83e-7,", "c_n: [-3.7e-7, 0.083,")
+    r, dt = _check(runner, spec)
+    assert r.exit_code == 2 and dt < 2, (r.exit_code, dt)
+    m = _first_error(r)
+    assert m["path"] == "control.sigma_ide" and "limit 20000" in m["msg"]
+    mild = variant("c_n: [-3.7e-7, -0.83e-7,", "c_n: [-3.7e-7, -2e-4,")
+    doc = json.loads(runner.invoke(app, ["check", str(mild), "-f", "json"]).stdout)
+    warned = [c for c in doc["checks"] if c["id"] == "plausibility.control.sigma_ide.c_n"]
+    assert warned and "table 2.1" in warned[0]["message"]
 
 # --- 3. the unit parser takes its grammar only ----------------------------------------------
 @pytest.mark.parametrize("value, fragment", [

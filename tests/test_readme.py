@@ -409,7 +409,7 @@ def test_the_fuzz_suite_as_described():
 
     bases, classes = _claim(r"the bundled specs \((\d+) bases:.*?across (\d+) mutation classes")
     assert (bases, classes) == (len(fuzz.BASES), len(fuzz.CLASSES))
-    limit, with_cycle = _claim(r"at most (\d+) s per case \((\d+) s with the drive cycle\)")
+    limit, with_cycle = _claim(r"at most (\d+) s per case \((\d+) s with the drive cycle;")
     assert (limit, with_cycle) == (fuzz.LIMIT, 3 * fuzz.LIMIT)
     (cases,) = _claim(r"\(`tests/test_fuzz\.py`: (\d+) hypothesis cases")
     assert cases == test_fuzz.CASES

@@ -219,7 +219,7 @@ def _control(spec):
             + _control_sizes(c))
 
 
-MAX_FREQUENCIES = 50_000         # the control stage's grid: ~1 100 for the reference spec
+MAX_FREQUENCIES = 20_000         # the control stage's grid: ~1 100 for the reference spec
 MAX_SIM_STEPS = 50_000_000       # ~20 s of the kernel: the WHTC at 0.67 ms is 2.7 million
 
 

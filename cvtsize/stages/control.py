@@ -510,20 +510,28 @@ def _frequencies(c, base) -> _Freq:
     return fq
 
 
-def _bounded_grid(c, w_lo, w_top, t_max):
+def _bounded_grid(c, w_lo, w_top, t_max, outer=False):
     """The grid must reach where the loop has lost its gain, in steps that resolve the delay:
-    a valve that never rolls off (a pure gain with a delay) would need hundreds of thousands
-    of frequencies — a spec problem at control.valve, with the limit in the message."""
+    a valve that never rolls off (a pure gain with a delay), or a shift model whose constants
+    make the speed loop far faster than any variator, would need hundreds of thousands of
+    frequencies — a spec problem at control.valve or at the shift model's section, with the
+    limit in the message."""
     from ..spec.consistency import MAX_FREQUENCIES   # one limit, checked there first
     from ..spec.errors import SpecProblem
 
     n = ctl.grid_size(w_lo, w_top, t_max, c.frequency_points)
-    if n > MAX_FREQUENCIES:
-        raise SpecProblem(("control", "valve"), (
-            f"the pressure loop keeps its gain up to {w_top / (2 * math.pi):.3g} Hz, so the "
-            f"frequency grid would need {n} points to resolve the {t_max * 1e3:.3g} ms delay "
-            f"(limit {MAX_FREQUENCIES}): give the valve the poles it has (fig. 2.14 rolls off "
-            "from about 5 Hz)"))
+    if n <= MAX_FREQUENCIES:
+        return
+    said = (f"the {'speed' if outer else 'pressure'} loop keeps its gain up to "
+            f"{w_top / (2 * math.pi):.3g} Hz, so the frequency grid would need {n} points "
+            f"(limit {MAX_FREQUENCIES}, the {t_max * 1e3:.3g} ms delay resolved)")
+    if outer:
+        section = SHIFT_MODELS.get(c.shift_model).section
+        raise SpecProblem(("control", section), said + (
+            f": the shift model's constants (control.{section}) make the ratio respond far "
+            "faster than a variator does (σ_Ide of table 2.1: |c_m|, |c_n| ≤ 2e-6 1/(rad·N))"))
+    raise SpecProblem(("control", "valve"), said + (
+        ": give the valve the poles it has (fig. 2.14 rolls off from about 5 Hz)"))
 
 
 # --- 5. the inner (pressure) loop --------------------------------------------------------
@@ -578,6 +586,7 @@ def _extend_for_outer(c, fq, inner, pts, vi) -> float:
     outer_cap = ctl.search_cap(L0vc, fq.coarse, 1 / 10 ** (sv.max / 20), sv.below)
     top_o = ctl.grid_top(L0vc, fq.coarse, outer_cap)
     if top_o > fq.w_top and not fq.data_end:
+        _bounded_grid(c, fq.w_lo, top_o, fq.t_max, outer=True)
         fq.regrid(top_o, c.frequency_points)
     return outer_cap
 

@@ -30,6 +30,11 @@ def _increasing(xs) -> bool:
     return all(b > a for a, b in zip(xs, xs[1:]))
 
 
+# σ_Ide's usual magnitude: table 2.1's constants are all within 2e-6 1/(rad·N).
+_SIGMA_USUAL = (-1e-4, 1e-4)
+_SIGMA_SOURCE = "table 2.1 (CS-PTO chain): |c_m|, |c_n| ≤ 2e-6 1/(rad·N); 50× that"
+
+
 class SigmaIdeSpec(_M):
     """σ_Ide(r) of the Ide shift model ṙ = ω_p σ (F_p − κ F_s) (eq. 2.14, table 2.1).
 
@@ -40,10 +45,13 @@ class SigmaIdeSpec(_M):
     kind: Literal["piecewise", "table"] = "piecewise"
     breaks: list[Q("dimensionless", "Ratios r_ω where the segments meet (increasing)",
                    gt=0)] = Field([], max_length=200)
-    c_m: list[Q("shift_constant", "Slope c_m of each segment")] = Field([], max_length=200)
-    c_n: list[Q("shift_constant", "Offset c_n of each segment")] = Field([], max_length=200)
+    c_m: list[Q("shift_constant", "Slope c_m of each segment", usual=_SIGMA_USUAL,
+                 source=_SIGMA_SOURCE)] = Field([], max_length=200)
+    c_n: list[Q("shift_constant", "Offset c_n of each segment", usual=_SIGMA_USUAL,
+                 source=_SIGMA_SOURCE)] = Field([], max_length=200)
     ratio: list[Q("dimensionless", "Table ratios (increasing)", gt=0)] = Field([], max_length=200)
-    sigma: list[Q("shift_constant", "σ_Ide at each table ratio")] = Field([], max_length=200)
+    sigma: list[Q("shift_constant", "σ_Ide at each table ratio", usual=_SIGMA_USUAL,
+                  source=_SIGMA_SOURCE)] = Field([], max_length=200)
     fitted_on: Optional[FittedOnSpec] = None   # omit: unknown (a model-validity warning)
 
 
