@@ -11,6 +11,8 @@ import sys
 import time
 
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from conftest import ERROR_LINE, ROOT, SPEC
 
@@ -81,6 +83,18 @@ def test_2_a_valve_that_never_rolls_off_is_an_error_not_a_hang(runner, variant):
     assert m["path"] == "control.valve" and "limit 20000" in m["msg"]
 
 
+
+@settings(max_examples=60, deadline=None, derandomize=True, database=None)
+@given(lo=st.floats(-6, 2), decades=st.floats(0.1, 8), delay=st.sampled_from([0.0, 1e-4, 2e-3, 0.015]),
+       per_decade=st.integers(10, 400))
+def test_2_the_grid_guard_counts_the_grid_it_guards(lo, decades, delay, per_decade):
+    """The guard's count without building the grid (physics.control.grid_size) against the
+    length of the grid built (frequency_grid): the limit is about the grid a run would use."""
+    from cvtsize.physics import control as ctl
+
+    w_lo, w_hi = 10 ** lo, 10 ** (lo + decades)
+    assert ctl.grid_size(w_lo, w_hi, delay, per_decade) == \
+        len(ctl.frequency_grid(w_lo, w_hi, delay, per_decade))
 
 def test_2_a_shift_model_far_faster_than_a_variator_is_an_error_at_its_section(runner, variant):
     """Found by the fuzz suite: c_n = 0.083 1/(rad·N) (table 2.1's is −8.3e-8) keeps the speed

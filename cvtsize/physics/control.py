@@ -55,17 +55,29 @@ INF = np.inf
 
 
 # --- frequency responses -----------------------------------------------------------------
+def _lattice(w_lo, w_hi, delay, per_decade, max_step):
+    """The log lattice w_lo·10^(k/per_decade) up to w_hi, and where the delay's phase step
+    ωT·(10^(1/per_decade) − 1) would exceed ``max_step`` (None: nowhere below w_hi)."""
+    n = max(int(np.ceil(np.log10(w_hi / w_lo) * per_decade)), 1)
+    w = w_lo * 10 ** (np.arange(n + 1) / per_decade)
+    if delay > 0 and w_hi * delay * (10 ** (1 / per_decade) - 1) > max_step:
+        return w, max_step / (delay * (10 ** (1 / per_decade) - 1))
+    return w, None
+
+
+def _linear_count(w_end, w_lin0, delay, max_step) -> int:
+    return int(np.ceil((w_end - w_lin0) * delay / max_step)) + 1
+
+
 def frequency_grid(w_lo: float, w_hi: float, delay: float = 0.0, per_decade: int = 200,
                    max_step: float = 0.25, anchors=()) -> np.ndarray:
     """ω [rad/s] from w_lo to w_hi: ``per_decade`` log-spaced points on a fixed lattice
     w_lo·10^(k/per_decade) (so the points do not move with w_hi), refined where the delay's
     phase ωT would turn more than ``max_step`` rad between neighbours, plus ``anchors``
     (e.g. the bounds' band edges) exactly."""
-    n = max(int(np.ceil(np.log10(w_hi / w_lo) * per_decade)), 1)
-    w = w_lo * 10 ** (np.arange(n + 1) / per_decade)
-    if delay > 0 and w_hi * delay * (10 ** (1 / per_decade) - 1) > max_step:
-        w_lin0 = max_step / (delay * (10 ** (1 / per_decade) - 1))   # where log steps get too wide
-        lin = w_lin0 + np.arange(int(np.ceil((w[-1] - w_lin0) * delay / max_step)) + 1) * max_step / delay
+    w, w_lin0 = _lattice(w_lo, w_hi, delay, per_decade, max_step)
+    if w_lin0 is not None:   # from w_lin0 on, log steps are too wide: linear steps
+        lin = w_lin0 + np.arange(_linear_count(w[-1], w_lin0, delay, max_step)) * max_step / delay
         w = np.union1d(w[w < w_lin0], lin)
     anchors = [a for a in anchors if w_lo <= a <= w[-1]]
     return np.union1d(w, anchors) if anchors else w
@@ -73,13 +85,12 @@ def frequency_grid(w_lo: float, w_hi: float, delay: float = 0.0, per_decade: int
 
 def grid_size(w_lo: float, w_hi: float, delay: float = 0.0, per_decade: int = 200,
               max_step: float = 0.25) -> int:
-    """How many points frequency_grid(w_lo, w_hi, delay, per_decade) has, without building
-    it (a guard against grids no run can afford)."""
-    n = max(int(np.ceil(np.log10(w_hi / w_lo) * per_decade)), 1) + 1
-    if delay > 0 and w_hi * delay * (10 ** (1 / per_decade) - 1) > max_step:
-        w_lin0 = max_step / (delay * (10 ** (1 / per_decade) - 1))
-        n += int(np.ceil((w_hi - w_lin0) * delay / max_step)) + 1
-    return n
+    """How many points frequency_grid(w_lo, w_hi, delay, per_decade) has (without anchors),
+    without building its linear part (a guard against grids no run can afford)."""
+    w, w_lin0 = _lattice(w_lo, w_hi, delay, per_decade, max_step)
+    if w_lin0 is None:
+        return len(w)
+    return int(np.count_nonzero(w < w_lin0)) + _linear_count(w[-1], w_lin0, delay, max_step)
 
 
 def rational(w, gain=1.0, zeros=(), poles=(), resonances=(), integrators=0):

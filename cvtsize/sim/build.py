@@ -9,6 +9,7 @@ tables(geo, kmodel, smodel, mu, beta)  ratio-grid tables: radii, dR/dr, dr/dx_p,
                                     model's constants and validity, κ(r, Ψ_s) and its
                                     primary-clamped form, where κ has an equilibrium and is
                                     inside its fitted range
+span(cycle, start, duration)        (t0, t1): the part of the cycle a run covers
 cycle_inputs(cycle, dt, start, duration, load_power)
                                     engine speed and acceleration per step (a monotone cubic
                                     through the samples, PCHIP), the load power per step
@@ -109,12 +110,19 @@ def tables(geo, kmodel, smodel, mu, beta, plant_scale=1.0) -> Tables:
                   float(psi[1] - psi[0]))
 
 
+def span(cycle, start, duration):
+    """(t0, t1) [s]: the part of the cycle a run covers, from ``start`` [s] into it for
+    ``duration`` [s] (None: to its end)."""
+    t0 = cycle.time[0] + start
+    t1 = cycle.time[-1] if duration is None else min(cycle.time[-1], t0 + duration)
+    return t0, t1
+
+
 def cycle_inputs(cycle, dt, start, duration, load_power):
     """(time, ω_e, ω̇_e, P_load) per step over [start, start + duration] of the cycle."""
     from scipy.interpolate import PchipInterpolator
 
-    t0 = cycle.time[0] + start
-    t1 = cycle.time[-1] if duration is None else min(cycle.time[-1], t0 + duration)
+    t0, t1 = span(cycle, start, duration)
     n = int(math.floor((t1 - t0) / dt + 1e-9)) + 1
     t = t0 + dt * np.arange(n)
     f = PchipInterpolator(cycle.time, cycle.engine_speed)

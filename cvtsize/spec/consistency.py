@@ -224,18 +224,23 @@ MAX_SIM_STEPS = 50_000_000       # ~20 s of the kernel: the WHTC at 0.67 ms is 2
 
 
 def _control_sizes(c):
-    """The frequency grid reaches at least ten times every bound's band edge, in steps that
-    resolve the longest valve delay (a quarter radian of ωT): bounded, so that a bound
-    'below: 1e9 Hz' is an error and not a run that never ends (control.py's own guard)."""
+    """The control stage's frequency grid reaches from 1/1000 of the lowest band edge to at
+    least ten times every bound's band edge, in steps that resolve the longest valve delay
+    (physics.control.grid_size counts it): bounded, so that a bound 'below: 1e9 Hz' is an
+    error at its line and not a run that never ends (the stage guards the rest of the grid)."""
+    from ..physics.control import grid_size
+
     T = max((v.delay for v in c.valve), default=0.0)
+    names = ("inner_sensitivity", "speed_sensitivity", "disturbance_sensitivity")
+    w_lo = min(getattr(c.bounds, name).below for name in names) / 1000
     out = []
-    for name in ("inner_sensitivity", "speed_sensitivity", "disturbance_sensitivity"):
+    for name in names:
         b = getattr(c.bounds, name)
-        n = 10 * b.below * T / 0.25 + c.frequency_points * max(math.log10(b.below / 1e-6), 1)
+        n = grid_size(w_lo, 10 * b.below, T, c.frequency_points)
         if n > MAX_FREQUENCIES:
             out.append((("control", "bounds", name, "below"),
                         f"a bound up to {b.below / (2 * math.pi):.3g} Hz with a "
-                        f"{T * 1e3:.3g} ms valve delay needs ~{n:.2g} frequencies (limit "
+                        f"{T * 1e3:.3g} ms valve delay needs {n} frequencies (limit "
                         f"{MAX_FREQUENCIES}): a sensitivity bound that high is not a design "
                         "requirement"))
     return out

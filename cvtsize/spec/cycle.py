@@ -20,9 +20,10 @@ from pathlib import Path
 
 import numpy as np
 
+from ..units import PHYSICAL, si_factor, to_unit
 from .errors import SpecError, SpecErrors
 
-RPM = 2 * math.pi / 60
+RPM = si_factor("rpm")
 
 
 @dataclass(frozen=True)
@@ -58,8 +59,10 @@ def _header(file, n, s):
     return cols
 
 
-# The largest magnitudes a cycle column can hold (units.PHYSICAL, in the column's unit).
-_LIMITS = {"time_s": 1e7, "engine_speed_rpm": 1e5, "load_power_kw": 1e5}
+# The largest magnitudes a cycle column can hold: units.PHYSICAL, in the column's unit.
+_LIMITS = {"time_s": PHYSICAL["time"],
+           "engine_speed_rpm": to_unit(PHYSICAL["angular_speed"], "rpm"),
+           "load_power_kw": to_unit(PHYSICAL["power"], "kW")}
 
 
 def _row(file, n, s, cols, rows):
@@ -120,6 +123,6 @@ def read_cycle(path) -> Cycle:
     if errors:
         raise SpecErrors(errors)
     col = lambda c: np.array([r[1][c] for r in rows])   # noqa: E731
-    power = col("load_power_kw") * 1e3 if "load_power_kw" in cols else None
+    power = col("load_power_kw") * si_factor("kW") if "load_power_kw" in cols else None
     return Cycle(f"{Path(path).name} ({len(rows)} samples)", col("time_s"),
                  col("engine_speed_rpm") * RPM, power)

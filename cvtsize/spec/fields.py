@@ -4,6 +4,7 @@ Q(kind, description, gt=, ge=, lt=, le=)   a float field of a unit kind (units.K
                                           number in the kind's default unit or "3000 rpm";
                                           bounds in SI, reported in the field's own unit
 _M                                         base model: unknown keys are errors, frozen
+field_metadata(info), usual_of(info), unit_of(info)   what a declared field carries
 
 Kept apart from spec/model.py so that model families (cvtsize/models/) can declare their
 own spec sections without importing the whole spec.
@@ -11,6 +12,7 @@ own spec sections without importing the whole spec.
 # no `from __future__ import annotations`: pydantic would re-evaluate every Q(...) string
 
 import math
+import typing
 from dataclasses import dataclass
 from typing import Annotated, Literal, Optional
 
@@ -29,6 +31,33 @@ class Usual:
     lo: float | None
     hi: float | None
     source: str
+
+
+def field_metadata(info):
+    """Every metadata item of a pydantic field, its own first, then those of the types it
+    wraps (``Optional[Q(...)]``, ``list[Q(...)]``), depth first."""
+    yield from info.metadata
+
+    def inner(annotation):
+        for a in typing.get_args(annotation):
+            yield from getattr(a, "__metadata__", ())
+            yield from inner(a)
+
+    yield from inner(info.annotation)
+
+
+def usual_of(info) -> "Usual | None":
+    """The field's usual engineering range (Q(..., usual=)), or None."""
+    return next((m for m in field_metadata(info) if isinstance(m, Usual)), None)
+
+
+def unit_of(info) -> str:
+    """The unit a bare number of the field is read in (its schema's x-unit), or ""."""
+    for m in field_metadata(info):
+        schema = getattr(m, "json_schema", None)
+        if isinstance(schema, dict) and "x-unit" in schema:
+            return schema["x-unit"]
+    return ""
 
 
 def Q(kind: str, description: str, *, gt=None, ge=None, lt=None, le=None, why: str = "",

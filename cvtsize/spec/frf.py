@@ -17,11 +17,12 @@ from pathlib import Path
 
 import numpy as np
 
+from ..units import PHYSICAL
 from .errors import SpecError, SpecErrors
 
 
 MAX_FREQUENCY_HZ = 1e9    # beyond any valve
-MAX_DB = 400.0            # |magnitude| in dB (1e20 as an absolute value)
+MAX_DB = PHYSICAL["level"]   # |magnitude| in dB (1e20 as an absolute value)
 
 
 def _check_row(file, n, vals, rows, magnitude):

@@ -56,7 +56,6 @@ MAX_DEPTH = 40                 # nesting levels (a spec has ~6)
 class _Budget:
     def __init__(self):
         self.nodes = 0
-        self.aliased = 0
 
 
 def _key_error(knode, path):
@@ -95,7 +94,7 @@ def _walk(node, path, lines: LineMap, errors: list, file: str, budget=None, stac
             kline = knode.start_mark.line + 1
             bad = _key_error(knode, path)
             if bad:
-                errors.append(SpecError(file, kline, _dotted(path) if path else "<document>", bad))
+                errors.append(SpecError(file, kline, _dotted(path), bad))
                 continue
             key = knode.value
             if key in seen:
@@ -133,13 +132,11 @@ def load_yaml(path: str | Path, raw: bytes | None = None):
             p = Path(path)
             if p.exists() and not p.is_file():
                 raise SpecErrors([SpecError(file, 0, "<document>", "not a regular file")])
-            if p.exists() and p.stat().st_size > MAX_BYTES:
-                raise SpecErrors([SpecError(file, 0, "<document>", f"{p.stat().st_size} bytes: "
-                                            f"a spec is a few kB (limit {MAX_BYTES})")])
-            raw = p.read_bytes()
+            with open(p, "rb") as f:     # never more than the limit (and one byte)
+                raw = f.read(MAX_BYTES + 1)
         if len(raw) > MAX_BYTES:
-            raise SpecErrors([SpecError(file, 0, "<document>", f"{len(raw)} bytes: a spec is a "
-                                        f"few kB (limit {MAX_BYTES})")])
+            raise SpecErrors([SpecError(file, 0, "<document>", f"more than {MAX_BYTES} bytes: a "
+                                        f"spec is a few kB (limit {MAX_BYTES})")])
         text = raw.decode("utf-8")
     except FileNotFoundError:
         raise SpecErrors([SpecError(file, 0, "<document>", "file not found")]) from None

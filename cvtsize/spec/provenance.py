@@ -14,12 +14,12 @@ comment-only lines right below it that are indented further than the value's key
 from __future__ import annotations
 
 import re
-import typing
 from dataclasses import dataclass
 
 from pydantic import BaseModel
 
 from ..units import pretty, to_unit
+from .fields import unit_of
 
 
 @dataclass(frozen=True)
@@ -29,20 +29,6 @@ class Provenance:
     line: int        # line in the spec (0 for a default: it is not in the file)
     value: str       # as shown (with unit)
     note: str        # the assumption's comment, or the field's description
-
-
-def _unit_of(info) -> str:
-    for m in info.metadata:
-        schema = getattr(m, "json_schema", None)
-        if isinstance(schema, dict) and "x-unit" in schema:
-            return schema["x-unit"]
-    args = typing.get_args(info.annotation)
-    for a in args:  # Optional[Q(...)]
-        for m in getattr(a, "__metadata__", ()):
-            schema = getattr(m, "json_schema", None)
-            if isinstance(schema, dict) and "x-unit" in schema:
-                return schema["x-unit"]
-    return ""
 
 
 def _show(value, unit: str) -> str:
@@ -70,7 +56,7 @@ def defaults_used(spec: BaseModel, prefix: str = "") -> list[Provenance]:
         elif name not in spec.model_fields_set and value is not None:
             desc = (info.description or "").split(" [")[0]
             extra = info.json_schema_extra if isinstance(info.json_schema_extra, dict) else {}
-            shown = extra.get("x-default-text") or _show(value, _unit_of(info))
+            shown = extra.get("x-default-text") or _show(value, unit_of(info))
             out.append(Provenance("default", path, 0, shown, desc))
     return out
 

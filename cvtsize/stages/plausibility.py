@@ -11,27 +11,15 @@ plausibility.usual_ranges (passed) when there is none.
 """
 from __future__ import annotations
 
-import typing
 from dataclasses import dataclass, field
 
 from pydantic import BaseModel
 
 from ..results import StageOutput, StageResult, make_check
-from ..spec.fields import Usual
+from ..spec.fields import Usual, unit_of, usual_of
 
 NAME = "plausibility"
 TITLE = "Plausibility: spec values against their usual ranges"
-
-
-def _usual(annotation, metadata=()) -> Usual | None:
-    for m in metadata:
-        if isinstance(m, Usual):
-            return m
-    for a in typing.get_args(annotation):
-        found = _usual(a, getattr(a, "__metadata__", ()))
-        if found is not None:
-            return found
-    return None
 
 
 def _values(value):
@@ -59,10 +47,10 @@ def outside(spec: BaseModel, prefix: str = "", seen: list | None = None
             for i, item in enumerate(value):
                 out += outside(item, f"{path}[{i}]", seen)
             continue
-        u = _usual(info.annotation, info.metadata)
+        u = usual_of(info)
         if u is None:
             continue
-        unit = _unit(info)
+        unit = unit_of(info) or "-"
         if seen is not None and _values(value):
             seen.append(path)
         for x in _values(value):
@@ -70,12 +58,6 @@ def outside(spec: BaseModel, prefix: str = "", seen: list | None = None
                 out.append((path, x, u, unit))
                 break
     return out
-
-
-def _unit(info) -> str:
-    from ..spec.provenance import _unit_of
-
-    return _unit_of(info) or "-"
 
 
 @dataclass

@@ -273,11 +273,11 @@ def _defined(o) -> bool:
 def _bounded_run(sim, setup, cycle):
     """The run must have at least two steps and at most MAX_SIM_STEPS (the spec's own step is
     checked on reading; the automatic one, from the loops' dynamics, only here)."""
+    from ..sim.build import span
     from ..spec.consistency import MAX_SIM_STEPS
     from ..spec.errors import SpecProblem
 
-    t0 = cycle.time[0] + sim.start
-    t1 = cycle.time[-1] if sim.duration is None else min(cycle.time[-1], t0 + sim.duration)
+    t0, t1 = span(cycle, sim.start, sim.duration)
     if t1 - t0 < 2 * setup.step:
         raise SpecProblem(("simulation", "start"), (
             f"starts at {sim.start:g} s into a cycle of {cycle.time[-1] - cycle.time[0]:g} s: "
