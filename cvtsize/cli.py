@@ -309,12 +309,12 @@ def _report_one(spec, output, template, strict, plots, ignore) -> int:
 def _render_report(run, assets, template, strict, note):
     """The report's markdown; the figures' and data files' links are their known names in
     ``assets`` (report.plots.write_plots writes exactly those)."""
-    from .report import markdown
+    from .report import markdown, presenters
 
-    links = ({s.name: [(p.title, f"{assets.name}/{p.stem}.png") for p in s.result.plots()]
+    links = ({s.name: [(p.title, f"{assets.name}/{p.stem}.png") for p in presenters.plots(s.result)]
               for s in run.stages} if assets is not None else {})
     links = {k: v for k, v in links.items() if v}
-    data = ({s.name: [(n, f"{assets.name}/{n}") for n, _ in s.result.files()]
+    data = ({s.name: [(n, f"{assets.name}/{n}") for n, _ in presenters.files(s.result)]
              for s in run.stages} if assets is not None else {})
     try:
         return markdown.render(run, template=str(template) if template else None,
@@ -540,7 +540,7 @@ def render_tables(tables, fmt: str, doc: dict, title: str) -> None:
 def _render_simulation(result, stage, format):
     import dataclasses
 
-    from .report import jsonout
+    from .report import jsonout, presenters
     from .report.tables import checks_table
 
     doc = {"spec": {"path": result.spec_path, "name": result.spec_name,
@@ -549,17 +549,18 @@ def _render_simulation(result, stage, format):
            "checks": [dataclasses.asdict(c) for c in stage.checks],
            "results": {"simulation": jsonout.serialize(stage.result)}}
     checks = checks_table(dataclasses.replace(result, stages=[stage]))
-    render_tables(stage.result.tables() + [checks], format.value, doc, stage.title)
+    render_tables(presenters.tables(stage.result) + [checks], format.value, doc, stage.title)
 
 
 def _write_simulation(result, stage, folder: Path):
     """The time series (CSV) and the figure into ``folder`` (the report's own writer)."""
     import dataclasses
 
+    from .report import presenters
     from .report.plots import write_plots
 
     written = write_plots(dataclasses.replace(result, stages=[stage]), folder)
-    names = [n for _, n in written.get(stage.name, [])] + [n for n, _ in stage.result.files()]
+    names = [n for _, n in written.get(stage.name, [])] + [n for n, _ in presenters.files(stage.result)]
     for name in names:
         typer.echo(f"wrote {folder / name}", err=True)
 

@@ -135,10 +135,10 @@ def identify(
 
 
 def _render(res, format):
-    from .report import jsonout
+    from .report import jsonout, presenters
 
     doc = {"data": res.data, "results": {"identification": jsonout.serialize(res)}}
-    render_tables(res.tables(), format.value, doc, "Identification")
+    render_tables(presenters.tables(res), format.value, doc, "Identification")
 
 
 def _write_frf(res, out: Path):

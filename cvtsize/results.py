@@ -4,7 +4,7 @@ Objects
 -------
 Check         id, stage, severity, passed, value, limit, unit, message, spec_path, spec_line
 make_check    build a Check from SI value/limit, converted to the check's display unit
-StageResult   base of every stage's typed result: ``tables()`` and ``plots()`` (its presenters)
+StageResult   base of every stage's typed result (presented by report/presenters/)
 StageOutput   name, title, result (a StageResult), checks
 RunResult     the spec's identity and every StageOutput, in order
 Outcome       one spec of a command line: run or spec errors, and its exit code
@@ -102,22 +102,8 @@ def make_check(id, stage, *, passed, value, limit, unit, message, severity="erro
 
 
 class StageResult:
-    """Base of the stages' result dataclasses: a result knows its presenters.
-
-    ``tables()`` → [report.tables.Table], ``plots()`` → [report.plots.Plot] and ``files()`` →
-    [(name, text)]; a stage's result class overrides them (usually by delegating to its module
-    in report/presenters/).
-    """
-
-    def tables(self) -> list:
-        return []
-
-    def plots(self) -> list:
-        return []
-
-    def files(self) -> list:
-        """[(file name, text)] the result ships next to a report (e.g. a time series CSV)."""
-        return []
+    """Base of the stages' result dataclasses.  How a result is shown (its tables, figures and
+    data files) is the business of its presenter in report/presenters/, registered by type."""
 
 
 @dataclass

@@ -69,14 +69,6 @@ class WaiversResult(StageResult):
     """The run's waivers and what each one waived."""
     rows: list = field(default_factory=list)     # (pattern, reason, expires, owner, source, ids)
 
-    def tables(self):
-        from .report.tables import Table
-
-        body = [[p, r, e or "–", o or "–", s, ", ".join(ids) if ids else "(nothing)"]
-                for p, r, e, o, s, ids in self.rows]
-        return [Table("Waivers: accepted findings", ["check", "reason", "expires", "owner",
-                                                     "source", "waived"], body)]
-
 
 def _finding(kind, i, w, passed, message):
     cid = f"waive.{i}.{kind}"

@@ -34,11 +34,12 @@ def test_reference_spec_passes_and_the_summary_says_so(runner):
         assert any(family in ln and ln.strip().startswith("!") for ln in lines), family
     assert len(lines) < 40
     from cvtsize.pipeline import run
+    from cvtsize.report import presenters
     from cvtsize.spec import load_spec
 
     verbose = runner.invoke(app, ["check", str(SPEC), "-v"]).stdout
     for stage in run(load_spec(SPEC)).stages:
-        for t in stage.result.tables():
+        for t in presenters.tables(stage.result):
             assert t.title in verbose, t.title
     for c in doc["checks"]:
         assert c["id"] in verbose

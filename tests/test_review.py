@@ -418,7 +418,9 @@ def _drawn(stage_result, stem):
     matplotlib.use("Agg", force=True)
     import matplotlib.pyplot as plt
 
-    plot = next(p for p in stage_result.plots() if p.stem == stem)
+    from cvtsize.report import presenters
+
+    plot = next(p for p in presenters.plots(stage_result) if p.stem == stem)
     fig = plt.figure(figsize=plot.size, layout="constrained")
     plot.draw(fig)
     fig.canvas.draw()

@@ -107,19 +107,6 @@ class IdentResult:
     def pair(self, output, input_):
         return next(p for p in self.pairs if p.output == output and p.input == input_)
 
-    def tables(self):
-        from ..report.presenters import identification as presenter
-
-        return presenter.tables(self)
-
-    def plots(self):
-        from ..report.presenters import identification as presenter
-
-        return presenter.plots(self)
-
-    def files(self):
-        return []
-
 
 def _db(var):
     with np.errstate(divide="ignore"):

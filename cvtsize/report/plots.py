@@ -4,7 +4,7 @@ Functions
 ---------
 stage_plots(stage)            → [Plot]  the figures of one StageOutput (its result's presenter)
 write_plots(run, folder)      → {stage name: [(title, file name)]}  PNGs written into ``folder``,
-                                with the data files the results ship (``result.files()``)
+                                with the data files the results ship (``presenters.files(result)``)
 
 A ``Plot`` is a title, a file stem and a ``draw(fig)`` callable that fills a
 matplotlib Figure from the result object only.  PNGs are written without a
@@ -32,7 +32,9 @@ class Plot:
 
 def stage_plots(stage) -> list[Plot]:
     """The figures of one StageOutput (its result's presenter)."""
-    return stage.result.plots()
+    from . import presenters
+
+    return presenters.plots(stage.result)
 
 
 def write_plots(run, folder, prefix: str = "") -> dict[str, list[tuple[str, str]]]:
@@ -42,6 +44,8 @@ def write_plots(run, folder, prefix: str = "") -> dict[str, list[tuple[str, str]
     matplotlib.use("Agg", force=True)
     import matplotlib.pyplot as plt
     from pathlib import Path
+
+    from . import presenters
 
     folder = Path(folder)
     folder.mkdir(parents=True, exist_ok=True)
@@ -61,7 +65,7 @@ def write_plots(run, folder, prefix: str = "") -> dict[str, list[tuple[str, str]
                     plt.close(fig)
                 out.setdefault(stage.name, []).append((p.title, name))
     for stage in run.stages:   # the data files a result ships (e.g. a time series CSV)
-        for name, text in stage.result.files():
+        for name, text in presenters.files(stage.result):
             tmp = folder / f".{prefix}{name}.tmp"
             tmp.write_text(text, encoding="utf-8", newline="\n")
             os.replace(tmp, folder / f"{prefix}{name}")

@@ -55,7 +55,9 @@ def shown(x, unit, d):
 
 def stage_tables(stage) -> list[Table]:
     """The tables of one StageOutput (its result's presenter)."""
-    return stage.result.tables()
+    from . import presenters
+
+    return presenters.tables(stage.result)
 
 
 def check_value(c) -> str:

@@ -108,15 +108,6 @@ class ClampingResult(StageResult):
         """The primary's or the secondary's actuator."""
         return next(a for a in self.actuators if a.side == side)
 
-    def tables(self):
-        from ..report.presenters import clamping as presenter
-
-        return presenter.tables(self)
-
-    def plots(self):
-        from ..report.presenters import clamping as presenter
-
-        return presenter.plots(self)
 
 def _bounds(name, F_min, F_k, F0_p, F0_s, s_req, floor):
     """Lower bounds (primary, secondary) [N] of an arrangement: F_κ,d on the clamped side,

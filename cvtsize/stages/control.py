@@ -166,15 +166,6 @@ class ControlResult(StageResult):
     s_v: np.ndarray = field(default=None, metadata=NOJSON)
     s_d: np.ndarray = field(default=None, metadata=NOJSON)
 
-    def tables(self):
-        from ..report.presenters import control as presenter
-
-        return presenter.tables(self)
-
-    def plots(self):
-        from ..report.presenters import control as presenter
-
-        return presenter.plots(self)
 
 @dataclass(frozen=True)
 class Needs:

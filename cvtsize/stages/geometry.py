@@ -65,15 +65,6 @@ class GeometryResult(StageResult):
     length_residual_max: float = quantity("mm", "largest |L(R_p, R_s) − L| over all solved points")
     solved: "Solved" = field(default=None, metadata=NOJSON)   # the solver, for later stages
 
-    def tables(self):
-        from ..report.presenters import geometry as presenter
-
-        return presenter.tables(self)
-
-    def plots(self):
-        from ..report.presenters import geometry as presenter
-
-        return presenter.plots(self)
 
 class Solved:
     """Geometry solved at arbitrary ratios, referenced to the variator's UD/OD.

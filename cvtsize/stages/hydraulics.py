@@ -114,15 +114,6 @@ class HydraulicsResult(StageResult):
     baseline_power: float = quantity("W")
     max_axial_speed: float = quantity("mm/s")
 
-    def tables(self):
-        from ..report.presenters import hydraulics as presenter
-
-        return presenter.tables(self)
-
-    def plots(self):
-        from ..report.presenters import hydraulics as presenter
-
-        return presenter.plots(self)
 
 def _envelope(spec, w_e):
     h, e = spec.hydraulics, spec.engine

@@ -61,15 +61,6 @@ class KinematicsResult(StageResult):
     ratio_margin: float = quantity("-", "requirements.ratio_margin: the band keeps UD·(1 + it)",
                                    default=0.0)
 
-    def tables(self):
-        from ..report.presenters import kinematics as presenter
-
-        return presenter.tables(self)
-
-    def plots(self):
-        from ..report.presenters import kinematics as presenter
-
-        return presenter.plots(self)
 
 def variator_limits(spec):
     """(belt length [m], its source, UD [-], OD [-]) of the spec's variator."""

@@ -65,14 +65,6 @@ class PlausibilityResult(StageResult):
     rows: list = field(default_factory=list)   # (path, value, range, source)
     compared: int = 0                          # spec values that have a usual range
 
-    def tables(self):
-        from ..report.tables import Table
-
-        if not self.rows:
-            return [Table("Usual ranges", ["spec values compared", "outside their usual range"],
-                          [[self.compared, 0]])]
-        return [Table("Values outside their usual range", ["spec path", "value", "usual range",
-                                                           "source"], [list(r) for r in self.rows])]
 
 
 def _shown(x, unit):

@@ -138,15 +138,6 @@ class SeriesResult(StageResult):
     residual_b: float = field(default=0.0, metadata=NOJSON)
     required_safety_factor: float = quantity("-", "clamping.required_safety_factor", default=1.0)
 
-    def tables(self):
-        from ..report.presenters import series as presenter
-
-        return presenter.tables(self)
-
-    def plots(self):
-        from ..report.presenters import series as presenter
-
-        return presenter.plots(self)
 
 def _variator(v):
     L = v.belt_length if v.belt_length is not None else float(

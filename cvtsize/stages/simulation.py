@@ -95,21 +95,6 @@ class SimulationResult(StageResult):
     series: np.ndarray = field(default=None, metadata=NOJSON)   # kernel.CHANNELS columns
     channels: tuple = field(default=(), metadata=NOJSON)
 
-    def tables(self):
-        from ..report.presenters import simulation as presenter
-
-        return presenter.tables(self)
-
-    def plots(self):
-        from ..report.presenters import simulation as presenter
-
-        return presenter.plots(self)
-
-    def files(self):
-        from ..report.presenters import simulation as presenter
-
-        return presenter.files(self)
-
 
 def load_cycle(sim, engine, base: Path):
     """The cycle the section names: the bundled WHTC, denormalized with the spec's engine

@@ -1,12 +1,14 @@
 """Presenter of the clamping stage's result: its tables (forces, safety factors, pressures per load case and arrangement) and figures.
 
-Called through ``ClampingResult.tables()`` / ``.plots()``; reads the result only.
+Registered for ``ClampingResult`` (presenters.register); reads the result only.
 """
 from __future__ import annotations
 
 
 import numpy as np
 
+from ...stages.clamping import ClampingResult
+from . import register
 from ...units import to_unit
 from ...results import least, most
 from ..plots import Plot
@@ -122,3 +124,6 @@ def plots(res) -> list[Plot]:
 
     return [Plot("Clamping forces against ratio", "clamping-forces", forces, size=(11, 5.5)),
             Plot("Safety factor against ratio", "clamping-safety", safety, size=(10, 5))]
+
+
+register(ClampingResult, tables=tables, plots=plots)

@@ -1,12 +1,14 @@
 """Presenter of the control stage's result: its tables (loop design summary, valve points, operating points) and figures.
 
-Called through ``ControlResult.tables()`` / ``.plots()``; reads the result only.
+Registered for ``ControlResult`` (presenters.register); reads the result only.
 """
 from __future__ import annotations
 
 
 import numpy as np
 
+from ...stages.control import ControlResult
+from . import register
 from ...units import fmt as fmt_unit
 from ...units import num, pretty, to_unit
 from ..plots import Plot
@@ -169,3 +171,6 @@ def plots(res) -> list[Plot]:
             Plot("|S_d| against frequency for every operating point (cf. fig. 2.19/2.20)",
                  "control-sd", lambda fig: sens(fig, "s_d", "|S_d|", "Disturbance sensitivity "
                                                 "S_d = G_d S_v (eq. 2.37)"), size=(11, 5.5))]
+
+
+register(ControlResult, tables=tables, plots=plots)

@@ -1,11 +1,13 @@
 """Presenter of the geometry stage's result: its tables (radii, wrap angles, travel) and figures.
 
-Called through ``GeometryResult.tables()`` / ``.plots()``; reads the result only.
+Registered for ``GeometryResult`` (presenters.register); reads the result only.
 """
 from __future__ import annotations
 
 
 
+from ...stages.geometry import GeometryResult
+from . import register
 from ...units import to_unit
 from ..plots import Plot
 from ..tables import Table, fmt, header, shown
@@ -38,3 +40,6 @@ def tables(res) -> list[Table]:
 
 def plots(res) -> list[Plot]:
     return []
+
+
+register(GeometryResult, tables=tables, plots=plots)

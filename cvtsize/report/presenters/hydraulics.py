@@ -1,12 +1,14 @@
 """Presenter of the hydraulics stage's result: its tables (shift demand, pump, line pressure and power) and figures.
 
-Called through ``HydraulicsResult.tables()`` / ``.plots()``; reads the result only.
+Registered for ``HydraulicsResult`` (presenters.register); reads the result only.
 """
 from __future__ import annotations
 
 
 import numpy as np
 
+from ...stages.hydraulics import HydraulicsResult
+from . import register
 from ...units import to_unit
 from ..plots import Plot
 from ..tables import Table, fmt, header, shown
@@ -96,3 +98,6 @@ def plots(res) -> list[Plot]:
         ax.set_ylim(bottom=0)
         ax.legend(fontsize=8, loc="best")
     return [Plot("Pump flow against demand", "hydraulics-flow", flows)]
+
+
+register(HydraulicsResult, tables=tables, plots=plots)

@@ -6,6 +6,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from ...ident.identify import IdentResult
+from . import register
 from ...units import to_unit
 from ..plots import Plot
 from ..tables import Table, fmt
@@ -127,3 +129,6 @@ def _figure(res, p):
 
 def plots(res) -> list[Plot]:
     return [_figure(res, p) for p in res.pairs]
+
+
+register(IdentResult, tables=tables, plots=plots)

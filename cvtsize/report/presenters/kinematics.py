@@ -1,12 +1,14 @@
 """Presenter of the kinematics stage's result: its tables (speed map and ratio range) and figures.
 
-Called through ``KinematicsResult.tables()`` / ``.plots()``; reads the result only.
+Registered for ``KinematicsResult`` (presenters.register); reads the result only.
 """
 from __future__ import annotations
 
 
 import numpy as np
 
+from ...stages.kinematics import KinematicsResult
+from . import register
 from ...units import to_unit
 from ..plots import Plot
 from ..tables import Table, fmt, header, shown
@@ -70,3 +72,6 @@ def plots(res) -> list[Plot]:
         ax.grid(True, alpha=0.3)
         ax.legend(fontsize=8, loc="upper right", ncol=2)
     return [Plot("Variator ratio against engine speed", "kinematics-speed-map", draw)]
+
+
+register(KinematicsResult, tables=tables, plots=plots)

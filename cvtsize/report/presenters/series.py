@@ -1,12 +1,14 @@
 """Presenter of the series stage's result: its tables (ratio map, coverage, four-pulley forces, servo pumps, shift models) and figures.
 
-Called through ``SeriesResult.tables()`` / ``.plots()``; reads the result only.
+Registered for ``SeriesResult`` (presenters.register); reads the result only.
 """
 from __future__ import annotations
 
 
 import numpy as np
 
+from ...stages.series import SeriesResult
+from . import register
 from ...units import to_unit
 from ..plots import Plot
 from ..tables import Table, fmt, header, shown
@@ -136,3 +138,6 @@ def plots(res) -> list[Plot]:
                  ratios),
             Plot("Safety factor of all four pulleys against the overall ratio", "series-safety",
                  safety, size=(4.0 * max(2, len(res.cases)) + 1, 5.5))]
+
+
+register(SeriesResult, tables=tables, plots=plots)

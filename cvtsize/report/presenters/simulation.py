@@ -8,6 +8,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from ...stages.simulation import SimulationResult
+from . import register
 from ...units import fmt as fmt_unit
 from ...units import to_unit
 from ..plots import Plot
@@ -175,3 +177,6 @@ def plots(res) -> list[Plot]:
 
     return [Plot("The drive cycle through the closed loop: engine, ratio, generator speed, "
                  "pressures, safety factors", "simulation-cycle", draw, size=(11, 10))]
+
+
+register(SimulationResult, tables=tables, plots=plots, files=files)
