@@ -99,9 +99,9 @@ def _stages(loaded) -> list:
         try:
             out = mod.run(loaded, needs_of(mod, [o.result for o in outputs]))
         except SpecProblem as exc:
-            from .spec.loader import _dotted
+            from .spec.loader import dotted
 
-            raise SpecErrors([SpecError(loaded.path, loaded.line(exc.path), _dotted(exc.path),
+            raise SpecErrors([SpecError(loaded.path, loaded.line(exc.path), dotted(exc.path),
                                         exc.message)]) from None
         out.seconds = time.perf_counter() - t0
         out.checks = [dataclasses.replace(c, spec_line=loaded.line(c.spec_path) if c.spec_path

@@ -15,6 +15,7 @@ table are looked up in pint (lazily) only as a whole atom.
 Functions
 ---------
 evaluate(text) → (factor to SI, dimension signature, carries an angle); raises UnitError
+pint_unit(name) → the same through pint (lazily imported; its registry made once)
 """
 from __future__ import annotations
 
@@ -98,19 +99,12 @@ def _pint_atom(name: str):
     if len(name) < 2 or name.lower() in _HINTS or (hint and hint.lower() == name.lower()):
         raise UnitError(f"unknown unit {name!r}{more}")
     try:
-        from .units import _registry
-
-        ureg = _registry()
-        q = ureg.Quantity(1.0, ureg.Unit(name))
-        root = q.to_root_units()
-        dims = dict(q.dimensionality)
-        factor = float(root.magnitude) * 1e-3 ** dims.get("[mass]", 0)
-        has_angle = "radian" in {str(u) for u in root.units._units}
-    except Exception:   # noqa: BLE001 - whatever pint raises, the name is not a unit here
+        factor, sig, has_angle = pint_unit(name)
+    except UnitError:
         raise UnitError(f"unknown unit {name!r}{more}") from None
     if not math.isfinite(factor) or factor == 0:
         raise UnitError(f"unit {name!r} has no usable size")
-    return factor, tuple(sorted((k, int(v)) for k, v in dims.items() if v)), has_angle
+    return factor, sig, has_angle
 
 
 def _tokens(text: str):
@@ -215,3 +209,32 @@ def evaluate(text: str):
     if not math.isfinite(f) or f == 0:
         raise UnitError(f"the unit {t!r} has no usable size")
     return f, d, a
+
+
+_UREG = None
+
+
+def pint_registry():
+    """The pint registry, created on first use (its import costs ~0.3 s)."""
+    global _UREG
+    if _UREG is None:
+        import pint
+
+        _UREG = pint.UnitRegistry(cache_folder=":auto:")
+    return _UREG
+
+
+def pint_unit(unit: str) -> tuple[float, tuple, bool]:
+    """(factor to SI, dimension signature, carries an angle) of a unit via pint; UnitError for
+    whatever pint cannot read."""
+    ureg = pint_registry()
+    try:
+        q = ureg.Quantity(1.0, unit)
+        root = q.to_root_units()
+    except Exception as exc:   # noqa: BLE001 - whatever pint raises, it is not a unit here
+        raise UnitError(f"unknown unit {unit!r} ({exc})") from None
+    dims = dict(q.dimensionality)
+    # the root of pint's default registry is gram; SI is kilogram
+    factor = float(root.magnitude) * 1e-3 ** dims.get("[mass]", 0)
+    has_angle = "radian" in {str(u) for u in root.units._units}
+    return factor, tuple(sorted((k, int(v)) for k, v in dims.items() if v)), has_angle

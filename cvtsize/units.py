@@ -34,6 +34,8 @@ import re
 
 import numpy as np
 
+from .unit_grammar import UnitError   # one error type for every unit problem
+
 TWO_PI = 2.0 * math.pi
 
 # kind → (dimension signature, default unit of a bare number, description)
@@ -185,42 +187,6 @@ _SUFFIX = {
 }
 
 _NUM_RE = re.compile(r"^\s*([-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?)\s*(.*?)\s*$")
-
-_ureg = None
-
-
-def _registry():
-    """The pint registry, created on first use (its import costs ~0.3 s)."""
-    global _ureg
-    if _ureg is None:
-        import pint
-
-        _ureg = pint.UnitRegistry(cache_folder=":auto:")
-    return _ureg
-
-
-from .unit_grammar import UnitError  # noqa: E402  (one error type for every unit problem)
-
-
-def _pint_unit(unit: str) -> tuple[float, tuple, bool]:
-    """(factor to SI, dimension signature, carries an angle) of a unit via pint."""
-    import pint
-
-    ureg = _registry()
-    try:
-        q = ureg.Quantity(1.0, unit)
-    except (pint.errors.PintError, AttributeError, TypeError, ValueError, SyntaxError) as exc:
-        raise UnitError(f"unknown unit {unit!r} ({exc})") from None
-    root = q.to_root_units()
-    # the root of pint's default registry is gram; SI is kilogram
-    factor = float(root.magnitude)
-    dims = dict(q.dimensionality)
-    mass = dims.get("[mass]", 0)
-    factor *= 1e-3 ** mass
-    has_angle = "radian" in {str(u) for u in root.units._units}
-    sig = tuple(sorted((k, int(v)) for k, v in dims.items() if v))
-    return factor, sig, has_angle
-
 
 def unit_info(unit: str) -> tuple[float, tuple, bool]:
     """(factor to SI, dimension signature, carries an angle) of a unit string: the table of

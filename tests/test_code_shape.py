@@ -35,45 +35,161 @@ def test_no_function_is_too_long_or_too_complex():
     assert not too_complex, too_complex
 
 
-# folder → the cvtsize folders it must not import (docs/architecture.md, "Layers")
-FORBIDDEN = {
-    "physics": ("stages", "report", "cli", "pipeline", "spec", "models"),
-    "models": ("stages", "report", "cli", "pipeline"),
-    "stages": ("cli", "pipeline"),
-    "spec": ("stages", "report", "cli", "pipeline"),
-    "report": ("stages", "cli", "pipeline"),
-    "sim": ("stages", "report", "cli", "pipeline"),
-    "ident": ("stages", "models", "cli", "pipeline"),
-}
-
-
 def _imports(f):
-    """Absolute cvtsize module names imported by f (relative imports resolved)."""
+    """(line, absolute cvtsize module, names) of every import in f, lazy ones inside functions
+    included (relative imports resolved)."""
     parts = f.relative_to(ROOT).with_suffix("").parts
-    pkg = parts[:-1] if parts[-1] != "__init__" else parts[:-1]
+    pkg = parts[:-1]
     out = []
     for node in ast.walk(ast.parse(f.read_text())):
         if isinstance(node, ast.ImportFrom):
-            if node.level:
+            if node.level > len(pkg):   # beyond the package: an ImportError when it runs
+                mod = "cvtsize.<beyond the package>"
+            elif node.level:
                 base = pkg[:len(pkg) - node.level + 1]
                 mod = ".".join(base + ((node.module,) if node.module else ()))
             else:
                 mod = node.module or ""
-            out.append(mod)
+            out.append((node.lineno, mod, [a.name for a in node.names]))
         elif isinstance(node, ast.Import):
-            out += [a.name for a in node.names]
-    return [m for m in out if m.startswith("cvtsize")]
+            out += [(node.lineno, a.name, []) for a in node.names]
+    return [(n, m, names) for n, m, names in out if m == "cvtsize" or m.startswith("cvtsize.")]
 
 
-@pytest.mark.parametrize("folder", sorted(FORBIDDEN))
-def test_layers_import_only_downwards(folder):
-    bad = []
-    for f in sorted((PACKAGE / folder).rglob("*.py")):
-        for mod in _imports(f):
-            top = mod.split(".")[1] if "." in mod else ""
-            if top in FORBIDDEN[folder]:
-                bad.append(f"{f.relative_to(ROOT)} imports {mod}")
-    assert not bad, bad
+def _unit(mod: str, names=()) -> str:
+    """The layer unit of a module name: its top-level module or package below cvtsize
+    (``from cvtsize import x`` → x; ``from . import __version__`` → __init__)."""
+    parts = mod.split(".")
+    if len(parts) > 1:
+        return parts[1]
+    subs = [n for n in names if (PACKAGE / n).is_dir() or (PACKAGE / f"{n}.py").is_file()]
+    return subs[0] if subs else "__init__"
+
+
+def _module(f) -> str:
+    parts = f.relative_to(ROOT).with_suffix("").parts
+    return ".".join(parts[:-1] if parts[-1] == "__init__" else parts)
+
+
+#: what is left of issue 23's upward edges, cycles and private names; the test asserts this is
+#: exactly what it finds, so a new violation fails and a fixed one must be struck off here
+KNOWN = {
+    "cvtsize/cli_ident.py imports cvtsize.cli (cli_ident is below cli)",
+    "cvtsize/cli_ident.py:18 uses cvtsize.cli._guard",
+    "cvtsize/cli_ident.py:18 uses cvtsize.cli._write_atomic",
+    "cvtsize/cli.py patches typer.core.TyperArgument._usage_display_name",
+    "cvtsize/cli.py uses typer.core.TyperArgument._usage_display_name",
+}
+
+
+def test_every_unit_of_the_package_is_in_the_layer_table():
+    from cvtsize.layers import RANK
+
+    units = {p.stem if p.is_file() else p.name for p in PACKAGE.iterdir()
+             if (p.suffix == ".py") or (p.is_dir() and (p / "__init__.py").exists())}
+    assert units - set(RANK) == set(), "add these to cvtsize/layers.py: %s" % (units - set(RANK))
+    assert set(RANK) - units <= {"study"}, set(RANK) - units
+
+
+def _violations():
+    from cvtsize.layers import RANK
+
+    out = set()
+    for f in _sources():
+        me = _unit(_module(f))
+        for line, mod, names in _imports(f):
+            other = _unit(mod, names)
+            if other not in RANK:
+                out.add(f"{f.relative_to(ROOT)}:{line} imports {mod}")
+                continue
+            if other != me and RANK[other] > RANK[me]:
+                out.add(f"{f.relative_to(ROOT)} imports {mod} ({me} is below {other})")
+            for n in names:
+                if n.startswith("_") and not n.startswith("__") and mod != _module(f):
+                    out.add(f"{f.relative_to(ROOT)}:{line} uses {mod}.{n}")
+        out |= _private_attributes(f)
+    return out
+
+
+def _private_attributes(f) -> set:
+    """``module._name`` read or written through an imported module (ours or a library's)."""
+    tree = ast.parse(f.read_text())
+    imported = {}
+    for node in ast.walk(tree):
+        if isinstance(node, ast.Import):
+            for a in node.names:
+                imported[(a.asname or a.name).split(".")[0]] = a.name
+        elif isinstance(node, ast.ImportFrom) and node.module and not node.level:
+            for a in node.names:
+                imported[a.asname or a.name] = f"{node.module}.{a.name}"
+    out = set()
+    for node in ast.walk(tree):
+        if isinstance(node, ast.Attribute) and node.attr.startswith("_") \
+                and not node.attr.startswith("__"):
+            chain, root = [node.attr], node.value
+            while isinstance(root, ast.Attribute):
+                chain.append(root.attr)
+                root = root.value
+            if isinstance(root, ast.Name) and root.id in imported:
+                path = ".".join([imported[root.id]] + chain[::-1][:-1] + [node.attr])
+                verb = "patches" if isinstance(node.ctx, ast.Store) else "uses"
+                out.add(f"{f.relative_to(ROOT)} {verb} {path}")
+    return out
+
+
+def test_layers_import_only_downwards_and_nothing_private_crosses_a_module():
+    found = _violations()
+    assert found - KNOWN == set(), sorted(found - KNOWN)
+    assert KNOWN - found == set(), f"fixed — strike these off KNOWN: {sorted(KNOWN - found)}"
+
+
+def test_no_import_cycle_between_modules():
+    """Module-level import graph (lazy imports included) has no cycle, except a package's
+    __init__ importing its own modules (a registry package loading its members)."""
+    graph = {}
+    mods = {_module(f) for f in _sources()}
+    for f in _sources():
+        me = _module(f)
+        deps = set()
+        for _, mod, names in _imports(f):
+            for cand in [f"{mod}.{n}" for n in names] + [mod]:
+                if cand in mods:
+                    deps.add(cand)
+                    break
+        is_pkg = f.name == "__init__.py"
+        graph[me] = {d for d in deps if d != me and not (is_pkg and d.startswith(me + "."))
+                     and not me.startswith(d + ".")}
+    seen, stack, cycles = {}, [], []
+
+    def visit(n):
+        seen[n] = 1
+        stack.append(n)
+        for d in sorted(graph.get(n, ())):
+            if seen.get(d) == 1:
+                cycles.append(stack[stack.index(d):] + [d])
+            elif d not in seen:
+                visit(d)
+        stack.pop()
+        seen[n] = 2
+
+    for n in sorted(graph):
+        if n not in seen:
+            visit(n)
+    known = {("cvtsize.cli", "cvtsize.cli_ident", "cvtsize.cli")}
+    assert {tuple(c) for c in cycles} <= known, cycles
+
+
+def test_no_module_is_over_500_lines():
+    too_big = [f"{f.relative_to(ROOT)} ({n} lines)" for f in _sources()
+               if (n := len(f.read_text().splitlines())) > 500]
+    big = {s.split(" (")[0] for s in too_big}
+    assert big <= KNOWN_BIG, sorted(too_big)
+    assert KNOWN_BIG - big == set(), f"split — strike these off KNOWN_BIG: {KNOWN_BIG - big}"
+
+
+#: modules over 500 lines that issue 23 splits (struck off as they are)
+KNOWN_BIG = {"cvtsize/cli.py", "cvtsize/stages/control.py", "cvtsize/physics/control.py",
+             "cvtsize/stages/series.py", "cvtsize/spec/model.py"}
 
 
 def test_the_package_stands_alone():
@@ -88,3 +204,15 @@ def test_the_package_stands_alone():
                 if re.search(r"\.\./shared|equations\.md", line):
                     bad.append(f"{f.relative_to(ROOT)}:{n}: {line.strip()[:80]}")
     assert not bad, bad
+
+
+def test_the_documented_layer_table_is_the_layer_table():
+    """docs/architecture.md's table lists cvtsize/layers.py's units, top first, with the same
+    descriptions (a stale document fails here)."""
+    import re
+
+    from cvtsize.layers import LAYERS
+
+    text = (ROOT / "docs" / "architecture.md").read_text(encoding="utf-8")
+    rows = re.findall(r"^\| `([\w_]+)` \| (.+?) \|$", text, flags=re.M)
+    assert rows == [(n, h) for n, h in reversed(LAYERS)]

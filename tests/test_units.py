@@ -4,7 +4,7 @@ import math
 import pint
 import pytest
 
-from cvtsize import units
+from cvtsize import unit_grammar, units
 from cvtsize.units import UnitError, parse_quantity
 
 RPM = 2 * math.pi / 60
@@ -13,14 +13,14 @@ RPM = 2 * math.pi / 60
 @pytest.mark.parametrize("unit", sorted(u for u in units._FAST if u != "-" and u not in units._NOT_PINT))
 def test_fast_table_matches_pint(unit):
     """Every shortcut unit has pint's factor, dimension and angle flag (independent route)."""
-    assert units._FAST[unit][0] == pytest.approx(units._pint_unit(unit)[0], rel=1e-12)
-    assert units._FAST[unit][1:] == units._pint_unit(unit)[1:]
+    assert units._FAST[unit][0] == pytest.approx(unit_grammar.pint_unit(unit)[0], rel=1e-12)
+    assert units._FAST[unit][1:] == unit_grammar.pint_unit(unit)[1:]
 
 
 def test_the_two_entries_pint_cannot_judge():
     """'-' (a plain number) and 'dB' (kept as its dB number; pint's dB is logarithmic)."""
     assert units._FAST["-"] == (1.0, (), False)
-    assert units._pint_unit("dimensionless")[0] == 1.0 and units._pint_unit("dimensionless")[1] == ()
+    assert unit_grammar.pint_unit("dimensionless")[0] == 1.0 and unit_grammar.pint_unit("dimensionless")[1] == ()
     assert parse_quantity(0.05, "dimensionless") == 0.05 and parse_quantity("5 %", "dimensionless") == 0.05
     assert units._FAST["dB"] == (1.0, (), False) and "dB" in units._NOT_PINT
     assert parse_quantity("-30 dB", "level") == -30 and parse_quantity(-30, "level") == -30

@@ -16,18 +16,11 @@ from __future__ import annotations
 
 import difflib
 import pkgutil
-from dataclasses import dataclass
 from importlib import import_module
 
+from ..fields import FittedOn
 
-@dataclass(frozen=True)
-class FittedOn:
-    """What a model was fitted on, or derived for.  ``None`` means "not restricted"."""
-
-    source: str
-    variator_type: str | None = None        # "chain" | "pushbelt" | None (any)
-    ratio: tuple[float, float] | None = None
-    psi: tuple[float, float] | None = None
+__all__ = ["FittedOn", "Registry", "load_package"]
 
 
 class Registry:

@@ -16,7 +16,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING
 
 from .errors import SpecError, SpecErrors
-from .loader import LineMap, _dotted, load_yaml
+from .loader import LineMap, dotted, load_yaml
 
 if TYPE_CHECKING:
     from .model import Spec
@@ -137,7 +137,7 @@ def _errors(exc, cls, layouts, lines, file) -> list[SpecError]:
         if key in seen:
             continue
         seen.add(key)
-        errors.append(SpecError(file, lines.line(loc), _dotted(loc), msg))
+        errors.append(SpecError(file, lines.line(loc), dotted(loc), msg))
     return errors
 
 
@@ -162,7 +162,7 @@ def validate_data(data: dict, lines: LineMap, file: str):
         raise SpecErrors(_errors(exc, cls, ns.layouts, lines, file)) from None
     problems = consistency(spec)
     if problems:
-        raise SpecErrors([SpecError(file, lines.line(p), _dotted(p), m) for p, m in problems])
+        raise SpecErrors([SpecError(file, lines.line(p), dotted(p), m) for p, m in problems])
     return spec
 
 
@@ -197,7 +197,7 @@ def _files(spec, path: str, lines: LineMap) -> list[SpecError]:
     for where, name, reader in named:
         f = Path(name) if Path(name).is_absolute() else Path(path).parent / name
         if not f.is_file():
-            errors.append(SpecError(path, lines.line(where), _dotted(where), f"file not found: {f}"))
+            errors.append(SpecError(path, lines.line(where), dotted(where), f"file not found: {f}"))
             continue
         try:
             reader(f)

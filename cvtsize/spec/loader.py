@@ -44,7 +44,7 @@ class LineMap:
         on_line = [p for p, ln in self.lines.items() if ln == line]
         keys = [p for p in on_line if p and isinstance(p[-1], str)]
         best = max(keys or on_line, key=len, default=())
-        return _dotted(best)
+        return dotted(best)
 
 
 # A spec is a few kilobytes of plain YAML; anything far beyond is a mistake or an attack.
@@ -77,14 +77,14 @@ def _walk(node, path, lines: LineMap, errors: list, file: str, budget=None, stac
     budget.nodes += 1
     line = node.start_mark.line + 1
     if budget.nodes > MAX_NODES:
-        raise SpecErrors([SpecError(file, line, _dotted(path), f"the YAML expands to more than "
+        raise SpecErrors([SpecError(file, line, dotted(path), f"the YAML expands to more than "
                                     f"{MAX_NODES} values (aliases repeated into themselves?): "
                                     "a spec has about a thousand")])
     if len(stack) > MAX_DEPTH:
-        raise SpecErrors([SpecError(file, line, _dotted(path), f"nested more than {MAX_DEPTH} "
+        raise SpecErrors([SpecError(file, line, dotted(path), f"nested more than {MAX_DEPTH} "
                                     "levels deep: a spec has about six")])
     if any(node is n for n in stack):
-        raise SpecErrors([SpecError(file, line, _dotted(path), "a recursive alias (an anchor "
+        raise SpecErrors([SpecError(file, line, dotted(path), "a recursive alias (an anchor "
                                     "used inside itself) is not allowed")])
     lines.lines.setdefault(path, line)
     stack = stack + (node,)
@@ -94,11 +94,11 @@ def _walk(node, path, lines: LineMap, errors: list, file: str, budget=None, stac
             kline = knode.start_mark.line + 1
             bad = _key_error(knode, path)
             if bad:
-                errors.append(SpecError(file, kline, _dotted(path), bad))
+                errors.append(SpecError(file, kline, dotted(path), bad))
                 continue
             key = knode.value
             if key in seen:
-                errors.append(SpecError(file, kline, _dotted(path + (key,)),
+                errors.append(SpecError(file, kline, dotted(path + (key,)),
                                         f"duplicate key (first given on line {seen[key]})"))
                 continue
             seen[key] = kline
@@ -110,7 +110,7 @@ def _walk(node, path, lines: LineMap, errors: list, file: str, budget=None, stac
             _walk(item, path + (i,), lines, errors, file, budget, stack)
 
 
-def _dotted(path) -> str:
+def dotted(path) -> str:
     out = ""
     for p in path:
         if isinstance(p, int):

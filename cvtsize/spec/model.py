@@ -42,13 +42,13 @@ from pydantic import Field, create_model
 
 from ..models.kappa import REGISTRY as KAPPA_MODELS
 from ..models.shift import REGISTRY as SHIFT_MODELS
-from .fields import DEG, RPM, Q, _M
+from ..fields import DEG, RPM, Q, Section
 
 
 SLOW = "a shaft turning slower than 1 rpm carries no power a CVT could size for"
 
 
-class EngineSpeeds(_M):
+class EngineSpeeds(Section):
     """Engine speed bands of fig. 2.8 (the band idle … overspeed is served)."""
 
     idle: Q("angular_speed", "Idle: lower end of the served band", ge=1 * RPM, why=SLOW,
@@ -61,7 +61,7 @@ class EngineSpeeds(_M):
     misuse: Optional[Q("angular_speed", "Misuse: speeds above this damage the vehicle", ge=1 * RPM, why=SLOW)] = None
 
 
-class EngineSpec(_M):
+class EngineSpec(Section):
     name: str = "engine"
     speeds: EngineSpeeds
     max_acceleration: Q("angular_acceleration", "Largest engine acceleration magnitude", gt=0,
@@ -69,7 +69,7 @@ class EngineSpec(_M):
                         "(section 2.3.1: ~1200 rpm/s for the truck Diesel)")
 
 
-class LoadSpec(_M):
+class LoadSpec(Section):
     kind: Literal["generator"] = "generator"
     speed: Q("angular_speed", "Target load (generator) speed", ge=1 * RPM, why=SLOW,
              usual=(300 * RPM, 20000 * RPM), source="generators and pumps on a power take-off")
@@ -86,7 +86,7 @@ class LoadSpec(_M):
 Shaft = Literal["engine", "primary", "secondary", "generator"]
 
 
-class LoadCase(_M):
+class LoadCase(Section):
     """A load to size for: the continuous power (power: rated) or a torque on a shaft."""
 
     name: str = Field(min_length=1)
@@ -96,13 +96,13 @@ class LoadCase(_M):
     shaft: Optional[Shaft] = Field(None, description="Shaft the torque acts on")
 
 
-class BeltDrive(_M):
+class BeltDrive(Section):
     ratio: Union[Literal["auto"], Q("dimensionless", "Speed ratio output/input", gt=0)] = "auto"
     efficiency: Q("dimensionless", "Belt-drive efficiency", gt=0, le=1,
                   usual=(0.8, 1.0), source="belt drives: 0.9 … 0.98") = 1.0
 
 
-class DriveSpec(_M):
+class DriveSpec(Section):
     """Belt drives around the variator (eq. 2.1): ω_p = r_bi ω_e, ω_g = r_bf ω_s."""
 
     initial_belt: BeltDrive = BeltDrive()
@@ -111,7 +111,7 @@ class DriveSpec(_M):
                   usual=(1e-4, 0.1), source="a rounding step well below the ratios") = 0.01
 
 
-class VariatorSpec(_M):
+class VariatorSpec(Section):
     type: Literal["chain", "pushbelt"]
     name: str = ""
     half_sheave_angle: Q("angle", "Half sheave angle β", gt=0, lt=45 * DEG,
@@ -132,7 +132,7 @@ class VariatorSpec(_M):
     max_input_speed: Q("angular_speed", "Largest continuous primary speed", ge=1 * RPM, why=SLOW)
 
 
-class PistonGeometry(_M):
+class PistonGeometry(Section):
     """Piston radii for the centrifugal coefficient of appendix C.1."""
 
     outer_radius: Q("length", "Piston outer radius R_po", gt=0)
@@ -142,12 +142,12 @@ class PistonGeometry(_M):
                                               "atmosphere (omit: none)", ge=0)] = None
 
 
-class Spring(_M):
+class Spring(Section):
     preload: Q("force", "Spring force F_k,0 with the sheaves closed (UD)", ge=0)
     stiffness: Q("stiffness", "Spring stiffness k", ge=0)
 
 
-class PulleyActuation(_M):
+class PulleyActuation(Section):
     piston_area: Optional[Q("area", "Piston area A (omit: from piston_geometry)", gt=0)] = None
     centrifugal_coefficient: Optional[Q("centrifugal_coefficient",
                                         "c_f of F = A p + c_f ω² (omit: from piston_geometry)",
@@ -156,7 +156,7 @@ class PulleyActuation(_M):
     spring: Optional[Spring] = None
 
 
-class ActuationSpec(_M):
+class ActuationSpec(Section):
     max_pressure: Q("pressure", "Largest pulley pressure", gt=0,
                     usual=(5e5, 150e5), source="CVT hydraulics: 50 … 80 bar typical")
     oil_density: Q("density", "Oil density ρ", ge=87.0, le=8700.0,
@@ -166,7 +166,7 @@ class ActuationSpec(_M):
     secondary: PulleyActuation
 
 
-class RequirementsSpec(_M):
+class RequirementsSpec(Section):
     ratio_margin: Q("dimensionless", "Relative margin kept at both ends of the variator's "
                                      "ratio range", ge=0, lt=1,
                     usual=(0.0, 0.2), source="a margin of a few %") = 0.0
@@ -174,7 +174,7 @@ class RequirementsSpec(_M):
                        ge=0, le=10, usual=(0.0, 1.0), source="a margin, not a multiple") = 0.0
 
 
-class AccelerationTable(_M):
+class AccelerationTable(Section):
     """Envelope of engine acceleration and deceleration magnitudes against engine speed."""
 
     engine_speed: list[Q("angular_speed", "Engine speeds of the table (increasing)", ge=1 * RPM, why=SLOW)] = \
@@ -185,7 +185,7 @@ class AccelerationTable(_M):
                          ge=0)] = Field(min_length=2, max_length=1000)
 
 
-class PumpSpec(_M):
+class PumpSpec(Section):
     """Fixed-displacement pump (section 2.3.2)."""
 
     drive: str = Field("generator", description="Shaft that drives the pump: engine, primary, "
@@ -200,13 +200,13 @@ class PumpSpec(_M):
     max_pressure: Q("pressure", "Pump pressure rating", gt=0)
 
 
-class LinePressure(_M):
+class LinePressure(Section):
     strategy: Literal["regulated", "fixed"] = "regulated"
     margin: Q("pressure", "Regulation margin above the highest need ('regulated')", ge=0) = 0.0
     value: Optional[Q("pressure", "The constant line pressure ('fixed')", gt=0)] = None
 
 
-class Baseline(_M):
+class Baseline(Section):
     """The actuation system compared against (default: the RHVF 143's own, section 2.3.2)."""
 
     name: str = "constant-flow servo-hydraulic system of the RHVF 143"
@@ -215,7 +215,7 @@ class Baseline(_M):
     efficiency: Q("dimensionless", "Pump efficiency", gt=0, le=1) = 0.98
 
 
-class HydraulicsSpec(_M):
+class HydraulicsSpec(Section):
     """Hydraulic actuation sizing (section 2.3.2, docs/models.md §6 and §9)."""
 
     acceleration: Optional[AccelerationTable] = Field(
@@ -234,7 +234,7 @@ class HydraulicsSpec(_M):
     max_actuation_power: Optional[Q("power", "Limit on the actuation power", gt=0)] = None
 
 
-class OperatingGrid(_M):
+class OperatingGrid(Section):
     """Points to linearize at (eq. 2.18): engine speed × engine acceleration."""
 
     engine_speed: list[Q("angular_speed", "Engine speeds ω_e", ge=1 * RPM, why=SLOW)] = Field(
@@ -249,12 +249,12 @@ class OperatingGrid(_M):
         "continuous one)")
 
 
-class Resonance(_M):
+class Resonance(Section):
     frequency: Q("frequency", "Natural frequency ω_n", gt=0)
     damping: Q("dimensionless", "Damping ratio ζ", gt=0)
 
 
-class ValveSpec(_M):
+class ValveSpec(Section):
     """G_h: valve command u [-] → clamping force [N].  Parametric or measured FRF (fig. 2.14).
 
     Parametric: gain · Π(1 + s/z) / Π(1 + s/p) · Π ω_n²/(s² + 2ζω_n s + ω_n²) · e^{−sT},
@@ -276,13 +276,13 @@ class ValveSpec(_M):
     frf_magnitude: Literal["dB", "abs"] = Field("dB", description="Magnitude column: dB or absolute [N]")
 
 
-class Bound(_M):
+class Bound(Section):
     max: Q("level", "Largest allowed magnitude")
     below: Q("frequency", "The bound holds for all frequencies below this", gt=0,
              usual=(1e-3, 1e3), source="eq. 2.33/2.34: 0.1 … 10")
 
 
-class Bounds(_M):
+class Bounds(Section):
     """Design requirements (eq. 2.33/2.34; defaults: the thesis's numbers, read in Hz)."""
 
     # built through validation: bare numbers are in the fields' units (dB, Hz)
@@ -291,12 +291,12 @@ class Bounds(_M):
     disturbance_sensitivity: Bound = Bound(max=-16, below=0.1)
 
 
-class Margins(_M):
+class Margins(Section):
     gain: Q("level", "Least gain margin (both ends of the stable gain range)", ge=0) = 6.0
     phase: Q("angle", "Least phase margin", ge=0, lt=math.pi) = 30 * DEG
 
 
-class ControllerSpec(_M):
+class ControllerSpec(Section):
     """Controller structure: P (default) or PI, C = K (1 + 1/(T_i s))."""
 
     structure: Literal["P", "PI"] = "P"
@@ -307,7 +307,7 @@ class ControllerSpec(_M):
                                              "(ω_b: the loop's bound band edge)"})
 
 
-class Gains(_M):
+class Gains(Section):
     """As-built gains to check instead of designing (e.g. eq. 2.38's, units stated)."""
 
     inner: Q("inner_gain", "C_h: valve command per N of force error", gt=0)
@@ -316,7 +316,7 @@ class Gains(_M):
     outer_integral_time: Optional[Q("time", "T_i of C_v (PI)", gt=0)] = None
 
 
-class WhtcSpeeds(_M):
+class WhtcSpeeds(Section):
     """The engine speeds of the WHTC's denormalization (UN GTR No. 4; the idle speed is
     engine.speeds.idle): n = n_norm/100 (0.45 n_lo + 0.45 n_pref + 0.1 n_hi − n_idle) 2.0327
     + n_idle."""
@@ -326,7 +326,7 @@ class WhtcSpeeds(_M):
     high_speed: Q("angular_speed", "n_hi: the highest speed with 70 % of the maximum power", ge=1 * RPM, why=SLOW)
 
 
-class SimulationSpec(_M):
+class SimulationSpec(Section):
     """Closed-loop drive-cycle simulation of the CS-PTO (the control stage's design in time)."""
 
     cycle: str = Field("whtc", min_length=1, description="'whtc' (bundled, UN GTR No. 4) or a "
@@ -356,7 +356,7 @@ class SimulationSpec(_M):
                          "slower than the controller thinks)", gt=0) = 1.0
 
 
-class WaiverSpec(_M):
+class WaiverSpec(Section):
     """An accepted finding: a check (id or fnmatch pattern, e.g. ``clamping.kappa_range.*``)
     that may fail without failing the run, with the reason it is accepted. Shown as waived in
     every output; past ``expires`` the waiver is itself a failure; one that matches no failing
@@ -369,7 +369,7 @@ class WaiverSpec(_M):
     owner: Optional[str] = Field(None, description="Who accepted it")
 
 
-class SeriesVariators(_M):
+class SeriesVariators(Section):
     """The two variators of a series CVT (chapter 4): A's secondary and B's primary share the
     intermediate shaft, their movable sheaves fixed to each other axially."""
 
@@ -380,7 +380,7 @@ class SeriesVariators(_M):
         "same way (coverage = product); 'divide': opposite ways")
 
 
-class DrivelineSpec(_M):
+class DrivelineSpec(Section):
     """The SCVT's application: a truck driveline (section 4.2)."""
 
     max_torque: Q("torque", "Engine maximum torque", gt=0)
@@ -389,12 +389,12 @@ class DrivelineSpec(_M):
     required_coverage: Q("dimensionless", "Ratio coverage the driveline needs", gt=1)
 
 
-class ServoPump(_M):
+class ServoPump(Section):
     efficiency: Q("dimensionless", "Pump and servo-motor efficiency", gt=0, le=1) = 0.85
     max_pressure: Optional[Q("pressure", "Pump pressure rating", gt=0)] = None
 
 
-class ServoPumps(_M):
+class ServoPumps(Section):
     """Servo-hydraulic actuation (section 4.2, fig. 4.2): the pressure pump holds the secondary
     (B) pressure from the sump; the shift pump moves oil between it and the primary (A)."""
 
@@ -407,7 +407,7 @@ class ServoPumps(_M):
     valve_pump_efficiency: Q("dimensionless", "Pump efficiency of that system", gt=0, le=1) = 0.9
 
 
-class ShiftPoint(_M):
+class ShiftPoint(Section):
     engine_speed: Q("angular_speed", "Engine speed", ge=1 * RPM, why=SLOW)
     ratio: Q("dimensionless", "Overall ratio r = r_A r_B", gt=0)
 
@@ -420,7 +420,7 @@ def _clamping_spec():
             kappa[cls.section] = ((Optional[cls.Params], None) if cls.params_required
                                   else (cls.Params, cls.Params()))
     return create_model(
-        "ClampingSpec", __base__=_M,
+        "ClampingSpec", __base__=Section,
         __doc__="Absolute safety strategy, eq. 2.27: F_κ,d = cos β (τ_s + c_s τ_max) / (2 μ R_s).",
         c_s=(Q("dimensionless", "Safety constant c_s", ge=0), ...),
         tau_max=(Q("torque", "Torque τ_max of the absolute reserve (secondary shaft)", gt=0), ...),
@@ -442,7 +442,7 @@ def _shift_model_params():
     for cls in SHIFT_MODELS:
         fields.update(cls.scvt_fields)
     return create_model(
-        "ShiftModelParams", __base__=_M,
+        "ShiftModelParams", __base__=Section,
         __doc__="Per-variator constants of the shift models (eq. 2.14, 4.14–4.20).  A constant "
                 "left out is identified from the Ide model at ``shift_models.calibrate_at`` (the "
                 "models then agree there and their spread elsewhere is their structural "
@@ -457,7 +457,7 @@ def _control_spec():
         None, description=f"Parameters of shift model {cls.name!r} ({cls.equation})"))
         for cls in models}
     return create_model(
-        "ControlSpec", __base__=_M,
+        "ControlSpec", __base__=Section,
         __doc__="Shift dynamics and controller design (section 2.4, appendix A).",
         shift_model=(Literal[tuple(c.name for c in models)], Field(
             "ide", description="Shift model linearized in the speed loop (by name)")),
@@ -477,7 +477,7 @@ def _build() -> SimpleNamespace:
     ClampingSpec = _clamping_spec()
     ShiftModelParams = _shift_model_params()
 
-    class ShiftModelsSpec(_M):
+    class ShiftModelsSpec(Section):
         """Shift-model comparison (section 4.3–4.4): the overall ṙ each model predicts."""
 
         A: ShiftModelParams
@@ -489,7 +489,7 @@ def _build() -> SimpleNamespace:
 
     ControlSpec = _control_spec()
 
-    class PtoSpec(_M):
+    class PtoSpec(Section):
         """Layout 'pto': engine → belt drive → variator → belt drive → generator (ch. 2)."""
 
         REQUIRED: ClassVar[tuple] = ("load", "variator")
@@ -510,7 +510,7 @@ def _build() -> SimpleNamespace:
         simulation: Optional[SimulationSpec] = None
         waive: list[WaiverSpec] = Field([], description="Accepted findings, each with its reason")
 
-    class ScvtSpec(_M):
+    class ScvtSpec(Section):
         """Layout 'scvt': engine → variator A → intermediate shaft → variator B (ch. 4)."""
 
         REQUIRED: ClassVar[tuple] = ("variators",)

@@ -19,7 +19,7 @@ from dataclasses import dataclass
 from pydantic import BaseModel
 
 from ..units import pretty, to_unit
-from .fields import unit_of
+from ..fields import unit_of
 
 
 @dataclass(frozen=True)

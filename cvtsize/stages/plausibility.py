@@ -1,6 +1,6 @@
 """Stage — plausibility (both layouts, first): every spec value against its usual range.
 
-Each quantity field declares two ranges next to its definition (spec/fields.py: Q): the
+Each quantity field declares two ranges next to its definition (fields.py: Q): the
 physically possible one, enforced when the spec is read (outside: a spec error, exit 2), and
 the usual engineering range with its source — a value outside that is possible but unusual
 (a μ of 0.9, a pump efficiency of 1e-9, a 2 km centre distance) and gets a model-validity
@@ -16,7 +16,7 @@ from dataclasses import dataclass, field
 from pydantic import BaseModel
 
 from ..results import StageOutput, StageResult, make_check
-from ..spec.fields import Usual, unit_of, usual_of
+from ..fields import Usual, unit_of, usual_of
 
 NAME = "plausibility"
 TITLE = "Plausibility: spec values against their usual ranges"

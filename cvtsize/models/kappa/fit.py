@@ -15,12 +15,12 @@ import numpy as np
 from .. import FittedOn
 from typing import Optional
 
-from ...spec.fields import FittedOnSpec, _M
+from ...fields import FittedOnSpec, Section
 from . import REGISTRY
 from ._base import KappaModel
 
 
-class KappaFit(_M):
+class KappaFit(Section):
     """Constants of the fitted thrust-ratio map, eq. A.18 (defaults: the thesis's)."""
 
     c_k: float = 0.45

@@ -12,12 +12,12 @@ from typing import Literal, Optional
 from pydantic import Field
 
 from .. import FittedOn
-from ...spec.fields import Q, _M
+from ...fields import Q, Section
 from . import REGISTRY
 from ._base import KappaModel
 
 
-class KappaTable(_M):
+class KappaTable(Section):
     """Measured κ(r, Ψ_s) on a grid: kappa[i][j] at ratio[i], psi[j]."""
 
     ratio: list[Q("dimensionless", "Ratio r_ω grid", gt=0)] = Field(min_length=2, max_length=500)

@@ -16,7 +16,7 @@ from typing import Optional
 from .. import FittedOn
 from pydantic import Field
 
-from ...spec.fields import FittedOnSpec, Q, _M
+from ...fields import FittedOnSpec, Q, Section
 from . import REGISTRY
 from ._base import Partials, ShiftModel
 
@@ -35,7 +35,7 @@ _SIGMA_USUAL = (-1e-4, 1e-4)
 _SIGMA_SOURCE = "table 2.1 (CS-PTO chain): |c_m|, |c_n| ≤ 2e-6 1/(rad·N); 50× that"
 
 
-class SigmaIdeSpec(_M):
+class SigmaIdeSpec(Section):
     """σ_Ide(r) of the Ide shift model ṙ = ω_p σ (F_p − κ F_s) (eq. 2.14, table 2.1).
 
     ``piecewise``: σ = c_m r + c_n on the segments split at ``breaks`` (n breaks,

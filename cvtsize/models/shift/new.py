@@ -9,7 +9,7 @@ from typing import Optional
 
 import numpy as np
 
-from ...spec.fields import Q
+from ...fields import Q
 from . import REGISTRY
 from ._base import ShiftModel
 

@@ -3,7 +3,7 @@
 Q(kind, description, gt=, ge=, lt=, le=)   a float field of a unit kind (units.KINDS): a bare
                                           number in the kind's default unit or "3000 rpm";
                                           bounds in SI, reported in the field's own unit
-_M                                         base model: unknown keys are errors, frozen
+Section                                    base model: unknown keys are errors, frozen
 field_metadata(info), usual_of(info), unit_of(info)   what a declared field carries
 
 Kept apart from spec/model.py so that model families (cvtsize/models/) can declare their
@@ -18,7 +18,7 @@ from typing import Annotated, Literal, Optional
 
 from pydantic import BaseModel, BeforeValidator, ConfigDict, Field, WithJsonSchema
 
-from ..units import KINDS, PHYSICAL, USUAL, UnitError, parse_quantity, pretty, si_factor
+from .units import KINDS, PHYSICAL, USUAL, UnitError, parse_quantity, pretty, si_factor
 
 DEG = math.pi / 180
 RPM = 2 * math.pi / 60
@@ -125,13 +125,23 @@ def Q(kind: str, description: str, *, gt=None, ge=None, lt=None, le=None, why: s
                      WithJsonSchema(schema), u]
 
 
-class _M(BaseModel):
+@dataclass(frozen=True)
+class FittedOn:
+    """What a model was fitted on, or derived for (its provenance).  ``None`` means "not
+    restricted".  Re-exported by cvtsize.models, where the model families use it."""
+
+    source: str
+    variator_type: str | None = None        # "chain" | "pushbelt" | None (any)
+    ratio: tuple[float, float] | None = None
+    psi: tuple[float, float] | None = None
+
+
+class Section(BaseModel):
     # NaN and ±inf are refused in every float field, quantities or not (κ-fit constants …)
     model_config = ConfigDict(extra="forbid", frozen=True, allow_inf_nan=False)
 
 
-
-class FittedOnSpec(_M):
+class FittedOnSpec(Section):
     """What a model's constants were fitted on (its provenance); a model used outside it is a
     model-validity warning."""
 
@@ -145,8 +155,6 @@ class FittedOnSpec(_M):
         Field(None, min_length=2, max_length=2)
 
     def as_fitted_on(self):
-        from ..models import FittedOn
-
         return FittedOn(self.source, self.variator_type,
                         tuple(self.ratio) if self.ratio else None,
                         tuple(self.psi) if self.psi else None)
