@@ -216,3 +216,61 @@ def test_the_documented_layer_table_is_the_layer_table():
     text = (ROOT / "docs" / "architecture.md").read_text(encoding="utf-8")
     rows = re.findall(r"^\| `([\w_]+)` \| (.+?) \|$", text, flags=re.M)
     assert rows == [(n, h) for n, h in reversed(LAYERS)]
+
+
+
+def test_functions_take_at_most_six_positional_parameters():
+    """≤ 6 parameters passed by position (self/cls not counted): more is a record's job.
+    Keyword-only options are named at every call (``make_check(…, passed=…, unit=…)``) and do not
+    count.  The command functions of cvtsize/cli* are exempt: typer declares each command-line
+    option as a parameter."""
+    found = set()
+    for f in _sources():
+        rel = f.relative_to(ROOT).as_posix()
+        if rel.startswith("cvtsize/cli"):
+            continue
+        for node in ast.walk(ast.parse(f.read_text())):
+            if isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef)):
+                a = node.args
+                names = [x.arg for x in a.posonlyargs + a.args]
+                if names and names[0] in ("self", "cls"):
+                    names = names[1:]
+                if len(names) + (1 if a.vararg else 0) > 6:
+                    found.add(f"{rel}:{node.name}")
+    assert found - KNOWN_PARAMS == set(), sorted(found - KNOWN_PARAMS)
+    assert KNOWN_PARAMS - found == set(), f"fixed — strike off KNOWN_PARAMS: {KNOWN_PARAMS - found}"
+
+
+#: functions with more than 6 positional parameters that issue 23 turns into records
+KNOWN_PARAMS = {
+    "cvtsize/diff.py:design_diff",
+    "cvtsize/ident/data.py:_segment",
+    "cvtsize/ident/lpm.py:_segment_spectra",
+    "cvtsize/ident/lpm.py:fast_lpm",
+    "cvtsize/models/shift/new.py:kernel",
+    "cvtsize/physics/control.py:admissible",
+    "cvtsize/physics/control.py:design_gain",
+    "cvtsize/physics/series.py:clamp_chain",
+    "cvtsize/physics/series.py:coupled_rate",
+    "cvtsize/sim/kernel.py:_bilin",
+    "cvtsize/sim/kernel.py:_rate",
+    "cvtsize/sim/kernel.py:_shift_force",
+    "cvtsize/sim/kernel.py:_equilibria",
+    "cvtsize/sim/kernel.py:_commands",
+    "cvtsize/sim/kernel.py:_pressure_loop",
+    "cvtsize/sim/kernel.py:_start",
+    "cvtsize/sim/kernel.py:_blended",
+    "cvtsize/sim/kernel.py:_update_equilibria",
+    "cvtsize/sim/kernel.py:_plant",
+    "cvtsize/sim/kernel.py:_row",
+    "cvtsize/sim/kernel.py:simulate",
+    "cvtsize/sim/kernel.py:_record",
+    "cvtsize/sim/run.py:setup",
+    "cvtsize/spec/loader.py:_walk",
+    "cvtsize/stages/clamping.py:_bounds",
+    "cvtsize/stages/clamping.py:_arrangement",
+    "cvtsize/stages/clamping.py:_solve_arrangement",
+    "cvtsize/stages/control.py:_outer_evaluation",
+    "cvtsize/stages/control.py:_result",
+    "cvtsize/stages/series.py:_kappa_fn",
+}
