@@ -31,7 +31,8 @@ load_cases:
 variators:                     # A's secondary and B's primary on the intermediate shaft
   coupling: multiply           # both shift the same way: coverage = product
   A:
-    type: chain                # GCI chain (section 4.2)
+    type: chain
+    name: GCI chain            # section 4.2: Gear Chain Industrial chains
     half_sheave_angle: 11 deg  # ASSUMPTION
     traction_coefficient: 0.09 # ASSUMPTION: as the CS-PTO's chain
     centre_distance: 170 mm    # ASSUMPTION
@@ -42,6 +43,7 @@ variators:                     # A's secondary and B's primary on the intermedia
     max_input_speed: 3000 rpm  # ASSUMPTION
   B:                           # larger pulleys: B carries the larger torque (section 4.2)
     type: chain
+    name: GCI chain
     half_sheave_angle: 11 deg  # ASSUMPTION
     traction_coefficient: 0.09 # ASSUMPTION
     centre_distance: 220 mm    # ASSUMPTION

@@ -10,7 +10,8 @@ family's ``__init__`` imports every module of its package, so a new model is one
 Classes
 -------
 Registry        name → model class; ``register`` (a class decorator), ``get``, ``names``
-FittedOn        a model's provenance: source, variator type, ratio and Ψ range
+FittedOn        a model's provenance: source, variator type and name, ratio and Ψ range,
+                the geometry it was measured on; ``differences(variator)``
 """
 from __future__ import annotations
 
@@ -22,12 +23,42 @@ from importlib import import_module
 
 @dataclass(frozen=True)
 class FittedOn:
-    """What a model was fitted on, or derived for.  ``None`` means "not restricted"."""
+    """What a model was fitted on, or derived for.  ``None`` means "not restricted" (or not
+    given by the source).  Ranges are (lo, hi) in SI: ratio and Ψ_s [-], the running radii
+    the variator spans [m], its centre distance [m], its half sheave angle [rad]."""
 
     source: str
     variator_type: str | None = None        # "chain" | "pushbelt" | None (any)
     ratio: tuple[float, float] | None = None
     psi: tuple[float, float] | None = None
+    variator: str | None = None             # the named variator it was measured on
+    radius: tuple[float, float] | None = None
+    centre_distance: tuple[float, float] | None = None
+    half_sheave_angle: tuple[float, float] | None = None
+
+    def differences(self, v) -> list[str]:
+        """What differs between this declaration and a variator spec ``v`` (its type, name,
+        running radii, centre distance, β): each a phrase naming both values.  An unnamed
+        variator is compared by type and geometry only.  Ranges are compared as given
+        (inclusive, no tolerance)."""
+        out = []
+        if self.variator_type is not None and v.type != self.variator_type:
+            out.append(f"fitted on a {self.variator_type}, used on a {v.type}")
+        if self.variator and v.name and v.name != self.variator:
+            out.append(f"fitted on the {self.variator}, not on '{v.name}'")
+        spans = (("running radii", (v.radius_min, v.radius_max), self.radius, "mm", ".3g"),
+                 ("centre distance", (v.centre_distance,) * 2, self.centre_distance, "mm", ".3g"),
+                 ("β", (v.half_sheave_angle,) * 2, self.half_sheave_angle, "deg", ".3g"))
+        for what, (lo, hi), fit, unit, f in spans:
+            if fit is not None and not (fit[0] <= lo and hi <= fit[1]):
+                out.append(f"{what} {_span(lo, hi, unit, f)} (fitted on {_span(*fit, unit, f)})")
+        return out
+
+
+def _span(lo, hi, unit, f) -> str:
+    from ..units import fmt, num
+
+    return fmt(lo, unit, f) if lo == hi else f"{num(lo, unit, f)} … {fmt(hi, unit, f)}"
 
 
 class Registry:

@@ -85,6 +85,37 @@ def _kappa_section(spec):
     return [(("clamping", cls.section) + sub, msg) for sub, msg in cls.check_params(params)]
 
 
+def _kappa_use(spec):
+    """The κ model's constants against each variator they are used on: κ > 0 over its ratio
+    range UD … OD (eq. 2.2 from its radii and belt length) and Ψ_s 0 … 1."""
+    from ..models.kappa import REGISTRY
+    from ..physics import geometry
+
+    c = spec.clamping
+    cls = REGISTRY.get(c.kappa_model)
+    params = getattr(c, cls.section) if cls.section else None
+    if params is None:
+        return []
+    if spec.layout == "scvt":
+        used = [(spec.variators.A, ("variators", "A"), "variator A"),
+                (spec.variators.B, ("variators", "B"), "variator B")]
+    else:
+        used = [(spec.variator, ("variator",), "the variator")]
+    out = []
+    for v, p, where in used:
+        if variator(v, p):
+            continue                     # its geometry is reported; no range to judge
+        L = v.belt_length if v.belt_length is not None else \
+            float(geometry.belt_length(v.centre_distance, v.radius_max, v.radius_min))
+        ud, od = geometry.ratio_limits(v.centre_distance, L, v.radius_min, v.radius_max)
+        for sub, msg in cls.check_use(params, (ud, od), where):
+            out.append((("clamping", cls.section) + sub, msg))
+            break                        # one variator is enough to refuse the constants
+        if out:
+            break
+    return out
+
+
 def _actuators(spec):
     out = []
     for side in ("primary", "secondary"):
@@ -315,7 +346,7 @@ def _scvt_variators(spec):
             + variator(spec.variators.B, ("variators", "B")))
 
 
-_COMMON = (_band_order, _load_cases, _kappa_section, _actuators)
+_COMMON = (_band_order, _load_cases, _kappa_section, _kappa_use, _actuators)
 #: the rules of each layout
 RULES = {
     "pto": _COMMON + (_pto_variator, _hydraulics, _control, _simulation),

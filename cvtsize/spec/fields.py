@@ -143,10 +143,22 @@ class FittedOnSpec(_M):
         Field(None, min_length=2, max_length=2)
     psi: Optional[list[Q("dimensionless", "Ψ_s range [lo, hi] they were fitted over", gt=0)]] = \
         Field(None, min_length=2, max_length=2)
+    variator: Optional[str] = Field(None, min_length=1, description="The named variator they "
+                                    "were measured on (omit: not said)")
+    radius: Optional[list[Q("length", "Running radii [lo, hi] of that variator", gt=0)]] = \
+        Field(None, min_length=2, max_length=2)
+    centre_distance: Optional[list[Q("length", "Its centre distance [lo, hi] (one value: "
+                                               "[a, a])", gt=0)]] = \
+        Field(None, min_length=2, max_length=2)
+    half_sheave_angle: Optional[list[Q("angle", "Its half sheave angle β [lo, hi]", gt=0)]] = \
+        Field(None, min_length=2, max_length=2)
 
     def as_fitted_on(self):
         from ..models import FittedOn
 
-        return FittedOn(self.source, self.variator_type,
-                        tuple(self.ratio) if self.ratio else None,
-                        tuple(self.psi) if self.psi else None)
+        def span(x):
+            return tuple(x) if x else None
+
+        return FittedOn(self.source, self.variator_type, span(self.ratio), span(self.psi),
+                        self.variator, span(self.radius), span(self.centre_distance),
+                        span(self.half_sheave_angle))

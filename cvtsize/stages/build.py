@@ -9,7 +9,8 @@ actuator(side, pulley, rho, closed_radius, beta)
 pto_secondary_torque(case, spec, kin, r)
                             τ_s [N·m] of a load case on the CS-PTO's secondary, and how
 Valve(valve, base)          G_h(jω) of one control.valve[] entry: parametric or measured FRF
-provenance_check(...)       warning: a κ model used on a variator type it was not fitted on
+provenance_check(...)       warning: a κ model used on a variator it was not fitted on (type,
+                            name, geometry: FittedOn.differences)
 """
 from __future__ import annotations
 
@@ -137,16 +138,25 @@ class Valve:
                       + 1j * np.interp(lw, np.log(self.wd), self.phase))
 
 
-def provenance_check(stage: str, model, variator_type: str, spec_path: str, tag: str = ""):
-    """Warning when a κ model fitted on one variator type is used on another (its FittedOn)."""
-    fitted = model.fitted_on.variator_type
-    ok = fitted is None or fitted == variator_type
+def provenance_check(stage: str, model, v, spec_path: str, tag: str = "",
+                     label: str = "the variator"):
+    """Warning when a κ model is used on a variator other than the one it was fitted on: its
+    FittedOn against the variator spec ``v`` — type, name, running radii, centre distance,
+    β, as far as the declaration gives them (``FittedOn.differences``).  Its ratio and Ψ_s
+    range are compared with the operating points (the stage's kappa_range checks)."""
+    f = model.fitted_on
+    diff = f.differences(v)
+    said = [w for w, x in (("type", f.variator_type), ("name", f.variator),
+                           ("radii", f.radius), ("centre distance", f.centre_distance),
+                           ("β", f.half_sheave_angle)) if x is not None]
+    named = f"{label}{' ' + repr(v.name) if v.name else ''}"
     return make_check(
-        f"{stage}.kappa_provenance{tag}", stage, passed=ok, value=None, limit=None, unit="-",
-        severity="warning", spec_path=spec_path,
-        message=(f"κ model '{model.name}' ({model.fitted_on.source}) used on a {variator_type} "
-                 "variator" + ("" if fitted is None else ", which it was fitted on")
-                 if ok else
-                 f"κ model '{model.name}' was fitted on a {fitted} variator "
-                 f"({model.fitted_on.source}) and is used on a {variator_type}: outside what it "
-                 "was fitted on"))
+        f"{stage}.kappa_provenance{tag}", stage, passed=not diff, value=None, limit=None,
+        unit="-", severity="warning", spec_path=spec_path,
+        message=(f"κ model '{model.name}' ({f.source}) used on {named}: "
+                 + (f"within what it was fitted on ({', '.join(said)} compared)" if said else
+                    "no variator declared to compare with") if not diff else
+                 f"κ model '{model.name}' ({f.source}) used on {named}, outside what it was "
+                 "fitted on: " + "; ".join(diff)
+                 + " — give the κ measured on this variator (clamping.kappa_table), or "
+                   "clamping.kappa_fit.fitted_on if these constants were fitted on it"))

@@ -292,7 +292,7 @@ def run(loaded, needs: Needs) -> StageOutput:
         cases.append(LoadCaseResult(case.name, case.kind, basis, arrs, tau_s, tau_s * r,
                                     tau_s * grid.w_s, F_min, F_k))
     checks.append(_rated_power_check(spec, cases))
-    checks.append(provenance_check(NAME, model, v.type, "clamping.kappa_model"))
+    checks.append(provenance_check(NAME, model, v, "clamping.kappa_model"))
 
     result = ClampingResult(
         kappa_model=model.name, kappa_source=model.source, kappa_validity=model.validity,

@@ -429,8 +429,8 @@ def run(loaded, needs=None) -> StageOutput:
     for case in spec.load_cases:
         cases.append(_case(spec, m, case, dl, kappas, (actA, actB)))
         checks += _case_checks(spec, cases[-1], m.r, model)
-    checks += [provenance_check(NAME, model, sv.A.type, "variators.A.type", ".a"),
-               provenance_check(NAME, model, sv.B.type, "variators.B.type", ".b")]
+    checks += [provenance_check(NAME, model, sv.A, "clamping.kappa_model", ".a", "variator A"),
+               provenance_check(NAME, model, sv.B, "clamping.kappa_model", ".b", "variator B")]
     pumps, pump_checks = _servo_pumps(spec, m, cases, actA, actB)
     checks += pump_checks
     models, point, spread = _shift_models(spec, m.g, model, at, cases,

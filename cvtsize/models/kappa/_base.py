@@ -3,6 +3,7 @@
 KappaInputs    r [-], φ_p, φ_s [rad], μ [-], β [rad], and dφ_p/dr, dφ_s/dr [rad] when known
 KappaModel     name, section (spec key of its parameters under ``clamping``), Params,
                order, source, fitted_on, validity;  from_spec(params) → instance;
+               check_params(params), check_use(params, ratio, where): spec contradictions;
                kappa, kappa_primary_clamped, in_range, derivatives
 """
 from __future__ import annotations
@@ -62,6 +63,14 @@ class KappaModel:
     @classmethod
     def check_params(cls, params) -> list[tuple[tuple, str]]:
         """Contradictions inside the model's section: (path below the section, message)."""
+        return []
+
+    @classmethod
+    def check_use(cls, params, ratio: tuple[float, float], where: str) -> list[tuple[tuple, str]]:
+        """Contradictions of the parameters with the variator they are used on (``where``
+        names it, ``ratio`` its UD … OD [-]): κ must be positive at every ratio of the range
+        and every Ψ_s in 0 … 1, a κ ≤ 0 is a pulley that cannot clamp.  (path below the
+        section, message); a physical model (no constants) has none."""
         return []
 
     def kappa(self, inp: KappaInputs, psi_s):  # pragma: no cover - interface

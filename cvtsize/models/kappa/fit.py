@@ -9,30 +9,50 @@ Valid where it was measured: r_ω 0.5 … 2, Ψ_s 0.2 … 0.5 (fig. 2.11), on a 
 from __future__ import annotations
 
 from dataclasses import dataclass
+from types import SimpleNamespace
 
 import numpy as np
 
-from .. import FittedOn
 from typing import Optional
 
-from ...spec.fields import FittedOnSpec, _M
+from .. import FittedOn
+from ...spec.fields import FittedOnSpec, Q, _M
 from . import REGISTRY
 from ._base import KappaModel
 
+#: where the constants' usual ranges come from (a value outside is a plausibility warning)
+_USUAL = ("eq. A.18's constants (0.45, 1, 0.38, 0.73, 1.2) and the measured κ of fig. 2.11 and "
+          "4.7 (about 0.8 … 2): κ of a few tenths around 1, a smooth, rising map")
+_EXPONENT = ("an exponent ≤ 0 makes κ infinite (or undefined) at r = 1 or Ψ_s → 0, where the "
+             "thrust ratio of a real variator is finite (κ₀ = φ_p/φ_s, eq. 4.12/4.13)")
+
 
 class KappaFit(_M):
-    """Constants of the fitted thrust-ratio map, eq. A.18 (defaults: the thesis's)."""
+    """Constants of the fitted thrust-ratio map, eq. A.18 (defaults: the thesis's).  Over the
+    variator's ratio range and Ψ_s 0 … 1 they must give κ > 0 (spec.consistency)."""
 
-    c_k: float = 0.45
-    c_i: float = 1.0
-    c_l: float = 0.38
-    c_j: float = 0.73
-    c_h: float = 1.2
+    c_k: Q("dimensionless", "c_k: weight of the ratio term", usual=(-2.0, 2.0),
+           source=_USUAL) = 0.45
+    c_i: Q("dimensionless", "c_i: exponent of the ratio term", gt=0, why=_EXPONENT,
+           usual=(0.2, 5.0), source=_USUAL) = 1.0
+    c_l: Q("dimensionless", "c_l: weight of the torque term", usual=(-2.0, 2.0),
+           source=_USUAL) = 0.38
+    c_j: Q("dimensionless", "c_j: exponent of the torque term", gt=0, why=_EXPONENT,
+           usual=(0.2, 5.0), source=_USUAL) = 0.73
+    c_h: Q("dimensionless", "c_h: κ at r = 1 and Ψ_s → 0", usual=(0.2, 5.0),
+           source=_USUAL) = 1.2
     fitted_on: Optional[FittedOnSpec] = None   # omit: A.18's (a chain, r 0.5 … 2, Ψ_s 0.2 … 0.5)
 
 
+#: what A.18 was fitted on: fig. 2.11's measurements of the CS-PTO's chain variator, the PIV
+#: RHVF 143 (section 2.3.2), over r_ω 0.5 … 2 and Ψ_s 0.2 … 0.5.  The thesis gives no drawing
+#: of it; its geometry is the one A.13's R_s map implies (docs/models.md §10): running radii
+#: 27.7 … 67.6 mm, a centre distance the map holds within 0.2 % for, 120 … 160 mm.  β is not
+#: given (not compared).
 A18 = FittedOn("eq. A.18, fitted to fig. 2.11's measurements of the CS-PTO's chain variator "
-               "(PIV RHVF 143)", "chain", (0.5, 2.0), (0.2, 0.5))
+               "(PIV RHVF 143; geometry from A.13, docs/models.md §10)", "chain", (0.5, 2.0),
+               (0.2, 0.5), variator="PIV RHVF 143", radius=(0.0277, 0.0676),
+               centre_distance=(0.120, 0.160))
 
 
 @REGISTRY.register
@@ -63,6 +83,31 @@ class FitKappa(KappaModel):
         fitted = params.fitted_on.as_fitted_on() if params.fitted_on else A18
         return cls(params.c_k, params.c_i, params.c_l, params.c_j, params.c_h,
                    fitted_on=fitted)
+
+    @classmethod
+    def check_use(cls, params, ratio, where):
+        """κ > 0 over the variator's ratio range × Ψ_s 0 … 1.  Each term of the fit is
+        monotone in its variable (c_i, c_j > 0), so the least κ is at a corner of that
+        rectangle (exact); the region where κ ≤ 0 is reported on a 401 × 201 grid of it."""
+        m = cls(params.c_k, params.c_i, params.c_l, params.c_j, params.c_h)
+        lo, hi = ratio
+        r = np.union1d(np.linspace(lo, hi, 401), [1.0] if lo < 1.0 < hi else [])
+        psi = np.linspace(0.0, 1.0, 201)
+        R, P = np.meshgrid(r, psi, indexing="ij")
+        with np.errstate(all="ignore"):
+            k = m.kappa(SimpleNamespace(r=R), P)
+        bad = ~(k > 0)                                    # NaN (an overflow) counts as bad
+        if not bad.any():
+            return []
+        i, j = np.unravel_index(int(np.nanargmin(np.where(np.isfinite(k), k, -np.inf))), k.shape)
+        rs, ps = R[bad], P[bad]
+        given = sorted(params.model_fields_set & {"c_k", "c_i", "c_l", "c_j", "c_h"})
+        path = (given[0],) if len(given) == 1 else ()
+        return [(path, f"κ = c_k ((r − 1)/(r + 1))^c_i + c_l Ψ_s^c_j + c_h ≤ 0 over r "
+                       f"{_span(rs)}, Ψ_s {_span(ps)} (least κ = {k[i, j]:.3g} at r = {R[i, j]:.3g}, "
+                       f"Ψ_s = {P[i, j]:.3g}); κ = F_p/F_s must be > 0 over {where}'s ratio "
+                       f"range r {lo:.3g} … {hi:.3g} and Ψ_s 0 … 1: a κ ≤ 0 is a pulley force "
+                       "≤ 0, which cannot clamp the belt")]
 
     @property
     def validity(self):
@@ -97,3 +142,8 @@ class FitKappa(KappaModel):
         k_r = self.c_k * self.c_i * np.abs(x) ** (self.c_i - 1) * 2 / (r + 1) ** 2
         k_psi = self.c_l * self.c_j * np.abs(psi_s) ** (self.c_j - 1)
         return k, k_r, k_psi
+
+
+def _span(x) -> str:
+    lo, hi = float(np.min(x)), float(np.max(x))
+    return f"{lo:.3g}" if f"{lo:.3g}" == f"{hi:.3g}" else f"{lo:.3g} … {hi:.3g}"

@@ -23,7 +23,10 @@ class KappaTable(_M):
     ratio: list[Q("dimensionless", "Ratio r_ω grid", gt=0)] = Field(min_length=2, max_length=500)
     psi: list[Q("dimensionless", "Normalized torque Ψ_s grid", gt=0, le=1)] = Field(
         min_length=2, max_length=500)
-    kappa: list[list[Q("dimensionless", "κ values", gt=0)]] = Field(min_length=2, max_length=500)
+    kappa: list[list[Q("dimensionless", "κ values", gt=0,
+                        why="κ = F_p/F_s ≤ 0 is a pulley force ≤ 0, which cannot clamp the belt",
+                        usual=(0.2, 5.0), source="measured κ of fig. 2.11 and 4.7: about "
+                        "0.8 … 2")]] = Field(min_length=2, max_length=500)
     variator_type: Optional[Literal["chain", "pushbelt"]] = Field(
         None, description="The variator type the table was measured on (omit: unknown)")
     source: str = Field("measured κ(r, Ψ_s) table of the spec",
