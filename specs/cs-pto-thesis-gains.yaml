@@ -130,10 +130,12 @@ control:                       # section 2.4, appendix A; docs/models.md §5–�
     breaks: [0.67, 0.88, 1.02, 1.39]
     c_m: [7.8e-7, 3.5e-7, 19e-7, 5.5e-7, 19e-7]
     c_n: [-3.7e-7, -0.83e-7, -14e-7, -0.76e-7, -20e-7]
-    fitted_on:                 # table 2.1: identified on the CS-PTO's chain variator over
-      source: table 2.1 (identified on the PIV RHVF 143 chain variator)   # its band UD … OD
+    fitted_on:                 # table 2.1: identified on the CS-PTO's chain variator
+      source: table 2.1 (identified on the PIV RHVF 143 chain variator)
       variator_type: chain
-      ratio: [0.409, 1.863]     # the band 2500 … 550 rpm (fig. 2.8 prints 0.41 … 1.86)
+      ratio: [0.5, 2.0]         # ASSUMPTION: fig. 2.12's measurements span r_ω 0.5 … 2 (as
+                               # fig. 2.11's); the fit's first segment falls to zero at
+                               # r = 0.474 below them, where it asks for unbounded shift forces
   grid:                        # eq. 2.18: the thesis's 5 × 6 points at 3000 rpm, rated load
     engine_speed: [550 rpm, 900 rpm, 1300 rpm, 1700 rpm, 2500 rpm]
     engine_acceleration: [-600 rpm/s, -100 rpm/s, -10 rpm/s, 10 rpm/s, 100 rpm/s, 600 rpm/s]

@@ -204,7 +204,7 @@ def test_report_has_every_stage(runner, tmp_path):
     i = doc["results"]["hydraulics"]["band_labels"].index("cruise")
     assert float(cruise["Q shift [L/min]"]) == pytest.approx(doc["results"]["hydraulics"]["shift_flow_l_min"][i], abs=0.005)
     for title in ("Variator geometry", "Control design summary", "Speed loop per operating point",
-                  "Line pressure while shifting"):
+                  "Line pressure needs"):
         assert md_table(md, title), title
     assert not [p for p in tmp_path.iterdir() if p.name.startswith(".")]
 

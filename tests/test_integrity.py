@@ -174,11 +174,11 @@ def test_a_fixed_line_pressure_below_a_commanded_shift_pressure_fails(runner, va
     assert (worst["direction"], worst["engine_speed_rpm"], worst["engine_acceleration_rpm_s"]) == ("up", 550, -600)
     assert worst["pressure_primary_bar"] == pytest.approx(42.6, abs=0.05)       # F_σ ≈ 50 kN
     assert worst["force_primary_kn"] == pytest.approx(50.0, abs=0.05)
-    assert _checks(doc)["hydraulics.shift_pressure"]["passed"]                 # regulated: 44.6 bar
+    assert _checks(doc)["hydraulics.shift_pressure.rated"]["passed"]       # regulated: ≤ 50 bar
     fixed = variant("    strategy: regulated        # line-pressure valve holds the highest need (section 2.3.2)\n    margin: 2 bar              # ASSUMPTION: regulation margin",
                     "    strategy: fixed\n    value: 40 bar")
     code, doc = _json(runner, fixed)
-    c = _checks(doc)["hydraulics.shift_pressure"]
+    c = _checks(doc)["hydraulics.shift_pressure.rated"]
     assert code == 1 and not c["passed"] and "550 rpm -600 rpm/s" in c["message"]
     assert c["value"] == pytest.approx(42.6, abs=0.05) and c["limit"] == pytest.approx(40)
 

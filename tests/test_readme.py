@@ -101,19 +101,6 @@ def test_a_flat_acceleration_needs_twice_the_flow_at_idle(tmp_path):
     assert stated == pytest.approx(h.axial_speed_secondary_acc[0] * 1e3, abs=1.5)
 
 
-def test_the_worst_commanded_shift_pressure(runs):
-    ctl = runs["pto"].stage("control").result
-    w = max((p for p in ctl.points if p.valid),
-            key=lambda p: max(p.pressure_primary, p.pressure_secondary))
-    we, ae, F, p, line, rating = _claim(
-        r"at (\d+) rpm (−\d+) rpm/s: F_σ = ([\d.]+) kN, ([\d.]+) bar on the primary, a ([\d.]+) bar "
-        r"line\s+within the (\d+) bar ratings")
-    assert (we, ae) == (round(w.engine_speed / RPM), round(w.engine_acceleration / RPM))
-    _agree((F, p, line), (w.force_primary / 1e3, w.pressure_primary / 1e5,
-                          w.pressure_primary / 1e5 + 2), abs_=0.05)
-    assert rating == 50 and _check(runs["pto"], "hydraulics.shift_pressure").passed
-
-
 # --- control -----------------------------------------------------------------------------
 def test_sigma_sign_change():
     (r0,) = _claim(r"negative below r ≈ ([\d.]+)")

@@ -10,10 +10,11 @@ import math
 
 import numpy as np
 import pytest
+from scipy.optimize import brentq
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from conftest import ERROR_LINE, ROOT
+from conftest import ERROR_LINE, ROOT, RPM
 from cvtsize.cli import app
 
 TRUCK = ROOT / "specs" / "scvt-truck.yaml"
@@ -175,3 +176,180 @@ def test_every_bundled_kappa_model_declares_what_it_was_fitted_on():
         assert src is not None, cls.name        # declared next to the model, with a source
         if not isinstance(src, property):
             assert src.source, cls.name
+
+
+# --- items 1 and 2: the line against every pressure the design commands ------------------
+BETA, MU, RHO = math.radians(11), 0.09, 870.0
+A_PISTON = math.pi * (0.0642 ** 2 - 0.020 ** 2)                              # 117 cm²
+C_F = RHO * math.pi * ((0.0642 ** 4 - 0.020 ** 4) / 4 - 0.020 ** 2 * (0.0642 ** 2 - 0.020 ** 2) / 2)
+W_G, R_BI, R_BF = 3000 * RPM, 2.4, 1.22                                # the thesis's belts
+
+
+def _length(a, Rp, Rs):
+    phi = math.asin((Rp - Rs) / a)
+    return 2 * a * math.cos(phi) + (math.pi + 2 * phi) * Rp + (math.pi - 2 * phi) * Rs
+
+
+def _point(rpm, tau_s):
+    """Eq. 2.1, 2.2 (brentq), 2.5, 2.27, C.1 and the spring at one engine speed."""
+    a, L = 0.14, _length(0.14, 0.0676, 0.0277)
+    w_e = rpm * RPM
+    r = W_G / (R_BI * R_BF * w_e)
+    R_s = brentq(lambda R: _length(a, r * R, R) - L, 0.01, 0.1)
+    w_p, w_s = R_BI * w_e, W_G / R_BF
+    F_min = tau_s * math.cos(BETA) / (2 * MU * R_s)
+    F_k = math.cos(BETA) * (tau_s + 0.3 * 120) / (2 * MU * R_s)
+    spring = 2000 + 50e3 * 2 * math.tan(BETA) * (0.0676 - R_s)
+    return dict(r=r, R_s=R_s, w_p=w_p, w_s=w_s, F_min=F_min, F_k=F_k, w_e=w_e,
+                F0_p=C_F * w_p ** 2, F0_s=C_F * w_s ** 2 + spring)
+
+
+def _hold_up(rpm, tau_s):
+    """Up-shift / hold arrangement: the secondary at F_κ (above its zero-pressure force), the
+    primary at κ F_s (eq. A.18 at Ψ_s = F_min/F_κ, A.17); its pressure by eq. 2.8 [bar]."""
+    p = _point(rpm, tau_s)
+    assert p["F_k"] > p["F0_s"]
+    F_p = float(_a18(p["r"], p["F_min"] / p["F_k"])) * p["F_k"]
+    assert F_p > 1.2 * p["F_min"] and F_p > p["F0_p"]        # no floor binds the primary
+    return (F_p - C_F * p["w_p"] ** 2) / A_PISTON / 1e5
+
+
+def _shift_up(rpm, decel_rpm_s, tau_s):
+    """Up-shifting with a decelerating engine (A.5 with Ide, eq. 2.14, table 2.1):
+    ṙ = r ω̇/ω_e, F_s = F_κ, F_p = κ F_κ + ṙ/(ω_p σ) [bar]."""
+    p = _point(rpm, tau_s)
+    r = p["r"]
+    sigma = 19e-7 * r - 20e-7 if r > 1.39 else None            # table 2.1, 1.39 … OD
+    r_dot = r * decel_rpm_s * RPM / p["w_e"]
+    F_p = float(_a18(r, p["F_min"] / p["F_k"])) * p["F_k"] + r_dot / (p["w_p"] * sigma)
+    return (F_p - C_F * p["w_p"] ** 2) / A_PISTON / 1e5
+
+
+TAU_RATED = 30e3 / (W_G / R_BF)        # 30 kW at the generator shaft, lossless final belt
+TAU_PEAK = 120.0
+
+
+def _no_control(variant, *pairs):
+    from conftest import SPEC
+
+    text = SPEC.read_text()
+    base = SPEC.parent / "no-control.yaml"
+    base.write_text(text[:text.index("\ncontrol:")] + "\n")
+    return variant(*pairs, base=base)
+
+
+REGULATED = ("    strategy: regulated        # line-pressure valve holds the highest need (section "
+             "2.3.2)\n    margin: 2 bar              # ASSUMPTION: regulation margin")
+
+
+def test_a_fixed_line_below_holding_fails_and_names_each_point(runner, variant):
+    """The issue's case: no control, a fixed 10 bar line — it exited 0 claiming a saving."""
+    spec = _no_control(variant, REGULATED, "    strategy: fixed\n    value: 10 bar")
+    code, doc, _ = _json(runner, spec)
+    c = _checks(doc)
+    assert code == 1
+    for case, tau, stated in (("rated", TAU_RATED, 34.4), ("start_up_peak", TAU_PEAK, 35.3)):
+        need = _hold_up(550, tau)
+        assert need == pytest.approx(stated, abs=0.05)                   # the issue's figures
+        chk = c[f"hydraulics.hold_pressure.{case}"]
+        assert not chk["passed"] and chk["severity"] == "error" and chk["limit"] == 10
+        assert chk["value"] == pytest.approx(need, rel=1e-6)
+        assert "up-shift / hold arrangement at 550 rpm" in chk["message"]
+        assert f"the primary needs {need:.1f} bar" in chk["message"]
+        assert f"to ≥ {need:.1f} bar" in chk["message"]                 # what would pass
+        assert chk["spec_path"] == "hydraulics.line_pressure.value"
+    clutch = c["hydraulics.clutch_pressure"]
+    assert not clutch["passed"] and clutch["value"] == 15 and clutch["limit"] == 10
+    # no saving is claimed for a line that cannot serve the design
+    h = doc["results"]["hydraulics"]
+    assert h["line_served"] is False
+    assert all(s is None for case in h["cases"] for s in case["saving"])
+    # without a control section there is no shift model: said, as a warning
+    w = c["hydraulics.shift_pressure"]
+    assert w["severity"] == "warning" and not w["passed"] and "not evaluated" in w["message"]
+
+
+@pytest.mark.parametrize("which", ["hold", "shift"])
+def test_the_line_floor_is_strict_at_the_independent_need(runner, variant, which):
+    """A fixed line just below / at the highest need (the start-up peak at 550 rpm: holding
+    35.27 bar; up-shifting at −600 rpm/s, 43.44 bar) fails / passes — no tolerance."""
+    need = _hold_up(550, TAU_PEAK) if which == "hold" else _shift_up(550, 600, TAU_PEAK)
+    cid = f"hydraulics.{which}_pressure.start_up_peak"
+    for value, ok in ((need - 0.005, False), (need + 0.005, True)):
+        spec = variant(REGULATED, f"    strategy: fixed\n    value: {value:.3f} bar")
+        c = _checks(_json(runner, spec)[1])[cid]
+        assert c["passed"] == ok, (value, c["message"])
+        assert c["value"] == pytest.approx(need, rel=1e-6)
+
+
+@pytest.mark.parametrize("grid_change", [
+    ("    engine_speed: [550 rpm, 900 rpm,", "    load_case: part load\n    engine_speed: [550 rpm, 900 rpm,"),
+    ("    engine_speed: [550 rpm, 900 rpm,", "    engine_speed: [900 rpm,"),
+])
+def test_the_shift_envelope_does_not_follow_the_control_grid(runner, variant, grid_change):
+    """Issue 19 item 2: a fixed 40 bar line; shifting at rated load at 550 rpm and −600 rpm/s
+    needs 42.6 bar — found whatever the control grid's load case or speeds."""
+    need = _shift_up(550, 600, TAU_RATED)
+    assert need == pytest.approx(42.6, abs=0.05)
+    spec = variant(REGULATED, "    strategy: fixed\n    value: 40 bar", *grid_change)
+    code, doc, _ = _json(runner, spec)
+    c = _checks(doc)["hydraulics.shift_pressure.rated"]
+    assert code == 1 and not c["passed"] and c["limit"] == 40
+    assert c["value"] == pytest.approx(need, rel=1e-6)
+    assert "up-shifting at 550 rpm -600 rpm/s" in c["message"] and f"{need:.1f} bar" in c["message"]
+
+
+def test_the_regulated_reference_line_covers_the_envelope(runner):
+    from conftest import SPEC
+
+    code, doc, _ = _json(runner, SPEC)
+    c = _checks(doc)
+    peak = _shift_up(550, 600, TAU_PEAK)
+    assert c["hydraulics.shift_pressure.start_up_peak"]["value"] == pytest.approx(peak, rel=1e-6)
+    assert c["hydraulics.shift_pressure.rated"]["value"] == pytest.approx(
+        _shift_up(550, 600, TAU_RATED), rel=1e-6)
+    line = c["hydraulics.line_pressure"]
+    assert line["passed"] and line["value"] == pytest.approx(peak + 2, rel=1e-6) and line["limit"] == 50
+    # the shift model's gain vanishes at r = 3.7/7.8 (table 2.1): not judged there, said so
+    m = c["hydraulics.shift_model"]
+    assert m["severity"] == "warning" and "0.5 … 2" in m["message"]
+    r0 = 3.7 / 7.8
+    assert f"≤ 0 at r = 0.41 … {0.464:.3g}" in m["message"] and 0.464 < r0 < 0.475
+
+
+# --- the README's numbers for these checks -------------------------------------------------
+def _claim(pattern):
+    import re
+
+    m = re.search(pattern, (ROOT / "README.md").read_text(), flags=re.S)
+    assert m, f"README no longer says: {pattern}"
+    return [float(g.replace("−", "-")) for g in m.groups()]
+
+
+def test_readme_line_pressure_numbers():
+    rated, peak, line, rating, hold_r, hold_p, clutch = _claim(
+        r"worst is up-shifting at 550 rpm −600 rpm/s: ([\d.]+) bar on the primary at rated load\s+"
+        r"\(([\d.]+) bar for the start-up peak\), a ([\d.]+) bar line within the (\d+) bar ratings; "
+        r"a fixed\s+10 bar line fails holding at rated load \(([\d.]+) bar\), the start-up peak "
+        r"\(([\d.]+) bar\) and the\s+clutch \((\d+) bar\)")
+    assert rated == pytest.approx(_shift_up(550, 600, TAU_RATED), abs=0.05)
+    assert peak == pytest.approx(_shift_up(550, 600, TAU_PEAK), abs=0.05)
+    assert line == pytest.approx(_shift_up(550, 600, TAU_PEAK) + 2, abs=0.05) and rating == 50
+    assert hold_r == pytest.approx(_hold_up(550, TAU_RATED), abs=0.05)
+    assert hold_p == pytest.approx(_hold_up(550, TAU_PEAK), abs=0.05) and clutch == 15
+    r0, rpm0, lo, hi = _claim(r"σ_Ide falls to zero at r = ([\d.]+), (\d+) rpm,.*?fig\. 2\.12's r "
+                              r"([\d.]+) … ([\d.]+)")
+    assert r0 == pytest.approx(3.7 / 7.8, abs=5e-4)
+    assert rpm0 == pytest.approx(W_G / (R_BI * R_BF * r0) / RPM, abs=5)
+    assert (lo, hi) == (0.5, 2.0)
+
+
+def test_readme_kappa_numbers():
+    least, r = _claim(r"`c_h: -1` gives κ = (−[\d.]+) at r = ([\d.]+), Ψ_s → 0")
+    assert least == pytest.approx(float(_a18(UD, 0.0, c_h=-1)), abs=0.005)
+    assert r == pytest.approx(UD, abs=0.005)
+    r_a, R_a, a_a, lo, hi, a_lo, a_hi = _claim(
+        r"GCI\s+chains \(radii (\d+) … (\d+) mm at (\d+) mm against the RHVF 143's ([\d.]+) … "
+        r"([\d.]+) mm at (\d+) … (\d+) mm\)")
+    assert (r_a, R_a, a_a) == (40, 79, 170)                          # specs/scvt-truck.yaml, A
+    assert (lo, hi, a_lo, a_hi) == (27.7, 67.6, 120, 160)            # A.13, docs/models.md §10

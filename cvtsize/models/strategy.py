@@ -15,9 +15,15 @@ equilibrium meeting both bounds is
 (h⁻¹ by the κ model's primary-clamped solve), so raising one pulley raises its partner:
 the ratio is held, nothing is clipped after the fact.
 
+Shifting, a shift model of the form ṙ = G (F_p − κ F_s) (Ide's eq. 2.14, Shafai's 4.14)
+needs the force difference D = ṙ/G on top of the equilibrium, F_p = κ F_s + D (A.5/A.6 with
+A.25's steady F_σ).  The least pair with the same lower bounds is the same construction on
+F_p − D: ``hold_ratio(…, offset=D)``.  Up-shifting (D > 0) the primary carries D; down-shifting
+(D < 0) the secondary is above the equilibrium by −D/κ.
+
 Functions
 ---------
-hold_ratio(model, inp, F_min, lower_p, lower_s) → HeldForces
+hold_ratio(model, inp, F_min, lower_p, lower_s, offset=0) → HeldForces
 """
 from __future__ import annotations
 
@@ -34,17 +40,19 @@ class HeldForces:
     p_binds: np.ndarray    # True where the primary's bound sets the pair, False: the secondary's
 
 
-def hold_ratio(model, inp, F_min, lower_p, lower_s) -> HeldForces:
-    """The least (F_p, F_s) [N] on the equilibrium with F_p ≥ lower_p, F_s ≥ lower_s (module
-    docstring); ``model`` a κ model, ``inp`` its KappaInputs, all arrays over the grid."""
-    F_min, lower_p, lower_s = np.broadcast_arrays(*(np.asarray(x, float)
-                                                    for x in (F_min, lower_p, lower_s)))
+def hold_ratio(model, inp, F_min, lower_p, lower_s, offset=0.0) -> HeldForces:
+    """The least (F_p, F_s) [N] with F_p − κ(r, F_min/F_s) F_s = ``offset`` [N] (0: holding the
+    ratio; D = ṙ/G shifting), F_p ≥ lower_p and F_s ≥ lower_s (module docstring); ``model`` a
+    κ model, ``inp`` its KappaInputs, all arrays over the grid."""
+    F_min, lower_p, lower_s, offset = np.broadcast_arrays(
+        *(np.asarray(x, float) for x in (F_min, lower_p, lower_s, offset)))
+    eq_p = lower_p - offset                   # the primary's bound on the equilibrium part
     with np.errstate(divide="ignore", invalid="ignore"):
         k_s = model.kappa(inp, F_min / lower_s)                       # secondary at its bound
-        k_p, _ = model.kappa_primary_clamped(inp, F_min / np.where(lower_p > 0, lower_p, 1.0))
-        Fs_from_p = np.where(lower_p > 0, lower_p / k_p, 0.0)         # h⁻¹(lower_p)
+        k_p, _ = model.kappa_primary_clamped(inp, F_min / np.where(eq_p > 0, eq_p, 1.0))
+        Fs_from_p = np.where(eq_p > 0, eq_p / k_p, 0.0)               # h⁻¹(lower_p − D)
     p_binds = np.asarray(Fs_from_p > lower_s)                         # NaN compares False
     F_s = np.where(p_binds, Fs_from_p, lower_s)
-    F_p = np.where(p_binds, lower_p, k_s * lower_s)
+    F_p = np.where(p_binds, lower_p, k_s * lower_s + offset)
     kappa = np.where(p_binds, k_p, k_s)
     return HeldForces(F_p, F_s, kappa, p_binds)

@@ -9,30 +9,32 @@ Runs when the spec has a ``hydraulics`` section (section 2.3.2; docs/models.md �
 * Flows: shift flow + clutch + lubrication + leakage; a fixed-displacement pump
   Q = V_d n η_vol on the shaft that drives it; 'auto' displacement is the
   smallest that covers the demand with the margin at every operating point.
-* Pressures: the clamping stage's pulley pressures (both arrangements) and the
-  clutch pressure; line pressure 'regulated' (highest need + margin) or 'fixed'.
-  While shifting, the pulley pressures the control strategy commands at every design point
-  of the control stage (the shift forces of eq. A.5/A.6 included) must be within reach:
-  a regulated line follows them (up to the pump and component ratings), a fixed one must
-  be at least as high.
+* Pressures (stages/pressure_needs.py): every design point's chamber pressures — holding
+  in both arrangements (the clamping stage's), shifting in both directions over the same
+  acceleration envelope (the shift forces of eq. A.5/A.6 from the control section's shift
+  model), the clutch — against what the line gives: a fixed line its value, a regulated one
+  (highest need + margin) up to the pump and component ratings.  No saving is claimed for a
+  line that does not serve every need.
 * Power: P_act = p_line Q_pump / η_pump (eq. 2.39), efficiency loss P_act / P_in
   (eq. 2.40), against the baseline system and the saving.
 
 Checks: hydraulics.axial_speed, hydraulics.pump_flow, hydraulics.line_pressure,
-hydraulics.shift_pressure (with a control section), hydraulics.power (when a limit is given).
+hydraulics.hold_pressure.<case>, hydraulics.shift_pressure.<case> (a warning
+hydraulics.shift_pressure without a shift model), hydraulics.clutch_pressure,
+hydraulics.power (when a limit is given).
 """
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Optional
 
 import numpy as np
 
 from ..physics import hydraulics as hy
 from ..units import fmt, num
-from ..results import StageOutput, StageResult, make_check, quantity
+from ..results import StageOutput, StageResult, make_check, most, quantity
+from . import pressure_needs as pn
 from .clamping import ClampingResult
-from .control import ControlResult
+from .geometry import GeometryResult
 from .kinematics import KinematicsResult
 
 NAME = "hydraulics"
@@ -59,22 +61,6 @@ class HydraulicCase:
 
 
 @dataclass
-class ShiftPressure:
-    """A control design point: the pulley pressures the strategy commands, the line pressure
-    it needs and whether the hydraulic system delivers it."""
-
-    direction: str
-    arrangement: str
-    passed: bool
-    engine_speed: float = quantity("rpm")
-    engine_acceleration: float = quantity("rpm/s")
-    pressure_primary: float = quantity("bar")
-    pressure_secondary: float = quantity("bar")
-    line_pressure_needed: float = quantity("bar", "highest commanded (or clutch) + margin")
-    line_pressure_available: float = quantity("bar", "fixed value, or the ratings' limit")
-
-
-@dataclass
 class HydraulicsResult(StageResult):
     acceleration_source: str
     axial_speed_peak_pulley: str
@@ -82,8 +68,10 @@ class HydraulicsResult(StageResult):
     displacement_source: str
     band_labels: list[str]
     cases: list[HydraulicCase]
-    shift_points: list[ShiftPressure]     # every control design point (empty without control)
-    shift_case: str                       # the control grid's load case
+    needs: list[pn.NeedSeries]            # every design point's pressures (hold, shift)
+    shift_basis: pn.ShiftBasis            # where the shift increments come from
+    line_served: bool                     # the line gives every need (else no saving claimed)
+    line_what: str                        # what the line gives, in words
     baseline_name: str
     engine_speed: np.ndarray = quantity("rpm")
     ratio: np.ndarray = quantity("-")
@@ -113,6 +101,9 @@ class HydraulicsResult(StageResult):
     baseline_pressure: float = quantity("bar")
     baseline_power: float = quantity("W")
     max_axial_speed: float = quantity("mm/s")
+    clutch_pressure: float = quantity("bar")
+    line_available: float = quantity("bar", "fixed value, or the ratings a regulated line "
+                                            "reaches up to")
 
     def tables(self):
         from ..report.presenters import hydraulics as presenter
@@ -147,8 +138,8 @@ def _pump_speed(spec, kin, clamp, w_e):
 @dataclass(frozen=True)
 class Needs:
     kinematics: KinematicsResult
+    geometry: GeometryResult
     clamping: ClampingResult
-    control: Optional[ControlResult] = None
 
 
 def _demand(spec, clamp):
@@ -169,8 +160,9 @@ def _demand(spec, clamp):
                 q_dem=q_dem, **x)
 
 
-def _cases(h, clamp, q_pump, p_base):
-    """Line pressure, actuation power and saving per load case (eq. 2.39–2.40)."""
+def _cases(h, clamp, q_pump, p_base, served):
+    """Line pressure, actuation power and saving per load case (eq. 2.39–2.40) while holding;
+    no saving (NaN) when the line does not serve every need of the design."""
     cases = []
     for cr in clamp.cases:
         p_need = np.maximum.reduce([np.maximum(a.pressure_primary, a.pressure_secondary)
@@ -180,61 +172,49 @@ def _cases(h, clamp, q_pump, p_base):
                                   h.line_pressure.value)
         power = hy.actuation_power(p_line, q_pump, h.pump.efficiency)
         p_in = cr.power_secondary
+        saving = p_base - power if served else np.full_like(power, np.nan)
         cases.append(HydraulicCase(cr.name, cr.kind, p_need, p_line, power, p_in, power / p_in,
-                                   p_base - power, float(power.max()),
-                                   float((p_base - power).min())))
+                                   saving, float(power.max()), float(np.min(saving))))
     return cases
 
 
-def _shift_points(h, ctl) -> list[ShiftPressure]:
-    """Each control design point against the line pressure the system can give there."""
-    if ctl is None:
-        return []
+def _line_check(h, series, w_e):
+    """The line's own pressure within the pump and component ratings: a fixed value, or the
+    highest a regulated line is asked for (every need + margin, holding and shifting)."""
     rating = min(h.pump.max_pressure, h.component_max_pressure)
     lp = h.line_pressure
-    out = []
-    for p in ctl.points:
-        if not p.valid:
-            continue
-        need = max(p.pressure_primary, p.pressure_secondary, h.clutch_pressure)
-        needed = need + (lp.margin if lp.strategy == "regulated" else 0.0)
-        available = lp.value if lp.strategy == "fixed" else rating
-        out.append(ShiftPressure(p.direction, p.arrangement, bool(needed <= available * (1 + 1e-12)),
-                                 p.engine_speed, p.engine_acceleration, p.pressure_primary,
-                                 p.pressure_secondary, needed, available))
-    return out
-
-
-def _shift_check(h, res):
-    pts = res.shift_points
-    if not pts:
-        return []
-    worst = max(pts, key=lambda p: p.line_pressure_needed - p.line_pressure_available)
-    short = [p for p in pts if not p.passed]
-    what = ("the fixed line pressure" if h.line_pressure.strategy == "fixed"
-            else "the pump and component ratings")
-    label = (f"{worst.direction} {fmt(worst.engine_speed, 'rpm', '.0f')} "
-             f"{fmt(worst.engine_acceleration, 'rpm/s', '+.0f')}")
-    return [make_check(
-        "hydraulics.shift_pressure", NAME, passed=not short, value=worst.line_pressure_needed,
-        limit=worst.line_pressure_available, unit="bar",
-        spec_path=("hydraulics.line_pressure.value" if h.line_pressure.strategy == "fixed"
-                   else "hydraulics.component_max_pressure"),
-        message=(f"while shifting, the line pressure the strategy needs (highest "
-                 f"{fmt(worst.line_pressure_needed, 'bar', '.1f')} at {label}, {res.shift_case}) is "
-                 f"within {what} at all {len(pts)} design points" if not short else
-                 f"while shifting, the strategy needs more line pressure than {what} "
-                 f"({fmt(worst.line_pressure_available, 'bar', '.1f')}) at {len(short)} of "
-                 f"{len(pts)} design points; worst {fmt(worst.line_pressure_needed, 'bar', '.1f')} "
-                 f"at {label} ({res.shift_case})"))]
+    if lp.strategy == "fixed":
+        p, where = lp.value, "the fixed line"
+    else:
+        need, k = most(np.stack([np.where(s.judged, s.need, np.nan) for s in series]))
+        if np.isfinite(need) and need >= h.clutch_pressure:
+            s = series[k // len(w_e)]
+            where = (f"the regulated line at its highest ({s.load_case}, "
+                     f"{pn.DIRECTION[(s.kind, s.direction)]} at "
+                     f"{fmt(w_e[k % len(w_e)], 'rpm', '.0f')}, + {fmt(lp.margin, 'bar', '.1f')} "
+                     "margin)")
+        elif np.isfinite(need):
+            need, where = h.clutch_pressure, "the regulated line at the clutch's pressure"
+        else:
+            where = "the regulated line"
+        p = need + lp.margin
+    path = ("hydraulics.line_pressure.value" if lp.strategy == "fixed" else
+            "hydraulics.component_max_pressure" if h.component_max_pressure <= h.pump.max_pressure
+            else "hydraulics.pump.max_pressure")
+    return make_check(
+        "hydraulics.line_pressure", NAME, passed=bool(p <= rating), value=p, limit=rating,
+        unit="bar", spec_path=path,
+        message=(f"{where}, {fmt(p, 'bar', '.1f')}, within the pump and component ratings"
+                 if np.isfinite(p) else "line pressure undefined where the clamping stage "
+                 "found no κ equilibrium (see clamping.kappa_solved)"),
+        fail=(f"{where} must reach {fmt(p, 'bar', '.1f')}, above the pump and component "
+              f"rating of {fmt(rating, 'bar', '.1f')}" if np.isfinite(p) else None))
 
 
 def _checks(h, res, w_e):
     q_pump, q_dem = res.pump_flow, res.demand_flow
     ratio_ok = q_pump / q_dem
     i_w = int(np.argmin(ratio_ok))
-    p_line_max = max(float(c.line_pressure.max()) for c in res.cases)   # NaN: clamping unsolved
-    p_rating = min(h.pump.max_pressure, h.component_max_pressure)
     checks = [
         make_check("hydraulics.axial_speed", NAME, passed=res.axial_speed_peak <= h.max_axial_speed,
                    value=res.axial_speed_peak, limit=h.max_axial_speed, unit="mm/s",
@@ -255,16 +235,7 @@ def _checks(h, res, w_e):
                    fail=f"the pump falls short of the demand: at {fmt(w_e[i_w], 'rpm', '.0f')} "
                         f"engine speed it gives {num(q_pump[i_w], 'L/min', '.2f')} of the "
                         f"{fmt(q_dem[i_w], 'L/min', '.2f')} needed"),
-        make_check("hydraulics.line_pressure", NAME, passed=p_line_max <= p_rating,
-                   value=p_line_max, limit=p_rating, unit="bar",
-                   spec_path="hydraulics.component_max_pressure",
-                   fail=(f"the line must reach {fmt(p_line_max, 'bar', '.1f')}, above the pump "
-                         f"and component rating of {fmt(p_rating, 'bar', '.1f')}"
-                         if np.isfinite(p_line_max) else None),
-                   message="line pressure within the pump and component ratings"
-                   if np.isfinite(p_line_max)
-                   else "line pressure undefined where the clamping stage found no κ equilibrium "
-                        "(see clamping.kappa_solved)"),
+        _line_check(h, res.needs, w_e),
     ]
     if h.max_actuation_power is not None:
         pmax = max(c.power_max for c in res.cases if c.kind == "continuous")
@@ -274,7 +245,7 @@ def _checks(h, res, w_e):
             message="actuation power of the continuous load cases within the limit",
             fail=f"the actuation takes {fmt(pmax, 'W', '.0f')} in a continuous load case, more "
                  f"than the {fmt(h.max_actuation_power, 'W', '.0f')} allowed"))
-    return checks + _shift_check(h, res)
+    return checks
 
 
 def run(loaded, needs: Needs) -> StageOutput:
@@ -296,11 +267,15 @@ def run(loaded, needs: Needs) -> StageOutput:
     ax = np.abs(np.stack([d["xp_acc"], d["xs_acc"], d["xp_dec"], d["xs_dec"]]))
     k, i_ax = np.unravel_index(int(np.argmax(ax)), ax.shape)
     i_q = int(np.argmax(q_dem))
+    series, basis = pn.needs(spec, clamp, needs.geometry.solved, d["acc"], d["dec"])
+    need_checks = pn.checks(h, series, basis, w_e)
+    served = pn.served(need_checks)
     result = HydraulicsResult(
         acceleration_source=d["acc_src"], pump_drive=h.pump.drive, displacement_source=v_src,
-        band_labels=clamp.band_labels, cases=_cases(h, clamp, q_pump, p_base),
-        shift_points=_shift_points(h, needs.control),
-        shift_case=needs.control.load_case if needs.control else "", baseline_name=b.name, engine_speed=w_e, ratio=r, acceleration=d["acc"],
+        band_labels=clamp.band_labels, cases=_cases(h, clamp, q_pump, p_base, served),
+        needs=series, shift_basis=basis, line_served=served, line_what=pn.line(h).what,
+        baseline_name=b.name,
+        engine_speed=w_e, ratio=r, acceleration=d["acc"],
         deceleration=d["dec"], ratio_rate_accelerating=d["rd_acc"],
         ratio_rate_decelerating=d["rd_dec"], axial_speed_primary_acc=d["xp_acc"],
         axial_speed_secondary_acc=d["xs_acc"], axial_speed_primary_dec=d["xp_dec"],
@@ -312,5 +287,6 @@ def run(loaded, needs: Needs) -> StageOutput:
         displacement=v_d, displacement_min=v_min, clutch_flow=h.clutch_flow,
         lubrication_flow=h.lubrication_flow, leakage_flow=h.leakage_flow,
         flow_margin=h.flow_margin, baseline_flow=b.flow, baseline_pressure=b.pressure,
-        baseline_power=p_base, max_axial_speed=h.max_axial_speed)
-    return StageOutput(NAME, TITLE, result, _checks(h, result, w_e))
+        baseline_power=p_base, max_axial_speed=h.max_axial_speed,
+        clutch_pressure=h.clutch_pressure, line_available=pn.line(h).available)
+    return StageOutput(NAME, TITLE, result, _checks(h, result, w_e) + need_checks)

@@ -57,27 +57,48 @@ def tables(res) -> list[Table]:
         "Line pressure, actuation power and saving (eq. 2.39–2.40)",
         ["load case", "point", header("p need", "bar"), header("p line", "bar"), header("P_act", "W"),
          header("P_in", "kW"), header("η_v − η_t", "%"), header("saving", "W")], rows,
-        note=f"Saving against the baseline's {fmt(res.baseline_power, 0)} W. Pressures are the "
-             "clamping stage's steady needs (both arrangements) and the clutch's; shift force "
-             "increments are not included.")
-    out = [demand, pump, power]
-    if res.shift_points:
-        out.append(Table(
-            f"Line pressure while shifting: every control design point ({res.shift_case})",
-            ["dir", header("ω_e", "rpm"), header("ω̇_e", "rpm/s"), "arrangement",
-             header("p_p", "bar"), header("p_s", "bar"), header("line needed", "bar"),
-             header("available", "bar"), "verdict"],
-            [[p.direction, shown(p.engine_speed, "rpm", 0), shown(p.engine_acceleration, "rpm/s", 0),
-              p.arrangement, shown(p.pressure_primary, "bar", 1), shown(p.pressure_secondary, "bar", 1),
-              shown(p.line_pressure_needed, "bar", 1), shown(p.line_pressure_available, "bar", 1),
-              "pass" if p.passed else "FAIL"] for p in res.shift_points],
-            highlight=[not p.passed for p in res.shift_points],
-            note="The pulley pressures the control strategy commands at its design points (the "
-                 "shift force included); a regulated line follows the highest (+ margin) up to "
-                 "the pump and component ratings, a fixed line must be at least as high. The "
-                 "actuation power above is for holding (steady needs); while shifting it rises "
-                 "with the line pressure."))
-    return out
+        note=f"Saving against the baseline's {fmt(res.baseline_power, 0)} W, while holding (the "
+             "clamping stage's steady needs in both arrangements and the clutch's); shifting "
+             "raises a regulated line with the need (table below)."
+             + ("" if res.line_served else " No saving is claimed (–): the line does not give "
+                "every need of the design (hydraulics.hold_pressure / shift_pressure / "
+                "clutch_pressure)."))
+    return [demand, pump, power, needs_table(res)]
+
+
+def needs_table(res) -> Table:
+    """The worst point of each load case, kind and direction against what the line gives."""
+    rows, bad = [], []
+    kinds = {("hold", "up"): "hold, up-shift / hold arr.", ("hold", "down"): "hold, down-shift arr.",
+             ("shift", "up"): "up-shifting", ("shift", "down"): "down-shifting"}
+    for s in res.needs:
+        need = np.where(s.judged, s.need, np.nan)
+        if not np.isfinite(need).any():
+            continue
+        i = int(np.nanargmax(need))
+        ok = bool(np.nanmax(need) <= res.line_available)
+        rows.append([s.load_case, kinds[(s.kind, s.direction)], shown(res.engine_speed[i], "rpm", 0),
+                     shown(s.engine_acceleration[i], "rpm/s", 0), s.binding[i],
+                     shown(s.pressure_primary[i], "bar", 1), shown(s.pressure_secondary[i], "bar", 1),
+                     shown(s.need[i], "bar", 1), "pass" if ok else "FAIL"])
+        bad.append(not ok)
+    if res.clutch_pressure > 0:
+        ok = bool(res.clutch_pressure <= res.line_available)
+        rows.append(["–", "clutch", "", "", "", "", "", shown(res.clutch_pressure, "bar", 1),
+                     "pass" if ok else "FAIL"])
+        bad.append(not ok)
+    return Table(
+        "Line pressure needs: the worst point of each",
+        ["load case", "what", header("ω_e", "rpm"), header("ω̇_e", "rpm/s"), "forces set by",
+         header("p_p", "bar"), header("p_s", "bar"), header("need", "bar"), "verdict"],
+        rows, highlight=bad,
+        note=f"Against {res.line_what}. Every band point of every load case: holding in both arrangements (ṙ → 0), "
+             "shifting in both directions over the acceleration envelope the pump is sized on "
+             f"(the shift force of A.5/A.6: {res.shift_basis.note}"
+             + (f"; {res.shift_basis.excluded} band points not judged: "
+                f"{res.shift_basis.excluded_reason}" if res.shift_basis.excluded else "")
+             + "). A fixed line must be at least the need; a regulated line follows it up to "
+               "the pump and component ratings.")
 
 
 def plots(res) -> list[Plot]:
@@ -95,4 +116,45 @@ def plots(res) -> list[Plot]:
         ax.set_title("Pump flow against demand (section 2.3.2)")
         ax.set_ylim(bottom=0)
         ax.legend(fontsize=8, loc="best")
-    return [Plot("Pump flow against demand", "hydraulics-flow", flows)]
+    return [Plot("Pump flow against demand", "hydraulics-flow", flows),
+            Plot("Line pressure against every need", "hydraulics-needs",
+                 lambda fig: _needs_figure(fig, res))]
+
+
+def _needs_figure(fig, res):
+    """Per load case the highest hold and shift need over the band against the line."""
+    ax = fig.add_subplot()
+    ne = to_unit(res.engine_speed, "rpm")
+    cases = list(dict.fromkeys(s.load_case for s in res.needs))
+    worst = (-np.inf, None, None)
+    for k, case in enumerate(cases):
+        for kind, ls in (("hold", "-"), ("shift", "--")):
+            mine = [s for s in res.needs if s.load_case == case and s.kind == kind]
+            if not mine:
+                continue
+            need = np.nanmax(np.stack([np.where(s.judged, s.need, np.nan) for s in mine]), axis=0)
+            need = to_unit(need, "bar")
+            ax.plot(ne, need, color=f"C{k}", ls=ls, lw=1.6,
+                    label=f"{case}: {'holding' if kind == 'hold' else 'shifting (envelope)'}")
+            if np.isfinite(need).any() and np.nanmax(need) > worst[0]:
+                i = int(np.nanargmax(need))
+                worst = (float(need[i]), float(ne[i]), f"{case}, {kind}")
+    judged = np.all([s.judged for s in res.needs], axis=0)
+    if not judged.all():
+        ax.fill_between(ne, 0, 1, where=~judged, transform=ax.get_xaxis_transform(),
+                        color="0.85", zorder=0, label="shifting not judged here")
+    line = to_unit(res.line_available, "bar")
+    short = (f"fixed line {line:.1f} bar" if "fixed" in res.line_what
+             else f"regulated line's limit {line:.1f} bar")
+    ax.axhline(line, color="r", lw=1.4, label=short)
+    if res.clutch_pressure > 0:
+        ax.axhline(to_unit(res.clutch_pressure, "bar"), color="0.3", ls=":", lw=1.2,
+                   label=f"clutch {to_unit(res.clutch_pressure, 'bar'):.1f} bar")
+    if worst[1] is not None:
+        ax.plot([worst[1]], [worst[0]], "o", ms=7, mfc="none", mec="k",
+                label=f"highest {worst[0]:.1f} bar ({worst[2]}, {worst[1]:.0f} rpm)")
+    ax.set_ylim(0, 1.15 * max(line, worst[0] if np.isfinite(worst[0]) else line))
+    ax.set_xlabel("engine speed [rpm]")
+    ax.set_ylabel("pressure [bar]")
+    ax.set_title("Line pressure against every need: holding, shifting (A.5/A.6), clutch")
+    fig.legend(*ax.get_legend_handles_labels(), loc="outside lower center", ncol=3, fontsize=8)
