@@ -333,3 +333,69 @@ def test_8_a_path_that_is_not_a_regular_file(runner, tmp_path):
     if os.path.exists("/dev/null"):
         r = runner.invoke(app, ["check", "/dev/null"])
         assert r.exit_code == 2
+
+
+# --- issue 24 item 3: exit 3 and absurd values, each decided from the physics ----------------
+def _first_error_of(runner, path):
+    r, _ = _check(runner, path)
+    assert r.exit_code == 2 and "internal error" not in r.output, r.output
+    return _first_error(r)
+
+
+def test_24_a_vanishing_valve_delay_is_an_error_not_a_zero_division(runner, tmp_path):
+    """1e-308 ms: the simulation's step is a whole fraction of the delay (ZeroDivisionError,
+    exit 3). A delay is 0 or ≥ 1 µs (a pressure wave in oil needs ~1 µs per 1.4 mm)."""
+    text = (ROOT / "specs" / "cs-pto.yaml").read_text()     # with its simulation
+    spec = tmp_path / "d.yaml"
+    spec.write_text(text.replace("      delay: 2 ms", "      delay: 1e-308 ms", 1))
+    m = _first_error_of(runner, spec)
+    assert m["path"] == "control.valve[0].delay" and "at least 1 µs" in m["msg"]
+    assert int(m["line"]) == next(i for i, ln in enumerate(spec.read_text().splitlines(), 1)
+                                  if "1e-308 ms" in ln)
+    spec.write_text(text.replace("      delay: 2 ms", "      delay: 0 ms", 1))   # none: allowed
+    r, _ = _check(runner, spec)
+    assert "delay" not in r.stderr and "internal error" not in r.output
+
+
+def test_24_an_engine_power_no_engine_of_its_torque_has_is_an_error(runner, tmp_path):
+    """1e-9 kW at 700 N·m: the maximum torque is reached at a running speed (≥ idle), so
+    P_max ≥ T_max ω_idle = 700 N·m × 600 rpm = 44.0 kW, and ≤ T_max ω_overspeed = 183.3 kW."""
+    spec = tmp_path / "t.yaml"
+    for value in ("1e-9 kW", "40 kW", "200 kW"):
+        spec.write_text(TRUCK.read_text().replace("  max_power: 136 kW", f"  max_power: {value}"))
+        m = _first_error_of(runner, spec)
+        assert m["path"] == "driveline.max_power"
+        assert f"{700 * 600 * 2 * 3.141592653589793 / 60 / 1e3:.4g} kW" in m["msg"]
+        assert f"{700 * 2500 * 2 * 3.141592653589793 / 60 / 1e3:.4g} kW" in m["msg"]
+
+
+@pytest.mark.parametrize("old, new, path, fragment", [
+    ("  kappa_model: fit", "  kappa_model: fit\n  kappa_fit: {c_k: 1e308}", "clamping.kappa_fit.c_k",
+     "not a number a spec can mean"),
+    ("  kappa_model: fit", "  kappa_model: fit\n  kappa_fit: {c_k: 1e7}", "clamping.kappa_fit.c_k",
+     "at most 1e+06"),
+    ("  kappa_model: fit", "  kappa_model: fit\n  kappa_fit: {c_k: 1e3}", "clamping.kappa_fit.c_k",
+     "must be > 0"),
+    ("  kappa_model: fit", "  kappa_model: fit\n  kappa_fit: {c_i: 0}", "clamping.kappa_fit.c_i",
+     "greater than 0"),
+])
+def test_24_kappa_constants_no_variator_has_are_errors(runner, variant, old, new, path, fragment):
+    m = _first_error_of(runner, variant(old, new))
+    assert m["path"] == path and fragment in m["msg"], m
+
+
+@pytest.mark.parametrize("old, new, path, source", [
+    ("  half_sheave_angle: 11 deg", "  half_sheave_angle: 0.001 deg", "variator.half_sheave_angle",
+     "1/tan β"),
+    ("  efficiency: 0.87 ", "  efficiency: 1e-9 ", "load.efficiency", "0.85 … 0.97"),
+])
+def test_24_possible_but_absurd_values_are_plausibility_warnings(runner, variant, old, new, path,
+                                                                 source):
+    """A β of 0.001° or a generator efficiency of 1e-9 breaks no law — the warning names the
+    usual range and why (strict fails on it)."""
+    spec = variant(old, new)
+    doc = json.loads(runner.invoke(app, ["check", str(spec), "-f", "json"]).stdout)
+    w = [c for c in doc["checks"] if c["id"] == f"plausibility.{path}"]
+    assert w and w[0]["severity"] == "warning" and "usual range" in w[0]["message"]
+    assert source in w[0]["message"]
+    assert runner.invoke(app, ["check", str(spec), "--strict"]).exit_code == 1

@@ -353,3 +353,54 @@ def test_readme_kappa_numbers():
         r"([\d.]+) mm at (\d+) … (\d+) mm\)")
     assert (r_a, R_a, a_a) == (40, 79, 170)                          # specs/scvt-truck.yaml, A
     assert (lo, hi, a_lo, a_hi) == (27.7, 67.6, 120, 160)            # A.13, docs/models.md §10
+
+
+# --- item 7, static part: floors are plain ≥ comparisons --------------------------------------
+CS0 = ("  c_s: 0.3                     # eq. 2.27", "  c_s: 0",
+       "  required_safety_factor: 1.2  # ASSUMPTION: not stated in the thesis",
+       "  required_safety_factor: 1.0")
+
+
+def test_zero_reserve_sits_at_the_slip_limit_and_says_so(runner, variant):
+    """c_s = 0 makes F_κ (eq. 2.27) equal F_min (eq. 2.5): the clamped secondary sits at
+    s_f = 1, Ψ = 1 — statics holds at the limit (Coulomb: Ψ ≤ 1), so the gate passes, and says
+    it is the slip limit itself; a required factor of 1.0 is no margin: a plausibility
+    warning (strict fails)."""
+    p = _point(550, TAU_RATED)
+    F_k0 = math.cos(BETA) * (TAU_RATED + 0 * 120) / (2 * MU * p["R_s"])
+    assert F_k0 == pytest.approx(p["F_min"], rel=1e-15) and F_k0 > p["F0_s"]
+    spec = variant(*CS0)
+    code, doc, _ = _json(runner, spec)
+    c = _checks(doc)
+    assert code == 0
+    chk = c["clamping.no_slip.rated.up"]
+    assert chk["passed"] and chk["value"] == 1.0 and "at the slip limit itself" in chk["message"]
+    sf = doc["results"]["clamping"]["cases"][0]["arrangements"][0]["safety_secondary"]
+    assert f"at {sum(1 for x in sf if x == 1.0)} of {len(sf)} points" in chk["message"]
+    w = c["plausibility.clamping.required_safety_factor"]
+    assert w["severity"] == "warning" and "slip limit itself" in w["message"]
+    assert _json(runner, spec, "--strict")[0] == 1
+
+
+def test_no_hidden_slack_on_the_safety_floor(runner, variant):
+    """One part in 10¹³ above the s_f = 1 the design reaches fails: the old (1 − 1e-12) slack
+    passed it."""
+    spec = variant(*CS0[:2], CS0[2], "  required_safety_factor: 1.0000000000001")
+    code, doc, _ = _json(runner, spec)
+    c = _checks(doc)["clamping.safety.rated.up"]
+    assert code == 1 and not c["passed"] and c["value"] == 1.0
+
+
+def test_the_pump_floor_is_exact_for_an_auto_pump_without_margin(runner, variant):
+    """'auto' is the largest displacement the points need (section 2.3.2: Q = V_d n η_vol);
+    with flow_margin 0 the weakest point gets exactly its flow — a pass without slack."""
+    code, doc, _ = _json(runner, variant("  flow_margin: 0.1", "  flow_margin: 0"))
+    c = _checks(doc)["hydraulics.pump_flow"]
+    assert c["passed"] and c["value"] == pytest.approx(1.0, rel=1e-12)
+
+
+def test_the_series_floor_states_its_rounding(runner):
+    """The SCVT's four-pulley κ chain reaches s_f,req only to float rounding: the tolerance
+    is in the message, not hidden."""
+    c = _checks(_json(runner, TRUCK)[1])["series.safety.full_load"]
+    assert c["passed"] and "to 1e-09 relative" in c["message"]

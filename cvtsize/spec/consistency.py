@@ -277,6 +277,23 @@ def _control_sizes(c):
     return out
 
 
+#: the shortest valve delay that is not zero: a pressure wave in oil (~1 400 m/s) needs about
+#: 1 µs per 1.4 mm, and a valve's delay is its oil path's and more (fig. 2.14: ms)
+MIN_VALVE_DELAY = 1e-6     # [s]
+
+
+def _valve_delays(spec):
+    """A valve delay is none (0) or a physical one (≥ MIN_VALVE_DELAY): a 1e-308 s delay
+    would ask the simulation for steps no run can take."""
+    c = spec.control
+    if c is None:
+        return []
+    return [(("control", "valve", i, "delay"),
+             f"a delay of {v.delay:g} s is shorter than any valve's: give 0 (none) or at least "
+             f"{MIN_VALVE_DELAY * 1e6:g} µs (a pressure wave in oil needs about 1 µs per 1.4 mm)")
+            for i, v in enumerate(c.valve) if 0 < v.delay < MIN_VALVE_DELAY]
+
+
 def _simulation_size(spec, sim):
     """The number of fixed steps a run takes, bounded (MAX_SIM_STEPS)."""
     if sim.step is None or spec.control is None:
@@ -341,6 +358,23 @@ def _scvt_application(spec):
     return out
 
 
+def _scvt_driveline(spec):
+    """The engine delivers its maximum torque at a running speed (idle … over-speed), so its
+    maximum power lies between T_max ω_idle and T_max ω_overspeed."""
+    d = spec.driveline
+    if d is None:
+        return []
+    sp = spec.engine.speeds
+    lo, hi = d.max_torque * sp.idle, d.max_torque * sp.overspeed
+    if lo <= d.max_power <= hi:
+        return []
+    return [(("driveline", "max_power"),
+             f"{fmt(d.max_power, 'kW', '.4g')} is not an engine of {fmt(d.max_torque, 'N*m', '.4g')}"
+             f" running {fmt(sp.idle, 'rpm', '.0f')} … {fmt(sp.overspeed, 'rpm', '.0f')}: its "
+             f"maximum torque at a running speed gives at least {fmt(lo, 'kW', '.4g')}, and no "
+             f"more than {fmt(hi, 'kW', '.4g')} at the over-speed (T_max ω)")]
+
+
 def _scvt_variators(spec):
     return (variator(spec.variators.A, ("variators", "A"))
             + variator(spec.variators.B, ("variators", "B")))
@@ -349,8 +383,8 @@ def _scvt_variators(spec):
 _COMMON = (_band_order, _load_cases, _kappa_section, _kappa_use, _actuators)
 #: the rules of each layout
 RULES = {
-    "pto": _COMMON + (_pto_variator, _hydraulics, _control, _simulation),
-    "scvt": _COMMON + (_scvt_application, _scvt_variators),
+    "pto": _COMMON + (_pto_variator, _hydraulics, _control, _valve_delays, _simulation),
+    "scvt": _COMMON + (_scvt_application, _scvt_driveline, _scvt_variators),
 }
 
 

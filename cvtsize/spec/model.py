@@ -80,7 +80,8 @@ class LoadSpec(_M):
         "shaft", description="'shaft': power is the mechanical input of the generator; "
         "'electrical': its output, divided by efficiency for the shaft")
     efficiency: Q("dimensionless", "Generator efficiency (electrical / shaft power)", gt=0, le=1,
-                  usual=(0.5, 1.0), source="electric machines") = 1.0
+                  usual=(0.5, 1.0), source="electric machines: 0.85 … 0.97 at rated load (the "
+                  "thesis's generator 0.87, section 2.5)") = 1.0
 
 
 Shaft = Literal["engine", "primary", "secondary", "generator"]
@@ -116,7 +117,9 @@ class VariatorSpec(_M):
     name: str = ""
     half_sheave_angle: Q("angle", "Half sheave angle β", gt=0, lt=45 * DEG,
                          usual=(7 * DEG, 15 * DEG), source="chain and pushbelt variators: "
-                         "about 11°")
+                         "about 11°; a flatter sheave needs clamping growing as 1/tan β to hold "
+                         "the belt against its tension (eq. 4.12/4.13), which a κ fit measured "
+                         "at 11° does not know")
     traction_coefficient: Q("dimensionless", "Traction coefficient μ", gt=0, lt=1,
                             usual=(0.04, 0.15), source="lubricated steel on steel in chain and "
                             "pushbelt variators: about 0.09")
@@ -384,7 +387,8 @@ class DrivelineSpec(_M):
     """The SCVT's application: a truck driveline (section 4.2)."""
 
     max_torque: Q("torque", "Engine maximum torque", gt=0)
-    max_power: Q("power", "Engine maximum power", gt=0)
+    max_power: Q("power", "Engine maximum power (between T_max ω_idle and T_max ω_overspeed)",
+                 gt=0, usual=(10e3, 1e6), source="road-vehicle engines: 50 … 600 kW")
     input_ratio: Q("dimensionless", "Speed ratio engine → A's primary", gt=0) = 1.0
     required_coverage: Q("dimensionless", "Ratio coverage the driveline needs", gt=1)
 
@@ -428,7 +432,9 @@ def _clamping_spec():
                                   "margin on top of the physical s_f ≥ 1", ge=1,
                                   why="a pulley below s_f = 1 slips; the factor is a margin "
                                       "on top of that, never a replacement",
-                                  usual=(1.0, 2.0), source="CVT practice: 1.2 … 1.5"), ...),
+                                  usual=(1.1, 2.0), source="CVT practice: 1.2 … 1.5; at 1.0 the "
+                                  "clamped pulley sits at the slip limit itself (Ψ = 1), where any "
+                                  "deviation of its force from the command slips it"), ...),
         kappa_model=(Literal[KAPPA_MODELS.names()], "fit"),
         **kappa,
         speed_side_floor=(bool, Field(

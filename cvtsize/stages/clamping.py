@@ -213,18 +213,18 @@ def _arrangement_checks(spec, case, arr, grid, model) -> list:
                     f"r = {_span(r[bad])} (beyond its slip limit)"))
     i_w = least(sf)[1]
     crit = "primary" if arr.safety_primary[i_w] <= arr.safety_secondary[i_w] else "secondary"
-    slip = ~(sf >= 1.0 - 1e-12)               # NaN (no equilibrium) counts as slipping
+    slip = ~(sf >= 1.0)                       # NaN (no equilibrium) counts as slipping
     checks.append(make_check(
         f"clamping.no_slip.{tag}", NAME, passed=not np.any(slip), value=arr.safety_min, limit=1.0,
         unit="-", spec_path="clamping.speed_side_floor" if aname == "down" else "clamping.c_s",
         message=(f"{case.name}, {aname}: both pulleys hold the torque (s_f ≥ 1, Ψ ≤ 1) at every "
-                 "point" if not np.any(slip) else
+                 "point" + _at_limit(sf) if not np.any(slip) else
                  f"{case.name}, {aname}: the {crit} pulley slips (s_f = {arr.safety_min:.3f} < 1, "
                  f"Ψ = {1 / arr.safety_min:.3f} > 1) at {int(slip.sum())} of {slip.size} points, "
                  f"r = {_span(r[slip])}")))
     checks.append(make_check(
         f"clamping.safety.{tag}", NAME,
-        passed=bool(np.all(np.isfinite(sf))) and arr.safety_min >= s_req * (1 - 1e-12),
+        passed=bool(np.all(np.isfinite(sf))) and arr.safety_min >= s_req,
         value=arr.safety_min, limit=s_req, unit="-",
         spec_path="clamping.speed_side_floor" if aname == "down" else "clamping.c_s",
         message=f"{case.name}, {arr.description.split(':')[0]}: least safety factor "
@@ -260,7 +260,7 @@ def _rated_power_check(spec, cases):
     p_s_max = max(float(np.max(cr.power_secondary)) for cr in cases if cr.kind == "continuous") \
         if any(cr.kind == "continuous" for cr in cases) else 0.0
     return make_check(
-        "clamping.rated_power", NAME, passed=p_s_max <= v.rated_power * (1 + 1e-12),
+        "clamping.rated_power", NAME, passed=p_s_max <= v.rated_power,
         value=p_s_max, limit=v.rated_power, unit="kW", spec_path="variator.rated_power",
         message="largest continuous power through the variator within its rating",
         fail=f"the continuous power through the variator, {fmt(p_s_max, 'kW', '.3g')}, exceeds its "
@@ -304,6 +304,13 @@ def run(loaded, needs: Needs) -> StageOutput:
         spring_force=a_s.spring(Rs), required_safety_factor=c.required_safety_factor, c_s=c.c_s,
         tau_max=c.tau_max, max_pressure=act.max_pressure)
     return StageOutput(NAME, TITLE, result, checks)
+
+
+def _at_limit(sf) -> str:
+    """What a pass at s_f = 1 exactly means: the slip limit itself, said (a ≥ comparison)."""
+    n = int(np.sum(sf == 1.0))
+    return (f"; at the slip limit itself at {n} of {sf.size} points (s_f = 1, Ψ = 1: the "
+            "friction fully used, no margin for any deviation of the forces)" if n else "")
 
 
 def _span(x) -> str:

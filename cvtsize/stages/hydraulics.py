@@ -215,6 +215,9 @@ def _checks(h, res, w_e):
     q_pump, q_dem = res.pump_flow, res.demand_flow
     ratio_ok = q_pump / q_dem
     i_w = int(np.argmin(ratio_ok))
+    # the displacement each point needs against the pump's: an exact ≥, also for 'auto' (its
+    # displacement is the largest of these very numbers, hy.min_displacement)
+    v_need = q_dem * (1 + 0.0) / (res.pump_speed / TWO_PI * h.pump.volumetric_efficiency)
     checks = [
         make_check("hydraulics.axial_speed", NAME, passed=res.axial_speed_peak <= h.max_axial_speed,
                    value=res.axial_speed_peak, limit=h.max_axial_speed, unit="mm/s",
@@ -226,7 +229,7 @@ def _checks(h, res, w_e):
                         f"({res.axial_speed_peak_pulley}, at "
                         f"{fmt(res.axial_speed_peak_engine_speed, 'rpm', '.0f')} engine speed), "
                         f"faster than the actuation's {fmt(h.max_axial_speed, 'mm/s', '.3g')}"),
-        make_check("hydraulics.pump_flow", NAME, passed=bool(np.all(q_pump >= q_dem * (1 - 1e-12))),
+        make_check("hydraulics.pump_flow", NAME, passed=bool(np.all(res.displacement >= v_need)),
                    value=float(ratio_ok[i_w]), limit=1.0, unit="-",
                    spec_path="hydraulics.pump.displacement",
                    message=f"pump delivers the demand everywhere in the band; weakest at "

@@ -138,19 +138,19 @@ def _checks(spec, res, rows) -> list:
     w_p_max = max(r.primary_speed for r in served)
     worst_dev = max(abs(r.load_speed_deviation) for r in served)
     return [
-        make_check("kinematics.ud_covers", NAME, passed=r_lo >= ud * (1 + m) * (1 - 1e-12),
+        make_check("kinematics.ud_covers", NAME, passed=r_lo >= ud * (1 + m),
                    value=r_lo, limit=ud * (1 + m), unit="-", spec_path="variator.radius_min",
                    message=f"ratio needed at the long-term over-speed ({r_lo:.4f}) ≥ UD·(1+margin) "
                            f"({ud * (1 + m):.4f})",
                    fail=f"the long-term over-speed needs ratio {r_lo:.4f}, below UD·(1+margin) "
                         f"= {ud * (1 + m):.4f}: the variator cannot reach it"),
-        make_check("kinematics.od_covers", NAME, passed=r_hi <= od / (1 + m) * (1 + 1e-12),
+        make_check("kinematics.od_covers", NAME, passed=r_hi <= od / (1 + m),
                    value=r_hi, limit=od / (1 + m), unit="-", spec_path="variator.radius_max",
                    message=f"ratio needed at idle ({r_hi:.4f}) ≤ OD/(1+margin) ({od / (1 + m):.4f})",
                    fail=f"idle needs ratio {r_hi:.4f}, above OD/(1+margin) = {od / (1 + m):.4f}: "
                         "the variator cannot reach it"),
         make_check("kinematics.coverage", NAME,
-                   passed=c_av >= c_req * (1 + req.coverage_margin) * (1 - 1e-12),
+                   passed=c_av >= c_req * (1 + req.coverage_margin),
                    value=c_av, limit=c_req * (1 + req.coverage_margin), unit="-",
                    spec_path="requirements.coverage_margin",
                    message=f"available coverage {c_av:.3f} ≥ required {c_req:.3f} × "
@@ -158,14 +158,14 @@ def _checks(spec, res, rows) -> list:
                    fail=f"available coverage {c_av:.3f} is short of the required {c_req:.3f} × "
                         f"(1 + {req.coverage_margin:g}) = {c_req * (1 + req.coverage_margin):.3f}"),
         make_check("kinematics.primary_speed", NAME,
-                   passed=w_p_max <= spec.variator.max_input_speed * (1 + 1e-12),
+                   passed=w_p_max <= spec.variator.max_input_speed,
                    value=w_p_max, limit=spec.variator.max_input_speed, unit="rpm",
                    spec_path="variator.max_input_speed",
                    message="primary speed in the long-term band within the variator's rating",
                    fail=f"the primary turns {fmt(w_p_max, 'rpm', '.0f')} in the long-term band, "
                         f"above the variator's rating of "
                         f"{fmt(spec.variator.max_input_speed, 'rpm', '.0f')}"),
-        make_check("kinematics.load_speed", NAME, passed=worst_dev <= tol * (1 + 1e-12),
+        make_check("kinematics.load_speed", NAME, passed=worst_dev <= tol,
                    value=worst_dev, limit=tol, unit="%", spec_path="load.tolerance",
                    message="load speed held within tolerance over idle … long-term over-speed",
                    fail=f"the load speed leaves its ±{fmt(tol, '%', '.3g')} tolerance inside idle … "

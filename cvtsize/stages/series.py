@@ -40,6 +40,10 @@ from .build import actuator, provenance_check
 NAME = "series"
 TITLE = "Series CVT: coupled ratio map, four-pulley forces, servo pumps, shift models (ch. 4)"
 GRID = 61
+#: relative tolerance of the safety floors: the forces of the four pulleys follow the κ chain
+#: F_pA = κ_A κ_B F_sB from a fixed point (physics/series.py, converged to 1e-12), so a pulley
+#: held exactly at s_f,req F_min reads s_f,req to float rounding; the checks say so
+CHAIN_ROUNDING = 1e-9
 
 
 
@@ -260,7 +264,7 @@ def _map_checks(spec, m: _Map, dl) -> list:
                            f"(A {fmt(m.A.L, 'mm', '.1f')}, B {fmt(m.B.L, 'mm', '.1f')})",
                    fail=f"a belt length is not conserved: off by up to "
                         f"{max(m.resA, m.resB):.3g} mm; the radii cannot be trusted"),
-        make_check("series.coverage", NAME, passed=cov >= req * (1 + margin) * (1 - 1e-12),
+        make_check("series.coverage", NAME, passed=cov >= req * (1 + margin),
                    value=cov, limit=req * (1 + margin), unit="-",
                    spec_path=dl.coverage_path,
                    message=f"set coverage {cov:.2f} = A {covA:.2f} × B {covB:.2f} over the coupled "
@@ -328,24 +332,25 @@ def _case_checks(spec, sc: SeriesCase, r, model) -> list:
                    sc.safety_secondary_b])
     ok = sc.kappa_in_range
     i_crit = least(np.min(sf, axis=0))[1]
-    slip = ~np.all(sf >= 1.0 - 1e-12, axis=0)
+    slip = ~np.all(sf >= 1.0 * (1 - CHAIN_ROUNDING), axis=0)
+    tol = f" (to {CHAIN_ROUNDING:g} relative: float rounding of the κ chain)"
     return [
         make_check(
             f"series.no_slip.{tag}", NAME, passed=not np.any(slip), value=sc.safety_min,
             limit=1.0, unit="-", spec_path="clamping.required_safety_factor",
-            message=(f"{sc.name}: all four pulleys hold the torque (s_f ≥ 1, Ψ ≤ 1)"
+            message=(f"{sc.name}: all four pulleys hold the torque (s_f ≥ 1, Ψ ≤ 1){tol}"
                      if not np.any(slip) else
                      f"{sc.name}: the {sc.critical[i_crit]} slips (s_f = {sc.safety_min:.3f} < 1) "
                      f"at {int(slip.sum())} of {slip.size} positions")),
         make_check(
-            f"series.safety.{tag}", NAME, passed=bool(np.all(sf >= s_req * (1 - 1e-9))),
+            f"series.safety.{tag}", NAME, passed=bool(np.all(sf >= s_req * (1 - CHAIN_ROUNDING))),
             value=sc.safety_min, limit=s_req, unit="-", spec_path="clamping.required_safety_factor",
             message=f"{sc.name}: least safety factor {sc.safety_min:.3f} on the "
                     f"{sc.critical[i_crit]} at r = {r[i_crit]:.3f} (critical pulley: "
                     + ", ".join(f"{p} at {sum(1 for q in sc.critical if q == p)} pts"
-                                for p in ser.PULLEYS if p in sc.critical) + ")",
+                                for p in ser.PULLEYS if p in sc.critical) + f") ≥ {s_req:g}{tol}",
             fail=f"{sc.name}: the {sc.critical[i_crit]}'s safety factor {sc.safety_min:.3f} "
-                 f"(r = {r[i_crit]:.3f}) is below the required {s_req:g}"),
+                 f"(r = {r[i_crit]:.3f}) is below the required {s_req:g}{tol}"),
         make_check(
             f"series.pressure.{tag}", NAME, passed=sc.pressure_max <= spec.actuation.max_pressure,
             value=sc.pressure_max, limit=spec.actuation.max_pressure, unit="bar",
