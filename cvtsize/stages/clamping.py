@@ -199,7 +199,14 @@ def _solve_arrangement(aname, desc, model, grid, tau_s, F_min, F_k, spec, a_p, a
                        sf, pp, ps, sf_min, p_max)
 
 
-def _arrangement_checks(spec, case, arr, grid, model) -> list:
+def _held(arr, F_floor):
+    """Both pulleys at or above ``F_floor`` [N] at every point: the floor compared as forces,
+    F ≥ s F_min, exact — a pulley held at the floor gets that very number (``_bounds``), while
+    the ratio F/F_min would round (NaN: no equilibrium, not held)."""
+    return (arr.force_primary >= F_floor) & (arr.force_secondary >= F_floor)
+
+
+def _arrangement_checks(spec, case, arr, grid, model, F_min) -> list:
     r, k, sf = grid.r, arr.kappa, arr.safety
     s_req, p_lim = spec.clamping.required_safety_factor, spec.actuation.max_pressure
     tag, aname = f"{slug(case.name)}.{arr.name}", arr.name
@@ -213,7 +220,7 @@ def _arrangement_checks(spec, case, arr, grid, model) -> list:
                     f"r = {_span(r[bad])} (beyond its slip limit)"))
     i_w = least(sf)[1]
     crit = "primary" if arr.safety_primary[i_w] <= arr.safety_secondary[i_w] else "secondary"
-    slip = ~(sf >= 1.0)                       # NaN (no equilibrium) counts as slipping
+    slip = ~_held(arr, F_min)                 # NaN (no equilibrium) counts as slipping
     checks.append(make_check(
         f"clamping.no_slip.{tag}", NAME, passed=not np.any(slip), value=arr.safety_min, limit=1.0,
         unit="-", spec_path="clamping.speed_side_floor" if aname == "down" else "clamping.c_s",
@@ -224,7 +231,7 @@ def _arrangement_checks(spec, case, arr, grid, model) -> list:
                  f"r = {_span(r[slip])}")))
     checks.append(make_check(
         f"clamping.safety.{tag}", NAME,
-        passed=bool(np.all(np.isfinite(sf))) and arr.safety_min >= s_req,
+        passed=bool(np.all(_held(arr, s_req * F_min))),
         value=arr.safety_min, limit=s_req, unit="-",
         spec_path="clamping.speed_side_floor" if aname == "down" else "clamping.c_s",
         message=f"{case.name}, {arr.description.split(':')[0]}: least safety factor "
@@ -288,7 +295,7 @@ def run(loaded, needs: Needs) -> StageOutput:
         arrs = [_solve_arrangement(aname, desc, model, grid, tau_s, F_min, F_k, spec, a_p, a_s)
                 for aname, desc in ARRANGEMENTS.items()]
         for arr in arrs:
-            checks += _arrangement_checks(spec, case, arr, grid, model)
+            checks += _arrangement_checks(spec, case, arr, grid, model, F_min)
         cases.append(LoadCaseResult(case.name, case.kind, basis, arrs, tau_s, tau_s * r,
                                     tau_s * grid.w_s, F_min, F_k))
     checks.append(_rated_power_check(spec, cases))
@@ -308,7 +315,7 @@ def run(loaded, needs: Needs) -> StageOutput:
 
 def _at_limit(sf) -> str:
     """What a pass at s_f = 1 exactly means: the slip limit itself, said (a ≥ comparison)."""
-    n = int(np.sum(sf == 1.0))
+    n = int(np.sum(sf == 1.0))      # F = F_min exactly (c_s = 0: F_κ is F_min's expression)
     return (f"; at the slip limit itself at {n} of {sf.size} points (s_f = 1, Ψ = 1: the "
             "friction fully used, no margin for any deviation of the forces)" if n else "")
 
