@@ -127,13 +127,42 @@ def Q(kind: str, description: str, *, gt=None, ge=None, lt=None, le=None, why: s
 
 @dataclass(frozen=True)
 class FittedOn:
-    """What a model was fitted on, or derived for (its provenance).  ``None`` means "not
-    restricted".  Re-exported by cvtsize.models, where the model families use it."""
+    """What a model was fitted on, or derived for (its provenance; re-exported by
+    cvtsize.models).  ``None`` means "not restricted" (or not given by the source).  Ranges are (lo, hi) in SI: ratio and Ψ_s [-], the running radii
+    the variator spans [m], its centre distance [m], its half sheave angle [rad]."""
 
     source: str
     variator_type: str | None = None        # "chain" | "pushbelt" | None (any)
     ratio: tuple[float, float] | None = None
     psi: tuple[float, float] | None = None
+    variator: str | None = None             # the named variator it was measured on
+    radius: tuple[float, float] | None = None
+    centre_distance: tuple[float, float] | None = None
+    half_sheave_angle: tuple[float, float] | None = None
+
+    def differences(self, v) -> list[str]:
+        """What differs between this declaration and a variator spec ``v`` (its type, name,
+        running radii, centre distance, β): each a phrase naming both values.  An unnamed
+        variator is compared by type and geometry only.  Ranges are compared as given
+        (inclusive, no tolerance)."""
+        out = []
+        if self.variator_type is not None and v.type != self.variator_type:
+            out.append(f"fitted on a {self.variator_type}, used on a {v.type}")
+        if self.variator and v.name and v.name != self.variator:
+            out.append(f"fitted on the {self.variator}, not on '{v.name}'")
+        spans = (("running radii", (v.radius_min, v.radius_max), self.radius, "mm", ".3g"),
+                 ("centre distance", (v.centre_distance,) * 2, self.centre_distance, "mm", ".3g"),
+                 ("β", (v.half_sheave_angle,) * 2, self.half_sheave_angle, "deg", ".3g"))
+        for what, (lo, hi), fit, unit, f in spans:
+            if fit is not None and not (fit[0] <= lo and hi <= fit[1]):
+                out.append(f"{what} {_span(lo, hi, unit, f)} (fitted on {_span(*fit, unit, f)})")
+        return out
+
+
+def _span(lo, hi, unit, f) -> str:
+    from .units import fmt, num
+
+    return fmt(lo, unit, f) if lo == hi else f"{num(lo, unit, f)} … {fmt(hi, unit, f)}"
 
 
 class Section(BaseModel):
@@ -153,8 +182,20 @@ class FittedOnSpec(Section):
         Field(None, min_length=2, max_length=2)
     psi: Optional[list[Q("dimensionless", "Ψ_s range [lo, hi] they were fitted over", gt=0)]] = \
         Field(None, min_length=2, max_length=2)
+    variator: Optional[str] = Field(None, min_length=1, description="The named variator they "
+                                    "were measured on (omit: not said)")
+    radius: Optional[list[Q("length", "Running radii [lo, hi] of that variator", gt=0)]] = \
+        Field(None, min_length=2, max_length=2)
+    centre_distance: Optional[list[Q("length", "Its centre distance [lo, hi] (one value: "
+                                               "[a, a])", gt=0)]] = \
+        Field(None, min_length=2, max_length=2)
+    half_sheave_angle: Optional[list[Q("angle", "Its half sheave angle β [lo, hi]", gt=0)]] = \
+        Field(None, min_length=2, max_length=2)
 
     def as_fitted_on(self):
-        return FittedOn(self.source, self.variator_type,
-                        tuple(self.ratio) if self.ratio else None,
-                        tuple(self.psi) if self.psi else None)
+        def span(x):
+            return tuple(x) if x else None
+
+        return FittedOn(self.source, self.variator_type, span(self.ratio), span(self.psi),
+                        self.variator, span(self.radius), span(self.centre_distance),
+                        span(self.half_sheave_angle))

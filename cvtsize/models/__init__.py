@@ -10,7 +10,8 @@ family's ``__init__`` imports every module of its package, so a new model is one
 Classes
 -------
 Registry        name → model class; ``register`` (a class decorator), ``get``, ``names``
-FittedOn        a model's provenance: source, variator type, ratio and Ψ range
+FittedOn        a model's provenance: source, variator type and name, ratio and Ψ range,
+                the geometry it was measured on; ``differences(variator)``
 """
 from __future__ import annotations
 

@@ -85,6 +85,37 @@ def _kappa_section(spec):
     return [(("clamping", cls.section) + sub, msg) for sub, msg in cls.check_params(params)]
 
 
+def _kappa_use(spec):
+    """The κ model's constants against each variator they are used on: κ > 0 over its ratio
+    range UD … OD (eq. 2.2 from its radii and belt length) and Ψ_s 0 … 1."""
+    from ..models.kappa import REGISTRY
+    from ..physics import geometry
+
+    c = spec.clamping
+    cls = REGISTRY.get(c.kappa_model)
+    params = getattr(c, cls.section) if cls.section else None
+    if params is None:
+        return []
+    if spec.layout == "scvt":
+        used = [(spec.variators.A, ("variators", "A"), "variator A"),
+                (spec.variators.B, ("variators", "B"), "variator B")]
+    else:
+        used = [(spec.variator, ("variator",), "the variator")]
+    out = []
+    for v, p, where in used:
+        if variator(v, p):
+            continue                     # its geometry is reported; no range to judge
+        L = v.belt_length if v.belt_length is not None else \
+            float(geometry.belt_length(v.centre_distance, v.radius_max, v.radius_min))
+        ud, od = geometry.ratio_limits(v.centre_distance, L, v.radius_min, v.radius_max)
+        for sub, msg in cls.check_use(params, (ud, od), where):
+            out.append((("clamping", cls.section) + sub, msg))
+            break                        # one variator is enough to refuse the constants
+        if out:
+            break
+    return out
+
+
 def _actuators(spec):
     out = []
     for side in ("primary", "secondary"):
@@ -246,6 +277,23 @@ def _control_sizes(c):
     return out
 
 
+#: the shortest valve delay that is not zero: a pressure wave in oil (~1 400 m/s) needs about
+#: 1 µs per 1.4 mm, and a valve's delay is its oil path's and more (fig. 2.14: ms)
+MIN_VALVE_DELAY = 1e-6     # [s]
+
+
+def _valve_delays(spec):
+    """A valve delay is none (0) or a physical one (≥ MIN_VALVE_DELAY): a 1e-308 s delay
+    would ask the simulation for steps no run can take."""
+    c = spec.control
+    if c is None:
+        return []
+    return [(("control", "valve", i, "delay"),
+             f"a delay of {v.delay:g} s is shorter than any valve's: give 0 (none) or at least "
+             f"{MIN_VALVE_DELAY * 1e6:g} µs (a pressure wave in oil needs about 1 µs per 1.4 mm)")
+            for i, v in enumerate(c.valve) if 0 < v.delay < MIN_VALVE_DELAY]
+
+
 def _simulation_size(spec, sim):
     """The number of fixed steps a run takes, bounded (MAX_SIM_STEPS)."""
     if sim.step is None or spec.control is None:
@@ -310,16 +358,33 @@ def _scvt_application(spec):
     return out
 
 
+def _scvt_driveline(spec):
+    """The engine delivers its maximum torque at a running speed (idle … over-speed), so its
+    maximum power lies between T_max ω_idle and T_max ω_overspeed."""
+    d = spec.driveline
+    if d is None:
+        return []
+    sp = spec.engine.speeds
+    lo, hi = d.max_torque * sp.idle, d.max_torque * sp.overspeed
+    if lo <= d.max_power <= hi:
+        return []
+    return [(("driveline", "max_power"),
+             f"{fmt(d.max_power, 'kW', '.4g')} is not an engine of {fmt(d.max_torque, 'N*m', '.4g')}"
+             f" running {fmt(sp.idle, 'rpm', '.0f')} … {fmt(sp.overspeed, 'rpm', '.0f')}: its "
+             f"maximum torque at a running speed gives at least {fmt(lo, 'kW', '.4g')}, and no "
+             f"more than {fmt(hi, 'kW', '.4g')} at the over-speed (T_max ω)")]
+
+
 def _scvt_variators(spec):
     return (variator(spec.variators.A, ("variators", "A"))
             + variator(spec.variators.B, ("variators", "B")))
 
 
-_COMMON = (_band_order, _load_cases, _kappa_section, _actuators)
+_COMMON = (_band_order, _load_cases, _kappa_section, _kappa_use, _actuators)
 #: the rules of each layout
 RULES = {
-    "pto": _COMMON + (_pto_variator, _hydraulics, _control, _simulation),
-    "scvt": _COMMON + (_scvt_application, _scvt_variators),
+    "pto": _COMMON + (_pto_variator, _hydraulics, _control, _valve_delays, _simulation),
+    "scvt": _COMMON + (_scvt_application, _scvt_driveline, _scvt_variators),
 }
 
 
