@@ -99,7 +99,10 @@ def identify(
                                                     "on the first output / first input."),
     slip_lines: tuple[int, int] = typer.Option((28, 32), "--slip-lines",
                                                help="Excited lines (from 1) it sums over."),
-    slip_reference: float = typer.Option(90.0, "--slip-reference", help="θ_ref [deg]."),
+    slip_reference: float = typer.Option(90.0, "--slip-reference", help="|θ_ref| [deg]."),
+    slip_sign: str = typer.Option("auto", "--slip-sign", help="θ_ref's sign: auto (the nearer "
+                                                             "of ±θ_ref to the data), positive "
+                                                             "or negative."),
     slip_threshold: float = typer.Option(20.0, "--slip-threshold", help="Macro-slip above [deg]."),
     format: SimFormat = typer.Option(SimFormat.text, "--format", "-f", help="text, json or markdown."),
     out: Optional[Path] = typer.Option(None, "-o", help="FRF CSV to write (one per element for "
@@ -109,10 +112,15 @@ def identify(
 
     def go():
         from .ident import identify as ident
+        from .ident.data import OptionError
+        from .ident.slip import SIGNS
         from .spec import SpecErrors
 
+        if slip_sign not in SIGNS:
+            _usage("identify", "--slip-sign", f"{slip_sign!r}: one of {', '.join(SIGNS)}")
         req = ident.Request(data, tuple(inputs), tuple(outputs), excitation, periods, discard,
-                            period, f0, slip, tuple(slip_lines), slip_reference, slip_threshold)
+                            period, f0, slip, tuple(slip_lines), slip_reference, slip_threshold,
+                            slip_sign)
         for p, opt in ((data, "DATA"), (excitation, "--excitation")):
             if p is not None and not Path(p).is_file():
                 typer.echo(f"{p}: {opt}: file not found", err=True)
@@ -123,6 +131,8 @@ def identify(
             for e in exc.errors:
                 typer.echo(str(e), err=True)
             raise typer.Exit(EXIT_SPEC)
+        except OptionError as exc:
+            _usage("identify", exc.option, str(exc))
         except ValueError as exc:
             _usage("identify", "options", str(exc))
         _render(res, format)
@@ -135,10 +145,15 @@ def identify(
 
 
 def _render(res, format):
-    from .report import jsonout
+    """Text and markdown through the tables; JSON through the presenter's document, each
+    per-line quantity one array on one line."""
+    from .report.presenters import identification as presenter
 
-    doc = {"data": res.data, "results": {"identification": jsonout.serialize(res)}}
-    render_tables(res.tables(), format.value, doc, "Identification")
+    if format.value == "json":
+        doc = {"data": res.data, "results": {"identification": presenter.json_document(res)}}
+        sys.stdout.write(presenter.json_text(doc))
+        return
+    render_tables(res.tables(), format.value, {}, "Identification")
 
 
 def _write_frf(res, out: Path):

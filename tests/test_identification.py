@@ -102,7 +102,7 @@ def test_linear_plant_with_a_transient_is_covered_by_three_sigma(runner, tmp_pat
     assert code == 0
     f = np.array(res["frequency_hz"])
     pair = res["pairs"][0]
-    G, s = _G(pair), _sigma(pair)
+    G, s = _G(pair), _sigma(pair, "sigma_noise_db")      # one realization: the noise's σ
     true = _true(plant, f)
     assert np.mean(np.abs(G - true) <= 3 * s) >= 0.95
     # the same data through a plain DFT ratio: the transient's leakage, far beyond σ
@@ -111,8 +111,9 @@ def test_linear_plant_with_a_transient_is_covered_by_three_sigma(runner, tmp_pat
     plain = Y[2 * k] / U[2 * k]
     assert np.median(np.abs(plain - true)) > 10 * np.median(np.abs(G - true))
     assert np.mean(np.abs(plain - true) <= 3 * s) < 0.5
-    # linear: σ_total is the noise (σ_NL a small part of it)
-    assert abs(pair["median_total_rel_db"] - pair["median_noise_rel_db"]) < 2.0
+    # one realization of a full multisine: σ_NL and σ_total cannot be separated (issue 19)
+    assert pair["sigma_nl_db"] is None and pair["sigma_total_db"] is None
+    assert res["nl_source"] is None and "cannot be told from the noise" in res["nl_note"]
 
 
 def _wiener_run(runner, tmp_path, cubic):
@@ -154,9 +155,11 @@ def _mimo_data(u1, u2):
     return [yy + 0.002 * rng.standard_normal(len(yy)) for yy in y]
 
 
-@pytest.mark.parametrize("orthogonal", ["--orthogonal", "--no-orthogonal"])
-def test_two_by_two_mimo(runner, tmp_path, orthogonal):
-    _, desc_path, desc, d = _excite(runner, tmp_path, "--fs", "1000", "--f0", "2", "--band", "2",
+@pytest.mark.parametrize("orthogonal, f0", [("--orthogonal", "2"), ("--no-orthogonal", "1")])
+def test_two_by_two_mimo(runner, tmp_path, orthogonal, f0):
+    """One experiment with independent phases: G_0 of the local polynomial, biased where G
+    curves over its 2n + 1 lines (docs/identification.md: a finer f0), hence 1 Hz."""
+    _, desc_path, desc, d = _excite(runner, tmp_path, "--fs", "1000", "--f0", f0, "--band", f0,
                                     "300", "--input", "a", "--input", "b", orthogonal,
                                     "--offset", "0", "--amplitude", "1", "--range", "-1", "1")
     assert desc["experiments"] == (2 if orthogonal == "--orthogonal" else 1)
@@ -170,7 +173,8 @@ def test_two_by_two_mimo(runner, tmp_path, orthogonal):
     for pair in res["pairs"]:
         o, i = int(pair["output"][1]) - 1, "ab".index(pair["input"])
         true = gains[o][i] * (1 - poles[o][i]) / (1 - poles[o][i] * z)
-        assert np.mean(np.abs(_G(pair) - true) <= 3 * _sigma(pair)) >= 0.95, pair["output"]
+        s = _sigma(pair, "sigma_noise_db")               # one realization: the noise's σ
+        assert np.mean(np.abs(_G(pair) - true) <= 3 * s) >= 0.95, pair["output"]
 
 
 def test_realizations_and_periods_are_averaged(runner, tmp_path):
@@ -182,7 +186,9 @@ def test_realizations_and_periods_are_averaged(runner, tmp_path):
     data = _write(tmp_path / "r.csv", d["time_s"], {"u": d["u"], "y": y})
     res, _ = _identify(runner, data, "--excitation", str(desc_path), "--input", "u",
                        "--output", "y", "--discard", "1")
-    assert res["realizations"] == 4 and res["periods"] == 3 and res["discarded"] == 1
+    assert res["realizations"] == 4 and res["periods"] == 3
+    assert res["discarded"]["periods_at_start"] == 1
+    assert res["discarded"]["samples"] == 4 * desc["samples_per_period"]   # 1 of 4 periods × 4
     pair = res["pairs"][0]
     true = _true(plant, res["frequency_hz"])
     assert np.mean(np.abs(_G(pair) - true) <= 3 * _sigma(pair)) >= 0.95
@@ -253,7 +259,7 @@ def test_the_ide_model_matches_the_control_stages_linearization(runner, tmp_path
     lin = M4 / (s - M1)
     pair = res["pairs"][0]
     assert len(lin) == 32
-    assert np.mean(np.abs(_G(pair) - lin) <= 3 * _sigma(pair)) >= 0.95
+    assert np.mean(np.abs(_G(pair) - lin) <= 3 * _sigma(pair, "sigma_noise_db")) >= 0.95
     assert np.median(np.abs(_G(pair) / lin - 1)) < 0.02
 
 
@@ -328,25 +334,33 @@ def test_the_slip_verdict_through_the_cli(runner, tmp_path):
         assert res["slip"]["verdict"] == ("macro-slip" if code else "micro-slip")
 
 
-@pytest.mark.parametrize("inputs, orthogonal", [(("a",), True), (("a", "b"), True),
-                                                (("a", "b"), False)])
-def test_the_vectorized_lpm_equals_a_line_by_line_reference(inputs, orthogonal):
+@pytest.mark.parametrize("inputs, orthogonal, kind, realizations", [
+    (("a",), True, "full", 1), (("a", "b"), True, "full", 1), (("a", "b"), False, "full", 1),
+    (("a",), True, "odd-random", 1), (("a", "b"), True, "odd-random", 1),
+    (("a", "b"), True, "full", 2), (("a", "b"), False, "odd", 2)])
+def test_the_vectorized_lpm_equals_a_line_by_line_reference(inputs, orthogonal, kind,
+                                                            realizations):
     import lpm_reference
     from cvtsize.ident import lpm, multisine as ms
 
-    x = ms.design(ms.Design(1000, 2, (2, 300), inputs=inputs, orthogonal=orthogonal,
-                            offset=0, amplitude=1, limits=(-1, 1), seed=2))
+    x = ms.design(ms.Design(1000, 2, (2, 300), kind=kind, inputs=inputs, orthogonal=orthogonal,
+                            realizations=realizations, offset=0, amplitude=1, limits=(-1, 1),
+                            seed=2))
     N, recs = x.design.samples_per_period, []
     for seg in x.segments:
         u = x.signals[seg["start_sample"]:seg["start_sample"] + 2 * N].T
         u2 = u if len(inputs) == 2 else np.vstack([u, np.zeros_like(u)])
         y = np.stack(_mimo_data(u2[0], u2[1])) + np.stack([np.sin(np.arange(2 * N) / 7)] * 2)
-        recs.append((0, seg["experiment"], u, y, 2))
+        y = y + 0.3 * y ** 3                       # distortions for the detection lines
+        recs.append((seg["realization"], seg["experiment"], u, y, 2))
     mine = lpm.fast_lpm(recs, N, x.lines, x.detection, 2.0)
-    G, vt, vn = lpm_reference.fast_lpm(recs, N, x.lines)
+    G, vt, vn = lpm_reference.fast_lpm(recs, N, x.lines, x.detection)
     assert np.allclose(mine.G, G, rtol=1e-9, atol=1e-12)
-    assert np.allclose(mine.var_total, vt, rtol=1e-7, atol=1e-18)
     assert np.allclose(mine.var_noise, vn, rtol=1e-7, atol=1e-18)
+    separable = realizations > 1 or kind == "odd-random"
+    assert (vt is not None) == separable == (mine.var_total is not None)
+    if separable:
+        assert np.allclose(mine.var_total, vt, rtol=1e-7, atol=1e-18)
 
 
 def test_the_excitation_is_what_it_says(runner, tmp_path):

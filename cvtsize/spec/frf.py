@@ -8,7 +8,8 @@ Format: a header line, then ``frequency [Hz], magnitude, phase [deg]`` rows with
 strictly increasing frequency; ``magnitude`` is in dB (``dB``) or absolute (``abs``,
 force per unit command [N]).  ``#`` starts a comment line.  Rows may carry three more
 columns, the standard deviations σ_noise, σ_NL, σ_total of the response (absolute, in the
-unit of |G|, ≥ 0) as `cvtsize identify -o` writes them; they are checked and not used.
+unit of |G|, ≥ 0) as `cvtsize identify -o` writes them, or σ_noise alone (where the data
+do not separate the distortions); they are checked and not used.
 """
 from __future__ import annotations
 
@@ -27,10 +28,10 @@ MAX_DB = PHYSICAL["level"]   # |magnitude| in dB (1e20 as an absolute value)
 
 def _check_row(file, n, vals, rows, magnitude):
     """The SpecError of one numeric row, or None."""
-    if len(vals) not in (3, 6) or not all(math.isfinite(v) for v in vals):
+    if len(vals) not in (3, 4, 6) or not all(math.isfinite(v) for v in vals):
         return SpecError(file, n, "row", "needs frequency, magnitude, phase (finite), and "
                                          "optionally σ_noise, σ_NL, σ_total")
-    if len(vals) == 6 and min(vals[3:]) < 0:
+    if len(vals) > 3 and min(vals[3:]) < 0:
         return SpecError(file, n, "sigma", "a standard deviation must be ≥ 0")
     if vals[0] <= 0 or (rows and vals[0] <= rows[-1][1][0]):
         return SpecError(file, n, "frequency", "must be positive and increasing")

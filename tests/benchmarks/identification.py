@@ -101,7 +101,6 @@ def steps(data, desc, repeat: int):
     from cvtsize.ident import data as dio
     from cvtsize.ident import identify as ident
     from cvtsize.ident import lpm
-    from cvtsize.report import jsonout
 
     req = ident.Request(data, ("a", "b"), ("y1", "y2"), desc)
     t0 = time.perf_counter()
@@ -118,12 +117,17 @@ def steps(data, desc, repeat: int):
         lpm.fast_lpm(recs, N, k, det, f0)
         times.append(time.perf_counter() - t0)
     res = ident.identify(req)
-    from cvtsize import cli  # noqa: F401  (cli_ident is imported through it)
-    from cvtsize import cli_ident
+    from cvtsize.report.presenters import identification as presenter
 
-    dump = getattr(cli_ident, "json_text", lambda d: json.dumps(d, indent=2, ensure_ascii=False))
     t0 = time.perf_counter()
-    dump({"data": res.data, "results": {"identification": jsonout.serialize(res)}})
+    if hasattr(presenter, "json_text"):
+        presenter.json_text({"data": res.data,
+                             "results": {"identification": presenter.json_document(res)}})
+    else:                                          # before issue 22: indented, number by number
+        from cvtsize.report import jsonout
+
+        json.dumps({"data": res.data, "results": {"identification": jsonout.serialize(res)}},
+                   indent=2, ensure_ascii=False)
     t_json = time.perf_counter() - t0
     return t_read, statistics.median(times), t_json, recs, N, k, f0
 
@@ -149,6 +153,7 @@ def main(argv=None):
     ap.add_argument("--samples", type=int, default=65536)
     ap.add_argument("--repeat", type=int, default=5)
     ap.add_argument("--cold", type=int, default=5)
+    ap.add_argument("--no-reference", action="store_true", help="skip the line-by-line run")
     a = ap.parse_args(argv)
     x, u, y = _experiment(a.samples)
     with tempfile.TemporaryDirectory(prefix="cvtsize-bench-") as tmp:
@@ -163,6 +168,8 @@ def main(argv=None):
           f"{t_tool / t_np:.1f}× import numpy (goal ≤ 2 s: {'met' if t_tool <= 2 else 'NOT met'})")
     print(f"warm: read CSV {t_read:.3f} s; Fast LPM median {t_lpm:.3f} s of {a.repeat} "
           f"(goal ≤ 0.5 s: {'met' if t_lpm <= 0.5 else 'NOT met'}); JSON {t_json:.3f} s")
+    if a.no_reference:
+        return t_np, t_tool, t_lpm
     t_ref, diff = reference(recs, N, k, f0)
     one = t_lpm / 2          # the reference does one of the two realizations
     print(f"line-by-line reference (one realization): {t_ref:.1f} s for all lines, "

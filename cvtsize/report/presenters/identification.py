@@ -1,12 +1,24 @@
-"""Presenter of `cvtsize identify`'s result: what ran, the BLA's summary per element, the
-levels at the non-excited lines, the slip criterion, the BLA line by line (thinned for the
-terminal: JSON and the FRF files have every line), and a figure per element like fig. 3.13
-(|G_BLA| with σ_noise, σ_NL, σ_total; the phase)."""
+"""Presenter of `cvtsize identify`'s result: what ran and what was discarded, the BLA's
+summary per element, the levels at the non-excited lines, the slip criterion, the BLA line
+by line (thinned for the terminal: JSON and the FRF files have every line), a figure per
+element like fig. 3.13 (|G_BLA| with σ_noise, σ_NL, σ_total; the phase), and the JSON
+document.
+
+JSON (``json_document`` → ``json_text``): the result's fields as in report/jsonout.py (unit
+suffixes, 10 significant digits, None → null), each per-line quantity ONE array on one line
+(``"frequency_hz": [...]``, per element ``"magnitude_db": [...]``, ``"phase_deg"``,
+``"sigma_noise_db"``, ``"sigma_nl_db"``, ``"sigma_total_db"``), never an object per line: a
+26 000-line FRF is written in tens of milliseconds by the C encoder.
+"""
 from __future__ import annotations
+
+import dataclasses
+import json
+import math
 
 import numpy as np
 
-from ...units import to_unit
+from ...units import json_suffix, to_unit
 from ..plots import Plot
 from ..tables import Table, fmt
 
@@ -21,6 +33,21 @@ def _deg(x):
 ROWS = 24      # lines shown per element in the text/markdown table
 
 
+def _level(x, decimals: int = 1) -> str:
+    """A level [dB]: '–' where it is undefined (None), '−∞' where the σ is 0 (an estimate at
+    or below the noise: nothing measured above it)."""
+    if x is not None and float(x) == -math.inf:
+        return "−∞"
+    return fmt(x, decimals)
+
+
+def _discarded(res) -> str:
+    d = res.discarded
+    if not d.samples:
+        return "nothing"
+    return (f"{d.samples} samples ({d.time:.6g} s): " + "; ".join(d.notes))
+
+
 def _setup(res) -> Table:
     f = _hz(res.frequency)
     return Table("Identification: what ran", ["item", "value"], [
@@ -29,26 +56,34 @@ def _setup(res) -> Table:
         ["multisine", res.kind],
         ["sampling rate", f"{_hz(res.sampling_rate):.6g} Hz"],
         ["period", f"{res.samples_per_period} samples (f0 = {_hz(res.f0):.6g} Hz)"],
-        ["periods used / discarded", f"{res.periods} / {res.discarded} per segment"],
+        ["periods used", f"{res.periods} per segment"],
+        ["discarded", _discarded(res)],
         ["realizations × experiments", f"{res.realizations} × {res.experiments}"],
         ["excited lines", f"{res.lines} ({f[0]:.6g} … {f[-1]:.6g} Hz)"],
-        ["local polynomial", f"degree 2 over {res.window} lines (transient: degree 2)"],
+        ["σ_NL", f"from {res.nl_source}" if res.nl_source else "not separable (see below)"],
     ])
 
 
+def _reading(res, p) -> str:
+    if p.median_nl_rel is None:
+        return "σ_NL and σ_total: not separable from one realization without detection lines"
+    nl = p.median_nl_rel - p.median_noise_rel
+    if nl > 3:
+        return f"nonlinear distortions {fmt(nl, 1)} dB above the noise ({res.nl_source})"
+    return f"at the noise level: no detectable nonlinear distortion ({res.nl_source})"
+
+
 def _summary(res) -> Table:
-    rows = []
-    for p in res.pairs:
-        nl = p.median_nl_rel - p.median_noise_rel
-        rows.append([f"{p.output} / {p.input}", fmt(float(np.max(p.magnitude)), 1),
-                     fmt(p.median_noise_rel, 1), fmt(p.median_nl_rel, 1), fmt(p.median_total_rel, 1),
-                     (f"nonlinear distortions {fmt(nl, 1)} dB above the noise" if nl > 3 else
-                      "at the noise level: no detectable nonlinear distortion")])
+    rows = [[f"{p.output} / {p.input}", fmt(float(np.max(p.magnitude)), 1),
+             _level(p.median_noise_rel), _level(p.median_nl_rel), _level(p.median_total_rel),
+             _reading(res, p)] for p in res.pairs]
+    note = ("σ_total: the BLA's standard deviation (noise and stochastic nonlinear "
+            "distortions); σ_NL² = σ_total² − σ_noise² (0, −∞ dB, where negative), from "
+            f"{res.nl_source}." if res.nl_source else
+            f"σ_NL, σ_total: – ({res.nl_note}).")
     return Table("BLA: its uncertainty relative to |G| (medians over the lines)",
                  ["element", "max |G| [dB]", "σ_noise − |G| [dB]", "σ_NL − |G| [dB]",
-                  "σ_total − |G| [dB]", "reading"], rows,
-                 note="σ_total: the BLA's standard deviation (noise and stochastic nonlinear "
-                      "distortions); σ_NL² = σ_total² − σ_noise² (0 where negative).")
+                  "σ_total − |G| [dB]", "reading"], rows, note=note)
 
 
 def _detection(res) -> Table | None:
@@ -72,16 +107,18 @@ def _slip(res) -> Table | None:
     rows.append(["e_θ", "", "", fmt(_deg(s.e_theta), 1)])
     return Table(f"Slip-mode criterion (eq. 3.32) on {s.output} / {s.input}: {s.verdict}",
                  ["line", "f [Hz]", "∠G [deg]", "|θ_ref − ∠G| [deg]"], rows,
-                 note=f"θ_ref = {ref:g}° (eq. 3.32; fig. 3.15 measured ~100° in micro-slip); "
-                      f"macro-slip when e_θ > {_deg(s.threshold):g}° (fig. 3.21).")
+                 note=f"θ_ref = {ref:g}°, its sign {s.reference_sign} (eq. 3.32 writes 90°; "
+                      "micro-slip is ±90° by the data's sign convention, fig. 3.15 measured "
+                      f"~100°); macro-slip when e_θ > {_deg(s.threshold):g}° (fig. 3.21).")
 
 
 def _lines(res, p) -> Table:
     n = len(res.frequency)
     idx = np.unique(np.linspace(0, n - 1, min(n, ROWS)).round().astype(int))
     f, ph = _hz(res.frequency), _deg(p.phase)
+    at = lambda x, i: None if x is None else x[i]   # noqa: E731
     rows = [[f"{f[i]:.5g}", fmt(p.magnitude[i], 2), fmt(ph[i], 1),
-             fmt(p.sigma_noise[i], 1), fmt(p.sigma_nl[i], 1), fmt(p.sigma_total[i], 1)]
+             _level(p.sigma_noise[i]), _level(at(p.sigma_nl, i)), _level(at(p.sigma_total, i))]
             for i in idx]
     return Table(f"BLA {p.output} / {p.input}", ["f [Hz]", "|G| [dB]", "∠G [deg]",
                                                  "σ_noise [dB]", "σ_NL [dB]", "σ_total [dB]"],
@@ -100,9 +137,14 @@ def _figure(res, p):
         ax, bx = fig.subplots(2, 1, sharex=True, height_ratios=(3, 2))
         f = _hz(res.frequency)
         ax.semilogx(f, p.magnitude, color="k", lw=1.2, label="|G_BLA|")
-        for y, lab, c, ls in ((p.sigma_noise, "σ_noise", "C3", "-"),
-                              (p.sigma_total, "σ_total", "C0", "-"), (p.sigma_nl, "σ_NL", "m", "--")):
-            ax.semilogx(f, np.where(np.isfinite(y), y, np.nan), color=c, lw=0.9, ls=ls, label=lab)
+        for y, lab, c, ls, lw in ((p.sigma_total, "σ_total", "C0", "-", 1.8),
+                                  (p.sigma_noise, "σ_noise", "C3", "-", 0.9),
+                                  (p.sigma_nl, "σ_NL", "m", "--", 0.9)):
+            if y is None or not np.isfinite(y).any():   # no curve: the legend says why
+                why = "not separable" if y is None else "0 (none above the noise)"
+                ax.plot([], [], color=c, lw=lw, ls=ls, label=f"{lab}: {why}")
+                continue
+            ax.semilogx(f, np.where(np.isfinite(y), y, np.nan), color=c, lw=lw, ls=ls, label=lab)
         ax.set_ylabel(f"{p.output} / {p.input}\nmagnitude [dB]")
         ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=8, borderaxespad=0)
         bx.semilogx(f, _deg(p.phase), color="k", lw=1.2, label="∠G_BLA")
@@ -127,3 +169,78 @@ def _figure(res, p):
 
 def plots(res) -> list[Plot]:
     return [_figure(res, p) for p in res.pairs]
+
+
+# --- JSON --------------------------------------------------------------------------------
+class _Array:
+    """A per-line quantity, written as one JSON array on one line."""
+
+    def __init__(self, values):
+        self.values = np.asarray(values, dtype=float).ravel()
+
+    def text(self) -> str:
+        v = self.values
+        if not v.size:
+            return "[]"
+        body = ("%.10g, " * v.size % tuple(v.tolist()))[:-2]
+        if not np.isfinite(v).all():               # %g writes nan, inf (no other letters
+            body = (body.replace("-inf", "null").replace("inf", "null")   # but e): JSON null
+                    .replace("nan", "null"))
+        return "[" + body + "]"
+
+
+def _num(x):
+    x = float(x)
+    return float(f"{x:.10g}") if math.isfinite(x) else None
+
+
+def _value(v, unit):
+    if isinstance(v, np.ndarray):
+        return _Array(to_unit(v, unit) if unit else v)
+    if isinstance(v, (bool, np.bool_)):
+        return bool(v)
+    if isinstance(v, (int, np.integer)):
+        return int(v)
+    if isinstance(v, (float, np.floating)):
+        return _num(to_unit(float(v), unit) if unit else v)
+    if dataclasses.is_dataclass(v):
+        return json_document(v)
+    if isinstance(v, (list, tuple)):
+        return [_value(x, unit) for x in v]
+    return v
+
+
+def json_document(obj) -> dict:
+    """A result dataclass → dict (unit-suffixed keys as report/jsonout.py; figure-only
+    fields left out), per-line arrays kept for json_text to write on one line each."""
+    out = {}
+    for f in dataclasses.fields(obj):
+        if f.metadata.get("json") is False:
+            continue
+        unit = f.metadata.get("unit")
+        key = f"{f.name}_{json_suffix(unit)}" if unit and json_suffix(unit) else f.name
+        out[key] = _value(getattr(obj, f.name), unit)
+    return out
+
+
+def json_text(doc) -> str:
+    """``doc`` as indented JSON with each _Array on one line (byte-stable)."""
+    arrays = []
+
+    def hold(o):
+        if isinstance(o, _Array):
+            arrays.append(o)
+            return f"\ue000{len(arrays) - 1}\ue000"
+        if isinstance(o, dict):
+            return {k: hold(v) for k, v in o.items()}
+        if isinstance(o, list):
+            return [hold(v) for v in o]
+        return o
+
+    text = json.dumps(hold(doc), indent=2, ensure_ascii=False, allow_nan=False)
+    parts = text.split('"\ue000')
+    out = [parts[0]]
+    for part in parts[1:]:
+        n, rest = part.split('\ue000"', 1)
+        out.append(arrays[int(n)].text() + rest)
+    return "".join(out) + "\n"
