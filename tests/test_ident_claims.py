@@ -324,6 +324,8 @@ def test_a_segment_without_periods_is_exit_2_at_its_line(runner, tmp_path, small
     (lambda d: d["lines"].__setitem__(3, d["lines"][2]), "lines[3]", "must increase"),
     (lambda d: d["lines"].__setitem__(0, 0), "lines[0]", "≥ 1"),
     (lambda d: d["lines"].__setitem__(1, 2.5), "lines[1]", "whole number"),
+    (lambda d: d["lines"].__setitem__(0, 10 ** 30), "lines[0]", "Nyquist"),   # OverflowError
+    (lambda d: d.__setitem__("samples_per_period", 10 ** 30), "samples_per_period", "1e+09"),
     (lambda d: d.__setitem__("samples_per_period", "100"), "samples_per_period", "whole number"),
     (lambda d: d.__setitem__("sampling_rate_hz", -1), "sampling_rate_hz", "> 0"),
     (lambda d: d["segments"][1].__setitem__("start_sample", 10), "segments[1].start_sample",

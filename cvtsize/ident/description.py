@@ -23,6 +23,7 @@ from . import multisine
 _DEC = json.JSONDecoder()
 _WS = re.compile(r"[ \t\n\r]*")
 SEGMENT_KEYS = ("realization", "experiment", "start_sample", "periods")
+MAX_SAMPLES_PER_PERIOD = 10 ** 9   # beyond any measured period (and numpy's int range)
 
 
 def _ws(s, i):
@@ -89,8 +90,9 @@ def _rate_and_period(desc):
     if (not isinstance(fs, (int, float)) or isinstance(fs, bool) or not math.isfinite(fs)
             or fs <= 0):
         return [(("sampling_rate_hz",), f"must be a rate > 0 Hz (got {fs!r})")]
-    if not _whole(N) or N < 4:
-        return [(("samples_per_period",), f"must be a whole number of samples ≥ 4 (got {N!r})")]
+    if not _whole(N) or not 4 <= N <= MAX_SAMPLES_PER_PERIOD:
+        return [(("samples_per_period",), f"must be a whole number of samples, 4 … "
+                                          f"{MAX_SAMPLES_PER_PERIOD:.0e} (got {N!r})")]
     return []
 
 
@@ -106,18 +108,17 @@ def _lines(desc, key, required=True):
     if not whole.all():
         j = int(np.argmin(whole))
         return [((key, j), f"{ks[j]!r}: a line number is a whole number ≥ 1 (f = k·fs/N)")]
-    k = np.array(ks, dtype=np.int64)
-    for bad, msg in ((k < 1, lambda j: f"{ks[j]}: a line number is a whole number ≥ 1 "
-                                       "(f = k·fs/N)"),
-                     (2 * k >= N, lambda j: f"line {ks[j]} ({ks[j] * fs / N:g} Hz) is not below "
-                                           f"the Nyquist frequency {fs / 2:g} Hz: with {N} "
-                                           f"samples per period the lines are 1 … "
-                                           f"{(N - 1) // 2}"),
-                     (np.r_[False, np.diff(k) <= 0], lambda j: f"line {ks[j]} after {ks[j - 1]}: "
-                                                               "the lines must increase")):
-        if bad.any():
-            j = int(np.argmax(bad))
-            return [((key, j), msg(j))]
+    lo, hi = min(ks), max(ks)                    # Python ints: no overflow before the range
+    if lo < 1 or 2 * hi >= N:
+        j = next(j for j, k in enumerate(ks) if k < 1 or 2 * k >= N)
+        k = ks[j]
+        return [((key, j), f"{k}: a line number is a whole number ≥ 1 (f = k·fs/N)" if k < 1 else
+                 f"line {k} ({k * fs / N:g} Hz) is not below the Nyquist frequency {fs / 2:g} Hz: "
+                 f"with {N} samples per period the lines are 1 … {(N - 1) // 2}")]
+    rising = np.diff(np.array(ks, dtype=np.int64)) > 0
+    if not rising.all():
+        j = int(np.argmin(rising)) + 1
+        return [((key, j), f"line {ks[j]} after {ks[j - 1]}: the lines must increase")]
     return []
 
 
