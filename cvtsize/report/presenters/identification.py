@@ -66,7 +66,7 @@ def _setup(res) -> Table:
 
 def _reading(res, p) -> str:
     if p.median_nl_rel is None:
-        return "σ_NL and σ_total: not separable from one realization without detection lines"
+        return "σ_NL: not separable (see below)"
     nl = p.median_nl_rel - p.median_noise_rel
     if nl > 3:
         return f"nonlinear distortions {fmt(nl, 1)} dB above the noise ({res.nl_source})"
@@ -141,7 +141,8 @@ def _figure(res, p):
                                   (p.sigma_noise, "σ_noise", "C3", "-", 0.9),
                                   (p.sigma_nl, "σ_NL", "m", "--", 0.9)):
             if y is None or not np.isfinite(y).any():   # no curve: the legend says why
-                why = "not separable" if y is None else "0 (none above the noise)"
+                why = ("not separable" if y is None else
+                       "0 (none above the noise)" if lab == "σ_NL" else "0 at every line")
                 ax.plot([], [], color=c, lw=lw, ls=ls, label=f"{lab}: {why}")
                 continue
             ax.semilogx(f, np.where(np.isfinite(y), y, np.nan), color=c, lw=lw, ls=ls, label=lab)
