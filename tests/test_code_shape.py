@@ -244,7 +244,6 @@ def test_functions_take_at_most_six_positional_parameters():
 #: functions with more than 6 positional parameters that issue 23 turns into records
 KNOWN_PARAMS = {
     "cvtsize/diff.py:design_diff",
-    "cvtsize/ident/data.py:_segment",
     "cvtsize/ident/lpm.py:_segment_spectra",
     "cvtsize/ident/lpm.py:fast_lpm",
     "cvtsize/models/shift/new.py:kernel",
