@@ -35,9 +35,8 @@ LAYERS = (
                "tables, figures"),
     ("diff", "what a change did to a design"),
     ("study", "design studies over many designs: sweeps, probabilities, sizing"),
-    ("cli_io", "the command line's file handling: spec discovery, atomic writes, closed pipes"),
-    ("cli_ident", "the identification commands (excite, identify)"),
-    ("cli", "parse → build → run → exit code; one module per command"),
+    ("cli", "parse → build → run → exit code, one module per command; the paths in and out, "
+            "parallel and cached runs"),
     ("__main__", "python -m cvtsize"),
 )
 

@@ -334,7 +334,8 @@ def check_case(runner, tmp: Path, base: str, cls: str, seed: int, report: bool =
     Raises AssertionError when the property does not hold."""
     import json
 
-    from cvtsize.cli import _outcome, app
+    from cvtsize.cli import app
+    from cvtsize.cli.runs import outcome
     from cvtsize.report import formats
 
     _warm(runner, tmp)
@@ -351,7 +352,7 @@ def check_case(runner, tmp: Path, base: str, cls: str, seed: int, report: bool =
     if dt > limit:   # once more: a slow case is slow twice, a busy machine's pause is not
         dt = min(dt, _timed(runner, spec)[1])
     assert dt <= limit, f"{where}: {dt:.2f} s (the better of two runs)"
-    o = _outcome(spec, False)
+    o = outcome(spec, False)
     assert o.code == r.exit_code, where
     for name, mod in formats.formats().items():       # every format renders: the same code
         mod.write([o], formats.Options(), io.StringIO())

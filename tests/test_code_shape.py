@@ -73,13 +73,7 @@ def _module(f) -> str:
 
 #: what is left of issue 23's upward edges, cycles and private names; the test asserts this is
 #: exactly what it finds, so a new violation fails and a fixed one must be struck off here
-KNOWN = {
-    "cvtsize/cli_ident.py imports cvtsize.cli (cli_ident is below cli)",
-    "cvtsize/cli_ident.py:18 uses cvtsize.cli._guard",
-    "cvtsize/cli_ident.py:18 uses cvtsize.cli._write_atomic",
-    "cvtsize/cli.py patches typer.core.TyperArgument._usage_display_name",
-    "cvtsize/cli.py uses typer.core.TyperArgument._usage_display_name",
-}
+KNOWN: set = set()
 
 
 def test_every_unit_of_the_package_is_in_the_layer_table():
@@ -175,8 +169,7 @@ def test_no_import_cycle_between_modules():
     for n in sorted(graph):
         if n not in seen:
             visit(n)
-    known = {("cvtsize.cli", "cvtsize.cli_ident", "cvtsize.cli")}
-    assert {tuple(c) for c in cycles} <= known, cycles
+    assert not cycles, cycles
 
 
 def test_no_module_is_over_500_lines():
@@ -188,7 +181,7 @@ def test_no_module_is_over_500_lines():
 
 
 #: modules over 500 lines that issue 23 splits (struck off as they are)
-KNOWN_BIG = {"cvtsize/cli.py", "cvtsize/stages/control.py", "cvtsize/physics/control.py",
+KNOWN_BIG = {"cvtsize/stages/control.py", "cvtsize/physics/control.py",
              "cvtsize/stages/series.py", "cvtsize/spec/model.py"}
 
 

@@ -11,6 +11,7 @@ expand_specs(paths, only)      → (specs to check, notes of what was skipped)
 write_atomic(path, text)       through a temporary file in the same folder
 ensure_writable(path, option)  raise UsageError before any work when ``path`` cannot be written
 stdout_closed(code)            exit quietly with ``code`` after a broken pipe
+umask()                        the process's file-creation mask
 """
 from __future__ import annotations
 
@@ -93,7 +94,7 @@ def ensure_writable(path: Path, option: str = "-o", folder: bool = False) -> Non
         raise UsageError(f"{path}: {option}: cannot write there ({exc.strerror or exc})") from None
 
 
-def _umask() -> int:
+def umask() -> int:
     mask = os.umask(0)
     os.umask(mask)
     return mask
@@ -109,7 +110,7 @@ def write_atomic(path: Path, text: str, option: str = "-o") -> None:
         fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", dir=path.parent)
         with os.fdopen(fd, "w", encoding="utf-8", newline="\n") as fh:
             fh.write(text)
-        os.chmod(tmp, 0o666 & ~_umask())   # mkstemp made it private; a report is not
+        os.chmod(tmp, 0o666 & ~umask())   # mkstemp made it private; a report is not
         os.replace(tmp, path)
         tmp = None
     except OSError as exc:

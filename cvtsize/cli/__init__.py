@@ -1,0 +1,58 @@
+"""The command line: parse → build → run → exit code, one module per command.
+
+    check     the pipeline on each spec, the verdict          cli/check.py
+    report    the markdown design report with its figures     cli/report.py
+    diff      what a change did to a design                   cli/diff.py
+    simulate  the design through a drive cycle                cli/simulate.py
+    schema    the spec's JSON Schema                          cli/schema.py
+    init      a starter spec                                  cli/init.py
+    excite    a multisine for an identification experiment    cli/excite.py
+    identify  the BLA of measured data                        cli/identify.py
+
+What the commands share is in cli/common.py (exit codes, the guard, output), cli/files.py
+(paths in and out), cli/runs.py (running specs) and cli/help.py (help as click writes it).
+Exit codes: 0 pass; 1 a design check failed (or a warning under --strict); 2 bad spec or
+usage; 3 internal error.
+"""
+from __future__ import annotations
+
+import typer
+
+from . import check, diff, excite, identify, init, report, schema, simulate
+from .help import PlainCommand
+
+app = typer.Typer(add_completion=False, no_args_is_help=True, rich_markup_mode=None,
+                  context_settings={"help_option_names": ["-h", "--help"],
+                                    "max_content_width": 100},
+                  help="Design sizing of pulley-type CVT systems from a YAML spec.",
+                  pretty_exceptions_enable=False)
+
+
+def _version(value: bool):
+    if value:
+        from .. import __version__
+
+        typer.echo(f"cvtsize {__version__}")
+        raise typer.Exit(0)
+
+
+@app.callback()
+def main(version: bool = typer.Option(False, "--version", callback=_version, is_eager=True,
+                                      help="Print the version and exit.")):
+    """cvtsize: spec → kinematics, geometry, clamping, hydraulics → report and exit code."""
+    import warnings
+
+    # numeric trouble never reaches stderr as a raw warning (its `file.py:line:` would read
+    # like a spec error): a run records it as the check numerics.runtime; outside a run
+    # (rendering an undefined value) it is the '–' the output shows
+    warnings.filterwarnings("ignore", category=RuntimeWarning)
+
+
+for _command in (check.check, report.report, diff.diff, simulate.simulate, schema.schema,
+                 init.init, excite.excite, identify.identify):
+    app.command(cls=PlainCommand)(_command)
+
+
+def entry() -> None:
+    """Console-script entry point."""
+    app()

@@ -1,0 +1,114 @@
+"""What every command of the command line shares: the exit codes, the guard at the CLI
+boundary, writing to stdout or a file, the spec arguments, errors on stderr.
+
+Exit codes: 0 every error-severity check passed; 1 a design check failed (or a warning under
+--strict); 2 bad spec or usage; 3 internal error.
+"""
+from __future__ import annotations
+
+import os
+import sys
+
+import typer
+
+EXIT_PASS, EXIT_FAIL, EXIT_SPEC, EXIT_INTERNAL = 0, 1, 2, 3
+
+
+def guard(fn):
+    """Map unexpected exceptions to exit 3 with one line (CVTSIZE_DEBUG=1 shows the trace); a
+    path the command line cannot use to exit 2; a closed stdout to a quiet exit."""
+    from .files import UsageError, stdout_closed
+
+    try:
+        return fn()
+    except (typer.Exit, SystemExit):
+        raise
+    except UsageError as exc:
+        typer.echo(str(exc), err=True)
+        raise typer.Exit(EXIT_SPEC)
+    except BrokenPipeError:
+        stdout_closed(EXIT_PASS)
+    except Exception as exc:  # noqa: BLE001 - the CLI boundary
+        if os.environ.get("CVTSIZE_DEBUG"):
+            raise
+        typer.echo(f"cvtsize: internal error: {type(exc).__name__}: {exc} "
+                   "(set CVTSIZE_DEBUG=1 for the traceback)", err=True)
+        raise typer.Exit(EXIT_INTERNAL)
+
+
+def usage(cmd: str, option: str, message: str):
+    """``cvtsize CMD: OPTION: message`` on stderr, exit 2."""
+    typer.echo(f"cvtsize {cmd}: {option}: {message}", err=True)
+    raise typer.Exit(EXIT_SPEC)
+
+
+def echo_errors(errors) -> None:
+    """Spec errors on stderr, one ``file:line: path: message`` line each."""
+    for e in errors:
+        typer.echo(str(e), err=True)
+
+
+def write_output(output, render, code):
+    """Render to ``output`` (atomically) or to stdout; a closed stdout exits quietly."""
+    import io
+
+    from .files import stdout_closed, write_atomic
+
+    if output is None:
+        try:
+            render(sys.stdout)
+            sys.stdout.flush()
+        except BrokenPipeError:
+            stdout_closed(code)
+        return
+    buf = io.StringIO()
+    render(buf)
+    write_atomic(output, buf.getvalue())
+    typer.echo(f"wrote {output}", err=True)
+
+
+def spec_paths(paths, only_specs):
+    """The spec files of the SPEC arguments (folders expanded), notes on stderr."""
+    from .files import expand_specs
+
+    specs, notes = expand_specs(paths, only_specs)
+    for n in notes:
+        typer.echo(n, err=True)
+    return specs
+
+
+def render_tables(tables, fmt: str, doc: dict, title: str) -> None:
+    """A result's tables on stdout: JSON (``doc``), markdown sections, or terminal tables."""
+    if fmt == "json":
+        import json
+
+        sys.stdout.write(json.dumps(doc, indent=2, ensure_ascii=False, allow_nan=False) + "\n")
+        return
+    if fmt == "markdown":
+        from ..report.markdown import md_table
+
+        parts = [f"## {title}\n"] + [f"### {t.title}\n\n{md_table(t)}\n" +
+                                      (f"\n{t.note}\n" if t.note else "") for t in tables]
+        sys.stdout.write("\n".join(parts))
+        return
+    from ..report import terminal
+
+    console = terminal.make_console()
+    for t in tables:
+        console.print(terminal.rich_table(t))
+
+
+def format_choice(names):
+    """A ``--format`` callback: the value must be one of ``names()`` (read when the command
+    runs, so a format module added to report/formats/ is offered without a restart)."""
+
+    def check(value):
+        if value is None:
+            return value
+        known = list(names())
+        if value not in known:
+            raise typer.BadParameter(f"{value!r} is not one of "
+                                     + ", ".join(repr(n) for n in known) + ".")
+        return value
+
+    return check

@@ -1,0 +1,130 @@
+"""``cvtsize diff OLD NEW`` / ``cvtsize diff --base REF SPEC``: what a change did to the
+design: checks flipped, inputs changed, results moved."""
+from __future__ import annotations
+
+import sys
+from enum import Enum
+from pathlib import Path
+from typing import Optional
+
+import typer
+
+from .common import EXIT_FAIL, EXIT_PASS, EXIT_SPEC, format_choice, guard, write_output
+
+
+def _diff_formats():
+    return ("text", "markdown")
+
+
+def _git_show(ref: str, path: Path) -> bytes:
+    """The bytes of ``path`` at git revision ``ref`` (exit 2 with the reason if unavailable)."""
+    import subprocess
+
+    path = Path(path).resolve()
+    try:
+        proc = subprocess.run(["git", "show", f"{ref}:./{path.name}"], cwd=path.parent,
+                              capture_output=True, check=False)
+    except FileNotFoundError:
+        typer.echo(f"{path}: --base: git is not installed", err=True)
+        raise typer.Exit(EXIT_SPEC)
+    if proc.returncode != 0:
+        msg = proc.stderr.decode("utf-8", "replace").strip().splitlines()
+        typer.echo(f"{path}: --base {ref}: {msg[-1] if msg else 'git show failed'}", err=True)
+        raise typer.Exit(EXIT_SPEC)
+    return proc.stdout
+
+
+class FailOn(str, Enum):
+    never = "never"
+    new_failures = "new-failures"
+    any_change = "any-change"
+
+
+def diff(
+    old: Path = typer.Argument(..., metavar="OLD", help="The spec before the change (or the only "
+                                                     "spec, with --base)."),
+    new: Optional[Path] = typer.Argument(None, metavar="[NEW]", help="The spec after the change."),
+    base: Optional[str] = typer.Option(None, "--base", metavar="REF",
+                                       help="Take OLD from this git revision of the same file."),
+    format: str = typer.Option("text", "--format", "-f", metavar="FORMAT",
+                               callback=format_choice(_diff_formats),
+                               help="text, or markdown for a pull-request comment."),
+    compact: bool = typer.Option(False, "--compact", help="Group per stage, the largest moves "
+                                                         "first; markdown under 60 000 characters."),
+    rel_tol: float = typer.Option(1e-6, "--rel-tol", metavar="X",
+                                  help="A result moved when it changed by more than this "
+                                       "fraction …"),
+    abs_tol: float = typer.Option(1e-9, "--abs-tol", metavar="X",
+                                  help="… and by more than this, in its display unit."),
+    fail_on: FailOn = typer.Option(FailOn.never, "--fail-on", metavar="WHEN",
+                                   help="Exit 1 on new-failures (a check that now fails) or on "
+                                        "any-change; default never."),
+    exit_code: bool = typer.Option(False, "--exit-code", help="The same as --fail-on any-change."),
+    output: Optional[Path] = typer.Option(None, "--output", "-o", metavar="FILE",
+                                          help="Write the diff to FILE instead of stdout."),
+):
+    """What a change did to the design: checks flipped, inputs changed, results moved."""
+
+    def go():
+        from ..diff import design_diff, new_failures, render_markdown, render_text
+        from .files import ensure_writable
+
+        if output is not None:
+            ensure_writable(output)
+        la, lb = _diff_pair(old, new, base)
+        d = design_diff(la.path, la.data, _run_loaded(la), lb.path, lb.data, _run_loaded(lb),
+                        rel_tol, abs_tol)
+        when = FailOn.any_change if exit_code else fail_on
+        code = EXIT_FAIL if ((when is FailOn.any_change and not d.empty) or
+                             (when is FailOn.new_failures and new_failures(d))) else EXIT_PASS
+        if d.empty:
+            typer.echo(f"cvtsize diff: no changes ({la.path} → {lb.path})", err=True)
+            raise typer.Exit(code)
+        if format == "markdown":
+            write_output(output, lambda out: out.write(render_markdown(d, compact)), code)
+        else:
+            from ..report.terminal import make_console
+
+            def text(out):
+                from rich.console import Console
+
+                console = make_console() if out is sys.stdout else Console(file=out, width=120)
+                render_text(d, console, compact)
+
+            write_output(output, text, code)
+        raise typer.Exit(code)
+
+    guard(go)
+
+
+def _run_loaded(loaded):
+    from ..pipeline import run
+
+    return run(loaded)
+
+
+def _diff_pair(old, new, base):
+    """The two loaded specs of `diff` (exit 2 with the errors when one cannot be read)."""
+    from ..spec import SpecErrors, load_spec
+
+    if base is not None:
+        if new is not None:
+            typer.echo("usage: give either OLD NEW or --base REF SPEC", err=True)
+            raise typer.Exit(EXIT_SPEC)
+        pairs = [(f"{base}:{old}", _git_show(base, old)), (str(old), None)]
+    else:
+        if new is None:
+            typer.echo("usage: cvtsize diff OLD NEW (or --base REF SPEC)", err=True)
+            raise typer.Exit(EXIT_SPEC)
+        pairs = [(str(old), None), (str(new), None)]
+    loaded, bad = [], False
+    for label, raw in pairs:
+        try:
+            loaded.append(load_spec(label if raw is not None else Path(label), raw))
+        except SpecErrors as exc:
+            for e in exc.errors:
+                typer.echo(str(e), err=True)
+            bad = True
+    if bad:
+        raise typer.Exit(EXIT_SPEC)
+    return loaded

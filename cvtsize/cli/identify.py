@@ -1,0 +1,94 @@
+"""``cvtsize identify DATA.csv --input … --output … [...]``: the BLA of measured data by the
+Fast LPM, its σ, FRF files, the slip criterion.  Exit 0 done (micro-slip or no criterion),
+1 the slip criterion says macro-slip, 2 bad input (file:line), 3 internal error."""
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+from typing import List, Optional
+
+import typer
+
+from .common import EXIT_FAIL, EXIT_PASS, EXIT_SPEC, format_choice, guard, render_tables, usage
+from .files import write_atomic
+
+
+def _formats():
+    return ("text", "json", "markdown")
+
+
+def identify(
+    data: Path = typer.Argument(..., metavar="DATA", help="Measured data CSV (time_s + the named columns)."),
+    inputs: List[str] = typer.Option(..., "--input", metavar="NAME", help="Input column (repeat for MIMO)."),
+    outputs: List[str] = typer.Option(..., "--output", metavar="NAME", help="Output column (repeat)."),
+    excitation: Optional[Path] = typer.Option(None, "--excitation", metavar="FILE",
+                                              help="The description `cvtsize excite` wrote."),
+    periods: Optional[int] = typer.Option(None, "--periods", metavar="P", help="Use at most P periods."),
+    discard: int = typer.Option(0, "--discard", metavar="N", help="Periods to drop at each segment's start."),
+    period: Optional[float] = typer.Option(None, "--period", metavar="S", help="Without a description: "
+                                                                  "the period [s]."),
+    f0: Optional[float] = typer.Option(None, "--f0", metavar="HZ", help="Without a description: 1/period [Hz]."),
+    slip: bool = typer.Option(False, "--slip", help="Chapter 3's slip-mode criterion (eq. 3.32) "
+                                                    "on the first output / first input."),
+    slip_lines: tuple[int, int] = typer.Option((28, 32), "--slip-lines", metavar="FIRST LAST",
+                                               help="Excited lines (from 1) it sums over."),
+    slip_reference: float = typer.Option(90.0, "--slip-reference", metavar="DEG", help="θ_ref [deg]."),
+    slip_threshold: float = typer.Option(20.0, "--slip-threshold", metavar="DEG", help="Macro-slip above [deg]."),
+    format: str = typer.Option("text", "--format", "-f", metavar="FORMAT",
+                               callback=format_choice(_formats), help="text, json or markdown."),
+    out: Optional[Path] = typer.Option(None, "-o", metavar="FILE", help="FRF CSV to write (one per element for "
+                                                        "MIMO), with its figure."),
+):
+    """The BLA of measured data by the Fast LPM: noise and nonlinear levels, FRF files, slip."""
+
+    def go():
+        from ..ident import identify as ident
+        from ..spec import SpecErrors
+
+        req = ident.Request(data, tuple(inputs), tuple(outputs), excitation, periods, discard,
+                            period, f0, slip, tuple(slip_lines), slip_reference, slip_threshold)
+        for p, opt in ((data, "DATA"), (excitation, "--excitation")):
+            if p is not None and not Path(p).is_file():
+                typer.echo(f"{p}: {opt}: file not found", err=True)
+                raise typer.Exit(EXIT_SPEC)
+        try:
+            res = ident.identify(req)
+        except SpecErrors as exc:
+            for e in exc.errors:
+                typer.echo(str(e), err=True)
+            raise typer.Exit(EXIT_SPEC)
+        except ValueError as exc:
+            usage("identify", "options", str(exc))
+        _render(res, format)
+        if out is not None:
+            _write_frf(res, out)
+        raise typer.Exit(EXIT_FAIL if res.slip is not None and res.slip.verdict == "macro-slip"
+                         else EXIT_PASS)
+
+    guard(go)
+
+
+def _render(res, format):
+    from ..report import jsonout, presenters
+
+    doc = {"data": res.data, "results": {"identification": jsonout.serialize(res)}}
+    render_tables(presenters.tables(res), format, doc, "Identification")
+
+
+def _write_frf(res, out: Path):
+    """One FRF CSV per element (SISO: ``out`` itself) and its figure, through temporary names."""
+    from ..ident.identify import frf_csv
+    from ..report.plots import write_plots
+    from ..results import RunResult, StageOutput
+
+    single = len(res.pairs) == 1
+    for p in res.pairs:
+        path = out if single else out.with_name(f"{out.stem}_{p.output}_{p.input}{out.suffix}")
+        write_atomic(path, frf_csv(res, p.output, p.input))
+        typer.echo(f"wrote {path}", err=True)
+    stage = StageOutput("identification", "Identification", res, [])
+    run = RunResult(str(res.data), "", "", [stage])
+    written = write_plots(run, out.parent, prefix=f"{out.stem}-")
+    for _, name in written.get("identification", []):
+        typer.echo(f"wrote {out.parent / name}", err=True)
+    sys.stdout.flush()

@@ -1,0 +1,35 @@
+"""``cvtsize schema``: the spec's JSON Schema (draft-07, as yaml-language-server reads it)."""
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Optional
+
+import typer
+
+from .common import EXIT_PASS, guard, write_output
+
+
+def schema_text() -> str:
+    """The schema as `cvtsize schema` prints it (and `cvtsize init` writes it)."""
+    import json
+
+    from ..spec.schema import json_schema
+
+    return json.dumps(json_schema(), indent=2, ensure_ascii=False) + "\n"
+
+
+def schema(
+    output: Optional[Path] = typer.Option(None, "--output", "-o", metavar="FILE",
+                                          help="File to write (default: stdout)."),
+):
+    """Print the spec's JSON Schema (draft-07, as yaml-language-server reads it)."""
+
+    def go():
+        text = schema_text()
+        if output is not None:
+            from .files import ensure_writable
+
+            ensure_writable(output)
+        write_output(output, lambda out: out.write(text), EXIT_PASS)
+
+    guard(go)
