@@ -6,7 +6,9 @@ flatten_inputs(data)          → {dotted path: value as written}   the YAML as 
 flatten_results(run)          → {key: (value, unit)}   every scalar result in its display unit;
                                  an array result gives its min and max
 design_diff(old, new)         → DesignDiff   (old, new: RunResult with .inputs set by the caller)
-render_text(d, console) / render_markdown(d)
+tables(d, compact)            → the diff's tables, the flipped checks first
+summary(d)                    → the diff in one line
+(`cvtsize diff` renders them through report/formats/ as text, markdown or json.)
 
 A result "moved" when |new − old| exceeds both REL_TOL · max(|old|, |new|) and ABS_TOL (in
 its display unit): by default 1e-6 relative and 1e-9 absolute, which hides float noise
@@ -207,33 +209,7 @@ def tables(d: DesignDiff, compact: bool = False):
     return out
 
 
-def render_markdown(d: DesignDiff, compact: bool = False) -> str:
-    if d.empty:
-        return ""
-    from .report.markdown import md_table
-
-    parts = [f"## cvtsize diff: `{d.old_label}` → `{d.new_label}`\n",
-             f"{len(d.checks)} checks flipped ({len(new_failures(d))} new failures), "
-             f"{len(d.inputs)} inputs changed, {len(d.results)} results moved.\n"]
-    used = sum(len(p) for p in parts)
-    tabs = tables(d, compact)
-    for i, t in enumerate(tabs):
-        block = f"### {t.title}\n\n{md_table(t)}\n" + (f"\n{t.note}\n" if t.note else "")
-        if compact and used + len(block) > BUDGET - 200:
-            left = sum(len(x.rows) for x in tabs[i:])
-            parts.append(f"… {len(tabs) - i} more tables, {left} more rows: the comment would "
-                         f"pass {BUDGET} characters; run `cvtsize diff` locally for all.\n")
-            break
-        parts.append(block)
-        used += len(block)
-    return "\n".join(parts)
-
-
-def render_text(d: DesignDiff, console, compact: bool = False) -> None:
-    if d.empty:
-        return
-    from .report.terminal import print_table
-
-    console.print(f"cvtsize diff: {d.old_label} → {d.new_label}", markup=False)
-    for t in tables(d, compact):
-        print_table(console, t)
+def summary(d: DesignDiff) -> str:
+    """The diff in one line: what flipped, changed and moved."""
+    return (f"{len(d.checks)} checks flipped ({len(new_failures(d))} new failures), "
+            f"{len(d.inputs)} inputs changed, {len(d.results)} results moved.")

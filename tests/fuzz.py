@@ -337,6 +337,7 @@ def check_case(runner, tmp: Path, base: str, cls: str, seed: int, report: bool =
     from cvtsize.cli import app
     from cvtsize.cli.runs import outcome
     from cvtsize.report import formats
+    from cvtsize.report.document import Document
 
     _warm(runner, tmp)
     spec = tmp / "spec.yaml"
@@ -354,8 +355,9 @@ def check_case(runner, tmp: Path, base: str, cls: str, seed: int, report: bool =
     assert dt <= limit, f"{where}: {dt:.2f} s (the better of two runs)"
     o = outcome(spec, False)
     assert o.code == r.exit_code, where
-    for name, mod in formats.formats().items():       # every format renders: the same code
-        mod.write([o], formats.Options(), io.StringIO())
+    doc = Document("check", "outcomes", [o], o.code, tuple(o.errors))
+    for name in formats.names("outcomes"):       # every format renders: the same code
+        formats.write(doc, name, formats.Options(), io.StringIO())
     if report:
         out = tmp / "rep" / "report.md"
         rr = runner.invoke(app, ["report", str(spec), "-o", str(out), "--no-plots"])

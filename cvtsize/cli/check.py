@@ -2,14 +2,13 @@
 from __future__ import annotations
 
 import os
-import sys
 from enum import Enum
 from pathlib import Path
 from typing import Optional
 
 import typer
 
-from .common import EXIT_FAIL, EXIT_PASS, format_choice, guard, spec_paths, write_output
+from .common import EXIT_FAIL, EXIT_PASS, emit, format_choice, guard, spec_paths
 
 
 class Color(str, Enum):
@@ -18,17 +17,11 @@ class Color(str, Enum):
     never = "never"
 
 
-def _check_formats():
-    from ..report.formats import formats
-
-    return formats()
-
-
 def check(
     specs: list[str] = typer.Argument(..., metavar="SPEC...",
                                       help="Spec YAML files, or folders (their specs)."),
     format: Optional[str] = typer.Option(
-        None, "--format", "-f", metavar="FORMAT", callback=format_choice(_check_formats),
+        None, "--format", "-f", metavar="FORMAT", callback=format_choice("outcomes"),
         help="text (default), json, markdown, junit, github (default when GITHUB_ACTIONS is "
              "set)."),
     output: Optional[Path] = typer.Option(None, "--output", "-o", metavar="FILE",
@@ -56,6 +49,7 @@ def check(
     """
 
     def go():
+        from ..report.document import Document
         from ..report.formats import Options
         from .files import ensure_writable
         from .runs import outcome
@@ -71,20 +65,8 @@ def check(
         code = max(o.code for o in outcomes)
         if exit_zero and code == EXIT_FAIL:
             code = EXIT_PASS
-        write_output(output, lambda out: _render(outcomes, fmt, opts, out), code)
+        errors = tuple(e for o in outcomes for e in o.errors)
+        emit(Document("check", "outcomes", outcomes, code, errors, strict), fmt, opts, output)
         raise typer.Exit(code)
 
     guard(go)
-
-
-def _render(outcomes, fmt, opts, out=None) -> None:
-    """Write the outcomes of `check` in format ``fmt`` to ``out`` (stdout); spec errors to
-    stderr unless the format carries them."""
-    from ..report import formats
-
-    mod = formats.get(fmt)
-    if mod.SPEC_ERRORS_ON_STDERR:
-        for o in outcomes:
-            for e in o.errors:
-                typer.echo(str(e), err=True)
-    mod.write(outcomes, opts, out or sys.stdout)

@@ -1,5 +1,6 @@
 """What every command of the command line shares: the exit codes, the guard at the CLI
-boundary, writing to stdout or a file, the spec arguments, errors on stderr.
+boundary, writing to stdout or a file, the spec arguments, errors on stderr, the --format
+choice and the hand-over of a command's Document to the output layer (``emit``).
 
 Exit codes: 0 every error-severity check passed; 1 a design check failed (or a warning under
 --strict); 2 bad spec or usage; 3 internal error.
@@ -77,38 +78,30 @@ def spec_paths(paths, only_specs):
     return specs
 
 
-def render_tables(tables, fmt: str, doc: dict, title: str) -> None:
-    """A result's tables on stdout: JSON (``doc``), markdown sections, or terminal tables."""
-    if fmt == "json":
-        import json
-
-        sys.stdout.write(json.dumps(doc, indent=2, ensure_ascii=False, allow_nan=False) + "\n")
-        return
-    if fmt == "markdown":
-        from ..report.markdown import md_table
-
-        parts = [f"## {title}\n"] + [f"### {t.title}\n\n{md_table(t)}\n" +
-                                      (f"\n{t.note}\n" if t.note else "") for t in tables]
-        sys.stdout.write("\n".join(parts))
-        return
-    from ..report import terminal
-
-    console = terminal.make_console()
-    for t in tables:
-        console.print(terminal.rich_table(t))
-
-
-def format_choice(names):
-    """A ``--format`` callback: the value must be one of ``names()`` (read when the command
-    runs, so a format module added to report/formats/ is offered without a restart)."""
+def format_choice(kind: str):
+    """A ``--format`` callback: the value must name a format that renders documents of
+    ``kind`` (report/formats/, read when the command runs)."""
 
     def check(value):
         if value is None:
             return value
-        known = list(names())
+        from ..report.formats import names
+
+        known = names(kind)
         if value not in known:
             raise typer.BadParameter(f"{value!r} is not one of "
                                      + ", ".join(repr(n) for n in known) + ".")
         return value
 
     return check
+
+
+def emit(doc, fmt: str, opts=None, output=None) -> None:
+    """A command's Document in format ``fmt`` to ``output`` (atomically) or stdout; its spec
+    errors on stderr first, unless the format carries them."""
+    from ..report import formats
+
+    if formats.get(fmt).SPEC_ERRORS_ON_STDERR:
+        echo_errors(doc.errors)
+    opts = opts or formats.Options(strict=doc.strict)
+    write_output(output, lambda out: formats.write(doc, fmt, opts, out), doc.exit_code)

@@ -2,18 +2,16 @@
 design: checks flipped, inputs changed, results moved."""
 from __future__ import annotations
 
-import sys
 from enum import Enum
 from pathlib import Path
 from typing import Optional
 
 import typer
 
-from .common import EXIT_FAIL, EXIT_PASS, EXIT_SPEC, format_choice, guard, write_output
+from .common import EXIT_FAIL, EXIT_PASS, EXIT_SPEC, emit, format_choice, guard
 
-
-def _diff_formats():
-    return ("text", "markdown")
+#: the text diff written to a file (-o) is laid out at this width
+DIFF_FILE_WIDTH = 120
 
 
 def _git_show(ref: str, path: Path) -> bytes:
@@ -47,8 +45,8 @@ def diff(
     base: Optional[str] = typer.Option(None, "--base", metavar="REF",
                                        help="Take OLD from this git revision of the same file."),
     format: str = typer.Option("text", "--format", "-f", metavar="FORMAT",
-                               callback=format_choice(_diff_formats),
-                               help="text, or markdown for a pull-request comment."),
+                               callback=format_choice("tables"),
+                               help="text, markdown for a pull-request comment, or json."),
     compact: bool = typer.Option(False, "--compact", help="Group per stage, the largest moves "
                                                          "first; markdown under 60 000 characters."),
     rel_tol: float = typer.Option(1e-6, "--rel-tol", metavar="X",
@@ -66,7 +64,8 @@ def diff(
     """What a change did to the design: checks flipped, inputs changed, results moved."""
 
     def go():
-        from ..diff import design_diff, new_failures, render_markdown, render_text
+        from ..diff import design_diff, new_failures
+        from ..report.formats import Options
         from .files import ensure_writable
 
         if output is not None:
@@ -79,22 +78,32 @@ def diff(
                              (when is FailOn.new_failures and new_failures(d))) else EXIT_PASS
         if d.empty:
             typer.echo(f"cvtsize diff: no changes ({la.path} → {lb.path})", err=True)
-            raise typer.Exit(code)
-        if format == "markdown":
-            write_output(output, lambda out: out.write(render_markdown(d, compact)), code)
-        else:
-            from ..report.terminal import make_console
-
-            def text(out):
-                from rich.console import Console
-
-                console = make_console() if out is sys.stdout else Console(file=out, width=120)
-                render_text(d, console, compact)
-
-            write_output(output, text, code)
+            if format != "json":
+                raise typer.Exit(code)
+        opts = Options(width=DIFF_FILE_WIDTH if output is not None else None)
+        emit(_document(d, compact, code), format, opts, output)
         raise typer.Exit(code)
 
     guard(go)
+
+
+def _document(d, compact: bool, code: int):
+    """The diff as a document: its tables (the checks flipped first) and its JSON payload."""
+    from .. import diff as designs
+    from ..report import jsonout
+    from ..report.document import Document, Tables
+
+    summary = designs.summary(d)
+    body = Tables(f"cvtsize diff: `{d.old_label}` → `{d.new_label}`", designs.tables(d, compact),
+                  lead=(summary,), text_lead=(f"cvtsize diff: {d.old_label} → {d.new_label}",),
+                  budget=designs.BUDGET if compact else None)
+    n = jsonout.number
+    payload = {"old": d.old_label, "new": d.new_label, "summary": summary,
+               "checks": [{"id": i, "old": a, "new": b, "message": m} for i, a, b, m in d.checks],
+               "inputs": [{"path": p, "old": a, "new": b} for p, a, b in d.inputs],
+               "results": [{"key": m.key, "old": n(m.old), "new": n(m.new), "change": n(m.change),
+                            "change_pct": n(m.change_pct), "unit": m.unit} for m in d.results]}
+    return Document("diff", "tables", body, code, payload=payload)
 
 
 def _run_loaded(loaded):

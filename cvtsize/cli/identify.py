@@ -9,12 +9,8 @@ from typing import List, Optional
 
 import typer
 
-from .common import EXIT_FAIL, EXIT_PASS, EXIT_SPEC, format_choice, guard, render_tables, usage
+from .common import EXIT_FAIL, EXIT_PASS, EXIT_SPEC, emit, format_choice, guard, usage
 from .files import write_atomic
-
-
-def _formats():
-    return ("text", "json", "markdown")
 
 
 def identify(
@@ -35,7 +31,7 @@ def identify(
     slip_reference: float = typer.Option(90.0, "--slip-reference", metavar="DEG", help="θ_ref [deg]."),
     slip_threshold: float = typer.Option(20.0, "--slip-threshold", metavar="DEG", help="Macro-slip above [deg]."),
     format: str = typer.Option("text", "--format", "-f", metavar="FORMAT",
-                               callback=format_choice(_formats), help="text, json or markdown."),
+                               callback=format_choice("tables"), help="text, json or markdown."),
     out: Optional[Path] = typer.Option(None, "-o", metavar="FILE", help="FRF CSV to write (one per element for "
                                                         "MIMO), with its figure."),
 ):
@@ -54,25 +50,30 @@ def identify(
         try:
             res = ident.identify(req)
         except SpecErrors as exc:
-            for e in exc.errors:
-                typer.echo(str(e), err=True)
+            emit(_document(data, None, EXIT_SPEC, exc.errors), format)
             raise typer.Exit(EXIT_SPEC)
         except ValueError as exc:
             usage("identify", "options", str(exc))
-        _render(res, format)
         if out is not None:
             _write_frf(res, out)
-        raise typer.Exit(EXIT_FAIL if res.slip is not None and res.slip.verdict == "macro-slip"
-                         else EXIT_PASS)
+        code = EXIT_FAIL if res.slip is not None and res.slip.verdict == "macro-slip" else EXIT_PASS
+        emit(_document(data, res, code), format)
+        raise typer.Exit(code)
 
     guard(go)
 
 
-def _render(res, format):
+def _document(data, res, code, errors=()):
+    """The identification ``res`` as a document (None: the data could not be used)."""
     from ..report import jsonout, presenters
+    from ..report.document import Document, Tables
 
-    doc = {"data": res.data, "results": {"identification": jsonout.serialize(res)}}
-    render_tables(presenters.tables(res), format, doc, "Identification")
+    if res is None:
+        payload = {"data": str(data), "results": {}}
+        return Document("identify", "tables", None, code, tuple(errors), payload=payload)
+    payload = {"data": res.data, "results": {"identification": jsonout.serialize(res)}}
+    body = Tables("Identification", presenters.tables(res))
+    return Document("identify", "tables", body, code, payload=payload)
 
 
 def _write_frf(res, out: Path):

@@ -7,12 +7,7 @@ from typing import Optional
 
 import typer
 
-from .common import (EXIT_FAIL, EXIT_PASS, EXIT_SPEC, echo_errors, format_choice, guard,
-                     render_tables)
-
-
-def _formats():
-    return ("text", "json", "markdown")
+from .common import EXIT_FAIL, EXIT_PASS, EXIT_SPEC, emit, format_choice, guard
 
 
 def _with_cycle(loaded, cycle: str):
@@ -47,7 +42,7 @@ def simulate(
                                         help="'whtc' or a CSV (time_s, engine_speed_rpm[, "
                                              "load_power_kw]); default: the spec's."),
     format: str = typer.Option("text", "--format", "-f", metavar="FORMAT",
-                               callback=format_choice(_formats), help="text, json or markdown."),
+                               callback=format_choice("tables"), help="text, json or markdown."),
     output: Optional[Path] = typer.Option(None, "--output", "-o", metavar="DIR",
                                           help="Folder for the time series (CSV) and the figure."),
 ):
@@ -55,43 +50,53 @@ def simulate(
 
     def go():
         from ..pipeline import run
-        from ..spec import SpecErrors, load_spec
+        from ..spec import SpecError, SpecErrors, load_spec
 
         try:
             loaded = load_spec(spec)
             if cycle is not None:
                 loaded = _with_cycle(loaded, cycle)
             if getattr(loaded.spec, "simulation", None) is None:
-                typer.echo(f"{spec}:1: simulation: the spec has no simulation section (or give "
-                           "--cycle)", err=True)
-                raise typer.Exit(EXIT_SPEC)
+                raise SpecErrors([SpecError(str(spec), 1, "simulation", "the spec has no "
+                                            "simulation section (or give --cycle)")])
             result = run(loaded)
         except SpecErrors as exc:
-            echo_errors(exc.errors)
+            emit(_failed(spec, exc.errors), format)
             raise typer.Exit(EXIT_SPEC)
         stage = result.stage("simulation")
-        _render_simulation(result, stage, format)
         if output is not None:
             _write_simulation(result, stage, output)
         failed = [c for c in stage.checks if not c.passed and c.severity == "error"]
+        emit(_document(result, stage, EXIT_FAIL if failed else EXIT_PASS), format)
         raise typer.Exit(EXIT_FAIL if failed else EXIT_PASS)
 
     guard(go)
 
 
-def _render_simulation(result, stage, format):
+def _document(result, stage, code):
+    """The simulation stage of ``result`` as a document: its tables and its checks."""
     import dataclasses
 
     from ..report import jsonout, presenters
+    from ..report.document import Document, Tables
     from ..report.tables import checks_table
 
-    doc = {"spec": {"path": result.spec_path, "name": result.spec_name,
-                    "sha256": result.spec_sha256, "cvtsize_version": result.version},
-           "passed": not [c for c in stage.checks if not c.passed and c.severity == "error"],
-           "checks": [dataclasses.asdict(c) for c in stage.checks],
-           "results": {"simulation": jsonout.serialize(stage.result)}}
+    payload = {"spec": {"path": result.spec_path, "name": result.spec_name,
+                        "sha256": result.spec_sha256, "cvtsize_version": result.version},
+               "passed": code == EXIT_PASS,
+               "checks": [dataclasses.asdict(c) for c in stage.checks],
+               "results": {"simulation": jsonout.serialize(stage.result)}}
     checks = checks_table(dataclasses.replace(result, stages=[stage]))
-    render_tables(presenters.tables(stage.result) + [checks], format, doc, stage.title)
+    body = Tables(stage.title, presenters.tables(stage.result) + [checks])
+    return Document("simulate", "tables", body, code, payload=payload)
+
+
+def _failed(spec, errors):
+    """The document of a spec that cannot be simulated: its errors."""
+    from ..report.document import Document
+
+    payload = {"spec": {"path": str(spec)}, "passed": False, "checks": [], "results": {}}
+    return Document("simulate", "tables", None, EXIT_SPEC, tuple(errors), payload=payload)
 
 
 def _write_simulation(result, stage, folder: Path):

@@ -24,6 +24,11 @@ def _num(x):
     return float(f"{x:.10g}")
 
 
+def number(x):
+    """A number as the JSON writes it (10 significant digits; null when undefined)."""
+    return None if x is None else _num(x)
+
+
 def _value(v, unit=None):
     if isinstance(v, np.ndarray):
         if v.dtype == bool:

@@ -22,10 +22,10 @@ from .tables import check_value as _value, checks_table, stage_tables
 MARK = {"FAIL": "✗", "warn": "!", "waived": "~", "pass": "✓"}
 
 
-def make_console(color: str = "auto", file=None):
-    """A rich Console on stdout: the real width (COLUMNS when piped), colour as asked.  A
-    closed stdout raises BrokenPipeError (rich would exit 1 itself: the CLI exits with the
-    run's own code)."""
+def make_console(color: str = "auto", file=None, width: int | None = None):
+    """A rich Console on stdout (or ``file``): the real width (COLUMNS when piped) unless
+    ``width`` is given, colour as asked.  A closed stdout raises BrokenPipeError (rich would
+    exit 1 itself: the CLI exits with the run's own code)."""
     import os
 
     from rich.console import Console as _Rich
@@ -35,10 +35,12 @@ def make_console(color: str = "auto", file=None):
             raise BrokenPipeError
 
     if color == "always":
-        return Console(file=file, force_terminal=True, no_color=False, highlight=False)
+        return Console(file=file, force_terminal=True, no_color=False, highlight=False,
+                       width=width)
     if color == "never":
-        return Console(file=file, no_color=True, highlight=False, color_system=None)
-    return Console(file=file, no_color=bool(os.environ.get("NO_COLOR")) or None, highlight=False)
+        return Console(file=file, no_color=True, highlight=False, color_system=None, width=width)
+    return Console(file=file, no_color=bool(os.environ.get("NO_COLOR")) or None, highlight=False,
+                   width=width)
 
 
 def rich_table(t, console=None):

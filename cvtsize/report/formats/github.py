@@ -7,8 +7,10 @@ HELP = "GitHub Actions annotations"
 SPEC_ERRORS_ON_STDERR = False   # spec errors are annotations too
 
 
-def write(outcomes, opts, out) -> None:
-    strict = opts.strict
+def write_outcomes(doc, opts, out) -> None:
     from .. import ci
 
-    out.write(ci.github(outcomes, strict))
+    out.write(ci.github(doc.body, doc.strict))
+
+
+RENDERS = {"outcomes": write_outcomes}

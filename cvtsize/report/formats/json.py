@@ -1,7 +1,10 @@
-"""``--format json``: one document per spec (several specs: ``{"runs": [...], "exit_code"}``).
+"""``--format json``: every command's document in the one JSON envelope (report.document).
 
-Every document carries ``exit_code``; a spec that could not be read is a document too, with
-``errors``: ``[{file, line, path, message}]`` (also printed on stderr)."""
+check: one spec's document, or for several ``{"runs": [...], "exit_code"}``; each run carries
+its own ``exit_code`` and ``errors`` (``[{file, line, path, message}]``), and a spec that
+could not be read is a document too (its errors also on stderr).  simulate, identify, diff:
+the command's payload.  Then the envelope: ``strict``, ``errors``, ``exit_code`` (the
+process's), ``command``, ``version``."""
 from __future__ import annotations
 
 NAME = "json"
@@ -10,24 +13,38 @@ HELP = "JSON document(s)"
 SPEC_ERRORS_ON_STDERR = True
 
 
-def _doc(o, strict):
+def _run_doc(o, strict):
     from .. import jsonout
+    from ..document import error_record
 
     if o.run is not None:
         d = jsonout.document(o.run, strict)
     else:
         d = {"spec": {"path": str(o.path)}, "passed": False, "strict": strict, "checks": [],
              "results": {}}
-    d["errors"] = [{"file": e.file, "line": e.line or None, "path": e.path, "message": e.message}
-                   for e in o.errors]
+    d["errors"] = [error_record(e) for e in o.errors]
     d["exit_code"] = o.code
     return d
 
 
-def write(outcomes, opts, out) -> None:
+def _dump(doc, out) -> None:
     import json
 
-    docs = [_doc(o, opts.strict) for o in outcomes]
-    doc = docs[0] if len(docs) == 1 else {"runs": docs,
-                                          "exit_code": max(o.code for o in outcomes)}
     out.write(json.dumps(doc, indent=2, ensure_ascii=False, allow_nan=False) + "\n")
+
+
+def write_outcomes(doc, opts, out) -> None:
+    from ..document import envelope
+
+    runs = [_run_doc(o, doc.strict) for o in doc.body]
+    payload = runs[0] if len(runs) == 1 else {"runs": runs, "exit_code": doc.exit_code}
+    _dump(envelope(doc, payload), out)
+
+
+def write_tables(doc, opts, out) -> None:
+    from ..document import envelope
+
+    _dump(envelope(doc, doc.payload or {}), out)
+
+
+RENDERS = {"outcomes": write_outcomes, "tables": write_tables}

@@ -7,8 +7,10 @@ HELP = "JUnit XML (GitLab, Jenkins)"
 SPEC_ERRORS_ON_STDERR = True
 
 
-def write(outcomes, opts, out) -> None:
-    strict = opts.strict
+def write_outcomes(doc, opts, out) -> None:
     from .. import ci
 
-    out.write(ci.junit(outcomes, strict))
+    out.write(ci.junit(doc.body, doc.strict))
+
+
+RENDERS = {"outcomes": write_outcomes}
