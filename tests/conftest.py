@@ -2,11 +2,16 @@
 from __future__ import annotations
 
 import math
+import os
 import re
 from pathlib import Path
 
 import pytest
 from typer.testing import CliRunner
+
+# the tests run `check` hundreds of times on specs they write and patch: no result cache
+# (it would also land in the repository as .cvtsize_cache/); tests/test_cache.py turns it on
+os.environ.setdefault("CVTSIZE_NO_CACHE", "1")
 
 ROOT = Path(__file__).resolve().parents[1]
 REFERENCE = ROOT / "specs" / "cs-pto.yaml"   # the reference spec, with its WHTC simulation

@@ -10,7 +10,7 @@ import re
 import numpy as np
 import pytest
 
-from conftest import ERROR_LINE, REFERENCE, ROOT, SPEC
+from conftest import ERROR_LINE, REFERENCE, ROOT, SPEC  # noqa: F401
 
 from cvtsize import __version__
 from cvtsize.cli import app
@@ -74,7 +74,7 @@ def _flat_cycle(path):
 
 
 def test_simulate_json_carries_the_envelope(runner, tmp_path):
-    r = runner.invoke(app, ["simulate", str(REFERENCE), "--cycle",
+    r = runner.invoke(app, ["simulate", str(SPEC), "--cycle",
                             str(_flat_cycle(tmp_path / "flat.csv")), "-f", "json"])
     doc = _doc(r, "simulate")
     assert doc["exit_code"] == 0 and doc["passed"] is True

@@ -40,19 +40,28 @@ def check(
                                          "specs (pre-commit)."),
     color: Color = typer.Option(Color.auto, "--color", metavar="WHEN",
                                 help="auto (default), always or never."),
+    jobs: Optional[int] = typer.Option(None, "--jobs", "-j", metavar="N", min=1,
+                                       help="Check N specs at a time, each in its own process "
+                                            "(default: one per core; 1: one after another)."),
+    no_cache: bool = typer.Option(False, "--no-cache",
+                                  help="Neither read nor write the result cache (.cvtsize_cache/; "
+                                       "also CVTSIZE_NO_CACHE=1)."),
 ):
     """Run the pipeline on each SPEC and print the verdict.
 
     Exit codes: 0 every check passed (or was waived); 1 a design check failed (with --strict
     also a model-validity warning); 2 a bad spec, file or option; 3 an internal error. With
     several specs, the worst of them.
+
+    A spec whose inputs (the spec, the files it names, cvtsize itself, --ignore, today's date)
+    did not change since its last check is not run again: its result comes from the cache.
     """
 
     def go():
         from ..report.document import Document
-        from ..report.formats import Options
+        from ..report.formats import Options, reads_results
         from .files import ensure_writable
-        from .runs import outcome
+        from .runs import Batch, outcomes
 
         fmt = format or ("github" if os.environ.get("GITHUB_ACTIONS") == "true" else "text")
         if output is not None:
@@ -61,12 +70,13 @@ def check(
         if not paths:
             raise typer.Exit(EXIT_PASS)
         opts = Options(strict, -1 if quiet else (1 if verbose else 0), color.value)
-        outcomes = [outcome(p, strict, tuple(ignore)) for p in paths]
-        code = max(o.code for o in outcomes)
+        batch = Batch(strict, tuple(ignore), jobs, not no_cache, reads_results(fmt, opts))
+        done = outcomes(paths, batch)
+        code = max(o.code for o in done)
         if exit_zero and code == EXIT_FAIL:
             code = EXIT_PASS
-        errors = tuple(e for o in outcomes for e in o.errors)
-        emit(Document("check", "outcomes", outcomes, code, errors, strict), fmt, opts, output)
+        errors = tuple(e for o in done for e in o.errors)
+        emit(Document("check", "outcomes", done, code, errors, strict), fmt, opts, output)
         raise typer.Exit(code)
 
     guard(go)

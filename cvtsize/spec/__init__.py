@@ -4,6 +4,7 @@ Functions
 ---------
 load_spec(path)        → LoadedSpec; raises SpecErrors (file:line: path: message)
 validate_data(data, lines, file) → Spec (used by load_spec and tests)
+data_files(spec, path) → the files a spec names (FRF CSVs, a cycle CSV), resolved
 (cross-field rules per layout: spec/consistency.py)
 """
 from __future__ import annotations
@@ -21,7 +22,8 @@ from .loader import LineMap, dotted, load_yaml
 if TYPE_CHECKING:
     from .model import Spec
 
-__all__ = ["LoadedSpec", "Spec", "SpecError", "SpecErrors", "load_spec", "validate_data"]
+__all__ = ["LoadedSpec", "Spec", "SpecError", "SpecErrors", "data_files", "load_spec",
+           "validate_data"]
 
 
 def __getattr__(name):   # the pydantic models load on first use (model families import .fields)
@@ -177,12 +179,16 @@ def load_spec(path: str | Path, raw: bytes | None = None) -> LoadedSpec:
     return LoadedSpec(str(path), spec, lines, digest, raw.decode("utf-8"), data)
 
 
-def _files(spec, path: str, lines: LineMap) -> list[SpecError]:
-    """Errors in the files a spec names (valve FRF CSVs, a cycle CSV): a missing file at the
-    spec's line, a bad row at the data file's own file:line."""
+def data_files(spec, path: str) -> list[Path]:
+    """The files a spec names (valve FRF CSVs, a cycle CSV), as the stages read them: an
+    absolute name as it is, a relative one from the spec's folder."""
+    return [f for _, f, _ in _named_files(spec, path)]
+
+
+def _named_files(spec, path: str) -> list:
+    """(spec path, file, reader) of every file the spec names."""
     from .frf import read_frf
 
-    errors: list[SpecError] = []
     named = []
     control = getattr(spec, "control", None)
     for i, v in enumerate(control.valve if control is not None else []):
@@ -194,8 +200,15 @@ def _files(spec, path: str, lines: LineMap) -> list[SpecError]:
         from .cycle import read_cycle
 
         named.append((("simulation", "cycle"), sim.cycle, read_cycle))
-    for where, name, reader in named:
-        f = Path(name) if Path(name).is_absolute() else Path(path).parent / name
+    return [(where, Path(name) if Path(name).is_absolute() else Path(path).parent / name, reader)
+            for where, name, reader in named]
+
+
+def _files(spec, path: str, lines: LineMap) -> list[SpecError]:
+    """Errors in the files a spec names (valve FRF CSVs, a cycle CSV): a missing file at the
+    spec's line, a bad row at the data file's own file:line."""
+    errors: list[SpecError] = []
+    for where, f, reader in _named_files(spec, path):
         if not f.is_file():
             errors.append(SpecError(path, lines.line(where), dotted(where), f"file not found: {f}"))
             continue

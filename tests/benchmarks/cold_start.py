@@ -46,7 +46,8 @@ def _without_simulation() -> Path:
 
 def main(n: int = 5) -> float:
     base = [sys.executable, "-c", "import numpy"]
-    tool = [sys.executable, "-m", "cvtsize", "check", str(_without_simulation()), "--format", "json"]
+    tool = [sys.executable, "-m", "cvtsize", "check", str(_without_simulation()), "--format", "json",
+            "--no-cache"]   # a cold check: the result cache would serve every run after the first
     timed(base), timed(tool)                      # warm the OS file cache once
     tb, tt = [], []
     for _ in range(n):                            # interleaved: same machine state for both

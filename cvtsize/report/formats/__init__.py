@@ -10,6 +10,9 @@ format chosen with ``--format`` renders it.  A format module declares
                             annotations); else the command prints them on stderr as well
     RENDERS                 {kind: write(doc, opts, out)}: the kinds of document it renders,
                             each written to the text stream ``out``; ``opts`` is an Options
+    reads_results(opts)     optional: False when, with these options, it reads only the
+                            checks of the runs (never a stage's result): `check` then loads
+                            a cached run without its results (default: True)
 
 A command offers, for ``--format``, the formats that render its document's kind
 (``names(kind)``).  Every module of this package is a format (docs/architecture.md: "add an
@@ -20,6 +23,7 @@ Functions
 formats(kind=None)         name → module, in ORDER (only those that render ``kind``)
 names(kind)                the --format choices for documents of ``kind``
 get(name)                  the module of a format
+reads_results(name, opts)  whether format ``name`` reads the stage results (see above)
 write(doc, name, opts, out)   render ``doc`` in format ``name``
 """
 from __future__ import annotations
@@ -56,6 +60,11 @@ def names(kind: str) -> tuple:
 
 def get(name: str):
     return formats()[name]
+
+
+def reads_results(name: str, opts: Options) -> bool:
+    fn = getattr(get(name), "reads_results", None)
+    return True if fn is None else bool(fn(opts))
 
 
 def write(doc, name: str, opts: Options, out) -> None:

@@ -13,4 +13,8 @@ def write_outcomes(doc, opts, out) -> None:
     out.write(ci.github(doc.body, doc.strict))
 
 
+def reads_results(opts) -> bool:
+    return False   # checks only
+
+
 RENDERS = {"outcomes": write_outcomes}

@@ -13,4 +13,8 @@ def write_outcomes(doc, opts, out) -> None:
     out.write(ci.junit(doc.body, doc.strict))
 
 
+def reads_results(opts) -> bool:
+    return False   # checks and the stages' names and times only
+
+
 RENDERS = {"outcomes": write_outcomes}

@@ -46,4 +46,9 @@ def write_tables(doc, opts, out) -> None:
         terminal.print_table(console, t)
 
 
+def reads_results(opts) -> bool:
+    """The summary shows checks only; -v shows every stage's tables."""
+    return opts.verbosity > 0
+
+
 RENDERS = {"outcomes": write_outcomes, "tables": write_tables}
