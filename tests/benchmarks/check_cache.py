@@ -7,7 +7,8 @@
 * the three bundled specs with `--no-cache`, `-j 1` against `-j 2` (one per core here).
 
 Run:  python tests/benchmarks/check_cache.py [N]
-Prints the medians and the ratios.  Not collected by pytest.  The cache lives in a temporary
+Prints the medians (wall and CPU, a process's workers included) and the ratios; on a machine
+other jobs share, the CPU times say more than the wall times.  Not collected by pytest.  The cache lives in a temporary
 folder (CVTSIZE_CACHE_DIR); the processes run from compiled bytecode, as an installed
 package does (see cold_start.py).
 """
@@ -33,20 +34,28 @@ def _env(cache: str) -> dict:
     return env
 
 
-def timed(cmd, env) -> float:
+def timed(cmd, env) -> tuple[float, float]:
+    """(wall, CPU) seconds of one process, its workers' CPU included."""
+    import resource
+
+    before = resource.getrusage(resource.RUSAGE_CHILDREN)
     t0 = time.perf_counter()
     subprocess.run(cmd, check=False, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
                    cwd=ROOT, env=env)
-    return time.perf_counter() - t0
+    wall = time.perf_counter() - t0
+    after = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return wall, (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
 
 
 def _medians(cmds: dict, env, n: int) -> dict:
-    """Each command n times, interleaved (the same machine state for all); name → median [s]."""
+    """Each command n times, interleaved (the same machine state for all); name → (median
+    wall, median CPU) [s]."""
     runs = {k: [] for k in cmds}
     for _ in range(n):
         for k, cmd in cmds.items():
             runs[k].append(timed(cmd, env))
-    return {k: statistics.median(v) for k, v in runs.items()}
+    return {k: (statistics.median(w for w, _ in v), statistics.median(c for _, c in v))
+            for k, v in runs.items()}
 
 
 def main(n: int = 5) -> None:
@@ -63,18 +72,22 @@ def main(n: int = 5) -> None:
         jobs = _medians({"j1": tool + SPECS + ["-q", "--no-cache", "-j", "1"],
                          "j2": tool + SPECS + ["-q", "--no-cache", "-j", "2"]}, env,
                         max(3, n // 2))
-    b = cached["numpy"]
-    print(f"python -c 'import numpy'                 median {b * 1e3:7.0f} ms  (n={n})")
-    print(f"check cs-pto -f json, cached             median {cached['json'] * 1e3:7.0f} ms  "
-          f"= {cached['json'] / b:.2f}x import numpy")
-    print(f"check cs-pto -q (the hook), cached        median {cached['hook'] * 1e3:7.0f} ms  "
-          f"= {cached['hook'] / b:.2f}x import numpy")
-    print(f"check cs-pto -f json --no-cache          median {cold['uncached'] * 1e3:7.0f} ms  "
-          f"= {cold['uncached'] / cold['numpy']:.2f}x import numpy "
-          f"({cold['uncached'] / cached['json']:.1f}x the cached check)")
-    print(f"check {len(SPECS)} bundled specs --no-cache -j 1   median {jobs['j1'] * 1e3:7.0f} ms")
-    print(f"check {len(SPECS)} bundled specs --no-cache -j 2   median {jobs['j2'] * 1e3:7.0f} ms  "
-          f"({jobs['j1'] / jobs['j2']:.2f}x faster)")
+    b = cached["numpy"][0]
+
+    def line(label, wall_cpu, base=b):
+        wall, cpu = wall_cpu
+        print(f"{label:42s} median {wall * 1e3:7.0f} ms wall ({cpu * 1e3:6.0f} ms CPU)  "
+              f"= {wall / base:5.2f}x import numpy")
+
+    line("python -c 'import numpy'", cached["numpy"])
+    line("check cs-pto -f json, cached", cached["json"])
+    line("check cs-pto -q (the hook), cached", cached["hook"])
+    line("check cs-pto -f json --no-cache", cold["uncached"], cold["numpy"][0])
+    print(f"  the cache: {cold['uncached'][0] / cached['json'][0]:.1f}x faster (wall)")
+    line(f"check {len(SPECS)} bundled specs --no-cache -j 1", jobs["j1"])
+    line(f"check {len(SPECS)} bundled specs --no-cache -j 2", jobs["j2"])
+    print(f"  -j 2: {jobs['j1'][0] / jobs['j2'][0]:.2f}x faster (wall), "
+          f"{jobs['j2'][1] / jobs['j1'][1]:.2f}x the CPU of -j 1")
 
 
 if __name__ == "__main__":
