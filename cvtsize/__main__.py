@@ -1,4 +1,5 @@
 """``python -m cvtsize``."""
 from .cli import entry
 
-entry()
+if __name__ == "__main__":   # not when a spawned worker process imports the main module
+    entry()

@@ -9,8 +9,11 @@
     excite    a multisine for an identification experiment    cli/excite.py
     identify  the BLA of measured data                        cli/identify.py
 
-What the commands share is in cli/common.py (exit codes, the guard, output), cli/files.py
-(paths in and out), cli/runs.py (running specs) and cli/help.py (help as click writes it).
+What the commands share is in cli/common.py (exit codes, the guard, the --format choice,
+handing a Document to the output layer), cli/files.py (paths in and out), cli/runs.py
+(running specs: in worker processes, through the result cache of cli/cache.py) and
+cli/help.py (help as click writes it).  Output of every command: report/document.py and
+report/formats/.
 Exit codes: 0 pass; 1 a design check failed (or a warning under --strict); 2 bad spec or
 usage; 3 internal error.
 """
