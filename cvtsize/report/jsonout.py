@@ -24,6 +24,11 @@ def _num(x):
     return float(f"{x:.10g}")
 
 
+def number(x):
+    """A number as the JSON writes it (10 significant digits; null when undefined)."""
+    return None if x is None else _num(x)
+
+
 def _value(v, unit=None):
     if isinstance(v, np.ndarray):
         if v.dtype == bool:
@@ -68,3 +73,46 @@ def document(run, strict: bool = False) -> dict:
 
 def render(run, strict: bool = False) -> str:
     return json.dumps(document(run, strict), indent=2, ensure_ascii=False, allow_nan=False) + "\n"
+
+
+# --- one-line arrays --------------------------------------------------------------------
+class OneLine:
+    """An array written as one JSON array on one line by ``dumps`` (large per-line results:
+    an identified FRF's 26 000 lines stay one line per quantity, not one line per number)."""
+
+    def __init__(self, values):
+        self.values = np.asarray(values, dtype=float).ravel()
+
+    def text(self) -> str:
+        v = self.values
+        if not v.size:
+            return "[]"
+        body = ("%.10g, " * v.size % tuple(v.tolist()))[:-2]
+        if not np.isfinite(v).all():               # %g writes nan, inf (no other letters
+            body = (body.replace("-inf", "null").replace("inf", "null")   # but e): JSON null
+                    .replace("nan", "null"))
+        return "[" + body + "]"
+
+
+def dumps(doc) -> str:
+    """``doc`` as indented JSON (2 spaces, UTF-8, no NaN) with each OneLine on one line;
+    without OneLine values exactly ``json.dumps(doc, indent=2, ensure_ascii=False)``."""
+    arrays = []
+
+    def hold(o):
+        if isinstance(o, OneLine):
+            arrays.append(o)
+            return f"\ue000{len(arrays) - 1}\ue000"
+        if isinstance(o, dict):
+            return {k: hold(v) for k, v in o.items()}
+        if isinstance(o, list):
+            return [hold(v) for v in o]
+        return o
+
+    text = json.dumps(hold(doc), indent=2, ensure_ascii=False, allow_nan=False)
+    parts = text.split('"\ue000')
+    out = [parts[0]]
+    for part in parts[1:]:
+        n, rest = part.split('\ue000"', 1)
+        out.append(arrays[int(n)].text() + rest)
+    return "".join(out) + "\n"

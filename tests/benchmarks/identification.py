@@ -120,9 +120,10 @@ def steps(data, desc, repeat: int):
     from cvtsize.report.presenters import identification as presenter
 
     t0 = time.perf_counter()
-    if hasattr(presenter, "json_text"):
-        presenter.json_text({"data": res.data,
-                             "results": {"identification": presenter.json_document(res)}})
+    if hasattr(presenter, "json_document"):
+        from cvtsize.report.jsonout import dumps
+
+        dumps({"data": res.data, "results": {"identification": presenter.json_document(res)}})
     else:                                          # before issue 22: indented, number by number
         from cvtsize.report import jsonout
 

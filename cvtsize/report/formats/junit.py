@@ -7,8 +7,14 @@ HELP = "JUnit XML (GitLab, Jenkins)"
 SPEC_ERRORS_ON_STDERR = True
 
 
-def write(outcomes, opts, out) -> None:
-    strict = opts.strict
+def write_outcomes(doc, opts, out) -> None:
     from .. import ci
 
-    out.write(ci.junit(outcomes, strict))
+    out.write(ci.junit(doc.body, doc.strict))
+
+
+def reads_results(opts) -> bool:
+    return False   # checks and the stages' names and times only
+
+
+RENDERS = {"outcomes": write_outcomes}

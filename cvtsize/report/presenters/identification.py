@@ -4,7 +4,7 @@ by line (thinned for the terminal: JSON and the FRF files have every line), a fi
 element like fig. 3.13 (|G_BLA| with σ_noise, σ_NL, σ_total; the phase), and the JSON
 document.
 
-JSON (``json_document`` → ``json_text``): the result's fields as in report/jsonout.py (unit
+JSON (``json_document``, written by ``report.jsonout.dumps``): the result's fields as in report/jsonout.py (unit
 suffixes, 10 significant digits, None → null), each per-line quantity ONE array on one line
 (``"frequency_hz": [...]``, per element ``"magnitude_db": [...]``, ``"phase_deg"``,
 ``"sigma_noise_db"``, ``"sigma_nl_db"``, ``"sigma_total_db"``), never an object per line: a
@@ -13,13 +13,13 @@ suffixes, 10 significant digits, None → null), each per-line quantity ONE arra
 from __future__ import annotations
 
 import dataclasses
-import json
 import math
 
 import numpy as np
 
 from ...ident.identify import IdentResult
 from ...units import json_suffix, to_unit
+from ..jsonout import OneLine
 from . import register
 from ..plots import Plot
 from ..tables import Table, fmt
@@ -175,23 +175,6 @@ def plots(res) -> list[Plot]:
 
 
 # --- JSON --------------------------------------------------------------------------------
-class _Array:
-    """A per-line quantity, written as one JSON array on one line."""
-
-    def __init__(self, values):
-        self.values = np.asarray(values, dtype=float).ravel()
-
-    def text(self) -> str:
-        v = self.values
-        if not v.size:
-            return "[]"
-        body = ("%.10g, " * v.size % tuple(v.tolist()))[:-2]
-        if not np.isfinite(v).all():               # %g writes nan, inf (no other letters
-            body = (body.replace("-inf", "null").replace("inf", "null")   # but e): JSON null
-                    .replace("nan", "null"))
-        return "[" + body + "]"
-
-
 def _num(x):
     x = float(x)
     return float(f"{x:.10g}") if math.isfinite(x) else None
@@ -199,7 +182,7 @@ def _num(x):
 
 def _value(v, unit):
     if isinstance(v, np.ndarray):
-        return _Array(to_unit(v, unit) if unit else v)
+        return OneLine(to_unit(v, unit) if unit else v)
     if isinstance(v, (bool, np.bool_)):
         return bool(v)
     if isinstance(v, (int, np.integer)):
@@ -215,7 +198,7 @@ def _value(v, unit):
 
 def json_document(obj) -> dict:
     """A result dataclass → dict (unit-suffixed keys as report/jsonout.py; figure-only
-    fields left out), per-line arrays kept for json_text to write on one line each."""
+    fields left out), per-line arrays as jsonout.OneLine (one line each in the JSON)."""
     out = {}
     for f in dataclasses.fields(obj):
         if f.metadata.get("json") is False:
@@ -224,29 +207,6 @@ def json_document(obj) -> dict:
         key = f"{f.name}_{json_suffix(unit)}" if unit and json_suffix(unit) else f.name
         out[key] = _value(getattr(obj, f.name), unit)
     return out
-
-
-def json_text(doc) -> str:
-    """``doc`` as indented JSON with each _Array on one line (byte-stable)."""
-    arrays = []
-
-    def hold(o):
-        if isinstance(o, _Array):
-            arrays.append(o)
-            return f"\ue000{len(arrays) - 1}\ue000"
-        if isinstance(o, dict):
-            return {k: hold(v) for k, v in o.items()}
-        if isinstance(o, list):
-            return [hold(v) for v in o]
-        return o
-
-    text = json.dumps(hold(doc), indent=2, ensure_ascii=False, allow_nan=False)
-    parts = text.split('"\ue000')
-    out = [parts[0]]
-    for part in parts[1:]:
-        n, rest = part.split('\ue000"', 1)
-        out.append(arrays[int(n)].text() + rest)
-    return "".join(out) + "\n"
 
 
 register(IdentResult, tables=tables, plots=plots)
