@@ -4,7 +4,7 @@ Functions
 ---------
 default_step(delay, crossover)      the fixed step [s]: a whole fraction of the valve delay,
                                     ≤ 1 ms and ≤ 1/40 of the pressure loop's crossover period
-valve_state_space(valve, dt)        G_h without its delay, zero-order-hold discretized
+valve_state_space(valve, dt)        G_h without its delay, Tustin-discretized (sim/numerics.py)
 tables(geo, kmodel, smodel, mu, beta)  ratio-grid tables: radii, dR/dr, dr/dx_p, the shift
                                     model's constants and validity, κ(r, Ψ_s) and its
                                     primary-clamped form, where κ has an equilibrium and is
@@ -12,7 +12,8 @@ tables(geo, kmodel, smodel, mu, beta)  ratio-grid tables: radii, dR/dr, dr/dx_p,
 span(cycle, start, duration)        (t0, t1): the part of the cycle a run covers
 cycle_inputs(cycle, dt, start, duration, load_power)
                                     engine speed and acceleration per step (a monotone cubic
-                                    through the samples, PCHIP), the load power per step
+                                    through the samples, PCHIP:
+                                    sim/numerics.py), the load power per step
 pack(**values)                      the kernel's parameters (kernel.Params)
 """
 from __future__ import annotations
@@ -21,6 +22,8 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
+
+from . import numerics
 
 N_R, N_PSI, PSI_MAX = 801, 161, 2.0
 
@@ -49,14 +52,12 @@ def _valve_tf(v):
 
 
 def valve_state_space(v, dt):
-    """(Ad, Bd, Cd, Dd) of the valve's G_h (command → pressure force [N]), ZOH at step dt."""
-    from scipy import signal
-
+    """(Ad, Bd, Cd, Dd) of the valve's G_h (command → pressure force [N]) at step dt: its
+    controllable canonical form, discretized by the trapezoid (Tustin) rule."""
     num, den = _valve_tf(v)
     if len(den) == 1:   # a pure gain: one inert state
         return np.zeros((1, 1)), np.zeros(1), np.zeros(1), float(num[0] / den[0])
-    A, B, C, D = signal.tf2ss(num, den)
-    Ad, Bd, Cd, Dd, _ = signal.cont2discrete((A, B, C, D), dt, method="bilinear")
+    Ad, Bd, Cd, Dd = numerics.tustin(*numerics.state_space(num, den), dt)
     return Ad, Bd.ravel(), Cd.ravel(), float(Dd.ravel()[0])
 
 
@@ -120,15 +121,13 @@ def span(cycle, start, duration):
 
 def cycle_inputs(cycle, dt, start, duration, load_power):
     """(time, ω_e, ω̇_e, P_load) per step over [start, start + duration] of the cycle."""
-    from scipy.interpolate import PchipInterpolator
-
     t0, t1 = span(cycle, start, duration)
     n = int(math.floor((t1 - t0) / dt + 1e-9)) + 1
     t = t0 + dt * np.arange(n)
-    f = PchipInterpolator(cycle.time, cycle.engine_speed)
     P = (np.interp(t, cycle.time, cycle.load_power) if cycle.load_power is not None
          else np.full(n, load_power))
-    return t, f(t), f.derivative()(t), P
+    w, dw = numerics.monotone_cubic(cycle.time, cycle.engine_speed, t)
+    return t, w, dw, P
 
 
 def pack(**values):
