@@ -137,19 +137,25 @@ def test_ratio_derivative_matches_finite_difference():
     assert g.at(x)["dr"] == pytest.approx(fd, rel=1e-6)
 
 
+def _shift_state(r=1.0, w_p=100.0, w_s=100.0, F_p=20000.0, F_s=10000.0, kappa=1.5,
+                 dr_dxp=5.0):
+    from cvtsize.models.shift import ShiftState
+
+    return ShiftState(r, w_p, w_s, F_p, F_s, kappa, dr_dxp)
+
+
 def test_shift_models_at_hand_computed_points():
     # eq. 2.14: 100 · 2e-7 · (20000 − 1.5 · 10000) = 0.1
-    assert ide.kernel(100.0, 2e-7, 20000.0, 10000.0, 1.5) == pytest.approx(0.1)
+    assert ide.kernel((2e-7,), _shift_state()) == pytest.approx(0.1)
     # eq. 4.14: ẋ_p = 5000 N / 1e5 N·s/m = 0.05 m/s; ṙ = 5 /m · 0.05 = 0.25
-    assert shafai.kernel(1e5, 20000.0, 10000.0, 1.5, 5.0) == pytest.approx(0.25)
+    assert shafai.kernel((1e5,), _shift_state()) == pytest.approx(0.25)
     # eq. 4.16/4.17: Δ = (1 + 0.02 (10 − 20)) 1e-3 = 8e-4; 100 · 8e-4 · 0.5 · ln(4/3)
-    assert cmm.kernel(100.0, 0.5, 20000.0, 10000.0, 1.5) == pytest.approx(
-        100 * 8e-4 * 0.5 * math.log(4 / 3))
+    assert cmm.kernel((0.5,), _shift_state()) == pytest.approx(100 * 8e-4 * 0.5 * math.log(4 / 3))
     # eq. 4.20: ω_min = 100 (the primary), F_def = F_p; 2e-7 · 1.2 · (50 + 100 + 1e-4 · 20000) · 5000
-    assert new.kernel(1.2, 100.0, 120.0, 2e-7, 50.0, 1e-4, 20000.0, 10000.0, 1.5) == pytest.approx(
+    assert new.kernel((2e-7, 50.0, 1e-4), _shift_state(r=1.2, w_s=120.0)) == pytest.approx(
         2e-7 * 1.2 * 152 * 5000)
     # the slower side is the secondary when r < 1: ω_min = ω_s = 80, F_def = F_s
-    assert new.kernel(0.8, 100.0, 80.0, 2e-7, 0.0, 1e-4, 20000.0, 10000.0, 1.5) == pytest.approx(
+    assert new.kernel((2e-7, 0.0, 1e-4), _shift_state(r=0.8, w_s=80.0)) == pytest.approx(
         2e-7 * 0.8 * (80 + 1.0) * 5000)
 
 
@@ -157,8 +163,9 @@ def test_ide_and_new_model_coincide_where_the_terms_reduce():
     """Eq. 4.20 with c_ω = c_p = 0 and r ≥ 1 (ω_min = ω_p) and σ_n = σ_Ide / r is eq. 2.14."""
     for r in (1.0, 1.4, 2.2):
         w_p = 150.0
-        a = ide.kernel(w_p, 3e-7, 25000.0, 12000.0, 1.3)
-        b = new.kernel(r, w_p, r * w_p, 3e-7 / r, 0.0, 0.0, 25000.0, 12000.0, 1.3)
+        s = _shift_state(r=r, w_p=w_p, w_s=r * w_p, F_p=25000.0, F_s=12000.0, kappa=1.3)
+        a = ide.kernel((3e-7,), s)
+        b = new.kernel((3e-7 / r, 0.0, 0.0), s)
         assert b == pytest.approx(a, rel=1e-12)
 
 

@@ -106,7 +106,7 @@ def test_small_signal_matches_the_linearization(ss_design, w, amp_rpm):
     t = np.arange(0.0, T + 1e-9, 0.005)
     cyc = Cycle("sine", t, (1300.0 + amp_rpm * np.sin(w * t)) * RPM)
     o = sim_run.run(setup, cyc, output_interval=setup.step)
-    col = {c: i for i, c in enumerate(__import__("cvtsize.sim.kernel", fromlist=["x"]).CHANNELS)}
+    col = {c: i for i, c in enumerate(__import__("cvtsize.sim.records", fromlist=["x"]).CHANNELS)}
     S = o.series
     keep = S[:, col["time_s"]] >= T - 5 * periods     # whole periods after the transient
     ts = S[keep, col["time_s"]]
@@ -121,7 +121,7 @@ def test_small_signal_matches_the_linearization(ss_design, w, amp_rpm):
 def test_constant_engine_speed_settles_to_the_clamping_forces(ss_design):
     """After a 1300 → 1250 rpm step-like ramp (0.5 s) the engine holds 1250 rpm: the deviation
     decays to nothing and F_p, F_s are the clamping stage's up-shift/hold forces there."""
-    from cvtsize.sim import kernel
+    from cvtsize.sim import records
     from cvtsize.sim import run as sim_run
     from cvtsize.spec.cycle import Cycle
 
@@ -130,7 +130,7 @@ def test_constant_engine_speed_settles_to_the_clamping_forces(ss_design):
     t = np.arange(0.0, 30.0 + 1e-9, 0.05)
     n = np.where(t < 1.0, 1300.0, np.where(t < 1.5, 1300.0 - 100.0 * (t - 1.0), 1250.0))
     o = sim_run.run(setup, Cycle("step", t, n * RPM), output_interval=0.05)
-    col = {c: i for i, c in enumerate(kernel.CHANNELS)}
+    col = {c: i for i, c in enumerate(records.CHANNELS)}
     S = o.series
     assert np.max(np.abs(S[:, col["deviation"]])) > 1e-4          # the ramp did disturb it
     assert abs(S[-1, col["deviation"]]) < 1e-7                      # … and it settled to 0

@@ -4,17 +4,17 @@ Functions
 ---------
 default_step(delay, crossover)      the fixed step [s]: a whole fraction of the valve delay,
                                     ≤ 1 ms and ≤ 1/40 of the pressure loop's crossover period
-valve_state_space(valve, dt)        G_h without its delay, Tustin-discretized (sim/numerics.py)
+valve(valve, dt) → records.Valve    G_h without its delay, Tustin-discretized (sim/numerics.py),
+                                    and its steady state
 tables(geo, kmodel, smodel, mu, beta)  ratio-grid tables: radii, dR/dr, dr/dx_p, the shift
-                                    model's constants and validity, κ(r, Ψ_s) and its
-                                    primary-clamped form, where κ has an equilibrium and is
-                                    inside its fitted range
+                                    model's constants (ShiftModel.constants) and validity,
+                                    κ(r, Ψ_s) and its primary-clamped form, where κ has an
+                                    equilibrium and is inside its fitted range
 span(cycle, start, duration)        (t0, t1): the part of the cycle a run covers
 cycle_inputs(cycle, dt, start, duration, load_power)
                                     engine speed and acceleration per step (a monotone cubic
                                     through the samples, PCHIP:
                                     sim/numerics.py), the load power per step
-pack(**values)                      the kernel's parameters (kernel.Params)
 """
 from __future__ import annotations
 
@@ -24,6 +24,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from . import numerics
+from .records import Valve
 
 N_R, N_PSI, PSI_MAX = 801, 161, 2.0
 
@@ -61,12 +62,20 @@ def valve_state_space(v, dt):
     return Ad, Bd.ravel(), Cd.ravel(), float(Dd.ravel()[0])
 
 
+def valve(v, dt) -> Valve:
+    """The valve's record for the kernel: its state space at step dt and, for the start in
+    steady state, (I − Ad)⁻¹ and the static gain Cd (I − Ad)⁻¹ Bd + Dd."""
+    Ad, Bd, Cd, Dd = (np.ascontiguousarray(a, dtype=np.float64) if np.ndim(a) else float(a)
+                      for a in valve_state_space(v, dt))
+    inv = np.linalg.inv(np.eye(Ad.shape[0]) - Ad)
+    return Valve(Ad, Bd, Cd, Dd, inv, float(Dd + Cd @ (inv @ Bd)))
+
+
 @dataclass
 class Tables:
     r: np.ndarray
     geo: np.ndarray          # (5, n): R_s, R_p, dR_p/dr, dR_s/dr, dr/dx_p
-    coeff: np.ndarray        # (3, n): the plant's shift-model constants
-    coeff_ff: np.ndarray     # (3, n): the controller's (its feedforward)
+    coeff: np.ndarray        # (k, n): the shift model's constants (ShiftModel.constants)
     bad: np.ndarray          # (n,): 1 where the shift model is not physical
     kappa: np.ndarray        # (n, m): κ(r, Ψ_s)
     kappa_ok: np.ndarray     # (n, m): 1 where κ has an equilibrium
@@ -89,7 +98,14 @@ def _filled(k):
     return k
 
 
-def tables(geo, kmodel, smodel, mu, beta, plant_scale=1.0) -> Tables:
+def _coefficients(smodel, r):
+    """(k, n) table of the model's constants at the grid's ratios (a constant repeated)."""
+    rows = [np.broadcast_to(np.asarray(c, dtype=np.float64), r.shape)
+            for c in smodel.constants(r)]
+    return np.stack(rows) if rows else np.zeros((0, r.size))
+
+
+def tables(geo, kmodel, smodel, mu, beta) -> Tables:
     r = np.linspace(geo.ud, geo.od, N_R)
     g = geo.at(r)
     dRp, dRs = g["dradius_primary_dratio"], g["dradius_secondary_dratio"]
@@ -105,8 +121,7 @@ def tables(geo, kmodel, smodel, mu, beta, plant_scale=1.0) -> Tables:
         kp, _ = kmodel.kappa_primary_clamped(grid, np.maximum(Pg, 1e-6))
         k_in = np.asarray(kmodel.in_range(grid, np.maximum(Pg, 1e-6)), float)
     return Tables(r, np.stack([g["radius_secondary"], g["radius_primary"], dRp, dRs, dr_dxp]),
-                  smodel.sim_coefficients(r, plant_scale), smodel.sim_coefficients(r),
-                  np.asarray(smodel.not_physical(r), float),
+                  _coefficients(smodel, r), np.asarray(smodel.not_physical(r), float),
                   _filled(k), np.isfinite(k).astype(float), _filled(kp), k_in,
                   float(psi[1] - psi[0]))
 
@@ -128,14 +143,3 @@ def cycle_inputs(cycle, dt, start, duration, load_power):
          else np.full(n, load_power))
     w, dw = numerics.monotone_cubic(cycle.time, cycle.engine_speed, t)
     return t, w, dw, P
-
-
-def pack(**values):
-    """The kernel's parameters (kernel.Params), every name of kernel.NAMES given exactly once."""
-    from .kernel import NAMES, Params
-
-    missing = [n for n in NAMES if n not in values]
-    extra = [n for n in values if n not in NAMES]
-    if missing or extra:
-        raise KeyError(f"simulation parameters: missing {missing}, unknown {extra}")
-    return Params(**{n: float(values[n]) for n in NAMES})

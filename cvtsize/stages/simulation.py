@@ -6,7 +6,8 @@ stage's strategy with its arrangement switch and floors, each pulley's valve wit
 delay, the designed (or as-built) PI controllers with anti-windup, the chamber pressure
 within 0 … the line, the shift rate within what the pump delivers, the ratio within UD … OD.
 ω_g follows eq. 2.1 (no slip); where the forces give s_f < 1 the run records slip.  The
-kernel is cvtsize/sim/kernel.py; docs/models.md §11 states the model and its assumptions.
+kernel is cvtsize/sim/kernel.py (one per shift model, from its time-domain form);
+docs/models.md §11 states the model and its assumptions.
 
 Checks: simulation.tolerance (generator speed within load.tolerance), simulation.safety
 (s_f ≥ the required factor on both pulleys), simulation.no_slip (s_f ≥ 1: physics);
@@ -92,7 +93,7 @@ class SimulationResult(StageResult):
     actuation_power_mean: float = quantity("W")
     baseline_power: float = quantity("W", "the constant-flow system compared against")
     saving_mean: float = quantity("W", "baseline − mean actuation power over the cycle")
-    series: np.ndarray = field(default=None, metadata=NOJSON)   # kernel.CHANNELS columns
+    series: np.ndarray = field(default=None, metadata=NOJSON)   # sim.records.CHANNELS columns
     channels: tuple = field(default=(), metadata=NOJSON)
 
 
@@ -116,7 +117,7 @@ def load_cycle(sim, engine, base: Path):
 
 def _assumptions(sim, setup, cycle) -> list[str]:
     out = ["the cycle's samples are joined by a monotone cubic (PCHIP); ω̇_e is its derivative",
-           f"the valve delay is exactly {setup.params['delay_n']:.0f} steps of "
+           f"the valve delay is exactly {setup.params.loops.delay_n:.0f} steps of "
            f"{fmt(setup.step, 'ms', '.4g')} (a delay line, no Padé)",
            "the arrangement changes with the sign of the engine acceleration beyond "
            f"±{fmt(sim.shift_deadband, 'rpm/s', '.3g')} (up-shift / hold below, down-shift above)",
@@ -131,7 +132,7 @@ def _assumptions(sim, setup, cycle) -> list[str]:
 
 
 def _result(sim, spec, setup, cycle, o, hyd) -> SimulationResult:
-    from ..sim.kernel import CHANNELS
+    from ..sim.records import CHANNELS
 
     m, T, t0 = o.metrics, o.duration, o.time[0]
     n = max(m["n_steps"], 1)
@@ -141,10 +142,10 @@ def _result(sim, spec, setup, cycle, o, hyd) -> SimulationResult:
     return SimulationResult(
         cycle=cycle.source, valve=setup.valve_name, load_case=setup.load_case,
         feedforward=sim.feedforward, assumptions=_assumptions(sim, setup, cycle),
-        delay_steps=int(setup.params["delay_n"]), step=setup.step, duration=T,
+        delay_steps=setup.params.loops.delay_n, step=setup.step, duration=T,
         output_interval=setup.step * max(1, round(sim.output_interval / setup.step)),
         load_power=setup.load_power if cycle.load_power is None else nan,
-        load_speed=spec.load.speed, ud=setup.params["ud"], od=setup.params["od"],
+        load_speed=spec.load.speed, ud=setup.params.variator.ud, od=setup.params.variator.od,
         idle_speed=spec.engine.speeds.idle, overspeed=spec.engine.speeds.overspeed,
         max_deviation=m["max_dev"], max_deviation_time=m["t_max_dev"] + t0,
         rms_deviation=math.sqrt(m["sum_dev2"] / n), tolerance=spec.load.tolerance,
@@ -229,9 +230,7 @@ def prepare(spec, needs: Needs):
     from ..sim import run as sim_run
 
     loop, _, kmodel = speed_loop(spec, needs.kinematics, needs.geometry.solved)
-    return sim_run.setup(spec, needs.kinematics, needs.geometry.solved, needs.clamping,
-                         needs.control, needs.hydraulics, loop, kmodel,
-                         needs.control.torque_secondary)
+    return sim_run.setup(spec, needs, loop, kmodel)
 
 
 @dataclass

@@ -6,16 +6,17 @@
 ``new``     eq. 4.20: ṙ = σ_n r (c_ω + ω_min + c_p F_def)(F_p − κ F_s)  (new.py)
 
 The control stage linearizes the one named by ``control.shift_model``; the series CVT compares
-all of them; the simulation integrates the control stage's.  Every module of this package
-registers one model in ``REGISTRY``.
+all of them; the simulation integrates the control stage's, compiling the model's own
+``kernel`` (its ``time_domain``).  Every module of this package registers one model in
+``REGISTRY``.
 """
 from __future__ import annotations
 
 from .. import Registry, load_package
-from ._base import Partials, ShiftModel, ShiftState
+from ._base import Partials, ShiftModel, ShiftState, TimeDomain
 
 REGISTRY = Registry("shift model", "control.shift_model")
 
-__all__ = ["REGISTRY", "Partials", "ShiftModel", "ShiftState"]
+__all__ = ["REGISTRY", "Partials", "ShiftModel", "ShiftState", "TimeDomain"]
 
 load_package(__name__, __path__)

@@ -6,16 +6,21 @@ ShiftModel   name, label, equation, basis, validity, fitted_on, order;
              rate(state) → ṙ [1/s]; partials(state) → ∂ṙ/∂(F_p, F_s, κ, r, ω_p, ω_s);
              linear_gain(state) → G where ṙ = G (F_p − κ F_s) with G free of the forces
              (None for a model of another form); SCVT: scvt_fields, constant, from_scvt,
-             calibrated; PTO control: section, Params, from_control
+             calibrated; PTO control: section, Params, from_control; time domain:
+             time_domain, constants(r)
+TimeDomain   rate(c, s) → ṙ and gain(c, s) → G (or None): the model's arithmetic as plain
+             functions the simulation compiles (cvtsize/sim/kernel.py)
 
-Each model's arithmetic is a module-level ``kernel`` function of plain numbers or arrays (no
-branches on values), so the control stage (numpy) and the time-domain simulation (compiled)
-run the same code.
+Each model's arithmetic is a module-level ``kernel(c, s)`` function of plain numbers or
+arrays (no branches on values): ``s`` a state with ShiftState's fields, ``c`` the model's
+constants at s.r (``constants``).  The control stage runs it on numpy arrays (``rate`` and
+``linear_gain`` call it), the time-domain simulation compiles it into its kernel: both run
+the same code, and a model is one file down to the kernel.
 """
 from __future__ import annotations
 
 from dataclasses import dataclass, replace
-from typing import ClassVar
+from typing import Callable, ClassVar, Optional
 
 import numpy as np
 
@@ -46,8 +51,27 @@ class Partials:
     w_s: np.ndarray
 
 
+@dataclass(frozen=True)
+class TimeDomain:
+    """A shift model's time-domain form: what the simulation compiles into its kernel.
+
+    ``rate(c, s)`` → ṙ [1/s]; ``gain(c, s)`` → G [1/(s·N)] of ṙ = G (F_p − κ F_s), free of the
+    forces (the feedforward's shift force F_Δ = ṙ_d/G), or None for a model of another form.
+    Both are plain module-level functions of scalars that numba compiles (numpy runs the same
+    functions on arrays): ``s`` has ShiftState's fields, ``c`` is indexable c[0] … c[k−1], the
+    model's constants at s.r in the order ``ShiftModel.constants`` gives them (k ≥ 1).  No
+    Python objects, no branches on arrays (``1.0 * (a <= b)`` selects), nothing but numpy's
+    scalar maths.
+    """
+
+    rate: Callable
+    gain: Optional[Callable] = None
+
+
 class ShiftModel:
-    """Base of the shift models; a subclass sets the class attributes and ``rate``."""
+    """Base of the shift models; a subclass sets the class attributes and either a
+    ``time_domain`` with ``constants`` (``rate`` and ``linear_gain`` follow from them) or its
+    own ``rate`` (then it has no time-domain form: no simulation)."""
 
     name: ClassVar[str] = ""          # spec name
     label: ClassVar[str] = ""         # as printed ("Ide")
@@ -63,12 +87,24 @@ class ShiftModel:
     section: ClassVar[str | None] = None
     Params: ClassVar[type | None] = None
 
-    def rate(self, s: ShiftState):  # pragma: no cover - interface
-        raise NotImplementedError
+    #: the model's time-domain form (None: the simulation cannot run it)
+    time_domain: ClassVar[Optional[TimeDomain]] = None
+
+    def constants(self, r) -> tuple:
+        """The model's constants at ratios r [-], in the order its time-domain form reads them
+        (c[0], c[1], …): numbers, or arrays of r's shape where a constant depends on r."""
+        return ()
+
+    def rate(self, s: ShiftState):
+        """ṙ [1/s] at the state: the time-domain form's rate on arrays."""
+        if self.time_domain is None:  # pragma: no cover - interface
+            raise NotImplementedError(f"shift model {self.name!r} gives no rate")
+        return self.time_domain.rate(self.constants(s.r), s)
 
     def linear_gain(self, s: ShiftState):
         """G [1/(s·N)] with ṙ = G (F_p − κ F_s) and G independent of F_p and F_s, or None."""
-        return None
+        td = self.time_domain
+        return None if td is None or td.gain is None else td.gain(self.constants(s.r), s)
 
     def partials(self, s: ShiftState) -> Partials:
         """Central differences of ``rate`` (relative step 1e-6), vectorized."""
@@ -132,13 +168,3 @@ class ShiftModel:
     def sign_changes(self, lo: float, hi: float) -> list[float]:
         """Ratios in [lo, hi] where the model's constant changes sign (none by default)."""
         return []
-
-    # --- time domain (cvtsize/sim) ---------------------------------------------------
-    #: the simulation kernel's code for this model's ``kernel`` (None: not in the simulation)
-    sim_id: ClassVar[int | None] = None
-
-    def sim_coefficients(self, r, rate_scale: float = 1.0) -> np.ndarray:
-        """(3, len(r)) array of the model's constants at ratios r, in the order its kernel
-        takes them (unused rows 0), scaled so that the rate is ``rate_scale`` times the
-        model's; the simulation interpolates them per step."""
-        return np.zeros((3, np.size(r)))

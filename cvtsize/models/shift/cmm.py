@@ -10,13 +10,14 @@ import numpy as np
 
 from ...fields import Q
 from . import REGISTRY
-from ._base import ShiftModel
+from ._base import ShiftModel, TimeDomain
 
 
-def kernel(w_p, sigma, F_p, F_s, kappa):
-    """ṙ = ω_p Δ(F_s) σ ln(F_p/(κ F_s)) [1/s], Δ = (1 + 0.02 (F_s/kN − 20)) 1e-3 (eq. 4.16/4.17)."""
-    delta = (1 + 0.02 * (F_s / 1e3 - 20)) * 1e-3
-    return w_p * delta * sigma * np.log(F_p / (kappa * F_s))
+def kernel(c, s):
+    """ṙ = ω_p Δ(F_s) σ ln(F_p/(κ F_s)) [1/s], Δ = (1 + 0.02 (F_s/kN − 20)) 1e-3 (eq. 4.16/4.17);
+    c[0] = σ_CMM [-]."""
+    delta = (1 + 0.02 * (s.F_s / 1e3 - 20)) * 1e-3
+    return s.w_p * delta * c[0] * np.log(s.F_p / (s.kappa * s.F_s))
 
 
 @REGISTRY.register
@@ -37,11 +38,7 @@ class Cmm(ShiftModel):
     def from_scvt(cls, params, constant=None):
         return cls(params.sigma_cmm if constant is None else constant)
 
-    sim_id = 2
+    time_domain = TimeDomain(kernel)
 
-    def sim_coefficients(self, r, rate_scale=1.0):
-        r = np.asarray(r, dtype=float)
-        return np.stack([np.full_like(r, rate_scale * self.sigma), np.zeros_like(r), np.zeros_like(r)])
-
-    def rate(self, s):
-        return kernel(s.w_p, self.sigma, s.F_p, s.F_s, s.kappa)
+    def constants(self, r):
+        return (self.sigma,)

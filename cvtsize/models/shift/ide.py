@@ -18,12 +18,17 @@ from pydantic import Field
 
 from ...fields import FittedOnSpec, Q, Section
 from . import REGISTRY
-from ._base import Partials, ShiftModel
+from ._base import Partials, ShiftModel, TimeDomain
 
 
-def kernel(w_p, sigma, F_p, F_s, kappa):
-    """ṙ = ω_p σ (F_p − κ F_s) [1/s] (eq. 2.14)."""
-    return w_p * sigma * (F_p - kappa * F_s)
+def kernel(c, s):
+    """ṙ = ω_p σ (F_p − κ F_s) [1/s] (eq. 2.14); c[0] = σ_Ide(r) [1/(rad·N)]."""
+    return s.w_p * c[0] * (s.F_p - s.kappa * s.F_s)
+
+
+def gain(c, s):
+    """G = ω_p σ [1/(s·N)] of eq. 2.14 written ṙ = G (F_p − κ F_s)."""
+    return s.w_p * c[0]
 
 
 def _increasing(xs) -> bool:
@@ -175,17 +180,10 @@ class Ide(ShiftModel):
     def sign_changes(self, lo, hi):
         return self.sigma.zero_crossings(lo, hi)
 
-    sim_id = 0
+    time_domain = TimeDomain(kernel, gain)
 
-    def sim_coefficients(self, r, rate_scale=1.0):
-        r = np.asarray(r, dtype=float)
-        return np.stack([rate_scale * self.sigma.value(r), np.zeros_like(r), np.zeros_like(r)])
-
-    def rate(self, s):
-        return kernel(s.w_p, self.sigma.value(s.r), s.F_p, s.F_s, s.kappa)
-
-    def linear_gain(self, s):
-        return s.w_p * self.sigma.value(s.r)
+    def constants(self, r):
+        return (self.sigma.value(r),)
 
     def partials(self, s):
         sig, dsig = self.sigma.value(s.r), self.sigma.slope(s.r)

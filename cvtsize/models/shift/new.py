@@ -7,19 +7,17 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Optional
 
-import numpy as np
-
 from ...fields import Q
 from . import REGISTRY
-from ._base import ShiftModel
+from ._base import ShiftModel, TimeDomain
 
 
-def kernel(r, w_p, w_s, sigma, c_w, c_p, F_p, F_s, kappa):
-    """ṙ [1/s] of eq. 4.20.  σ_n [1/(rad·N)], c_ω [rad/s], c_p [rad/s per N]."""
-    p = 1.0 * (w_p <= w_s)          # 1 where the primary is the slower pulley (no branches:
-    w_min = p * w_p + (1 - p) * w_s  # numpy arrays here, compiled scalars in the simulation)
-    F_def = p * F_p + (1 - p) * F_s
-    return sigma * r * (c_w + w_min + c_p * F_def) * (F_p - kappa * F_s)
+def kernel(c, s):
+    """ṙ [1/s] of eq. 4.20; c = (σ_n [1/(rad·N)], c_ω [rad/s], c_p [rad/s per N])."""
+    p = 1.0 * (s.w_p <= s.w_s)          # 1 where the primary is the slower pulley (no branches:
+    w_min = p * s.w_p + (1 - p) * s.w_s  # numpy arrays here, compiled scalars in the simulation)
+    F_def = p * s.F_p + (1 - p) * s.F_s
+    return c[0] * s.r * (c[1] + w_min + c[2] * F_def) * (s.F_p - s.kappa * s.F_s)
 
 
 @REGISTRY.register
@@ -47,11 +45,7 @@ class New(ShiftModel):
     def from_scvt(cls, params, constant=None):
         return cls(params.sigma_new if constant is None else constant, params.c_omega, params.c_p)
 
-    sim_id = 3
+    time_domain = TimeDomain(kernel)
 
-    def sim_coefficients(self, r, rate_scale=1.0):
-        r = np.asarray(r, dtype=float)
-        return np.stack([np.full_like(r, rate_scale * self.sigma), np.full_like(r, self.c_w), np.full_like(r, self.c_p)])
-
-    def rate(self, s):
-        return kernel(s.r, s.w_p, s.w_s, self.sigma, self.c_w, self.c_p, s.F_p, s.F_s, s.kappa)
+    def constants(self, r):
+        return (self.sigma, self.c_w, self.c_p)

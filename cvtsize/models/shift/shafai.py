@@ -6,16 +6,19 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Optional
 
-import numpy as np
-
 from ...fields import Q
 from . import REGISTRY
-from ._base import ShiftModel
+from ._base import ShiftModel, TimeDomain
 
 
-def kernel(b_s, F_p, F_s, kappa, dr_dxp):
-    """ṙ = (dr/dx_p)(F_p − κ F_s)/b_s [1/s] (eq. 4.14)."""
-    return dr_dxp * (F_p - kappa * F_s) / b_s
+def kernel(c, s):
+    """ṙ = (dr/dx_p)(F_p − κ F_s)/b_s [1/s] (eq. 4.14); c[0] = b_s [N·s/m]."""
+    return s.dr_dxp * (s.F_p - s.kappa * s.F_s) / c[0]
+
+
+def gain(c, s):
+    """G = (dr/dx_p)/b_s [1/(s·N)] of eq. 4.14 written ṙ = G (F_p − κ F_s)."""
+    return s.dr_dxp / c[0]
 
 
 @REGISTRY.register
@@ -41,14 +44,7 @@ class Shafai(ShiftModel):
     def calibrated(cls, params, ide_rate, unit_rate):
         return unit_rate / ide_rate      # ṙ ∝ 1/b_s
 
-    sim_id = 1
+    time_domain = TimeDomain(kernel, gain)
 
-    def sim_coefficients(self, r, rate_scale=1.0):
-        r = np.asarray(r, dtype=float)
-        return np.stack([np.full_like(r, self.b_s / rate_scale), np.zeros_like(r), np.zeros_like(r)])
-
-    def rate(self, s):
-        return kernel(self.b_s, s.F_p, s.F_s, s.kappa, s.dr_dxp)
-
-    def linear_gain(self, s):
-        return s.dr_dxp / self.b_s
+    def constants(self, r):
+        return (self.b_s,)
