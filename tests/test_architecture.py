@@ -2,9 +2,10 @@
 
 The code blocks of the document (each headed by the file it would be) are written as new
 modules of their packages, found by the packages' own discovery, and a spec runs with them:
-the κ model and the shift model through their registries (and the spec sections they bring),
-the output format through --format.  The results are checked against closed forms, not
-against the tool.
+the κ model and the shift model through their registries (and the spec sections they bring)
+on the full reference spec, its drive-cycle simulation included (the shift model's kernel
+compiled from its file alone), the output format through --format.  The results are checked
+against closed forms, not against the tool.
 """
 from __future__ import annotations
 
@@ -15,7 +16,7 @@ import sys
 import numpy as np
 import pytest
 
-from conftest import ROOT, RPM
+from conftest import ERROR_LINE, REFERENCE, ROOT, RPM
 
 DOC = ROOT / "docs" / "architecture.md"
 
@@ -70,17 +71,18 @@ def examples(tmp_path):
     spec_model.current()
 
 
-def _spec(variant):
+def _spec(variant, base=None):
+    """The reference spec (without its simulation, or ``base``) with the examples' models."""
     return variant("kappa_model: fit ", "kappa_model: constant\n  kappa_constant: {value: 1.3}\n  # ",
                    "  sigma_ide:", "  shift_model: proportional\n  proportional: {g: 1.5e-4}\n"
-                                   "  sigma_ide:", name="examples.yaml")
+                                   "  sigma_ide:", name="examples.yaml", base=base)
 
 
 def test_the_kappa_and_shift_model_examples_run_through_the_registries(examples, variant):
     from cvtsize.pipeline import run
     from cvtsize.spec import load_spec
 
-    res = run(load_spec(_spec(variant)))
+    res = run(load_spec(_spec(variant, base=REFERENCE)))
     clamp = res.stage("clamping").result
     assert clamp.kappa_model == "constant"
     for case in clamp.cases:
@@ -105,6 +107,50 @@ def test_the_kappa_and_shift_model_examples_run_through_the_registries(examples,
         expected = c * p.engine_speed * 1.5e-4 * (1.0 if on_primary else -1.3)
         assert p.m4 == pytest.approx(expected, rel=1e-6)
         assert p.m3 == pytest.approx(3000 * RPM / p.engine_speed)
+    _the_simulation_integrates_the_example(res.stage("simulation"))
+
+
+def _the_simulation_integrates_the_example(stage):
+    """The WHTC ran through the proportional model's own kernel: wherever the ratio moves
+    freely (no flow limit, end stop or invalid model around the sample), its rate from the
+    time series (central differences) is g (F_p − κ F_s) with κ = 1.3, the example's law."""
+    from cvtsize.sim.records import CHANNELS, F_FLOW, F_INVALID, F_STOP
+
+    sim = stage.result
+    assert sim.duration == pytest.approx(1800.0, abs=1.0)
+    assert "simulation.defined" not in {c.id for c in stage.checks}
+    S, col = sim.series, {c: i for i, c in enumerate(CHANNELS)}
+    t, r = S[:, col["time_s"]], S[:, col["ratio"]]
+    F_p, F_s = S[:, col["force_primary"]], S[:, col["force_secondary"]]
+    free = (S[:, col["flags"]].astype(int) & (F_FLOW | F_STOP | F_INVALID)) == 0
+    free = free[:-2] & free[1:-1] & free[2:]
+    r_dot = (r[2:] - r[:-2]) / (t[2:] - t[:-2])
+    law = 1.5e-4 * (F_p[1:-1] - 1.3 * F_s[1:-1])
+    moving = free & (np.abs(law) > 0.1 * np.max(np.abs(law[free])))
+    assert moving.sum() > 100
+    assert np.median(np.abs(r_dot[moving] / law[moving] - 1)) < 0.01
+    assert np.corrcoef(r_dot[free], law[free])[0, 1] > 0.99
+
+
+def test_a_shift_model_without_a_time_domain_is_a_spec_error_where_simulated(
+        examples, variant, runner, monkeypatch):
+    """A model with its own Python ``rate`` and no time-domain form still serves the control
+    stage; a spec that also simulates it is an error at control.shift_model (exit 2)."""
+    from cvtsize.models.shift import REGISTRY
+
+    cls = REGISTRY.get("proportional")
+    form = cls.time_domain
+    monkeypatch.setattr(cls, "rate", lambda self, s: form.rate(self.constants(s.r), s))
+    monkeypatch.setattr(cls, "time_domain", None)
+    cli = examples
+    assert runner.invoke(cli.app, ["check", str(_spec(variant))]).exit_code in (0, 1)
+    spec = _spec(variant, base=REFERENCE)
+    r = runner.invoke(cli.app, ["check", str(spec)])
+    assert r.exit_code == 2, r.output
+    m = ERROR_LINE.match(r.stderr.strip().splitlines()[0])
+    assert m and m["path"] == "control.shift_model", r.stderr
+    assert spec.read_text().splitlines()[int(m["line"]) - 1].strip() == "shift_model: proportional"
+    assert "no time-domain form" in m["msg"] and "Traceback" not in r.output
 
 
 def test_the_format_example_is_a_format(examples, variant):

@@ -264,6 +264,16 @@ def _simulation_size(spec, sim):
     return []
 
 
+def _no_time_domain(name) -> str:
+    """Why shift model ``name`` cannot be simulated ("" if it can: it has a time-domain form)."""
+    from ..models.shift import REGISTRY
+
+    if REGISTRY.get(name).time_domain is not None:
+        return ""
+    return (f"shift model {name!r} has no time-domain form (ShiftModel.time_domain), so the "
+            "'simulation' section cannot run it: choose a model with one, or drop the section")
+
+
 def _simulation(spec):
     sim = spec.simulation
     if sim is None:
@@ -273,6 +283,8 @@ def _simulation(spec):
     if spec.control is None:
         out.append((p, "a simulation runs the control stage's design: the spec needs a "
                        "'control' section"))
+    elif _no_time_domain(spec.control.shift_model):
+        out.append((("control", "shift_model"), _no_time_domain(spec.control.shift_model)))
     elif sim.valve is not None and sim.valve not in [v.name for v in spec.control.valve]:
         out.append((p + ("valve",), f"no control.valve named {sim.valve!r}"))
     else:
