@@ -358,6 +358,36 @@ def test_a_check_without_a_simulation_imports_no_heavy_module():
     assert r.stderr.strip().splitlines()[-1:] in ([], [""]), r.stderr
 
 
+def _heavy_modules(code: str) -> set[str]:
+    """The heavy modules a Python process running ``code`` imported (printed to stderr last)."""
+    import subprocess
+    import sys
+
+    code += ("\nimport sys\nprint(','.join(m for m in sys.modules if m.split('.')[0] in "
+             "('numba', 'scipy', 'matplotlib', 'pint', 'jinja2', 'tabulate')), file=sys.stderr)\n")
+    r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
+    return r, set(filter(None, r.stderr.strip().splitlines()[-1].split(",")))
+
+
+def test_a_check_with_a_simulation_imports_no_scipy_of_its_own():
+    """The reference spec with its WHTC: numba is imported (the kernel runs), scipy is not —
+    beyond the top-level package numba's own import probes (its version check), measured here
+    in a process that imports numba alone."""
+    from conftest import REFERENCE
+
+    r, loaded = _heavy_modules(
+        "import runpy, sys\n"
+        f"sys.argv = ['cvtsize', 'check', {str(REFERENCE)!r}, '--format', 'json']\n"
+        "try:\n    runpy.run_module('cvtsize', run_name='__main__')\n"
+        "except SystemExit:\n    pass\n")
+    assert json.loads(r.stdout)["results"]["simulation"]["duration"] > 1000, r.stderr
+    _, numba_alone = _heavy_modules("import numba")
+    assert "numba" in loaded
+    scipy = {m for m in loaded if m.split(".")[0] == "scipy"}
+    assert scipy <= {m for m in numba_alone if m.split(".")[0] == "scipy"}, sorted(scipy)
+    assert not {"scipy.signal", "scipy.interpolate", "scipy.linalg"} & loaded
+
+
 def test_the_installed_package_has_every_module_and_data_file():
     """What `pip install .` put in site-packages holds every module of the source tree and the
     data it reads (a sub-package without __init__.py would be left out by find_packages).

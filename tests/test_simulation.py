@@ -279,3 +279,28 @@ def test_the_report_of_the_reference_spec_carries_the_time_domain_verdict(tmp_pa
     assert (files / "simulation-cycle.png").stat().st_size > 10_000
     head = (files / "simulation.csv").read_text().splitlines()[0].split(",")
     assert head[:2] == ["time_s", "engine_speed_rpm"] and "flags" in head
+
+
+def test_the_compile_note_is_one_stderr_line_and_only_when_numba_compiles(tmp_path):
+    """kernel.run says "compiling … once" on stderr when numba compiles (a cold cache), once
+    per process, never on stdout; with the cache warm (a second process) it says nothing."""
+    import os
+    import subprocess
+    import sys
+
+    from conftest import ROOT
+
+    (tmp_path / "toy.py").write_text("import numba\n\n\n@numba.njit(cache=True)\n"
+                                     "def f(x):\n    return 2.0 * x\n")
+    code = (f"import sys\nsys.path[:0] = [{str(tmp_path)!r}, {str(ROOT)!r}]\nimport toy\n"
+            "from cvtsize.sim import kernel\n"
+            "kernel.run(toy.f, 'toy', (1.0,))\nkernel.run(toy.f, 'toy', (2.0,))\nprint(toy.f(3.0))\n")
+    env = dict(os.environ, NUMBA_CACHE_DIR=str(tmp_path / "cache"))
+    cold, warm = (subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                                 env=env) for _ in range(2))
+    assert cold.stdout == warm.stdout == "6.0\n", (cold.stderr, warm.stderr)
+    note = cold.stderr.strip().splitlines()
+    assert len(note) == 1 and note[0].startswith(
+        "cvtsize: compiling the simulation kernel for shift model 'toy' once (~"), cold.stderr
+    assert note[0].endswith("later runs load it from the cache")
+    assert warm.stderr == ""

@@ -12,7 +12,9 @@ another ``plant`` or ``params``, through the same compiled kernel.
 """
 from __future__ import annotations
 
+import contextlib
 import math
+import sys
 from dataclasses import dataclass
 
 import numpy as np
@@ -136,9 +138,33 @@ def setup(spec, needs, loop, kmodel) -> Setup:
                  load_power, ctl.load_case, gains)
 
 
+class _NoScipy:
+    """An import finder that refuses scipy (as if it were not installed)."""
+
+    @staticmethod
+    def find_spec(name, path=None, target=None):
+        if name.split(".")[0] == "scipy":
+            raise ModuleNotFoundError(f"no {name} for the simulation kernel", name=name)
+        return None
+
+
+@contextlib.contextmanager
+def without_scipy():
+    """numba probes scipy on import and when it sets up its compiler (scipy.linalg's BLAS, for
+    np.dot and np.linalg in compiled code: ~0.4 s of a check).  The kernels use neither, so
+    the probes find no scipy: numba runs as it does where scipy is not installed (a supported
+    setup).  A scipy already imported stays; scipy imports work again after the block."""
+    sys.meta_path.insert(0, _NoScipy)
+    try:
+        yield
+    finally:
+        sys.meta_path.remove(_NoScipy)
+
+
 def run(s: Setup, cycle, start=0.0, duration=None, output_interval=0.01) -> Outcome:
     """One cycle (or its segment) through the kernel."""
-    from . import kernel
+    with without_scipy():
+        from . import kernel
 
     t, we, dwe, P = build.cycle_inputs(cycle, s.step, start, duration, s.load_power)
     every = max(1, round(output_interval / s.step))
@@ -147,8 +173,10 @@ def run(s: Setup, cycle, start=0.0, duration=None, output_interval=0.01) -> Outc
     p = s.params._replace(run=make(Run, dt=s.step, every=every, r_init=r_init,
                                    plant_scale=s.params.run.plant_scale))
     out = records.outputs(len(t) // every + 1, s.plant, s.ctrl, p.loops.delay_n)
-    kernel.run(kernel.compiled(s.form), s.model,
-               (records.packed(p), records.Inputs(_c(we), _c(dwe), _c(P)), s.plant, s.ctrl, out))
+    with without_scipy():
+        kernel.run(kernel.compiled(s.form), s.model,
+                   (records.packed(p), records.Inputs(_c(we), _c(dwe), _c(P)), s.plant, s.ctrl,
+                    out))
     out.series[:, 0] += t[0]
     n_out = (len(t) - 1) // every + 1
     m = out.metrics[0]
