@@ -369,10 +369,10 @@ def _heavy_modules(code: str) -> set[str]:
     return r, set(filter(None, r.stderr.strip().splitlines()[-1].split(",")))
 
 
-def test_a_check_with_a_simulation_imports_no_scipy_of_its_own():
+def test_a_check_with_a_simulation_imports_no_scipy():
     """The reference spec with its WHTC: numba is imported (the kernel runs), scipy is not —
-    beyond the top-level package numba's own import probes (its version check), measured here
-    in a process that imports numba alone."""
+    not even the top-level package numba itself probes on import (a process importing numba
+    alone loads it: the probe is real, the kernel keeps it from finding scipy)."""
     from conftest import REFERENCE
 
     r, loaded = _heavy_modules(
@@ -382,10 +382,8 @@ def test_a_check_with_a_simulation_imports_no_scipy_of_its_own():
         "except SystemExit:\n    pass\n")
     assert json.loads(r.stdout)["results"]["simulation"]["duration"] > 1000, r.stderr
     _, numba_alone = _heavy_modules("import numba")
-    assert "numba" in loaded
-    scipy = {m for m in loaded if m.split(".")[0] == "scipy"}
-    assert scipy <= {m for m in numba_alone if m.split(".")[0] == "scipy"}, sorted(scipy)
-    assert not {"scipy.signal", "scipy.interpolate", "scipy.linalg"} & loaded
+    assert "numba" in loaded and "scipy" in numba_alone
+    assert not {m for m in loaded if m.split(".")[0] == "scipy"}, sorted(loaded)
 
 
 def test_the_installed_package_has_every_module_and_data_file():
