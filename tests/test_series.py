@@ -151,7 +151,8 @@ def test_shift_models_at_hand_computed_points():
     assert shafai.kernel((1e5,), _shift_state()) == pytest.approx(0.25)
     # eq. 4.16/4.17: Δ = (1 + 0.02 (10 − 20)) 1e-3 = 8e-4; 100 · 8e-4 · 0.5 · ln(4/3)
     assert cmm.kernel((0.5,), _shift_state()) == pytest.approx(100 * 8e-4 * 0.5 * math.log(4 / 3))
-    # eq. 4.20: ω_min = 100 (the primary), F_def = F_p; 2e-7 · 1.2 · (50 + 100 + 1e-4 · 20000) · 5000
+    # eq. 4.20: ω_min = 100 (the primary), F_def = F_p;
+    # 2e-7 · 1.2 · (50 + 100 + 1e-4 · 20000) · 5000
     assert new.kernel((2e-7, 50.0, 1e-4), _shift_state(r=1.2, w_s=120.0)) == pytest.approx(
         2e-7 * 1.2 * 152 * 5000)
     # the slower side is the secondary when r < 1: ω_min = ω_s = 80, F_def = F_s

@@ -294,7 +294,8 @@ def test_the_compile_note_is_one_stderr_line_and_only_when_numba_compiles(tmp_pa
                                      "def f(x):\n    return 2.0 * x\n")
     code = (f"import sys\nsys.path[:0] = [{str(tmp_path)!r}, {str(ROOT)!r}]\nimport toy\n"
             "from cvtsize.sim import kernel\n"
-            "kernel.run(toy.f, 'toy', (1.0,))\nkernel.run(toy.f, 'toy', (2.0,))\nprint(toy.f(3.0))\n")
+            "kernel.run(toy.f, 'toy', (1.0,))\nkernel.run(toy.f, 'toy', (2.0,))\n"
+            "print(toy.f(3.0))\n")
     env = dict(os.environ, NUMBA_CACHE_DIR=str(tmp_path / "cache"))
     cold, warm = (subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
                                  env=env) for _ in range(2))
@@ -304,3 +305,57 @@ def test_the_compile_note_is_one_stderr_line_and_only_when_numba_compiles(tmp_pa
         "cvtsize: compiling the simulation kernel for shift model 'toy' once (~"), cold.stderr
     assert note[0].endswith("later runs load it from the cache")
     assert warm.stderr == ""
+
+
+def test_every_time_domain_form_compiles_to_its_numpy_values():
+    """The function the control stage runs on arrays and the one numba compiles into the
+    kernel give the same ṙ (and G) at random states, for every registered model with a form."""
+    import numba
+
+    from cvtsize.models.shift import REGISTRY, ShiftState
+    from cvtsize.sim.records import State
+
+    rng = np.random.default_rng(7)
+    n = 50
+    s = ShiftState(rng.uniform(0.5, 2.2, n), rng.uniform(50, 300, n), rng.uniform(50, 300, n),
+                   rng.uniform(1e4, 4e4, n), rng.uniform(1e4, 4e4, n), rng.uniform(1.0, 1.6, n),
+                   rng.uniform(2.0, 8.0, n))
+    c = np.array([2e-7, 50.0, 1e-4])
+    forms = {cls.name: cls.time_domain for cls in REGISTRY if cls.time_domain is not None}
+    assert {"ide", "shafai", "cmm", "new"} <= set(forms)
+    for name, form in forms.items():
+        for fn in filter(None, (form.rate, form.gain)):
+            compiled = numba.njit(fn)
+            want = fn(tuple(c), s)
+            got = [compiled(c, State(s.r[i], s.w_p[i], s.w_s[i], s.F_p[i], s.F_s[i], s.kappa[i],
+                                     s.dr_dxp[i], np.nan)) for i in range(n)]
+            np.testing.assert_allclose(got, np.broadcast_to(want, (n,)), rtol=1e-14,
+                                       err_msg=f"{name}.{fn.__name__}")
+
+
+def test_one_compiled_kernel_serves_every_design_of_a_model(ss_design, tmp_path):
+    """Designs that differ in the valve's order, the delay, the feedforward and the pump run
+    through one compiled specialization of the model's kernel (the records keep their types)."""
+    from cvtsize.pipeline import run
+    from cvtsize.sim import kernel
+    from cvtsize.sim import run as sim_run
+    from cvtsize.spec import load_spec
+    from cvtsize.spec.cycle import Cycle
+
+    cyc = Cycle("flat", np.array([0.0, 0.5]), np.array([1300.0, 1300.0]) * RPM)
+    loaded, rr = ss_design
+    first = _setup(loaded, rr)
+    spec = _spec(tmp_path, "  cycle: whtc\n  whtc: {low_speed: 1000 rpm, preferred_speed: 1300 "
+                           "rpm, high_speed: 2200 rpm}\n  duration: 1 s\n")
+    text = spec.read_text().replace(
+        "      poles: [5 Hz]\n      delay: 2 ms", "      poles: [5 Hz]\n      zeros: [40 Hz]\n"
+        "      resonances: [{frequency: 60 Hz, damping: 0.5}]\n      delay: 3 ms")
+    spec.write_text(text.replace("strategy: regulated", "strategy: fixed\n    value: 45 bar"))
+    other_loaded = load_spec(spec)
+    second = _setup(other_loaded, run(other_loaded))
+    assert second.plant.valve.Ad.shape == (3, 3) and first.plant.valve.Ad.shape == (1, 1)
+    assert second.params.pump.line_fixed and not first.params.strategy.feedforward
+    for s in (first, second):
+        sim_run.run(s, cyc)
+    assert first.form is second.form
+    assert len(kernel.compiled(first.form).signatures) == 1

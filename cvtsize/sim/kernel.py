@@ -13,11 +13,11 @@ carries a fingerprint of the sources compiled in, so an edited model or step rec
 fresh installation) it says so on stderr first, once.
 
 The kernel: ``simulate(params, inputs, plant, ctrl, out)`` (sim/records.py: the packed Params,
-Inputs, Plant, Controller, Out) runs the whole cycle, one fixed step per entry of the inputs, and fills
-``out``: the time series every ``p.run.every`` steps, the metrics of every step, the loop's
-state at the end.  Per step (docs/models.md §11): the operating point, the arrangement, A.1's
-σ forces with the feedforward's shift force ṙ_d/G (G the controller's ``gain``), the speed
-and pressure loops, the plant's ṙ = plant_scale · ``rate`` (0 where the model is not
+Inputs, Plant, Controller, Out) runs the whole cycle, one fixed step per entry of the inputs,
+and fills ``out``: the time series every ``p.run.every`` steps, the metrics of every step, the
+loop's state at the end. Per step (docs/models.md §11): the operating point, the arrangement,
+A.1's σ forces with the feedforward's shift force ṙ_d/G (G the controller's ``gain``), the
+speed and pressure loops, the plant's ṙ = plant_scale · ``rate`` (0 where the model is not
 physical), the limits, the metrics, the ratio's step.
 """
 from __future__ import annotations
@@ -35,9 +35,10 @@ from numba.extending import register_jitable
 from . import finish, lookup, records, steps
 from .records import State
 
-#: a cold compilation of one model's kernel on this 2-core machine [s] (tests/benchmarks/
-#: simulation.py --compile measures it); the stderr note quotes it
-COMPILE_SECONDS = 15
+#: a cold compilation of a model's kernel on the 2-core development machine [s]: ~18 s CPU for
+#: the first (the shared steps compile with it), ~11 s for a further model (tests/benchmarks/
+#: simulation.py --compile measures both); the stderr note quotes it
+COMPILE_SECONDS = 20
 
 _JITABLE: set = set()
 

@@ -19,12 +19,12 @@ from numba.np.arrayobj import make_array
 from .records import Controller, Plant, Valve
 
 #: numba's options: x/0 → inf/nan as numpy (the stage checks the run stayed defined), cached
-#: on disk.  Two kinds of function (measured: tests/benchmarks/simulation.py --compile):
+#: on disk, without the GIL (runs of one process may share its cores as threads).  Two kinds of function (measured: tests/benchmarks/simulation.py --compile):
 #: a leaf (``LEAF``) is compiled once, cached, and shared by every model's kernel, which links
 #: it in — it is small, so LLVM inlines it (its arrays come uncounted, see ``uncounted``); a
 #: part (``PART``) numba copies into the kernel (numba IR inlining): LLVM would leave it a
 #: call, and a call per step costs ~40 % of the run, but each model's kernel compiles it again
-OPTS = dict(cache=True, error_model="numpy")
+OPTS = dict(cache=True, error_model="numpy", nogil=True)
 LEAF = OPTS
 PART = dict(OPTS, inline="always")
 #: the bilinear tables' upper clamp, just inside their last cell

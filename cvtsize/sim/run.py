@@ -69,7 +69,8 @@ def _pump(spec, hyd) -> Pump:
                 eta=h.pump.efficiency, line_fixed=lp.strategy == "fixed",
                 line_value=lp.value or 0.0,
                 line_margin=lp.margin if lp.strategy == "regulated" else 0.0,
-                clutch_p=h.clutch_pressure, rating=min(h.pump.max_pressure, h.component_max_pressure))
+                clutch_p=h.clutch_pressure,
+                rating=min(h.pump.max_pressure, h.component_max_pressure))
 
 
 def _pressure_cap(spec, pump: Pump):

@@ -1,6 +1,6 @@
 """Benchmark: the drive-cycle simulation of the reference design (issue 12).
 
-    python tests/benchmarks/simulation.py [--repeat N] [--variants M]
+    python tests/benchmarks/simulation.py [--repeat N] [--variants M] [--compile]
 
 Prints, in one run:
 1. the WHTC (1800 s) through specs/cs-pto.yaml in a warm process (the kernel compiled, or
@@ -13,6 +13,12 @@ Prints, in one run:
    minute on this 2-core machine) and their ratio (the parallel speed-up, ideally 2).
 The time of building a Setup (the stages and the κ tables) is printed on its own; it is paid
 once per process, not per cycle.
+
+``--compile`` measures the kernel's compilation instead, each in a fresh process with a numba
+cache of its own (as a fresh installation has): the first model's kernel (the reference's
+Ide: the steps every model shares compile with it), a second model's (CMM's time-domain form
+on the same setup — only its own kernel compiles), and a warm start (import numba + load the
+cached kernel + a 1 s cycle) against ``python -c "import numpy"`` in the same run.
 """
 from __future__ import annotations
 
@@ -118,11 +124,68 @@ def _batch(m):
     return rp
 
 
+_COMPILE = """
+import sys, time
+sys.path.insert(0, {root!r}); sys.path.insert(0, {bench!r})
+import numpy as np
+import simulation as b
+loaded, setup = b._setup()
+from cvtsize.spec.cycle import Cycle
+cyc = Cycle("1 s", np.array([0.0, 1.0]), np.array([1300.0, 1310.0]) * b.RPM)
+t, c = time.perf_counter(), time.process_time()
+import numba
+from cvtsize.sim import run as sim_run
+sim_run.run(setup, cyc)
+print("first", time.perf_counter() - t, time.process_time() - c)
+if {second}:
+    from cvtsize.models.shift import cmm
+    setup.form, setup.model = cmm.Cmm.time_domain, "cmm"
+    t, c = time.perf_counter(), time.process_time()
+    sim_run.run(setup, cyc)
+    print("second", time.perf_counter() - t, time.process_time() - c)
+"""
+
+
+def _process(code, env):
+    import subprocess
+
+    r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env)
+    if r.returncode:
+        raise SystemExit(r.stderr)
+    return {ln.split()[0]: tuple(map(float, ln.split()[1:])) for ln in r.stdout.splitlines()}
+
+
+def _compile():
+    import os
+    import tempfile
+
+    bench = str(Path(__file__).parent)
+    with tempfile.TemporaryDirectory() as cache:
+        env = dict(os.environ, NUMBA_CACHE_DIR=cache)
+        cold = _process(_COMPILE.format(root=str(ROOT), bench=bench, second=True), env)
+        warm = min((_process(_COMPILE.format(root=str(ROOT), bench=bench, second=False), env)
+                    for _ in range(3)), key=lambda d: d["first"][0])
+    t0 = time.perf_counter()
+    for _ in range(3):
+        _process("import numpy", dict(os.environ))
+    numpy = (time.perf_counter() - t0) / 3
+    for name, (wall, cpu) in (("first model (ide, with the shared steps)", cold["first"]),
+                              ("second model (cmm, the steps from the cache)", cold["second"]),
+                              ("warm start: import numba + cached kernel + 1 s", warm["first"])):
+        print(f"{name}: {wall:.1f} s wall, {cpu:.1f} s CPU")
+    print(f"warm start / a whole `python -c 'import numpy'` process ({numpy:.2f} s): "
+          f"{warm['first'][0] / numpy:.1f}×")
+
+
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--repeat", type=int, default=5)
     ap.add_argument("--variants", type=int, default=20)
+    ap.add_argument("--compile", action="store_true", help="time the kernel's compilation")
     a = ap.parse_args(argv)
+    if a.compile:
+        _compile()
+        return
     t0 = time.perf_counter()
     _STATE["loaded"], _STATE["setup"] = _setup()
     print(f"setup (stages + κ tables): {time.perf_counter() - t0:.2f} s once per process")
