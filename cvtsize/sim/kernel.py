@@ -25,6 +25,7 @@ from __future__ import annotations
 import functools
 import hashlib
 import inspect
+import marshal
 import sys
 
 import numba
@@ -57,10 +58,12 @@ def _jitable(fn):
 
 
 def _source(obj) -> bytes:
+    """The source text of a module or function; without a source file, its compiled code."""
     try:
         return inspect.getsource(obj).encode()
-    except (OSError, TypeError):       # no source file: the code objects themselves
-        return repr(getattr(obj, "__code__", obj)).encode()
+    except (OSError, TypeError):
+        code = getattr(obj, "__code__", None)
+        return marshal.dumps(code) if code is not None else repr(obj).encode()
 
 
 def fingerprint(form) -> str:
