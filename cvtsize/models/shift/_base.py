@@ -59,7 +59,7 @@ class TimeDomain:
     forces (the feedforward's shift force F_Δ = ṙ_d/G), or None for a model of another form.
     Both are plain module-level functions of scalars that numba compiles (numpy runs the same
     functions on arrays): ``s`` has ShiftState's fields, ``c`` is indexable c[0] … c[k−1], the
-    model's constants at s.r in the order ``ShiftModel.constants`` gives them (k ≥ 1).  No
+    model's constants at s.r in the order ``ShiftModel.constants`` gives them (k ≥ 0).  No
     Python objects, no branches on arrays (``1.0 * (a <= b)`` selects), nothing but numpy's
     scalar maths.
     """
