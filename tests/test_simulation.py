@@ -359,3 +359,33 @@ def test_one_compiled_kernel_serves_every_design_of_a_model(ss_design, tmp_path)
         sim_run.run(s, cyc)
     assert first.form is second.form
     assert len(kernel.compiled(first.form).signatures) == 1
+
+
+def test_the_plant_shift_scale_is_the_models_constants_scaled(tmp_path):
+    """plant_shift_scale multiplies the plant's ṙ in the kernel; before, each model scaled its
+    constants (Ide's σ × scale).  For a rate linear in its constant the two are the same
+    plant up to rounding: a Plant whose σ table is scaled, run at scale 1, against the
+    scale itself — the metrics agree to float noise, the time series too."""
+    from dataclasses import replace
+
+    from cvtsize.pipeline import run
+    from cvtsize.sim import run as sim_run
+    from cvtsize.spec import load_spec
+    from cvtsize.stages import simulation as stage
+
+    spec = _spec(tmp_path, "  cycle: whtc\n  whtc: {low_speed: 1000 rpm, preferred_speed: 1300 "
+                           "rpm, high_speed: 2200 rpm}\n  plant_shift_scale: 0.2\n"
+                           "  start: 100 s\n  duration: 60 s\n")
+    loaded = load_spec(spec)
+    scaled = _setup(loaded, run(loaded))
+    sim = loaded.spec.simulation
+    assert scaled.params.run.plant_scale == 0.2
+    by_constants = replace(
+        scaled, plant=scaled.plant._replace(coeff=np.ascontiguousarray(0.2 * scaled.plant.coeff)),
+        params=scaled.params._replace(run=scaled.params.run._replace(plant_scale=1.0)))
+    cyc = stage.load_cycle(sim, loaded.spec.engine, tmp_path)
+    a, b = (sim_run.run(s, cyc, sim.start, sim.duration) for s in (scaled, by_constants))
+    assert a.metrics["max_dev"] > 1e-3                    # the slow plant is felt
+    for k in ("max_dev", "sum_dev2", "sf_p_min", "sf_s_min", "energy", "p_p_max"):
+        assert a.metrics[k] == pytest.approx(b.metrics[k], rel=1e-9), k
+    assert np.allclose(a.series, b.series, rtol=1e-9, atol=1e-9 * np.abs(a.series).max(axis=0))
