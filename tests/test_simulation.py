@@ -106,7 +106,7 @@ def test_small_signal_matches_the_linearization(ss_design, w, amp_rpm):
     t = np.arange(0.0, T + 1e-9, 0.005)
     cyc = Cycle("sine", t, (1300.0 + amp_rpm * np.sin(w * t)) * RPM)
     o = sim_run.run(setup, cyc, output_interval=setup.step)
-    col = {c: i for i, c in enumerate(__import__("cvtsize.sim.kernel", fromlist=["x"]).CHANNELS)}
+    col = {c: i for i, c in enumerate(__import__("cvtsize.sim.records", fromlist=["x"]).CHANNELS)}
     S = o.series
     keep = S[:, col["time_s"]] >= T - 5 * periods     # whole periods after the transient
     ts = S[keep, col["time_s"]]
@@ -121,7 +121,7 @@ def test_small_signal_matches_the_linearization(ss_design, w, amp_rpm):
 def test_constant_engine_speed_settles_to_the_clamping_forces(ss_design):
     """After a 1300 → 1250 rpm step-like ramp (0.5 s) the engine holds 1250 rpm: the deviation
     decays to nothing and F_p, F_s are the clamping stage's up-shift/hold forces there."""
-    from cvtsize.sim import kernel
+    from cvtsize.sim import records
     from cvtsize.sim import run as sim_run
     from cvtsize.spec.cycle import Cycle
 
@@ -130,7 +130,7 @@ def test_constant_engine_speed_settles_to_the_clamping_forces(ss_design):
     t = np.arange(0.0, 30.0 + 1e-9, 0.05)
     n = np.where(t < 1.0, 1300.0, np.where(t < 1.5, 1300.0 - 100.0 * (t - 1.0), 1250.0))
     o = sim_run.run(setup, Cycle("step", t, n * RPM), output_interval=0.05)
-    col = {c: i for i, c in enumerate(kernel.CHANNELS)}
+    col = {c: i for i, c in enumerate(records.CHANNELS)}
     S = o.series
     assert np.max(np.abs(S[:, col["deviation"]])) > 1e-4          # the ramp did disturb it
     assert abs(S[-1, col["deviation"]]) < 1e-7                      # … and it settled to 0
@@ -279,3 +279,113 @@ def test_the_report_of_the_reference_spec_carries_the_time_domain_verdict(tmp_pa
     assert (files / "simulation-cycle.png").stat().st_size > 10_000
     head = (files / "simulation.csv").read_text().splitlines()[0].split(",")
     assert head[:2] == ["time_s", "engine_speed_rpm"] and "flags" in head
+
+
+def test_the_compile_note_is_one_stderr_line_and_only_when_numba_compiles(tmp_path):
+    """kernel.run says "compiling … once" on stderr when numba compiles (a cold cache), once
+    per process, never on stdout; with the cache warm (a second process) it says nothing."""
+    import os
+    import subprocess
+    import sys
+
+    from conftest import ROOT
+
+    (tmp_path / "toy.py").write_text("import numba\n\n\n@numba.njit(cache=True)\n"
+                                     "def f(x):\n    return 2.0 * x\n")
+    code = (f"import sys\nsys.path[:0] = [{str(tmp_path)!r}, {str(ROOT)!r}]\nimport toy\n"
+            "from cvtsize.sim import kernel\n"
+            "kernel.run(toy.f, 'toy', (1.0,))\nkernel.run(toy.f, 'toy', (2.0,))\n"
+            "print(toy.f(3.0))\n")
+    env = dict(os.environ, NUMBA_CACHE_DIR=str(tmp_path / "cache"))
+    cold, warm = (subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                                 env=env) for _ in range(2))
+    assert cold.stdout == warm.stdout == "6.0\n", (cold.stderr, warm.stderr)
+    note = cold.stderr.strip().splitlines()
+    assert len(note) == 1 and note[0].startswith(
+        "cvtsize: compiling the simulation kernel for shift model 'toy' once (~"), cold.stderr
+    assert note[0].endswith("later runs load it from the cache")
+    assert warm.stderr == ""
+
+
+def test_every_time_domain_form_compiles_to_its_numpy_values():
+    """The function the control stage runs on arrays and the one numba compiles into the
+    kernel give the same ṙ (and G) at random states, for every registered model with a form."""
+    import numba
+
+    from cvtsize.models.shift import REGISTRY, ShiftState
+    from cvtsize.sim.records import State
+
+    rng = np.random.default_rng(7)
+    n = 50
+    s = ShiftState(rng.uniform(0.5, 2.2, n), rng.uniform(50, 300, n), rng.uniform(50, 300, n),
+                   rng.uniform(1e4, 4e4, n), rng.uniform(1e4, 4e4, n), rng.uniform(1.0, 1.6, n),
+                   rng.uniform(2.0, 8.0, n))
+    c = np.array([2e-7, 50.0, 1e-4])
+    forms = {cls.name: cls.time_domain for cls in REGISTRY if cls.time_domain is not None}
+    assert {"ide", "shafai", "cmm", "new"} <= set(forms)
+    for name, form in forms.items():
+        for fn in filter(None, (form.rate, form.gain)):
+            compiled = numba.njit(fn)
+            want = fn(tuple(c), s)
+            got = [compiled(c, State(s.r[i], s.w_p[i], s.w_s[i], s.F_p[i], s.F_s[i], s.kappa[i],
+                                     s.dr_dxp[i], np.nan)) for i in range(n)]
+            np.testing.assert_allclose(got, np.broadcast_to(want, (n,)), rtol=1e-14,
+                                       err_msg=f"{name}.{fn.__name__}")
+
+
+def test_one_compiled_kernel_serves_every_design_of_a_model(ss_design, tmp_path):
+    """Designs that differ in the valve's order, the delay, the feedforward and the pump run
+    through one compiled specialization of the model's kernel (the records keep their types)."""
+    from cvtsize.pipeline import run
+    from cvtsize.sim import kernel
+    from cvtsize.sim import run as sim_run
+    from cvtsize.spec import load_spec
+    from cvtsize.spec.cycle import Cycle
+
+    cyc = Cycle("flat", np.array([0.0, 0.5]), np.array([1300.0, 1300.0]) * RPM)
+    loaded, rr = ss_design
+    first = _setup(loaded, rr)
+    spec = _spec(tmp_path, "  cycle: whtc\n  whtc: {low_speed: 1000 rpm, preferred_speed: 1300 "
+                           "rpm, high_speed: 2200 rpm}\n  duration: 1 s\n")
+    text = spec.read_text().replace(
+        "      poles: [5 Hz]\n      delay: 2 ms", "      poles: [5 Hz]\n      zeros: [40 Hz]\n"
+        "      resonances: [{frequency: 60 Hz, damping: 0.5}]\n      delay: 3 ms")
+    spec.write_text(text.replace("strategy: regulated", "strategy: fixed\n    value: 45 bar"))
+    other_loaded = load_spec(spec)
+    second = _setup(other_loaded, run(other_loaded))
+    assert second.plant.valve.Ad.shape == (3, 3) and first.plant.valve.Ad.shape == (1, 1)
+    assert second.params.pump.line_fixed and not first.params.strategy.feedforward
+    for s in (first, second):
+        sim_run.run(s, cyc)
+    assert first.form is second.form
+    assert len(kernel.compiled(first.form).signatures) == 1
+
+
+def test_the_plant_shift_scale_is_the_models_constants_scaled(tmp_path):
+    """plant_shift_scale multiplies the plant's ṙ in the kernel; before, each model scaled its
+    constants (Ide's σ × scale).  For a rate linear in its constant the two are the same
+    plant up to rounding: a Plant whose σ table is scaled, run at scale 1, against the
+    scale itself — the metrics agree to float noise, the time series too."""
+    from dataclasses import replace
+
+    from cvtsize.pipeline import run
+    from cvtsize.sim import run as sim_run
+    from cvtsize.spec import load_spec
+    from cvtsize.stages import simulation as stage
+
+    spec = _spec(tmp_path, "  cycle: whtc\n  whtc: {low_speed: 1000 rpm, preferred_speed: 1300 "
+                           "rpm, high_speed: 2200 rpm}\n  plant_shift_scale: 0.2\n"
+                           "  start: 100 s\n  duration: 60 s\n")
+    loaded = load_spec(spec)
+    scaled = _setup(loaded, run(loaded))
+    sim = loaded.spec.simulation
+    assert scaled.params.run.plant_scale == 0.2
+    by_constants = replace(
+        scaled, plant=scaled.plant._replace(coeff=np.ascontiguousarray(0.2 * scaled.plant.coeff)),
+        params=scaled.params._replace(run=scaled.params.run._replace(plant_scale=1.0)))
+    cyc = stage.load_cycle(sim, loaded.spec.engine, tmp_path)
+    a, b = (sim_run.run(s, cyc, sim.start, sim.duration) for s in (scaled, by_constants))
+    assert a.metrics["max_dev"] > 1e-3                    # the slow plant is felt
+    for k in ("max_dev", "sum_dev2", "sf_p_min", "sf_s_min", "energy", "p_p_max"):
+        assert a.metrics[k] == pytest.approx(b.metrics[k], rel=1e-9), k
+    assert np.allclose(a.series, b.series, rtol=1e-9, atol=1e-9 * np.abs(a.series).max(axis=0))
