@@ -188,8 +188,7 @@ def test_no_module_is_over_500_lines():
 
 
 #: modules over 500 lines that issue 23 splits (struck off as they are)
-KNOWN_BIG = {"cvtsize/cli.py", "cvtsize/stages/control.py", "cvtsize/physics/control.py",
-             "cvtsize/stages/series.py", "cvtsize/spec/model.py"}
+KNOWN_BIG = {"cvtsize/cli.py", "cvtsize/stages/series.py", "cvtsize/spec/model.py"}
 
 
 def test_the_package_stands_alone():
@@ -248,8 +247,6 @@ KNOWN_PARAMS = {
     "cvtsize/ident/lpm.py:_segment_spectra",
     "cvtsize/ident/lpm.py:fast_lpm",
     "cvtsize/models/shift/new.py:kernel",
-    "cvtsize/physics/control.py:admissible",
-    "cvtsize/physics/control.py:design_gain",
     "cvtsize/physics/series.py:clamp_chain",
     "cvtsize/physics/series.py:coupled_rate",
     "cvtsize/sim/kernel.py:_bilin",
@@ -270,7 +267,5 @@ KNOWN_PARAMS = {
     "cvtsize/stages/clamping.py:_bounds",
     "cvtsize/stages/clamping.py:_arrangement",
     "cvtsize/stages/clamping.py:_solve_arrangement",
-    "cvtsize/stages/control.py:_outer_evaluation",
-    "cvtsize/stages/control.py:_result",
     "cvtsize/stages/series.py:_kappa_fn",
 }

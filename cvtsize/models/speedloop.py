@@ -55,10 +55,6 @@ class Arrangement:
     a: float             # held force F_h = cos β (a τ_s + b)/(2 μ R_s)
     b: float
 
-    @property
-    def held_side(self) -> str:
-        return "s" if self.input_side == "p" else "p"
-
 
 @dataclass(frozen=True)
 class LoopState:

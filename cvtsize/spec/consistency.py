@@ -224,19 +224,20 @@ MAX_SIM_STEPS = 50_000_000       # ~20 s of the kernel: the WHTC at 0.67 ms is 2
 
 
 def _control_sizes(c):
-    """The control stage's frequency grid reaches from 1/1000 of the lowest band edge to at
-    least ten times every bound's band edge, in steps that resolve the longest valve delay
-    (physics.control.grid_size counts it): bounded, so that a bound 'below: 1e9 Hz' is an
-    error at its line and not a run that never ends (the stage guards the rest of the grid)."""
-    from ..physics.control import grid_size
+    """The control stage's frequency grid reaches from below the lowest band edge to past
+    every bound's band edge (physics.control.grid_start / past_band: the stage's own span), in
+    steps that resolve the longest valve delay (physics.control.grid_size counts it): bounded,
+    so that a bound 'below: 1e9 Hz' is an error at its line and not a run that never ends (the
+    stage guards the rest of the grid)."""
+    from ..physics.control import grid_size, grid_start, past_band
 
     T = max((v.delay for v in c.valve), default=0.0)
     names = ("inner_sensitivity", "speed_sensitivity", "disturbance_sensitivity")
-    w_lo = min(getattr(c.bounds, name).below for name in names) / 1000
+    w_lo = grid_start([getattr(c.bounds, name).below for name in names])
     out = []
     for name in names:
         b = getattr(c.bounds, name)
-        n = grid_size(w_lo, 10 * b.below, T, c.frequency_points)
+        n = grid_size(w_lo, past_band(b.below), T, c.frequency_points)
         if n > MAX_FREQUENCIES:
             out.append((("control", "bounds", name, "below"),
                         f"a bound up to {b.below / (2 * math.pi):.3g} Hz with a "

@@ -1,0 +1,169 @@
+"""Nyquist counts with exact delays: real-axis crossings, stable gain sets, closed-loop RHP
+poles and margins at a fixed gain (eq. 2.28).
+
+A loop L(jω) = K · L0(jω) with the controller gain K > 0 factored out; arrays have shape
+(models, frequencies), ω [rad/s].
+
+Nyquist count.  With P open-loop RHP poles, Z = P − W(−1/K), W(p) = counter-clockwise
+winding number of the closed curve L0(jω), ω ∈ (−∞, ∞), around the point p.  W(p) is
+the signed count of the curve's crossings of the real axis left of p: a crossing at
+ω > 0 counts twice (its mirror at −ω crosses the same way), ω = 0 once; downward
+(Im from + to −) is +1.  A pole of L0 at s = 0 is passed on the right by a small
+semicircle, which maps to a large arc through −∞ when lim sL0 < 0 (one upward crossing).
+L0 → 0 as ω → ∞ (strictly proper; |e^{−jωT}| = 1), so the curve closes at the origin.
+The grid must run past the last ω where K|L0| ≥ 1 for the gains searched; the caller
+checks that.
+
+Functions
+---------
+crossings(L0, w)                      real-axis crossings of L0: (model, x, direction)
+gain_segments(L0, w, P, origin)       the gain axis cut at the critical gains, stable or not
+stable_gain_set(L0, w, P, origin)     the gains K > 0 for which 1 + K L0 has no RHP zero
+unstable_poles(L, w, P, origin)       Z = number of closed-loop RHP poles at a fixed gain
+margins(L, w)                         (gain margin, phase margin, crossover) at a fixed gain
+gain_margins_at(K, stable_sets, gm)   upper and lower gain margins [dB] of a fixed gain
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from .gainsets import merge
+
+INF = np.inf
+
+
+# --- Nyquist -----------------------------------------------------------------------------
+def crossings(L0: np.ndarray, w: np.ndarray):
+    """Crossings of the real axis by L0(jω), ω > 0 on the grid: (model index, x, d).
+
+    x: the real part at the crossing (linear interpolation in Im), d = +1 downward
+    (Im + → −), −1 upward.  Grid points exactly on the axis are nudged to +0.
+    """
+    im = L0.imag
+    sgn = np.where(im >= 0, 1, -1)
+    m, i = np.nonzero(sgn[:, 1:] != sgn[:, :-1])
+    a, b = L0[m, i], L0[m, i + 1]
+    t = a.imag / (a.imag - b.imag)
+    x = a.real + t * (b.real - a.real)
+    d = np.where(sgn[m, i] > 0, 1, -1)
+    return m, x, d
+
+
+def _events(L0, w, origin):
+    """All winding events per model: (model, x, weight) incl. ω = 0 and the s = 0 indentation."""
+    m, x, d = crossings(L0, w)
+    ms, xs, ws = [m], [x], [2 * d]
+    n = L0.shape[0]
+    idx = np.arange(n)
+    if origin is None:   # no pole at 0: the curve passes the real axis at ω = 0 (value L0(j0⁺))
+        x0 = L0[:, 0].real
+        d0 = np.where(L0[:, 0].imag < 0, 1, -1)   # ν: −ε → +ε, Im from −Im(jε) to +Im(jε)
+        ms.append(idx), xs.append(x0), ws.append(d0)
+    else:               # pole at 0: arc through −∞ (one upward crossing) when lim sL0 < 0
+        o = np.broadcast_to(np.asarray(origin, dtype=float), (n,))
+        neg = o < 0
+        ms.append(idx[neg]), xs.append(np.full(neg.sum(), -INF)), ws.append(-np.ones(neg.sum(), int))
+    return np.concatenate(ms), np.concatenate(xs), np.concatenate(ws)
+
+
+def gain_segments(L0, w, P, origin=None):
+    """Every model's gain axis K > 0 cut at the critical gains −1/x of its crossings:
+    (lo, hi, model, stable) arrays, the closed loop 1 + K L0 stable on (lo, hi) iff stable.
+
+    ``P``: open-loop RHP poles per model; ``origin``: None (no pole at s = 0) or, per
+    model, the sign of lim_{s→0} s L0(s).  Vectorized over models.
+    """
+    n = L0.shape[0]
+    P = np.broadcast_to(np.asarray(P), (n,))
+    m, x, wt = _events(L0, w, origin)
+    base = np.bincount(m, weights=np.where(x == -INF, wt, 0), minlength=n)
+    neg = (x < 0) & np.isfinite(x)
+    m, x, wt = m[neg], x[neg], wt[neg]
+    order = np.lexsort((x, m))
+    m, x, wt = m[order], x[order], wt[order]
+    cum = np.cumsum(wt)
+    first = np.concatenate([[True], m[1:] != m[:-1]]) if len(m) else np.zeros(0, bool)
+    start_cum = np.maximum.accumulate(np.where(first, np.arange(len(m)), 0)) if len(m) else m
+    before = cum[start_cum] - wt[start_cum] if len(m) else cum
+    W_after = base[m] + cum - before                       # W on (x_j, next)
+    last = np.concatenate([m[1:] != m[:-1], [True]]) if len(m) else np.zeros(0, bool)
+    nxt = np.where(last, 0.0, np.append(x[1:], 0.0))
+    # first segment of every model: (−∞, its first x) or (−∞, 0) without crossings
+    has = np.zeros(n, bool)
+    has[m] = True
+    fx = np.zeros(n)
+    fx[m[first]] = x[first]
+    p_lo = np.concatenate([np.full(n, -INF), x])
+    p_hi = np.concatenate([np.where(has, fx, 0.0), nxt])
+    W = np.concatenate([base, W_after])
+    mods = np.concatenate([np.arange(n), m])
+    with np.errstate(divide="ignore"):
+        lo = np.where(np.isinf(p_lo), 0.0, -1 / p_lo)
+        hi = np.where(p_hi == 0, INF, -1 / p_hi)
+    keep = hi > lo
+    return lo[keep], hi[keep], mods[keep], (W == P[mods])[keep]
+
+
+def stable_gain_set(L0, w, P, origin=None) -> list[np.ndarray]:
+    """Per model: the gains K > 0 for which 1 + K L0 is stable, as merged intervals."""
+    lo, hi, mods, ok = gain_segments(L0, w, P, origin)
+    return [merge(np.column_stack([lo[ok & (mods == k)], hi[ok & (mods == k)]]))
+            for k in range(L0.shape[0])]
+
+
+def unstable_poles(L, w, P, origin=None) -> np.ndarray:
+    """Closed-loop RHP poles Z of 1 + L (L at a fixed gain) per model: Z = P − W(−1)."""
+    P = np.broadcast_to(np.asarray(P), (L.shape[0],))
+    m, x, wt = _events(L, w, origin)
+    W = np.bincount(m, weights=np.where(x < -1, wt, 0), minlength=L.shape[0])
+    return (P - W).astype(int)
+
+
+def margins(L, w):
+    """(gain margin [-], phase margin [rad], crossover [rad/s]) per model at a fixed gain.
+
+    Gain margin: the smallest 1/|L| over the crossings of the negative real axis with
+    |L| < 1 (∞ when none); phase margin: the smallest angle between L and −1 over the
+    crossovers |L| = 1 (∞ when |L| < 1 everywhere).  Upper margins only; a gain set's
+    lower end is reported by the caller from stable_gain_set.
+    """
+    m, x, d = crossings(L, w)
+    gm = np.full(L.shape[0], INF)
+    sel = (x < 0) & (x > -1)
+    np.minimum.at(gm, m[sel], -1 / x[sel])
+    mag = np.abs(L)
+    up = mag >= 1
+    mm, ii = np.nonzero(up[:, 1:] != up[:, :-1])
+    a, b = L[mm, ii], L[mm, ii + 1]
+    t = (1 - np.abs(a)) / (np.abs(b) - np.abs(a))
+    Lc = a + t * (b - a)
+    ang = np.pi - np.abs(np.angle(Lc))
+    pm = np.full(L.shape[0], INF)
+    wc = np.full(L.shape[0], np.nan)
+    np.minimum.at(pm, mm, ang)
+    wcs = w[ii] + t * (w[ii + 1] - w[ii])
+    for k in range(L.shape[0]):   # the crossover of the smallest margin
+        s = mm == k
+        if s.any():
+            wc[k] = wcs[s][np.argmin(ang[s])]
+    return gm, pm, wc
+
+
+def gain_margins_at(K, stable_sets, gm_up):
+    """(upper, lower) gain margin [dB] of K within its stable interval, per model: how far
+    K may rise or fall before a closed-loop pole crosses (∞ where no end; −∞ if unstable)."""
+    up_db, down_db = [], []
+    for s, g in zip(stable_sets, gm_up):
+        inside = [(lo, hi) for lo, hi in s if lo < K < hi]
+        if not inside:
+            up_db.append(-np.inf)
+            down_db.append(-np.inf)
+            continue
+        lo, hi = inside[0]
+        up_db.append(20 * math.log10(hi / K) if np.isfinite(hi) else
+                     20 * math.log10(g) if np.isfinite(g) else np.inf)
+        down_db.append(20 * math.log10(K / lo) if lo > 0 else np.inf)
+    return np.array(up_db), np.array(down_db)
+

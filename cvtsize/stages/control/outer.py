@@ -1,0 +1,149 @@
+"""The speed loop (eq. 2.36/2.37): every designed operating point × every valve point with
+T_h of the chosen pressure-loop gain; the gain C_v over all of them — designed, or the
+as-built one checked — and every point evaluated at it.
+
+The speed controller acts with sign(M4): G_v enters as |M4|/(s − M1), so gains are > 0.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, replace
+
+import numpy as np
+
+from ...physics import control as ctl
+from .grid import bounded_grid
+from .inner import as_built, integral_times, loop_design, ti_of
+from .result import NAN, OUTER_UNIT, LoopDesign, least_gm, point_label
+
+
+def extend_for_outer(c, fq, inner, pts, vi) -> float:
+    """The outer loop's gain cap; the grid's top raised if its crossovers lie higher."""
+    Kh = inner.gain
+    if not (np.isfinite(Kh) and len(vi)):
+        return np.inf
+    ch = ctl.controller(fq.coarse, ti_of(inner))
+    Thc = Kh * fq.Hc * ch / (1 + Kh * fq.Hc * ch)
+    M1c = np.array([pts[i].m1 for i in vi])
+    M4c = np.array([pts[i].m4 for i in vi])
+    L0vc = (np.abs(M4c)[:, None] / (1j * fq.coarse[None, :] - M1c[:, None]))[:, None, :] \
+        * Thc[None, :, :]
+    L0vc = L0vc.reshape(-1, len(fq.coarse))
+    sv = c.bounds.speed_sensitivity
+    outer_cap = ctl.search_cap(L0vc, fq.coarse, 1 / 10 ** (sv.max / 20), sv.below)
+    top_o = ctl.grid_top(L0vc, fq.coarse, outer_cap)
+    if top_o > fq.w_top and not fq.data_end:
+        bounded_grid(c, fq.w_lo, top_o, fq.t_max, outer=True)
+        fq.regrid(top_o, c.frequency_points)
+    return outer_cap
+
+
+@dataclass
+class OuterModels:
+    """Every valid point × every valve point (T_h of the chosen inner gain)."""
+
+    M1: np.ndarray
+    M2: np.ndarray
+    M3: np.ndarray
+    M4: np.ndarray
+    Gv: np.ndarray           # sign(M4) G_v per model (models, freq)
+    Gd: np.ndarray
+    Th: np.ndarray
+    P: np.ndarray            # open-loop RHP poles per model
+    nv: int                  # valve points per operating point
+    labels: list
+
+    def origin(self, ti):
+        return None if ti is None else np.where(self.M1 > 0, -1.0, 1.0).repeat(self.nv)
+
+    def L0(self, w, ti):
+        return self.Gv * self.Th * ctl.controller(w, ti)[None, :]
+
+
+def outer_models(c, pts, vi, w, Th) -> OuterModels:
+    """The speed-loop models: every designed point × every valve point."""
+    M1, M2, M3, M4 = (np.array([getattr(pts[i], m) for i in vi]) for m in ("m1", "m2", "m3", "m4"))
+    s = 1j * w[None, :]
+    Gv = (np.abs(M4)[:, None]) / (s - M1[:, None])      # sign(M4) G_v
+    Gd = (M3[:, None] * s + M2[:, None]) / (s - M1[:, None])
+    nv = len(c.valve)
+    labels = [point_label(pts[i]) + (f" (valve '{v.name}')" if nv > 1 else "")
+              for i in vi for v in c.valve]
+    return OuterModels(M1, M2, M3, M4, np.repeat(Gv, nv, axis=0), np.repeat(Gd, nv, axis=0),
+                        np.tile(Th, (len(vi), 1)), np.repeat((M1 > 0).astype(int), nv), nv, labels)
+
+
+@dataclass
+class OuterDesign:
+    """The speed loop's gain (designed or as built), its base loop and stable gain sets."""
+
+    design: LoopDesign
+    L0: np.ndarray           # (models, freq) at the design's T_i
+    stable: list             # physics.control.stable_gain_set of L0
+
+
+def outer_design(c, om, w, outer_cap) -> OuterDesign:
+    """The speed-loop gain C_v over every model (or the as-built one); its stable sets."""
+    if c.gains is not None:
+        ti = c.gains.outer_integral_time
+        design = as_built("outer", c.outer.structure, OUTER_UNIT, c.gains.outer, ti)
+        L0v = om.L0(w, ti)
+        return OuterDesign(design, L0v, ctl.stable_gain_set(L0v, w, om.P, om.origin(ti)))
+    sv, sd = c.bounds.speed_sensitivity, c.bounds.disturbance_sensitivity
+    bounds = [ctl.Bound("|S_v|", 1 / 10 ** (sv.max / 20), w <= sv.below, sv.max, 1.0),
+              ctl.Bound("|S_d|", np.abs(om.Gd) / 10 ** (sd.max / 20), w <= sd.below, sd.max,
+                        np.abs(om.Gd))]
+    gd = ctl.design_gain(ctl.LoopProblem(
+        c.outer.structure, integral_times(c.outer, sv.below), lambda ti: om.L0(w, ti), w, om.P,
+        om.origin, bounds, 10 ** (c.margins.gain / 20), c.margins.phase, outer_cap, om.labels))
+    design = loop_design("outer", c.outer.structure, "design", OUTER_UNIT, gd)
+    return OuterDesign(design, gd.L0,
+                       ctl.stable_gain_set(gd.L0, w, om.P, om.origin(ti_of(design))))
+
+
+def outer_evaluation(c, om, w, od: OuterDesign, pts, vi):
+    """Every design point at the chosen C_v (the worst over its valve points); |S_v|, |S_d|
+    for the figures."""
+    Sv_all = np.full((len(pts), len(w)), np.nan)
+    Sd_all = np.full((len(pts), len(w)), np.nan)
+    outer, L0v, stable_v = od.design, od.L0, od.stable
+    Kv, ti, nv = outer.gain, ti_of(outer), om.nv
+    if not np.isfinite(Kv):
+        return Sv_all, Sd_all
+    sv, sd = c.bounds.speed_sensitivity, c.bounds.disturbance_sensitivity
+    band_v, band_d = w <= sv.below, w <= sd.below
+    Lv = Kv * L0v
+    rep = lambda a: np.repeat(a, nv)   # noqa: E731
+    Sv, Sd = ctl.speed_loop_magnitudes(   # |S_v|, |S_d| in real arithmetic
+        rep(om.M1), rep(om.M2), rep(om.M3), rep(np.abs(om.M4)),
+        om.Th * Kv * ctl.controller(w, ti)[None, :], w)
+    origin = om.origin(ti)
+    Z = ctl.unstable_poles(Lv, w, om.P, origin)
+    gm_up, pm, wc = ctl.margins(Lv, w)
+    gm_hi, gm_lo = ctl.gain_margins_at(Kv, stable_v, gm_up)
+    wv, iv_ = ctl.worst_in_band(20 * np.log10(np.abs(Sv)), band_v)
+    wd, id_ = ctl.worst_in_band(20 * np.log10(np.abs(Sd)), band_d)
+    for n, i in enumerate(vi):
+        sl = slice(n * nv, (n + 1) * nv)   # the worst over the valve points
+        jv = n * nv + int(np.argmax(wv[sl]))
+        jd = n * nv + int(np.argmax(wd[sl]))
+        ev = dict(stable=bool(np.all(Z[sl] == 0)), speed_sensitivity=float(np.max(wv[sl])),
+                  speed_sensitivity_frequency=float(w[band_v][iv_[jv]]),
+                  disturbance_sensitivity=float(np.max(wd[sl])),
+                  disturbance_sensitivity_frequency=float(w[band_d][id_[jd]]),
+                  gain_margin_upper=float(np.min(gm_hi[sl])),
+                  gain_margin_lower=float(np.min(gm_lo[sl])),
+                  phase_margin=float(np.min(pm[sl])) if np.all(np.isfinite(pm[sl])) else NAN,
+                  crossover=float(wc[jv]))
+        ev["speed_margin"] = sv.max - ev["speed_sensitivity"]
+        ev["disturbance_margin"] = sd.max - ev["disturbance_sensitivity"]
+        ev["worst_bound"] = "|S_v|" if ev["speed_margin"] <= ev["disturbance_margin"] else "|S_d|"
+        ev["passed"] = bool(ev["stable"] and ev["speed_margin"] >= 0
+                            and ev["disturbance_margin"] >= 0
+                            and least_gm(ev) >= c.margins.gain - 1e-9
+                            and (np.isnan(ev["phase_margin"])
+                                 or ev["phase_margin"] >= c.margins.phase - 1e-12))
+        pts[i] = replace(pts[i], **ev)
+        Sv_all[i] = np.abs(Sv[jv])
+        Sd_all[i] = np.abs(Sd[jd])
+    return Sv_all, Sd_all
+

@@ -1,0 +1,177 @@
+"""The speed loop's steady state and linearization over the operating grid (eq. 2.19,
+A.25/A.26): per point and direction its arrangement (A.1's, or floored), the steady F_σ, the
+pulley forces and commanded pressures, M1 … M5, and why a point is left out of the design.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, replace
+
+import numpy as np
+
+from ...models.kappa import KappaInputs, make_model
+from ...models.shift import REGISTRY as SHIFT_MODELS
+from ...models.speedloop import SpeedLoop
+from ...units import fmt
+from ..geometry import Solved
+from .result import DIRECTIONS, NAN, OperatingPoint
+
+
+# --- model construction ------------------------------------------------------------------
+def speed_loop(spec, kin, geo: Solved) -> tuple[SpeedLoop, Solved, object]:
+    """The SpeedLoop of a spec (also used by the tests): the control section's shift model,
+    the clamping section's κ model, the solved geometry (each ratio solved once)."""
+    v, c = spec.variator, spec.clamping
+    model = make_model(c)
+    mu, t2 = v.traction_coefficient, 2 * np.tan(v.half_sheave_angle)
+    cache: dict = {}
+
+    def solved(r):   # the same ratios are asked for again and again: solve them once
+        r = np.asarray(r, float)
+        key = r.tobytes()
+        if key not in cache:
+            g = geo.at(r)
+            h = 1e-6 * r
+            ddp = (geo.at(r + h)["dradius_primary_dratio"]
+                   - geo.at(r - h)["dradius_primary_dratio"]) / (2 * h)
+            dr_dxp = 1 / (t2 * g["dradius_primary_dratio"])
+            cache[key] = ((g["radius_secondary"], g["dradius_secondary_dratio"], dr_dxp,
+                           -dr_dxp ** 2 * t2 * ddp), geo.kappa_inputs(r, mu))
+        return cache[key]
+
+    def kappa(r, psi):   # (κ, ∂κ/∂r, ∂κ/∂Ψ_s) of the κ model: closed form or its differences
+        return model.derivatives(solved(r)[1], psi)
+
+    def kappa_p(r, psi_p):
+        return model.kappa_primary_clamped(solved(r)[1], psi_p)
+
+    shift = SHIFT_MODELS.get(spec.control.shift_model)
+    loop = SpeedLoop(kin.initial_belt_ratio, kin.final_belt_ratio, v.half_sheave_angle, mu,
+                     c.c_s, c.tau_max, shift.from_control(getattr(spec.control, shift.section)),
+                     lambda r: solved(r)[0], kappa, kappa_p, c.required_safety_factor)
+    return loop, geo, model
+
+
+# --- steady state and linearization --------------------------------------------------------
+SIDE = {"p": "primary", "s": "secondary"}
+
+
+def _exclusion(grid, i, model, bad, d, M) -> str:
+    """Why point i is left out of the design ("" if it is designed on); ``d`` a _Direction."""
+    F, st = d.F, d.st
+    if not grid.in_ratio[i]:
+        return "ratio outside UD … OD"
+    if bad[i]:
+        return model.not_physical_reason(grid.r[i])
+    if not np.isfinite(F[i]):
+        return "no positive F_σ holds the point"
+    if st.F_min[i] >= F[i]:
+        return (f"F_σ = {fmt(F[i], 'kN', '.2f')} is below F_min = {fmt(st.F_min[i], 'kN', '.2f')}: "
+                f"the σ side ({SIDE[d.input[i]]}) would slip (Ψ ≥ 1)")
+    for side, F_side, F0 in (("p", d.F_p, d.F0_p), ("s", d.F_s, d.F0_s)):
+        if F_side[i] < F0[i]:
+            role = "σ" if side == d.input[i] else "held"
+            return (f"the {role} pulley ({SIDE[side]}) at {fmt(F_side[i], 'kN', '.2f')} is below "
+                    f"its zero-pressure force c_f ω² + F_k = {fmt(F0[i], 'kN', '.2f')}: its "
+                    "chamber would need p < 0")
+    if not all(np.isfinite(m[i]) for m in M):
+        return "κ or its derivatives undefined here (no κ equilibrium)"
+    return ""
+
+
+@dataclass
+class _Direction:
+    """One direction's steady state over the grid (floored where the floor binds)."""
+
+    F: np.ndarray            # the speed-controlled force F_σ [N]
+    M: list                  # M1 … M5
+    st: object               # LoopState at F
+    arrangement: list        # name per point
+    reason: list             # why per point
+    input: list              # "p" / "s": the speed-controlled pulley per point
+    F_p: np.ndarray = None
+    F_s: np.ndarray = None
+    F0_p: np.ndarray = None
+    F0_s: np.ndarray = None
+
+
+def _merge(mask, a, b):
+    """a where mask is False, b where True, field by field (LoopState / ShiftState / arrays)."""
+    if hasattr(a, "__dataclass_fields__"):
+        return replace(a, **{f: _merge(mask, getattr(a, f), getattr(b, f))
+                             for f in a.__dataclass_fields__})
+    return np.where(mask, b, a)
+
+
+def _solve(loop, grid, arr):
+    with np.errstate(invalid="ignore", divide="ignore"):
+        F = loop.steady_force(grid.w_g, grid.we, grid.ae, grid.tau_s, arr)
+        F = np.where(grid.in_ratio, F, np.nan)
+        Fs = np.where(np.isfinite(F), F, 1.0)   # only to evaluate; these points are excluded
+        M = loop.jacobian(grid.w_g, grid.we, grid.ae, Fs, grid.tau_s, arr)
+        st = loop.state(grid.w_g, grid.we, Fs, grid.tau_s, arr)
+    return F, list(M), st
+
+
+def _direction(loop, grid, d, floor_on, acts) -> _Direction:
+    """A.1's arrangement for direction d, and the floored one where F_σ < s_f,req F_min."""
+    base = loop.arrangement(d)
+    F, M, st = _solve(loop, grid, base)
+    n = len(F)
+    names, reasons = [d] * n, ["appendix A.1's " + ("up" if d == "up" else "down")
+                               + "-shift arrangement"] * n
+    inputs = [base.input_side] * n
+    floored = floor_on & np.isfinite(F) & (F < loop.s_req * st.F_min)
+    if np.any(floored):
+        fa = loop.arrangement(f"{d}, floored")
+        F2, M2, st2 = _solve(loop, grid, fa)
+        for i in np.nonzero(floored)[0]:
+            names[i], inputs[i] = fa.name, fa.input_side
+            reasons[i] = (f"A.1's F_σ = {fmt(F[i], 'kN', '.2f')} would be below s_f,req F_min = "
+                          f"{fmt(loop.s_req * st.F_min[i], 'kN', '.2f')} "
+                          "(clamping.speed_side_floor): the σ side is held there and the speed "
+                          f"controller acts on the {SIDE[fa.input_side]}")
+        F = np.where(floored, F2, F)
+        M = [np.where(floored, b, a) for a, b in zip(M, M2)]
+        st = _merge(floored, st, st2)
+    act_p, act_s = acts
+    R_p = st.r * st.R_s
+    return _Direction(F, M, st, names, reasons, inputs, st.F_p, st.F_s,
+                      act_p.floor(st.w_p, R_p), act_s.floor(st.w_s, st.R_s))
+
+
+def points(spec, loop, geo, kmodel, grid, acts) -> tuple[list, list[int]]:
+    """Every grid point in both directions: its arrangement, steady F_σ, forces, pressures,
+    M1 … M5, and why a point is left out of the design; with the indices designed on."""
+    v = spec.variator
+    sig, bad = loop.model.shift_constant(grid.r), loop.model.not_physical(grid.r)
+    at_r = geo.at(grid.r)
+    inp = KappaInputs(grid.r, at_r["wrap_primary"], at_r["wrap_secondary"],
+                      v.traction_coefficient, v.half_sheave_angle)
+    act_p, act_s = acts
+    pts, valid = [], []
+    for d in DIRECTIONS:
+        dd = _direction(loop, grid, d, spec.clamping.speed_side_floor, acts)
+        st, F, M = dd.st, dd.F, dd.M
+        k_ok = np.asarray(kmodel.in_range(inp, st.psi), bool)
+        R_p = st.r * st.R_s
+        p_p = act_p.pressure(dd.F_p, st.w_p, R_p)
+        p_s = act_s.pressure(dd.F_s, st.w_s, st.R_s)
+        for i in range(len(grid.we)):
+            why = _exclusion(grid, i, loop.model, bad, dd, M)
+            m = [float(x[i]) if not why else NAN for x in M]
+            solved = np.isfinite(F[i])         # κ, Ψ_s, forces are defined only at a solution
+            val = (lambda x: float(x[i]) if solved else NAN)   # noqa: E731
+            pts.append(OperatingPoint(
+                d, not why, why, bool(k_ok[i]), bool(not why and M[0][i] > 0),
+                arrangement=dd.arrangement[i], arrangement_reason=dd.reason[i],
+                engine_speed=float(grid.we[i]), engine_acceleration=float(grid.ae[i]),
+                ratio=float(grid.r[i]), sigma=float(sig[i]), kappa=val(st.kappa),
+                psi_secondary=val(st.psi), force_held=float(st.F_held[i]), force_sigma=val(F),
+                force_primary=val(dd.F_p), force_secondary=val(dd.F_s),
+                safety_primary=val(dd.F_p / st.F_min), safety_secondary=val(dd.F_s / st.F_min),
+                pressure_primary=val(p_p), pressure_secondary=val(p_s),
+                m1=m[0], m2=m[1], m3=m[2], m4=m[3], m5=m[4]))
+            if not why:
+                valid.append(len(pts) - 1)
+    return pts, valid
+
