@@ -80,9 +80,9 @@ class Solved:
         self.Rp_ud, self.Rs_ud = geo.radii_at_ratio(self.a, self.L, self.ud)
         self.Rp_od, self.Rs_od = geo.radii_at_ratio(self.a, self.L, self.od)
 
-    def at(self, r):
-        """dict of SI arrays at geometric ratios r."""
-        Rp, Rs = geo.radii_at_ratio(self.a, self.L, r)
+    def at(self, r, radii=None):
+        """dict of SI arrays at geometric ratios r (``radii``: their (R_p, R_s) if solved)."""
+        Rp, Rs = geo.radii_at_ratio(self.a, self.L, r) if radii is None else radii
         _, php, phs = geo.wrap_angles(self.a, Rp, Rs)
         dp, ds = geo.radius_derivatives(self.a, Rp, Rs)
         return dict(ratio=np.asarray(r, dtype=float), radius_primary=Rp, radius_secondary=Rs,
@@ -92,11 +92,12 @@ class Solved:
                     dradius_primary_dratio=dp, dradius_secondary_dratio=ds,
                     residual=np.abs(geo.belt_length(self.a, Rp, Rs) - self.L))
 
-    def kappa_inputs(self, r, mu: float) -> KappaInputs:
+    def kappa_inputs(self, r, mu: float, radii=None) -> KappaInputs:
         """What a κ model reads at ratios r: wrap angles and their slopes along the belt-length
-        constraint, dφ_p/dr = −dφ_s/dr = 2 (dR_p/dr − dR_s/dr)/(a cos φ) (eq. 2.3, 2.4)."""
+        constraint, dφ_p/dr = −dφ_s/dr = 2 (dR_p/dr − dR_s/dr)/(a cos φ) (eq. 2.3, 2.4)
+        (``radii``: their (R_p, R_s) if solved)."""
         r = np.asarray(r, dtype=float)
-        Rp, Rs = geo.radii_at_ratio(self.a, self.L, r)
+        Rp, Rs = geo.radii_at_ratio(self.a, self.L, r) if radii is None else radii
         phi, php, phs = geo.wrap_angles(self.a, Rp, Rs)
         dp, ds = geo.radius_derivatives(self.a, Rp, Rs)
         dphi = 2 * (dp - ds) / (self.a * np.cos(phi))

@@ -4,9 +4,13 @@
 
 Prints, in one run:
 1. the whole control stage (operating grid, linearization, gain search of both loops,
-   evaluation) on specs/cs-pto.yaml: median wall time of N runs (goal ≤ 100 ms), and the
-   same with the CFT κ model (numeric κ derivatives; goal ≤ 200 ms);
-2. the same |S_v| evaluation — 60 models (the thesis's 30 points × up/down: the designed
+   evaluation) on specs/cs-pto.yaml: median wall time of N runs (issue 22: target ≤ 50 ms,
+   goal 25 ms), interleaved with a fixed numpy baseline of the same kind of work (48 × 1114
+   complex responses of a lag with a delay: their magnitude, phase and real-axis crossings,
+   PI T_i by T_i — what a machine does for the stage, without cvtsize), and the ratio of the
+   two medians: the machine's load moves both, the ratio stays;
+2. the same with the CFT κ model (numeric κ derivatives; goal ≤ 200 ms);
+3. the same |S_v| evaluation — 60 models (the thesis's 30 points × up/down: the designed
    linearizations, cycled to 60) × 1000 frequencies, and the stage's own models × its
    whole grid — S_v = 1/(1 + C_v G_v T_h) with the chosen gains, done (a) with cvtsize's numpy
    broadcasting and (b) with python-control's TransferFunction → feedback →
@@ -29,36 +33,73 @@ import numpy as np
 
 ROOT = Path(__file__).resolve().parents[2]
 sys.path.insert(0, str(ROOT))
+TARGET_MS, GOAL_MS = 50.0, 25.0
+
+
+def _baseline(w=np.geomspace(1e-4, 1e3, 1114), M=np.linspace(-3.0, 3.0, 48)):
+    """A fixed numpy workload of the stage's kind (no cvtsize code): 9 PI integral times ×
+    48 models × 1114 frequencies of |M|/(s − M) e^{−0.002 s}/(1 + s/31.4) (1 + 1/(T_i s)):
+    magnitude, phase and the sign changes of the imaginary part."""
+    s = 1j * w[None, :]
+    G = np.abs(M)[:, None] / (s - M[:, None]) * np.exp(-0.002 * s) / (1 + s / 31.4)
+    n = 0
+    for ti in np.geomspace(1e-2, 1e2, 9):
+        L = G * (1 + 1 / (s * ti))
+        mag, ph = np.abs(L), np.angle(L)
+        up = L.imag >= 0
+        n += int(np.count_nonzero(up[:, 1:] != up[:, :-1])) + int(np.argmax(mag * ph))
+    return n
+
+
+def _timed(fn, *a):
+    t0 = time.perf_counter()
+    fn(*a)
+    return time.perf_counter() - t0
+
+
+def _before_control(loaded):
+    """The stages before control, through their contracts: its Needs."""
+    from cvtsize import pipeline
+    from cvtsize.stages import control
+
+    results = []
+    for mod in pipeline.stages("pto"):
+        if mod is control:
+            break
+        results.append(mod.run(loaded, pipeline.needs_of(mod, results)).result)
+    return pipeline.needs_of(control, results)
+
+
+def stage_timing(loaded, repeat):
+    """(median stage [s], median baseline [s], the last output), interleaved after a warm-up."""
+    from cvtsize.stages import control
+
+    needs = _before_control(loaded)
+    out = control.run(loaded, needs)   # warm-up
+    _baseline()
+    ts, tb = [], []
+    for _ in range(repeat):
+        tb.append(_timed(_baseline))
+        t0 = time.perf_counter()
+        out = control.run(loaded, needs)
+        ts.append(time.perf_counter() - t0)
+    return statistics.median(ts), statistics.median(tb), out
 
 
 def _cft_stage(repeat):
     """The same stage with the CFT κ model (numeric κ derivatives): goal ≤ 200 ms."""
     import tempfile
 
-    from cvtsize import pipeline
     from cvtsize.spec import load_spec
-    from cvtsize.stages import control
 
     text = (ROOT / "specs" / "cs-pto.yaml").read_text().replace("kappa_model: fit ", "kappa_model: cft ")
     with tempfile.TemporaryDirectory() as tmp:
         f = Path(tmp) / "cft.yaml"
         f.write_text(text)
-        loaded = load_spec(f)
-        results = []
-        for mod in pipeline.stages("pto"):
-            if mod is control:
-                break
-            results.append(mod.run(loaded, pipeline.needs_of(mod, results)).result)
-        needs = pipeline.needs_of(control, results)
-        control.run(loaded, needs)
-        times = []
-        for _ in range(repeat):
-            t0 = time.perf_counter()
-            control.run(loaded, needs)
-            times.append(time.perf_counter() - t0)
-    ms = statistics.median(times) * 1e3
-    print(f"control stage with the CFT κ model: median {ms:7.1f} ms over {repeat} runs  "
-          f"goal ≤ 200 ms: {'met' if ms <= 200 else 'NOT met'}")
+        t, tb, _ = stage_timing(load_spec(f), repeat)
+    ms = t * 1e3
+    print(f"control stage with the CFT κ model: median {ms:7.1f} ms over {repeat} runs "
+          f"({t / tb:.2f}× the baseline)  goal ≤ 200 ms: {'met' if ms <= 200 else 'NOT met'}")
 
 
 def main() -> int:
@@ -66,31 +107,22 @@ def main() -> int:
     ap.add_argument("--repeat", type=int, default=9)
     args = ap.parse_args()
 
-    from cvtsize import pipeline
     from cvtsize.spec import load_spec
-    from cvtsize.stages import control
 
     loaded = load_spec(ROOT / "specs" / "cs-pto.yaml")
-    results = []
-    for mod in pipeline.stages("pto"):   # the stages before control, through their contracts
-        if mod is control:
-            break
-        results.append(mod.run(loaded, pipeline.needs_of(mod, results)).result)
-    prev = pipeline.needs_of(control, results)
-    control.run(loaded, prev)   # warm-up
-    times = []
-    for _ in range(args.repeat):
-        t0 = time.perf_counter()
-        out = control.run(loaded, prev)
-        times.append(time.perf_counter() - t0)
-    stage_ms = statistics.median(times) * 1e3
+    t, tb, out = stage_timing(loaded, args.repeat)
+    stage_ms, base_ms = t * 1e3, tb * 1e3
     res = out.result
     pts = [p for p in res.points if p.valid]
     w = res.freq
+    verdict = ("goal met" if stage_ms <= GOAL_MS else "target met" if stage_ms <= TARGET_MS
+               else "NOT met")
+    print(f"numpy baseline (48 × 1114 responses, 9 T_i): median {base_ms:7.1f} ms over "
+          f"{args.repeat} runs, interleaved with the stage")
     print(f"control stage (specs/cs-pto.yaml): median {stage_ms:7.1f} ms over {args.repeat} runs "
-          f"({len(res.points)} models, {len(pts)} designed, {len(w)} frequencies, "
-          f"{res.inner.structure}/{res.outer.structure} gain search)  goal ≤ 100 ms: "
-          f"{'met' if stage_ms <= 100 else 'NOT met'}")
+          f"= {t / tb:.2f}× the baseline ({len(res.points)} models, {len(pts)} designed, "
+          f"{len(w)} frequencies, {res.inner.structure}/{res.outer.structure} gain search)  "
+          f"target ≤ {TARGET_MS:g} ms, goal {GOAL_MS:g} ms: {verdict}")
 
     _cft_stage(args.repeat)
 

@@ -23,8 +23,8 @@ from .frequency import (controller, delay, frequency_grid, grid_size, grid_start
                         rational, speed_loop_magnitudes, worst_in_band)
 from .gainsets import (bound_forbidden, complement, intersect, margin_forbidden, merge,
                        widest)
-from .nyquist import (crossings, gain_margins_at, gain_segments, margins, stable_gain_set,
-                      unstable_poles)
+from .nyquist import (crossings, gain_margins_at, gain_segments, margins, merged_by_model,
+                      stable_gain_set, unstable_poles)
 
 __all__ = ["GAIN_HEADROOM", "STABILITY_HEADROOM", "Bound", "GainDesign", "LoopProblem",
            "admissible", "best_compromise", "bound_margins", "design_gain", "grid_top",
@@ -32,4 +32,4 @@ __all__ = ["GAIN_HEADROOM", "STABILITY_HEADROOM", "Bound", "GainDesign", "LoopPr
            "grid_start", "past_band",
            "rational", "speed_loop_magnitudes", "worst_in_band", "bound_forbidden", "complement",
            "intersect", "margin_forbidden", "merge", "widest", "crossings", "gain_margins_at",
-           "gain_segments", "margins", "stable_gain_set", "unstable_poles"]
+           "gain_segments", "margins", "merged_by_model", "stable_gain_set", "unstable_poles"]

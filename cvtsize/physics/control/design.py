@@ -43,9 +43,12 @@ def search_cap(L0c, wc, need, wb):
     cap_need = CONTROL_GAIN_HEADROOM * float(np.max(need / np.abs(L0c[:, i_b])))
     m, x, _ = crossings(L0c, wc)
     neg = x < 0
-    ks = [float(np.max(1 / np.abs(x[neg & (m == k)][:2])))
-          for k in range(L0c.shape[0]) if np.any(neg & (m == k))]
-    return min(cap_need, CONTROL_STABILITY_HEADROOM * max(ks)) if ks else cap_need
+    m, x = m[neg], x[neg]                      # by model, then by frequency
+    if not len(m):
+        return cap_need
+    first = np.searchsorted(m, m)              # each model's first crossing
+    two = np.arange(len(m)) - first < 2        # … and its second
+    return min(cap_need, CONTROL_STABILITY_HEADROOM * float(np.max(1 / np.abs(x[two]))))
 
 
 def grid_top(L0c, wc, cap):
@@ -197,9 +200,12 @@ def _ends_set_by(total, L0, per_model, labels):
     """Which model's own admissible set ends where the widest feasible interval ends."""
     limits = []
     best = widest(total)
+    sets: dict = {}
     for end, which in ((best[0], 0), (best[1], 1)):
         for m in range(L0.shape[0]):
-            if any(abs(iv[which] - end) <= 1e-9 * max(end, 1e-300) for iv in per_model(m)):
+            if m not in sets:
+                sets[m] = per_model(m)
+            if any(abs(iv[which] - end) <= 1e-9 * max(end, 1e-300) for iv in sets[m]):
                 limits.append(f"{'lower' if which == 0 else 'upper'} end set by {labels[m]}")
                 break
     return limits

@@ -93,13 +93,13 @@ def margin_forbidden(L0, w, segments, gm: float, pm: float, cap: float = INF):
         ivs += [np.column_stack([l[low], l[low] * gm]), np.column_stack([h / gm, h])]
         mods_out += [mm[low], mm]
     ivs, mods = list(ivs), list(mods_out)
-    # angle between L0 and −1 (K > 0 keeps it), only where |L0| ≥ 1/cap (K = 1/|L0| ≤ cap)
-    mi, ii = np.nonzero(np.abs(L0) * cap >= 1)
-    near = np.abs(np.angle(-L0[mi, ii])) < pm
-    mi, ii = mi[near], ii[near]
+    # angle between L0 and −1 (K > 0 keeps it) below pm ⟺ −Re L0 > cos(pm) |L0|, only where
+    # |L0| ≥ 1/cap (K = 1/|L0| ≤ cap)
+    mag = np.abs(L0)
+    mi, ii = np.nonzero((mag * cap >= 1) & (-L0.real > np.cos(pm) * mag))
     if len(mi):   # runs of consecutive samples near −180°: the K that put them on |L| = 1
         starts = np.concatenate([[0], np.nonzero((np.diff(ii) != 1) | (np.diff(mi) != 0))[0] + 1])
-        v = 1 / np.abs(L0[mi, ii])
+        v = 1 / mag[mi, ii]
         ivs.append(np.column_stack([np.minimum.reduceat(v, starts) * (1 - 1e-9),
                                     np.maximum.reduceat(v, starts) * (1 + 1e-9)]))
         mods.append(mi[starts])

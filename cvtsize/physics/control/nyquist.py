@@ -19,6 +19,7 @@ Functions
 crossings(L0, w)                      real-axis crossings of L0: (model, x, direction)
 gain_segments(L0, w, P, origin)       the gain axis cut at the critical gains, stable or not
 stable_gain_set(L0, w, P, origin)     the gains K > 0 for which 1 + K L0 has no RHP zero
+merged_by_model(segments, n)          the stable segments merged, per model
 unstable_poles(L, w, P, origin)       Z = number of closed-loop RHP poles at a fixed gain
 margins(L, w)                         (gain margin, phase margin, crossover) at a fixed gain
 gain_margins_at(K, stable_sets, gm)   upper and lower gain margins [dB] of a fixed gain
@@ -28,8 +29,6 @@ from __future__ import annotations
 import math
 
 import numpy as np
-
-from .gainsets import merge
 
 INF = np.inf
 
@@ -41,13 +40,12 @@ def crossings(L0: np.ndarray, w: np.ndarray):
     x: the real part at the crossing (linear interpolation in Im), d = +1 downward
     (Im + → −), −1 upward.  Grid points exactly on the axis are nudged to +0.
     """
-    im = L0.imag
-    sgn = np.where(im >= 0, 1, -1)
-    m, i = np.nonzero(sgn[:, 1:] != sgn[:, :-1])
+    up = L0.imag >= 0
+    m, i = np.nonzero(up[:, 1:] != up[:, :-1])
     a, b = L0[m, i], L0[m, i + 1]
     t = a.imag / (a.imag - b.imag)
     x = a.real + t * (b.real - a.real)
-    d = np.where(sgn[m, i] > 0, 1, -1)
+    d = np.where(up[m, i], 1, -1)
     return m, x, d
 
 
@@ -108,9 +106,22 @@ def gain_segments(L0, w, P, origin=None):
 
 def stable_gain_set(L0, w, P, origin=None) -> list[np.ndarray]:
     """Per model: the gains K > 0 for which 1 + K L0 is stable, as merged intervals."""
-    lo, hi, mods, ok = gain_segments(L0, w, P, origin)
-    return [merge(np.column_stack([lo[ok & (mods == k)], hi[ok & (mods == k)]]))
-            for k in range(L0.shape[0])]
+    return merged_by_model(gain_segments(L0, w, P, origin), L0.shape[0])
+
+
+def merged_by_model(segments, n: int) -> list[np.ndarray]:
+    """The stable segments of gain_segments merged per model (as ``merge`` would, model by
+    model): a model's segments partition its gain axis, so touching stable ones join."""
+    lo, hi, mods, ok = segments
+    lo, hi, mods = lo[ok], hi[ok], mods[ok]
+    order = np.lexsort((lo, mods))
+    lo, hi, mods = lo[order], hi[order], mods[order]
+    start = np.ones(len(lo), bool)
+    start[1:] = (mods[1:] != mods[:-1]) | (lo[1:] > hi[:-1])
+    first = np.nonzero(start)[0]
+    last = np.append(first[1:] - 1, len(lo) - 1) if len(first) else first
+    rows = np.column_stack([lo[first], hi[last]])
+    return np.split(rows, np.searchsorted(mods[first], np.arange(1, n)))
 
 
 def unstable_poles(L, w, P, origin=None) -> np.ndarray:

@@ -6,7 +6,7 @@ The speed controller acts with sign(M4): G_v enters as |M4|/(s − M1), so gains
 """
 from __future__ import annotations
 
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -45,18 +45,34 @@ class OuterModels:
     M2: np.ndarray
     M3: np.ndarray
     M4: np.ndarray
-    Gv: np.ndarray           # sign(M4) G_v per model (models, freq)
+    GvTh: np.ndarray         # sign(M4) G_v T_h per model (models, freq)
     Gd: np.ndarray
     Th: np.ndarray
     P: np.ndarray            # open-loop RHP poles per model
     nv: int                  # valve points per operating point
-    labels: list
+    labels: object           # a name per model (labels[m], formatted when asked for)
 
     def origin(self, ti):
         return None if ti is None else np.where(self.M1 > 0, -1.0, 1.0).repeat(self.nv)
 
     def L0(self, w, ti):
-        return self.Gv * self.Th * ctl.controller(w, ti)[None, :]
+        return self.GvTh * ctl.controller(w, ti)[None, :]
+
+
+class _Labels:
+    """Model m's name in messages ("up 550 rpm -600 rpm/s (valve 'a')"), made when asked for:
+    only the few a message names are ever formatted."""
+
+    def __init__(self, pts, vi, valves):
+        self.pts, self.vi, self.valves = pts, vi, valves
+
+    def __getitem__(self, m):
+        nv = len(self.valves)
+        i, v = self.vi[m // nv], self.valves[m % nv]
+        return point_label(self.pts[i]) + (f" (valve '{v.name}')" if nv > 1 else "")
+
+    def __len__(self):
+        return len(self.vi) * len(self.valves)
 
 
 def outer_models(c, pts, vi, w, Th) -> OuterModels:
@@ -66,10 +82,10 @@ def outer_models(c, pts, vi, w, Th) -> OuterModels:
     Gv = (np.abs(M4)[:, None]) / (s - M1[:, None])      # sign(M4) G_v
     Gd = (M3[:, None] * s + M2[:, None]) / (s - M1[:, None])
     nv = len(c.valve)
-    labels = [point_label(pts[i]) + (f" (valve '{v.name}')" if nv > 1 else "")
-              for i in vi for v in c.valve]
-    return OuterModels(M1, M2, M3, M4, np.repeat(Gv, nv, axis=0), np.repeat(Gd, nv, axis=0),
-                        np.tile(Th, (len(vi), 1)), np.repeat((M1 > 0).astype(int), nv), nv, labels)
+    Th_all = np.tile(Th, (len(vi), 1))
+    return OuterModels(M1, M2, M3, M4, np.repeat(Gv, nv, axis=0) * Th_all,
+                       np.repeat(Gd, nv, axis=0), Th_all, np.repeat((M1 > 0).astype(int), nv), nv,
+                       _Labels(pts, vi, c.valve))
 
 
 @dataclass
@@ -89,15 +105,21 @@ def outer_design(c, om, w, outer_cap) -> OuterDesign:
         L0v = om.L0(w, ti)
         return OuterDesign(design, L0v, ctl.stable_gain_set(L0v, w, om.P, om.origin(ti)))
     sv, sd = c.bounds.speed_sensitivity, c.bounds.disturbance_sensitivity
+    aGd = np.abs(om.Gd)
     bounds = [ctl.Bound("|S_v|", 1 / 10 ** (sv.max / 20), w <= sv.below, sv.max, 1.0),
-              ctl.Bound("|S_d|", np.abs(om.Gd) / 10 ** (sd.max / 20), w <= sd.below, sd.max,
-                        np.abs(om.Gd))]
+              ctl.Bound("|S_d|", aGd / 10 ** (sd.max / 20), w <= sd.below, sd.max, aGd)]
     gd = ctl.design_gain(ctl.LoopProblem(
         c.outer.structure, integral_times(c.outer, sv.below), lambda ti: om.L0(w, ti), w, om.P,
         om.origin, bounds, 10 ** (c.margins.gain / 20), c.margins.phase, outer_cap, om.labels))
     design = loop_design("outer", c.outer.structure, "design", OUTER_UNIT, gd)
-    return OuterDesign(design, gd.L0,
-                       ctl.stable_gain_set(gd.L0, w, om.P, om.origin(ti_of(design))))
+    # the chosen T_i's segments (same loop, same indentation): merged, its stable gain sets
+    return OuterDesign(design, gd.L0, ctl.merged_by_model(gd.stable, gd.L0.shape[0]))
+
+
+def _worst(x, nv):
+    """Per operating point, the worst of its valve points: (max, index of it) of (models,)."""
+    x = x.reshape(-1, nv)
+    return x.max(axis=1), np.arange(len(x)) * nv + np.argmax(x, axis=1)
 
 
 def outer_evaluation(c, om, w, od: OuterDesign, pts, vi):
@@ -110,40 +132,37 @@ def outer_evaluation(c, om, w, od: OuterDesign, pts, vi):
     if not np.isfinite(Kv):
         return Sv_all, Sd_all
     sv, sd = c.bounds.speed_sensitivity, c.bounds.disturbance_sensitivity
-    band_v, band_d = w <= sv.below, w <= sd.below
+    nb_v, nb_d = int(np.count_nonzero(w <= sv.below)), int(np.count_nonzero(w <= sd.below))
     Lv = Kv * L0v
     rep = lambda a: np.repeat(a, nv)   # noqa: E731
     Sv, Sd = ctl.speed_loop_magnitudes(   # |S_v|, |S_d| in real arithmetic
         rep(om.M1), rep(om.M2), rep(om.M3), rep(np.abs(om.M4)),
         om.Th * Kv * ctl.controller(w, ti)[None, :], w)
-    origin = om.origin(ti)
-    Z = ctl.unstable_poles(Lv, w, om.P, origin)
+    Z = ctl.unstable_poles(Lv, w, om.P, om.origin(ti))
     gm_up, pm, wc = ctl.margins(Lv, w)
     gm_hi, gm_lo = ctl.gain_margins_at(Kv, stable_v, gm_up)
-    wv, iv_ = ctl.worst_in_band(20 * np.log10(np.abs(Sv)), band_v)
-    wd, id_ = ctl.worst_in_band(20 * np.log10(np.abs(Sd)), band_d)
+    # the bands are prefixes of the grid (w ascending): the worst in band on those columns only
+    wv, iv_ = ctl.worst_in_band(20 * np.log10(np.abs(Sv[:, :nb_v])), np.ones(nb_v, bool))
+    wd, id_ = ctl.worst_in_band(20 * np.log10(np.abs(Sd[:, :nb_d])), np.ones(nb_d, bool))
+    sv_db, jv = _worst(wv, nv)
+    sd_db, jd = _worst(wd, nv)
+    pm2 = pm.reshape(-1, nv)
+    ev = dict(stable=np.all(Z.reshape(-1, nv) == 0, axis=1), speed_sensitivity=sv_db,
+              speed_sensitivity_frequency=w[iv_[jv]], disturbance_sensitivity=sd_db,
+              disturbance_sensitivity_frequency=w[id_[jd]],
+              gain_margin_upper=gm_hi.reshape(-1, nv).min(axis=1),
+              gain_margin_lower=gm_lo.reshape(-1, nv).min(axis=1),
+              phase_margin=np.where(np.all(np.isfinite(pm2), axis=1), pm2.min(axis=1), NAN),
+              crossover=wc[jv], speed_margin=sv.max - sv_db, disturbance_margin=sd.max - sd_db)
     for n, i in enumerate(vi):
-        sl = slice(n * nv, (n + 1) * nv)   # the worst over the valve points
-        jv = n * nv + int(np.argmax(wv[sl]))
-        jd = n * nv + int(np.argmax(wd[sl]))
-        ev = dict(stable=bool(np.all(Z[sl] == 0)), speed_sensitivity=float(np.max(wv[sl])),
-                  speed_sensitivity_frequency=float(w[band_v][iv_[jv]]),
-                  disturbance_sensitivity=float(np.max(wd[sl])),
-                  disturbance_sensitivity_frequency=float(w[band_d][id_[jd]]),
-                  gain_margin_upper=float(np.min(gm_hi[sl])),
-                  gain_margin_lower=float(np.min(gm_lo[sl])),
-                  phase_margin=float(np.min(pm[sl])) if np.all(np.isfinite(pm[sl])) else NAN,
-                  crossover=float(wc[jv]))
-        ev["speed_margin"] = sv.max - ev["speed_sensitivity"]
-        ev["disturbance_margin"] = sd.max - ev["disturbance_sensitivity"]
-        ev["worst_bound"] = "|S_v|" if ev["speed_margin"] <= ev["disturbance_margin"] else "|S_d|"
-        ev["passed"] = bool(ev["stable"] and ev["speed_margin"] >= 0
-                            and ev["disturbance_margin"] >= 0
-                            and least_gm(ev) >= c.margins.gain - 1e-9
-                            and (np.isnan(ev["phase_margin"])
-                                 or ev["phase_margin"] >= c.margins.phase - 1e-12))
-        pts[i] = replace(pts[i], **ev)
-        Sv_all[i] = np.abs(Sv[jv])
-        Sd_all[i] = np.abs(Sd[jd])
+        e = {k: (bool(v[n]) if k == "stable" else float(v[n])) for k, v in ev.items()}
+        e["worst_bound"] = "|S_v|" if e["speed_margin"] <= e["disturbance_margin"] else "|S_d|"
+        e["passed"] = bool(e["stable"] and e["speed_margin"] >= 0 and e["disturbance_margin"] >= 0
+                           and least_gm(e) >= c.margins.gain - 1e-9
+                           and (np.isnan(e["phase_margin"])
+                                or e["phase_margin"] >= c.margins.phase - 1e-12))
+        for k, v in e.items():   # the point was made by points() for this run: set in place
+            setattr(pts[i], k, v)
+        Sv_all[i] = np.abs(Sv[jv[n]])
+        Sd_all[i] = np.abs(Sd[jd[n]])
     return Sv_all, Sd_all
-

@@ -11,44 +11,76 @@ import numpy as np
 from ...models.kappa import KappaInputs, make_model
 from ...models.shift import REGISTRY as SHIFT_MODELS
 from ...models.speedloop import SpeedLoop
+from ...physics.geometry import radii_at_ratio
 from ...units import fmt
 from ..geometry import Solved
 from .result import DIRECTIONS, NAN, OperatingPoint
 
 
 # --- model construction ------------------------------------------------------------------
-def speed_loop(spec, kin, geo: Solved) -> tuple[SpeedLoop, Solved, object]:
-    """The SpeedLoop of a spec (also used by the tests): the control section's shift model,
-    the clamping section's κ model, the solved geometry (each ratio solved once)."""
+class _Geometry:
+    """The solved geometry at the ratios the loop asks for, each set of ratios solved once:
+    r and r ± h in one root find (the belt-length bisection is element-wise, so a batch gives
+    the same radii as three calls).
+
+    ``loop(r)`` → (R_s [m], dR_s/dr [m], dr/dx_p [1/m], d(dr/dx_p)/dr [1/m]) for SpeedLoop;
+    ``inputs(r)`` → the κ model's KappaInputs; ``at(r)`` → Solved.at's dict.
+    """
+
+    def __init__(self, geo: Solved, mu: float, beta: float):
+        self.geo, self.mu, self.t2 = geo, mu, 2 * np.tan(beta)
+        self.cache: dict = {}
+
+    def _solve(self, r):
+        r = np.asarray(r, float)
+        key = (r.shape, r.tobytes())
+        if key not in self.cache:
+            h = 1e-6 * r
+            flat = np.concatenate([r.ravel(), (r + h).ravel(), (r - h).ravel()])
+            Rp, Rs = radii_at_ratio(self.geo.a, self.geo.L, flat)
+            k = r.size
+            part = [(Rp[i * k:(i + 1) * k].reshape(r.shape), Rs[i * k:(i + 1) * k].reshape(r.shape))
+                    for i in range(3)]
+            g = self.geo.at(r, part[0])
+            ddp = (self.geo.at(r + h, part[1])["dradius_primary_dratio"]
+                   - self.geo.at(r - h, part[2])["dradius_primary_dratio"]) / (2 * h)
+            dr_dxp = 1 / (self.t2 * g["dradius_primary_dratio"])
+            self.cache[key] = ((g["radius_secondary"], g["dradius_secondary_dratio"], dr_dxp,
+                                -dr_dxp ** 2 * self.t2 * ddp),
+                               self.geo.kappa_inputs(r, self.mu, part[0]), g)
+        return self.cache[key]
+
+    def loop(self, r):
+        return self._solve(r)[0]
+
+    def inputs(self, r):
+        return self._solve(r)[1]
+
+    def at(self, r):
+        return self._solve(r)[2]
+
+
+# --- model construction ------------------------------------------------------------------
+def speed_loop(spec, kin, geo: Solved) -> tuple[SpeedLoop, _Geometry, object]:
+    """The SpeedLoop of a spec (also used by the tests and the simulation stage): the control
+    section's shift model, the clamping section's κ model, the solved geometry (each ratio
+    solved once); with that geometry and the κ model."""
     v, c = spec.variator, spec.clamping
     model = make_model(c)
-    mu, t2 = v.traction_coefficient, 2 * np.tan(v.half_sheave_angle)
-    cache: dict = {}
-
-    def solved(r):   # the same ratios are asked for again and again: solve them once
-        r = np.asarray(r, float)
-        key = r.tobytes()
-        if key not in cache:
-            g = geo.at(r)
-            h = 1e-6 * r
-            ddp = (geo.at(r + h)["dradius_primary_dratio"]
-                   - geo.at(r - h)["dradius_primary_dratio"]) / (2 * h)
-            dr_dxp = 1 / (t2 * g["dradius_primary_dratio"])
-            cache[key] = ((g["radius_secondary"], g["dradius_secondary_dratio"], dr_dxp,
-                           -dr_dxp ** 2 * t2 * ddp), geo.kappa_inputs(r, mu))
-        return cache[key]
+    mu = v.traction_coefficient
+    g = _Geometry(geo, mu, v.half_sheave_angle)
 
     def kappa(r, psi):   # (κ, ∂κ/∂r, ∂κ/∂Ψ_s) of the κ model: closed form or its differences
-        return model.derivatives(solved(r)[1], psi)
+        return model.derivatives(g.inputs(r), psi)
 
     def kappa_p(r, psi_p):
-        return model.kappa_primary_clamped(solved(r)[1], psi_p)
+        return model.kappa_primary_clamped(g.inputs(r), psi_p)
 
     shift = SHIFT_MODELS.get(spec.control.shift_model)
     loop = SpeedLoop(kin.initial_belt_ratio, kin.final_belt_ratio, v.half_sheave_angle, mu,
                      c.c_s, c.tau_max, shift.from_control(getattr(spec.control, shift.section)),
-                     lambda r: solved(r)[0], kappa, kappa_p, c.required_safety_factor)
-    return loop, geo, model
+                     g.loop, kappa, kappa_p, c.required_safety_factor)
+    return loop, g, model
 
 
 # --- steady state and linearization --------------------------------------------------------
