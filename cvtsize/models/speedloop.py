@@ -160,7 +160,7 @@ class SpeedLoop:
         else:
             T = held.F_held - D_star            # κ(r, F_min/F) F = T
             ok = np.isfinite(T) & (T > 0)
-            tgt = np.where(ok, T, 1.0)
+            tgt = np.where(ok, T, np.inf)       # Ψ_p = 0 where there is nothing to solve
             k, _ = self.kappa_p(r, held.F_min / tgt)
             F = np.where(ok, tgt / k, np.nan)
         return np.where(F > 0, F, np.nan)

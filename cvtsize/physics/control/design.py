@@ -29,7 +29,8 @@ import numpy as np
 from ...defaults import (CONTROL_GAIN_HEADROOM, CONTROL_GRID_TOP_MARGIN, CONTROL_ROLL_OFF,
                          CONTROL_STABILITY_HEADROOM)
 from ...units import fmt
-from .gainsets import complement, intersect, margin_forbidden, bound_forbidden, widest
+from .gainsets import (bound_forbidden, complement, complement_by_model, intersect,
+                       margin_forbidden, widest)
 from .nyquist import crossings, gain_segments
 
 INF = np.inf
@@ -90,7 +91,8 @@ class GainDesign:
 class LoopProblem:
     """One loop's gain design over every model (``design_gain``).
 
-    ``L0_of(ti)`` → (models, freq) base loop for integral time ``ti`` (None: P);
+    ``L0_of(ti, out=None)`` → (models, freq) base loop for integral time ``ti`` (None: P),
+    written into ``out`` when given (numpy's ``out``);
     ``origin_of(ti)`` → the s = 0 indentation (see gain_segments); ``P``: open-loop RHP
     poles per model; ``bounds``: [Bound]; ``gm`` [-] and ``pm`` [rad] the least margins;
     ``cap``: the largest gain searched; ``labels``: a name per model for the messages.
@@ -109,22 +111,19 @@ class LoopProblem:
     labels: list
 
 
-def admissible(pb: LoopProblem, L0, origin, bound_sets):
+def admissible(pb: LoopProblem, L0, origin, bound_sets, mag=None):
     """The gains meeting stability, margins and every bound at every model, capped at
-    ``pb.cap`` (∩ of the complements = complement of the union of everything forbidden)."""
+    ``pb.cap`` (∩ of the complements = complement of the union of everything forbidden);
+    ``mag``: |L0| if at hand."""
     cap = pb.cap
     seg = gain_segments(L0, pb.w, pb.P, origin)
-    mf = margin_forbidden(L0, pb.w, seg, pb.gm, pb.pm, cap)
+    mf = margin_forbidden(L0, pb.w, seg, pb.gm, pb.pm, cap, mag=mag)
     ivs = np.concatenate([mf[0]] + [b[0] for b in bound_sets] + [np.array([[cap, np.inf]])])
     mods = np.concatenate([mf[1]] + [b[1] for b in bound_sets] + [np.array([-1])])
     below = ivs[:, 0] < cap              # gains above the cap are out anyway
     below[-1] = True
     ivs, mods = ivs[below], mods[below]
-    total = complement(ivs)
-
-    def per_model(m):
-        return complement(ivs[(mods == m) | (mods == -1)])
-    return total, seg, mf, per_model
+    return complement(ivs), seg, mf, (ivs, mods)
 
 
 def recommend(total):
@@ -196,25 +195,27 @@ def _search_integral_times(structure, tis, attempt, width):
     return [done[i] for i in sorted(done)]
 
 
-def _ends_set_by(total, L0, per_model, labels):
-    """Which model's own admissible set ends where the widest feasible interval ends."""
+def _ends_set_by(total, n, forbidden, labels):
+    """Which model's own admissible set ends where the widest feasible interval ends (the
+    first model, in order, with an end within 1e-9 of it); ``forbidden``: (intervals, model)
+    of everything forbidden (model −1: every model)."""
     limits = []
     best = widest(total)
-    sets: dict = {}
+    own, m = complement_by_model(*forbidden, n)
     for end, which in ((best[0], 0), (best[1], 1)):
-        for m in range(L0.shape[0]):
-            if m not in sets:
-                sets[m] = per_model(m)
-            if any(abs(iv[which] - end) <= 1e-9 * max(end, 1e-300) for iv in sets[m]):
-                limits.append(f"{'lower' if which == 0 else 'upper'} end set by {labels[m]}")
-                break
+        hit = np.abs(own[:, which] - end) <= 1e-9 * max(end, 1e-300)
+        if hit.any():
+            k = int(np.min(m[hit]))
+            limits.append(f"{'lower' if which == 0 else 'upper'} end set by {labels[k]}")
     return limits
 
 
-def _infeasible(results, bounds, w, labels, ti_of):
+def _infeasible(pb: LoopProblem, results, ti_of):
     """No T_i gives a feasible gain: the best compromise and the shortfall, for each T_i."""
+    bounds, w, labels = pb.bounds, pb.w, pb.labels
     tries = []
-    for ti, L0, total, stable, mf, per_model, cap in results:
+    for ti, _, total, stable, mf, _, cap in results:
+        L0 = pb.L0_of(ti)
         Kb, short, basis, detail = best_compromise(L0, bounds, stable, mf, cap)
         tries.append((np.inf if Kb is None else short, ti, L0, stable, Kb, short, basis, detail))
     _, ti, L0, stable, Kb, short, basis, detail = min(tries, key=lambda t: t[0])
@@ -232,16 +233,28 @@ def _infeasible(results, bounds, w, labels, ti_of):
     return GainDesign(False, reason, limits, [], Kb, ti_of(ti), short, L0, stable)
 
 
+def _columns(band):
+    """A band's columns: a slice when it is a prefix of the grid (a view, no copy), else the mask."""
+    n = int(np.count_nonzero(band))
+    return slice(0, n) if band[:n].all() else band
+
+
 def design_gain(pb: LoopProblem) -> GainDesign:
     """Design the gain K > 0 of one loop over every model (a LoopProblem): the feasible
     intervals and the recommendation (``recommend``), or the best compromise and its
     shortfall."""
+    cols = [_columns(b.band) for b in pb.bounds]
+    q = [1 - np.square(np.asarray(b.c if np.isscalar(b.c) else b.c[:, k], float))   # 1 − c²
+         for b, k in zip(pb.bounds, cols)]
+
+    work: dict = {}    # the base loop and |L0| of one attempt: written over by the next
+
     def attempt(ti):
-        L0 = pb.L0_of(ti)
-        bsets = [bound_forbidden(L0[:, b.band], b.c if np.isscalar(b.c) else b.c[:, b.band])
-                 for b in pb.bounds]
-        total, stable, mf, per_model = admissible(pb, L0, pb.origin_of(ti), bsets)
-        return (ti, L0, total, stable, mf, per_model, pb.cap)
+        L0 = work["L0"] = pb.L0_of(ti, out=work.get("L0"))
+        mag = work["mag"] = np.abs(L0, out=work.get("mag"))
+        bsets = [bound_forbidden(L0[:, k], None, mag=mag[:, k], q=qb) for k, qb in zip(cols, q)]
+        total, stable, mf, forbidden = admissible(pb, L0, pb.origin_of(ti), bsets, mag)
+        return (ti, None, total, stable, mf, forbidden, pb.cap)   # L0 made again when chosen
 
     def width(r):
         iv = widest(r[2])
@@ -253,12 +266,13 @@ def design_gain(pb: LoopProblem) -> GainDesign:
     results = _search_integral_times(pb.structure, pb.tis, attempt, width)
     feasible = [r for r in results if width(r) > -np.inf]
     if not feasible:
-        return _infeasible(results, pb.bounds, pb.w, pb.labels, ti_of)
-    ti, L0, total, stable, mf, per_model, _ = max(feasible, key=width)
+        return _infeasible(pb, results, ti_of)
+    ti, _, total, stable, mf, forbidden, _ = max(feasible, key=width)
+    L0 = pb.L0_of(ti)
     K, reason = recommend(total)
     if pb.structure == "PI" and len(results) > 1:
         reason += (f"; T_i = {ti:.3g} s gives the widest interval of the {len(results)} evaluated "
                    f"(every other of the {len(pb.tis)} candidates, then the best one's neighbours)")
-    return GainDesign(True, reason, _ends_set_by(total, L0, per_model, pb.labels),
+    return GainDesign(True, reason, _ends_set_by(total, L0.shape[0], forbidden, pb.labels),
                       [[float(a), float(b)] for a, b in total], K, ti_of(ti), float("nan"),
                       L0, stable)

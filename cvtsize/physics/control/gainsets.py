@@ -4,6 +4,7 @@ gains a sensitivity bound or a margin forbids (eq. 2.33–2.35).
 Functions
 ---------
 merge / complement / intersect / widest   unions of intervals
+merge_by_model / complement_by_model      the same for every model's intervals at once
 bound_forbidden(L0, c)                gains with |1 + K L0| < c at some given frequency
 margin_forbidden(L0, w, segments, gm, pm, cap)
                                       gains unstable or with gain margin < gm or phase
@@ -40,6 +41,45 @@ def complement(forbidden: np.ndarray) -> np.ndarray:
     return merge(np.column_stack([lo, hi]))
 
 
+def merge_by_model(ivs: np.ndarray, mods: np.ndarray):
+    """``merge`` of every model's intervals at once: (rows (k, 2), model (k,)) sorted by model
+    and lo.  A model's running maximum of hi is taken on ranks (model · count + the rank of
+    hi among all his), so one cumulative maximum serves every model exactly."""
+    keep = ivs[:, 1] > ivs[:, 0]
+    ivs, mods = ivs[keep], mods[keep]
+    order = np.lexsort((ivs[:, 0], mods))
+    lo, hi, mods = ivs[order, 0], ivs[order, 1], mods[order]
+    if not len(lo):
+        return np.zeros((0, 2)), mods
+    uniq, rank = np.unique(hi, return_inverse=True)
+    key = mods.astype(np.int64) * len(uniq) + rank
+    H = uniq[np.maximum.accumulate(key) - mods.astype(np.int64) * len(uniq)]
+    start = np.ones(len(lo), bool)
+    start[1:] = (mods[1:] != mods[:-1]) | (lo[1:] > H[:-1])
+    idx = np.nonzero(start)[0]
+    return np.column_stack([lo[idx], H[np.append(idx[1:] - 1, len(lo) - 1)]]), mods[idx]
+
+
+def complement_by_model(ivs: np.ndarray, mods: np.ndarray, n: int):
+    """``complement`` of every model's intervals at once, for models 0 … n−1 (``mods`` −1:
+    an interval every model has): (rows (k, 2), model (k,)) sorted by model and lo."""
+    shared = mods == -1
+    own = np.concatenate([ivs[~shared], np.tile(ivs[shared], (n, 1))])
+    own_m = np.concatenate([mods[~shared], np.repeat(np.arange(n), int(shared.sum()))])
+    f, fm = merge_by_model(own, own_m)
+    first = np.ones(len(fm), bool)
+    first[1:] = fm[1:] != fm[:-1]
+    last = np.ones(len(fm), bool)
+    last[:-1] = fm[1:] != fm[:-1]
+    # per model: (0, first lo), (hi, next lo) …, (last hi, ∞); a model with none: (0, ∞)
+    lo = np.where(first, 0.0, np.roll(f[:, 1], 1))
+    none = np.setdiff1d(np.arange(n), fm)
+    lo = np.concatenate([lo, f[last, 1], np.zeros(len(none))])
+    hi = np.concatenate([f[:, 0], np.full(int(last.sum()) + len(none), INF)])
+    m = np.concatenate([fm, fm[last], none])
+    return merge_by_model(np.column_stack([lo, hi]), m)
+
+
 def intersect(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     """Intersection of two unions of intervals."""
     if not len(a) or not len(b):
@@ -50,23 +90,26 @@ def intersect(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     return merge(np.column_stack([lo[keep], hi[keep]]))
 
 
-def bound_forbidden(L0, c):
+def bound_forbidden(L0, c, *, mag=None, q=None):
     """The gains K > 0 with |1 + K L0(jω)| < c(ω) at some given frequency, for every model:
     (intervals (n, 2), model index (n,)) — unmerged.
 
     |1 + K L0|² ≥ c² ⟺ |L0|² K² + 2 Re(L0) K + 1 − c² ≥ 0: forbidden between the real
-    roots.  ``c`` broadcasts against L0: 1/b for |S| ≤ b, |G_d|/b for |G_d S| ≤ b.
+    roots.  ``c`` broadcasts against L0: 1/b for |S| ≤ b, |G_d|/b for |G_d S| ≤ b.  A caller
+    with |L0| (``mag``) or 1 − c² (``q``, then ``c`` is not read) at hand passes them.
     """
-    c = np.broadcast_to(c, L0.shape)
-    a2 = np.abs(L0) ** 2
+    if q is None:
+        q = 1 - np.broadcast_to(c, L0.shape) ** 2
+    a2 = (np.abs(L0) if mag is None else mag) ** 2
     bre = L0.real
-    disc = bre ** 2 - a2 * (1 - c ** 2)
+    nbre = -bre
+    disc = bre ** 2 - a2 * q
     real = disc > 0
     sq = np.sqrt(np.where(real, disc, 0))
     with np.errstate(divide="ignore", invalid="ignore"):
-        k1 = (-bre - sq) / a2
-        k2 = (-bre + sq) / a2
-    k1 = np.maximum(k1, 0.0)
+        k1 = (nbre - sq) / a2
+        k2 = (nbre + sq) / a2
+    np.maximum(k1, 0.0, out=k1)
     ok = real & (k2 > k1) & (a2 > 0)
     # intervals from 0 (the usual |S| ≤ b < 1 case) reduce to one per model: (0, max k2)
     zero = ok & (k1 == 0)
@@ -79,11 +122,11 @@ def bound_forbidden(L0, c):
             np.concatenate([mz, m]))
 
 
-def margin_forbidden(L0, w, segments, gm: float, pm: float, cap: float = INF):
+def margin_forbidden(L0, w, segments, gm: float, pm: float, cap: float = INF, *, mag=None):
     """Gains that are unstable, or whose gain margin is < gm (within each stable segment, at
     both ends) or phase margin < pm [rad] (|K L0| = 1 where L0 is within pm of −180°), for
     every model: (intervals (n, 2), model index (n,)) — unmerged.  ``segments``: from
-    gain_segments."""
+    gain_segments; ``mag``: |L0| if at hand."""
     lo, hi, mods, ok = segments
     ivs = [np.column_stack([lo[~ok], hi[~ok]])]
     mods_out = [mods[~ok]]
@@ -95,8 +138,12 @@ def margin_forbidden(L0, w, segments, gm: float, pm: float, cap: float = INF):
     ivs, mods = list(ivs), list(mods_out)
     # angle between L0 and −1 (K > 0 keeps it) below pm ⟺ −Re L0 > cos(pm) |L0|, only where
     # |L0| ≥ 1/cap (K = 1/|L0| ≤ cap)
-    mag = np.abs(L0)
-    mi, ii = np.nonzero((mag * cap >= 1) & (-L0.real > np.cos(pm) * mag))
+    mag = np.abs(L0) if mag is None else mag
+    t = mag * cap
+    loud = t >= 1
+    np.multiply(mag, -np.cos(pm), out=t)       # −Re L0 > cos(pm)|L0| ⟺ Re L0 < −cos(pm)|L0|
+    loud &= L0.real < t
+    mi, ii = np.nonzero(loud)
     if len(mi):   # runs of consecutive samples near −180°: the K that put them on |L| = 1
         starts = np.concatenate([[0], np.nonzero((np.diff(ii) != 1) | (np.diff(mi) != 0))[0] + 1])
         v = 1 / mag[mi, ii]

@@ -155,26 +155,24 @@ def margins(L, w):
     wc = np.full(L.shape[0], np.nan)
     np.minimum.at(pm, mm, ang)
     wcs = w[ii] + t * (w[ii + 1] - w[ii])
-    for k in range(L.shape[0]):   # the crossover of the smallest margin
-        s = mm == k
-        if s.any():
-            wc[k] = wcs[s][np.argmin(ang[s])]
+    if len(mm):   # the crossover of the smallest margin (the first of equals; NaN first, as argmin)
+        order = np.lexsort((np.where(np.isnan(ang), -INF, ang), mm))
+        firsts = order[np.concatenate([[True], mm[order][1:] != mm[order][:-1]])]
+        wc[mm[firsts]] = wcs[firsts]
     return gm, pm, wc
 
 
 def gain_margins_at(K, stable_sets, gm_up):
     """(upper, lower) gain margin [dB] of K within its stable interval, per model: how far
     K may rise or fall before a closed-loop pole crosses (∞ where no end; −∞ if unstable)."""
-    up_db, down_db = [], []
-    for s, g in zip(stable_sets, gm_up):
-        inside = [(lo, hi) for lo, hi in s if lo < K < hi]
-        if not inside:
-            up_db.append(-np.inf)
-            down_db.append(-np.inf)
-            continue
-        lo, hi = inside[0]
-        up_db.append(20 * math.log10(hi / K) if np.isfinite(hi) else
-                     20 * math.log10(g) if np.isfinite(g) else np.inf)
-        down_db.append(20 * math.log10(K / lo) if lo > 0 else np.inf)
-    return np.array(up_db), np.array(down_db)
+    up_db, down_db = np.full(len(stable_sets), -np.inf), np.full(len(stable_sets), -np.inf)
+    rows = np.concatenate([np.asarray(s, float).reshape(-1, 2) for s in stable_sets])
+    which = np.repeat(np.arange(len(stable_sets)), [len(s) for s in stable_sets])
+    inside = (rows[:, 0] < K) & (K < rows[:, 1])   # disjoint sets: one interval at most
+    for k, (lo, hi) in zip(which[inside], rows[inside]):
+        g = gm_up[k]
+        up_db[k] = (20 * math.log10(hi / K) if np.isfinite(hi) else
+                    20 * math.log10(g) if np.isfinite(g) else np.inf)
+        down_db[k] = 20 * math.log10(K / lo) if lo > 0 else np.inf
+    return up_db, down_db
 

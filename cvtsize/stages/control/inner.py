@@ -45,7 +45,8 @@ def inner_design(c, fq) -> LoopDesign:
     bound = ctl.Bound("|S_h|", 1 / (10 ** (b.max / 20)), w <= b.below, b.max, 1.0)
     gd = ctl.design_gain(ctl.LoopProblem(
         c.inner.structure, integral_times(c.inner, b.below),
-        lambda ti: fq.H * ctl.controller(w, ti)[None, :], w, 0, _inner_origin(c), [bound],
+        lambda ti, out=None: np.multiply(fq.H, ctl.controller(w, ti)[None, :], out=out), w, 0,
+        _inner_origin(c), [bound],
         10 ** (c.margins.gain / 20), c.margins.phase, fq.inner_cap,
         [f"valve '{v.name}'" for v in c.valve]))
     return loop_design("inner", c.inner.structure, "design", INNER_UNIT, gd)

@@ -47,7 +47,7 @@ class OuterModels:
     M4: np.ndarray
     GvTh: np.ndarray         # sign(M4) G_v T_h per model (models, freq)
     Gd: np.ndarray
-    Th: np.ndarray
+    Th: np.ndarray           # T_h per model (models, freq), or (1, freq) with one valve
     P: np.ndarray            # open-loop RHP poles per model
     nv: int                  # valve points per operating point
     labels: object           # a name per model (labels[m], formatted when asked for)
@@ -55,8 +55,8 @@ class OuterModels:
     def origin(self, ti):
         return None if ti is None else np.where(self.M1 > 0, -1.0, 1.0).repeat(self.nv)
 
-    def L0(self, w, ti):
-        return self.GvTh * ctl.controller(w, ti)[None, :]
+    def L0(self, w, ti, out=None):
+        return np.multiply(self.GvTh, ctl.controller(w, ti)[None, :], out=out)
 
 
 class _Labels:
@@ -82,9 +82,9 @@ def outer_models(c, pts, vi, w, Th) -> OuterModels:
     Gv = (np.abs(M4)[:, None]) / (s - M1[:, None])      # sign(M4) G_v
     Gd = (M3[:, None] * s + M2[:, None]) / (s - M1[:, None])
     nv = len(c.valve)
-    Th_all = np.tile(Th, (len(vi), 1))
-    return OuterModels(M1, M2, M3, M4, np.repeat(Gv, nv, axis=0) * Th_all,
-                       np.repeat(Gd, nv, axis=0), Th_all, np.repeat((M1 > 0).astype(int), nv), nv,
+    if nv > 1:   # model n·nv + v: point n with valve v (one valve: T_h broadcasts as it is)
+        Gv, Gd, Th = np.repeat(Gv, nv, axis=0), np.repeat(Gd, nv, axis=0), np.tile(Th, (len(vi), 1))
+    return OuterModels(M1, M2, M3, M4, Gv * Th, Gd, Th, np.repeat((M1 > 0).astype(int), nv), nv,
                        _Labels(pts, vi, c.valve))
 
 
@@ -109,7 +109,7 @@ def outer_design(c, om, w, outer_cap) -> OuterDesign:
     bounds = [ctl.Bound("|S_v|", 1 / 10 ** (sv.max / 20), w <= sv.below, sv.max, 1.0),
               ctl.Bound("|S_d|", aGd / 10 ** (sd.max / 20), w <= sd.below, sd.max, aGd)]
     gd = ctl.design_gain(ctl.LoopProblem(
-        c.outer.structure, integral_times(c.outer, sv.below), lambda ti: om.L0(w, ti), w, om.P,
+        c.outer.structure, integral_times(c.outer, sv.below), lambda ti, out=None: om.L0(w, ti, out), w, om.P,
         om.origin, bounds, 10 ** (c.margins.gain / 20), c.margins.phase, outer_cap, om.labels))
     design = loop_design("outer", c.outer.structure, "design", OUTER_UNIT, gd)
     # the chosen T_i's segments (same loop, same indentation): merged, its stable gain sets
