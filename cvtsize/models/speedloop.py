@@ -16,7 +16,11 @@ with (a, b) = (1, c_s τ_max) the absolute safety strategy F_κ of eq. 2.27.  Wi
 speed-side floor (clamping.speed_side_floor) a point whose F_σ would fall below
 s_f,req F_min holds the σ side there instead, (a, b) = (s_f,req, 0), and the speed
 controller acts on the other pulley (``up, floored``: F_p held, F_s = u; ``down, floored``:
-F_s held, F_p = u) — the strategy the clamping stage sizes, in motion.
+F_s held, F_p = u) — the strategy the clamping stage sizes, in motion.  A chamber cannot go
+below p = 0: with the pulleys' zero-pressure floors F_0 = c_f ω² + F_k(R) (eq. 2.8–2.10,
+``floors``) every held force is F_h = max(law, F_0) (held at p = 0 where F_0 binds), and a
+σ side whose F_σ would fall below its F_0 is held there (floored, (a, b) = (0, 0) without the
+speed-side floor).
 κ = κ(r, Ψ_s), Ψ_s = F_min/F_s, F_min = cos β τ_s/(2 μ R_s) (eq. 2.5): held secondary
 Ψ_s = τ_s/(a τ_s + b) (A.17); controlled secondary Ψ_s = F_min/u, so κ depends on F_σ
 (the thesis's A.26 keeps A.17's Ψ there — an approximation).
@@ -30,6 +34,10 @@ Linearization (M1 … M5 of eq. 2.19), ρ = ṙ and its partials ρ_x from the s
     M4 = c (ρ_Fin + ρ_κ κ_Ψ ∂Ψ/∂u),          ∂Ψ/∂u = −Ψ/u for a controlled secondary
     M5 = c (ρ_Fh ∂F_h/∂τ_s + ρ_κ κ_Ψ ∂Ψ/∂τ_s), ∂F_h/∂τ_s = cos β a/(2 μ R_s),
          ∂Ψ/∂τ_s = Ψ (1/τ_s − ∂F_s/∂τ_s / F_s)
+A held side at its floor: F_h' = ∂F_0/∂R · dR/dr (dR_p/dr = R_s + r R_s'), ∂F_h/∂τ_s = 0,
+and F_h moves with its own shaft speed, ∂F_0/∂ω = 2 c_f ω: M1 gains
+c (ρ_Fs − ρ_κ κ_Ψ Ψ/F_s) ∂F_0/∂ω_s / r_bf (held secondary, ω_s = ω_g/r_bf), M2 gains
+c ρ_Fp ∂F_0/∂ω_p r_bi (held primary, ω_p = r_bi ω_e).
 
 Classes
 -------
@@ -72,6 +80,9 @@ class LoopState:
     kappa_r: np.ndarray
     kappa_psi: np.ndarray
     shift: ShiftState
+    F0_p: np.ndarray          # the zero-pressure floors c_f ω² + F_k [N] (−∞: none given)
+    F0_s: np.ndarray
+    at_floor: np.ndarray      # the held side is at its zero-pressure floor (p = 0) here
 
     @property
     def F_k(self):            # the thesis's name for the held force
@@ -98,14 +109,25 @@ class SpeedLoop:
     kappa: Callable
     kappa_p: Callable
     s_req: float = 1.0    # the speed-side floor's s_f,req (floored arrangements)
+    floors: tuple = None  # (primary, secondary): .floor(ω, R) [N] and .floor_slopes(ω, R)
+    speed_floor: bool = True   # clamping.speed_side_floor (floored: at s_f,req F_min)
 
     def arrangement(self, name: str) -> Arrangement:
         """A.1's arrangements with the held side at F_κ of eq. 2.27 ('up', 'down'), or the
-        floored ones ('up, floored', 'down, floored': the σ side held at s_f,req F_min)."""
+        floored ones ('up, floored', 'down, floored': the σ side held at s_f,req F_min, or
+        at its zero-pressure floor alone without the speed-side floor)."""
         if name.endswith(", floored"):
             d = name.split(",")[0]
-            return Arrangement(name, "s" if d == "up" else "p", self.s_req, 0.0)
+            return Arrangement(name, "s" if d == "up" else "p",
+                               self.s_req if self.speed_floor else 0.0, 0.0)
         return Arrangement(name, "p" if name == "up" else "s", 1.0, self.c_s * self.tau_max)
+
+    def zero_pressure(self, w_p, w_s, R_p, R_s):
+        """(F_0,p, F_0,s) [N]: each pulley's force at p = 0 (−∞ without ``floors``)."""
+        if self.floors is None:
+            none = np.full(np.shape(R_s), -np.inf)
+            return none, none
+        return self.floors[0].floor(w_p, R_p), self.floors[1].floor(w_s, R_s)
 
     def ratio(self, w_g, w_e):
         return np.asarray(w_g) / (self.r_bi * self.r_bf * np.asarray(w_e))
@@ -115,19 +137,25 @@ class SpeedLoop:
         r = self.ratio(w_g, w_e)
         Rs, dRs, dr_dxp, d_dr_dxp = self.geometry(r)
         cb = np.cos(self.beta) / (2 * self.mu)
-        F_h = cb * (arr.a * tau_s + arr.b) / Rs
+        w_p = self.r_bi * np.asarray(w_e) * np.ones_like(r)
+        w_s = np.asarray(w_g) / self.r_bf * np.ones_like(r)
+        F0_p, F0_s = self.zero_pressure(w_p, w_s, r * Rs, Rs)
+        law = cb * (arr.a * tau_s + arr.b) / Rs
+        F0_h = F0_s if arr.input_side == "p" else F0_p
+        at_floor = F0_h > law                          # the held chamber at p = 0
+        F_h = np.where(at_floor, F0_h, law)
         F_min = cb * tau_s / Rs
         F_sigma = F_sigma * np.ones_like(r)
         F_p, F_s = (F_sigma, F_h) if arr.input_side == "p" else (F_h, F_sigma)
         if arr.input_side == "p":
-            psi = tau_s / (arr.a * tau_s + arr.b) * np.ones_like(r)
+            with np.errstate(divide="ignore", invalid="ignore"):
+                psi = np.where(at_floor, F_min / F_h, tau_s / (arr.a * tau_s + arr.b))
         else:
             psi = F_min / F_sigma
         k, k_r, k_psi = self.kappa(r, psi)
-        w_p = self.r_bi * np.asarray(w_e) * np.ones_like(r)
-        w_s = np.asarray(w_g) / self.r_bf * np.ones_like(r)
         sh = ShiftState(r, w_p, w_s, F_p, F_s, k, dr_dxp, d_dr_dxp)
-        return LoopState(r, w_p, w_s, Rs, dRs, F_h, F_min, F_p, F_s, psi, k, k_r, k_psi, sh)
+        return LoopState(r, w_p, w_s, Rs, dRs, F_h, F_min, F_p, F_s, psi, k, k_r, k_psi, sh,
+                         F0_p, F0_s, at_floor)
 
     def g(self, w_g, w_e, dw_e, F_sigma, tau_s, arr):
         """ω̇_g [rad/s²] (eq. 2.17 / A.11)."""
@@ -194,13 +222,13 @@ class SpeedLoop:
         d = self.model.partials(st.shift)
         ln_R = st.dR_s / st.R_s                                   # R_s'/R_s
         held_p = arr.input_side == "s"
-        dFh_dr = -st.F_held * ln_R
+        dFh_dr, dFh_dw = self._held_slopes(st, held_p)
         dFp_dr, dFs_dr = (dFh_dr, 0.0) if held_p else (0.0, dFh_dr)
         dpsi_dr = st.psi * (-ln_R - dFs_dr / st.F_s)
         drho_dr = (d.r + d.F_p * dFp_dr + d.F_s * dFs_dr
                    + d.kappa * (st.kappa_r + st.kappa_psi * dpsi_dr))
         cb = np.cos(self.beta) / (2 * self.mu)
-        dFh_dtau = cb * arr.a / st.R_s
+        dFh_dtau = np.where(st.at_floor, 0.0, cb * arr.a / st.R_s)
         dFs_dtau = dFh_dtau if not held_p else 0.0
         dpsi_dtau = st.psi * (1 / tau_s - dFs_dtau / st.F_s)
         dpsi_du = -st.psi / st.F_s if held_p else 0.0
@@ -212,4 +240,24 @@ class SpeedLoop:
         M3 = w_g / w_e * np.ones_like(st.r)
         M4 = c * (rho_in + d.kappa * st.kappa_psi * dpsi_du)
         M5 = c * (rho_held * dFh_dtau + d.kappa * st.kappa_psi * dpsi_dtau)
+        if np.any(st.at_floor):   # the held force moves with its own shaft speed
+            if held_p:            # ω_p = r_bi ω_e
+                M2 = M2 + c * np.where(st.at_floor, d.F_p * dFh_dw * self.r_bi, 0.0)
+            else:                 # ω_s = ω_g/r_bf; Ψ_s = F_min/F_s moves with F_s
+                M1 = M1 + c * np.where(st.at_floor, (d.F_s - d.kappa * st.kappa_psi * st.psi
+                                                     / st.F_s) * dFh_dw / self.r_bf, 0.0)
         return M1, M2, M3, M4, M5
+
+    def _held_slopes(self, st, held_p):
+        """(dF_h/dr at fixed ω, ∂F_h/∂ω of the held shaft): the law's −F_h R_s'/R_s, or at
+        the zero-pressure floor ∂F_0/∂R · dR/dr and 2 c_f ω (module docstring)."""
+        law = -st.F_held * (st.dR_s / st.R_s)
+        if not np.any(st.at_floor):
+            return law, 0.0
+        if held_p:
+            dw, dR = self.floors[0].floor_slopes(st.w_p, st.r * st.R_s)
+            dR_dr = st.R_s + st.r * st.dR_s
+        else:
+            dw, dR = self.floors[1].floor_slopes(st.w_s, st.R_s)
+            dR_dr = st.dR_s
+        return np.where(st.at_floor, dR * dR_dr, law), np.where(st.at_floor, dw, 0.0)

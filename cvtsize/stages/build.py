@@ -54,6 +54,12 @@ class Actuator:
         """The force at zero chamber pressure [N]: c_f ω² + F_k (ω [rad/s], R [m])."""
         return self.centrifugal_coefficient * np.asarray(w) ** 2 + self.spring(R)
 
+    def floor_slopes(self, w, R):
+        """(∂/∂ω [N·s/rad], ∂/∂R [N/m]) of floor(w, R): 2 c_f ω and −2 tan β k."""
+        return (2 * self.centrifugal_coefficient * np.asarray(w),
+                -2 * np.tan(self.half_sheave_angle) * self.spring_stiffness
+                * np.ones_like(np.asarray(R, float)))
+
     def pressure(self, F, w, R):
         """Chamber pressure [Pa] that makes the total force F (eq. 2.8/2.9 solved for p)."""
         return cl.pressure(F, self.piston_area, self.centrifugal_coefficient, w, self.spring(R))

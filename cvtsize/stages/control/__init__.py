@@ -89,9 +89,9 @@ def run(loaded, needs: Needs) -> StageOutput:
     spec = loaded.spec
     c = spec.control
     kin = needs.kinematics
-    loop, geo, kmodel = speed_loop(spec, kin, needs.geometry.solved)
-    grid = operating_grid(spec, kin, loop)
     acts = (needs.clamping.actuator("primary"), needs.clamping.actuator("secondary"))
+    loop, geo, kmodel = speed_loop(spec, kin, needs.geometry.solved, acts)
+    grid = operating_grid(spec, kin, loop)
     pts, vi = points(spec, loop, geo, kmodel, grid, acts)
     zeros, sigma = sigma_check(loop, kin, grid, pts)
     checks = ([sigma] + model_checks(kmodel, pts, len(vi))
@@ -103,8 +103,10 @@ def run(loaded, needs: Needs) -> StageOutput:
     valves, Sh, Th = inner_evaluation(c, fq, inner)
     w = fq.w
     outer = LoopDesign("outer", c.outer.structure, "design" if c.gains is None else "check",
-                       OUTER_UNIT, False, "not designed: the inner loop has no usable gain",
-                       [], [], NAN)
+                       OUTER_UNIT, False, "not designed: " + (
+                           "the inner loop has no usable gain" if Th is None else
+                           "no operating point to design on (every grid point is left out; "
+                           "the operating points table says why)"), [], [], NAN)
     Sv_all = Sd_all = np.full((len(pts), len(w)), np.nan)
     if Th is not None and len(vi):
         om = outer_models(c, pts, vi, w, Th)

@@ -39,7 +39,8 @@ class OperatingPoint:
     kappa: float = quantity("-", default=NAN)
     psi_secondary: float = quantity("-", default=NAN)
     force_held: float = quantity("kN", "the held pulley's force: F_κ (eq. 2.27), or s_f,req "
-                                       "F_min where floored", default=NAN)
+                                       "F_min where floored, or its zero-pressure force "
+                                       "c_f ω² + F_k where that is higher", default=NAN)
     force_sigma: float = quantity("kN", "the speed-controlled pulley's steady F_σ (A.25/A.26)",
                                   default=NAN)
     force_primary: float = quantity("kN", default=NAN)

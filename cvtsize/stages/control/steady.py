@@ -61,10 +61,11 @@ class _Geometry:
 
 
 # --- model construction ------------------------------------------------------------------
-def speed_loop(spec, kin, geo: Solved) -> tuple[SpeedLoop, _Geometry, object]:
+def speed_loop(spec, kin, geo: Solved, acts=None) -> tuple[SpeedLoop, _Geometry, object]:
     """The SpeedLoop of a spec (also used by the tests and the simulation stage): the control
     section's shift model, the clamping section's κ model, the solved geometry (each ratio
-    solved once); with that geometry and the κ model."""
+    solved once), and with ``acts`` (the primary's and the secondary's build.Actuator) their
+    zero-pressure floors; with that geometry and the κ model."""
     v, c = spec.variator, spec.clamping
     model = make_model(c)
     mu = v.traction_coefficient
@@ -79,7 +80,8 @@ def speed_loop(spec, kin, geo: Solved) -> tuple[SpeedLoop, _Geometry, object]:
     shift = SHIFT_MODELS.get(spec.control.shift_model)
     loop = SpeedLoop(kin.initial_belt_ratio, kin.final_belt_ratio, v.half_sheave_angle, mu,
                      c.c_s, c.tau_max, shift.from_control(getattr(spec.control, shift.section)),
-                     g.loop, kappa, kappa_p, c.required_safety_factor)
+                     g.loop, kappa, kappa_p, c.required_safety_factor,
+                     None if acts is None else tuple(acts), c.speed_side_floor)
     return loop, g, model
 
 
@@ -144,31 +146,47 @@ def _solve(loop, grid, arr):
     return F, list(M), st
 
 
-def _direction(loop, grid, d, floor_on, acts) -> _Direction:
-    """A.1's arrangement for direction d, and the floored one where F_σ < s_f,req F_min."""
+def _direction(loop, grid, d, floor_on) -> _Direction:
+    """A.1's arrangement for direction d — its held side at F_κ, or at its zero-pressure
+    floor where that is higher — and the floored one where A.1's F_σ would fall below the σ
+    side's own least force: s_f,req F_min (clamping.speed_side_floor) or its zero-pressure
+    force c_f ω² + F_k, whichever is higher (the strategy the clamping stage sizes)."""
     base = loop.arrangement(d)
     F, M, st = _solve(loop, grid, base)
     n = len(F)
-    names, reasons = [d] * n, ["appendix A.1's " + ("up" if d == "up" else "down")
-                               + "-shift arrangement"] * n
-    inputs = [base.input_side] * n
-    floored = floor_on & np.isfinite(F) & (F < loop.s_req * st.F_min)
+    side = base.input_side
+    names, inputs = [d] * n, [side] * n
+    reasons = [_a1_reason(d, st, base, i) for i in range(n)]
+    F0 = st.F0_p if side == "p" else st.F0_s
+    speed = loop.s_req * st.F_min if floor_on else np.zeros(n)
+    floored = np.isfinite(F) & (F < np.maximum(speed, F0))
     if np.any(floored):
         fa = loop.arrangement(f"{d}, floored")
         F2, M2, st2 = _solve(loop, grid, fa)
         for i in np.nonzero(floored)[0]:
             names[i], inputs[i] = fa.name, fa.input_side
-            reasons[i] = (f"A.1's F_σ = {fmt(F[i], 'kN', '.2f')} would be below s_f,req F_min = "
-                          f"{fmt(loop.s_req * st.F_min[i], 'kN', '.2f')} "
-                          "(clamping.speed_side_floor): the σ side is held there and the speed "
-                          f"controller acts on the {SIDE[fa.input_side]}")
+            reasons[i] = (f"A.1's F_σ = {fmt(F[i], 'kN', '.2f')} would be below "
+                          + (f"s_f,req F_min = {fmt(speed[i], 'kN', '.2f')} "
+                             "(clamping.speed_side_floor)" if speed[i] >= F0[i] else
+                             f"the {SIDE[side]}'s zero-pressure force c_f ω² + F_k = "
+                             f"{fmt(F0[i], 'kN', '.2f')}")
+                          + ": the σ side is held there"
+                          + (" (p = 0)" if speed[i] < F0[i] else "")
+                          + f" and the speed controller acts on the {SIDE[fa.input_side]}")
         F = np.where(floored, F2, F)
         M = [np.where(floored, b, a) for a, b in zip(M, M2)]
         st = _merge(floored, st, st2)
-    act_p, act_s = acts
-    R_p = st.r * st.R_s
-    return _Direction(F, M, st, names, reasons, inputs, st.F_p, st.F_s,
-                      act_p.floor(st.w_p, R_p), act_s.floor(st.w_s, st.R_s))
+    return _Direction(F, M, st, names, reasons, inputs, st.F_p, st.F_s, st.F0_p, st.F0_s)
+
+
+def _a1_reason(d, st, arr, i) -> str:
+    """Why A.1's arrangement at point i, and whether its held side sits at p = 0 there."""
+    why = "appendix A.1's " + ("up" if d == "up" else "down") + "-shift arrangement"
+    if not st.at_floor[i]:
+        return why
+    held = "secondary" if arr.input_side == "p" else "primary"
+    return (why + f", the held {held} at its zero-pressure force c_f ω² + F_k = "
+            f"{fmt(st.F_held[i], 'kN', '.2f')} (p = 0; F_κ is below it)")
 
 
 def points(spec, loop, geo, kmodel, grid, acts) -> tuple[list, list[int]]:
@@ -182,7 +200,7 @@ def points(spec, loop, geo, kmodel, grid, acts) -> tuple[list, list[int]]:
     act_p, act_s = acts
     pts, valid = [], []
     for d in DIRECTIONS:
-        dd = _direction(loop, grid, d, spec.clamping.speed_side_floor, acts)
+        dd = _direction(loop, grid, d, spec.clamping.speed_side_floor)
         st, F, M = dd.st, dd.F, dd.M
         k_ok = np.asarray(kmodel.in_range(inp, st.psi), bool)
         R_p = st.r * st.R_s
