@@ -49,6 +49,12 @@ CONTROL_ROLL_OFF = 0.5
 #: The fine grid runs this factor past the last frequency louder than CONTROL_ROLL_OFF [-].
 CONTROL_GRID_TOP_MARGIN = 1.5
 
+#: A measured valve FRF's lowest line is taken to lie on its low-frequency asymptote, and the
+#: response's static sign read from it, when its phase is within this of 0° (positive) or of
+#: ±180° (negative) [rad] (30°: a first-order lag below 0.58 of its corner).  Further off, the
+#: data do not say how the Nyquist curve closes towards ω = 0 and no stability is certified.
+CONTROL_FRF_LOW_PHASE = 3.141592653589793 / 6
+
 
 #: name → (spec section it serves, unit of the value as shown, what it does) for the report
 ABOUT = {
@@ -70,6 +76,9 @@ ABOUT = {
                            "neighbouring frequencies"),
     "CONTROL_ROLL_OFF": ("control", "-", "a searched gain has lost its loop where cap·|L0| is "
                          "below this"),
+    "CONTROL_FRF_LOW_PHASE": ("control", "rad", "a measured FRF's lowest line gives the "
+                              "static sign when its phase is this close to 0° or ±180°; "
+                              "otherwise its stability is not certified"),
     "CONTROL_GRID_TOP_MARGIN": ("control", "-", "the grid runs this factor past the last "
                                 "frequency louder than that"),
 }

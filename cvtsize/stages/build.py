@@ -17,6 +17,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..defaults import CONTROL_FRF_LOW_PHASE
 from ..physics import clamping as cl
 from ..results import make_check, quantity
 from ..units import fmt
@@ -117,6 +118,8 @@ class Valve:
 
         self.spec, self._ctl = valve, ctl
         self.data_end = None           # last measured frequency [rad/s] (FRF only)
+        self.low_sign, self.low_why = 1.0, ""   # the static gain's sign (parametric: K > 0)
+        self.low_note = ""
         if valve.frf_file is None:
             parts = [f"{'K' if valve.gain is not None else 'K/s'}"]
             parts += [f"{len(valve.poles)} pole(s)"] * bool(valve.poles)
@@ -130,6 +133,27 @@ class Valve:
         self.log_mag, self.phase = np.log(np.abs(hd)), np.unwrap(np.angle(hd))
         self.data_end = float(self.wd[-1])
         self.source = f"measured FRF {valve.frf_file} ({len(self.wd)} points)"
+        self.low_sign, self.low_why = self._low_sign()
+        if self.low_sign == -1.0:
+            self.low_note = (f"the FRF's static gain is negative (its lowest line, "
+                             f"{fmt(self.wd[0], 'Hz', '.3g')}, at {np.degrees(self.phase[0]):+.0f}°): "
+                             "with C_h > 0 the pressure loop feeds back positively at low "
+                             "frequency; reverse the sign of the valve command")
+
+    def _low_sign(self):
+        """The FRF's static sign from its lowest line (phase unwrapped from there, in
+        (−180°, 180°]): +1 within CONTROL_FRF_LOW_PHASE of 0°, −1 of ±180°; else None and why."""
+        tol = CONTROL_FRF_LOW_PHASE
+        ph = float(self.phase[0])
+        if abs(ph) <= tol:
+            return 1.0, ""
+        if abs(abs(ph) - np.pi) <= tol:
+            return -1.0, ""
+        return None, (f"its lowest line ({fmt(self.wd[0], 'Hz', '.3g')}) has a phase of "
+                      f"{np.degrees(ph):.0f}°, more than {np.degrees(tol):.0f}° from 0° and from "
+                      "±180°: the data do not show the response's low-frequency asymptote (its "
+                      "static sign, and how the Nyquist curve closes towards ω = 0); measure down "
+                      "to where the phase levels off, or give the valve parametrically")
 
     def response(self, w):
         v, ctl = self.spec, self._ctl

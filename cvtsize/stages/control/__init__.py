@@ -104,7 +104,9 @@ def run(loaded, needs: Needs) -> StageOutput:
     w = fq.w
     outer = LoopDesign("outer", c.outer.structure, "design" if c.gains is None else "check",
                        OUTER_UNIT, False, "not designed: " + (
-                           "the inner loop has no usable gain" if Th is None else
+                           "the inner loop has no usable gain" if not np.isfinite(inner.gain)
+                           else "the pressure loop is not stable (or not certified) at every "
+                           "valve point" if Th is None else
                            "no operating point to design on (every grid point is left out; "
                            "the operating points table says why)"), [], [], NAN)
     Sv_all = Sd_all = np.full((len(pts), len(w)), np.nan)

@@ -155,6 +155,20 @@ def _margins_met(gm_db, pm, gm_req, pm_req) -> bool:
     return gm_db >= gm_req - 1e-9 and (not np.isfinite(pm) or pm >= pm_req - 1e-12)
 
 
+def _unstable(v, gain) -> str:
+    """Why the pressure loop of valve point v is not (certified) stable."""
+    if v.unproven:
+        return (f"cannot prove the pressure loop stable from the FRF of valve '{v.name}': "
+                + v.unproven)
+    note = f"; {v.note}" if v.note else ""
+    if gain == "–":
+        return (f"no stable pressure loop at {v.name}: no C_h to evaluate (none was designed)"
+                + note)
+    return (f"pressure loop unstable at {v.name} with C_h = {gain}: {v.unstable_poles} "
+            "closed-loop pole(s) in the right half plane (Nyquist count, exact delay); a gain "
+            "inside the loop's stable range passes" + note)
+
+
 def _inner_checks(c, inner, valves):
     """The pressure loop at its gain: stable, |S_h| bound, margins, at every valve point."""
     if not valves:
@@ -165,13 +179,13 @@ def _inner_checks(c, inner, valves):
     worst = min(valves, key=lambda v: v.margin if np.isfinite(v.margin) else -np.inf)
     low = [v for v in valves if not _margins_met(least_gm(v), v.phase_margin, gm, pm)]
     gain = _fmt_gain(inner.gain, INNER_UNIT)
+    none = "no C_h to evaluate (none was designed: control.inner.design says why)"
     return [
         make_check("control.inner.stable", NAME, passed=not unstable,
                    value=len(unstable), limit=0, unit="-", spec_path="control.valve",
                    message=(f"pressure loop stable at every valve point with C_h = {gain} "
                             "(Nyquist, exact delay)" if not unstable else
-                            f"pressure loop unstable at {', '.join(v.name for v in unstable)}"
-                            f" with C_h = {gain}")),
+                            "; ".join(_unstable(v, gain) for v in unstable))),
         make_check("control.inner.sensitivity", NAME,
                    passed=bool(np.isfinite(worst.margin) and worst.margin >= 0),
                    value=worst.sensitivity, limit=bound.max, unit="dB",
@@ -180,14 +194,15 @@ def _inner_checks(c, inner, valves):
                            f"{worst.sensitivity:.1f} dB at "
                            f"{fmt(worst.sensitivity_frequency, 'Hz', '.3g')} "
                            f"(valve '{worst.name}'; bound {bound.max:g} dB)",
-                   fail=f"|S_h| reaches {worst.sensitivity:.1f} dB at "
-                        f"{fmt(worst.sensitivity_frequency, 'Hz', '.3g')} (valve '{worst.name}'), "
-                        f"above the bound of {bound.max:g} dB below {fmt(bound.below, 'Hz', '.3g')}"),
+                   fail=(f"|S_h| reaches {worst.sensitivity:.1f} dB at "
+                         f"{fmt(worst.sensitivity_frequency, 'Hz', '.3g')} (valve '{worst.name}'), "
+                         f"above the bound of {bound.max:g} dB below "
+                         f"{fmt(bound.below, 'Hz', '.3g')}" if gain != "–" else none)),
         make_check("control.inner.margins", NAME, passed=not low,
                    value=min(least_gm(v) for v in valves), limit=gm, unit="dB",
                    spec_path="control.margins",
                    message=("gain and phase margins met at every valve point" if not low else
-                            "margins below the required "
+                            none if gain == "–" else "margins below the required "
                             f"{gm:g} dB / {math.degrees(pm):g}° at "
                             + ", ".join(f"{v.name} (GM {least_gm(v):.1f} dB, PM "
                                         f"{math.degrees(v.phase_margin):.0f}°)" for v in low))),

@@ -83,6 +83,11 @@ class ValvePoint:
     gain_margin_lower: float = quantity("dB", "null: no limit", default=NAN)
     phase_margin: float = quantity("deg", default=NAN)
     crossover: float = quantity("Hz", default=NAN)
+    # the Nyquist count's closed-loop RHP poles, and why a measured FRF cannot certify the
+    # loop ("" if it can): in the checks' messages, not in the JSON result
+    unstable_poles: int = field(default=0, metadata=NOJSON)
+    unproven: str = field(default="", metadata=NOJSON)
+    note: str = field(default="", metadata=NOJSON)     # e.g. a measured negative static gain
 
 
 @dataclass
