@@ -5,7 +5,7 @@ that reads them (``CONTROL_…``, ``SIM_…``), as python-control's ``config.def
 Nothing here imports anything: a default is a number (or a tuple of numbers) in SI, with a
 comment saying what it is and why it has this value.  ``ABOUT`` says, for the report's
 defaults table, which spec section each default serves (it is listed when the spec has that
-section), its unit and what it does.
+section), the unit it is shown in and what it does.
 """
 
 # --- control (stages/control, physics/control, spec rules of control:) ------------------------
@@ -58,7 +58,7 @@ CONTROL_FRF_LOW_PHASE = 3.141592653589793 / 6
 
 #: name → (spec section it serves, unit of the value as shown, what it does) for the report
 ABOUT = {
-    "CONTROL_INTEGRAL_TIMES": ("control", "1/ω_b", "PI integral times searched when the spec "
+    "CONTROL_INTEGRAL_TIMES": ("control", "-", "PI integral times searched when the spec "
                                "lists none: first, last (× 1/ω_b, ω_b the loop's bound band "
                                "edge), count, log-spaced"),
     "CONTROL_GRID_BELOW_BAND": ("control", "-", "the frequency grid starts this factor below "
@@ -76,7 +76,7 @@ ABOUT = {
                            "neighbouring frequencies"),
     "CONTROL_ROLL_OFF": ("control", "-", "a searched gain has lost its loop where cap·|L0| is "
                          "below this"),
-    "CONTROL_FRF_LOW_PHASE": ("control", "rad", "a measured FRF's lowest line gives the "
+    "CONTROL_FRF_LOW_PHASE": ("control", "deg", "a measured FRF's lowest line gives the "
                               "static sign when its phase is this close to 0° or ±180°; "
                               "otherwise its stability is not certified"),
     "CONTROL_GRID_TOP_MARGIN": ("control", "-", "the grid runs this factor past the last "

@@ -40,6 +40,7 @@ from typing import Annotated, ClassVar, Literal, Optional, Union
 
 from pydantic import Field, create_model
 
+from ..defaults import CONTROL_INTEGRAL_TIMES
 from ..models.kappa import REGISTRY as KAPPA_MODELS
 from ..models.shift import REGISTRY as SHIFT_MODELS
 from ..fields import DEG, RPM, Q, Section
@@ -296,15 +297,19 @@ class Margins(Section):
     phase: Q("angle", "Least phase margin", ge=0, lt=math.pi) = 30 * DEG
 
 
+_TI_N = "nine" if CONTROL_INTEGRAL_TIMES[2] == 9 else str(CONTROL_INTEGRAL_TIMES[2])
+_TI_SPAN = (f"log-spaced {CONTROL_INTEGRAL_TIMES[0]:g}/ω_b … {CONTROL_INTEGRAL_TIMES[1]:g}/ω_b")
+
+
 class ControllerSpec(Section):
     """Controller structure: P (default) or PI, C = K (1 + 1/(T_i s))."""
 
     structure: Literal["P", "PI"] = "P"
     integral_times: list[Q("time", "PI: integral times T_i to search", gt=0)] = Field(
-        [], max_length=50, description="PI: the integral times T_i to search (empty: nine, log-spaced "
-        "0.001/ω_b … 10/ω_b, ω_b the band edge of the loop's sensitivity bound)",
-        json_schema_extra={"x-default-text": "nine T_i, log-spaced 0.001/ω_b … 10/ω_b "
-                                             "(ω_b: the loop's bound band edge)"})
+        [], max_length=50, description="PI: the integral times T_i to search (empty: "
+        f"{_TI_N}, {_TI_SPAN}, ω_b the band edge of the loop's sensitivity bound)",
+        json_schema_extra={"x-default-text": f"{_TI_N} T_i, {_TI_SPAN} (ω_b: the loop's bound "
+                                             "band edge)"})
 
 
 class Gains(Section):

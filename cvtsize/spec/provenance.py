@@ -4,7 +4,8 @@ Functions
 ---------
 defaults_used(spec)          → [Provenance]  every field the spec left to its default
 assumptions(text, lines)     → [Provenance]  every value whose comment says ``ASSUMPTION``
-provenance(loaded)           → defaults_used + assumptions, in spec order
+built_in(spec)               → [Provenance]  the named numerical defaults of its sections
+provenance(loaded)           → assumptions + defaults_used + built_in
 
 A reviewer approves a design from the report; the report therefore lists each
 default the run filled in (with its value and unit) and each spec value its
@@ -18,6 +19,7 @@ from dataclasses import dataclass
 
 from pydantic import BaseModel
 
+from .. import defaults
 from ..units import pretty, to_unit
 from ..fields import unit_of
 
@@ -91,5 +93,14 @@ def assumptions(text: str, lines) -> list[Provenance]:
     return out
 
 
+def built_in(spec) -> list[Provenance]:
+    """The named numerical defaults (cvtsize/defaults.py) of every section the spec has: the
+    spec cannot set them, the report shows them."""
+    return [Provenance("default", f"{section} · {name}", 0, _show(getattr(defaults, name), unit),
+                       "built in (cvtsize/defaults.py, not a spec field): " + note)
+            for name, (section, unit, note) in defaults.ABOUT.items()
+            if getattr(spec, section, None) is not None]
+
+
 def provenance(loaded, text: str) -> list[Provenance]:
-    return assumptions(text, loaded.lines) + defaults_used(loaded.spec)
+    return assumptions(text, loaded.lines) + defaults_used(loaded.spec) + built_in(loaded.spec)

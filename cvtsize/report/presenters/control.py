@@ -90,9 +90,11 @@ def tables(res) -> list[Table]:
          header("worst |S_v|", "dB"), header("worst |S_d|", "dB"), header("GM ↑", "dB"),
          header("GM ↓", "dB"), header("PM", "deg"), "stable", "verdict"], prow,
         highlight=hl,
-        note="Arrangement: A.1's up (F_s = F_κ, F_p = F_σ) or down (F_p = F_κ, F_s = F_σ); "
-             "'floored' where A.1's F_σ would fall below s_f,req F_min, so that side is held at "
-             "the floor and the speed controller acts on the other pulley. p_p, p_s: the "
+        note="Arrangement: A.1's up (F_s = F_κ, F_p = F_σ) or down (F_p = F_κ, F_s = F_σ), "
+             "a held side at its zero-pressure force c_f ω² + F_k where that is higher; "
+             "'floored' where A.1's F_σ would fall below s_f,req F_min or below that side's "
+             "zero-pressure force, so that side is held there and the speed controller acts on "
+             "the other pulley (the operating point's arrangement_reason says which). p_p, p_s: the "
              "commanded chamber pressures. M1 > 0: the open loop is unstable there (the Nyquist "
              "count includes the pole). GM ↑ / ↓: how far the gain may rise / fall within the "
              "stable gain range (∞: no limit).")

@@ -1,0 +1,76 @@
+"""Named numerical defaults (issue 23): one place (cvtsize/defaults.py), read by the spec rules
+and the control stage, shown in the report's defaults table; no copy of the old literals left."""
+from __future__ import annotations
+
+import ast
+import re
+
+from conftest import ROOT, md_table
+from cvtsize import defaults
+from cvtsize.cli import app
+
+#: the control code and the spec rules that used to carry the literals
+CONTROL_CODE = sorted([*(ROOT / "cvtsize" / "stages" / "control").glob("*.py"),
+                       *(ROOT / "cvtsize" / "physics" / "control").glob("*.py"),
+                       ROOT / "cvtsize" / "spec" / "consistency.py",
+                       ROOT / "cvtsize" / "spec" / "model.py"])
+
+#: the literal forms issue 23 found duplicated (and the ones the named defaults replaced)
+OLD_LITERALS = [r"\b1e7\b", r"\b1400\b", r"geomspace\(\s*1e-3\s*,\s*1e1", r"/\s*1000\b",
+                r"\b10 \* (max|b\.below|x\.below)", r"max_step: float = 0\.25",
+                r"delay turns < 0\.25", r"HEADROOM = (1e3|4)\b", r"0\.001/ω_b … 10/ω_b",
+                r">= 0\.5\b", r"\* 1\.5\b", r"\b0\.5 / "]
+
+
+def test_no_old_literal_is_left_in_the_control_code():
+    found = [f"{f.relative_to(ROOT)}:{n}: {line.strip()}"
+             for f in CONTROL_CODE for n, line in enumerate(f.read_text().splitlines(), 1)
+             for pat in OLD_LITERALS if re.search(pat, line)]
+    assert not found, found
+
+
+def test_defaults_import_nothing_and_every_one_is_described():
+    tree = ast.parse((ROOT / "cvtsize" / "defaults.py").read_text())
+    assert not [n for n in ast.walk(tree) if isinstance(n, (ast.Import, ast.ImportFrom))]
+    names = {n for n in dir(defaults) if n.isupper() and n != "ABOUT"}
+    assert names == set(defaults.ABOUT), names ^ set(defaults.ABOUT)
+    assert all(n.startswith("CONTROL_") for n in names)      # module-prefixed
+    for name, (section, unit, note) in defaults.ABOUT.items():
+        assert section and unit and note, name
+
+
+def test_the_stage_and_the_spec_rule_read_the_named_defaults():
+    """Every control default is read outside defaults.py (by name), and the grid's span is one
+    function that both the spec rule and the stage call."""
+    text = {f: f.read_text() for f in CONTROL_CODE + [ROOT / "cvtsize" / "stages" / "build.py"]}
+    for name in defaults.ABOUT:
+        assert any(name in t for t in text.values()), f"{name} is read nowhere"
+    consistency = (ROOT / "cvtsize" / "spec" / "consistency.py").read_text()
+    grid = (ROOT / "cvtsize" / "stages" / "control" / "grid.py").read_text()
+    for fn in ("grid_start", "past_band"):
+        assert fn in consistency and fn in grid
+
+
+def test_the_report_lists_the_built_in_defaults_with_their_values(runner):
+    from conftest import SPEC
+
+    md = runner.invoke(app, ["report", str(SPEC), "--no-plots"]).stdout
+    rows = md_table(md.replace("## Defaults and assumptions", "### Defaults and assumptions"),
+                    "Defaults and assumptions")
+    shown = {r["spec path"]: r for r in rows if " · CONTROL_" in r["spec path"]}
+    assert set(shown) == {f"control · {n}" for n in defaults.ABOUT}
+    assert shown["control · CONTROL_COARSE_POINTS"]["value"] == f"{defaults.CONTROL_COARSE_POINTS}"
+    assert shown["control · CONTROL_FRF_LOW_PHASE"]["value"] == "30 deg"
+    assert shown["control · CONTROL_INTEGRAL_TIMES"]["value"] == "[0.001, 10, 9]"
+    assert all(r["kind"] == "default" and "not a spec field" in r["note"] for r in shown.values())
+
+
+def test_a_spec_without_control_lists_no_control_default(runner, variant):
+    spec = variant("control:                       # section 2.4",
+                   "control_removed_by_test:       # section 2.4")
+    text = spec.read_text()
+    cut = text.index("control_removed_by_test:")
+    rest = text[cut:].split("\n\n", 1)
+    spec.write_text(text[:cut] + (rest[1] if len(rest) > 1 else ""))
+    md = runner.invoke(app, ["report", str(spec), "--no-plots"]).stdout
+    assert "## Defaults and assumptions" in md and "CONTROL_" not in md
