@@ -104,6 +104,8 @@ def bound_forbidden(L0, c, *, mag=None, q=None):
     bre = L0.real
     nbre = -bre
     disc = bre ** 2 - a2 * q
+    if np.all(q < 0):     # c > 1 (|S| ≤ b < 1): the lower root is < 0, every interval is (0, k2)
+        return _from_zero(nbre, disc, a2)
     real = disc > 0
     sq = np.sqrt(np.where(real, disc, 0))
     with np.errstate(divide="ignore", invalid="ignore"):
@@ -120,6 +122,18 @@ def bound_forbidden(L0, c, *, mag=None, q=None):
     return (np.concatenate([np.column_stack([np.zeros(len(mz)), top[mz]]),
                             np.column_stack([k1[rest], k2[rest]])]),
             np.concatenate([mz, m]))
+
+
+def _from_zero(nbre, disc, a2):
+    """bound_forbidden where 1 − c² < 0 everywhere: the roots straddle 0, so each model's
+    forbidden gains are (0, its largest upper root) — the same numbers as the general case."""
+    real = (disc > 0) & (a2 > 0)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        k2 = (nbre + np.sqrt(np.where(real, disc, 0))) / a2
+    ok = real & (k2 > 0)
+    top = np.max(np.where(ok, k2, -INF), axis=1)
+    mz = np.nonzero(np.isfinite(top))[0]
+    return np.column_stack([np.zeros(len(mz)), top[mz]]), mz
 
 
 def margin_forbidden(L0, w, segments, gm: float, pm: float, cap: float = INF, *, mag=None):

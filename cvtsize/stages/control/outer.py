@@ -46,7 +46,7 @@ class OuterModels:
     M3: np.ndarray
     M4: np.ndarray
     GvTh: np.ndarray         # sign(M4) G_v T_h per model (models, freq)
-    Gd: np.ndarray
+    Gd: np.ndarray           # G_d in the |S_d| bound's band (NaN above it)
     Th: np.ndarray           # T_h per model (models, freq), or (1, freq) with one valve
     P: np.ndarray            # open-loop RHP poles per model
     nv: int                  # valve points per operating point
@@ -80,7 +80,9 @@ def outer_models(c, pts, vi, w, Th) -> OuterModels:
     M1, M2, M3, M4 = (np.array([getattr(pts[i], m) for i in vi]) for m in ("m1", "m2", "m3", "m4"))
     s = 1j * w[None, :]
     Gv = (np.abs(M4)[:, None]) / (s - M1[:, None])      # sign(M4) G_v
-    Gd = (M3[:, None] * s + M2[:, None]) / (s - M1[:, None])
+    nd = int(np.count_nonzero(w <= c.bounds.disturbance_sensitivity.below))   # a prefix of w
+    Gd = np.full(Gv.shape, np.nan + 0j)       # only its band is ever read (the |S_d| bound)
+    Gd[:, :nd] = (M3[:, None] * s[:, :nd] + M2[:, None]) / (s[:, :nd] - M1[:, None])
     nv = len(c.valve)
     if nv > 1:   # model n·nv + v: point n with valve v (one valve: T_h broadcasts as it is)
         Gv, Gd, Th = np.repeat(Gv, nv, axis=0), np.repeat(Gd, nv, axis=0), np.tile(Th, (len(vi), 1))

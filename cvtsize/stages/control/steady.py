@@ -206,20 +206,24 @@ def points(spec, loop, geo, kmodel, grid, acts) -> tuple[list, list[int]]:
         R_p = st.r * st.R_s
         p_p = act_p.pressure(dd.F_p, st.w_p, R_p)
         p_s = act_s.pressure(dd.F_s, st.w_s, st.R_s)
+        col = {k: np.asarray(x, float).tolist() for k, x in dict(   # Python floats, once
+            kappa=st.kappa, psi_secondary=st.psi, force_sigma=F, force_primary=dd.F_p,
+            force_secondary=dd.F_s, safety_primary=dd.F_p / st.F_min,
+            safety_secondary=dd.F_s / st.F_min, pressure_primary=p_p,
+            pressure_secondary=p_s).items()}
+        Ml = [np.asarray(x, float).tolist() for x in M]
+        base = dict(engine_speed=grid.we.tolist(), engine_acceleration=grid.ae.tolist(),
+                    ratio=grid.r.tolist(), sigma=np.asarray(sig, float).tolist(),
+                    force_held=st.F_held.tolist())
         for i in range(len(grid.we)):
             why = _exclusion(grid, i, loop.model, bad, dd, M)
-            m = [float(x[i]) if not why else NAN for x in M]
+            m = [x[i] if not why else NAN for x in Ml]
             solved = np.isfinite(F[i])         # κ, Ψ_s, forces are defined only at a solution
-            val = (lambda x: float(x[i]) if solved else NAN)   # noqa: E731
             pts.append(OperatingPoint(
                 d, not why, why, bool(k_ok[i]), bool(not why and M[0][i] > 0),
                 arrangement=dd.arrangement[i], arrangement_reason=dd.reason[i],
-                engine_speed=float(grid.we[i]), engine_acceleration=float(grid.ae[i]),
-                ratio=float(grid.r[i]), sigma=float(sig[i]), kappa=val(st.kappa),
-                psi_secondary=val(st.psi), force_held=float(st.F_held[i]), force_sigma=val(F),
-                force_primary=val(dd.F_p), force_secondary=val(dd.F_s),
-                safety_primary=val(dd.F_p / st.F_min), safety_secondary=val(dd.F_s / st.F_min),
-                pressure_primary=val(p_p), pressure_secondary=val(p_s),
+                **{k: x[i] for k, x in base.items()},
+                **{k: (x[i] if solved else NAN) for k, x in col.items()},
                 m1=m[0], m2=m[1], m3=m[2], m4=m[3], m5=m[4]))
             if not why:
                 valid.append(len(pts) - 1)
