@@ -111,13 +111,14 @@ class LoopProblem:
     labels: list
 
 
-def admissible(pb: LoopProblem, L0, origin, bound_sets, mag=None):
+def admissible(pb: LoopProblem, L0, origin, bound_sets, parts=None):
     """The gains meeting stability, margins and every bound at every model, capped at
     ``pb.cap`` (∩ of the complements = complement of the union of everything forbidden);
-    ``mag``: |L0| if at hand."""
+    ``parts``: (|L0|, Re L0) if at hand."""
     cap = pb.cap
+    mag, re = parts or (None, None)
     seg = gain_segments(L0, pb.w, pb.P, origin)
-    mf = margin_forbidden(L0, pb.w, seg, pb.gm, pb.pm, cap, mag=mag)
+    mf = margin_forbidden(L0, pb.w, seg, pb.gm, pb.pm, cap, mag=mag, re=re)
     ivs = np.concatenate([mf[0]] + [b[0] for b in bound_sets] + [np.array([[cap, np.inf]])])
     mods = np.concatenate([mf[1]] + [b[1] for b in bound_sets] + [np.array([-1])])
     below = ivs[:, 0] < cap              # gains above the cap are out anyway
@@ -246,14 +247,21 @@ def design_gain(pb: LoopProblem) -> GainDesign:
     cols = [_columns(b.band) for b in pb.bounds]
     q = [1 - np.square(np.asarray(b.c if np.isscalar(b.c) else b.c[:, k], float))   # 1 − c²
          for b, k in zip(pb.bounds, cols)]
+    q_neg = [bool(np.all(qb < 0)) for qb in q]
 
-    work: dict = {}    # the base loop and |L0| of one attempt: written over by the next
+    work: dict = {}    # the base loop, |L0| and Re L0 of one attempt: written over by the next
 
     def attempt(ti):
         L0 = work["L0"] = pb.L0_of(ti, out=work.get("L0"))
         mag = work["mag"] = np.abs(L0, out=work.get("mag"))
-        bsets = [bound_forbidden(L0[:, k], None, mag=mag[:, k], q=qb) for k, qb in zip(cols, q)]
-        total, stable, mf, forbidden = admissible(pb, L0, pb.origin_of(ti), bsets, mag)
+        if "re" in work:
+            np.copyto(work["re"], L0.real)
+        else:
+            work["re"] = np.ascontiguousarray(L0.real)
+        re = work["re"]
+        bsets = [bound_forbidden(L0[:, k], None, mag=mag[:, k], q=qb, re=re[:, k], q_negative=n)
+                 for k, qb, n in zip(cols, q, q_neg)]
+        total, stable, mf, forbidden = admissible(pb, L0, pb.origin_of(ti), bsets, (mag, re))
         return (ti, None, total, stable, mf, forbidden, pb.cap)   # L0 made again when chosen
 
     def width(r):

@@ -17,6 +17,12 @@ import numpy as np
 INF = np.inf
 
 
+def nonzero_2d(mask):
+    """np.nonzero of a 2-D mask (rows, columns in row-major order), through the flat indices:
+    the same arrays, several times faster than numpy's 2-D nonzero."""
+    return np.divmod(np.flatnonzero(mask), mask.shape[1])
+
+
 # --- gain sets ---------------------------------------------------------------------------
 def merge(ivs: np.ndarray) -> np.ndarray:
     """Union of intervals as sorted disjoint [lo, hi] rows (empty ones dropped)."""
@@ -90,21 +96,23 @@ def intersect(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     return merge(np.column_stack([lo[keep], hi[keep]]))
 
 
-def bound_forbidden(L0, c, *, mag=None, q=None):
+def bound_forbidden(L0, c, *, mag=None, q=None, re=None, q_negative=None):
     """The gains K > 0 with |1 + K L0(jω)| < c(ω) at some given frequency, for every model:
     (intervals (n, 2), model index (n,)) — unmerged.
 
     |1 + K L0|² ≥ c² ⟺ |L0|² K² + 2 Re(L0) K + 1 − c² ≥ 0: forbidden between the real
     roots.  ``c`` broadcasts against L0: 1/b for |S| ≤ b, |G_d|/b for |G_d S| ≤ b.  A caller
-    with |L0| (``mag``) or 1 − c² (``q``, then ``c`` is not read) at hand passes them.
+    with |L0| (``mag``), Re L0 (``re``), 1 − c² (``q``, then ``c`` is not read) or whether it
+    is negative everywhere (``q_negative``) at hand passes them.
     """
     if q is None:
         q = 1 - np.broadcast_to(c, L0.shape) ** 2
     a2 = (np.abs(L0) if mag is None else mag) ** 2
-    bre = L0.real
+    bre = L0.real if re is None else re
     nbre = -bre
     disc = bre ** 2 - a2 * q
-    if np.all(q < 0):     # c > 1 (|S| ≤ b < 1): the lower root is < 0, every interval is (0, k2)
+    if np.all(q < 0) if q_negative is None else q_negative:
+        # c > 1 (|S| ≤ b < 1): the lower root is < 0, every interval is (0, k2)
         return _from_zero(nbre, disc, a2)
     real = disc > 0
     sq = np.sqrt(np.where(real, disc, 0))
@@ -118,7 +126,7 @@ def bound_forbidden(L0, c, *, mag=None, q=None):
     top = np.max(np.where(zero, k2, -INF), axis=1)
     mz = np.nonzero(np.isfinite(top))[0]
     rest = ok & ~zero
-    m = np.nonzero(rest)[0]
+    m = nonzero_2d(rest)[0]
     return (np.concatenate([np.column_stack([np.zeros(len(mz)), top[mz]]),
                             np.column_stack([k1[rest], k2[rest]])]),
             np.concatenate([mz, m]))
@@ -136,11 +144,12 @@ def _from_zero(nbre, disc, a2):
     return np.column_stack([np.zeros(len(mz)), top[mz]]), mz
 
 
-def margin_forbidden(L0, w, segments, gm: float, pm: float, cap: float = INF, *, mag=None):
+def margin_forbidden(L0, w, segments, gm: float, pm: float, cap: float = INF, *, mag=None,
+                     re=None):
     """Gains that are unstable, or whose gain margin is < gm (within each stable segment, at
     both ends) or phase margin < pm [rad] (|K L0| = 1 where L0 is within pm of −180°), for
     every model: (intervals (n, 2), model index (n,)) — unmerged.  ``segments``: from
-    gain_segments; ``mag``: |L0| if at hand."""
+    gain_segments; ``mag``: |L0|, ``re``: Re L0 if at hand."""
     lo, hi, mods, ok = segments
     ivs = [np.column_stack([lo[~ok], hi[~ok]])]
     mods_out = [mods[~ok]]
@@ -156,8 +165,8 @@ def margin_forbidden(L0, w, segments, gm: float, pm: float, cap: float = INF, *,
     t = mag * cap
     loud = t >= 1
     np.multiply(mag, -np.cos(pm), out=t)       # −Re L0 > cos(pm)|L0| ⟺ Re L0 < −cos(pm)|L0|
-    loud &= L0.real < t
-    mi, ii = np.nonzero(loud)
+    loud &= (L0.real if re is None else re) < t
+    mi, ii = nonzero_2d(loud)
     if len(mi):   # runs of consecutive samples near −180°: the K that put them on |L| = 1
         starts = np.concatenate([[0], np.nonzero((np.diff(ii) != 1) | (np.diff(mi) != 0))[0] + 1])
         v = 1 / mag[mi, ii]

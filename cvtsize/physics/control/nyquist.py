@@ -30,6 +30,8 @@ import math
 
 import numpy as np
 
+from .gainsets import nonzero_2d
+
 INF = np.inf
 
 
@@ -41,7 +43,7 @@ def crossings(L0: np.ndarray, w: np.ndarray):
     (Im + → −), −1 upward.  Grid points exactly on the axis are nudged to +0.
     """
     up = L0.imag >= 0
-    m, i = np.nonzero(up[:, 1:] != up[:, :-1])
+    m, i = nonzero_2d(up[:, 1:] != up[:, :-1])
     a, b = L0[m, i], L0[m, i + 1]
     t = a.imag / (a.imag - b.imag)
     x = a.real + t * (b.real - a.real)
@@ -146,7 +148,7 @@ def margins(L, w):
     np.minimum.at(gm, m[sel], -1 / x[sel])
     mag = np.abs(L)
     up = mag >= 1
-    mm, ii = np.nonzero(up[:, 1:] != up[:, :-1])
+    mm, ii = nonzero_2d(up[:, 1:] != up[:, :-1])
     a, b = L[mm, ii], L[mm, ii + 1]
     t = (1 - np.abs(a)) / (np.abs(b) - np.abs(a))
     Lc = a + t * (b - a)
