@@ -74,3 +74,19 @@ def test_a_spec_without_control_lists_no_control_default(runner, variant):
     spec.write_text(text[:cut] + (rest[1] if len(rest) > 1 else ""))
     md = runner.invoke(app, ["report", str(spec), "--no-plots"]).stdout
     assert "## Defaults and assumptions" in md and "CONTROL_" not in md
+
+
+def test_the_readme_control_claims():
+    """The numbers README's Control section states about floors, FRFs and defaults."""
+    import math
+
+    readme = (ROOT / "README.md").read_text()
+    (tol,) = re.search(r"its phase is within (\d+)° of 0° \(positive\) or ±180°", readme).groups()
+    assert int(tol) == round(math.degrees(defaults.CONTROL_FRF_LOW_PHASE))
+    (low,) = re.search(r"an identified\s+−1e5 N valve, lowest line at \+(\d+)°", readme).groups()
+    f = 0.49   # tests/test_control_frf.py's lowest line [Hz]: the 5 Hz lag and the 2 ms delay
+    assert int(low) == round(180 - math.degrees(math.atan(f / 5) + 2 * math.pi * f * 2e-3))
+    (kn,) = re.search(r"with a (\d+) kN secondary spring every\s+point is designed",
+                      readme).groups()
+    from test_control_floor import SPRING
+    assert SPRING.strip() == f"preload: {int(kn) * 1000} N"

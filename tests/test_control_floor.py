@@ -76,7 +76,8 @@ class Independent:
         return self.c_m[k] * r + self.c_n[k]
 
     def floor_s(self, w_s, R_s):       # eq. 2.8–2.10 at p = 0; the spring closed at R_max
-        return self.c_f * w_s ** 2 + self.F_k0 + self.k * 2 * math.tan(self.beta) * (self.R_max - R_s)
+        x_open = 2 * math.tan(self.beta) * (self.R_max - R_s)
+        return self.c_f * w_s ** 2 + self.F_k0 + self.k * x_open
 
     def forces(self, w_g, w_e, tau_s):
         r = w_g / (self.r_bi * self.r_bf * w_e)

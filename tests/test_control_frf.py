@@ -53,10 +53,10 @@ def _rhp_pole(K, ti):
     """The real closed-loop pole σ > 0 of 1 + K C(s) G(s), G = −1e5 e^{−sT}/(1 + s/ω_p),
     C = 1 (P) or 1 + 1/(T_i s) (PI): a root of the characteristic function (times the
     denominators), bracketed between 0 (where it is negative) and where it is positive."""
-    if ti is None:
-        f = lambda x: (1 + x / POLE) - 1e5 * K * math.exp(-x * DELAY)            # noqa: E731
-    else:
-        f = lambda x: ti * x * (1 + x / POLE) - 1e5 * K * (ti * x + 1) * math.exp(-x * DELAY)  # noqa: E731,E501
+    def f(x):
+        lag = (1 + x / POLE) * (1.0 if ti is None else ti * x)
+        return lag - 1e5 * K * (1.0 if ti is None else ti * x + 1) * math.exp(-x * DELAY)
+
     assert f(0.0) < 0
     hi = 1.0
     while f(hi) < 0:

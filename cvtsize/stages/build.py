@@ -136,7 +136,8 @@ class Valve:
         self.low_sign, self.low_why = self._low_sign()
         if self.low_sign == -1.0:
             self.low_note = (f"the FRF's static gain is negative (its lowest line, "
-                             f"{fmt(self.wd[0], 'Hz', '.3g')}, at {np.degrees(self.phase[0]):+.0f}°): "
+                             f"{fmt(self.wd[0], 'Hz', '.3g')}, at "
+                             f"{np.degrees(self.phase[0]):+.0f}°): "
                              "with C_h > 0 the pressure loop feeds back positively at low "
                              "frequency; reverse the sign of the valve command")
 

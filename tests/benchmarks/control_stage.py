@@ -52,9 +52,11 @@ def _baseline(w=np.geomspace(1e-4, 1e3, 1114), M=np.linspace(-3.0, 3.0, 48)):
 
 
 def _timed(fn, *a):
-    t0 = time.perf_counter()
+    """(wall [s], this thread's CPU [s]) of one call: on a shared machine the wall time moves
+    with the other processes' load, the CPU time much less."""
+    t0, c0 = time.perf_counter(), time.thread_time()
     fn(*a)
-    return time.perf_counter() - t0
+    return time.perf_counter() - t0, time.thread_time() - c0
 
 
 def _before_control(loaded):
@@ -71,19 +73,19 @@ def _before_control(loaded):
 
 
 def stage_timing(loaded, repeat):
-    """(median stage [s], median baseline [s], the last output), interleaved after a warm-up."""
+    """(median stage [s], median baseline [s], the last output, median stage CPU [s], median
+    baseline CPU [s]), interleaved after a warm-up."""
     from cvtsize.stages import control
 
     needs = _before_control(loaded)
-    out = control.run(loaded, needs)   # warm-up
+    out = [control.run(loaded, needs)]   # warm-up
     _baseline()
     ts, tb = [], []
     for _ in range(repeat):
         tb.append(_timed(_baseline))
-        t0 = time.perf_counter()
-        out = control.run(loaded, needs)
-        ts.append(time.perf_counter() - t0)
-    return statistics.median(ts), statistics.median(tb), out
+        ts.append(_timed(lambda: out.__setitem__(0, control.run(loaded, needs))))
+    med = [statistics.median(x) for x in zip(*ts)] + [statistics.median(x) for x in zip(*tb)]
+    return med[0], med[2], out[0], med[1], med[3]
 
 
 def _cft_stage(repeat):
@@ -96,7 +98,7 @@ def _cft_stage(repeat):
     with tempfile.TemporaryDirectory() as tmp:
         f = Path(tmp) / "cft.yaml"
         f.write_text(text)
-        t, tb, _ = stage_timing(load_spec(f), repeat)
+        t, tb, _, _, _ = stage_timing(load_spec(f), repeat)
     ms = t * 1e3
     print(f"control stage with the CFT κ model: median {ms:7.1f} ms over {repeat} runs "
           f"({t / tb:.2f}× the baseline)  goal ≤ 200 ms: {'met' if ms <= 200 else 'NOT met'}")
@@ -110,7 +112,7 @@ def main() -> int:
     from cvtsize.spec import load_spec
 
     loaded = load_spec(ROOT / "specs" / "cs-pto.yaml")
-    t, tb, out = stage_timing(loaded, args.repeat)
+    t, tb, out, cpu, cpu_b = stage_timing(loaded, args.repeat)
     stage_ms, base_ms = t * 1e3, tb * 1e3
     res = out.result
     pts = [p for p in res.points if p.valid]
@@ -118,10 +120,11 @@ def main() -> int:
     verdict = ("goal met" if stage_ms <= GOAL_MS else "target met" if stage_ms <= TARGET_MS
                else "NOT met")
     print(f"numpy baseline (48 × 1114 responses, 9 T_i): median {base_ms:7.1f} ms over "
-          f"{args.repeat} runs, interleaved with the stage")
+          f"{args.repeat} runs, interleaved with the stage (CPU {cpu_b * 1e3:.1f} ms)")
     print(f"control stage (specs/cs-pto.yaml): median {stage_ms:7.1f} ms over {args.repeat} runs "
-          f"= {t / tb:.2f}× the baseline ({len(res.points)} models, {len(pts)} designed, "
-          f"{len(w)} frequencies, {res.inner.structure}/{res.outer.structure} gain search)  "
+          f"= {t / tb:.2f}× the baseline (CPU {cpu * 1e3:.1f} ms = {cpu / cpu_b:.2f}×; "
+          f"{len(res.points)} models, {len(pts)} designed, {len(w)} frequencies, "
+          f"{res.inner.structure}/{res.outer.structure} gain search)  "
           f"target ≤ {TARGET_MS:g} ms, goal {GOAL_MS:g} ms: {verdict}")
 
     _cft_stage(args.repeat)

@@ -38,8 +38,8 @@ INF = np.inf
 
 def search_cap(L0c, wc, need, wb):
     """Largest gain worth searching: min(CONTROL_GAIN_HEADROOM × the bound's need at its band
-    edge, CONTROL_STABILITY_HEADROOM × the largest gain at the first two negative-real-axis crossings of
-    any model — beyond those a delayed loop is unstable).  ``need``: 1/bound."""
+    edge, CONTROL_STABILITY_HEADROOM × the largest gain at the first two negative-real-axis
+    crossings of any model — beyond those a delayed loop is unstable).  ``need``: 1/bound."""
     i_b = min(int(np.searchsorted(wc, wb)), len(wc) - 1)
     cap_need = CONTROL_GAIN_HEADROOM * float(np.max(need / np.abs(L0c[:, i_b])))
     m, x, _ = crossings(L0c, wc)
@@ -235,7 +235,7 @@ def _infeasible(pb: LoopProblem, results, ti_of):
 
 
 def _columns(band):
-    """A band's columns: a slice when it is a prefix of the grid (a view, no copy), else the mask."""
+    """A band's columns: a slice when it is a prefix of the grid (a view), else the mask."""
     n = int(np.count_nonzero(band))
     return slice(0, n) if band[:n].all() else band
 

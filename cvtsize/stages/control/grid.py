@@ -3,7 +3,8 @@ generator speed and load case) and the frequency grid of the loop analysis (ever
 past the last crossover of every gain searched, in steps that resolve the valve delay).
 
 Defaults (cvtsize/defaults.py): CONTROL_GRID_BELOW_BAND, CONTROL_GRID_PAST_BAND (the grid's
-span around the bands, physics.control.grid_start / past_band), CONTROL_COARSE_TOP, CONTROL_COARSE_POINTS (the coarse search grid).
+span around the bands, physics.control.grid_start / past_band), CONTROL_COARSE_TOP,
+CONTROL_COARSE_POINTS (the coarse search grid).
 """
 from __future__ import annotations
 

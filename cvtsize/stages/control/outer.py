@@ -111,8 +111,8 @@ def outer_design(c, om, w, outer_cap) -> OuterDesign:
     bounds = [ctl.Bound("|S_v|", 1 / 10 ** (sv.max / 20), w <= sv.below, sv.max, 1.0),
               ctl.Bound("|S_d|", aGd / 10 ** (sd.max / 20), w <= sd.below, sd.max, aGd)]
     gd = ctl.design_gain(ctl.LoopProblem(
-        c.outer.structure, integral_times(c.outer, sv.below), lambda ti, out=None: om.L0(w, ti, out), w, om.P,
-        om.origin, bounds, 10 ** (c.margins.gain / 20), c.margins.phase, outer_cap, om.labels))
+        c.outer.structure, integral_times(c.outer, sv.below),
+        lambda ti, out=None: om.L0(w, ti, out), w, om.P, om.origin, bounds, 10 ** (c.margins.gain / 20), c.margins.phase, outer_cap, om.labels))
     design = loop_design("outer", c.outer.structure, "design", OUTER_UNIT, gd)
     # the chosen T_i's segments (same loop, same indentation): merged, its stable gain sets
     return OuterDesign(design, gd.L0, ctl.merged_by_model(gd.stable, gd.L0.shape[0]))
