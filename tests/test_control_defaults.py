@@ -5,9 +5,8 @@ from __future__ import annotations
 import ast
 import re
 
-from conftest import ROOT, md_table
+from conftest import ROOT
 from cvtsize import defaults
-from cvtsize.cli import app
 
 #: the control code and the spec rules that used to carry the literals
 CONTROL_CODE = sorted([*(ROOT / "cvtsize" / "stages" / "control").glob("*.py"),
@@ -51,12 +50,13 @@ def test_the_stage_and_the_spec_rule_read_the_named_defaults():
         assert fn in consistency and fn in grid
 
 
-def test_the_report_lists_the_built_in_defaults_with_their_values(runner):
-    from conftest import SPEC
+def test_the_report_lists_the_built_in_defaults_with_their_values(reference_run):
+    """The report's "Defaults and assumptions" table (report.tables.provenance_table, what the
+    markdown renders) has a row per named default, with its value."""
+    from cvtsize.report.tables import provenance_table
 
-    md = runner.invoke(app, ["report", str(SPEC), "--no-plots"]).stdout
-    rows = md_table(md.replace("## Defaults and assumptions", "### Defaults and assumptions"),
-                    "Defaults and assumptions")
+    table = provenance_table(reference_run)
+    rows = [dict(zip(table.headers, r)) for r in table.rows]
     shown = {r["spec path"]: r for r in rows if " · CONTROL_" in r["spec path"]}
     assert set(shown) == {f"control · {n}" for n in defaults.ABOUT}
     assert shown["control · CONTROL_COARSE_POINTS"]["value"] == f"{defaults.CONTROL_COARSE_POINTS}"
@@ -65,15 +65,18 @@ def test_the_report_lists_the_built_in_defaults_with_their_values(runner):
     assert all(r["kind"] == "default" and "not a spec field" in r["note"] for r in shown.values())
 
 
-def test_a_spec_without_control_lists_no_control_default(runner, variant):
+def test_a_spec_without_control_lists_no_control_default(variant):
+    from cvtsize.spec import load_spec
+    from cvtsize.spec.provenance import built_in
+
     spec = variant("control:                       # section 2.4",
                    "control_removed_by_test:       # section 2.4")
     text = spec.read_text()
-    cut = text.index("control_removed_by_test:")
-    rest = text[cut:].split("\n\n", 1)
-    spec.write_text(text[:cut] + (rest[1] if len(rest) > 1 else ""))
-    md = runner.invoke(app, ["report", str(spec), "--no-plots"]).stdout
-    assert "## Defaults and assumptions" in md and "CONTROL_" not in md
+    spec.write_text(text[:text.index("control_removed_by_test:")])   # the last section
+    loaded = load_spec(spec)
+    assert loaded.spec.control is None and built_in(loaded.spec) == []
+    from conftest import SPEC
+    assert len(built_in(load_spec(SPEC).spec)) == len(defaults.ABOUT)
 
 
 def test_the_readme_control_claims():
