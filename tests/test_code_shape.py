@@ -181,7 +181,7 @@ def test_no_module_is_over_500_lines():
 
 
 #: modules over 500 lines that issue 23 splits (struck off as they are)
-KNOWN_BIG = {"cvtsize/stages/series.py", "cvtsize/spec/model.py"}
+KNOWN_BIG = {"cvtsize/spec/model.py"}
 
 
 def test_the_package_stands_alone():
@@ -238,11 +238,7 @@ KNOWN_PARAMS = {
     "cvtsize/diff.py:design_diff",
     "cvtsize/ident/lpm.py:_segment_spectra",
     "cvtsize/ident/lpm.py:fast_lpm",
-    "cvtsize/physics/series.py:clamp_chain",
-    "cvtsize/physics/series.py:coupled_rate",
-    "cvtsize/spec/loader.py:_walk",
     "cvtsize/stages/clamping.py:_bounds",
     "cvtsize/stages/clamping.py:_arrangement",
     "cvtsize/stages/clamping.py:_solve_arrangement",
-    "cvtsize/stages/series.py:_kappa_fn",
 }

@@ -259,7 +259,7 @@ def test_coupled_rate_moves_both_variators_at_the_same_axial_speed():
     dr_A, dr_B, dr = 4.0, 3.0, 2.5   # multiply coupling: both ratios rise with x
     ra = lambda F: 0.3 - 1e-5 * F     # noqa: E731  A's secondary force slows A
     rb = lambda F: -0.2 + 2e-5 * F    # noqa: E731
-    rdot, F, xdot = ser.coupled_rate(ra, rb, dr_A, dr_B, dr, 1.0, 1e5)
+    rdot, F, xdot = ser.coupled_rate(ra, rb, (dr_A, dr_B, dr), (1.0, 1e5))
     assert ra(F) / dr_A == pytest.approx(rb(F) / dr_B, rel=1e-9)
     assert rdot == pytest.approx(dr * xdot)
 

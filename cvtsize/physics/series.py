@@ -23,7 +23,7 @@ clamp_chain(F_min_A, F_min_B, hold_A, hold_B, s_req, floor_pA, floor_sB)
                         forces on all four pulleys with the intermediate shaft balanced
                         (F_sA = F_pB), every pulley at s_f ≥ s_req and both actuated chambers
                         at p ≥ 0; the critical pulley and the binding bound
-coupled_rate(rate_A, rate_B, …)  the set's overall ṙ: the intermediate force F_sA = F_pB that makes
+coupled_rate(rate_A, rate_B, slopes, bracket)  the set's overall ṙ: the intermediate force F_sA = F_pB that makes
                         both variators move the shared sheaves at the same speed
 """
 from __future__ import annotations
@@ -114,7 +114,7 @@ def torques(tau_pA, r_A, r_B):
     return tau_pA * np.ones_like(tau_sA), tau_sA, tau_sA / r_B
 
 
-def clamp_chain(F_min_A, F_min_B, hold_A, hold_B, s_req, floor_pA=0.0, floor_sB=0.0,
+def clamp_chain(F_min_A, F_min_B, hold_A, hold_B, s_req, *, floor_pA=0.0, floor_sB=0.0,
                 iters=50):
     """Forces on all four pulleys [N] with every s_f ≥ s_req and no negative chamber pressure.
 
@@ -158,13 +158,15 @@ def clamp_chain(F_min_A, F_min_B, hold_A, hold_B, s_req, floor_pA=0.0, floor_sB=
 PULLEYS = ("A primary", "A secondary", "B primary", "B secondary")
 
 
-def coupled_rate(rate_A, rate_B, dr_A_dx, dr_B_dx, dr_dx, F_lo, F_hi, iters=200):
+def coupled_rate(rate_A, rate_B, slopes, bracket, *, iters=200):
     """Overall ṙ [1/s] of the set: the intermediate force F (= F_sA = F_pB) at which both
     variators move the shared sheave pair at the same axial speed,
         ẋ = rate_A(F)/(dr_A/dx) = rate_B(F)/(dr_B/dx),   ṙ = (dr/dx) ẋ.
-    rate_A(F) falls and rate_B(F) rises with F, so the excess is monotone; bisection on
-    [F_lo, F_hi].
+    ``slopes`` = (dr_A/dx, dr_B/dx, dr/dx) [1/m]; rate_A(F) falls and rate_B(F) rises with F,
+    so the excess is monotone: bisection on ``bracket`` = (F_lo, F_hi) [N].
     Returns (ṙ, F, ẋ)."""
+    dr_A_dx, dr_B_dx, dr_dx = slopes
+    F_lo, F_hi = bracket
     def excess(F):   # A's axial speed minus B's
         return rate_A(F) / dr_A_dx - rate_B(F) / dr_B_dx
 

@@ -69,7 +69,7 @@ def _key_error(knode, path):
     return None
 
 
-def _walk(node, path, lines: LineMap, errors: list, file: str, budget=None, stack=()):
+def _walk(node, path, lines: LineMap, errors: list, file: str, *, budget=None, stack=()):
     """Record the line of every key and item; refuse what cannot be a spec: duplicate or
     non-name keys, recursive aliases, more than MAX_DEPTH levels, more than MAX_NODES nodes
     once aliases are expanded (an 'alias bomb')."""
@@ -103,11 +103,11 @@ def _walk(node, path, lines: LineMap, errors: list, file: str, budget=None, stac
                 continue
             seen[key] = kline
             lines.lines[path + (key,)] = kline
-            _walk(vnode, path + (key,), lines, errors, file, budget, stack)
+            _walk(vnode, path + (key,), lines, errors, file, budget=budget, stack=stack)
     elif isinstance(node, yaml.SequenceNode):
         for i, item in enumerate(node.value):
             lines.lines[path + (i,)] = item.start_mark.line + 1
-            _walk(item, path + (i,), lines, errors, file, budget, stack)
+            _walk(item, path + (i,), lines, errors, file, budget=budget, stack=stack)
 
 
 def dotted(path) -> str:
