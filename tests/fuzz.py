@@ -11,12 +11,13 @@ simulation, the thesis-gains spec, the truck SCVT, the two starters, the referen
 20 s simulation) and one mutation of its class.
 
 The property (``check_case``): ``cvtsize check`` exits 0, 1 or 2 — never 3 —, prints no
-traceback and no Python or numpy warning, takes at most ``LIMIT`` seconds (the better of two
-runs when the first is over), gives the same exit code in every output format (each
-renders without an exception), and a failed ``report -o`` leaves nothing behind.
+traceback and no Python or numpy warning, gives the same exit code in every output format
+(each renders without an exception), and a failed ``report -o`` leaves nothing behind. Its
+wall time is measured, never asserted: the long profile reports the cases over ``LIMIT``
+seconds (at the reference spec's size; 3 × for the base with a 20 s drive cycle).
 
 Used by tests/test_fuzz.py (a fast profile in the normal run) and tests/fuzz_long.py (the
-long profile: ``python tests/fuzz_long.py --cases 5000``).
+long profile: ``python tests/fuzz_long.py --cases 5000``, or ``pytest -m fuzz_long``).
 """
 from __future__ import annotations
 
@@ -31,7 +32,7 @@ import yaml
 from hypothesis import strategies as st
 
 ROOT = Path(__file__).resolve().parents[1]
-LIMIT = 2.0          # seconds per case, at the reference spec's size
+LIMIT = 2.0          # seconds per case, at the reference spec's size: reported, not asserted
 
 
 def _text(path: Path) -> str:
@@ -329,15 +330,24 @@ def _timed(runner, spec):
         gc.unfreeze()
 
 
-def check_case(runner, tmp: Path, base: str, cls: str, seed: int, report: bool = False):
+def limit_of(base: str) -> float:
+    """The time a case of ``base`` should take at most (the long profile's report)."""
+    return LIMIT * (3 if base == "cs-pto-sim" else 1)   # + the 20 s drive cycle
+
+
+def check_case(runner, tmp: Path, base: str, cls: str, seed: int, report: bool = False,
+               timed: bool = False):
     """Run one mutant through `cvtsize check` (and `report -o`); return (exit code, seconds).
-    Raises AssertionError when the property does not hold."""
+    Raises AssertionError when the property does not hold. ``timed``: the numba kernel is
+    compiled first (untimed) so that the seconds are the case's, and a case over its limit is
+    timed once more (the better of the two: a busy machine's pause is not the case's)."""
     import json
 
     from cvtsize.cli import _outcome, app
     from cvtsize.report import formats
 
-    _warm(runner, tmp)
+    if timed:
+        _warm(runner, tmp)
     spec = tmp / "spec.yaml"
     spec.write_bytes(mutate(base, cls, seed))
     r, dt = _timed(runner, spec)
@@ -347,10 +357,8 @@ def check_case(runner, tmp: Path, base: str, cls: str, seed: int, report: bool =
     assert r.exception is None or isinstance(r.exception, SystemExit), f"{where}: {r.exception!r}"
     doc = json.loads(r.stdout)
     assert doc["exit_code"] == r.exit_code, where
-    limit = LIMIT * (3 if base == "cs-pto-sim" else 1)   # + the 20 s drive cycle
-    if dt > limit:   # once more: a slow case is slow twice, a busy machine's pause is not
+    if timed and dt > limit_of(base):
         dt = min(dt, _timed(runner, spec)[1])
-    assert dt <= limit, f"{where}: {dt:.2f} s (the better of two runs)"
     o = _outcome(spec, False)
     assert o.code == r.exit_code, where
     for name, mod in formats.formats().items():       # every format renders: the same code

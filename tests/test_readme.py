@@ -409,12 +409,13 @@ def test_the_fuzz_suite_as_described():
 
     bases, classes = _claim(r"the bundled specs \((\d+) bases:.*?across (\d+) mutation classes")
     assert (bases, classes) == (len(fuzz.BASES), len(fuzz.CLASSES))
-    limit, with_cycle = _claim(r"at most (\d+) s per case \((\d+) s with the drive cycle;")
-    assert (limit, with_cycle) == (fuzz.LIMIT, 3 * fuzz.LIMIT)
-    (cases,) = _claim(r"\(`tests/test_fuzz\.py`: (\d+) hypothesis cases")
+    limit, with_cycle = _claim(r"at most (\d+) s per case, (\d+) s with the drive cycle,")
+    assert (limit, with_cycle) == (fuzz.LIMIT, fuzz.limit_of("cs-pto-sim"))
+    (cases,) = _claim(r"\(`tests/test_fuzz\.py`: (\d+)\s+hypothesis cases")
     assert cases == test_fuzz.CASES
     (long_cases,) = _claim(r"python tests/fuzz_long\.py --cases (\d+) --jobs 2")
-    assert long_cases >= 5000
+    (marked,) = _claim(r"CVTSIZE_FUZZ_LONG_CASES=(\d+) by default")
+    assert long_cases == marked == test_fuzz.LONG_CASES >= 5000
 
 
 def test_every_speed_and_efficiency_in_the_schema_keeps_its_physical_range():
