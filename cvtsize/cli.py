@@ -359,14 +359,16 @@ class FailOn(str, Enum):
 @app.command()
 def diff(
     old: Path = typer.Argument(..., metavar="OLD", help="The spec before the change (or the only "
-                                                     "spec, with --base)."),
+                                                     "spec, with --base), or a saved "
+                                                     "`check -f json` document (.json)."),
     new: Optional[Path] = typer.Argument(None, metavar="[NEW]", help="The spec after the change."),
     base: Optional[str] = typer.Option(None, "--base", metavar="REF",
                                        help="Take OLD from this git revision of the same file."),
     format: DiffFormat = typer.Option(DiffFormat.text, "--format", "-f", metavar="FORMAT",
                                       help="text, or markdown for a pull-request comment."),
-    compact: bool = typer.Option(False, "--compact", help="Group per stage, the largest moves "
-                                                         "first; markdown under 60 000 characters."),
+    compact: bool = typer.Option(False, "--compact", help="Closest to flipping first (checked "
+                                                         "margin), per stage; markdown under "
+                                                         "60 000 characters."),
     rel_tol: float = typer.Option(1e-6, "--rel-tol", metavar="X",
                                   help="A result moved when it changed by more than this "
                                        "fraction …"),
@@ -379,7 +381,9 @@ def diff(
     output: Optional[Path] = typer.Option(None, "--output", "-o", metavar="FILE",
                                           help="Write the diff to FILE instead of stdout."),
 ):
-    """What a change did to the design: checks flipped, inputs changed, results moved."""
+    """What a change did to the design: checks flipped, inputs changed, results moved. OLD
+    (or NEW) may be a saved `cvtsize check -f json` document, or a subset of it such as a golden
+    file: then only what it holds is compared."""
 
     def go():
         from .cli_io import ensure_writable
@@ -387,14 +391,13 @@ def diff(
 
         if output is not None:
             ensure_writable(output)
-        la, lb = _diff_pair(old, new, base)
-        d = design_diff(la.path, la.data, _run_loaded(la), lb.path, lb.data, _run_loaded(lb),
-                        rel_tol, abs_tol)
+        sa, sb = _diff_sides(_diff_pair(old, new, base))
+        d = design_diff(sa, sb, rel_tol, abs_tol)
         when = FailOn.any_change if exit_code else fail_on
         code = EXIT_FAIL if ((when is FailOn.any_change and not d.empty) or
                              (when is FailOn.new_failures and new_failures(d))) else EXIT_PASS
         if d.empty:
-            typer.echo(f"cvtsize diff: no changes ({la.path} → {lb.path})", err=True)
+            typer.echo(f"cvtsize diff: no changes ({sa.label} → {sb.label})", err=True)
             raise typer.Exit(code)
         if format is DiffFormat.markdown:
             _write_output(output, lambda out: out.write(render_markdown(d, compact)), code)
@@ -413,6 +416,16 @@ def diff(
     _guard(go)
 
 
+def _diff_sides(pair):
+    """The two sides of `diff`: a spec is run; next to a saved document its results are keyed
+    as in its JSON document."""
+    from .diff import side_of_document, side_of_run
+
+    as_doc = any(isinstance(x, tuple) for x in pair)
+    return [side_of_document(*x) if isinstance(x, tuple) else
+            side_of_run(x.path, x.data, _run_loaded(x), as_doc) for x in pair]
+
+
 def _run_loaded(loaded):
     from .pipeline import run
 
@@ -420,8 +433,10 @@ def _run_loaded(loaded):
 
 
 def _diff_pair(old, new, base):
-    """The two loaded specs of `diff` (exit 2 with the errors when one cannot be read)."""
-    from .spec import SpecErrors, load_spec
+    """The two loaded specs (or saved JSON documents: (label, document)) of `diff`; exit 2 with
+    the errors when one cannot be read."""
+    from .diff import DocumentError, read_document
+    from .spec import SpecError, SpecErrors, load_spec
 
     if base is not None:
         if new is not None:
@@ -436,7 +451,14 @@ def _diff_pair(old, new, base):
     loaded, bad = [], False
     for label, raw in pairs:
         try:
-            loaded.append(load_spec(label if raw is not None else Path(label), raw))
+            if label.lower().endswith(".json"):
+                raw = raw if raw is not None else _read_bytes(Path(label))
+                loaded.append((label, read_document(label, raw)))
+            else:
+                loaded.append(load_spec(label if raw is not None else Path(label), raw))
+        except DocumentError as exc:
+            typer.echo(str(SpecError(label, exc.line, "<document>", str(exc))), err=True)
+            bad = True
         except SpecErrors as exc:
             for e in exc.errors:
                 typer.echo(str(e), err=True)
@@ -444,6 +466,17 @@ def _diff_pair(old, new, base):
     if bad:
         raise typer.Exit(EXIT_SPEC)
     return loaded
+
+
+def _read_bytes(path: Path) -> bytes:
+    from .diff import DocumentError
+
+    if not path.is_file():
+        raise DocumentError("file not found" if not path.exists() else "not a regular file")
+    try:
+        return path.read_bytes()
+    except OSError as exc:
+        raise DocumentError(f"cannot be read ({exc.strerror})")
 
 
 class SimFormat(str, Enum):

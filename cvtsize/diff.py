@@ -1,37 +1,65 @@
-"""Design diff: what a change to a spec did to the inputs, the results and the checks.
+"""Design diff: what a change to a spec did to the inputs, the checks and the results.
+
+Each side of a diff is a spec (run here) or a saved JSON document: the output of ``cvtsize
+check -f json`` or a curated subset of it (a golden file: its checks and headline results).
 
 Functions
 ---------
 flatten_inputs(data)          → {dotted path: value as written}   the YAML as the author wrote it
 flatten_results(run)          → {key: (value, unit)}   every scalar result in its display unit;
                                  an array result gives its min and max
-design_diff(old, new)         → DesignDiff   (old, new: RunResult with .inputs set by the caller)
+flatten_document(results)     → the same from a JSON document's ``results`` (keys as in the
+                                 JSON, the unit from the key's suffix)
+side_of_run(label, data, run) / side_of_document(label, doc) → Side
+read_document(label, raw)     → the JSON document (DocumentError with its line when it is not)
+design_diff(old, new)         → DesignDiff   (old, new: Side)
 render_text(d, console) / render_markdown(d)
 
 A result "moved" when |new − old| exceeds both REL_TOL · max(|old|, |new|) and ABS_TOL (in
 its display unit): by default 1e-6 relative and 1e-9 absolute, which hides float noise
 (2.2e-14 → 0) and the 10-digit rounding of the JSON, far below anything an engineer reads.
-Checks "flipped" when their status (pass, FAIL, warn, waived) changed, appeared or
-disappeared; they come first. ``compact`` groups the moved results per stage and keeps the
-markdown under a budget (60 000 characters: a GitHub comment holds 65 536), saying how many
-rows it left out.
+An undefined value (JSON ``null``) that becomes a number, or the reverse, moved. Checks
+"flipped" when their status (pass, FAIL, warn, waived) changed, appeared or disappeared; a
+check "moved" when its value or limit moved. Both come first. A check's *margin* is how far
+it is from flipping: |value − limit| / |limit|, positive while it passes, negative when it
+fails. ``compact`` ranks the checks and the results by that margin (a result is a check's when
+it is the value that check compares), the closest to flipping first, groups the results per
+stage and keeps the markdown under a budget (60 000 characters: a GitHub comment holds
+65 536), saying how many rows it left out.
+
+A saved document is compared on what it holds (OLD's, when both sides are documents): the
+results it does not hold are not compared, a result it holds that the other side lacks is a
+change; its checks are compared as a set.
+Specs of different layouts (pto, scvt) share no inputs and few results: their diff says so and
+lists the checks and the results both sides have, and counts the others per stage.
 """
 from __future__ import annotations
 
 import dataclasses
+import json
 import math
 from dataclasses import dataclass, field
 
 import numpy as np
 
-from .units import pretty, to_unit
+from .units import json_suffix, pretty, to_unit, unit_of_json_key
 
 REL_TOL = 1e-6
 ABS_TOL = 1e-9
 BUDGET = 60_000          # characters of a compact markdown diff
 ROWS_PER_STAGE = 12      # moved results shown per stage in compact mode
+LABEL_FIELDS = ("band", "label", "name", "side")   # what names a record in a list
 
 
+class DocumentError(Exception):
+    """A saved document that cannot be read: ``message`` at ``line`` (0: the whole file)."""
+
+    def __init__(self, message: str, line: int = 0):
+        super().__init__(message)
+        self.line = line
+
+
+# --- flattening ---------------------------------------------------------------------------
 def flatten_inputs(data, prefix: str = "") -> dict[str, str]:
     out: dict[str, str] = {}
     if isinstance(data, dict):
@@ -48,12 +76,24 @@ def flatten_inputs(data, prefix: str = "") -> dict[str, str]:
     return out
 
 
-def _label(obj, i: int) -> str:
-    for name in ("band", "label", "name", "side"):
-        v = getattr(obj, name, None)
-        if isinstance(v, str) and v:
-            return v
-    return str(i)
+def _labels(items, get) -> list[str]:
+    """A label per record (its band, label, name or side, else its index); numbered when two
+    share one (e.g. one row per model and point)."""
+    labels = []
+    for i, item in enumerate(items):
+        lab = next((v for v in (get(item, n) for n in LABEL_FIELDS) if isinstance(v, str) and v),
+                   str(i))
+        labels.append(lab)
+    if len(set(labels)) < len(labels):
+        labels = [f"{lab}#{i}" for i, lab in enumerate(labels)]
+    return labels
+
+
+def _extremes(key: str, values, unit: str, out: dict) -> None:
+    finite = values[np.isfinite(values)]
+    if finite.size:
+        out[f"{key} (min)"] = (float(finite.min()), unit)
+        out[f"{key} (max)"] = (float(finite.max()), unit)
 
 
 def _walk(obj, prefix: str, out: dict):
@@ -66,35 +106,169 @@ def _walk(obj, prefix: str, out: dict):
         if dataclasses.is_dataclass(v):
             _walk(v, key, out)
         elif isinstance(v, list) and v and dataclasses.is_dataclass(v[0]):
-            labels = [_label(item, i) for i, item in enumerate(v)]
-            if len(set(labels)) < len(labels):   # e.g. one row per model and point: number them
-                labels = [f"{lab}#{i}" for i, lab in enumerate(labels)]
-            for lab, item in zip(labels, v):
+            for lab, item in zip(_labels(v, lambda o, n: getattr(o, n, None)), v):
                 _walk(item, f"{prefix}.{f.name}[{lab}]", out)
         elif isinstance(v, np.ndarray) and v.dtype.kind == "f" and v.size:
-            shown = to_unit(v, unit) if unit else v
-            finite = shown[np.isfinite(shown)]
-            if finite.size:
-                out[f"{key} (min)"] = (float(finite.min()), unit or "-")
-                out[f"{key} (max)"] = (float(finite.max()), unit or "-")
+            _extremes(key, to_unit(v, unit) if unit else v, unit or "-", out)
         elif isinstance(v, (float, int, np.floating)) and not isinstance(v, bool):
             x = float(to_unit(float(v), unit) if unit else v)
             out[key] = (x, unit or "-")
+
+
+def _drop_duplicates(out: dict) -> dict:
+    """An array's min (max) row goes when its record has the scalar ``<name>_min`` (``_max``)
+    itself — ``power (max)`` beside ``power_max`` — JSON keys with their unit suffix too."""
+    for key in [k for k in out if k.endswith((" (min)", " (max)"))]:
+        base, which = key[:-6], key[-4:-1]
+        unit = unit_of_json_key(base)
+        suffix = f"_{json_suffix(unit)}" if unit else ""
+        stem = base[:-len(suffix)] if suffix else base
+        if f"{base}_{which}" in out or (suffix and f"{stem}_{which}{suffix}" in out):
+            del out[key]
+    return out
 
 
 def flatten_results(run) -> dict[str, tuple[float, str]]:
     out: dict[str, tuple[float, str]] = {}
     for s in run.stages:
         _walk(s.result, s.name, out)
-    return out
+    return _drop_duplicates(out)
 
 
+def _walk_document(v, key: str, out: dict):
+    if isinstance(v, dict):
+        for k, x in v.items():
+            _walk_document(x, f"{key}.{k}", out)
+    elif isinstance(v, list) and v and all(isinstance(x, dict) for x in v):
+        for lab, item in zip(_labels(v, lambda o, n: o.get(n)), v):
+            _walk_document(item, f"{key}[{lab}]", out)
+    elif isinstance(v, list):
+        nums = [x for x in np.ravel(np.array(v, dtype=object))
+                if isinstance(x, (int, float)) and not isinstance(x, bool)]
+        if nums:
+            _extremes(key, np.array(nums, dtype=float), unit_of_json_key(key), out)
+    elif v is None:
+        out[key] = (math.nan, unit_of_json_key(key))        # an undefined value
+    elif isinstance(v, (int, float)) and not isinstance(v, bool):
+        out[key] = (float(v), unit_of_json_key(key))
+
+
+def flatten_document(results: dict) -> dict[str, tuple[float, str]]:
+    """A JSON document's ``results`` ({stage: {...}}) → {key: (value, unit)}: records in lists
+    by their label, number arrays by min and max, ``null`` as NaN; text and flags left out."""
+    out: dict[str, tuple[float, str]] = {}
+    for stage, v in results.items():
+        _walk_document(v, stage, out)
+    return _drop_duplicates(out)
+
+
+# --- the two sides ------------------------------------------------------------------------
+@dataclass
+class CheckView:
+    stage: str
+    status: str
+    value: float | None
+    limit: float | None
+    unit: str
+    message: str = ""
+
+    @property
+    def margin(self) -> float | None:
+        """|value − limit| / |limit|, > 0 while the check passes, < 0 when it fails; None
+        without a finite value and a non-zero limit."""
+        v, lim = self.value, self.limit
+        if v is None or lim is None or not (math.isfinite(v) and math.isfinite(lim)) or not lim:
+            return None
+        m = abs(v - lim) / abs(lim)
+        return m if self.status in ("pass",) else -m
+
+
+@dataclass
+class Side:
+    label: str
+    layout: str | None
+    results: dict                        # key → (value, unit)
+    checks: dict | None                  # id → CheckView; None: the document holds none
+    inputs: dict | None = None           # dotted spec path → value as written (a spec only)
+    document: bool = False               # a saved document: compared on what it holds
+
+
+def side_of_run(label: str, data, run, as_document: bool = False) -> Side:
+    """A spec's side: its inputs, results and checks. ``as_document``: its results keyed as
+    in its JSON document (to compare with a saved one)."""
+    if as_document:
+        from .report.jsonout import document
+
+        results = flatten_document(json.loads(json.dumps(document(run)["results"])))
+        results["exit_code"] = (0.0 if run.passed(False) else 1.0, "-")   # as `check` exits
+    else:
+        results = flatten_results(run)
+    checks = {c.id: CheckView(c.stage, c.status, c.value, c.limit, c.unit, c.message)
+              for c in run.checks}
+    layout = data.get("layout", "pto") if isinstance(data, dict) else None
+    return Side(label, layout, results, checks, flatten_inputs(data))
+
+
+def _layout_of(results: dict) -> str | None:
+    from .pipeline import LAYOUT_STAGES
+
+    names = set(results) - {"plausibility"}
+    for layout, stages in LAYOUT_STAGES.items():
+        if names and names <= {m.NAME for m in stages()}:
+            return layout
+    return None
+
+
+def side_of_document(label: str, doc: dict) -> Side:
+    """A saved document's side (``cvtsize check -f json`` or a subset of it)."""
+    results = doc.get("results") or {}
+    checks = None
+    if "checks" in doc:
+        checks = {c["id"]: CheckView(c.get("stage") or c["id"].split(".")[0], c.get("status", ""),
+                                     c.get("value"), c.get("limit"), c.get("unit", "-"),
+                                     c.get("message", ""))
+                  for c in doc["checks"]}
+    flat = flatten_document(results)
+    if _number(doc.get("exit_code")):
+        flat["exit_code"] = (float(doc["exit_code"]), "-")
+    return Side(label, _layout_of(results), flat, checks, document=True)
+
+
+def _number(v) -> bool:
+    return isinstance(v, (int, float)) and not isinstance(v, bool)
+
+
+def read_document(label: str, raw: bytes) -> dict:
+    """The JSON document in ``raw``: one spec's (``{"runs": [one]}`` too)."""
+    try:
+        doc = json.loads(raw.decode("utf-8"))
+    except UnicodeDecodeError:
+        raise DocumentError("not UTF-8 text")
+    except json.JSONDecodeError as exc:
+        raise DocumentError(f"not JSON: {exc.msg}", exc.lineno)
+    if isinstance(doc, dict) and isinstance(doc.get("runs"), list):
+        if len(doc["runs"]) != 1:
+            raise DocumentError(f"holds {len(doc['runs'])} runs; a diff compares one spec's "
+                                "document (`cvtsize check SPEC -f json`)")
+        doc = doc["runs"][0]
+    ok = (isinstance(doc, dict) and isinstance(doc.get("results", {}), dict)
+          and isinstance(doc.get("checks", []), list)
+          and all(isinstance(c, dict) and isinstance(c.get("id"), str)
+                  for c in doc.get("checks", [])))
+    if not ok or not ({"results", "checks"} & set(doc)):
+        raise DocumentError("not a cvtsize document: expected {\"checks\": [{\"id\": …}, …], "
+                            "\"results\": {stage: {…}}} (`cvtsize check SPEC -f json`)")
+    return doc
+
+
+# --- the diff -----------------------------------------------------------------------------
 @dataclass
 class Moved:
     key: str
     old: float | None
     new: float | None
     unit: str
+    margin: float | None = None          # the margin of the check this result is the value of
 
     @property
     def change(self) -> float | None:
@@ -103,7 +277,7 @@ class Moved:
     @property
     def change_pct(self) -> float | None:
         c = self.change
-        return None if c is None or not self.old else 100 * c / abs(self.old)
+        return None if c is None or not self.old or math.isnan(c) else 100 * c / abs(self.old)
 
 
 @dataclass
@@ -113,13 +287,20 @@ class DesignDiff:
     inputs: list[tuple[str, str, str]] = field(default_factory=list)   # path, old, new
     results: list[Moved] = field(default_factory=list)
     checks: list[tuple[str, str, str, str]] = field(default_factory=list)  # id, old, new, message
+    checks_moved: list[tuple[str, CheckView, CheckView]] = field(default_factory=list)
+    layouts: tuple[str, str] | None = None     # (old, new) when they differ
+    only: dict = field(default_factory=dict)   # layouts differ: stage → (old n, new n) checks
+    results_left_out: int = 0                  # layouts differ: results on one side only
 
     @property
     def empty(self) -> bool:
-        return not (self.inputs or self.results or self.checks)
+        return not (self.inputs or self.results or self.checks or self.checks_moved
+                    or self.layouts)
 
 
-def _moved(a: float, b: float, rel: float = REL_TOL, abs_: float = ABS_TOL) -> bool:
+def _moved(a, b, rel: float = REL_TOL, abs_: float = ABS_TOL) -> bool:
+    a = math.nan if a is None else a
+    b = math.nan if b is None else b
     if math.isnan(a) and math.isnan(b):
         return False
     if math.isnan(a) != math.isnan(b):
@@ -128,36 +309,82 @@ def _moved(a: float, b: float, rel: float = REL_TOL, abs_: float = ABS_TOL) -> b
     return d > rel * max(abs(a), abs(b)) and d > abs_
 
 
-def _status(c) -> str:
-    return c.status
+def _keys(old: Side, new: Side, cross: bool) -> list[str]:
+    """The result keys compared: both sides'; a saved document's own only (OLD's when both
+    are); the common ones when the layouts differ."""
+    a, b = old.results, new.results
+    if cross:
+        return [k for k in a if k in b]
+    if old.document:
+        return list(a)
+    if new.document:
+        return list(b)
+    return list(a) + [k for k in b if k not in a]
 
 
-def design_diff(old_label, old_data, old_run, new_label, new_data, new_run, rel_tol=REL_TOL,
-                abs_tol=ABS_TOL) -> DesignDiff:
-    d = DesignDiff(old_label, new_label)
-    a, b = flatten_inputs(old_data), flatten_inputs(new_data)
-    for k in list(a) + [k for k in b if k not in a]:
-        if a.get(k) != b.get(k):
-            d.inputs.append((k, a.get(k, "(absent)"), b.get(k, "(absent)")))
-    ra, rb = flatten_results(old_run), flatten_results(new_run)
-    for k in list(ra) + [k for k in rb if k not in ra]:
-        va, vb = ra.get(k), rb.get(k)
+def _results(d: DesignDiff, old: Side, new: Side, tol, cross: bool):
+    for k in _keys(old, new, cross):
+        va, vb = old.results.get(k), new.results.get(k)
         if va is None or vb is None:
             d.results.append(Moved(k, va and va[0], vb and vb[0], (va or vb)[1]))
-        elif _moved(va[0], vb[0], rel_tol, abs_tol):
-            d.results.append(Moved(k, va[0], vb[0], vb[1]))
-    ca = {c.id: c for c in old_run.checks}
-    cb = {c.id: c for c in new_run.checks}
-    for k in list(ca) + [k for k in cb if k not in ca]:
-        sa = _status(ca[k]) if k in ca else "(absent)"
-        sb = _status(cb[k]) if k in cb else "(absent)"
-        if sa != sb:
-            d.checks.append((k, sa, sb, (cb.get(k) or ca[k]).message))
+        elif _moved(va[0], vb[0], *tol):
+            d.results.append(Moved(k, va[0], vb[0], vb[1] or va[1]))
+    if cross:
+        d.results_left_out = len(set(old.results) ^ set(new.results))
+
+
+def _checks(d: DesignDiff, old: Side, new: Side, tol, cross: bool):
+    ca, cb = old.checks, new.checks
+    ids = list(ca) + [k for k in cb if k not in ca]
+    for k in ids:
+        a, b = ca.get(k), cb.get(k)
+        if cross and (a is None or b is None):
+            n = d.only.setdefault((a or b).stage, [0, 0])
+            n[a is None] += 1
+        elif a is None or b is None or a.status != b.status:
+            d.checks.append((k, a.status if a else "(absent)", b.status if b else "(absent)",
+                             (b or a).message))
+        elif _moved(a.value, b.value, *tol) or _moved(a.limit, b.limit, *tol):
+            d.checks_moved.append((k, a, b))
+    d.checks_moved.sort(key=lambda r: _rank(r[2].margin))
+
+
+def _rank(margin):
+    """Closest to flipping first; no margin last."""
+    return (margin is None, abs(margin) if margin is not None else 0.0)
+
+
+def _result_margins(d: DesignDiff, new: Side):
+    """A moved result that is the value a check of its stage compares gets that margin."""
+    by_stage: dict = {}
+    for c in (new.checks or {}).values():
+        if c.value is not None and math.isfinite(c.value) and c.margin is not None:
+            by_stage.setdefault(c.stage, []).append(c)
+    for m in d.results:
+        if m.new is None or math.isnan(m.new):
+            continue
+        near = [c.margin for c in by_stage.get(m.key.split(".")[0].split("[")[0], [])
+                if not _moved(c.value, m.new, 1e-9, 1e-12)]
+        if near:
+            m.margin = min(near, key=abs)
+
+
+def design_diff(old: Side, new: Side, rel_tol: float = REL_TOL,
+                abs_tol: float = ABS_TOL) -> DesignDiff:
+    d = DesignDiff(old.label, new.label)
+    cross = bool(old.layout and new.layout and old.layout != new.layout)
+    if cross:
+        d.layouts = (old.layout, new.layout)
+    if old.inputs is not None and new.inputs is not None and not cross:
+        a, b = old.inputs, new.inputs
+        for k in list(a) + [k for k in b if k not in a]:
+            if a.get(k) != b.get(k):
+                d.inputs.append((k, a.get(k, "(absent)"), b.get(k, "(absent)")))
+    if old.checks is not None and new.checks is not None:
+        _checks(d, old, new, (rel_tol, abs_tol), cross)
+    _results(d, old, new, (rel_tol, abs_tol), cross)
+    _result_margins(d, new)
     return d
-
-
-def _num(x) -> str:
-    return "–" if x is None or not math.isfinite(x) else f"{x:.6g}"
 
 
 def new_failures(d: DesignDiff) -> list:
@@ -165,10 +392,28 @@ def new_failures(d: DesignDiff) -> list:
     return [r for r in d.checks if r[2] == "FAIL" and r[1] != "FAIL"]
 
 
-def _moved_rows(ms):
+# --- rendering ----------------------------------------------------------------------------
+def _num(x) -> str:
+    return "–" if x is None or not math.isfinite(x) else f"{x:.6g}"
+
+
+def _pct(x) -> str:
+    return "–" if x is None else f"{100 * x:+.3g} %"
+
+
+def summary(d: DesignDiff) -> str:
+    """The diff in one line (first in every format)."""
+    head = (f"The layouts differ ({d.layouts[0]} → {d.layouts[1]}): only the checks and the "
+            "results both have are compared. " if d.layouts else "")
+    return (f"{head}{len(d.checks)} checks flipped ({len(new_failures(d))} new failures), "
+            f"{len(d.checks_moved)} checks moved, {len(d.inputs)} inputs changed, "
+            f"{len(d.results)} results moved.")
+
+
+def _moved_rows(ms, compact):
     return [[m.key, _num(m.old), _num(m.new), _num(m.change),
              "–" if m.change_pct is None else f"{m.change_pct:+.3g} %", pretty(m.unit)]
-            for m in ms]
+            + ([_pct(m.margin)] if compact else []) for m in ms]
 
 
 def _result_tables(d, compact):
@@ -177,21 +422,25 @@ def _result_tables(d, compact):
     head = ["result", "old", "new", "change", "change %", "unit"]
     note = "An array result is shown by its min and max over the grid."
     if not compact:
-        return [Table(f"Results moved ({len(d.results)})", head, _moved_rows(d.results), note=note)]
+        return [Table(f"Results moved ({len(d.results)})", head, _moved_rows(d.results, False),
+                      note=note)]
     by_stage: dict = {}
     for m in d.results:
         by_stage.setdefault(m.key.split(".")[0], []).append(m)
     out = []
     for stage, ms in by_stage.items():
-        ms = sorted(ms, key=lambda m: -abs(m.change_pct or 0.0))   # the largest moves first
+        # a check's value first, the closest to flipping first; then the largest moves
+        ms = sorted(ms, key=lambda m: (*_rank(m.margin), -abs(m.change_pct or 0.0)))
         shown, rest = ms[:ROWS_PER_STAGE], len(ms) - ROWS_PER_STAGE
-        out.append(Table(f"{stage}: {len(ms)} results moved", head, _moved_rows(shown),
-                         note=(f"… {rest} more rows (the largest relative moves are shown; "
-                               "`cvtsize diff` without --compact lists all)" if rest > 0 else note)))
+        out.append(Table(f"{stage}: {len(ms)} results moved", head + ["check margin"],
+                         _moved_rows(shown, True),
+                         note=(f"… {rest} more rows (a check's value first, the closest to "
+                               "flipping first, then the largest relative moves; `cvtsize diff` "
+                               "without --compact lists all)" if rest > 0 else note)))
     return out
 
 
-def tables(d: DesignDiff, compact: bool = False):
+def _check_tables(d):
     from .report.tables import Table
 
     out = []
@@ -199,6 +448,25 @@ def tables(d: DesignDiff, compact: bool = False):
         out.append(Table(f"Checks flipped ({len(d.checks)})", ["check", "old", "new", "message"],
                          [list(r) for r in d.checks],
                          highlight=[r[2] == "FAIL" for r in d.checks]))
+    if d.checks_moved:
+        out.append(Table(
+            f"Checks moved ({len(d.checks_moved)}), the closest to flipping first",
+            ["check", "old value", "new value", "old limit", "new limit", "unit", "margin old",
+             "margin new"],
+            [[k, _num(a.value), _num(b.value), _num(a.limit), _num(b.limit), pretty(b.unit),
+              _pct(a.margin), _pct(b.margin)] for k, a, b in d.checks_moved],
+            note="margin: |value − limit| / |limit|, negative when the check fails."))
+    if d.only:
+        rows = [[stage, str(n[0]), str(n[1])] for stage, n in d.only.items()]
+        out.append(Table("Checks on one side only (another layout)", ["stage", "old", "new"],
+                         rows))
+    return out
+
+
+def tables(d: DesignDiff, compact: bool = False):
+    from .report.tables import Table
+
+    out = _check_tables(d)
     if d.inputs:
         out.append(Table(f"Inputs changed ({len(d.inputs)})", ["spec path", "old", "new"],
                          [list(r) for r in d.inputs]))
@@ -212,9 +480,9 @@ def render_markdown(d: DesignDiff, compact: bool = False) -> str:
         return ""
     from .report.markdown import md_table
 
-    parts = [f"## cvtsize diff: `{d.old_label}` → `{d.new_label}`\n",
-             f"{len(d.checks)} checks flipped ({len(new_failures(d))} new failures), "
-             f"{len(d.inputs)} inputs changed, {len(d.results)} results moved.\n"]
+    parts = [f"## cvtsize diff: `{d.old_label}` → `{d.new_label}`\n", summary(d) + "\n"]
+    if d.results_left_out:
+        parts.append(f"{d.results_left_out} results are on one side only and not compared.\n")
     used = sum(len(p) for p in parts)
     tabs = tables(d, compact)
     for i, t in enumerate(tabs):
@@ -235,5 +503,9 @@ def render_text(d: DesignDiff, console, compact: bool = False) -> None:
     from .report.terminal import print_table
 
     console.print(f"cvtsize diff: {d.old_label} → {d.new_label}", markup=False)
+    console.print(summary(d), markup=False)
+    if d.results_left_out:
+        console.print(f"{d.results_left_out} results are on one side only and not compared.",
+                      markup=False)
     for t in tables(d, compact):
         print_table(console, t)

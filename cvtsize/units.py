@@ -328,6 +328,13 @@ def json_suffix(unit: str) -> str:
     return _SUFFIX.get(unit, "")
 
 
+def unit_of_json_key(key: str) -> str:
+    """The display unit a JSON key's suffix names ('engine_speed_rpm' → 'rpm'): the inverse of
+    json_suffix, the longest suffix first; '' for a key without one (plain SI)."""
+    hits = [(len(s), u) for u, s in _SUFFIX.items() if key.endswith("_" + s)]
+    return max(hits)[1] if hits else ""
+
+
 def pretty(unit: str) -> str:
     """Unit as printed in tables (N*m → N·m, cm^2 → cm², '-' stays '-')."""
     return (unit.replace("*", "·").replace("^2", "²").replace("^3", "³")
