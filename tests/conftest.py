@@ -59,14 +59,27 @@ def reference_run():
 
 
 @pytest.fixture(scope="session")
-def spec_report(tmp_path_factory):
-    """`cvtsize report SPEC -o <tmp>/report.md` with its figures, run once for the session:
-    the path of the report (its figures are in report_files/ next to it)."""
-    out = tmp_path_factory.mktemp("spec-report") / "report.md"
+def reference_report(tmp_path_factory):
+    """`cvtsize report specs/cs-pto.yaml -o <tmp>/report.md` — the reference spec with its
+    drive-cycle simulation — with its figures and data files, run once for the session: the
+    path of the report (its figures are in report_files/ next to it)."""
+    out = tmp_path_factory.mktemp("reference-report") / "report.md"
     r = CliRunner().invoke(__import__("cvtsize.cli", fromlist=["app"]).app,
-                           ["report", str(SPEC), "-o", str(out)])
+                           ["report", str(REFERENCE), "-o", str(out)])
     assert r.exit_code == 0, r.output
     return out
+
+
+@pytest.fixture(scope="session")
+def reference_document():
+    """`cvtsize check specs/cs-pto.yaml -f json` (with the simulation), run once for the
+    session: the parsed document the report's tables are read against."""
+    import json
+
+    r = CliRunner().invoke(__import__("cvtsize.cli", fromlist=["app"]).app,
+                           ["check", str(REFERENCE), "-f", "json"])
+    assert r.exit_code == 0, r.output
+    return json.loads(r.stdout)
 
 
 def pytest_addoption(parser):

@@ -12,7 +12,7 @@ import yaml
 
 from cvtsize.cli import app
 
-from conftest import ROOT, SPEC
+from conftest import REFERENCE, ROOT, SPEC
 
 BUNDLED = sorted((ROOT / "specs").glob("*.yaml"))
 
@@ -283,8 +283,8 @@ def test_init_writes_a_spec_that_passes_and_never_overwrites(runner, tmp_path, l
 
 
 # --- report ------------------------------------------------------------------------------
-def test_report_is_reviewable(spec_report):
-    out = spec_report
+def test_report_is_reviewable(reference_report):
+    out = reference_report
     md = out.read_text()
     for section in ("## Summary", "## Model-validity warnings", "## Checks",
                     "## Defaults and assumptions"):
@@ -296,7 +296,7 @@ def test_report_is_reviewable(spec_report):
     for p in images:
         assert (out.parent / p).is_file(), p
     # an ASSUMPTION from the spec with its line, and a default cvtsize filled in
-    line = _line_of(SPEC, "half_sheave_angle: 11 deg")
+    line = _line_of(REFERENCE, "half_sheave_angle: 11 deg")
     row = next(ln for ln in md.splitlines() if "variator.half_sheave_angle" in ln
                and "assumption" in ln)
     assert f"| {line} " in row and "11 deg" in row
@@ -307,7 +307,7 @@ def test_report_is_reviewable(spec_report):
     from cvtsize import __version__
 
     footer = md.rstrip().splitlines()[-1]
-    assert __version__ in footer and hashlib.sha256(SPEC.read_bytes()).hexdigest() in footer
+    assert __version__ in footer and hashlib.sha256(REFERENCE.read_bytes()).hexdigest() in footer
 
 
 def test_report_to_stdout_draws_nothing(runner, tmp_path, monkeypatch):

@@ -4,7 +4,7 @@ import json
 
 import pytest
 
-from conftest import ERROR_LINE, SPEC
+from conftest import ERROR_LINE, REFERENCE, SPEC
 from cvtsize.cli import app
 
 
@@ -167,11 +167,14 @@ def test_internal_error_exits_3(runner, monkeypatch):
     assert r.exit_code == 3 and "internal error" in r.stderr and "Traceback" not in r.stderr
 
 
-def test_json_and_markdown_are_byte_identical(runner, tmp_path, spec_report):
+def test_json_and_markdown_are_byte_identical(runner, tmp_path, reference_report):
+    """The reference spec (with its drive cycle): the report, its figures and its data files
+    twice; the JSON of the spec without the cycle twice (tests/test_golden.py runs every
+    bundled spec's JSON and markdown twice)."""
     outs = [runner.invoke(app, ["check", str(SPEC), "--format", "json"]).stdout for _ in range(2)]
     assert outs[0] == outs[1]
-    a, b = spec_report, tmp_path / "b" / "report.md"
-    assert runner.invoke(app, ["report", str(SPEC), "-o", str(b)]).exit_code == 0
+    a, b = reference_report, tmp_path / "b" / "report.md"
+    assert runner.invoke(app, ["report", str(REFERENCE), "-o", str(b)]).exit_code == 0
     assert a.read_bytes() == b.read_bytes()
     images = sorted(p.name for p in (a.parent / "report_files").iterdir())
     assert images and images == sorted(p.name for p in (b.parent / "report_files").iterdir())

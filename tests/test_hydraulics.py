@@ -118,13 +118,12 @@ def test_bad_hydraulics_input_exits_2(runner, variant, old, new, path, fragment)
     assert hit and fragment in hit[0]["msg"], errs
 
 
-def test_hydraulics_in_json_and_markdown(runner, tmp_path):
-    doc = json.loads(runner.invoke(app, ["check", str(SPEC), "--format", "json"]).stdout)
-    h = doc["results"]["hydraulics"]
+def test_hydraulics_in_json_and_markdown(reference_document, reference_report):
+    """The reference spec's JSON and its report (the session's), table cells against the JSON."""
+    h = reference_document["results"]["hydraulics"]
     assert h["baseline_power"] == pytest.approx(680.27, abs=0.01)
     assert "shift_flow_l_min" in h and "displacement_cm3" in h and "axial_speed_peak_mm_s" in h
-    out = tmp_path / "r.md"
-    assert runner.invoke(app, ["report", str(SPEC), "-o", str(out)]).exit_code == 0
+    out = reference_report
     from conftest import md_table
 
     md = out.read_text()

@@ -37,7 +37,7 @@ def one_failure(variant):
 
 
 # --- 1. summary first, -q, -v, the real width, nothing broken ------------------------------
-def test_1_the_default_fits_one_screen_and_never_breaks_an_id():
+def test_1_the_default_fits_one_screen_and_never_breaks_an_id(runner):
     r = _cli("check", str(SPEC), env={"COLUMNS": "80"})
     assert r.returncode == 0
     lines = r.stdout.splitlines()
@@ -46,7 +46,7 @@ def test_1_the_default_fits_one_screen_and_never_breaks_an_id():
         assert len(ln) <= 80 or len(max(ln.split(), key=len)) > 80 - 10, ln
     assert lines[0].startswith("PASSED")
     verbose = _cli("check", str(SPEC), "-v", env={"COLUMNS": "60"}).stdout
-    doc = json.loads(_cli("check", str(SPEC), "-f", "json").stdout)
+    doc = json.loads(runner.invoke(app, ["check", str(SPEC), "-f", "json"]).stdout)
     words = set(verbose.split())
     for c in doc["checks"]:                       # every id whole, on one line
         assert any(c["id"] in w for w in words), c["id"]
@@ -80,7 +80,8 @@ def test_2_a_failed_check_says_what_failed(runner, variant, old, new, cid):
     c = next(c for c in doc["checks"] if c["id"] == cid)
     assert c["status"] == "FAIL"
     assert not any(w in c["message"] for w in PASS_WORDS), c["message"]
-    text = _cli("check", str(spec), env={"COLUMNS": "100"}).stdout
+    # the text's content (the real process's width and pipes are test_1's and test_9's)
+    text = runner.invoke(app, ["check", str(spec)], env={"COLUMNS": "100"}).stdout
     assert f"{spec}:{c['spec_line']}" in text and cid in text
     md = runner.invoke(app, ["check", str(spec), "-f", "markdown"]).stdout
     failed_line = next(ln for ln in md.splitlines() if ln.startswith(f"- `{cid}`"))
@@ -104,7 +105,7 @@ def test_3_a_waived_check_is_shown_as_waived_in_every_format(runner, variant):
     c = next(c for c in doc["checks"] if c["id"] == "clamping.rated_power")
     assert c["status"] == "waived" and c["waiver"]["reason"].startswith("a derated variator")
     assert c["waiver"]["owner"] == "drivetrain" and c["waiver"]["expires"] == "2999-01-01"
-    text = _cli("check", str(spec), env={"COLUMNS": "100"}).stdout
+    text = runner.invoke(app, ["check", str(spec)], env={"COLUMNS": "100"}).stdout
     assert "Waived (1)" in text and "reason: a derated variator" in text
     md = runner.invoke(app, ["check", str(spec), "-f", "markdown"]).stdout
     assert "**a derated variator, accepted by the design review**" in md
@@ -295,7 +296,9 @@ def test_9_folders_expand_and_other_files_are_skipped(runner, tmp_path):
     r = runner.invoke(app, ["check", str(ROOT / "specs")])
     assert r.exit_code == 0
     assert r.stdout.count("PASSED") >= 3 + 1      # three specs and the summary
-    r = runner.invoke(app, ["check", *map(str, sorted((ROOT / "specs").iterdir()))])
+    # a shell glob's files (the reference spec, checked just above, left out: its drive cycle)
+    files = [p for p in sorted((ROOT / "specs").iterdir()) if p.name != "cs-pto.yaml"]
+    r = runner.invoke(app, ["check", *map(str, files)])
     assert r.exit_code == 0 and "cvtsize.schema.json: skipped: not a YAML file" in r.stderr
     r = runner.invoke(app, ["check", f"{SPEC}/"])
     assert r.exit_code == 2 and "is a file, not a folder" in r.stderr
@@ -396,13 +399,14 @@ def _png_size(path):
 
 
 @pytest.fixture(scope="module")
-def figures(tmp_path_factory, spec_report):
+def figures(tmp_path_factory, reference_report):
+    from typer.testing import CliRunner
+
     out = tmp_path_factory.mktemp("figs")
     for spec in (TRUCK,):       # and the reference spec's, from the session's report
-        r = subprocess.run([sys.executable, "-m", "cvtsize", "report", str(spec), "-o",
-                            str(out / f"{spec.stem}.md")], capture_output=True, text=True)
-        assert r.returncode == 0, r.stderr
-    return sorted(out.rglob("*.png")) + sorted(spec_report.parent.rglob("*.png"))
+        r = CliRunner().invoke(app, ["report", str(spec), "-o", str(out / f"{spec.stem}.md")])
+        assert r.exit_code == 0, r.output
+    return sorted(out.rglob("*.png")) + sorted(reference_report.parent.rglob("*.png"))
 
 
 def test_12_every_figure_is_review_sized(figures):

@@ -250,16 +250,16 @@ def test_the_same_inputs_give_byte_identical_output(tmp_path, runner):
         (tmp_path / "o1" / "simulation.csv").read_bytes()
 
 
-def test_the_report_of_the_reference_spec_carries_the_time_domain_verdict(tmp_path, runner):
-    """`cvtsize report specs/cs-pto.yaml`: the simulation's tables (cell by cell against the
-    JSON of the same spec), its checks, its figure and its time series next to the report."""
+def test_the_report_of_the_reference_spec_carries_the_time_domain_verdict(reference_report,
+                                                                          reference_document):
+    """`cvtsize report specs/cs-pto.yaml` (the session's): the simulation's tables (cell by cell
+    against the JSON of the same spec), its checks, its figure and its time series next to the
+    report."""
     from conftest import md_table
 
-    out = tmp_path / "report.md"
-    r = runner.invoke(app, ["report", str(REFERENCE), "-o", str(out)])
-    assert r.exit_code == 0, r.output
+    out = reference_report
     md = out.read_text()
-    doc = json.loads(runner.invoke(app, ["check", str(REFERENCE), "-f", "json"]).stdout)
+    doc = reference_document
     sim = doc["results"]["simulation"]
     rows = {row["quantity"]: row for row in md_table(md, "Drive-cycle simulation: results")}
     dev = rows["largest generator-speed deviation"]
