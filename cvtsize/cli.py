@@ -419,7 +419,8 @@ def diff(
 def _diff_sides(pair):
     """The two sides of `diff`: a spec is run; next to a saved document its results are keyed
     as in its JSON document."""
-    from .diff import side_of_document, side_of_run
+    from .diff import side_of_run
+    from .diff_doc import side_of_document
 
     as_doc = any(isinstance(x, tuple) for x in pair)
     return [side_of_document(*x) if isinstance(x, tuple) else
@@ -435,7 +436,7 @@ def _run_loaded(loaded):
 def _diff_pair(old, new, base):
     """The two loaded specs (or saved JSON documents: (label, document)) of `diff`; exit 2 with
     the errors when one cannot be read."""
-    from .diff import DocumentError, read_document
+    from .diff_doc import DocumentError, read_document
     from .spec import SpecError, SpecErrors, load_spec
 
     if base is not None:
@@ -453,7 +454,7 @@ def _diff_pair(old, new, base):
         try:
             if label.lower().endswith(".json"):
                 raw = raw if raw is not None else _read_bytes(Path(label))
-                loaded.append((label, read_document(label, raw)))
+                loaded.append((label, read_document(raw)))
             else:
                 loaded.append(load_spec(label if raw is not None else Path(label), raw))
         except DocumentError as exc:
@@ -469,7 +470,7 @@ def _diff_pair(old, new, base):
 
 
 def _read_bytes(path: Path) -> bytes:
-    from .diff import DocumentError
+    from .diff_doc import DocumentError
 
     if not path.is_file():
         raise DocumentError("file not found" if not path.exists() else "not a regular file")

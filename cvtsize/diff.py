@@ -8,10 +8,7 @@ Functions
 flatten_inputs(data)          → {dotted path: value as written}   the YAML as the author wrote it
 flatten_results(run)          → {key: (value, unit)}   every scalar result in its display unit;
                                  an array result gives its min and max
-flatten_document(results)     → the same from a JSON document's ``results`` (keys as in the
-                                 JSON, the unit from the key's suffix)
-side_of_run(label, data, run) / side_of_document(label, doc) → Side
-read_document(label, raw)     → the JSON document (DocumentError with its line when it is not)
+side_of_run(label, data, run) → Side   (a saved document's: cvtsize/diff_doc.py)
 design_diff(old, new)         → DesignDiff   (old, new: Side)
 render_text(d, console) / render_markdown(d)
 
@@ -49,14 +46,6 @@ ABS_TOL = 1e-9
 BUDGET = 60_000          # characters of a compact markdown diff
 ROWS_PER_STAGE = 12      # moved results shown per stage in compact mode
 LABEL_FIELDS = ("band", "label", "name", "side")   # what names a record in a list
-
-
-class DocumentError(Exception):
-    """A saved document that cannot be read: ``message`` at ``line`` (0: the whole file)."""
-
-    def __init__(self, message: str, line: int = 0):
-        super().__init__(message)
-        self.line = line
 
 
 # --- flattening ---------------------------------------------------------------------------
@@ -135,33 +124,6 @@ def flatten_results(run) -> dict[str, tuple[float, str]]:
     return _drop_duplicates(out)
 
 
-def _walk_document(v, key: str, out: dict):
-    if isinstance(v, dict):
-        for k, x in v.items():
-            _walk_document(x, f"{key}.{k}", out)
-    elif isinstance(v, list) and v and all(isinstance(x, dict) for x in v):
-        for lab, item in zip(_labels(v, lambda o, n: o.get(n)), v):
-            _walk_document(item, f"{key}[{lab}]", out)
-    elif isinstance(v, list):
-        nums = [x for x in np.ravel(np.array(v, dtype=object))
-                if isinstance(x, (int, float)) and not isinstance(x, bool)]
-        if nums:
-            _extremes(key, np.array(nums, dtype=float), unit_of_json_key(key), out)
-    elif v is None:
-        out[key] = (math.nan, unit_of_json_key(key))        # an undefined value
-    elif isinstance(v, (int, float)) and not isinstance(v, bool):
-        out[key] = (float(v), unit_of_json_key(key))
-
-
-def flatten_document(results: dict) -> dict[str, tuple[float, str]]:
-    """A JSON document's ``results`` ({stage: {...}}) → {key: (value, unit)}: records in lists
-    by their label, number arrays by min and max, ``null`` as NaN; text and flags left out."""
-    out: dict[str, tuple[float, str]] = {}
-    for stage, v in results.items():
-        _walk_document(v, stage, out)
-    return _drop_duplicates(out)
-
-
 # --- the two sides ------------------------------------------------------------------------
 @dataclass
 class CheckView:
@@ -197,6 +159,7 @@ def side_of_run(label: str, data, run, as_document: bool = False) -> Side:
     """A spec's side: its inputs, results and checks. ``as_document``: its results keyed as
     in its JSON document (to compare with a saved one)."""
     if as_document:
+        from .diff_doc import flatten_document
         from .report.jsonout import document
 
         results = flatten_document(json.loads(json.dumps(document(run)["results"])))
@@ -207,58 +170,6 @@ def side_of_run(label: str, data, run, as_document: bool = False) -> Side:
               for c in run.checks}
     layout = data.get("layout", "pto") if isinstance(data, dict) else None
     return Side(label, layout, results, checks, flatten_inputs(data))
-
-
-def _layout_of(results: dict) -> str | None:
-    from .pipeline import LAYOUT_STAGES
-
-    names = set(results) - {"plausibility"}
-    for layout, stages in LAYOUT_STAGES.items():
-        if names and names <= {m.NAME for m in stages()}:
-            return layout
-    return None
-
-
-def side_of_document(label: str, doc: dict) -> Side:
-    """A saved document's side (``cvtsize check -f json`` or a subset of it)."""
-    results = doc.get("results") or {}
-    checks = None
-    if "checks" in doc:
-        checks = {c["id"]: CheckView(c.get("stage") or c["id"].split(".")[0], c.get("status", ""),
-                                     c.get("value"), c.get("limit"), c.get("unit", "-"),
-                                     c.get("message", ""))
-                  for c in doc["checks"]}
-    flat = flatten_document(results)
-    if _number(doc.get("exit_code")):
-        flat["exit_code"] = (float(doc["exit_code"]), "-")
-    return Side(label, _layout_of(results), flat, checks, document=True)
-
-
-def _number(v) -> bool:
-    return isinstance(v, (int, float)) and not isinstance(v, bool)
-
-
-def read_document(label: str, raw: bytes) -> dict:
-    """The JSON document in ``raw``: one spec's (``{"runs": [one]}`` too)."""
-    try:
-        doc = json.loads(raw.decode("utf-8"))
-    except UnicodeDecodeError:
-        raise DocumentError("not UTF-8 text")
-    except json.JSONDecodeError as exc:
-        raise DocumentError(f"not JSON: {exc.msg}", exc.lineno)
-    if isinstance(doc, dict) and isinstance(doc.get("runs"), list):
-        if len(doc["runs"]) != 1:
-            raise DocumentError(f"holds {len(doc['runs'])} runs; a diff compares one spec's "
-                                "document (`cvtsize check SPEC -f json`)")
-        doc = doc["runs"][0]
-    ok = (isinstance(doc, dict) and isinstance(doc.get("results", {}), dict)
-          and isinstance(doc.get("checks", []), list)
-          and all(isinstance(c, dict) and isinstance(c.get("id"), str)
-                  for c in doc.get("checks", [])))
-    if not ok or not ({"results", "checks"} & set(doc)):
-        raise DocumentError("not a cvtsize document: expected {\"checks\": [{\"id\": …}, …], "
-                            "\"results\": {stage: {…}}} (`cvtsize check SPEC -f json`)")
-    return doc
 
 
 # --- the diff -----------------------------------------------------------------------------
