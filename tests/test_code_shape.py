@@ -66,6 +66,12 @@ def _unit(mod: str, names=()) -> str:
     return subs[0] if subs else "__init__"
 
 
+def _exists(mod: str) -> bool:
+    """A cvtsize module or package of that name is in the source tree."""
+    rel = ROOT.joinpath(*mod.split("."))
+    return rel.with_suffix(".py").is_file() or (rel / "__init__.py").is_file()
+
+
 def _module(f) -> str:
     parts = f.relative_to(ROOT).with_suffix("").parts
     return ".".join(parts[:-1] if parts[-1] == "__init__" else parts)
@@ -93,8 +99,8 @@ def _violations():
         me = _unit(_module(f))
         for line, mod, names in _imports(f):
             other = _unit(mod, names)
-            if other not in RANK:
-                out.add(f"{f.relative_to(ROOT)}:{line} imports {mod}")
+            if other not in RANK or not _exists(mod):
+                out.add(f"{f.relative_to(ROOT)}:{line} imports {mod}, which does not exist")
                 continue
             if other != me and RANK[other] > RANK[me]:
                 out.add(f"{f.relative_to(ROOT)} imports {mod} ({me} is below {other})")
@@ -235,7 +241,6 @@ def test_functions_take_at_most_six_positional_parameters():
 
 #: functions with more than 6 positional parameters that issue 23 turns into records
 KNOWN_PARAMS = {
-    "cvtsize/diff.py:design_diff",
     "cvtsize/ident/lpm.py:_segment_spectra",
     "cvtsize/ident/lpm.py:fast_lpm",
     "cvtsize/stages/clamping.py:_bounds",
