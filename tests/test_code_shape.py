@@ -187,7 +187,7 @@ def test_no_module_is_over_500_lines():
 
 
 #: modules over 500 lines that issue 23 splits (struck off as they are)
-KNOWN_BIG = {"cvtsize/spec/model.py"}
+KNOWN_BIG: set = set()
 
 
 def test_the_package_stands_alone():
