@@ -10,6 +10,7 @@ RunResult     the spec's identity and every StageOutput, in order
 Outcome       one spec of a command line: run or spec errors, and its exit code
 quantity(unit, doc)   dataclass field metadata: an SI value shown (and keyed in JSON) in ``unit``
 NOJSON        field metadata for data that only figures use (not in JSON, not in diffs)
+SweepResult, SizeResult   what a design study found (cvtsize.study)
 slug(name)    a load-case or valve name as it appears in a check id
 least / most  the smallest / largest finite value of an array and its index (NaN, 0 if none)
 """
@@ -110,6 +111,23 @@ class StageResult:
 class NumericsResult(StageResult):
     """The numeric warnings a run raised (pipeline.run), grouped: what the check reports."""
     warnings: list = field(default_factory=list)
+
+
+@dataclass
+class SweepResult(StageResult):
+    """A design study's designs and statistics (built by cvtsize.study, shown by
+    report/presenters/study.py): ``summary`` as the JSON writes it; ``columns`` one numpy
+    array per design quantity, for the figures (not in JSON)."""
+    summary: dict
+    columns: dict = field(default_factory=dict, metadata=NOJSON)
+
+
+@dataclass
+class SizeResult(StageResult):
+    """A sizing's optimum (or Pareto set), its binding checks and the optimizer's tolerance
+    (cvtsize.study.size; report/presenters/study.py): ``summary`` as the JSON writes it."""
+    summary: dict
+    columns: dict = field(default_factory=dict, metadata=NOJSON)
 
 
 @dataclass
