@@ -1,0 +1,201 @@
+"""`cvtsize sweep`: every design of a study through its stages, one row each, and what the
+rows say (failure probabilities, sensitivities, the Pareto front) as a SweepResult.
+
+sweep(study, options) → results.SweepResult
+    rows as they come go to ``<output>.journal.jsonl``; the output file (CSV or parquet) is
+    written when every design has its row, and the journal removed.  ``resume``: the rows
+    of the output file and of the journal that belong to this study (its hash) are kept and
+    only the missing designs run; rows of another study are an error (nothing is mixed).
+
+StudyError   a usage problem (exit 2): results of another study, a journal that cannot be read
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+
+class StudyError(Exception):
+    """A problem with the study's output files (exit 2), one line for the user."""
+
+
+@dataclass(frozen=True)
+class Options:
+    output: Path | None = None
+    workers: int | None = None
+    scheduler: str | None = None
+    resume: bool = False
+    progress: bool = False
+    max_rows: int | None = None
+
+
+def journal_path(output) -> Path:
+    output = Path(output)
+    return output.with_name(output.name + ".journal.jsonl")
+
+
+def info_of(study):
+    from .headline import HEADLINE, keys
+    from .rows import Info
+
+    return Info(study.hash, tuple((v.name, v.unit) for v in study.vary),
+                tuple((k, HEADLINE[k].unit) for k in keys(study.stages)))
+
+
+def _kept(study, opts, n: int) -> dict:
+    """{design: row} already there for --resume (the output's rows, then the journal's)."""
+    from . import rows
+
+    if not (opts.resume and opts.output):
+        return {}
+    found = []
+    if Path(opts.output).is_file():
+        try:
+            found += rows.read(opts.output)
+        except Exception as exc:  # noqa: BLE001 - a file that is not ours
+            raise StudyError(f"{opts.output}: --resume: cannot read it as results ({exc})") \
+                from None
+    found += rows.Journal(journal_path(opts.output)).read()
+    other = {r.get("study") for r in found} - {study.hash}
+    if other:
+        raise StudyError(f"{opts.output}: --resume: it holds rows of another study (hash "
+                         f"{sorted(map(str, other))[0]}, this one is {study.hash}: the study, "
+                         "its base spec or cvtsize changed); remove it or run without --resume")
+    kept: dict = {}
+    for r in found:
+        d = r.get("design")
+        if isinstance(d, int) and 0 <= d < n and d not in kept:
+            kept[d] = r
+    return kept
+
+
+def run_rows(study, opts: Options, X):
+    """Every design's row (resumed ones kept), in design order; and how many were resumed."""
+    from . import rows, runner
+
+    kept = _kept(study, opts, len(X))
+    journal = rows.Journal(journal_path(opts.output)) if opts.output else None
+    if journal is not None and not opts.resume:
+        journal.remove()
+    if journal is not None and kept:   # one place holds them all, whatever happens next
+        journal.remove()
+        journal.append([kept[d] for d in sorted(kept)])
+    new: list = []
+
+    def on_rows(chunk):
+        if journal is not None:
+            journal.append(chunk)
+        new.extend(chunk)
+
+    todo = tuple(i for i in range(len(X)) if i not in kept)
+    info = info_of(study)
+    if todo:
+        runner.run(runner.Plan(study, X, todo, opts.workers, opts.scheduler, opts.progress),
+                   info, on_rows)
+    every = {r["design"]: r for r in new}
+    every.update(kept)
+    out = [every[d] for d in sorted(every)]
+    if opts.output:
+        rows.write(opts.output, out, rows.columns(out, info))
+        journal.remove()
+    return out, len(kept)
+
+
+def sweep(study, opts: Options = Options()):
+    """Run the study (see the module's doc); its SweepResult."""
+    from .sampling import designs
+
+    X = designs(study)
+    all_rows, resumed = run_rows(study, opts, X)
+    return summarize(study, all_rows, resumed, opts)
+
+
+def summarize(study, all_rows, resumed: int, opts: Options):
+    """The SweepResult of a study's rows."""
+    from ..results import SweepResult
+    from . import rows, stats
+    from .engine import engine_name
+
+    info = info_of(study)
+    cols = rows.columns(all_rows, info)
+    table = stats.columns(all_rows)
+    for c in cols:   # a column no row has a value in (every design invalid …)
+        table.setdefault(c, np.full(len(all_rows), np.nan))
+    checks = rows.check_columns(cols)
+    who, least = stats.deciding(table, checks)
+    summary = {
+        "study": _study_record(study, engine_name(study.stages)),
+        "counts": dict(_counts(table, resumed), shown=min(len(all_rows), opts.max_rows)
+                       if opts.max_rows is not None else len(all_rows)),
+        "output": str(opts.output) if opts.output else None,
+        "designs": _designs(study, all_rows, opts.max_rows),
+        "failure_probability": stats.failure_probability(table, checks),
+        "sensitivity": stats.sensitivity(table, checks, study),
+    }
+    if study.pareto:
+        summary["pareto"] = _pareto(study, table, info)
+    figures = {"table": table, "checks": checks, "deciding": who, "least_margin": least,
+               "inputs": [(v.name, v.unit, rows.label(f"input.{v.name}", v.unit))
+                          for v in study.vary], "map": study.map}
+    return SweepResult(summary, figures)
+
+
+def _shown(var, x):
+    from ..units import to_unit
+
+    return float(x) if var.unit == "-" else float(to_unit(float(x), var.unit))
+
+
+def _study_record(study, engine: str) -> dict:
+    from .load import designs_of
+
+    return {"path": study.path, "hash": study.hash, "spec": study.base.path,
+            "method": study.method, "samples": study.samples, "seed": study.seed,
+            "stages": study.stages, "engine": engine, "designs": designs_of(study),
+            "inputs": [{"name": v.name, "paths": [f.path for f in v.fields], "unit": v.unit,
+                        "how": v.how, "params": [_shown(v, p) for p in v.params],
+                        **({"n": v.n} if v.n else {})} for v in study.vary]}
+
+
+def _counts(table, resumed: int) -> dict:
+    status, passed = table["status"], table["passed"]
+    ok = status == "ok"
+    return {"designs": int(len(status)), "ran": int(ok.sum()),
+            "passed": int(np.sum(ok & (passed == 1))), "failed": int(np.sum(ok & (passed == 0))),
+            "invalid": int(np.sum(status == "invalid")), "errors": int(np.sum(status == "error")),
+            "resumed": int(resumed)}
+
+
+def _designs(study, all_rows, max_rows) -> list:
+    from .rows import label
+
+    shown = all_rows if max_rows is None else all_rows[:max_rows]
+    out: list = []
+    for r in shown:
+        d = {"design": r["design"],
+             "inputs": {v.name: r.get(label(f"input.{v.name}", v.unit)) for v in study.vary},
+             "status": r["status"], "passed": r.get("passed"),
+             "failed_checks": [c for c in (r.get("failed_checks") or "").split(";") if c]}
+        if r["status"] != "ok":
+            d["path"], d["message"] = r.get("path") or None, r.get("message")
+        out.append(d)
+    return out
+
+
+def _pareto(study, table, info) -> dict:
+    from .headline import HEADLINE
+    from .rows import label
+    from .stats import pareto
+
+    (ka, sa), (kb, sb) = study.pareto
+    a = table.get(label(f"result.{ka}", HEADLINE[ka].unit))
+    b = table.get(label(f"result.{kb}", HEADLINE[kb].unit))
+    ok = (table["status"] == "ok") & (table["passed"] == 1)
+    front = pareto(np.where(ok, sa * a, np.nan), np.where(ok, sb * b, np.nan))
+    return {"axes": [{"result": k, "sense": "minimize" if s > 0 else "maximize",
+                      "unit": HEADLINE[k].unit} for k, s in study.pareto],
+            "designs": [int(table["design"][i]) for i in front],
+            "points": [[float(a[i]), float(b[i])] for i in front],
+            "note": "the passing designs no other passing design beats in both results"}
