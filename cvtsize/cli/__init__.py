@@ -8,6 +8,8 @@
     init      a starter spec                                  cli/init.py
     excite    a multisine for an identification experiment    cli/excite.py
     identify  the BLA of measured data                        cli/identify.py
+    sweep     a study's designs, failure probabilities    cli/sweep.py
+    size      a study's optimum and its binding checks    cli/size.py
 
 What the commands share is in cli/common.py (exit codes, the guard, the --format choice,
 handing a Document to the output layer), cli/files.py (paths in and out), cli/runs.py
@@ -22,6 +24,7 @@ from __future__ import annotations
 import typer
 
 from . import check, diff, excite, identify, init, report, schema, simulate
+from . import size, sweep   # the study commands (issue 21)
 from .help import PlainCommand
 
 app = typer.Typer(add_completion=False, no_args_is_help=True, rich_markup_mode=None,
@@ -53,6 +56,8 @@ def main(version: bool = typer.Option(False, "--version", callback=_version, is_
 
 for _command in (check.check, report.report, diff.diff, simulate.simulate, schema.schema,
                  init.init, excite.excite, identify.identify):
+    app.command(cls=PlainCommand)(_command)
+for _command in (sweep.sweep, size.size):
     app.command(cls=PlainCommand)(_command)
 
 

@@ -134,9 +134,10 @@ def summarize(study, all_rows, resumed: int, opts: Options):
         "failure_probability": stats.failure_probability(table, checks),
         "sensitivity": stats.sensitivity(table, checks, study),
     }
+    figures = {}
     if study.pareto:
-        summary["pareto"] = _pareto(study, table, info)
-    figures = {"table": table, "checks": checks, "deciding": who, "least_margin": least,
+        summary["pareto"], figures["pareto"] = _pareto(study, table, info)
+    figures |= {"table": table, "checks": checks, "deciding": who, "least_margin": least,
                "inputs": [(v.name, v.unit, rows.label(f"input.{v.name}", v.unit))
                           for v in study.vary], "map": study.map}
     return SweepResult(summary, figures)
@@ -190,12 +191,15 @@ def _pareto(study, table, info) -> dict:
     from .stats import pareto
 
     (ka, sa), (kb, sb) = study.pareto
-    a = table.get(label(f"result.{ka}", HEADLINE[ka].unit))
-    b = table.get(label(f"result.{kb}", HEADLINE[kb].unit))
+    none = np.full(len(table["status"]), np.nan)
+    a = table.get(label(f"result.{ka}", HEADLINE[ka].unit), none)
+    b = table.get(label(f"result.{kb}", HEADLINE[kb].unit), none)
     ok = (table["status"] == "ok") & (table["passed"] == 1)
     front = pareto(np.where(ok, sa * a, np.nan), np.where(ok, sb * b, np.nan))
+    ran = table["status"] == "ok"
     return {"axes": [{"result": k, "sense": "minimize" if s > 0 else "maximize",
                       "unit": HEADLINE[k].unit} for k, s in study.pareto],
             "designs": [int(table["design"][i]) for i in front],
             "points": [[float(a[i]), float(b[i])] for i in front],
-            "note": "the passing designs no other passing design beats in both results"}
+            "note": "the passing designs no other passing design beats in both results"}, \
+        (a[ran], b[ran], ok[ran])
