@@ -83,9 +83,12 @@ class Design:
 
 
 def _display(f, x_si: float) -> float:
+    """An SI value as the bare number the spec reads in the field's unit, at 15 significant
+    digits (the unit conversion's last-bit noise gone: 58.313 mm, not 58.31300000000001)."""
     from ..units import to_unit
 
-    return float(x_si) if f.unit == "-" else float(to_unit(float(x_si), f.unit))
+    x = float(x_si) if f.unit == "-" else float(to_unit(float(x_si), f.unit))
+    return float(f"{x:.15g}")
 
 
 def design_spec(base, fields, values):

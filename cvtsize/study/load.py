@@ -91,6 +91,7 @@ class _Errors:
 
 
 def _validation_errors(exc, errors: _Errors) -> None:
+    seen = set()
     for e in exc.errors(include_url=False):
         loc = tuple(p for p in e["loc"] if not (isinstance(p, str) and (
             p.startswith(("str", "float", "int", "list[", "function-")) or p == "literal")))
@@ -101,6 +102,11 @@ def _validation_errors(exc, errors: _Errors) -> None:
             msg = "required key is missing"
         if e["type"].startswith(("float", "int", "string")) and "input" in e:
             msg = f"{msg} (got {e['input']!r})"
+        if loc in seen:   # a union's branches: its first message says it
+            continue
+        seen.add(loc)
+        if msg.startswith("Value error, "):
+            msg = msg[len("Value error, "):]
         errors.add(loc, msg)
 
 

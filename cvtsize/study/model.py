@@ -12,9 +12,9 @@ json_schema()  → dict, draft-07
 """
 # no `from __future__ import annotations`: pydantic reads the annotations
 
-from typing import Literal, Optional, Union
+from typing import Annotated, Literal, Optional, Union
 
-from pydantic import BaseModel, ConfigDict, Field, StrictFloat, StrictInt, StrictStr
+from pydantic import BaseModel, BeforeValidator, ConfigDict, Field, StrictFloat, StrictInt, StrictStr
 
 #: the most designs one study may run (grid points, samples, or Saltelli's N·(d + 2)); far
 #: beyond it a study is a mistake: 10⁶ rows of a few hundred columns are gigabytes
@@ -25,6 +25,16 @@ GRID_POINTS = 5
 
 #: a quantity as written in a spec: a bare number (the field's default unit) or "20 kW"
 Num = Union[StrictFloat, StrictInt, StrictStr]
+
+
+def _real(v):
+    if isinstance(v, bool):
+        raise ValueError(f"expected a number, got {v!r}")
+    return v
+
+
+#: a plain number (YAML reads 1e-3 as text: it is read as the number it spells)
+Real = Annotated[float, BeforeValidator(_real)]
 
 
 class _Strict(BaseModel):
@@ -130,10 +140,10 @@ class StudyFile(_Strict):
         "set)")
     maximize: Optional[Union[StrictStr, list[StrictStr]]] = Field(
         None, description="`cvtsize size`: the result(s) to maximize")
-    margin: dict[str, Union[StrictFloat, StrictInt]] = Field(
+    margin: dict[str, Annotated[Real, Field(ge=0, le=10)]] = Field(
         {}, description="`cvtsize size`: a relative margin every error check of a family (an "
         "id or pattern: clamping.safety.*) keeps beyond passing")
-    tolerance: Union[StrictFloat, StrictInt] = Field(
+    tolerance: Real = Field(
         1e-4, gt=0, le=0.1, description="`cvtsize size`: the optimizer's tolerance on each "
         "variable, relative to its bounds' span")
     optimizer: Optimizer = Optimizer()
