@@ -1,4 +1,5 @@
-"""``cvtsize schema``: the spec's JSON Schema (draft-07, as yaml-language-server reads it)."""
+"""``cvtsize schema``: the spec's JSON Schema (draft-07, as yaml-language-server reads it);
+``--study``: the study file's."""
 from __future__ import annotations
 
 from pathlib import Path
@@ -18,14 +19,25 @@ def schema_text() -> str:
     return json.dumps(json_schema(), indent=2, ensure_ascii=False) + "\n"
 
 
+def study_schema_text() -> str:
+    """The study file's schema as `cvtsize schema --study` prints it."""
+    import json
+
+    from ..study.model import json_schema
+
+    return json.dumps(json_schema(), indent=2, ensure_ascii=False) + "\n"
+
+
 def schema(
     output: Optional[Path] = typer.Option(None, "--output", "-o", metavar="FILE",
                                           help="File to write (default: stdout)."),
+    study: bool = typer.Option(False, "--study", help="The study file's schema instead "
+                                                      "(cvtsize sweep / size)."),
 ):
     """Print the spec's JSON Schema (draft-07, as yaml-language-server reads it)."""
 
     def go():
-        text = schema_text()
+        text = study_schema_text() if study else schema_text()
         if output is not None:
             from .files import ensure_writable
 

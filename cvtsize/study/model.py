@@ -154,8 +154,12 @@ def json_schema() -> dict:
     from .. import __version__
     from ..spec.schema import SCHEMA_URL
 
-    schema = StudyFile.model_json_schema(mode="validation")
-    schema = _draft7(schema)
+    from .headline import keys
+
+    schema = _draft7(StudyFile.model_json_schema(mode="validation"))
+    results = ", ".join(keys("all"))
+    for k in ("minimize", "maximize"):
+        schema["properties"][k]["description"] += f" — a result ({results}) or a design variable"
     return {"$schema": SCHEMA_URL, "title": f"cvtsize study file (cvtsize {__version__})",
             **{k: v for k, v in schema.items() if k != "title"}}
 

@@ -42,6 +42,7 @@ def _format(x_si: float, field, old):
     unit = _unit_written(old, field)
     shown = x_si / si_factor(unit or field.unit)
     number = float(f"{shown:.{DIGITS}g}")
+    number = int(number) if number.is_integer() and abs(number) < 1e15 else number
     return number if unit is None else f"{number!r} {unit}"
 
 
@@ -85,7 +86,11 @@ def sized_text(study, x) -> str:
             new = _format(float(value), f, _get(doc, f.parts))
             edits.append((line, col, m.end() if m else col, str(new)))
     for line, start, end, new in sorted(edits, reverse=True):
-        lines[line] = lines[line][:start] + new + lines[line][end:]
+        rest = lines[line][end:]
+        gap = len(rest) - len(rest.lstrip(" "))
+        if rest.lstrip(" ").startswith("#"):   # the comment keeps its column where it can
+            rest = " " * max(1, gap - (len(new) - (end - start))) + rest.lstrip(" ")
+        lines[line] = lines[line][:start] + new + rest
     return "".join(lines)
 
 
