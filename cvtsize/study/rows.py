@@ -242,7 +242,7 @@ def _from_csv(path) -> list[dict]:
 
     def value(col, s):
         if s == "":
-            return None
+            return "" if col in FIXED and col not in ("design", "passed") else None
         if col == "design":
             return int(s)
         if col == "passed" or col.endswith((".pass", ".waived")):

@@ -16,6 +16,11 @@ Where the designs run
   still kills its process (RETRIES times) is an error row.
 * one worker, or a single chunk: in this process.
 
+A process runs one chunk at a time (a lock): a Dask worker's threads would share the warning
+state a run records, and the per-design evaluator holds the GIL anyway — start workers with
+``--nthreads 1`` and as many processes as cores (``dask worker ADDRESS --nworkers N
+--nthreads 1``).
+
 The rows depend only on the study and the design's index and values, never on where or in
 which order it ran.
 
@@ -26,6 +31,7 @@ from __future__ import annotations
 
 import math
 import os
+import threading
 from dataclasses import dataclass
 
 import numpy as np
@@ -64,6 +70,9 @@ class Plan:
 
 
 _BASES: dict = {}
+#: one chunk at a time per process: a Dask worker's threads share numpy's and Python's
+#: warning state, which a run records (pipeline.run), and the evaluator holds the GIL anyway
+_LOCK = threading.Lock()
 
 
 def _base(task):
@@ -88,7 +97,12 @@ def _shown(task):
 
 def run_chunk(task: Task) -> list:
     """The rows of one chunk.  A worker of another cvtsize version, or one that cannot read
-    the base spec, gives error rows saying so."""
+    the base spec, gives error rows saying so.  Chunks of one process run one at a time."""
+    with _LOCK:
+        return _chunk(task)
+
+
+def _chunk(task: Task) -> list:
     from .. import __version__
     from . import rows
     from .engine import evaluate_chunk
@@ -161,14 +175,21 @@ def _start():
     warnings.filterwarnings("ignore", category=RuntimeWarning)
 
 
-def _context():
-    """fork when this process runs one thread (everything imported is shared), else spawn."""
+def start_method() -> str:
+    """fork when this process runs one thread (everything imported is shared), else spawn
+    (forking a threaded process can deadlock)."""
     import multiprocessing
     import threading
 
     if "fork" in multiprocessing.get_all_start_methods() and threading.active_count() == 1:
-        return multiprocessing.get_context("fork")
-    return multiprocessing.get_context("spawn")
+        return "fork"
+    return "spawn"
+
+
+def _context():
+    import multiprocessing
+
+    return multiprocessing.get_context(start_method())
 
 
 def _warm(chunks) -> None:
@@ -231,7 +252,7 @@ def _dask(address: str, chunks, done) -> None:
     with Client(address, set_as_default=False) as client:
         futures = {client.submit(run_chunk, t, key=f"cvtsize-{t.info.hash}-{t.indices[0]}",
                                  pure=False): t for t in chunks}
-        for f in as_completed(futures):
+        for f in as_completed(list(futures), loop=client.loop):
             t = futures[f]
             try:
                 done(f.result())
