@@ -186,6 +186,19 @@ def test_uniform_load_power_fails_the_rated_power_as_often_as_it_exceeds_it(fold
     assert doc["command"] == "sweep" and doc["exit_code"] == 0 and doc["errors"] == []
 
 
+def test_spearman_is_scipys_and_ranks_share_ties():
+    """The study's rank correlation (numpy ranks, ties averaged) against scipy.stats."""
+    from scipy.stats import rankdata, spearmanr
+
+    from cvtsize.study import stats
+
+    rng = np.random.default_rng(0)
+    x = np.round(rng.normal(size=200), 1)           # ties
+    y = x ** 3 + rng.normal(scale=0.5, size=200)
+    assert np.array_equal(stats.ranks(x), rankdata(x))
+    assert stats.spearman(x, y) == pytest.approx(spearmanr(x, y).statistic, abs=1e-12)
+
+
 # --- Sobol' indices of an additive function ------------------------------------------------
 def test_sobol_indices_of_an_additive_function_are_its_variance_shares():
     """Y = 2 u1 + u2 + 0 u3 with u_i uniform: S_i = a_i² / Σ a_j² (= 0.8, 0.2, 0), first order

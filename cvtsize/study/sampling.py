@@ -3,13 +3,14 @@ seed on any machine.
 
 grid         every combination of each input's values (a range: n points lo … hi), the
              first input varying slowest
-lhs          Latin hypercube (scipy.stats.qmc, seeded), through each input's distribution
+lhs          Latin hypercube (one draw per stratum, seeded), through each input's distribution
 montecarlo   independent draws (numpy's PCG64, seeded)
 sobol        Saltelli's scheme through SALib (first and total order): N·(d + 2) designs
 
 An input's distribution maps a uniform u in (0, 1) onto its values (inverse CDF): values are
 equally likely, a range is uniform, normal, truncnormal, lognormal (mean and sd of the value
-itself) and triangular are scipy.stats' distributions.
+itself) and triangular are the textbook distributions (inverse CDFs in closed form through
+the normal's).
 
 designs(study)      → array [N, d] (SI), d = len(study.vary)
 unit_samples(study) → array [N, d] in (0, 1) (the draws before the distributions)
@@ -25,9 +26,19 @@ import numpy as np
 U_EDGE = 1e-12
 
 
+def _triangular(u, lo, mode, hi):
+    """Inverse CDF of the triangular distribution (closed form)."""
+    c = (mode - lo) / (hi - lo)
+    left = lo + np.sqrt(u * (hi - lo) * (mode - lo))
+    right = hi - np.sqrt((1 - u) * (hi - lo) * (hi - mode))
+    return np.where(u < c, left, right)
+
+
 def transform(var, u):
-    """SI values of ``var`` (load.Var) for uniform draws ``u`` in (0, 1)."""
-    from scipy import stats
+    """SI values of ``var`` (load.Var) for uniform draws ``u`` in (0, 1): inverse CDFs in
+    closed form through the normal's (scipy.special.ndtri; scipy.stats is not imported, it
+    costs seconds of a sweep's start-up)."""
+    from scipy.special import ndtr, ndtri
 
     u = np.clip(np.asarray(u, dtype=float), U_EDGE, 1 - U_EDGE)
     p = var.params
@@ -37,17 +48,17 @@ def transform(var, u):
     if var.how in ("range", "uniform", "bounds"):
         return p[0] + u * (p[1] - p[0])
     if var.how == "normal":
-        return stats.norm.ppf(u, loc=p[0], scale=p[1])
+        return p[0] + p[1] * ndtri(u)
     if var.how == "truncnormal":
         mean, sd, lo, hi = p
-        return stats.truncnorm.ppf(u, (lo - mean) / sd, (hi - mean) / sd, loc=mean, scale=sd)
+        a, b = ndtr((lo - mean) / sd), ndtr((hi - mean) / sd)
+        return np.clip(mean + sd * ndtri(a + u * (b - a)), lo, hi)
     if var.how == "lognormal":
         mean, sd = p
         s2 = math.log1p((sd / mean) ** 2)
-        return stats.lognorm.ppf(u, math.sqrt(s2), scale=math.exp(math.log(mean) - s2 / 2))
+        return np.exp(math.log(mean) - s2 / 2 + math.sqrt(s2) * ndtri(u))
     if var.how == "triangular":
-        lo, mode, hi = p
-        return stats.triang.ppf(u, (mode - lo) / (hi - lo), loc=lo, scale=hi - lo)
+        return _triangular(u, *p)
     raise ValueError(f"unknown distribution {var.how!r}")
 
 
@@ -64,9 +75,7 @@ def unit_samples(study) -> np.ndarray:
     if study.method == "montecarlo":
         return np.random.default_rng(study.seed).random((n, d))
     if study.method == "lhs":
-        from scipy.stats import qmc
-
-        return qmc.LatinHypercube(d, seed=np.random.default_rng(study.seed)).random(n)
+        return latin_hypercube(n, d, study.seed)
     if study.method == "sobol":
         import warnings
 
@@ -78,6 +87,17 @@ def unit_samples(study) -> np.ndarray:
             return sobol.sample(problem, n, calc_second_order=False, scramble=True,
                                 seed=study.seed)
     raise ValueError(f"method {study.method!r} draws no samples")
+
+
+def latin_hypercube(n: int, d: int, seed: int) -> np.ndarray:
+    """n draws in d dimensions, one in each of the n strata of every dimension (McKay,
+    Beckman & Conover 1979): column j is (a random permutation of 0 … n−1 + a uniform
+    jitter) / n, from numpy's PCG64 seeded with ``seed``."""
+    rng = np.random.default_rng(seed)
+    out = np.empty((n, d))
+    for j in range(d):
+        out[:, j] = (rng.permutation(n) + rng.random(n)) / n
+    return out
 
 
 def salib_problem(study) -> dict:

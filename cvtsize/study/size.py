@@ -205,14 +205,14 @@ def _scalar(problem, combo, j):
 def _several(problem, combo, cont):
     """COBYLA from the best feasible start of a Latin hypercube (normalized variables)."""
     from scipy.optimize import minimize
-    from scipy.stats import qmc
+
+    from .sampling import latin_hypercube
 
     vs = [problem.vars[j] for j in cont]
     lo = np.array([v.params[0] for v in vs])
     span = np.array([v.params[1] - v.params[0] for v in vs])
     to_x = lambda u: _point(problem.vars, combo, lo + np.clip(u, 0, 1) * span)  # noqa: E731
-    U = qmc.LatinHypercube(len(cont), seed=np.random.default_rng(problem.study.seed)).random(
-        STARTS_PER_VARIABLE * len(cont))
+    U = latin_hypercube(STARTS_PER_VARIABLE * len(cont), len(cont), problem.study.seed)
     ev = problem.evaluate(np.stack([to_x(u) for u in U]))
     f = np.where(ev.feasible, ev.objective[:, 0], np.inf)
     if not np.isfinite(f).any():

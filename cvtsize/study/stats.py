@@ -129,14 +129,25 @@ def deciding(table, checks: dict):
     return who, least
 
 
-def _spearman(x, y):
-    from scipy.stats import spearmanr
+def ranks(x) -> np.ndarray:
+    """Ranks 1 … n of ``x``, ties given their average rank."""
+    order = np.argsort(x, kind="mergesort")
+    r = np.empty(len(x))
+    r[order] = np.arange(1, len(x) + 1)
+    _, inv, counts = np.unique(x, return_inverse=True, return_counts=True)
+    sums = np.bincount(inv, weights=r)
+    return (sums / counts)[inv]
 
+
+def spearman(x, y):
+    """Spearman's ρ: Pearson's correlation of the ranks (None when either is constant)."""
     good = np.isfinite(x) & np.isfinite(y)
     if good.sum() < 3 or np.ptp(x[good]) == 0 or np.ptp(y[good]) == 0:
         return None
-    rho = spearmanr(x[good], y[good]).statistic
-    return float(rho) if math.isfinite(rho) else None
+    rx, ry = ranks(x[good]), ranks(y[good])
+    rx, ry = rx - rx.mean(), ry - ry.mean()
+    rho = float(np.sum(rx * ry) / np.sqrt(np.sum(rx * rx) * np.sum(ry * ry)))
+    return rho if math.isfinite(rho) else None
 
 
 def _rank(table, study, checks):
@@ -146,7 +157,7 @@ def _rank(table, study, checks):
         m = np.where(_ok(table), m, np.nan)
         rows = []
         for v in study.vary:
-            rho = _spearman(table[_input_col(v)], m)
+            rho = spearman(table[_input_col(v)], m)
             if rho is not None:
                 rows.append({"input": v.name, "rho": rho})
         if rows:
