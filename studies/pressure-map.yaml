@@ -1,14 +1,19 @@
 # yaml-language-server: $schema=study.schema.json
-# The pass/fail map of the CS-PTO over its load power and its largest pulley pressure
-# (a 3 × 3 grid): which check decides each corner, and what the actuation power costs
-# against the least safety factor (the Pareto figure).
+# The pass/fail map of the CS-PTO over its load power and the size of its pistons (both
+# outer radii, one value; a 4 × 4 grid): which check decides each design, how much margin
+# the others keep (the contours), and what a smaller piston saves in pump displacement
+# against the line pressure it needs (the Pareto figure).
 spec: ../specs/cs-pto.yaml
 method: grid
 stages: static
 vary:
-  load.power: {values: [20 kW, 32 kW, 44 kW]}
-  actuation.max_pressure: {range: [30 bar, 70 bar], n: 3}
-map: [load.power, actuation.max_pressure]
+  load.power: {values: [20 kW, 30 kW, 38 kW, 44 kW]}
+  piston_radius:
+    paths: [actuation.primary.piston_geometry.outer_radius,
+            actuation.secondary.piston_geometry.outer_radius]
+    range: [54 mm, 66 mm]
+    n: 4
+map: [load.power, piston_radius]
 pareto:
-  - minimize: hydraulics.actuation_power_max
-  - maximize: clamping.safety_min
+  - minimize: hydraulics.displacement_cm3
+  - minimize: hydraulics.line_pressure_max_bar

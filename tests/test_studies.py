@@ -70,9 +70,9 @@ def test_the_pressure_map_draws_its_figures_and_writes_its_rows(runner, tmp_path
     assert "### Pareto front of the passing designs" in r.stdout
     head = out.read_text().splitlines()[0].split(",")
     assert head[:7] == ["design", "study", "status", "passed", "failed_checks", "path", "message"]
-    assert "input.load.power [kW]" in head and "input.actuation.max_pressure [bar]" in head
+    assert "input.load.power [kW]" in head and "input.piston_radius [mm]" in head
     assert "check.clamping.rated_power.value [kW]" in head
-    assert len(out.read_text().splitlines()) == 1 + 9
+    assert len(out.read_text().splitlines()) == 1 + 16
 
 
 def test_size_pistons_finds_a_bound_optimum_that_passes(runner, tmp_path):
@@ -81,3 +81,31 @@ def test_size_pistons_finds_a_bound_optimum_that_passes(runner, tmp_path):
     assert doc["optimum"]["binding"] and doc["verified"]["passed"]
     assert 45 < doc["optimum"]["inputs"]["piston_radius"] < 64.2
     assert (tmp_path / "sized.yaml").is_file()
+
+
+def test_the_readme_states_the_study_limits_the_code_has():
+    """README "Design studies": the numbers it states are the code's."""
+    import re
+
+    from cvtsize.study import load, model, size
+
+    readme = (ROOT / "README.md").read_text()
+    sec = readme[readme.index("## Design studies"):readme.index("## The spec\n")]
+
+    def claim(pattern):
+        m = re.search(pattern, sec, flags=re.S)
+        assert m, pattern
+        return [float(g) for g in m.groups()]
+
+    assert claim(r"more than (\d+)\s+designs") == [model.MAX_DESIGNS]
+    assert claim(r"mean ± (\d+) sd") == [load.SIGMAS_INSIDE]
+    assert claim(r"`n` points, default (\d+)") == [model.GRID_POINTS]
+    assert claim(r"(\d+) points over its bounds") == [size.SCAN_POINTS]
+    a, b, rated, p = claim(r"uniformly on\s+(\d+) … (\d+) kW against the variator's rated (\d+) "
+                           r"kW.*?= ([\d.]+)")
+    assert p == (b - rated) / (b - a)
+    study = (STUDIES / "load-power.yaml").read_text()
+    assert f"uniform: [{a:g} kW, {b:g} kW]" in study
+    assert "rated_power: 40 kW" in (ROOT / "specs" / "cs-pto.yaml").read_text()
+    assert (ROOT / "docs" / "figures" / "study_map.png").is_file()
+    assert "](docs/figures/study_map.png)" in sec

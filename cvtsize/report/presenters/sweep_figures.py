@@ -52,9 +52,19 @@ def draw_map(fig, res) -> None:
         ax.axhline(0, color="k", lw=0.8)
         ax.set_ylabel("least margin of the error checks [-]")
     ax.set_xlabel(_label(*axes[0][:2]))
-    ax.margins(0.05)
+    _pad(ax, x, y)
     ax.set_title("Designs by the check that decides them; contours: least margin")
     ax.legend(loc="center left", bbox_to_anchor=(1.01, 0.5), fontsize=7, frameon=False)
+
+
+def _pad(ax, x, y, frac=0.05) -> None:
+    """Limits 5 % beyond the designs, so that none sits on the frame."""
+    for v, setter in ((x, ax.set_xlim), (y, ax.set_ylim)):
+        v = v[np.isfinite(v)]
+        if v.size:
+            lo, hi = float(v.min()), float(v.max())
+            pad = frac * (hi - lo) if hi > lo else (abs(lo) * frac or 1.0)
+            setter(lo - pad, hi + pad)
 
 
 def _colours(n):
