@@ -143,6 +143,38 @@ def test_an_invalid_design_is_recorded_with_the_spec_rule(folder):
     assert ev.passed().tolist()[1] is False
 
 
+def test_stages_all_runs_the_control_stage_per_design(folder, tmp_path):
+    """stages: all adds the control stage's checks (a spec with control, no simulation);
+    stages: static leaves them out and keeps every other check as it is."""
+    from cvtsize.spec import load_spec
+    from cvtsize.study.evaluate import evaluate
+
+    spec = base_spec(tmp_path, "\nsimulation:", "control.yaml")
+    base = load_spec(spec)
+    over = {"load.power": np.array([25e3])}
+    full, static = evaluate(base, over, "all"), evaluate(base, over, "static")
+    control = {k for k in full.checks if k.startswith("control.")}
+    assert "control.inner.design" in control and not any(k.startswith("control.")
+                                                        for k in static.checks)
+    for k, c in static.checks.items():
+        assert full.checks[k].value[0] == c.value[0] or (np.isnan(c.value[0])
+                                                         and np.isnan(full.checks[k].value[0]))
+
+
+def test_the_progress_bar_counts_every_design():
+
+
+    from cvtsize.study import runner
+
+    with runner.ProgressBar(False, 3) as advance:   # not a terminal: nothing shown
+        advance(3)
+    bar = runner.ProgressBar(True, 3)
+    with bar as advance:
+        advance(2)
+        advance(1)
+        assert bar.bar.tasks[0].completed == 3 and bar.bar.tasks[0].total == 3
+
+
 # --- failure probability with an independently known answer ------------------------------
 def wilson_defining_equation(p, k, n, z=1.959963984540054):
     """|k/n − p| − z sqrt(p(1 − p)/n): zero at both ends of Wilson's interval (its definition)."""

@@ -154,7 +154,7 @@ def run(plan: Plan, info, on_rows) -> None:
     workers = plan.workers or cores()
     size = chunk_size(plan.study.stages, len(plan.todo), workers)
     chunks = tasks(plan, info, size)
-    with _progress(plan.progress, len(plan.todo)) as advance:
+    with ProgressBar(plan.progress, len(plan.todo)) as advance:
         def done(rows):
             on_rows(rows)
             advance(len(rows))
@@ -262,7 +262,7 @@ def _dask(address: str, chunks, done) -> None:
             f.release()
 
 
-class _progress:
+class ProgressBar:
     """A rich progress bar on stderr for a terminal (else nothing); ``advance(n)``."""
 
     def __init__(self, on: bool, total: int):

@@ -115,7 +115,8 @@ def _pareto(s) -> Table:
 
 def tables(res) -> list[Table]:
     s = res.summary
-    out = [_summary(s), _probabilities(s), _sensitivity(s), _designs(s)]
+    sens = _sensitivity(s)
+    out = [_summary(s), _probabilities(s)] + ([sens] if sens.rows else []) + [_designs(s)]
     return out + ([_pareto(s)] if "pareto" in s else [])
 
 
