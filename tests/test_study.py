@@ -366,3 +366,30 @@ def test_a_crashing_design_is_an_error_row_and_a_dying_worker_loses_nothing(fold
     assert got[5]["status"] == "error" and "worker process died" in got[5]["message"]
     assert all(got[i]["status"] == "ok" for i in (0, 1, 3, 4))
     assert res.summary["counts"]["errors"] == 2
+
+
+def test_the_vectorized_engine_agrees_with_the_per_design_evaluator(folder):
+    """study/batch.py (when it is installed) against the reference: the same checks, the same
+    verdicts, values and headline results to 1e-9, the same invalid designs."""
+    batch = pytest.importorskip("cvtsize.study.batch")
+    from cvtsize.spec import load_spec
+    from cvtsize.study.engine import as_evaluation
+    from cvtsize.study.evaluate import evaluate
+
+    base = load_spec(folder / "static.yaml")
+    rng = np.random.default_rng(8)
+    over = {"load.power": rng.uniform(15e3, 50e3, 12), "clamping.c_s": rng.uniform(0.1, 0.5, 12),
+            "variator.radius_min": np.r_[rng.uniform(25e-3, 30e-3, 11), 80e-3]}
+    ref = evaluate(base, over, "static")
+    got = as_evaluation(batch.evaluate(base, over, stages="static"), 12)
+    assert got.valid.tolist() == ref.valid.tolist()
+    ok = ref.valid
+    for cid, c in ref.checks.items():
+        g = got.checks[cid]
+        assert (g.severity, g.unit) == (c.severity, c.unit), cid
+        have = ok & c.present
+        assert g.passed[have].tolist() == c.passed[have].tolist(), cid
+        for a, b in ((g.value, c.value), (g.limit, c.limit)):
+            assert np.allclose(a[have], b[have], rtol=1e-9, atol=1e-12, equal_nan=True), cid
+    for key, v in got.results.items():
+        assert np.allclose(v[ok], ref.results[key][ok], rtol=1e-9, equal_nan=True), key

@@ -113,6 +113,8 @@ def test_bad_options_are_usage_errors(runner, folder):
         assert r.exit_code == 2 and words in r.stderr, r.stderr
     r = runner.invoke(app, ["size", str(study)])
     assert r.exit_code == 2 and "needs a design: section" in r.stderr
+    r = runner.invoke(app, ["sweep", str(study_file(folder, "seed: 1\n", name="novary.yaml"))])
+    assert r.exit_code == 2 and "needs a vary: section" in r.stderr
 
 
 def test_the_study_schema_is_current_and_the_reference_studies_name_it(runner):

@@ -143,3 +143,18 @@ def test_two_objectives_give_the_known_pareto_front():
         assert p["results"]["f2"] == pytest.approx(1 - x, abs=1e-12)
     xs = sorted(p["inputs"]["x"] for p in front)
     assert xs[0] == pytest.approx(0.3, abs=0.05) and xs[-1] > 0.6
+
+
+def test_no_passing_design_is_exit_1_and_no_sized_spec(runner, tmp_path):
+    base_spec(tmp_path, "\ncontrol:", "static.yaml")
+    study = study_file(tmp_path, """
+        design:
+          actuation.primary.piston_geometry.outer_radius: {catalogue: [25 mm, 30 mm]}
+        minimize: clamping.piston_area_primary_cm2
+        """, spec="static.yaml")
+    out = tmp_path / "sized.yaml"
+    r = runner.invoke(app, ["size", str(study), "-o", str(out), "-f", "json"])
+    assert r.exit_code == 1, r.stderr
+    doc = json.loads(r.stdout)
+    assert doc["optimum"] is None and doc["exit_code"] == 1 and not out.exists()
+    assert doc["evaluations"] == 2 and doc["method"] == "enumeration"

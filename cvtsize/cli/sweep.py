@@ -62,6 +62,7 @@ def sweep(
             ensure_writable(figures, "--figures", folder=True)
         try:
             s = load_study(study)
+            _needs_vary(s)
         except SpecErrors as exc:
             emit(failed_document("sweep", exc.errors), format)
             raise typer.Exit(EXIT_SPEC)
@@ -78,6 +79,15 @@ def sweep(
         raise typer.Exit(code)
 
     guard(go)
+
+
+def _needs_vary(study) -> None:
+    from ..spec import SpecError, SpecErrors
+
+    if not study.vary:
+        raise SpecErrors([SpecError(study.path, study.line("vary"), "vary", "cvtsize sweep "
+                                    "needs a vary: section (the inputs, each with values, a "
+                                    "range or a distribution)")])
 
 
 def failed_document(command: str, errors):

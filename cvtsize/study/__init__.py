@@ -20,5 +20,6 @@ runner.py    chunks of designs on local processes or a Dask cluster, rows as the
 rows.py      result rows: the journal, CSV and parquet
 stats.py     failure probabilities (Wilson), sensitivities (Spearman, Sobol'), margins, Pareto
 sweep.py     `cvtsize sweep`: the study's SweepResult
-size.py      `cvtsize size`: the optimum, its binding checks, the sized spec
+size.py      `cvtsize size`: the optimum, its binding checks
+sized.py     the sized spec: the base spec's text with the sized values, and its check
 """
