@@ -150,13 +150,30 @@ class FittedOn:
             out.append(f"fitted on a {self.variator_type}, used on a {v.type}")
         if self.variator and v.name and v.name != self.variator:
             out.append(f"fitted on the {self.variator}, not on '{v.name}'")
-        spans = (("running radii", (v.radius_min, v.radius_max), self.radius, "mm", ".3g"),
-                 ("centre distance", (v.centre_distance,) * 2, self.centre_distance, "mm", ".3g"),
-                 ("β", (v.half_sheave_angle,) * 2, self.half_sheave_angle, "deg", ".3g"))
-        for what, (lo, hi), fit, unit, f in spans:
-            if fit is not None and not (fit[0] <= lo and hi <= fit[1]):
+        for what, (lo, hi), fit, unit, f in self._spans(v):
+            if fit is not None and _outside(lo, hi, fit):
                 out.append(f"{what} {_span(lo, hi, unit, f)} (fitted on {_span(*fit, unit, f)})")
         return out
+
+    def differs(self, v):
+        """Whether ``differences(v)`` has any: a bool, or an array over a batch of designs
+        (numeric values of ``v`` as arrays)."""
+        out = (self.variator_type is not None and v.type != self.variator_type) or \
+            bool(self.variator and v.name and v.name != self.variator)
+        for _, (lo, hi), fit, _, _ in self._spans(v):
+            if fit is not None:
+                out = out | _outside(lo, hi, fit)
+        return out
+
+    def _spans(self, v):
+        return (("running radii", (v.radius_min, v.radius_max), self.radius, "mm", ".3g"),
+                ("centre distance", (v.centre_distance,) * 2, self.centre_distance, "mm", ".3g"),
+                ("β", (v.half_sheave_angle,) * 2, self.half_sheave_angle, "deg", ".3g"))
+
+
+def _outside(lo, hi, fit):
+    """lo … hi reaches outside fit[0] … fit[1] (inclusive, no tolerance; element-wise)."""
+    return (lo < fit[0]) | (fit[1] < hi)
 
 
 def _span(lo, hi, unit, f) -> str:

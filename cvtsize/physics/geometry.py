@@ -76,18 +76,16 @@ def ratio_limits(a, L, R_min, R_max):
 
     UD: the primary as small as allowed — R_p = R_min unless the secondary
     would then exceed R_max, in which case R_s = R_max.  OD symmetrically.
+    Broadcasts over designs (arrays of a, L, R_min, R_max); floats for floats.
     """
-    rs_at_min = float(partner_radius(a, L, R_min))
-    if rs_at_min <= R_max:
-        ud = R_min / rs_at_min
-    else:
-        ud = float(partner_radius(a, L, R_max)) / R_max
+    rs_at_min = partner_radius(a, L, R_min)
     rp_at_min = rs_at_min  # symmetric: the same partner radius
-    if rp_at_min <= R_max:
-        od = rp_at_min / R_min
-    else:
-        od = R_max / float(partner_radius(a, L, R_max))
-    return ud, od
+    with np.errstate(all="ignore"):   # only used where R_min's partner exceeds R_max
+        at_max = partner_radius(a, L, R_max)
+    fits = rs_at_min <= R_max
+    ud = np.where(fits, R_min / rs_at_min, at_max / R_max)
+    od = np.where(fits, rp_at_min / R_min, R_max / at_max)
+    return (float(ud), float(od)) if np.ndim(ud) == 0 else (ud, od)
 
 
 def radius_derivatives(a, R_p, R_s):

@@ -40,14 +40,18 @@ def pump_flow(V_d, n, eta_vol):
 
 
 def min_displacement(Q, n, eta_vol, margin=0.0):
-    """Smallest displacement [m³/rev] that delivers Q (1 + margin) at every speed n [rev/s]."""
-    return float(np.max(np.asarray(Q) * (1 + margin) / (np.asarray(n) * eta_vol)))
+    """Smallest displacement [m³/rev] that delivers Q (1 + margin) at every speed n [rev/s] of
+    the last axis: a float for one design, (N, 1) for a batch of designs ((N, M) arrays)."""
+    v = np.asarray(Q) * (1 + margin) / (np.asarray(n) * eta_vol)
+    return float(np.max(v)) if v.ndim <= 1 else np.max(v, axis=-1, keepdims=True)
 
 
 def line_pressure(p_needs, strategy, margin=0.0, fixed=None):
     """Line pressure [Pa]: 'regulated' = highest need + margin; 'fixed' = the constant."""
     if strategy == "fixed":
-        return np.full(np.shape(p_needs), fixed, dtype=float)
+        out = np.empty(np.broadcast_shapes(np.shape(p_needs), np.shape(fixed)))
+        out[...] = fixed
+        return out
     return np.asarray(p_needs) + margin
 
 

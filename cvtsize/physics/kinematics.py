@@ -15,8 +15,6 @@ load_speed(w_e, r_bi, r_bf, r, ud, od)   ω_g with the variator held inside [UD,
 """
 from __future__ import annotations
 
-import math
-
 import numpy as np
 
 #: Statement of the rule used for 'auto' belt ratios (printed in the report).
@@ -40,20 +38,27 @@ def required_coverage(w_e_min, w_e_max):
 
 
 def _round_down(x, step):
+    """x rounded down to ``step``, then to 12 decimals (floats for floats, arrays for arrays)."""
     # guard against 2.4 / 0.01 = 239.99999999999997
-    return math.floor(x / step + 1e-9) * step
+    y = np.round(np.floor(np.asarray(x) / step + 1e-9) * step, 12)
+    return float(y) if np.ndim(y) == 0 else y
 
 
 def auto_initial_ratio(w_p_max, w_e_max, step):
     """Highest r_bi [-] (rounded down to ``step``) with r_bi · ω_e,max ≤ ω_p,max; at least one
     step (a ratio below the rounding step leaves the checks to say it does not fit)."""
-    return max(round(_round_down(w_p_max / w_e_max, step), 12), step)
+    return _at_least(_round_down(w_p_max / w_e_max, step), step)
 
 
 def auto_final_ratio(w_g, w_e_max, r_bi, r_ud, margin, step):
     """Highest r_bf [-] (rounded down) with ω_g / (r_bi r_bf ω_e,max) ≥ r_UD (1 + margin); at
     least one step."""
-    return max(round(_round_down(w_g / (r_bi * w_e_max * r_ud * (1 + margin)), step), 12), step)
+    return _at_least(_round_down(w_g / (r_bi * w_e_max * r_ud * (1 + margin)), step), step)
+
+
+def _at_least(x, step):
+    y = np.maximum(x, step)
+    return float(y) if np.ndim(y) == 0 else y
 
 
 def load_speed(w_e, r_bi, r_bf, r_target, ud, od):

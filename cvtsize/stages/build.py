@@ -11,6 +11,24 @@ pto_secondary_torque(case, spec, kin, r)
 Valve(valve, base)          G_h(jω) of one control.valve[] entry: parametric or measured FRF
 provenance_check(...)       warning: a κ model used on a variator it was not fitted on (type,
                             name, geometry: FittedOn.differences)
+Verdict                     a check's numbers (id, passed, value, limit, unit, path, severity,
+                            present) for one design or a batch; .check(stage, message, fail)
+
+Over designs
+------------
+The static stages compute one design or a batch of N designs with the same code
+(cvtsize.study.batch): a spec value is a float for one design, an (N, 1) array over a batch;
+a quantity over a stage's grid is (M,) or (N, M) — (M,) where it depends on no varied value;
+a reduction over the grid (``grid_max`` …) gives a float or an (N, 1) array.
+
+one(x)                      a float for one design, the array over designs
+bands(values)               design values stacked on a last axis: (B,) or (N, B)
+column(x, i)                item i of the last axis: a float, or (N, 1)
+filled(like, value)         an array of ``like``'s grid shape holding a design value
+grid_max, grid_min, grid_all, grid_any, grid_sum, grid_least, grid_most   over the grid
+at_point(x, i)              x at grid index i (an int or (N, 1))
+stack_series, series_most, series_count   several series of grid points (S, M) or (N, S, M)
+interp(x, xp, fp)           np.interp with a table of design values
 """
 from __future__ import annotations
 
@@ -81,25 +99,173 @@ def actuator(side: str, pa, rho: float, closed_radius: float, beta: float) -> Ac
 
 
 def pto_secondary_torque(case, spec, kin, r):
-    """τ_s [N·m] on the grid ``r`` for a load case of the CS-PTO, and a statement of how."""
+    """τ_s [N·m] on the grid ``r`` for a load case of the CS-PTO, and a statement of how ("" over
+    a batch of designs: build.one)."""
     load, drive = spec.load, spec.drive
     eta_bf, eta_bi = drive.final_belt.efficiency, drive.initial_belt.efficiency
     w_s = kin.secondary_speed
     ones = np.ones_like(r)
     if case.power is not None:
-        if case.power == "rated":
+        if isinstance(case.power, str):     # "rated"
             p = load.power / (load.efficiency if load.power_basis == "electrical" else 1.0)
-            basis = f"rated {fmt(load.power, 'kW')} ({load.power_basis})"
+            basis = _said(lambda: f"rated {fmt(load.power, 'kW')} ({load.power_basis})", p)
         else:
-            p, basis = case.power, fmt(case.power, "kW")
-        return ones * p / (eta_bf * w_s), basis + " at the generator shaft ÷ final-belt efficiency"
+            p, basis = case.power, _said(lambda: fmt(case.power, "kW"), case.power)
+        return ones * p / (eta_bf * w_s), basis and basis + (" at the generator shaft ÷ "
+                                                             "final-belt efficiency")
     t = case.torque
+    named = _said(lambda: fmt(t, "N*m"), t)
     if case.shaft == "secondary":
-        return ones * t, f"{fmt(t, 'N*m')} on the secondary shaft"
+        return ones * t, named and f"{named} on the secondary shaft"
     if case.shaft == "generator":
-        return ones * t * kin.final_belt_ratio / eta_bf, f"{fmt(t, 'N*m')} on the generator shaft"
+        return ones * t * kin.final_belt_ratio / eta_bf, named and f"{named} on the generator shaft"
     tau_p = t if case.shaft == "primary" else t * eta_bi / kin.initial_belt_ratio
-    return tau_p / r, f"{fmt(t, 'N*m')} on the {case.shaft} shaft (lossless variator)"
+    return tau_p / r, named and f"{named} on the {case.shaft} shaft (lossless variator)"
+
+
+def _said(text, *values) -> str:
+    """``text()`` for one design; "" over a batch (the values are arrays)."""
+    return text() if all(np.ndim(v) == 0 for v in values) else ""
+
+
+@dataclass(frozen=True)
+class Verdict:
+    """A check's numbers in SI — floats and bools for one design, (N, 1) arrays over a batch.
+    ``present``: the check is in the design's run (a check made only where it fails, e.g.
+    ``clamping.kappa_solved.*``)."""
+
+    id: str
+    passed: object
+    value: object
+    limit: object
+    unit: str
+    spec_path: str = ""
+    severity: str = "error"
+    present: object = True
+
+    def check(self, stage: str, message: str, fail: str | None = None):
+        """The Check of one design, with its message (``fail``: the message when it fails)."""
+        return make_check(self.id, stage, passed=self.passed, value=self.value,
+                          limit=self.limit, unit=self.unit, message=message,
+                          severity=self.severity, spec_path=self.spec_path, fail=fail)
+
+
+def one(x):
+    """A float for one design (a 0-d value), the array unchanged over designs."""
+    return float(x) if np.ndim(x) == 0 else x
+
+
+def bands(values):
+    """Design values stacked on a new last axis: (B,) for one design, (N, B) over a batch."""
+    shape = np.broadcast_shapes(*(np.shape(v) for v in values))
+    if shape == ():
+        return np.array(values, dtype=float)
+    return np.concatenate([np.broadcast_to(np.asarray(v, float), shape) for v in values], axis=-1)
+
+
+def column(x, i):
+    """Item ``i`` of the last axis as a design value: a float (1-D ``x``), or (N, 1)."""
+    return float(x[i]) if np.ndim(x) == 1 else x[:, i:i + 1]
+
+
+def filled(like, value):
+    """An array of the grid shape of ``like`` (and of ``value``) holding ``value``."""
+    out = np.empty(np.broadcast_shapes(np.shape(like), np.shape(value)))
+    out[...] = value
+    return out
+
+
+def _over_grid(f, x):
+    x = np.asarray(x)
+    return f(x) if x.ndim <= 1 else f(x, axis=-1, keepdims=True)
+
+
+def grid_max(x):
+    """Largest value over the grid (NaN propagates): a float-like, or (N, 1)."""
+    return _over_grid(np.max, x)
+
+
+def grid_min(x):
+    """Smallest value over the grid (NaN propagates)."""
+    return _over_grid(np.min, x)
+
+
+def grid_all(x):
+    return _over_grid(np.all, x)
+
+
+def grid_any(x):
+    return _over_grid(np.any, x)
+
+
+def at_point(x, i):
+    """The value of grid array ``x`` at grid index ``i`` (an int, or (N, 1) over a batch)."""
+    if np.ndim(i) == 0:
+        return float(np.asarray(x)[..., i]) if np.ndim(x) <= 1 else np.asarray(x)[..., i:i + 1]
+    return np.take_along_axis(np.broadcast_to(x, np.shape(i)[:1] + np.shape(x)[-1:]), i, -1)
+
+
+def grid_sum(x):
+    """How many / how much over the grid: an int-like, or (N, 1)."""
+    return _over_grid(np.sum, x)
+
+
+def grid_least(x):
+    """(smallest finite value, its index) over the grid; (NaN, 0) where nothing is finite
+    (results.least, per design)."""
+    a = np.asarray(x, dtype=float)
+    ok = np.isfinite(a)
+    i = _over_grid(np.argmin, np.where(ok, a, np.inf))
+    v = np.take_along_axis(a, i, -1) if a.ndim > 1 else a[i]
+    found = _over_grid(np.any, ok)
+    if a.ndim <= 1:
+        return (float(v), int(i)) if found else (float("nan"), 0)
+    return np.where(found, v, np.nan), np.where(found, i, 0)
+
+
+def grid_most(x):
+    """(largest finite value, its index) over the grid (results.most, per design)."""
+    v, i = grid_least(-np.asarray(x, dtype=float))
+    return -v, i
+
+
+def interp(x, xp, fp):
+    """np.interp over designs: ``x`` (M,) or (N, M); ``xp`` (increasing), ``fp`` sequences of
+    design values — linear between the nodes, the end values outside."""
+    if np.ndim(x) <= 1 and all(np.ndim(v) == 0 for v in list(xp) + list(fp)):
+        return np.interp(x, xp, fp)
+    X, F = bands(xp), bands(fp)
+    x = np.asarray(x, dtype=float)
+    shape = np.broadcast_shapes(x.shape[:-1] + (1,), X.shape[:-1] + (1,), F.shape[:-1] + (1,))
+    X, F = np.broadcast_to(X, shape[:-1] + X.shape[-1:]), np.broadcast_to(F, shape[:-1] + F.shape[-1:])
+    x = np.broadcast_to(x, shape[:-1] + x.shape[-1:])
+    j = np.clip(np.sum(X[..., None, :] <= x[..., :, None], axis=-1) - 1, 0, X.shape[-1] - 2)
+    x0, x1 = np.take_along_axis(X, j, -1), np.take_along_axis(X, j + 1, -1)
+    f0, f1 = np.take_along_axis(F, j, -1), np.take_along_axis(F, j + 1, -1)
+    y = (f1 - f0) / (x1 - x0) * (x - x0) + f0
+    return np.where(x < X[..., :1], F[..., :1], np.where(x >= X[..., -1:], F[..., -1:], y))
+
+
+def stack_series(arrays):
+    """Grid arrays of several series on a new axis −2: (S, M) for one design, (N, S, M) over a
+    batch (each broadcast to the common shape)."""
+    return np.stack(np.broadcast_arrays(*arrays), axis=-2)
+
+
+def series_most(a):
+    """(largest finite value, its series, its point) of a ``stack_series`` array (results.most
+    over both axes, per design): ints for one design, (N, 1) arrays over a batch."""
+    if a.ndim == 2:
+        v, k = grid_most(a.ravel())
+        return v, k // a.shape[-1], k % a.shape[-1]
+    v, k = grid_most(a.reshape(a.shape[0], -1))
+    return v, k // a.shape[-1], k % a.shape[-1]
+
+
+def series_count(mask):
+    """How many points of a ``stack_series`` mask hold: an int, or (N, 1)."""
+    mask = np.asarray(mask)
+    return int(mask.sum()) if mask.ndim <= 2 else mask.sum(axis=(-2, -1))[:, None]
 
 
 class Valve:
@@ -138,6 +304,13 @@ class Valve:
                       + 1j * np.interp(lw, np.log(self.wd), self.phase))
 
 
+def provenance_verdict(stage: str, model, v, spec_path: str, tag: str = "") -> Verdict:
+    """The numbers of ``provenance_check`` (a warning without value): passed where the variator
+    ``v`` is within what the κ model was fitted on (one design or a batch)."""
+    return Verdict(f"{stage}.kappa_provenance{tag}", ~np.asarray(model.fitted_on.differs(v)),
+                   None, None, "-", spec_path, "warning")
+
+
 def provenance_check(stage: str, model, v, spec_path: str, tag: str = "",
                      label: str = "the variator"):
     """Warning when a κ model is used on a variator other than the one it was fitted on: its
@@ -150,13 +323,11 @@ def provenance_check(stage: str, model, v, spec_path: str, tag: str = "",
                            ("radii", f.radius), ("centre distance", f.centre_distance),
                            ("β", f.half_sheave_angle)) if x is not None]
     named = f"{label}{' ' + repr(v.name) if v.name else ''}"
-    return make_check(
-        f"{stage}.kappa_provenance{tag}", stage, passed=not diff, value=None, limit=None,
-        unit="-", severity="warning", spec_path=spec_path,
-        message=(f"κ model '{model.name}' ({f.source}) used on {named}: "
-                 + (f"within what it was fitted on ({', '.join(said)} compared)" if said else
-                    "no variator declared to compare with") if not diff else
-                 f"κ model '{model.name}' ({f.source}) used on {named}, outside what it was "
-                 "fitted on: " + "; ".join(diff)
-                 + " — give the κ measured on this variator (clamping.kappa_table), or "
-                   "clamping.kappa_fit.fitted_on if these constants were fitted on it"))
+    return provenance_verdict(stage, model, v, spec_path, tag).check(
+        stage, message=(f"κ model '{model.name}' ({f.source}) used on {named}: "
+                        + (f"within what it was fitted on ({', '.join(said)} compared)" if said
+                           else "no variator declared to compare with") if not diff else
+                        f"κ model '{model.name}' ({f.source}) used on {named}, outside what it "
+                        "was fitted on: " + "; ".join(diff)
+                        + " — give the κ measured on this variator (clamping.kappa_table), or "
+                          "clamping.kappa_fit.fitted_on if these constants were fitted on it"))

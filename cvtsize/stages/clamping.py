@@ -30,9 +30,10 @@ import numpy as np
 from ..models.kappa import KappaInputs, make_model
 from ..models.strategy import hold_ratio
 from ..physics import clamping as cl
-from ..results import StageOutput, StageResult, least, make_check, most, quantity, slug
+from ..results import StageOutput, StageResult, least, most, quantity, slug
 from ..units import fmt
-from .build import Actuator, actuator, provenance_check, pto_secondary_torque
+from .build import (Actuator, Verdict, actuator, bands, filled, grid_all, grid_any, grid_least,
+                    grid_max, one, provenance_check, provenance_verdict, pto_secondary_torque)
 from .geometry import GeometryResult
 from .kinematics import KinematicsResult
 
@@ -155,17 +156,31 @@ class _Grid:
         return self.geom["radius_secondary"]
 
 
+def engine_grid(sp, served):
+    """The engine speeds of the band grid [rad/s]: GRID_POINTS from idle to the long-term
+    over-speed and the served bands' own speeds — (M,) for one design (duplicates removed),
+    (N, M) sorted over a batch (a band that falls on a grid point is there twice)."""
+    if all(np.ndim(x) == 0 for x in [sp.idle, sp.overspeed] + [b.engine_speed for b in served]):
+        return np.unique(np.concatenate([np.linspace(sp.idle, sp.overspeed, GRID_POINTS),
+                                         [b.engine_speed for b in served]]))
+    lo, hi = np.broadcast_arrays(sp.idle, sp.overspeed)
+    inner = [b.engine_speed for b in served if b.band not in ("idle", "overspeed")]
+    lin = np.linspace(lo[:, 0], hi[:, 0], GRID_POINTS, axis=-1)
+    return np.sort(np.concatenate([lin, np.broadcast_to(bands(inner), lin.shape[:1] + (len(inner),))],
+                                  axis=-1), axis=-1)
+
+
 def _grid(spec, kin, g) -> _Grid:
     v, sp = spec.variator, spec.engine.speeds
     served = [b for b in kin.bands if b.served]
-    w_e = np.unique(np.concatenate([np.linspace(sp.idle, sp.overspeed, GRID_POINTS),
-                                    [b.engine_speed for b in served]]))
-    labels = [next((b.band for b in served if abs(b.engine_speed - w) < 1e-9), "") for w in w_e]
+    w_e = engine_grid(sp, served)
+    labels = [next((b.band for b in served if abs(b.engine_speed - w) < 1e-9), "") for w in w_e] \
+        if w_e.ndim == 1 else []
     r = np.clip(kin.load_speed / (kin.initial_belt_ratio * kin.final_belt_ratio * w_e), g.ud, g.od)
     geom = g.at(r)
     beta = v.half_sheave_angle
     inp = KappaInputs(r, geom["wrap_primary"], geom["wrap_secondary"], v.traction_coefficient, beta)
-    w_s = np.full_like(r, kin.secondary_speed)
+    w_s = filled(r, kin.secondary_speed)
     return _Grid(w_e, labels, r, geom, inp, w_s / r, w_s)
 
 
@@ -184,8 +199,8 @@ def _solve_arrangement(aname, desc, model, grid, tau_s, F_min, F_k, spec, a_p, a
     pp = np.maximum(a_p.pressure(Fp, grid.w_p, grid.Rp), 0.0)
     ps = np.maximum(a_s.pressure(Fs, grid.w_s, grid.Rs), 0.0)
     in_range = model.in_range(grid.inp, psi_s) & np.isfinite(k)
-    sf_min = least(sf)[0]
-    p_max = float(np.max(np.maximum(pp, ps)))   # NaN where κ has no solution
+    sf_min = one(grid_least(sf)[0])
+    p_max = one(grid_max(np.maximum(pp, ps)))   # NaN where κ has no solution
     return Arrangement(aname, desc, low, zero_p, in_range, Fp, Fs, k, psi_p, psi_s, sf_p, sf_s,
                        sf, pp, ps, sf_min, p_max)
 
@@ -197,102 +212,112 @@ def _held(arr, F_floor):
     return (arr.force_primary >= F_floor) & (arr.force_secondary >= F_floor)
 
 
-def _arrangement_checks(spec, case, arr, grid, model, F_min) -> list:
+def _arrangement_verdicts(spec, case, arr, F_min) -> list[Verdict]:
+    """kappa_solved (present only where κ has no equilibrium somewhere), no_slip, safety,
+    pressure, kappa_range of one arrangement of one load case."""
+    k, s_req = arr.kappa, spec.clamping.required_safety_factor
+    p_lim = spec.actuation.max_pressure
+    tag = f"{slug(case.name)}.{arr.name}"
+    side_path = "clamping.speed_side_floor" if arr.name == "down" else "clamping.c_s"
+    out = ~arr.kappa_in_range & np.isfinite(k)
+    psi_s = arr.psi_secondary
+    any_out = grid_any(out)
+    return [
+        Verdict(f"clamping.kappa_solved.{tag}", False, None, None, "-", "clamping.kappa_model",
+                present=~grid_all(np.isfinite(k))),
+        Verdict(f"clamping.no_slip.{tag}", ~grid_any(~_held(arr, F_min)), arr.safety_min, 1.0,
+                "-", side_path),     # NaN (no equilibrium) counts as slipping
+        Verdict(f"clamping.safety.{tag}", grid_all(_held(arr, s_req * F_min)), arr.safety_min,
+                s_req, "-", side_path),
+        Verdict(f"clamping.pressure.{tag}", arr.pressure_max <= p_lim, arr.pressure_max, p_lim,
+                "bar", "actuation.max_pressure"),
+        Verdict(f"clamping.kappa_range.{tag}", ~any_out,
+                np.where(any_out, grid_max(np.where(out, psi_s, -np.inf)), grid_max(psi_s)),
+                None, "-", _case_path(spec, case) or "clamping.kappa_model", "warning"),
+    ]
+
+
+def _arrangement_checks(case, arr, grid, model, F_min, vs) -> list:
+    """The messages of ``_arrangement_verdicts`` for one design."""
     r, k, sf = grid.r, arr.kappa, arr.safety
-    s_req, p_lim = spec.clamping.required_safety_factor, spec.actuation.max_pressure
-    tag, aname = f"{slug(case.name)}.{arr.name}", arr.name
+    solved_v, slip_v, safety_v, pressure_v, range_v = vs
+    s_req, p_lim = safety_v.limit, pressure_v.limit
+    aname = arr.name
     checks = []
-    if not np.all(np.isfinite(k)):
+    if solved_v.present:
         bad = ~np.isfinite(k)
-        checks.append(make_check(
-            f"clamping.kappa_solved.{tag}", NAME, passed=False, value=None, limit=None,
-            unit="-", spec_path="clamping.kappa_model",
-            message=f"{case.name}, {aname}: κ model '{model.name}' has no equilibrium at "
-                    f"r = {_span(r[bad])} (beyond its slip limit)"))
+        checks.append(solved_v.check(NAME, f"{case.name}, {aname}: κ model '{model.name}' has no "
+                                           f"equilibrium at r = {_span(r[bad])} (beyond its slip "
+                                           "limit)"))
     i_w = least(sf)[1]
     crit = "primary" if arr.safety_primary[i_w] <= arr.safety_secondary[i_w] else "secondary"
     slip = ~_held(arr, F_min)                 # NaN (no equilibrium) counts as slipping
-    checks.append(make_check(
-        f"clamping.no_slip.{tag}", NAME, passed=not np.any(slip), value=arr.safety_min, limit=1.0,
-        unit="-", spec_path="clamping.speed_side_floor" if aname == "down" else "clamping.c_s",
-        message=(f"{case.name}, {aname}: both pulleys hold the torque (s_f ≥ 1, Ψ ≤ 1) at every "
-                 "point" + _at_limit(sf) if not np.any(slip) else
-                 f"{case.name}, {aname}: the {crit} pulley slips (s_f = {arr.safety_min:.3f} < 1, "
-                 f"Ψ = {1 / arr.safety_min:.3f} > 1) at {int(slip.sum())} of {slip.size} points, "
-                 f"r = {_span(r[slip])}")))
-    checks.append(make_check(
-        f"clamping.safety.{tag}", NAME,
-        passed=bool(np.all(_held(arr, s_req * F_min))),
-        value=arr.safety_min, limit=s_req, unit="-",
-        spec_path="clamping.speed_side_floor" if aname == "down" else "clamping.c_s",
-        message=f"{case.name}, {arr.description.split(':')[0]}: least safety factor "
-                f"{arr.safety_min:.3f} ({crit} pulley, r = {r[i_w]:.3f}) ≥ required {s_req:g}",
-        fail=f"{case.name}, {arr.description.split(':')[0]}: the {crit} pulley's safety factor "
-             f"{arr.safety_min:.3f} (r = {r[i_w]:.3f}) is below the required {s_req:g}"))
+    checks.append(slip_v.check(NAME, (
+        f"{case.name}, {aname}: both pulleys hold the torque (s_f ≥ 1, Ψ ≤ 1) at every point"
+        + _at_limit(sf) if slip_v.passed else
+        f"{case.name}, {aname}: the {crit} pulley slips (s_f = {arr.safety_min:.3f} < 1, "
+        f"Ψ = {1 / arr.safety_min:.3f} > 1) at {int(slip.sum())} of {slip.size} points, "
+        f"r = {_span(r[slip])}")))
+    what = arr.description.split(':')[0]
+    checks.append(safety_v.check(
+        NAME, f"{case.name}, {what}: least safety factor {arr.safety_min:.3f} ({crit} pulley, "
+              f"r = {r[i_w]:.3f}) ≥ required {s_req:g}",
+        fail=f"{case.name}, {what}: the {crit} pulley's safety factor {arr.safety_min:.3f} "
+             f"(r = {r[i_w]:.3f}) is below the required {s_req:g}"))
     pp, ps = arr.pressure_primary, arr.pressure_secondary
     i_p = most(np.maximum(pp, ps))[1]
     side = "primary" if pp[i_p] >= ps[i_p] else "secondary"
-    checks.append(make_check(
-        f"clamping.pressure.{tag}", NAME, passed=arr.pressure_max <= p_lim,
-        value=arr.pressure_max, limit=p_lim, unit="bar", spec_path="actuation.max_pressure",
-        message=f"{case.name}, {aname}: highest pulley pressure ({side}, r = "
-                f"{r[i_p]:.3f}) within the maximum",
+    checks.append(pressure_v.check(
+        NAME, f"{case.name}, {aname}: highest pulley pressure ({side}, r = {r[i_p]:.3f}) within "
+              "the maximum",
         fail=f"{case.name}, {aname}: the {side} pulley needs {fmt(arr.pressure_max, 'bar', '.1f')} "
              f"(r = {r[i_p]:.3f}), more than the {fmt(p_lim, 'bar', '.1f')} the actuation gives"))
     out = ~arr.kappa_in_range & np.isfinite(k)
     psi_s = arr.psi_secondary
-    checks.append(make_check(
-        f"clamping.kappa_range.{tag}", NAME, passed=not np.any(out), severity="warning",
-        value=float(np.max(psi_s[out])) if np.any(out) else float(np.max(psi_s)),
-        limit=None, unit="-", spec_path=_case_path(spec, case) or "clamping.kappa_model",
-        message=(f"{case.name}, {aname}: κ model '{model.name}' used outside its range "
-                 f"(valid: {model.validity}) at {int(out.sum())} of {out.size} points: "
-                 f"r = {_span(r[out])}, Ψ_s = {_span(psi_s[out])}") if np.any(out) else
-                f"{case.name}, {aname}: κ model '{model.name}' inside its range "
-                f"({model.validity})"))
+    checks.append(range_v.check(NAME, (
+        f"{case.name}, {aname}: κ model '{model.name}' used outside its range "
+        f"(valid: {model.validity}) at {int(out.sum())} of {out.size} points: "
+        f"r = {_span(r[out])}, Ψ_s = {_span(psi_s[out])}") if not range_v.passed else
+        f"{case.name}, {aname}: κ model '{model.name}' inside its range ({model.validity})"))
     return checks
 
 
-def _rated_power_check(spec, cases):
+def _rated_power_verdict(spec, cases) -> Verdict:
     v = spec.variator
-    p_s_max = max(float(np.max(cr.power_secondary)) for cr in cases if cr.kind == "continuous") \
-        if any(cr.kind == "continuous" for cr in cases) else 0.0
-    return make_check(
-        "clamping.rated_power", NAME, passed=p_s_max <= v.rated_power,
-        value=p_s_max, limit=v.rated_power, unit="kW", spec_path="variator.rated_power",
-        message="largest continuous power through the variator within its rating",
-        fail=f"the continuous power through the variator, {fmt(p_s_max, 'kW', '.3g')}, exceeds its "
-             f"rating of {fmt(v.rated_power, 'kW', '.3g')}")
+    cont = [grid_max(cr.power_secondary) for cr in cases if cr.kind == "continuous"]
+    p_s_max = np.maximum.reduce(np.broadcast_arrays(*cont)) if cont else 0.0
+    return Verdict("clamping.rated_power", p_s_max <= v.rated_power, p_s_max, v.rated_power,
+                   "kW", "variator.rated_power")
 
 
-def run(loaded, needs: Needs) -> StageOutput:
-    spec = loaded.spec
-    kin = needs.kinematics
+def _rated_power_check(spec, vd):
+    v = spec.variator
+    return vd.check(NAME, "largest continuous power through the variator within its rating",
+                    fail=f"the continuous power through the variator, {fmt(vd.value, 'kW', '.3g')}"
+                         f", exceeds its rating of {fmt(v.rated_power, 'kW', '.3g')}")
+
+
+def solve(spec, kin, geometry):
+    """(ClampingResult, its _Grid, the κ model): the stage's numbers for one design or a batch
+    (stages/build.py: over designs)."""
     c, act, v = spec.clamping, spec.actuation, spec.variator
     mu, beta = v.traction_coefficient, v.half_sheave_angle
-    g = needs.geometry.solved
     model = make_model(c)
     actuators = [actuator("primary", act.primary, act.oil_density, v.radius_max, beta),
                  actuator("secondary", act.secondary, act.oil_density, v.radius_max, beta)]
     a_p, a_s = actuators
-    grid = _grid(spec, kin, g)
+    grid = _grid(spec, kin, geometry.solved)
     r, Rs = grid.r, grid.Rs
-
-    cases, checks = [], []
+    cases = []
     for case in spec.load_cases:
         tau_s, basis = pto_secondary_torque(case, spec, kin, r)
         F_min = cl.f_min(tau_s, Rs, mu, beta)
         F_k = cl.f_kappa(tau_s, Rs, c.c_s, c.tau_max, mu, beta)
         arrs = [_solve_arrangement(aname, desc, model, grid, tau_s, F_min, F_k, spec, a_p, a_s)
                 for aname, desc in ARRANGEMENTS.items()]
-        for arr in arrs:
-            checks += _arrangement_checks(spec, case, arr, grid, model, F_min)
-        cases.append(LoadCaseResult(case.name, case.kind, basis, arrs, tau_s, tau_s * r,
-                                    tau_s * grid.w_s, F_min, F_k))
-    checks.append(_rated_power_check(spec, cases))
-    checks.append(provenance_check(NAME, model, v, "clamping.kappa_model"))
-
-    result = ClampingResult(
+        cases.append(LoadCaseResult(case.name, case.kind, basis, arrs, tau_s,
+                                    tau_s * r, tau_s * grid.w_s, F_min, F_k))
+    return ClampingResult(
         kappa_model=model.name, kappa_source=model.source, kappa_validity=model.validity,
         speed_side_floor=c.speed_side_floor, band_labels=grid.labels, actuators=actuators,
         cases=cases, engine_speed=grid.w_e, ratio=r, primary_speed=grid.w_p,
@@ -300,7 +325,31 @@ def run(loaded, needs: Needs) -> StageOutput:
         dradius_primary_dratio=grid.geom["dradius_primary_dratio"],
         dradius_secondary_dratio=grid.geom["dradius_secondary_dratio"],
         spring_force=a_s.spring(Rs), required_safety_factor=c.required_safety_factor, c_s=c.c_s,
-        tau_max=c.tau_max, max_pressure=act.max_pressure)
+        tau_max=c.tau_max, max_pressure=act.max_pressure), grid, model
+
+
+def verdicts(spec, res) -> list[Verdict]:
+    """The stage's checks as numbers, in the order of its checks (one design or a batch)."""
+    out = []
+    for case, cr in zip(spec.load_cases, res.cases):
+        for arr in cr.arrangements:
+            out += _arrangement_verdicts(spec, case, arr, cr.force_min)
+    model = make_model(spec.clamping)
+    return out + [_rated_power_verdict(spec, res.cases),
+                  provenance_verdict(NAME, model, spec.variator, "clamping.kappa_model")]
+
+
+def run(loaded, needs: Needs) -> StageOutput:
+    spec = loaded.spec
+    result, grid, model = solve(spec, needs.kinematics, needs.geometry)
+    vs = verdicts(spec, result)
+    checks, i = [], 0
+    for case, cr in zip(spec.load_cases, result.cases):
+        for arr in cr.arrangements:
+            checks += _arrangement_checks(case, arr, grid, model, cr.force_min, vs[i:i + 5])
+            i += 5
+    checks.append(_rated_power_check(spec, vs[i]))
+    checks.append(provenance_check(NAME, model, spec.variator, "clamping.kappa_model"))
     return StageOutput(NAME, TITLE, result, checks)
 
 

@@ -13,7 +13,8 @@ import numpy as np
 
 from ..models.kappa import KappaInputs
 from ..physics import geometry as geo
-from ..results import NOJSON, StageOutput, StageResult, make_check, quantity
+from ..results import NOJSON, StageOutput, StageResult, quantity
+from .build import Verdict, bands, column, grid_max, one
 from .kinematics import KinematicsResult
 
 NAME = "geometry"
@@ -92,11 +93,12 @@ class Solved:
                     dradius_primary_dratio=dp, dradius_secondary_dratio=ds,
                     residual=np.abs(geo.belt_length(self.a, Rp, Rs) - self.L))
 
-    def kappa_inputs(self, r, mu: float) -> KappaInputs:
+    def kappa_inputs(self, r, mu: float, radii=None) -> KappaInputs:
         """What a κ model reads at ratios r: wrap angles and their slopes along the belt-length
-        constraint, dφ_p/dr = −dφ_s/dr = 2 (dR_p/dr − dR_s/dr)/(a cos φ) (eq. 2.3, 2.4)."""
+        constraint, dφ_p/dr = −dφ_s/dr = 2 (dR_p/dr − dR_s/dr)/(a cos φ) (eq. 2.3, 2.4).
+        ``radii``: (R_p, R_s) [m] already solved at r (``at(r)``), else solved here."""
         r = np.asarray(r, dtype=float)
-        Rp, Rs = geo.radii_at_ratio(self.a, self.L, r)
+        Rp, Rs = geo.radii_at_ratio(self.a, self.L, r) if radii is None else radii
         phi, php, phs = geo.wrap_angles(self.a, Rp, Rs)
         dp, ds = geo.radius_derivatives(self.a, Rp, Rs)
         dphi = 2 * (dp - ds) / (self.a * np.cos(phi))
@@ -108,36 +110,48 @@ class Needs:
     kinematics: KinematicsResult
 
 
-def run(loaded, needs: Needs) -> StageOutput:
-    spec = loaded.spec
-    v = spec.variator
-    kin = needs.kinematics
-    g = Solved(spec, kin)
+def ratio_grid(lo, hi, n=GRID_POINTS):
+    """n ratios spaced geometrically from lo to hi [-]: (n,) for one design, (N, n) over a
+    batch (lo, hi floats or (N, 1))."""
+    if np.ndim(lo) == 0 and np.ndim(hi) == 0:
+        return np.geomspace(lo, hi, n)
+    lo, hi = np.broadcast_arrays(lo, hi)
+    return np.geomspace(lo[:, 0], hi[:, 0], n, axis=-1)
 
-    r_grid = np.geomspace(g.ud, g.od, GRID_POINTS)
-    grid = g.at(r_grid)
-    labels = ["UD"] + [b.band for b in kin.bands if b.served] + ["OD"]
-    r_rows = np.array([g.ud] + [b.ratio for b in kin.bands if b.served] + [g.od])
-    at_rows = g.at(r_rows)
-    rows = [GeometryRow(lab, *(float(at_rows[k][i]) for k in (
+
+def solve(spec, kin) -> GeometryResult:
+    """The stage's numbers for one design or a batch (stages/build.py: over designs)."""
+    v = spec.variator
+    g = Solved(spec, kin)
+    grid = g.at(ratio_grid(g.ud, g.od))
+    served = [b for b in kin.bands if b.served]
+    at_rows = g.at(bands([g.ud] + [b.ratio for b in served] + [g.od]))
+    labels = ["UD"] + [b.band for b in served] + ["OD"]
+    rows = [GeometryRow(lab, *(column(at_rows[k], i) for k in (
         "ratio", "radius_primary", "radius_secondary", "wrap_primary", "wrap_secondary",
         "travel_primary", "travel_secondary"))) for i, lab in enumerate(labels)]
-    residual = float(max(grid["residual"].max(), at_rows["residual"].max()))
-
-    result = GeometryResult(
+    residual = np.maximum(grid_max(grid["residual"]), grid_max(at_rows["residual"]))
+    return GeometryResult(
         belt_length_source=g.L_src, rows=rows,
         grid=GeometryGrid(**{k: val for k, val in grid.items() if k != "residual"}),
         centre_distance=g.a, belt_length=g.L, half_sheave_angle=g.beta,
         radius_min=v.radius_min, radius_max=v.radius_max, ud=g.ud, od=g.od,
-        stroke_primary=float(geo.axial_travel(g.Rp_od, g.Rp_ud, g.beta)),
-        stroke_secondary=float(geo.axial_travel(g.Rs_ud, g.Rs_od, g.beta)),
-        length_residual_max=residual, solved=g)
+        stroke_primary=one(geo.axial_travel(g.Rp_od, g.Rp_ud, g.beta)),
+        stroke_secondary=one(geo.axial_travel(g.Rs_ud, g.Rs_od, g.beta)),
+        length_residual_max=one(residual), solved=g)
 
-    checks = [
-        make_check("geometry.length_conserved", NAME, passed=residual <= 1e-9,
-                   value=residual, limit=1e-9, unit="mm", spec_path="variator.belt_length",
-                   message="belt length conserved at every solved ratio (eq. 2.2)",
-                   fail=f"belt length not conserved: off by up to {residual:.3g} mm at a solved "
-                        "ratio (eq. 2.2); the radii cannot be trusted"),
-    ]
+
+def verdicts(spec, res) -> list[Verdict]:
+    residual = res.length_residual_max
+    return [Verdict("geometry.length_conserved", residual <= 1e-9, residual, 1e-9, "mm",
+                    "variator.belt_length")]
+
+
+def run(loaded, needs: Needs) -> StageOutput:
+    result = solve(loaded.spec, needs.kinematics)
+    (v,) = verdicts(loaded.spec, result)
+    residual = result.length_residual_max
+    checks = [v.check(NAME, "belt length conserved at every solved ratio (eq. 2.2)",
+                      fail=f"belt length not conserved: off by up to {residual:.3g} mm at a "
+                           "solved ratio (eq. 2.2); the radii cannot be trusted")]
     return StageOutput(NAME, TITLE, result, checks)

@@ -31,8 +31,10 @@ import numpy as np
 
 from ..physics import hydraulics as hy
 from ..units import fmt, num
-from ..results import StageOutput, StageResult, make_check, most, quantity
+from ..results import StageOutput, StageResult, quantity
 from . import pressure_needs as pn
+from .build import (Verdict, at_point, filled, grid_all, grid_max, grid_min, interp, one, series_most,
+                    stack_series)
 from .clamping import ClampingResult
 from .geometry import GeometryResult
 from .kinematics import KinematicsResult
@@ -109,20 +111,20 @@ class HydraulicsResult(StageResult):
 def _envelope(spec, w_e):
     h, e = spec.hydraulics, spec.engine
     if h.acceleration is None:
-        a = np.full_like(w_e, e.max_acceleration)
+        a = filled(w_e, e.max_acceleration)
         return a, a.copy(), "engine.max_acceleration at every engine speed"
     t = h.acceleration
-    return (np.interp(w_e, t.engine_speed, t.acceleration),
-            np.interp(w_e, t.engine_speed, t.deceleration),
+    return (interp(w_e, t.engine_speed, t.acceleration),
+            interp(w_e, t.engine_speed, t.deceleration),
             "hydraulics.acceleration table (linear interpolation)")
 
 
 def _pump_speed(spec, kin, clamp, w_e):
     p = spec.hydraulics.pump
-    shaft = {"engine": w_e, "primary": clamp.primary_speed, "secondary": clamp.secondary_speed,
-             "generator": np.full_like(w_e, kin.load_speed)}
     if p.drive == "electric":
-        return np.full_like(w_e, p.speed)
+        return filled(w_e, p.speed)
+    shaft = {"engine": w_e, "primary": clamp.primary_speed, "secondary": clamp.secondary_speed,
+             "generator": filled(w_e, kin.load_speed)}
     return shaft[p.drive] * p.speed_ratio
 
 
@@ -158,113 +160,149 @@ def _cases(h, clamp, q_pump, p_base, served):
     for cr in clamp.cases:
         p_need = np.maximum.reduce([np.maximum(a.pressure_primary, a.pressure_secondary)
                                     for a in cr.arrangements]
-                                   + [np.full_like(clamp.ratio, h.clutch_pressure)])
+                                   + [filled(clamp.ratio, h.clutch_pressure)])
         p_line = hy.line_pressure(p_need, h.line_pressure.strategy, h.line_pressure.margin,
                                   h.line_pressure.value)
         power = hy.actuation_power(p_line, q_pump, h.pump.efficiency)
         p_in = cr.power_secondary
-        saving = p_base - power if served else np.full_like(power, np.nan)
+        saving = np.where(served, p_base - power, np.nan)
         cases.append(HydraulicCase(cr.name, cr.kind, p_need, p_line, power, p_in, power / p_in,
-                                   saving, float(power.max()), float(np.min(saving))))
+                                   saving, one(grid_max(power)), one(grid_min(saving))))
     return cases
 
 
-def _line_check(h, series, w_e):
-    """The line's own pressure within the pump and component ratings: a fixed value, or the
-    highest a regulated line is asked for (every need + margin, holding and shifting)."""
-    rating = min(h.pump.max_pressure, h.component_max_pressure)
+def _line_pressure(h, series):
+    """(the line's own pressure [Pa], the series and point of the highest need or None, what
+    set it): a fixed value, or the highest a regulated line is asked for (every judged need +
+    margin, holding and shifting; at least the clutch's)."""
     lp = h.line_pressure
     if lp.strategy == "fixed":
-        p, where = lp.value, "the fixed line"
-    else:
-        need, k = most(np.stack([np.where(s.judged, s.need, np.nan) for s in series]))
-        if np.isfinite(need) and need >= h.clutch_pressure:
-            s = series[k // len(w_e)]
-            where = (f"the regulated line at its highest ({s.load_case}, "
-                     f"{pn.DIRECTION[(s.kind, s.direction)]} at "
-                     f"{fmt(w_e[k % len(w_e)], 'rpm', '.0f')}, + {fmt(lp.margin, 'bar', '.1f')} "
-                     "margin)")
-        elif np.isfinite(need):
-            need, where = h.clutch_pressure, "the regulated line at the clutch's pressure"
-        else:
-            where = "the regulated line"
-        p = need + lp.margin
-    path = ("hydraulics.line_pressure.value" if lp.strategy == "fixed" else
-            "hydraulics.component_max_pressure" if h.component_max_pressure <= h.pump.max_pressure
+        return lp.value, None, "fixed"
+    need, j, i = series_most(stack_series([np.where(s.judged, s.need, np.nan) for s in series]))
+    clutch = np.isfinite(need) & (need < h.clutch_pressure)
+    need = np.where(clutch, h.clutch_pressure, need)
+    return one(need + lp.margin), (j, i), clutch
+
+
+def _line_verdict(h, series) -> Verdict:
+    """The line's own pressure within the pump and component ratings."""
+    rating = np.minimum(h.pump.max_pressure, h.component_max_pressure)
+    p = _line_pressure(h, series)[0]
+    path = ("hydraulics.line_pressure.value" if h.line_pressure.strategy == "fixed" else
+            "hydraulics.component_max_pressure" if np.all(h.component_max_pressure
+                                                          <= h.pump.max_pressure)
             else "hydraulics.pump.max_pressure")
-    return make_check(
-        "hydraulics.line_pressure", NAME, passed=bool(p <= rating), value=p, limit=rating,
-        unit="bar", spec_path=path,
-        message=(f"{where}, {fmt(p, 'bar', '.1f')}, within the pump and component ratings"
-                 if np.isfinite(p) else "line pressure undefined where the clamping stage "
-                 "found no κ equilibrium (see clamping.kappa_solved)"),
+    return Verdict("hydraulics.line_pressure", p <= rating, p, one(rating), "bar", path)
+
+
+def _line_check(h, series, w_e, v):
+    """The message of ``_line_verdict`` for one design."""
+    lp = h.line_pressure
+    p, at, clutch = _line_pressure(h, series)
+    if lp.strategy == "fixed":
+        where = "the fixed line"
+    elif not np.isfinite(p):
+        where = "the regulated line"
+    elif clutch:
+        where = "the regulated line at the clutch's pressure"
+    else:
+        s = series[at[0]]
+        where = (f"the regulated line at its highest ({s.load_case}, "
+                 f"{pn.DIRECTION[(s.kind, s.direction)]} at "
+                 f"{fmt(w_e[at[1]], 'rpm', '.0f')}, + {fmt(lp.margin, 'bar', '.1f')} "
+                 "margin)")
+    return v.check(
+        NAME, (f"{where}, {fmt(p, 'bar', '.1f')}, within the pump and component ratings"
+               if np.isfinite(p) else "line pressure undefined where the clamping stage "
+               "found no κ equilibrium (see clamping.kappa_solved)"),
         fail=(f"{where} must reach {fmt(p, 'bar', '.1f')}, above the pump and component "
-              f"rating of {fmt(rating, 'bar', '.1f')}" if np.isfinite(p) else None))
+              f"rating of {fmt(v.limit, 'bar', '.1f')}" if np.isfinite(p) else None))
 
 
-def _checks(h, res, w_e):
+def verdicts(spec, res) -> list[Verdict]:
+    """The stage's checks as numbers, in the order of its checks (one design or a batch)."""
+    h = spec.hydraulics
     q_pump, q_dem = res.pump_flow, res.demand_flow
-    ratio_ok = q_pump / q_dem
-    i_w = int(np.argmin(ratio_ok))
     # the displacement each point needs against the pump's: an exact ≥, also for 'auto' (its
     # displacement is the largest of these very numbers, hy.min_displacement)
     v_need = q_dem * (1 + 0.0) / (res.pump_speed / TWO_PI * h.pump.volumetric_efficiency)
-    checks = [
-        make_check("hydraulics.axial_speed", NAME, passed=res.axial_speed_peak <= h.max_axial_speed,
-                   value=res.axial_speed_peak, limit=h.max_axial_speed, unit="mm/s",
-                   spec_path="hydraulics.max_axial_speed",
-                   message=f"peak axial sheave speed ({res.axial_speed_peak_pulley}, at "
-                           f"{fmt(res.axial_speed_peak_engine_speed, 'rpm', '.0f')} engine speed) "
-                           "within the actuation limit",
-                   fail=f"the sheaves must move at {fmt(res.axial_speed_peak, 'mm/s', '.3g')} "
-                        f"({res.axial_speed_peak_pulley}, at "
-                        f"{fmt(res.axial_speed_peak_engine_speed, 'rpm', '.0f')} engine speed), "
-                        f"faster than the actuation's {fmt(h.max_axial_speed, 'mm/s', '.3g')}"),
-        make_check("hydraulics.pump_flow", NAME, passed=bool(np.all(res.displacement >= v_need)),
-                   value=float(ratio_ok[i_w]), limit=1.0, unit="-",
-                   spec_path="hydraulics.pump.displacement",
-                   message=f"pump delivers the demand everywhere in the band; weakest at "
-                           f"{fmt(w_e[i_w], 'rpm', '.0f')} engine speed: "
-                           f"{num(q_pump[i_w], 'L/min', '.2f')} of {fmt(q_dem[i_w], 'L/min', '.2f')}",
-                   fail=f"the pump falls short of the demand: at {fmt(w_e[i_w], 'rpm', '.0f')} "
-                        f"engine speed it gives {num(q_pump[i_w], 'L/min', '.2f')} of the "
-                        f"{fmt(q_dem[i_w], 'L/min', '.2f')} needed"),
-        _line_check(h, res.needs, w_e),
+    out = [
+        Verdict("hydraulics.axial_speed", res.axial_speed_peak <= h.max_axial_speed,
+                res.axial_speed_peak, h.max_axial_speed, "mm/s", "hydraulics.max_axial_speed"),
+        Verdict("hydraulics.pump_flow", grid_all(res.displacement >= v_need),
+                grid_min(q_pump / q_dem), 1.0, "-", "hydraulics.pump.displacement"),
+        _line_verdict(h, res.needs),
     ]
     if h.max_actuation_power is not None:
-        pmax = max(c.power_max for c in res.cases if c.kind == "continuous")
-        checks.append(make_check(
-            "hydraulics.power", NAME, passed=pmax <= h.max_actuation_power, value=pmax,
-            limit=h.max_actuation_power, unit="W", spec_path="hydraulics.max_actuation_power",
-            message="actuation power of the continuous load cases within the limit",
+        cont = [c.power_max for c in res.cases if c.kind == "continuous"]
+        pmax = np.maximum.reduce(np.broadcast_arrays(*cont))
+        out.append(Verdict("hydraulics.power", pmax <= h.max_actuation_power, pmax,
+                           h.max_actuation_power, "W", "hydraulics.max_actuation_power"))
+    return out + pn.verdicts(h, res.needs, res.shift_basis)
+
+
+def _checks(h, res, w_e, vs):
+    """The messages of the stage's own verdicts (``vs``: axial speed, pump flow, line, power)."""
+    q_pump, q_dem = res.pump_flow, res.demand_flow
+    i_w = int(np.argmin(q_pump / q_dem))
+    checks = [
+        vs[0].check(NAME, f"peak axial sheave speed ({res.axial_speed_peak_pulley}, at "
+                          f"{fmt(res.axial_speed_peak_engine_speed, 'rpm', '.0f')} engine speed) "
+                          "within the actuation limit",
+                    fail=f"the sheaves must move at {fmt(res.axial_speed_peak, 'mm/s', '.3g')} "
+                         f"({res.axial_speed_peak_pulley}, at "
+                         f"{fmt(res.axial_speed_peak_engine_speed, 'rpm', '.0f')} engine speed), "
+                         f"faster than the actuation's {fmt(h.max_axial_speed, 'mm/s', '.3g')}"),
+        vs[1].check(NAME, f"pump delivers the demand everywhere in the band; weakest at "
+                          f"{fmt(w_e[i_w], 'rpm', '.0f')} engine speed: "
+                          f"{num(q_pump[i_w], 'L/min', '.2f')} of {fmt(q_dem[i_w], 'L/min', '.2f')}",
+                    fail=f"the pump falls short of the demand: at {fmt(w_e[i_w], 'rpm', '.0f')} "
+                         f"engine speed it gives {num(q_pump[i_w], 'L/min', '.2f')} of the "
+                         f"{fmt(q_dem[i_w], 'L/min', '.2f')} needed"),
+        _line_check(h, res.needs, w_e, vs[2]),
+    ]
+    if h.max_actuation_power is not None:
+        pmax = vs[3].value
+        checks.append(vs[3].check(
+            NAME, "actuation power of the continuous load cases within the limit",
             fail=f"the actuation takes {fmt(pmax, 'W', '.0f')} in a continuous load case, more "
                  f"than the {fmt(h.max_actuation_power, 'W', '.0f')} allowed"))
     return checks
 
 
-def run(loaded, needs: Needs) -> StageOutput:
-    spec = loaded.spec
+def _peak(xs, w_e):
+    """(peak |ẋ| [m/s], its pulley, its engine speed) of the four axial speeds (primary and
+    secondary, accelerating and decelerating): np.argmax's first largest (NaN first)."""
+    ax = np.abs(stack_series(xs))
+    if ax.ndim == 2:
+        k, i = np.unravel_index(int(np.argmax(ax)), ax.shape)
+        return float(ax.max()), ("primary", "secondary")[k % 2], float(w_e[i])
+    flat = ax.reshape(ax.shape[0], -1)
+    i = np.argmax(flat, axis=-1, keepdims=True) % ax.shape[-1]
+    return flat.max(axis=-1, keepdims=True), "", at_point(w_e, i)
+
+
+def solve(spec, kin, geometry, clamp) -> HydraulicsResult:
+    """The stage's numbers for one design or a batch (stages/build.py: over designs)."""
     h = spec.hydraulics
-    kin, clamp = needs.kinematics, needs.clamping
     w_e, r = clamp.engine_speed, clamp.ratio
     d = _demand(spec, clamp)
     q_dem = d["q_dem"]
     n_pump = _pump_speed(spec, kin, clamp, w_e)    # [rad/s]
     v_min = hy.min_displacement(q_dem, n_pump / TWO_PI, h.pump.volumetric_efficiency, h.flow_margin)
-    if h.pump.displacement == "auto":
+    if isinstance(h.pump.displacement, str):        # "auto"
         v_d, v_src = v_min, "auto: smallest that covers the peak demand with the margin"
     else:
         v_d, v_src = h.pump.displacement, "given"
     q_pump = hy.pump_flow(v_d, n_pump / TWO_PI, h.pump.volumetric_efficiency)
     b = h.baseline
-    p_base = float(hy.actuation_power(b.pressure, b.flow, b.efficiency))
-    ax = np.abs(np.stack([d["xp_acc"], d["xs_acc"], d["xp_dec"], d["xs_dec"]]))
-    k, i_ax = np.unravel_index(int(np.argmax(ax)), ax.shape)
-    i_q = int(np.argmax(q_dem))
-    series, basis = pn.needs(spec, clamp, needs.geometry.solved, d["acc"], d["dec"])
-    need_checks = pn.checks(h, series, basis, w_e)
-    served = pn.served(need_checks)
-    result = HydraulicsResult(
+    p_base = one(hy.actuation_power(b.pressure, b.flow, b.efficiency))
+    ax_peak, ax_pulley, ax_speed = _peak([d["xp_acc"], d["xs_acc"], d["xp_dec"], d["xs_dec"]], w_e)
+    i_q = np.argmax(q_dem, axis=-1, keepdims=np.ndim(q_dem) > 1)
+    series, basis = pn.needs(spec, clamp, geometry.solved, d["acc"], d["dec"])
+    served = pn.served(pn.verdicts(h, series, basis))
+    q_peak = grid_max(q_dem)
+    return HydraulicsResult(
         acceleration_source=d["acc_src"], pump_drive=h.pump.drive, displacement_source=v_src,
         band_labels=clamp.band_labels, cases=_cases(h, clamp, q_pump, p_base, served),
         needs=series, shift_basis=basis, line_served=served, line_what=pn.line(h).what,
@@ -274,13 +312,22 @@ def run(loaded, needs: Needs) -> StageOutput:
         ratio_rate_decelerating=d["rd_dec"], axial_speed_primary_acc=d["xp_acc"],
         axial_speed_secondary_acc=d["xs_acc"], axial_speed_primary_dec=d["xp_dec"],
         axial_speed_secondary_dec=d["xs_dec"], shift_flow=d["q_fill"], demand_flow=q_dem,
-        pump_speed=n_pump, pump_flow=q_pump, axial_speed_peak=float(ax.max()),
-        axial_speed_peak_engine_speed=float(w_e[i_ax]),
-        axial_speed_peak_pulley=("primary", "secondary")[k % 2],
-        demand_flow_peak=float(q_dem[i_q]), demand_flow_peak_engine_speed=float(w_e[i_q]),
+        pump_speed=n_pump, pump_flow=q_pump, axial_speed_peak=ax_peak,
+        axial_speed_peak_engine_speed=ax_speed, axial_speed_peak_pulley=ax_pulley,
+        demand_flow_peak=one(q_peak),
+        demand_flow_peak_engine_speed=at_point(w_e, i_q),
         displacement=v_d, displacement_min=v_min, clutch_flow=h.clutch_flow,
         lubrication_flow=h.lubrication_flow, leakage_flow=h.leakage_flow,
         flow_margin=h.flow_margin, baseline_flow=b.flow, baseline_pressure=b.pressure,
         baseline_power=p_base, max_axial_speed=h.max_axial_speed,
-        clutch_pressure=h.clutch_pressure, line_available=pn.line(h).available)
-    return StageOutput(NAME, TITLE, result, _checks(h, result, w_e) + need_checks)
+        clutch_pressure=h.clutch_pressure, line_available=one(pn.line(h).available))
+
+
+def run(loaded, needs: Needs) -> StageOutput:
+    spec = loaded.spec
+    h = spec.hydraulics
+    result = solve(spec, needs.kinematics, needs.geometry, needs.clamping)
+    vs = verdicts(spec, result)
+    n_own = 4 if h.max_actuation_power is not None else 3
+    return StageOutput(NAME, TITLE, result, _checks(h, result, result.engine_speed, vs[:n_own])
+                       + pn.checks(h, result.needs, result.shift_basis, result.engine_speed))

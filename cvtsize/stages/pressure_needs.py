@@ -38,8 +38,9 @@ import numpy as np
 
 from ..models.kappa import make_model
 from ..models.strategy import hold_ratio
-from ..results import make_check, most, quantity, slug
+from ..results import quantity, slug
 from ..units import fmt
+from .build import Verdict, filled, grid_sum, series_count, series_most, stack_series
 
 HOLD_BINDING = {False: "F_κ (clamped side)", True: "the speed-side floor"}
 
@@ -90,7 +91,8 @@ def _hold(clamp) -> list[NeedSeries]:
     for cr in clamp.cases:
         for arr in cr.arrangements:
             binding = ["zero pressure" if z else HOLD_BINDING[bool(f)]
-                       for f, z in zip(arr.floor_active, arr.pressure_floor_active)]
+                       for f, z in zip(arr.floor_active, arr.pressure_floor_active)] \
+                if np.ndim(arr.floor_active) == 1 else []      # one design: words
             out.append(NeedSeries(cr.name, "hold", arr.name, binding,
                                   np.ones_like(clamp.ratio, dtype=bool), zeros, arr.force_primary,
                                   arr.force_secondary, arr.pressure_primary,
@@ -134,8 +136,8 @@ def _shift(spec, clamp, geo, model, acc, dec):
     G = np.asarray(G, float) * ones
     ok = np.isfinite(G) & (G > 0)
     fit = model.fitted_on.ratio
-    in_fit = np.ones_like(ok) if fit is None else (r >= fit[0]) & (r <= fit[1])
-    kappa, inp = make_model(c), geo.kappa_inputs(r, v.traction_coefficient)
+    in_fit = np.ones_like(r, dtype=bool) if fit is None else (r >= fit[0]) & (r <= fit[1])
+    kappa, inp = make_model(c), geo.kappa_inputs(r, v.traction_coefficient, (R_p, R_s))
     a_p, a_s = clamp.actuator("primary"), clamp.actuator("secondary")
     F0_p, F0_s = a_p.floor(w_p, R_p), a_s.floor(w_s, R_s)
     out = []
@@ -154,10 +156,14 @@ def _shift(spec, clamp, geo, model, acc, dec):
             F_p, F_s = np.where(defined, held.F_p, np.nan), np.where(defined, held.F_s, np.nan)
             pp = np.maximum(a_p.pressure(F_p, w_p, R_p), 0.0)     # ≥ 0 up to rounding
             ps = np.maximum(a_s.pressure(F_s, w_s, R_s), 0.0)
-            labels = _labels(direction, held.p_binds, parts_p, parts_s)
-            out.append(NeedSeries(cr.name, "shift", direction,
-                                  [lab if d else "" for lab, d in zip(labels, defined)],
+            labels = [lab if d else "" for lab, d in zip(
+                _labels(direction, held.p_binds, parts_p, parts_s), defined)] \
+                if np.ndim(defined) == 1 else []                # one design: words
+            out.append(NeedSeries(cr.name, "shift", direction, labels,
                                   defined & in_fit, w_dot, F_p, F_s, pp, ps, np.maximum(pp, ps)))
+    excluded = grid_sum(~(ok & in_fit))
+    if np.ndim(excluded) > 0:           # a batch: the count per design, no words
+        return out, ShiftBasis(model.name, "", excluded, "")
     why = []
     if not ok.all():
         why.append(f"its gain G of ṙ = G (F_p − κ F_s) is ≤ 0 at r = {_span(r[~ok])}: no shift "
@@ -168,7 +174,7 @@ def _shift(spec, clamp, geo, model, acc, dec):
                    f"control.{getattr(model, 'section', '') or 'shift_model'}.fitted_on)")
     return out, ShiftBasis(model.name, f"shift model '{model.name}' of the control section "
                            "(A.5/A.6: the force difference D = ṙ/G on the equilibrium)",
-                           int((~(ok & in_fit)).sum()), "; ".join(why))
+                           excluded, "; ".join(why))
 
 
 def _span(x) -> str:
@@ -204,18 +210,26 @@ class Line:
 
 
 def line(h) -> Line:
+    """What the line gives (one design, or a batch: ``available`` per design, words only for
+    one design; the path the base's where the ratings' order varies)."""
     lp, pump, comp = h.line_pressure, h.pump.max_pressure, h.component_max_pressure
     if lp.strategy == "fixed":
-        return Line(lp.value, f"the fixed line's {fmt(lp.value, 'bar', '.1f')}",
+        return Line(lp.value, _words(lambda: f"the fixed line's {fmt(lp.value, 'bar', '.1f')}",
+                                     lp.value),
                     "hydraulics.line_pressure.value",
                     "raise hydraulics.line_pressure.value to ≥ {need}, or regulate the line "
                     "(strategy: regulated)")
-    rating = min(pump, comp)
-    path = ("hydraulics.component_max_pressure" if comp <= pump else "hydraulics.pump.max_pressure")
-    return Line(rating, f"the regulated line's limit ({fmt(rating, 'bar', '.1f')}: the pump and "
-                "component ratings)", path,
+    rating = np.minimum(pump, comp)
+    path = ("hydraulics.component_max_pressure" if np.all(comp <= pump)
+            else "hydraulics.pump.max_pressure")
+    return Line(rating, _words(lambda: f"the regulated line's limit ({fmt(rating, 'bar', '.1f')}: "
+                               "the pump and component ratings)", rating), path,
                 "raise the ratings (hydraulics.component_max_pressure, pump.max_pressure) to ≥ "
                 "{need}, or lower the need (larger pistons, actuation.*.piston_*)")
+
+
+def _words(text, value) -> str:
+    return text() if np.ndim(value) == 0 else ""
 
 
 def _point(s, i, w_e) -> str:
@@ -225,88 +239,112 @@ def _point(s, i, w_e) -> str:
             f"{side} needs {fmt(s.need[i], 'bar', '.1f')} (set by {s.binding[i]})")
 
 
-def _need_check(cid, series, ln, w_e, what, extra=""):
-    """The line against every point of ``series`` (value: the highest need, limit: what the
-    line gives; a ≥ comparison, no tolerance)."""
-    need = np.stack([np.where(s.judged, s.need, np.nan) for s in series])
-    worst, k = most(need)
-    j, i = np.unravel_index(k, need.shape)
+def _need_verdict(cid, series, ln) -> Verdict:
+    """The line against every point of ``series``: the highest need against what the line
+    gives (a ≥ comparison, no tolerance); failed without a value where no point is defined."""
+    need = stack_series([np.where(s.judged, s.need, np.nan) for s in series])
+    worst = series_most(need)[0]
+    n = series_count(np.isfinite(need))
+    n_short = series_count(np.isfinite(need) & (need > ln.available))
+    return Verdict(cid, (n > 0) & (n_short == 0), np.where(n > 0, worst, np.nan), ln.available,
+                   "bar", ln.spec_path)
+
+
+def _need_check(v, series, ln, w_e, what, extra=""):
+    """The message of ``_need_verdict`` for one design."""
+    need = stack_series([np.where(s.judged, s.need, np.nan) for s in series])
+    worst, j, i = series_most(need)
     defined = np.isfinite(need)
     short = defined & (need > ln.available)
     n, n_short = int(defined.sum()), int(short.sum())
     if n == 0:
-        return make_check(cid, NAME, passed=False, value=None, limit=ln.available, unit="bar",
-                          spec_path=ln.spec_path, message=f"{what}: no point has a defined "
-                          "pressure (see clamping.kappa_solved)" + extra)
+        return v.check(NAME, f"{what}: no point has a defined pressure (see "
+                             "clamping.kappa_solved)" + extra)
     label = _point(series[j], i, w_e)
     need_txt = fmt(worst, "bar", ".1f")
-    return make_check(
-        cid, NAME, passed=not n_short, value=worst, limit=ln.available, unit="bar",
-        spec_path=ln.spec_path,
-        message=f"{what}: {ln.what} gives every need at all {n} points; the highest: {label}"
-                + extra,
+    return v.check(
+        NAME, f"{what}: {ln.what} gives every need at all {n} points; the highest: {label}"
+              + extra,
         fail=f"{what}: {ln.what} falls short at {n_short} of {n} points; worst {label}; "
              + ln.remedy.format(need=need_txt) + extra)
 
 
-def _model_check(series, basis, ln, w_e):
+def _model_check(v, series, basis, ln, w_e):
     """Warning: band points where the shift model says nothing reliable (its gain ≤ 0, or
     outside the ratio range its constants were fitted over), with what it asks for there."""
     rest = [s for s in series if s.kind == "shift"]
-    need = np.stack([np.where(~s.judged, s.need, np.nan) for s in rest])
-    worst, k = most(need)
+    worst, j, i = series_most(stack_series([np.where(~s.judged, s.need, np.nan) for s in rest]))
     there = ""
     if np.isfinite(worst):
-        j, i = np.unravel_index(k, need.shape)
         over = "beyond" if worst > ln.available else "within"
         there = (f"; there it asks for up to {fmt(worst, 'bar', '.1f')} ({rest[j].load_case}, "
                  f"{DIRECTION[('shift', rest[j].direction)]} at {fmt(w_e[i], 'rpm', '.0f')} "
                  f"{fmt(rest[j].engine_acceleration[i], 'rpm/s', '+.0f')}), {over} {ln.what}")
-    return make_check(
-        "hydraulics.shift_model", NAME, passed=False, value=None, limit=None, unit="bar",
-        severity="warning", spec_path="control.shift_model",
-        message=f"the line pressure while shifting is not judged at {basis.excluded} of "
-                f"{len(w_e)} band points (shift model '{basis.model}': "
-                f"{basis.excluded_reason}){there}")
+    return v.check(NAME, f"the line pressure while shifting is not judged at {basis.excluded} of "
+                         f"{len(w_e)} band points (shift model '{basis.model}': "
+                         f"{basis.excluded_reason}){there}")
+
+
+def _groups(series):
+    """(check id, kind, load case, its series) of every need check, in order."""
+    cases = list(dict.fromkeys(s.load_case for s in series))
+    return [(f"hydraulics.{kind}_pressure.{slug(case)}", kind, case, mine)
+            for kind in ("hold", "shift") for case in cases
+            for mine in [[s for s in series if s.kind == kind and s.load_case == case]] if mine]
+
+
+def verdicts(h, series, basis: ShiftBasis) -> list[Verdict]:
+    """hydraulics.hold_pressure.<case>, .shift_pressure.<case>, .shift_model (a warning, present
+    where points are not judged), .shift_pressure (a warning without a shift model),
+    .clutch_pressure (present where the clutch needs a pressure) — as numbers, one design or a
+    batch."""
+    ln = line(h)
+    out = [_need_verdict(cid, mine, ln) for cid, _, _, mine in _groups(series)]
+    if any(s.kind == "shift" for s in series):
+        out.append(Verdict("hydraulics.shift_model", False, None, None, "bar",
+                           "control.shift_model", "warning", present=basis.excluded > 0))
+    else:
+        out.append(Verdict("hydraulics.shift_pressure", False, None, None, "bar",
+                           "hydraulics.line_pressure", "warning"))
+    p = h.clutch_pressure
+    out.append(Verdict("hydraulics.clutch_pressure", p <= ln.available, p, ln.available, "bar",
+                       ln.spec_path, present=p > 0))
+    return out
 
 
 def checks(h, series, basis: ShiftBasis, w_e) -> list:
-    """hydraulics.hold_pressure.<case>, .shift_pressure.<case>, .clutch_pressure (module
-    docstring)."""
+    """The checks of ``verdicts`` with their messages, one design (module docstring)."""
     ln = line(h)
+    vs = verdicts(h, series, basis)
     out = []
-    cases = list(dict.fromkeys(s.load_case for s in series))
-    for kind in ("hold", "shift"):
-        for case in cases:
-            mine = [s for s in series if s.kind == kind and s.load_case == case]
-            if not mine:
-                continue
-            extra = ""
-            if kind == "shift":
-                extra = (f" (the acceleration envelope over the band; {basis.model}"
-                         + (f"; {basis.excluded} of {len(w_e)} band points not judged: see "
-                            "hydraulics.shift_model" if basis.excluded else "") + ")")
-            out.append(_need_check(f"hydraulics.{kind}_pressure.{slug(case)}", mine, ln, w_e,
-                                   f"{case}, {KIND[kind]}", extra))
-    if basis.excluded:
-        out.append(_model_check(series, basis, ln, w_e))
-    if not any(s.kind == "shift" for s in series):
-        out.append(make_check("hydraulics.shift_pressure", NAME, passed=False, value=None,
-                              limit=None, unit="bar", severity="warning", spec_path="hydraulics.line_pressure",
-                              message=f"line pressure while shifting not evaluated: {basis.note}"
-                                      "; give control.shift_model and its constants "
-                                      "(control.sigma_ide) to check it"))
-    if h.clutch_pressure > 0:
+    for v, (_, kind, case, mine) in zip(vs, _groups(series)):
+        extra = ""
+        if kind == "shift":
+            extra = (f" (the acceleration envelope over the band; {basis.model}"
+                     + (f"; {basis.excluded} of {len(w_e)} band points not judged: see "
+                        "hydraulics.shift_model" if basis.excluded else "") + ")")
+        out.append(_need_check(v, mine, ln, w_e, f"{case}, {KIND[kind]}", extra))
+    model_v, clutch_v = vs[-2], vs[-1]
+    if model_v.id == "hydraulics.shift_model" and model_v.present:
+        out.append(_model_check(model_v, series, basis, ln, w_e))
+    if model_v.id == "hydraulics.shift_pressure":
+        out.append(model_v.check(NAME, f"line pressure while shifting not evaluated: {basis.note}"
+                                       "; give control.shift_model and its constants "
+                                       "(control.sigma_ide) to check it"))
+    if clutch_v.present:
         p = h.clutch_pressure
-        out.append(make_check(
-            "hydraulics.clutch_pressure", NAME, passed=p <= ln.available, value=p,
-            limit=ln.available, unit="bar", spec_path=ln.spec_path,
-            message=f"the clutch's {fmt(p, 'bar', '.1f')}: within {ln.what}",
+        out.append(clutch_v.check(
+            NAME, f"the clutch's {fmt(p, 'bar', '.1f')}: within {ln.what}",
             fail=f"the clutch needs {fmt(p, 'bar', '.1f')}, more than {ln.what}; "
                  + ln.remedy.format(need=fmt(p, "bar", ".1f"))))
     return out
 
 
-def served(checks_) -> bool:
-    """Whether the line serves every need (no hold, shift or clutch check failed)."""
-    return all(c.passed for c in checks_ if c.severity == "error")
+def served(verdicts_) -> object:
+    """Whether the line serves every need: no present hold, shift or clutch verdict failed (a
+    bool, or (N, 1) over a batch)."""
+    out = True
+    for v in verdicts_:
+        if v.severity == "error":
+            out = out & (v.passed | ~np.asarray(v.present))
+    return out

@@ -18,7 +18,7 @@ from typing import Optional
 from .. import FittedOn
 from ...fields import FittedOnSpec, Q, Section
 from . import REGISTRY
-from ._base import KappaModel
+from ._base import KappaInputs, KappaModel
 
 #: where the constants' usual ranges come from (a value outside is a plausibility warning)
 _USUAL = ("eq. A.18's constants (0.45, 1, 0.38, 0.73, 1.2) and the measured κ of fig. 2.11 and "
@@ -53,6 +53,11 @@ A18 = FittedOn("eq. A.18, fitted to fig. 2.11's measurements of the CS-PTO's cha
                "(PIV RHVF 143; geometry from A.13, docs/models.md §10)", "chain", (0.5, 2.0),
                (0.2, 0.5), variator="PIV RHVF 143", radius=(0.0277, 0.0676),
                centre_distance=(0.120, 0.160))
+
+
+#: Newton steps of the primary-clamped solve (quadratic convergence: from the first fixed-point
+#: iterate the error falls below 1e-15 within 5 for Ψ_p ≤ 1; tests/test_batch.py checks it)
+NEWTON_STEPS = 6
 
 
 @REGISTRY.register
@@ -128,6 +133,29 @@ class FitKappa(KappaModel):
         x = (inp.r - 1.0) / (inp.r + 1.0)
         first = np.sign(x) * np.abs(x) ** self.c_i
         return self.c_k * first + self.c_l * np.abs(psi_s) ** self.c_j + self.c_h
+
+    def kappa_primary_clamped(self, inp, psi_p):
+        """κ and Ψ_s [-] with the primary's Ψ_p known: the root of g(κ) = κ − f(r, Ψ_p κ),
+        f the fit, by Newton's method from κ = f(r, Ψ_p) with a fixed number of steps
+        (NEWTON_STEPS; g' = 1 − c_j c_l |Ψ_p κ|^c_j / κ in closed form), vectorized over any
+        shape.  Kept where the base class's fixed point κ ← f(r, Ψ_p κ) converges to it too
+        (|∂f/∂κ| < 1 there) and |f − κ| ≤ 1e-9; elsewhere the fixed point itself decides (NaN
+        where it does not converge)."""
+        psi_p = np.asarray(psi_p, dtype=float)
+        x = (inp.r - 1.0) / (inp.r + 1.0)
+        base = self.c_k * (np.sign(x) * np.abs(x) ** self.c_i) + self.c_h
+        k = base + self.c_l * np.abs(psi_p) ** self.c_j
+        with np.errstate(divide="ignore", invalid="ignore"):
+            for _ in range(NEWTON_STEPS):
+                t = self.c_l * np.abs(psi_p * k) ** self.c_j
+                k = k - (k - t - base) / (1 - self.c_j * t / k)
+            t = self.c_l * np.abs(psi_p * k) ** self.c_j
+            ok = (np.abs(base + t - k) <= 1e-9) & (np.abs(self.c_j * t / k) < 1)
+        if not np.all(ok):   # where Newton has no stable root: the fixed point decides
+            k = np.array(np.broadcast_to(k, ok.shape))
+            sub = KappaInputs(np.broadcast_to(inp.r, ok.shape)[~ok], None, None, None, None)
+            k[~ok] = super().kappa_primary_clamped(sub, np.broadcast_to(psi_p, ok.shape)[~ok])[0]
+        return k, psi_p * k
 
     def in_range(self, inp, psi_s):
         r0, r1 = self.r_range or (0.0, np.inf)
