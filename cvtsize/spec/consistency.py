@@ -3,12 +3,53 @@
 ``consistency(spec)`` → [(path tuple, message)]: the rules of the spec's layout (``RULES``),
 each a small function of the validated spec.  A model family's own parameters are checked
 by the model (``check_params``), so a new κ or shift model brings its rules with it.
+
+Over a batch of designs (cvtsize.study.batch: numeric values as (N, 1) arrays) the numeric
+rules of layout 'pto' are evaluated element-wise: a problem is then (path tuple, mask[N]) —
+the designs it holds for — and its message is the rule's own, for one design on demand.
+``flag`` and ``first`` are how a rule says it for both.
 """
 from __future__ import annotations
 
 import math
 
+import numpy as np
+
 from ..units import fmt, num
+
+
+def flag(bad, path, message) -> list:
+    """[(path, message())] where ``bad`` holds for one design; over a batch (``bad`` an array)
+    [(path, mask)] of the designs it holds for; [] where it holds for none."""
+    if np.ndim(bad) == 0:
+        return [(path, message())] if bad else []
+    mask = np.asarray(bad, dtype=bool).reshape(-1)
+    return [(path, mask)] if mask.any() else []
+
+
+def first(*rules) -> list:
+    """The first of ``rules`` — (condition thunk, path, message thunk) — that holds, as
+    ``flag`` says it: for one design its problem alone; over a batch each rule's designs where
+    no earlier rule holds (a rule that returns at its first problem)."""
+    out, taken = [], False
+    for cond, path, message in rules:
+        bad = cond()
+        if np.ndim(bad) == 0 and np.ndim(taken) == 0:
+            if bad:
+                return flag(True, path, message)
+            continue
+        out += flag(np.asarray(bad) & ~np.asarray(taken), path, message)
+        taken = np.asarray(taken) | np.asarray(bad)
+    return out
+
+
+def unflagged(problems, shape_like=None):
+    """The designs none of ``problems`` (``flag``'s) holds for: True for one design without
+    problems, a mask over a batch."""
+    masks = [m for _, m in problems if not isinstance(m, str)]
+    if not masks:
+        return not problems
+    return ~np.logical_or.reduce(masks)
 
 
 def _band_order(spec):
@@ -19,10 +60,10 @@ def _band_order(spec):
              if getattr(sp, n) is not None]
     for (n1, v1), (n2, v2) in zip(order, order[1:]):
         strict = n2 in ("cruise", "nominal", "overspeed")
-        if (v1 >= v2) if strict else (v1 > v2):
-            out.append((("engine", "speeds", n1),
-                        f"{n1} ({fmt(v1, 'rpm', '.0f')}) must be "
-                        f"{'below' if strict else 'at most'} {n2} ({fmt(v2, 'rpm', '.0f')})"))
+        out += flag((v1 >= v2) if strict else (v1 > v2), ("engine", "speeds", n1),
+                    lambda n1=n1, v1=v1, n2=n2, v2=v2, strict=strict:
+                    f"{n1} ({fmt(v1, 'rpm', '.0f')}) must be "
+                    f"{'below' if strict else 'at most'} {n2} ({fmt(v2, 'rpm', '.0f')})")
     return out
 
 
@@ -48,26 +89,32 @@ def variator(v, p: tuple):
     from ..physics import geometry
 
     a, rmin, rmax = v.centre_distance, v.radius_min, v.radius_max
-    if rmin >= rmax:
-        return [(p + ("radius_min",),
-                 f"radius_min ({fmt(rmin, 'mm')}) must be below radius_max ({fmt(rmax, 'mm')})")]
-    if rmax - rmin >= a:
-        return [(p + ("centre_distance",),
-                 f"a belt cannot wrap pulleys of {num(rmax, 'mm')} and {fmt(rmin, 'mm')} at "
-                 f"{fmt(a, 'mm')} centre distance (needs a > r_max - r_min, eq. 2.3)")]
-    if 2 * rmax >= a:
-        return [(p + ("centre_distance",),
-                 f"sheaves of radius_max {fmt(rmax, 'mm')} collide at {fmt(a, 'mm')} centre "
-                 f"distance (needs a > 2 r_max = {fmt(2 * rmax, 'mm')})")]
-    if v.belt_length is not None:
-        lo = float(geometry.belt_length(a, rmin, rmin))
-        hi = float(geometry.belt_length(a, rmax, rmax))
-        if not lo < v.belt_length < hi:
-            return [(p + ("belt_length",),
-                     f"no running radii within {num(rmin, 'mm')} … {fmt(rmax, 'mm')} give a "
-                     f"{fmt(v.belt_length, 'mm')} belt at {fmt(a, 'mm')} centre distance "
-                     f"(needs {num(lo, 'mm', '.1f')} < L < {fmt(hi, 'mm', '.1f')}, eq. 2.2)")]
-    return []
+
+    def length_bounds():
+        with np.errstate(all="ignore"):
+            return geometry.belt_length(a, rmin, rmin), geometry.belt_length(a, rmax, rmax)
+
+    def bad_length():
+        lo, hi = length_bounds()
+        return np.logical_not((lo < v.belt_length) & (v.belt_length < hi))
+
+    def length_message():
+        lo, hi = (float(x) for x in length_bounds())
+        return (f"no running radii within {num(rmin, 'mm')} … {fmt(rmax, 'mm')} give a "
+                f"{fmt(v.belt_length, 'mm')} belt at {fmt(a, 'mm')} centre distance "
+                f"(needs {num(lo, 'mm', '.1f')} < L < {fmt(hi, 'mm', '.1f')}, eq. 2.2)")
+
+    return first(
+        (lambda: rmin >= rmax, p + ("radius_min",),
+         lambda: f"radius_min ({fmt(rmin, 'mm')}) must be below radius_max ({fmt(rmax, 'mm')})"),
+        (lambda: rmax - rmin >= a, p + ("centre_distance",),
+         lambda: f"a belt cannot wrap pulleys of {num(rmax, 'mm')} and {fmt(rmin, 'mm')} at "
+                 f"{fmt(a, 'mm')} centre distance (needs a > r_max - r_min, eq. 2.3)"),
+        (lambda: 2 * rmax >= a, p + ("centre_distance",),
+         lambda: f"sheaves of radius_max {fmt(rmax, 'mm')} collide at {fmt(a, 'mm')} centre "
+                 f"distance (needs a > 2 r_max = {fmt(2 * rmax, 'mm')})"),
+        (lambda: False if v.belt_length is None else bad_length(), p + ("belt_length",),
+         length_message))
 
 
 def _kappa_section(spec):
@@ -103,12 +150,18 @@ def _kappa_use(spec):
         used = [(spec.variator, ("variator",), "the variator")]
     out = []
     for v, p, where in used:
-        if variator(v, p):
+        geometry_ok = unflagged(variator(v, p))
+        if not np.any(geometry_ok):
             continue                     # its geometry is reported; no range to judge
-        L = v.belt_length if v.belt_length is not None else \
-            float(geometry.belt_length(v.centre_distance, v.radius_max, v.radius_min))
-        ud, od = geometry.ratio_limits(v.centre_distance, L, v.radius_min, v.radius_max)
+        with np.errstate(all="ignore"):
+            L = v.belt_length if v.belt_length is not None else \
+                geometry.belt_length(v.centre_distance, v.radius_max, v.radius_min)
+            ud, od = geometry.ratio_limits(v.centre_distance, L, v.radius_min, v.radius_max)
         for sub, msg in cls.check_use(params, (ud, od), where):
+            if not isinstance(msg, str):
+                msg = msg & geometry_ok
+                if not msg.any():
+                    continue
             out.append((("clamping", cls.section) + sub, msg))
             break                        # one variator is enough to refuse the constants
         if out:
@@ -122,9 +175,12 @@ def _actuators(spec):
         pa = getattr(spec.actuation, side)
         p = ("actuation", side)
         g = pa.piston_geometry
-        if g is not None and g.inner_radius >= g.outer_radius:
-            out.append((p + ("piston_geometry", "inner_radius"),
-                        "inner_radius must be below outer_radius"))
+        radii = flag(False if g is None else g.inner_radius >= g.outer_radius,
+                     p + ("piston_geometry", "inner_radius"),
+                     lambda: "inner_radius must be below outer_radius")
+        out += radii
+        rest_ok = unflagged(radii)
+        if not np.any(rest_ok):
             continue
         if pa.piston_area is None and g is None:
             out.append((p, "give piston_area or piston_geometry"))
@@ -132,10 +188,11 @@ def _actuators(spec):
             out.append((p, "give centrifugal_coefficient or piston_geometry (appendix C.1)"))
         if pa.piston_area is not None and g is not None:
             ag = math.pi * (g.outer_radius ** 2 - g.inner_radius ** 2)
-            if abs(ag - pa.piston_area) > 0.01 * pa.piston_area:
-                out.append((p + ("piston_area",),
-                            f"piston_area {fmt(pa.piston_area, 'cm^2', '.1f')} differs from "
-                            f"the {fmt(ag, 'cm^2', '.1f')} of piston_geometry by more than 1 %"))
+            out += flag((abs(ag - pa.piston_area) > 0.01 * pa.piston_area) & rest_ok,
+                        p + ("piston_area",),
+                        lambda pa=pa, ag=ag: f"piston_area {fmt(pa.piston_area, 'cm^2', '.1f')} "
+                                             f"differs from the {fmt(ag, 'cm^2', '.1f')} of "
+                                             "piston_geometry by more than 1 %")
     return out
 
 
@@ -177,12 +234,15 @@ def _hydraulics(spec):
             if len(getattr(t, key)) != n:
                 out.append((("hydraulics", "acceleration", key),
                             f"needs {n} values, one per engine_speed"))
-        if any(b <= a for a, b in zip(t.engine_speed, t.engine_speed[1:])):
-            out.append((("hydraulics", "acceleration", "engine_speed"), "must be strictly increasing"))
+        falling = False
+        for a, b in zip(t.engine_speed, t.engine_speed[1:]):
+            falling = falling | (b <= a)
+        out += flag(falling, ("hydraulics", "acceleration", "engine_speed"),
+                    lambda: "must be strictly increasing")
         sp = spec.engine.speeds
-        if t.engine_speed[0] > sp.idle or t.engine_speed[-1] < sp.overspeed:
-            out.append((("hydraulics", "acceleration", "engine_speed"),
-                        "must span the served band idle … overspeed"))
+        out += flag((t.engine_speed[0] > sp.idle) | (t.engine_speed[-1] < sp.overspeed),
+                    ("hydraulics", "acceleration", "engine_speed"),
+                    lambda: "must span the served band idle … overspeed")
     return out
 
 
@@ -288,10 +348,11 @@ def _valve_delays(spec):
     c = spec.control
     if c is None:
         return []
-    return [(("control", "valve", i, "delay"),
-             f"a delay of {v.delay:g} s is shorter than any valve's: give 0 (none) or at least "
-             f"{MIN_VALVE_DELAY * 1e6:g} µs (a pressure wave in oil needs about 1 µs per 1.4 mm)")
-            for i, v in enumerate(c.valve) if 0 < v.delay < MIN_VALVE_DELAY]
+    return [problem for i, v in enumerate(c.valve) for problem in flag(
+        (0 < v.delay) & (v.delay < MIN_VALVE_DELAY), ("control", "valve", i, "delay"),
+        lambda v=v: f"a delay of {v.delay:g} s is shorter than any valve's: give 0 (none) or at "
+                    f"least {MIN_VALVE_DELAY * 1e6:g} µs (a pressure wave in oil needs about 1 µs "
+                    "per 1.4 mm)")]
 
 
 def _simulation_size(spec, sim):
@@ -305,11 +366,9 @@ def _simulation_size(spec, sim):
     else:
         return []     # a CSV's length is checked when it is read
     n = T / sim.step
-    if n > MAX_SIM_STEPS:
-        return [(("simulation", "step"), f"{T:g} s at a step of {sim.step:g} s is {n:.3g} steps "
-                                         f"(limit {MAX_SIM_STEPS:g}): a longer step, or a "
-                                         "shorter duration")]
-    return []
+    return flag(n > MAX_SIM_STEPS, ("simulation", "step"),
+                lambda: f"{T:g} s at a step of {sim.step:g} s is {n:.3g} steps (limit "
+                        f"{MAX_SIM_STEPS:g}): a longer step, or a shorter duration")
 
 
 def _simulation(spec):
@@ -334,8 +393,12 @@ def _simulation(spec):
         if w is None:
             out.append((p + ("whtc",), "the WHTC's denormalization (UN GTR No. 4) needs "
                                        "simulation.whtc: low_speed, preferred_speed, high_speed"))
-        elif not spec.engine.speeds.idle < w.low_speed <= w.preferred_speed <= w.high_speed:
-            out.append((p + ("whtc",), "needs idle < low_speed ≤ preferred_speed ≤ high_speed"))
+        else:
+            out += flag(np.logical_not((spec.engine.speeds.idle < w.low_speed)
+                                       & (w.low_speed <= w.preferred_speed)
+                                       & (w.preferred_speed <= w.high_speed)),
+                        p + ("whtc",), lambda: "needs idle < low_speed ≤ preferred_speed ≤ "
+                                               "high_speed")
     elif sim.whtc is not None:
         out.append((p + ("whtc",), "only for cycle 'whtc'"))
     return out + _simulation_size(spec, sim)

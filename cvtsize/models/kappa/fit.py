@@ -93,21 +93,29 @@ class FitKappa(KappaModel):
     def check_use(cls, params, ratio, where):
         """κ > 0 over the variator's ratio range × Ψ_s 0 … 1.  Each term of the fit is
         monotone in its variable (c_i, c_j > 0), so the least κ is at a corner of that
-        rectangle (exact); the region where κ ≤ 0 is reported on a 401 × 201 grid of it."""
+        rectangle (exact: judged there); the region where κ ≤ 0 is reported on a 401 × 201 grid
+        of it.  Over a batch of designs (constants or ratio range as arrays) the problem holds
+        a mask of the designs instead of the message."""
         m = cls(params.c_k, params.c_i, params.c_l, params.c_j, params.c_h)
         lo, hi = ratio
+        given = sorted(params.model_fields_set & {"c_k", "c_i", "c_l", "c_j", "c_h"})
+        path = (given[0],) if len(given) == 1 else ()
+        with np.errstate(all="ignore"):      # the corners: exact (each term monotone)
+            corners = [m.kappa(SimpleNamespace(r=x), y) for x in (lo, hi) for y in (0.0, 1.0)]
+        bad = np.logical_or.reduce([~(k > 0) for k in np.broadcast_arrays(*corners)])
+        if np.ndim(bad) > 0:                 # a batch of designs: where, not why
+            bad = np.asarray(bad).reshape(-1)
+            return [(path, bad)] if bad.any() else []
+        if not bad:
+            return []
         r = np.union1d(np.linspace(lo, hi, 401), [1.0] if lo < 1.0 < hi else [])
         psi = np.linspace(0.0, 1.0, 201)
         R, P = np.meshgrid(r, psi, indexing="ij")
         with np.errstate(all="ignore"):
             k = m.kappa(SimpleNamespace(r=R), P)
         bad = ~(k > 0)                                    # NaN (an overflow) counts as bad
-        if not bad.any():
-            return []
         i, j = np.unravel_index(int(np.nanargmin(np.where(np.isfinite(k), k, -np.inf))), k.shape)
         rs, ps = R[bad], P[bad]
-        given = sorted(params.model_fields_set & {"c_k", "c_i", "c_l", "c_j", "c_h"})
-        path = (given[0],) if len(given) == 1 else ()
         return [(path, f"κ = c_k ((r − 1)/(r + 1))^c_i + c_l Ψ_s^c_j + c_h ≤ 0 over r "
                        f"{_span(rs)}, Ψ_s {_span(ps)} (least κ = {k[i, j]:.3g} at r = {R[i, j]:.3g}, "
                        f"Ψ_s = {P[i, j]:.3g}); κ = F_p/F_s must be > 0 over {where}'s ratio "
