@@ -4,7 +4,8 @@ Q(kind, description, gt=, ge=, lt=, le=)   a float field of a unit kind (units.K
                                           number in the kind's default unit or "3000 rpm";
                                           bounds in SI, reported in the field's own unit
 Section                                    base model: unknown keys are errors, frozen
-field_metadata(info), usual_of(info), unit_of(info)   what a declared field carries
+field_metadata(info), usual_of(info), unit_of(info), bounds_of(info)   what a declared field
+                                          carries (Bounds: its possible range, element-wise)
 
 Kept apart from spec/model.py so that model families (cvtsize/models/) can declare their
 own spec sections without importing the whole spec.
@@ -31,6 +32,34 @@ class Usual:
     lo: float | None
     hi: float | None
     source: str
+
+
+@dataclass(frozen=True)
+class Bounds:
+    """A quantity field's physically possible range (SI), as its validator enforces it: finite,
+    |x| ≤ cap, not vanishingly small where > 0 is asked, and the field's own bounds."""
+    kind: str
+    cap: float
+    gt: float | None = None
+    ge: float | None = None
+    lt: float | None = None
+    le: float | None = None
+
+    def holds(self, x):
+        """Element-wise over arrays of values (a batch of designs): True where a value passes."""
+        ok = ((x - x) == 0) & (abs(x) <= self.cap)          # finite, within the kind's cap
+        if self.gt == 0:
+            ok = ok & ~((0 < x) & (x < self.cap * 1e-15))
+        for bound, passes in ((self.gt, lambda b: x > b), (self.ge, lambda b: x >= b),
+                              (self.lt, lambda b: x < b), (self.le, lambda b: x <= b)):
+            if bound is not None:
+                ok = ok & passes(bound)
+        return ok
+
+
+def bounds_of(info) -> "Bounds | None":
+    """The field's physically possible range (a Q field), or None."""
+    return next((m for m in field_metadata(info) if isinstance(m, Bounds)), None)
 
 
 def field_metadata(info):
@@ -122,7 +151,7 @@ def Q(kind: str, description: str, *, gt=None, ge=None, lt=None, le=None, why: s
         u = Usual(usual[0], usual[1], source or "engineering practice")
     schema["x-usual"] = [None if b is None else float(f"{b / f:.12g}") for b in (u.lo, u.hi)]
     return Annotated[float, BeforeValidator(_parse), Field(description=desc),
-                     WithJsonSchema(schema), u]
+                     WithJsonSchema(schema), u, Bounds(kind, cap, gt, ge, lt, le)]
 
 
 @dataclass(frozen=True)

@@ -43,14 +43,22 @@ class HeldForces:
 def hold_ratio(model, inp, F_min, lower_p, lower_s, offset=0.0) -> HeldForces:
     """The least (F_p, F_s) [N] with F_p − κ(r, F_min/F_s) F_s = ``offset`` [N] (0: holding the
     ratio; D = ṙ/G shifting), F_p ≥ lower_p and F_s ≥ lower_s (module docstring); ``model`` a
-    κ model, ``inp`` its KappaInputs, all arrays over the grid."""
-    F_min, lower_p, lower_s, offset = np.broadcast_arrays(
-        *(np.asarray(x, float) for x in (F_min, lower_p, lower_s, offset)))
-    eq_p = lower_p - offset                   # the primary's bound on the equilibrium part
+    κ model, ``inp`` its KappaInputs, all arrays over the grid (or a batch of designs × grid).
+
+    The primary's bound can set the pair only where it is above the offset and above the
+    equilibrium of the secondary at its bound, h(lower_s) = κ_s lower_s + offset (h rises), or
+    where that equilibrium is undefined: h⁻¹ is solved there alone (compressed)."""
     with np.errstate(divide="ignore", invalid="ignore"):
-        k_s = model.kappa(inp, F_min / lower_s)                       # secondary at its bound
-        k_p, _ = model.kappa_primary_clamped(inp, F_min / np.where(eq_p > 0, eq_p, 1.0))
-        Fs_from_p = np.where(eq_p > 0, eq_p / k_p, 0.0)               # h⁻¹(lower_p − D)
+        k_s = model.kappa(inp, np.asarray(F_min, float) / lower_s)    # secondary at its bound
+        F_min, lower_p, lower_s, offset, k_s = np.broadcast_arrays(
+            *(np.asarray(x, float) for x in (F_min, lower_p, lower_s, offset, k_s)))
+        eq_p = lower_p - offset               # the primary's bound on the equilibrium part
+        ask = (eq_p > 0) & ((eq_p > k_s * lower_s) | ~np.isfinite(k_s))
+        k_p = np.full(F_min.shape, np.nan)
+        if ask.any():
+            k_p[ask] = model.take(ask).kappa_primary_clamped(inp.take(ask),
+                                                              F_min[ask] / eq_p[ask])[0]
+        Fs_from_p = np.where(ask, eq_p / k_p, 0.0)                    # h⁻¹(lower_p − D)
     p_binds = np.asarray(Fs_from_p > lower_s)                         # NaN compares False
     F_s = np.where(p_binds, Fs_from_p, lower_s)
     F_p = np.where(p_binds, lower_p, k_s * lower_s + offset)

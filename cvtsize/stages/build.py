@@ -27,7 +27,7 @@ column(x, i)                item i of the last axis: a float, or (N, 1)
 filled(like, value)         an array of ``like``'s grid shape holding a design value
 grid_max, grid_min, grid_all, grid_any, grid_sum, grid_least, grid_most   over the grid
 at_point(x, i)              x at grid index i (an int or (N, 1))
-stack_series, series_most, series_count   several series of grid points (S, M) or (N, S, M)
+stack_series, series_most, series_count, per_series   series of grid points (S, M), (N, S, M)
 interp(x, xp, fp)           np.interp with a table of design values
 """
 from __future__ import annotations
@@ -89,7 +89,7 @@ def actuator(side: str, pa, rho: float, closed_radius: float, beta: float) -> Ac
     if pa.centrifugal_coefficient is not None:
         cf, c_src = pa.centrifugal_coefficient, "given"
     else:
-        cf = float(cl.centrifugal_coefficient(rho, g.outer_radius, g.inner_radius, g.feed_radius,
+        cf = one(cl.centrifugal_coefficient(rho, g.outer_radius, g.inner_radius, g.feed_radius,
                                               g.compensation_radius))
         c_src = ("appendix C.1, compensated" if g.compensation_radius is not None
                  else "appendix C.1, no compensation chamber")
@@ -252,6 +252,11 @@ def stack_series(arrays):
     return np.stack(np.broadcast_arrays(*arrays), axis=-2)
 
 
+def per_series(x):
+    """A design value to compare with a ``stack_series`` array: (N, 1, 1) over a batch."""
+    return x[..., None] if np.ndim(x) == 2 else x
+
+
 def series_most(a):
     """(largest finite value, its series, its point) of a ``stack_series`` array (results.most
     over both axes, per design): ints for one design, (N, 1) arrays over a batch."""
@@ -263,7 +268,7 @@ def series_most(a):
 
 
 def series_count(mask):
-    """How many points of a ``stack_series`` mask hold: an int, or (N, 1)."""
+    """How many points of a ``stack_series`` mask (S, M) or (N, S, M) hold: an int, or (N, 1)."""
     mask = np.asarray(mask)
     return int(mask.sum()) if mask.ndim <= 2 else mask.sum(axis=(-2, -1))[:, None]
 

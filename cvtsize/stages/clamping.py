@@ -163,11 +163,11 @@ def engine_grid(sp, served):
     if all(np.ndim(x) == 0 for x in [sp.idle, sp.overspeed] + [b.engine_speed for b in served]):
         return np.unique(np.concatenate([np.linspace(sp.idle, sp.overspeed, GRID_POINTS),
                                          [b.engine_speed for b in served]]))
-    lo, hi = np.broadcast_arrays(sp.idle, sp.overspeed)
     inner = [b.engine_speed for b in served if b.band not in ("idle", "overspeed")]
+    lo, hi, *_ = np.broadcast_arrays(sp.idle, sp.overspeed, *inner)
     lin = np.linspace(lo[:, 0], hi[:, 0], GRID_POINTS, axis=-1)
-    return np.sort(np.concatenate([lin, np.broadcast_to(bands(inner), lin.shape[:1] + (len(inner),))],
-                                  axis=-1), axis=-1)
+    mid = np.broadcast_to(bands(inner), lin.shape[:1] + (len(inner),))
+    return np.sort(np.concatenate([lin, mid], axis=-1), axis=-1)
 
 
 def _grid(spec, kin, g) -> _Grid:

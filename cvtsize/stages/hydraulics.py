@@ -158,9 +158,9 @@ def _cases(h, clamp, q_pump, p_base, served):
     no saving (NaN) when the line does not serve every need of the design."""
     cases = []
     for cr in clamp.cases:
-        p_need = np.maximum.reduce([np.maximum(a.pressure_primary, a.pressure_secondary)
-                                    for a in cr.arrangements]
-                                   + [filled(clamp.ratio, h.clutch_pressure)])
+        p_need = np.maximum.reduce(np.broadcast_arrays(
+            *[np.maximum(a.pressure_primary, a.pressure_secondary) for a in cr.arrangements],
+            filled(clamp.ratio, h.clutch_pressure)))
         p_line = hy.line_pressure(p_need, h.line_pressure.strategy, h.line_pressure.margin,
                                   h.line_pressure.value)
         power = hy.actuation_power(p_line, q_pump, h.pump.efficiency)

@@ -40,7 +40,8 @@ from ..models.kappa import make_model
 from ..models.strategy import hold_ratio
 from ..results import quantity, slug
 from ..units import fmt
-from .build import Verdict, filled, grid_sum, series_count, series_most, stack_series
+from .build import (Verdict, filled, grid_sum, per_series, series_count, series_most,
+                    stack_series)
 
 HOLD_BINDING = {False: "F_κ (clamped side)", True: "the speed-side floor"}
 
@@ -245,7 +246,7 @@ def _need_verdict(cid, series, ln) -> Verdict:
     need = stack_series([np.where(s.judged, s.need, np.nan) for s in series])
     worst = series_most(need)[0]
     n = series_count(np.isfinite(need))
-    n_short = series_count(np.isfinite(need) & (need > ln.available))
+    n_short = series_count(np.isfinite(need) & (need > per_series(ln.available)))
     return Verdict(cid, (n > 0) & (n_short == 0), np.where(n > 0, worst, np.nan), ln.available,
                    "bar", ln.spec_path)
 

@@ -4,7 +4,8 @@ KappaInputs    r [-], φ_p, φ_s [rad], μ [-], β [rad], and dφ_p/dr, dφ_s/dr
 KappaModel     name, section (spec key of its parameters under ``clamping``), Params,
                order, source, fitted_on, validity;  from_spec(params) → instance;
                check_params(params), check_use(params, ratio, where): spec contradictions;
-               kappa, kappa_primary_clamped, in_range, derivatives
+               kappa, kappa_primary_clamped, in_range, derivatives; take(mask): the model
+               at some points (its constants compressed where they vary over designs)
 """
 from __future__ import annotations
 
@@ -25,6 +26,15 @@ class KappaInputs:
     beta: float         # half sheave angle [rad]
     dphi_p: np.ndarray | None = None   # dφ_p/dr along the belt-length constraint [rad]
     dphi_s: np.ndarray | None = None   # dφ_s/dr [rad]
+
+    def take(self, mask) -> "KappaInputs":
+        """The inputs at the points of ``mask`` (a boolean array over the grid, or over a batch
+        of designs × grid): every array broadcast to its shape and compressed; floats kept."""
+        def pick(x):
+            return x if x is None or np.ndim(x) == 0 else np.broadcast_to(x, mask.shape)[mask]
+
+        return KappaInputs(*(pick(getattr(self, f)) for f in
+                             ("r", "phi_p", "phi_s", "mu", "beta", "dphi_p", "dphi_s")))
 
     def shifted(self, h) -> "KappaInputs":
         """The inputs at r + h, the wrap angles moved along their slopes (first order)."""
@@ -72,6 +82,16 @@ class KappaModel:
         and every Ψ_s in 0 … 1, a κ ≤ 0 is a pulley that cannot clamp.  (path below the
         section, message); a physical model (no constants) has none."""
         return []
+
+    def take(self, mask) -> "KappaModel":
+        """The model at the points of ``mask`` (KappaInputs.take): constants that are arrays
+        over a batch of designs broadcast to its shape and compressed; the model itself where
+        they are numbers."""
+        import dataclasses
+
+        changes = {f.name: np.broadcast_to(getattr(self, f.name), mask.shape)[mask]
+                   for f in dataclasses.fields(self) if isinstance(getattr(self, f.name), np.ndarray)}
+        return dataclasses.replace(self, **changes) if changes else self
 
     def kappa(self, inp: KappaInputs, psi_s):  # pragma: no cover - interface
         raise NotImplementedError

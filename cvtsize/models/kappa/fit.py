@@ -55,9 +55,12 @@ A18 = FittedOn("eq. A.18, fitted to fig. 2.11's measurements of the CS-PTO's cha
                centre_distance=(0.120, 0.160))
 
 
-#: Newton steps of the primary-clamped solve (quadratic convergence: from the first fixed-point
-#: iterate the error falls below 1e-15 within 5 for Ψ_p ≤ 1; tests/test_batch.py checks it)
-NEWTON_STEPS = 6
+#: Newton steps of the primary-clamped solve: quadratic convergence from κ = f(r, Ψ_p) — with
+#: A.18's constants the error is 2e-8 after 2, at rounding (3e-16) after 3 over r 0.3 … 3.3,
+#: Ψ_p 0 … 1 (tests/test_kappa_newton.py); a point whose residual stays above NEWTON_TOL κ
+#: (other constants, a Ψ_p far beyond 1) is left to the fixed point
+NEWTON_STEPS = 4
+NEWTON_TOL = 1e-13
 
 
 @REGISTRY.register
@@ -147,8 +150,8 @@ class FitKappa(KappaModel):
         f the fit, by Newton's method from κ = f(r, Ψ_p) with a fixed number of steps
         (NEWTON_STEPS; g' = 1 − c_j c_l |Ψ_p κ|^c_j / κ in closed form), vectorized over any
         shape.  Kept where the base class's fixed point κ ← f(r, Ψ_p κ) converges to it too
-        (|∂f/∂κ| < 1 there) and |f − κ| ≤ 1e-9; elsewhere the fixed point itself decides (NaN
-        where it does not converge)."""
+        (|∂f/∂κ| < 1 there) and |f − κ| ≤ NEWTON_TOL κ; elsewhere the fixed point itself decides (NaN
+        where it does not converge, and for a NaN Ψ_p)."""
         psi_p = np.asarray(psi_p, dtype=float)
         x = (inp.r - 1.0) / (inp.r + 1.0)
         base = self.c_k * (np.sign(x) * np.abs(x) ** self.c_i) + self.c_h
@@ -158,11 +161,13 @@ class FitKappa(KappaModel):
                 t = self.c_l * np.abs(psi_p * k) ** self.c_j
                 k = k - (k - t - base) / (1 - self.c_j * t / k)
             t = self.c_l * np.abs(psi_p * k) ** self.c_j
-            ok = (np.abs(base + t - k) <= 1e-9) & (np.abs(self.c_j * t / k) < 1)
-        if not np.all(ok):   # where Newton has no stable root: the fixed point decides
+            ok = (np.abs(base + t - k) <= NEWTON_TOL * np.abs(k)) & (np.abs(self.c_j * t / k) < 1)
+        rest = ~ok & np.isfinite(psi_p)
+        if np.any(rest):     # where Newton has no stable root: the fixed point decides
             k = np.array(np.broadcast_to(k, ok.shape))
-            sub = KappaInputs(np.broadcast_to(inp.r, ok.shape)[~ok], None, None, None, None)
-            k[~ok] = super().kappa_primary_clamped(sub, np.broadcast_to(psi_p, ok.shape)[~ok])[0]
+            sub = KappaInputs(np.broadcast_to(inp.r, ok.shape)[rest], None, None, None, None)
+            k[rest] = super().kappa_primary_clamped(sub, np.broadcast_to(psi_p, ok.shape)[rest])[0]
+        k = np.where(ok | rest, k, np.nan)
         return k, psi_p * k
 
     def in_range(self, inp, psi_s):

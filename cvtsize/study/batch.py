@@ -1,0 +1,309 @@
+"""The static stages over a batch of designs: one base spec, N designs, numpy arrays.
+
+    from cvtsize.spec import load_spec
+    from cvtsize.study.batch import evaluate
+
+    res = evaluate(load_spec("specs/cs-pto.yaml"),
+                   {"load.power": p, "actuation.max_pressure": pmax}, stages="static")
+    res.checks["clamping.safety.rated.up"].passed      # bool [N]
+    res.results["hydraulics.displacement_cm3"]         # float [N]
+    res.passed                                         # bool [N]: every error check passes
+
+``overrides`` maps dotted paths of the base spec (any numeric value: a quantity field, a list
+item ``[i]``; paths.resolve) to N values each, in SI.  The stages are the per-spec ones —
+plausibility, kinematics, geometry, clamping, hydraulics (with its pressure needs) — run with
+the varied values as (n, 1) arrays (stages/build.py: over designs), chunk by chunk
+(``chunk`` designs at a time: memory stays bounded); values that depend on no varied path are
+computed once.  A check whose presence depends on the design (``clamping.kappa_solved.*``,
+``hydraulics.shift_model``, ``hydraulics.clutch_pressure``, ``plausibility.*``) carries
+``present[N]``; the ids are the base spec's structure (its load cases and arrangements).
+
+Designs that break a spec rule (validity.refused) are not computed: ``valid[N]`` False, the
+first error's path in ``invalid_path[N]``, the loader's messages by ``errors(i)``.
+
+Not in a batch: the waivers stage's own checks and ``numerics.runtime`` (numeric trouble shows
+as NaN values); layout 'scvt' (per design).  ``value``/``limit`` are in the check's unit and
+rounded as results.make_check rounds them (10 decimals; NaN where a check has none).
+"""
+from __future__ import annotations
+
+import dataclasses
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from . import paths as P
+from . import validity
+from .validity import BatchError
+
+#: designs per chunk: the clamping grid is ~45 points × 12 force series, so a chunk of 4000
+#: keeps the stages' arrays at a few hundred MB at most (the benchmark prints the peak)
+CHUNK = 4000
+
+STAGES = ("plausibility", "kinematics", "geometry", "clamping", "hydraulics")
+
+__all__ = ["BatchError", "BatchResult", "CheckColumn", "evaluate"]
+
+
+@dataclass
+class CheckColumn:
+    """One check over the designs (NaN value/limit: none; invalid designs: NaN, False)."""
+
+    id: str
+    stage: str
+    severity: str
+    unit: str
+    spec_path: str
+    value: np.ndarray
+    limit: np.ndarray
+    passed: np.ndarray
+    present: np.ndarray
+    waived: bool = False          # a live waiver of the spec matches this id (where it fails)
+
+    @property
+    def failed(self) -> np.ndarray:
+        """Present, failed and not waived, per design."""
+        return self.present & ~self.passed & (not self.waived)
+
+
+@dataclass
+class BatchResult:
+    n: int
+    inputs: dict                     # path text → SI values [N]
+    valid: np.ndarray                # bool [N]: the design passes the spec's rules
+    invalid_path: np.ndarray         # object [N]: the first error's dotted path ("": valid)
+    checks: dict                     # id → CheckColumn, in the per-spec order
+    results: dict                    # JSON-style name → values [N] in its display unit
+    units: dict                      # result name → display unit
+    seconds: dict                    # stage → wall time [s] (rules: "validity")
+    _loaded: object = field(default=None, repr=False)
+    _varied: tuple = field(default=(), repr=False)
+
+    @property
+    def passed(self) -> np.ndarray:
+        """Valid, and every present error check passes (or is waived) — the per-spec
+        verdict of the static stages."""
+        ok = self.valid.copy()
+        for c in self.checks.values():
+            if c.severity == "error":
+                ok &= ~c.failed
+        return ok
+
+    def failed_checks(self, i: int) -> list[str]:
+        """The ids of the error checks design ``i`` fails (not waived)."""
+        return [c.id for c in self.checks.values() if c.severity == "error" and c.failed[i]]
+
+    def errors(self, i: int) -> list[tuple[str, str]]:
+        """(path, message) of design ``i``'s spec errors as load_spec reports them ([] if it
+        is valid); one validation of the design: ~40 ms."""
+        if self.valid[i]:
+            return []
+        return validity.errors(self._loaded, self._varied,
+                               {v: float(self.inputs[v.text][i]) for v in self._varied})
+
+
+def evaluate(loaded, overrides: dict, stages: str = "static", chunk: int = CHUNK) -> BatchResult:
+    """The static stages over N designs: ``loaded`` the base spec (spec.load_spec), ``overrides``
+    {dotted path: N values in SI}.  BatchError for what the engine cannot do (module docstring);
+    paths.PathError for a path that names no numeric value of the base spec."""
+    if stages != "static":
+        raise BatchError(f"stages {stages!r}: the batch engine runs the static stages "
+                         "(kinematics … hydraulics); the others run per design")
+    if loaded.spec.layout != "pto":
+        raise BatchError(f"layout {loaded.spec.layout!r}: the batch engine runs layout 'pto'")
+    varied = tuple(P.resolve(loaded.spec, text) for text in overrides)
+    if len({v.path for v in varied}) != len(varied):
+        raise BatchError("a path is given twice")
+    values = {v: np.asarray(overrides[v.text], dtype=float).reshape(-1) for v in varied}
+    n = {x.size for x in values.values()}
+    if len(n) != 1:
+        raise BatchError(f"every path needs the same number of values, got {sorted(n)}")
+    n = n.pop()
+    seconds = dict.fromkeys(("validity",) + STAGES, 0.0)
+    t0 = time.perf_counter()
+    if varied:
+        valid, first = validity.refused(loaded, varied, {v: x[:, None] for v, x in values.items()})
+        valid = ~valid
+    else:
+        valid, first = np.ones(n, bool), np.full(n, "", dtype=object)
+    seconds["validity"] = time.perf_counter() - t0
+    idx = np.flatnonzero(valid)
+    columns, results = {}, {}
+    for lo in range(0, max(idx.size, 1), chunk):
+        part = idx[lo:lo + chunk]
+        if part.size == 0 and idx.size == 0:
+            break
+        spec = P.apply(loaded.spec, {v.path: values[v][part][:, None] for v in varied})
+        outs = _run(spec, loaded, varied, part.size, seconds)
+        _gather(outs, part, n, columns, results)
+    if not columns:             # no valid design: the ids of the base, all NaN / False
+        outs = _run(loaded.spec, loaded, (), 1, {k: 0.0 for k in seconds})
+        _gather(outs, np.array([], int), n, columns, results)
+    _waive(loaded, columns)
+    units = {name: unit for name, (_, unit) in results.items()}
+    return BatchResult(n, {v.text: values[v] for v in varied}, valid, first, columns,
+                       {name: x for name, (x, _) in results.items()}, units, seconds,
+                       loaded, varied)
+
+
+def _run(spec, loaded, varied, m, seconds):
+    """The static stages on ``spec`` (m designs): [(stage name, verdicts, result)]."""
+    from ..stages import clamping, geometry, hydraulics, kinematics
+
+    out = []
+    with np.errstate(all="ignore"):
+        t = time.perf_counter()
+        out.append(("plausibility", _plausibility(loaded, spec, varied, m), None))
+        seconds["plausibility"] += time.perf_counter() - t
+        t = time.perf_counter()
+        kin = kinematics.solve(spec)
+        out.append(("kinematics", kinematics.verdicts(spec, kin), kin))
+        seconds["kinematics"] += time.perf_counter() - t
+        t = time.perf_counter()
+        geo = geometry.solve(spec, kin)
+        out.append(("geometry", geometry.verdicts(spec, geo), geo))
+        seconds["geometry"] += time.perf_counter() - t
+        t = time.perf_counter()
+        clamp = clamping.solve(spec, kin, geo)[0]
+        out.append(("clamping", clamping.verdicts(spec, clamp), clamp))
+        seconds["clamping"] += time.perf_counter() - t
+        if hydraulics.applies(spec):
+            t = time.perf_counter()
+            hyd = hydraulics.solve(spec, kin, geo, clamp)
+            out.append(("hydraulics", hydraulics.verdicts(spec, hyd), hyd))
+            seconds["hydraulics"] += time.perf_counter() - t
+    return out
+
+
+def _plausibility(loaded, spec, varied, m):
+    """The plausibility stage's warnings: the base's for the values not varied, each varied
+    field's where a design is outside its usual range, usual_ranges where there is none."""
+    from ..stages import plausibility
+    from ..stages.build import Verdict
+
+    fields = {v.field: v for v in varied}
+    out, any_out = [], np.zeros((m, 1), bool)
+    for path, *_ in plausibility.outside(loaded.spec):
+        if path not in fields:
+            out.append(Verdict(f"plausibility.{path}", False, None, None, "-", path, "warning"))
+            any_out[:] = True
+    for path, v in fields.items():
+        u = P.usual(v.info)
+        if u is None:
+            continue
+        values = _field_values(spec, v)
+        outside = np.zeros((m, 1), bool)
+        for x in values:
+            outside = outside | ((u.lo is not None) & (x < (u.lo if u.lo is not None else 0)))
+            outside = outside | ((u.hi is not None) & (x > (u.hi if u.hi is not None else 0)))
+        out.append(Verdict(f"plausibility.{path}", False, None, None, "-", path, "warning",
+                           present=outside))
+        any_out = any_out | outside
+    out.insert(0, Verdict("plausibility.usual_ranges", True, None, None, "-", "", "warning",
+                          present=~any_out))
+    return out
+
+
+def _field_values(spec, v):
+    """The values of the varied value's field in ``spec``: [x] or a list's items."""
+    obj = spec
+    for key in v.path[:-1] if isinstance(v.path[-1], int) else v.path:
+        obj = obj[key] if isinstance(key, int) else getattr(obj, key)
+    return list(obj) if isinstance(obj, list) else [obj]
+
+
+def _gather(outs, part, n, columns, results):
+    """Write one chunk's verdicts and headline results into the [N] columns."""
+    from ..units import to_unit
+
+    m = part.size
+    for stage, verdicts, result in outs:
+        for v in verdicts:
+            col = columns.get(v.id)
+            if col is None:
+                col = columns[v.id] = CheckColumn(
+                    v.id, stage, v.severity, v.unit, v.spec_path, np.full(n, np.nan),
+                    np.full(n, np.nan), np.zeros(n, bool), np.zeros(n, bool))
+            col.value[part] = _shown(v.value, v.unit, m)
+            col.limit[part] = _shown(v.limit, v.unit, m)
+            col.passed[part] = _design(v.passed, m, bool)
+            col.present[part] = _design(v.present, m, bool)
+        if result is not None:
+            for name, x, unit in _headline(stage, result):
+                slot = results.setdefault(name, (np.full(n, np.nan), unit))[0]
+                slot[part] = _design(to_unit(x, unit) if unit else x, m, float)
+    for name, x, unit in _aggregates(outs):
+        slot = results.setdefault(name, (np.full(n, np.nan), unit))[0]
+        slot[part] = _design(to_unit(x, unit), m, float)
+
+
+def _design(x, m, dtype):
+    """A design value (scalar or (m, 1)) as m values."""
+    return np.broadcast_to(np.asarray(x, dtype=dtype).reshape(-1) if np.ndim(x) else
+                           np.asarray(x, dtype=dtype), (m,))
+
+
+def _shown(x, unit, m):
+    """A check's value as make_check shows it: in its unit, 10 decimals, NaN for none."""
+    from ..units import to_unit
+
+    if x is None:
+        return np.full(m, np.nan)
+    y = _design(to_unit(np.asarray(x, dtype=float), unit), m, float)
+    return np.where(np.isfinite(y), np.round(y, 10), np.nan)
+
+
+def _headline(stage, result, prefix=None):
+    """(name, value, unit) of every design-level number of a stage result — a float, or (n, 1)
+    — named as its JSON key (report/jsonout: the unit suffix, list items as [i])."""
+    from ..units import json_suffix
+
+    prefix = prefix or stage
+    for f in dataclasses.fields(result):
+        if f.metadata.get("json") is False:
+            continue
+        x, unit = getattr(result, f.name), f.metadata.get("unit")
+        if dataclasses.is_dataclass(x):
+            yield from _headline(stage, x, f"{prefix}.{f.name}")
+        elif isinstance(x, list) and x and dataclasses.is_dataclass(x[0]):
+            for i, item in enumerate(x):
+                yield from _headline(stage, item, f"{prefix}.{f.name}[{i}]")
+        elif unit and not isinstance(x, (bool, np.bool_, str)) and x is not None and (
+                np.ndim(x) == 0 or (np.ndim(x) == 2 and np.shape(x)[1] == 1)):
+            suffix = json_suffix(unit)
+            yield f"{prefix}.{f.name}{'_' + suffix if suffix else ''}", x, unit
+
+
+def _aggregates(outs):
+    """The numbers a study minimizes or bounds, over the load cases and arrangements:
+    clamping.safety_min (least s_f), clamping.pressure_max_bar (highest pulley pressure),
+    hydraulics.power_max (highest actuation power of a continuous case, W),
+    hydraulics.line_pressure_bar (the line's own pressure: a fixed value, or the regulated
+    line's highest need + margin)."""
+    from ..stages.build import grid_min
+
+    by = {stage: (vs, res) for stage, vs, res in outs}
+    clamp = by["clamping"][1]
+    arrs = [a for c in clamp.cases for a in c.arrangements]
+    sf = np.broadcast_arrays(*(a.safety_min for a in arrs))
+    yield "clamping.safety_min", grid_min(np.fmin.reduce(sf)) if False else np.fmin.reduce(sf), "-"
+    pmax = np.broadcast_arrays(*(a.pressure_max for a in arrs))
+    yield "clamping.pressure_max_bar", np.maximum.reduce(pmax), "bar"
+    if "hydraulics" in by:
+        vs, hyd = by["hydraulics"]
+        cont = [c.power_max for c in hyd.cases if c.kind == "continuous"] or \
+            [c.power_max for c in hyd.cases]
+        yield "hydraulics.power_max", np.maximum.reduce(np.broadcast_arrays(*cont)), "W"
+        line = next(v for v in vs if v.id == "hydraulics.line_pressure")
+        yield "hydraulics.line_pressure_bar", line.value, "bar"
+
+
+def _waive(loaded, columns):
+    """Mark the check ids a live waiver of the spec matches (waivers.collect)."""
+    from .. import waivers
+
+    live = [w for w in waivers.collect(loaded)
+            if w.expires is None or w.expires >= waivers.today()]
+    for col in columns.values():
+        col.waived = any(w.matches(col.id) for w in live)
