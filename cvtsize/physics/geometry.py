@@ -21,18 +21,60 @@ import numpy as np
 _BISECT_ITERS = 80  # interval shrinks by 2^-80: far below 1e-12 m
 
 
-def bisect(too_high, lo, hi, iters=_BISECT_ITERS):
+#: relative half-width of the band around a guessed root inside which ``bisect`` asks the
+#: predicate itself (outside it the predicate's answer is known: the guess is accurate to
+#: a few units in the last place of the root; the band is ~50 of them wide)
+_GUESS_BAND = 1e-15
+_FREEZE_FROM = 45
+
+
+def bisect(too_high, lo, hi, iters=_BISECT_ITERS, guess=None, scale=0.0):
     """Vectorized bisection: the point where the monotone predicate ``too_high(x)`` flips.
 
-    ``too_high`` is False at ``lo`` and True at ``hi`` (element-wise arrays).
+    ``too_high`` is False at ``lo`` and True at ``hi`` (element-wise arrays).  ``guess``: the
+    root, known closely (Newton): the same halvings are made, but the predicate is asked only
+    where a midpoint falls within _GUESS_BAND · (|guess| + ``scale``) of the guess (``scale``:
+    the size of the quantities the predicate rounds, e.g. L; elsewhere ``mid > guess`` is its
+    answer), as ``too_high(x, where)`` at those points alone (``where`` a mask over the
+    flattened shape) — the same result bit for bit
+    (tests/test_batch.py), at a fraction of the cost; and halving stops once no interval can
+    change any more.
     """
-    lo, hi = np.asarray(lo, dtype=float), np.asarray(hi, dtype=float)
-    for _ in range(iters):
+    lo, hi = np.broadcast_arrays(np.asarray(lo, dtype=float), np.asarray(hi, dtype=float))
+    if guess is None:
+        for _ in range(iters):
+            mid = 0.5 * (lo + hi)
+            up = too_high(mid)
+            hi = np.where(up, mid, hi)
+            lo = np.where(up, lo, mid)
+        return 0.5 * (lo + hi)
+    shape = lo.shape
+    lo, hi = lo.reshape(-1), hi.reshape(-1)
+    guess = np.broadcast_to(guess, shape).reshape(-1)
+    band = _GUESS_BAND * (np.abs(guess) + np.broadcast_to(scale, shape).reshape(-1))
+    g_lo, g_hi = guess - band, guess + band
+    for i in range(iters):
         mid = 0.5 * (lo + hi)
-        up = too_high(mid)
+        up = mid > g_hi
+        near = ~(up | (mid < g_lo))                        # NaN guess: always asked
+        if near.any():
+            up[near] = too_high(mid[near], near)
+        # an interval of doubles cannot reach its two neighbours before ~50 halvings
+        if i >= _FREEZE_FROM and np.all(np.where(up, mid == hi, mid == lo)):
+            break                    # nothing changes, now or after (the same midpoints)
         hi = np.where(up, mid, hi)
         lo = np.where(up, lo, mid)
-    return 0.5 * (lo + hi)
+    return (0.5 * (lo + hi)).reshape(shape)[()]
+
+
+def _flat(shape, *xs):
+    """``xs`` broadcast to ``shape`` and flattened (floats kept): what ``bisect``'s flat masks
+    pick from."""
+    return [x if np.ndim(x) == 0 else np.broadcast_to(x, shape).reshape(-1) for x in xs]
+
+
+def _pick(xs, where):
+    return [x if np.ndim(x) == 0 else x[where] for x in xs]
 
 
 def wrap_angles(a, R_p, R_s):
@@ -58,8 +100,30 @@ def radii_at_ratio(a, L, r):
     lo = np.zeros_like(r)
     # upper bound: both the length bound L ≥ π (R_p + R_s) and the asin domain
     hi = np.minimum(L / (np.pi * (1 + r)), a / np.maximum(np.abs(r - 1), 1e-300) * (1 - 1e-12))
-    R_s = bisect(lambda x: belt_length(a, r * x, x) > L, lo, hi)
+    flat = _flat(np.broadcast_shapes(np.shape(lo), np.shape(hi)), a, r, L)
+
+    def too_long(x, where):
+        a_, r_, L_ = _pick(flat, where)
+        return belt_length(a_, r_ * x, x) > L_
+
+    R_s = bisect(too_long, lo, hi, guess=_newton_Rs(a, L, r, hi), scale=L)
     return r * R_s, R_s
+
+
+_NEWTON_STEPS = 4   # from above, quadratic: 6e-14 after 3, 2e-15 (rounding) after 4
+
+
+def _newton_Rs(a, L, r, hi):
+    """R_s [m] with belt_length(a, r R_s, R_s) = L by Newton's method, dL/dR_s = r φ_p + φ_s
+    (radius_derivatives): L is convex and rising in R_s and the start (the length without the
+    wrap's φ terms, at most ``hi``) lies above the root, so the steps fall onto it monotonically.
+    NaN where it leaves the geometry (the bisection then decides alone)."""
+    with np.errstate(all="ignore"):
+        x = np.minimum((L - 2 * a) / (np.pi * (1 + r)), hi)
+        for _ in range(_NEWTON_STEPS):
+            phi, php, phs = wrap_angles(a, r * x, x)
+            x = x - (2 * a * np.cos(phi) + php * r * x + phs * x - L) / (r * php + phs)
+    return x
 
 
 def partner_radius(a, L, R):
@@ -68,7 +132,18 @@ def partner_radius(a, L, R):
     lo = np.maximum(R - a, 0.0) * (1 + 1e-12)
     hi = R + a * (1 - 1e-12)
     hi = np.minimum(hi, L / np.pi - R)
-    return bisect(lambda x: belt_length(a, R, x) > L, lo, hi)
+    with np.errstate(all="ignore"):  # Newton from above: L ≥ π (R + x) + 2a (cos φ + φ sin φ ≥ 1)
+        x = np.minimum((L - 2 * a) / np.pi - R, hi)
+        for _ in range(_NEWTON_STEPS):
+            phi, _, phs = wrap_angles(a, R, x)
+            x = x - (belt_length(a, R, x) - L) / phs
+    flat = _flat(np.broadcast_shapes(np.shape(lo), np.shape(hi)), a, R, L)
+
+    def too_long(y, where):
+        a_, R_, L_ = _pick(flat, where)
+        return belt_length(a_, R_, y) > L_
+
+    return bisect(too_long, lo, hi, guess=x, scale=L)
 
 
 def ratio_limits(a, L, R_min, R_max):

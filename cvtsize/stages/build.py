@@ -25,7 +25,8 @@ one(x)                      a float for one design, the array over designs
 bands(values)               design values stacked on a last axis: (B,) or (N, B)
 column(x, i)                item i of the last axis: a float, or (N, 1)
 filled(like, value)         an array of ``like``'s grid shape holding a design value
-grid_max, grid_min, grid_all, grid_any, grid_sum, grid_least, grid_most   over the grid
+grid_max, grid_min, grid_all, grid_any, grid_sum, grid_least(_value), grid_most   over the
+                            grid (series_most_value: over several series)
 at_point(x, i)              x at grid index i (an int or (N, 1))
 stack_series, series_most, series_count, per_series   series of grid points (S, M), (N, S, M)
 interp(x, xp, fp)           np.interp with a table of design values
@@ -177,7 +178,7 @@ def filled(like, value):
 
 def _over_grid(f, x):
     x = np.asarray(x)
-    return f(x) if x.ndim <= 1 else f(x, axis=-1, keepdims=True)
+    return f(x.reshape(-1), axis=-1) if x.ndim <= 1 else f(x, axis=-1, keepdims=True)
 
 
 def grid_max(x):
@@ -221,6 +222,24 @@ def grid_least(x):
     if a.ndim <= 1:
         return (float(v), int(i)) if found else (float("nan"), 0)
     return np.where(found, v, np.nan), np.where(found, i, 0)
+
+
+def grid_least_value(x):
+    """The smallest finite value over the grid (NaN where nothing is finite): grid_least's value
+    without its index."""
+    a = np.asarray(x, dtype=float)
+    v = _over_grid(np.fmin.reduce, np.where(np.isfinite(a), a, np.nan))
+    return float(v) if a.ndim <= 1 else v
+
+
+def series_most_value(arrays):
+    """The largest finite value over several series of grid points (``series_most``'s value
+    without its place, no stacked copy): a float, or (N, 1)."""
+    best = np.nan
+    for a in arrays:
+        a = np.asarray(a, dtype=float)
+        best = np.fmax(best, _over_grid(np.fmax.reduce, np.where(np.isfinite(a), a, np.nan)))
+    return float(best) if np.ndim(best) == 0 else best
 
 
 def grid_most(x):

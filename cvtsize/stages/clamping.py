@@ -32,7 +32,7 @@ from ..models.strategy import hold_ratio
 from ..physics import clamping as cl
 from ..results import StageOutput, StageResult, least, most, quantity, slug
 from ..units import fmt
-from .build import (Actuator, Verdict, actuator, bands, filled, grid_all, grid_any, grid_least,
+from .build import (Actuator, Verdict, actuator, bands, filled, grid_all, grid_any, grid_least_value,
                     grid_max, one, provenance_check, provenance_verdict, pto_secondary_torque)
 from .geometry import GeometryResult
 from .kinematics import KinematicsResult
@@ -199,7 +199,7 @@ def _solve_arrangement(aname, desc, model, grid, tau_s, F_min, F_k, spec, a_p, a
     pp = np.maximum(a_p.pressure(Fp, grid.w_p, grid.Rp), 0.0)
     ps = np.maximum(a_s.pressure(Fs, grid.w_s, grid.Rs), 0.0)
     in_range = model.in_range(grid.inp, psi_s) & np.isfinite(k)
-    sf_min = one(grid_least(sf)[0])
+    sf_min = grid_least_value(sf)
     p_max = one(grid_max(np.maximum(pp, ps)))   # NaN where κ has no solution
     return Arrangement(aname, desc, low, zero_p, in_range, Fp, Fs, k, psi_p, psi_s, sf_p, sf_s,
                        sf, pp, ps, sf_min, p_max)

@@ -34,7 +34,7 @@ from ..units import fmt, num
 from ..results import StageOutput, StageResult, quantity
 from . import pressure_needs as pn
 from .build import (Verdict, at_point, filled, grid_all, grid_max, grid_min, interp, one, series_most,
-                    stack_series)
+                    series_most_value, stack_series)
 from .clamping import ClampingResult
 from .geometry import GeometryResult
 from .kinematics import KinematicsResult
@@ -171,14 +171,18 @@ def _cases(h, clamp, q_pump, p_base, served):
     return cases
 
 
-def _line_pressure(h, series):
-    """(the line's own pressure [Pa], the series and point of the highest need or None, what
-    set it): a fixed value, or the highest a regulated line is asked for (every judged need +
-    margin, holding and shifting; at least the clutch's)."""
+def _line_pressure(h, series, where=True):
+    """(the line's own pressure [Pa], the series and point of the highest need (``where``) or
+    None, what set it): a fixed value, or the highest a regulated line is asked for (every
+    judged need + margin, holding and shifting; at least the clutch's)."""
     lp = h.line_pressure
     if lp.strategy == "fixed":
         return lp.value, None, "fixed"
-    need, j, i = series_most(stack_series([np.where(s.judged, s.need, np.nan) for s in series]))
+    needs = [np.where(s.judged, s.need, np.nan) for s in series]
+    if where:
+        need, j, i = series_most(stack_series(needs))
+    else:
+        need, j, i = series_most_value(needs), None, None
     clutch = np.isfinite(need) & (need < h.clutch_pressure)
     need = np.where(clutch, h.clutch_pressure, need)
     return one(need + lp.margin), (j, i), clutch
@@ -187,7 +191,7 @@ def _line_pressure(h, series):
 def _line_verdict(h, series) -> Verdict:
     """The line's own pressure within the pump and component ratings."""
     rating = np.minimum(h.pump.max_pressure, h.component_max_pressure)
-    p = _line_pressure(h, series)[0]
+    p = _line_pressure(h, series, where=False)[0]
     path = ("hydraulics.line_pressure.value" if h.line_pressure.strategy == "fixed" else
             "hydraulics.component_max_pressure" if np.all(h.component_max_pressure
                                                           <= h.pump.max_pressure)

@@ -40,8 +40,7 @@ from ..models.kappa import make_model
 from ..models.strategy import hold_ratio
 from ..results import quantity, slug
 from ..units import fmt
-from .build import (Verdict, filled, grid_sum, per_series, series_count, series_most,
-                    stack_series)
+from .build import Verdict, grid_sum, series_most, series_most_value, stack_series
 
 HOLD_BINDING = {False: "F_κ (clamped side)", True: "the speed-side floor"}
 
@@ -243,10 +242,10 @@ def _point(s, i, w_e) -> str:
 def _need_verdict(cid, series, ln) -> Verdict:
     """The line against every point of ``series``: the highest need against what the line
     gives (a ≥ comparison, no tolerance); failed without a value where no point is defined."""
-    need = stack_series([np.where(s.judged, s.need, np.nan) for s in series])
-    worst = series_most(need)[0]
-    n = series_count(np.isfinite(need))
-    n_short = series_count(np.isfinite(need) & (need > per_series(ln.available)))
+    needs = [np.where(s.judged, s.need, np.nan) for s in series]
+    worst = series_most_value(needs)
+    n = sum(grid_sum(np.isfinite(x)) for x in needs)
+    n_short = sum(grid_sum(np.isfinite(x) & (x > ln.available)) for x in needs)
     return Verdict(cid, (n > 0) & (n_short == 0), np.where(n > 0, worst, np.nan), ln.available,
                    "bar", ln.spec_path)
 

@@ -129,13 +129,11 @@ def evaluate(loaded, overrides: dict, stages: str = "static", chunk: int = CHUNK
         valid, first = np.ones(n, bool), np.full(n, "", dtype=object)
     seconds["validity"] = time.perf_counter() - t0
     idx = np.flatnonzero(valid)
-    columns, results = {}, {}
-    for lo in range(0, max(idx.size, 1), chunk):
+    columns, results, cache = {}, {}, {}
+    for lo in range(0, idx.size, chunk):
         part = idx[lo:lo + chunk]
-        if part.size == 0 and idx.size == 0:
-            break
         spec = P.apply(loaded.spec, {v.path: values[v][part][:, None] for v in varied})
-        outs = _run(spec, loaded, varied, part.size, seconds)
+        outs = _run(spec, loaded, varied, part.size, seconds, cache)
         _gather(outs, part, n, columns, results)
     if not columns:             # no valid design: the ids of the base, all NaN / False
         outs = _run(loaded.spec, loaded, (), 1, {k: 0.0 for k in seconds})
@@ -147,33 +145,53 @@ def evaluate(loaded, overrides: dict, stages: str = "static", chunk: int = CHUNK
                        loaded, varied)
 
 
-def _run(spec, loaded, varied, m, seconds):
-    """The static stages on ``spec`` (m designs): [(stage name, verdicts, result)]."""
+def _run(spec, loaded, varied, m, seconds, cache=None):
+    """The static stages on ``spec`` (m designs): [(stage name, verdicts, result)].  ``cache``:
+    the results of the stages that came out the same for every design in an earlier chunk
+    (they read no varied value), reused; their verdicts are made again (a limit may vary)."""
     from ..stages import clamping, geometry, hydraulics, kinematics
 
-    out = []
+    cache = {} if cache is None else cache
+    steps = [("kinematics", kinematics, lambda r: kinematics.solve(spec)),
+             ("geometry", geometry, lambda r: geometry.solve(spec, r["kinematics"])),
+             ("clamping", clamping, lambda r: clamping.solve(spec, r["kinematics"],
+                                                              r["geometry"])[0])]
+    if hydraulics.applies(spec):
+        steps.append(("hydraulics", hydraulics, lambda r: hydraulics.solve(
+            spec, r["kinematics"], r["geometry"], r["clamping"])))
+    out, results = [], {}
     with np.errstate(all="ignore"):
         t = time.perf_counter()
         out.append(("plausibility", _plausibility(loaded, spec, varied, m), None))
         seconds["plausibility"] += time.perf_counter() - t
-        t = time.perf_counter()
-        kin = kinematics.solve(spec)
-        out.append(("kinematics", kinematics.verdicts(spec, kin), kin))
-        seconds["kinematics"] += time.perf_counter() - t
-        t = time.perf_counter()
-        geo = geometry.solve(spec, kin)
-        out.append(("geometry", geometry.verdicts(spec, geo), geo))
-        seconds["geometry"] += time.perf_counter() - t
-        t = time.perf_counter()
-        clamp = clamping.solve(spec, kin, geo)[0]
-        out.append(("clamping", clamping.verdicts(spec, clamp), clamp))
-        seconds["clamping"] += time.perf_counter() - t
-        if hydraulics.applies(spec):
+        same = True
+        for name, mod, solve in steps:
             t = time.perf_counter()
-            hyd = hydraulics.solve(spec, kin, geo, clamp)
-            out.append(("hydraulics", hydraulics.verdicts(spec, hyd), hyd))
-            seconds["hydraulics"] += time.perf_counter() - t
+            res = cache.get(name) if same else None
+            if res is None:
+                res = solve(results)
+                same = same and not _per_design(res)
+                if same:
+                    cache[name] = res
+            results[name] = res
+            out.append((name, mod.verdicts(spec, res), res))
+            seconds[name] += time.perf_counter() - t
     return out
+
+
+def _per_design(x, depth=0) -> bool:
+    """Whether a stage result holds a value per design (an array with a design axis)."""
+    if isinstance(x, np.ndarray):
+        return x.ndim >= 2
+    if depth > 4 or x is None or isinstance(x, (str, bytes, int, float, bool)):
+        return False
+    if dataclasses.is_dataclass(x):
+        return any(_per_design(getattr(x, f.name), depth + 1) for f in dataclasses.fields(x))
+    if isinstance(x, (list, tuple)):
+        return any(_per_design(v, depth + 1) for v in x)
+    if isinstance(x, dict):
+        return any(_per_design(v, depth + 1) for v in x.values())
+    return any(_per_design(v, depth + 1) for v in getattr(x, "__dict__", {}).values())
 
 
 def _plausibility(loaded, spec, varied, m):

@@ -57,10 +57,10 @@ A18 = FittedOn("eq. A.18, fitted to fig. 2.11's measurements of the CS-PTO's cha
 
 #: Newton steps of the primary-clamped solve: quadratic convergence from κ = f(r, Ψ_p) — with
 #: A.18's constants the error is 2e-8 after 2, at rounding (3e-16) after 3 over r 0.3 … 3.3,
-#: Ψ_p 0 … 1 (tests/test_kappa_newton.py); a point whose residual stays above NEWTON_TOL κ
-#: (other constants, a Ψ_p far beyond 1) is left to the fixed point
+#: Ψ_p 0 … 1 (tests/test_batch.py); a point whose last step is above NEWTON_TOL κ (its error
+#: then above NEWTON_TOL² κ: other constants, a Ψ_p far beyond 1) is left to the fixed point
 NEWTON_STEPS = 4
-NEWTON_TOL = 1e-13
+NEWTON_TOL = 1e-8
 
 
 @REGISTRY.register
@@ -150,8 +150,8 @@ class FitKappa(KappaModel):
         f the fit, by Newton's method from κ = f(r, Ψ_p) with a fixed number of steps
         (NEWTON_STEPS; g' = 1 − c_j c_l |Ψ_p κ|^c_j / κ in closed form), vectorized over any
         shape.  Kept where the base class's fixed point κ ← f(r, Ψ_p κ) converges to it too
-        (|∂f/∂κ| < 1 there) and |f − κ| ≤ NEWTON_TOL κ; elsewhere the fixed point itself decides (NaN
-        where it does not converge, and for a NaN Ψ_p)."""
+        (|∂f/∂κ| < 1 there) and the last step ≤ NEWTON_TOL κ; elsewhere the fixed point itself
+        decides (NaN where it does not converge, and for a NaN Ψ_p)."""
         psi_p = np.asarray(psi_p, dtype=float)
         x = (inp.r - 1.0) / (inp.r + 1.0)
         base = self.c_k * (np.sign(x) * np.abs(x) ** self.c_i) + self.c_h
@@ -159,14 +159,16 @@ class FitKappa(KappaModel):
         with np.errstate(divide="ignore", invalid="ignore"):
             for _ in range(NEWTON_STEPS):
                 t = self.c_l * np.abs(psi_p * k) ** self.c_j
-                k = k - (k - t - base) / (1 - self.c_j * t / k)
-            t = self.c_l * np.abs(psi_p * k) ** self.c_j
-            ok = (np.abs(base + t - k) <= NEWTON_TOL * np.abs(k)) & (np.abs(self.c_j * t / k) < 1)
+                step = (k - t - base) / (1 - self.c_j * t / k)
+                k = k - step
+            # the last step is the error of the one before; quadratic: this one's is its square
+            ok = (np.abs(step) <= NEWTON_TOL * np.abs(k)) & (np.abs(self.c_j * t / k) < 1)
         rest = ~ok & np.isfinite(psi_p)
         if np.any(rest):     # where Newton has no stable root: the fixed point decides
             k = np.array(np.broadcast_to(k, ok.shape))
             sub = KappaInputs(np.broadcast_to(inp.r, ok.shape)[rest], None, None, None, None)
-            k[rest] = super().kappa_primary_clamped(sub, np.broadcast_to(psi_p, ok.shape)[rest])[0]
+            k[rest] = KappaModel.kappa_primary_clamped(
+                self.take(rest), sub, np.broadcast_to(psi_p, ok.shape)[rest])[0]
         k = np.where(ok | rest, k, np.nan)
         return k, psi_p * k
 
