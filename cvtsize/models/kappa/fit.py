@@ -60,6 +60,7 @@ A18 = FittedOn("eq. A.18, fitted to fig. 2.11's measurements of the CS-PTO's cha
 #: Ψ_p 0 … 1 (tests/test_batch.py); a point whose last step is above NEWTON_TOL κ (its error
 #: then above NEWTON_TOL² κ: other constants, a Ψ_p far beyond 1) is left to the fixed point
 NEWTON_STEPS = 4
+NEWTON_MORE = 30
 NEWTON_TOL = 1e-8
 
 
@@ -149,28 +150,48 @@ class FitKappa(KappaModel):
         """κ and Ψ_s [-] with the primary's Ψ_p known: the root of g(κ) = κ − f(r, Ψ_p κ),
         f the fit, by Newton's method from κ = f(r, Ψ_p) with a fixed number of steps
         (NEWTON_STEPS; g' = 1 − c_j c_l |Ψ_p κ|^c_j / κ in closed form), vectorized over any
-        shape.  Kept where the base class's fixed point κ ← f(r, Ψ_p κ) converges to it too
-        (|∂f/∂κ| < 1 there) and the last step ≤ NEWTON_TOL κ; elsewhere the fixed point itself
-        decides (NaN where it does not converge, and for a NaN Ψ_p)."""
+        shape; a point not converged then (constants far from A.18's, a Ψ_p far beyond 1) starts
+        again from above the root (``_above``) for NEWTON_MORE steps.  Kept where the base class's fixed point κ ← f(r, Ψ_p κ)
+        converges to it too (|∂f/∂κ| < 1 there) and the last step ≤ NEWTON_TOL κ; elsewhere the
+        fixed point itself decides (NaN where it does not converge, and for a NaN Ψ_p)."""
         psi_p = np.asarray(psi_p, dtype=float)
         x = (inp.r - 1.0) / (inp.r + 1.0)
         base = self.c_k * (np.sign(x) * np.abs(x) ** self.c_i) + self.c_h
-        k = base + self.c_l * np.abs(psi_p) ** self.c_j
+        k, ok = self._newton(base, psi_p, base + self.c_l * np.abs(psi_p) ** self.c_j,
+                             NEWTON_STEPS)
+        rest = ~ok & np.isfinite(psi_p)
+        if np.any(rest):     # not yet converged: more steps there, then the fixed point
+            k = np.array(np.broadcast_to(k, ok.shape))
+            ok = np.array(np.broadcast_to(ok, rest.shape))
+            sub = self.take(rest)
+            b, p = (np.broadcast_to(v, rest.shape)[rest] for v in (base, psi_p))
+            k[rest], ok[rest] = sub._newton(b, p, sub._above(b, p), NEWTON_MORE)
+            rest = ~ok & np.isfinite(np.broadcast_to(psi_p, rest.shape))
+            if np.any(rest):
+                r = KappaInputs(np.broadcast_to(inp.r, rest.shape)[rest], None, None, None, None)
+                k[rest] = KappaModel.kappa_primary_clamped(
+                    self.take(rest), r, np.broadcast_to(psi_p, rest.shape)[rest])[0]
+        k = np.where(ok | rest, k, np.nan)
+        return k, psi_p * k
+
+    def _above(self, base, psi_p):
+        """A κ above the root for c_j < 1, c_l ≥ 0 (there g is convex: Newton falls onto the
+        root from it): with κ ≥ 2 base and κ ≥ (2 c_l Ψ_p^c_j)^(1/(1 − c_j)), both parts of f
+        are at most κ/2, so g(κ) ≥ 0."""
+        with np.errstate(all="ignore"):
+            grow = (2 * np.abs(self.c_l) * np.abs(psi_p) ** self.c_j) ** (1 / (1 - self.c_j))
+        return np.maximum(2 * np.abs(base), np.where(np.isfinite(grow), grow, 0.0))
+
+    def _newton(self, base, psi_p, k, steps):
+        """(κ after ``steps`` Newton steps on κ = base + c_l |Ψ_p κ|^c_j, converged there)."""
         with np.errstate(divide="ignore", invalid="ignore"):
-            for _ in range(NEWTON_STEPS):
+            for _ in range(steps):
                 t = self.c_l * np.abs(psi_p * k) ** self.c_j
                 step = (k - t - base) / (1 - self.c_j * t / k)
                 k = k - step
             # the last step is the error of the one before; quadratic: this one's is its square
             ok = (np.abs(step) <= NEWTON_TOL * np.abs(k)) & (np.abs(self.c_j * t / k) < 1)
-        rest = ~ok & np.isfinite(psi_p)
-        if np.any(rest):     # where Newton has no stable root: the fixed point decides
-            k = np.array(np.broadcast_to(k, ok.shape))
-            sub = KappaInputs(np.broadcast_to(inp.r, ok.shape)[rest], None, None, None, None)
-            k[rest] = KappaModel.kappa_primary_clamped(
-                self.take(rest), sub, np.broadcast_to(psi_p, ok.shape)[rest])[0]
-        k = np.where(ok | rest, k, np.nan)
-        return k, psi_p * k
+        return k, ok
 
     def in_range(self, inp, psi_s):
         r0, r1 = self.r_range or (0.0, np.inf)
