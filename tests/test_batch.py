@@ -195,15 +195,76 @@ def test_an_invalid_design_is_refused_as_the_loader_refuses_it(tmp_path, values,
     from cvtsize.study.batch import evaluate
 
     (p, bad), = values.items()
-    good = PATHS[p][0][0] if p in PATHS else bad
-    base = load_spec(SPEC).spec
-    good = float(np.mean(PATHS[p][0])) if p in PATHS else good
+    good = float(np.mean(PATHS[p][0]))
     res = evaluate(load_spec(SPEC), {p: np.array([good, bad, good])})
     assert list(res.valid) == [True, False, True]
     with pytest.raises(SpecErrors) as exc:
         load_spec(_edited(SPEC, {p: bad}, tmp_path, "bad"))
     said = [(e.path, e.message) for e in exc.value.errors]
-    assert said[0][0] == path and fragment in said[0][1], said
+    assert said[0][0] == path and any(fragment in m for _, m in said), said
     assert res.invalid_path[1] == path and res.errors(1) == said
     assert np.isnan(res.checks["clamping.safety.rated.up"].value[1])
-    assert not res.passed[1] and base is not None
+    assert not res.passed[1] and not res.checks["clamping.safety.rated.up"].present[1]
+
+
+def test_a_batch_costs_the_same_python_calls_whatever_its_size(monkeypatch):
+    """No loop over designs: the κ equilibria (models.strategy.hold_ratio) and the stages'
+    solves are called as often for 400 designs as for 2 (one chunk each)."""
+    from cvtsize.models import strategy
+    from cvtsize.spec import load_spec
+    from cvtsize.stages import clamping, pressure_needs
+    from cvtsize.study.batch import evaluate
+
+    calls = []
+
+    def counted(*a, **k):
+        calls.append(1)
+        return strategy.hold_ratio(*a, **k)
+
+    monkeypatch.setattr(clamping, "hold_ratio", counted)
+    monkeypatch.setattr(pressure_needs, "hold_ratio", counted)
+    loaded = load_spec(SPEC)
+    counts = []
+    for n in (2, 400):
+        calls.clear()
+        rng = np.random.default_rng(n)
+        res = evaluate(loaded, {"load.power": rng.uniform(10e3, 50e3, n),
+                                "variator.radius_min": rng.uniform(0.026, 0.03, n)}, chunk=4000)
+        counts.append(len(calls))
+        assert res.n == n and res.valid.all()
+    assert counts[0] == counts[1] == 12          # 3 load cases × (2 arrangements + 2 shifts)
+
+
+@pytest.mark.parametrize("path, values, said", [
+    ("variator.radius", [0.03], "no key 'radius'"),
+    ("load_cases[0].power", [1e4], "'rated', not a quantity"),
+    ("hydraulics.max_actuation_power", [1e3], "gives no value here"),
+    ("control.gains.inner", [1e-5], "no 'control.gains' section"),
+    ("control.frequency_points", [50.0], "100, not a quantity"),
+    ("variator", [1.0], "a section"),
+    ("load_cases[7].power", [1.0], "no item [7]"),
+    ("load..power", [1.0], "not a dotted path"),
+])
+def test_a_path_that_names_no_numeric_value_is_refused_with_why(path, values, said):
+    from cvtsize.spec import load_spec
+    from cvtsize.study.batch import evaluate
+    from cvtsize.study.paths import PathError
+
+    with pytest.raises(PathError) as exc:
+        evaluate(load_spec(SPEC), {path: np.array(values)})
+    assert exc.value.path == path and said in exc.value.message
+
+
+def test_what_the_batch_cannot_vectorize_is_an_error_that_says_so():
+    from cvtsize.spec import load_spec
+    from cvtsize.study.batch import BatchError, evaluate
+
+    loaded = load_spec(SPEC)
+    for path, values in (("control.valve[0].delay", [1e-3, 2e-3]),       # a control rule
+                         ("control.sigma_ide.c_m[0]", [7e-7, 8e-7])):    # the shift model
+        with pytest.raises(BatchError, match="one design at a time"):
+            evaluate(loaded, {path: np.array(values)})
+    with pytest.raises(BatchError, match="same number of values"):
+        evaluate(loaded, {"load.power": np.ones(3) * 3e4, "load.speed": np.ones(2) * 300.0})
+    with pytest.raises(BatchError, match="static"):
+        evaluate(loaded, {"load.power": np.ones(3) * 3e4}, stages="all")

@@ -133,7 +133,12 @@ def evaluate(loaded, overrides: dict, stages: str = "static", chunk: int = CHUNK
     for lo in range(0, idx.size, chunk):
         part = idx[lo:lo + chunk]
         spec = P.apply(loaded.spec, {v.path: values[v][part][:, None] for v in varied})
-        outs = _run(spec, loaded, varied, part.size, seconds, cache)
+        try:
+            outs = _run(spec, loaded, varied, part.size, seconds, cache)
+        except (TypeError, ValueError) as exc:     # a model that takes no arrays of these
+            raise BatchError(f"{', '.join(v.text for v in varied)}: the static stages cannot "
+                             f"take these over a batch ({type(exc).__name__}: {exc}); vary "
+                             "them one design at a time") from None
         _gather(outs, part, n, columns, results)
     if not columns:             # no valid design: the ids of the base, all NaN / False
         outs = _run(loaded.spec, loaded, (), 1, {k: 0.0 for k in seconds})

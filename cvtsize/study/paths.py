@@ -85,6 +85,9 @@ def resolve(spec, text: str) -> Varied:
             if isinstance(obj, BaseModel):
                 field_path.append(f"[{key}]")
             continue
+        if obj is None:
+            raise PathError(text, f"the base spec has no {''.join(field_path)!r} section: give "
+                                  "it there first")
         if not isinstance(obj, BaseModel) or key not in type(obj).model_fields:
             raise PathError(text, f"no key {key!r} here in the spec")
         info = type(obj).model_fields[key]
