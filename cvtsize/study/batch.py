@@ -37,9 +37,9 @@ from . import paths as P
 from . import validity
 from .validity import BatchError
 
-#: designs per chunk: the clamping grid is ~45 points × 12 force series, so a chunk of 4000
+#: designs per chunk: the clamping grid is ~45 points × 12 force series, so a chunk of 2000
 #: keeps the stages' arrays at a few hundred MB at most (the benchmark prints the peak)
-CHUNK = 4000
+CHUNK = 2000
 
 STAGES = ("plausibility", "kinematics", "geometry", "clamping", "hydraulics")
 
@@ -76,7 +76,7 @@ class BatchResult:
     checks: dict                     # id → CheckColumn, in the per-spec order
     results: dict                    # JSON-style name → values [N] in its display unit
     units: dict                      # result name → display unit
-    seconds: dict                    # stage → wall time [s] (rules: "validity")
+    seconds: dict                    # stage → CPU time [s] of this process (rules: "validity")
     _loaded: object = field(default=None, repr=False)
     _varied: tuple = field(default=(), repr=False)
 
@@ -121,13 +121,13 @@ def evaluate(loaded, overrides: dict, stages: str = "static", chunk: int = CHUNK
         raise BatchError(f"every path needs the same number of values, got {sorted(n)}")
     n = n.pop()
     seconds = dict.fromkeys(("validity",) + STAGES, 0.0)
-    t0 = time.perf_counter()
+    t0 = time.process_time()
     if varied:
         valid, first = validity.refused(loaded, varied, {v: x[:, None] for v, x in values.items()})
         valid = ~valid
     else:
         valid, first = np.ones(n, bool), np.full(n, "", dtype=object)
-    seconds["validity"] = time.perf_counter() - t0
+    seconds["validity"] = time.process_time() - t0
     idx = np.flatnonzero(valid)
     columns, results, cache = {}, {}, {}
     for lo in range(0, idx.size, chunk):
@@ -166,12 +166,12 @@ def _run(spec, loaded, varied, m, seconds, cache=None):
             spec, r["kinematics"], r["geometry"], r["clamping"])))
     out, results = [], {}
     with np.errstate(all="ignore"):
-        t = time.perf_counter()
+        t = time.process_time()
         out.append(("plausibility", _plausibility(loaded, spec, varied, m), None))
-        seconds["plausibility"] += time.perf_counter() - t
+        seconds["plausibility"] += time.process_time() - t
         same = True
         for name, mod, solve in steps:
-            t = time.perf_counter()
+            t = time.process_time()
             res = cache.get(name) if same else None
             if res is None:
                 res = solve(results)
@@ -180,7 +180,7 @@ def _run(spec, loaded, varied, m, seconds, cache=None):
                     cache[name] = res
             results[name] = res
             out.append((name, mod.verdicts(spec, res), res))
-            seconds[name] += time.perf_counter() - t
+            seconds[name] += time.process_time() - t
     return out
 
 
@@ -202,12 +202,11 @@ def _per_design(x, depth=0) -> bool:
 def _plausibility(loaded, spec, varied, m):
     """The plausibility stage's warnings: the base's for the values not varied, each varied
     field's where a design is outside its usual range, usual_ranges where there is none."""
-    from ..stages import plausibility
     from ..stages.build import Verdict
 
     fields = {v.field: v for v in varied}
     out, any_out = [], np.zeros((m, 1), bool)
-    for path, *_ in plausibility.outside(loaded.spec):
+    for path in _outside_base(loaded):
         if path not in fields:
             out.append(Verdict(f"plausibility.{path}", False, None, None, "-", path, "warning"))
             any_out[:] = True
@@ -226,6 +225,21 @@ def _plausibility(loaded, spec, varied, m):
     out.insert(0, Verdict("plausibility.usual_ranges", True, None, None, "-", "", "warning",
                           present=~any_out))
     return out
+
+
+_OUTSIDE: dict = {}
+
+
+def _outside_base(loaded):
+    """The base spec's values outside their usual range (their paths), found once."""
+    from ..stages import plausibility
+
+    hit = _OUTSIDE.get(id(loaded))
+    if hit is None or hit[0] is not loaded:
+        hit = _OUTSIDE[id(loaded)] = (loaded, [p for p, *_ in plausibility.outside(loaded.spec)])
+        if len(_OUTSIDE) > 8:
+            _OUTSIDE.pop(next(iter(_OUTSIDE)))
+    return hit[1]
 
 
 def _field_values(spec, v):
@@ -254,11 +268,15 @@ def _gather(outs, part, n, columns, results):
             col.present[part] = _design(v.present, m, bool)
         if result is not None:
             for name, x, unit in _headline(stage, result):
-                slot = results.setdefault(name, (np.full(n, np.nan), unit))[0]
-                slot[part] = _design(to_unit(x, unit) if unit else x, m, float)
+                _slot(results, name, unit, n)[part] = _design(to_unit(x, unit), m, float)
     for name, x, unit in _aggregates(outs):
-        slot = results.setdefault(name, (np.full(n, np.nan), unit))[0]
-        slot[part] = _design(to_unit(x, unit), m, float)
+        _slot(results, name, unit, n)[part] = _design(to_unit(x, unit), m, float)
+
+
+def _slot(results, name, unit, n):
+    if name not in results:
+        results[name] = (np.full(n, np.nan), unit)
+    return results[name][0]
 
 
 def _design(x, m, dtype):
@@ -272,14 +290,28 @@ def _shown(x, unit, m):
     from ..units import to_unit
 
     if x is None:
-        return np.full(m, np.nan)
+        return np.nan
     y = _design(to_unit(np.asarray(x, dtype=float), unit), m, float)
     return np.where(np.isfinite(y), np.round(y, 10), np.nan)
 
 
-def _headline(stage, result, prefix=None):
+_HEADLINE_CACHE: dict = {}
+
+
+def _headline(stage, result):
     """(name, value, unit) of every design-level number of a stage result — a float, or (n, 1)
-    — named as its JSON key (report/jsonout: the unit suffix, list items as [i])."""
+    — named as its JSON key (report/jsonout: the unit suffix, list items as [i]); the same
+    list again for a result reused from an earlier chunk."""
+    key = id(result)
+    hit = _HEADLINE_CACHE.get(key)
+    if hit is None or hit[0] is not result:
+        hit = _HEADLINE_CACHE[key] = (result, list(_walk(stage, result)))
+        if len(_HEADLINE_CACHE) > 16:
+            _HEADLINE_CACHE.pop(next(iter(_HEADLINE_CACHE)))
+    return hit[1]
+
+
+def _walk(stage, result, prefix=None):
     from ..units import json_suffix
 
     prefix = prefix or stage
@@ -288,10 +320,10 @@ def _headline(stage, result, prefix=None):
             continue
         x, unit = getattr(result, f.name), f.metadata.get("unit")
         if dataclasses.is_dataclass(x):
-            yield from _headline(stage, x, f"{prefix}.{f.name}")
+            yield from _walk(stage, x, f"{prefix}.{f.name}")
         elif isinstance(x, list) and x and dataclasses.is_dataclass(x[0]):
             for i, item in enumerate(x):
-                yield from _headline(stage, item, f"{prefix}.{f.name}[{i}]")
+                yield from _walk(stage, item, f"{prefix}.{f.name}[{i}]")
         elif unit and not isinstance(x, (bool, np.bool_, str)) and x is not None and (
                 np.ndim(x) == 0 or (np.ndim(x) == 2 and np.shape(x)[1] == 1)):
             suffix = json_suffix(unit)

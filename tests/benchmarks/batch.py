@@ -12,10 +12,12 @@ Prints, in one run:
    (b) the actuation's paths, which move no force: actuation.max_pressure,
        hydraulics.pump.max_pressure, hydraulics.component_max_pressure,
        hydraulics.max_axial_speed;
-   designs/s per core per stage and in total (the rules' check included), the ratio to the
-   per-design pipeline, and the peak memory of the batch (tracemalloc: numpy's arrays);
+   designs/s per core per stage and in total — per CPU second of this process, so that the
+   other loads of a shared machine count less (the wall rate is printed too) —, the ratio to
+   the per-design pipeline (also per CPU second), and the peak memory of the batch
+   (tracemalloc: numpy's arrays);
 3. the same 1e5 designs of (a) as a whole cold process (start-up, spec, evaluate), against
-   ``import numpy`` in the same run.
+   ``import numpy`` in the same run (wall).
 
 The target of issue 21 is ≥ 1e5 designs/s per core for the static stages.  No timing here is
 asserted anywhere (tests never time).
@@ -66,12 +68,12 @@ def _per_design():
 
     times = []
     for _ in range(5):
-        t = time.perf_counter()
+        t = time.process_time()
         loaded = load_spec(SPEC)
         outs = []
         for mod in (plausibility, kinematics, geometry, clamping, hydraulics):
             outs.append(mod.run(loaded, pipeline.needs_of(mod, [o.result for o in outs])))
-        times.append(time.perf_counter() - t)
+        times.append(time.process_time() - t)
     return 1 / statistics.median(times)
 
 
@@ -84,23 +86,24 @@ def _batch(name, ranges, n, chunk, repeat):
     evaluate(loaded, _overrides(ranges, 1000), chunk=chunk)          # warm
     best = None
     for _ in range(repeat):
-        t = time.perf_counter()
+        t, c = time.perf_counter(), time.process_time()
         res = evaluate(loaded, ov, chunk=chunk)
-        wall = time.perf_counter() - t
-        if best is None or wall < best[0]:
-            best = (wall, res)
-    wall, res = best
+        wall, cpu = time.perf_counter() - t, time.process_time() - c
+        if best is None or cpu < best[1]:
+            best = (wall, cpu, res)
+    wall, cpu, res = best
     tracemalloc.start()
     evaluate(loaded, _overrides(ranges, min(n, 2 * chunk)), chunk=chunk)
     peak = tracemalloc.get_traced_memory()[1]
     tracemalloc.stop()
-    print(f"\n({name}) {n} designs varying {', '.join(ranges)}: {wall:.2f} s wall, "
-          f"{res.valid.sum()} valid, {res.passed.sum()} pass; chunk {chunk}, peak "
+    print(f"\n({name}) {n} designs varying {', '.join(ranges)}: {wall:.2f} s wall, {cpu:.2f} s "
+          f"CPU; {res.valid.sum()} valid, {res.passed.sum()} pass; chunk {chunk}, peak "
           f"{peak / 2**20:.0f} MB of arrays")
+    print("  per core (CPU seconds of this process; numpy runs these on one thread):")
     for stage, s in res.seconds.items():
         print(f"  {stage:<13} {s:7.3f} s   {n / s if s else float('inf'):12,.0f} designs/s")
-    print(f"  {'total':<13} {wall:7.3f} s   {n / wall:12,.0f} designs/s")
-    return n / wall
+    print(f"  {'total':<13} {cpu:7.3f} s   {n / cpu:12,.0f} designs/s  (wall: {n / wall:,.0f}/s)")
+    return n / cpu
 
 
 def main(argv=None):
@@ -115,8 +118,8 @@ def main(argv=None):
     print(f"load average {os.getloadavg()[0]:.2f} on {os.cpu_count()} cores")
     t_np = _cold([sys.executable, "-c", "import numpy"])
     per = _per_design()
-    print(f"baseline: python -c 'import numpy' {t_np:.3f} s; the per-design pipeline (load + "
-          f"static stages) {per:.1f} designs/s")
+    print(f"baseline: python -c 'import numpy' {t_np:.3f} s wall; the per-design pipeline (load "
+          f"+ static stages) {per:.1f} designs/s per CPU second")
     for name, ranges in (("a", FORCES), ("b", ACTUATION)):
         rate = _batch(name, ranges, a.designs, chunk, a.repeat)
         print(f"  {rate / per:,.0f}× the per-design pipeline")
