@@ -268,3 +268,38 @@ def test_what_the_batch_cannot_vectorize_is_an_error_that_says_so():
         evaluate(loaded, {"load.power": np.ones(3) * 3e4, "load.speed": np.ones(2) * 300.0})
     with pytest.raises(BatchError, match="static"):
         evaluate(loaded, {"load.power": np.ones(3) * 3e4}, stages="all")
+
+
+def test_the_readme_s_batch_claims():
+    """README, "Many designs at once": the chunk size and the four aggregates it names."""
+    import re
+
+    from cvtsize.spec import load_spec
+    from cvtsize.study import batch
+
+    text = (ROOT / "README.md").read_text()
+    section = text[text.index("### Many designs at once"):text.index("### Kinematics and")]
+    chunk = int(re.search(r"in chunks of (\d+) designs", section).group(1))
+    assert chunk == batch.CHUNK
+    named = re.search(r"four aggregates \(([^)]*)\)", section.replace("\n", " ")).group(1)
+    names = re.findall(r"`([^`]+)`", named)
+    res = batch.evaluate(load_spec(SPEC), {"load.power": np.array([2e4, 3e4])})
+    aggregates = [k for k in res.results if k.count(".") == 1 and "[" not in k and k.split(".")[1]
+                  in ("safety_min", "pressure_max_bar", "power_max", "line_pressure_bar")]
+    assert len(names) == 4 and set(names) == set(aggregates)
+
+
+def test_only_the_results_asked_for_are_kept():
+    from cvtsize.spec import load_spec
+    from cvtsize.study.batch import BatchError, evaluate
+
+    loaded = load_spec(SPEC)
+    p = np.array([2e4, 3e4, 4e4])
+    full = evaluate(loaded, {"load.power": p})
+    some = evaluate(loaded, {"load.power": p},
+                    results=["clamping.safety_min", "hydraulics.displacement_cm3"])
+    assert set(some.results) == {"clamping.safety_min", "hydraulics.displacement_cm3"}
+    assert np.array_equal(some.results["clamping.safety_min"], full.results["clamping.safety_min"])
+    assert set(some.checks) == set(full.checks)
+    with pytest.raises(BatchError, match="no headline result named 'nope'"):
+        evaluate(loaded, {"load.power": p}, results=["nope"])

@@ -40,6 +40,10 @@ from .validity import BatchError
 #: designs per chunk: the clamping grid is ~45 points × 12 force series, so a chunk of 2000
 #: keeps the stages' arrays at a few hundred MB at most (the benchmark prints the peak)
 CHUNK = 2000
+#: the grid width CHUNK is sized for (the clamping grid), and how much larger a chunk may grow
+#: where the stages hold fewer numbers per design (a study that moves no force: one or two)
+GRID_WIDTH = 45
+GROW = 16
 
 STAGES = ("plausibility", "kinematics", "geometry", "clamping", "hydraulics")
 
@@ -103,10 +107,13 @@ class BatchResult:
                                {v: float(self.inputs[v.text][i]) for v in self._varied})
 
 
-def evaluate(loaded, overrides: dict, stages: str = "static", chunk: int = CHUNK) -> BatchResult:
+def evaluate(loaded, overrides: dict, stages: str = "static", chunk: int = CHUNK,
+             results=None) -> BatchResult:
     """The static stages over N designs: ``loaded`` the base spec (spec.load_spec), ``overrides``
-    {dotted path: N values in SI}.  BatchError for what the engine cannot do (module docstring);
-    paths.PathError for a path that names no numeric value of the base spec."""
+    {dotted path: N values in SI}; ``results``: the names of the headline results to keep
+    (default: all, ~160 for the reference spec — 8 bytes each per design).  BatchError for what
+    the engine cannot do (module docstring); paths.PathError for a path that names no numeric
+    value of the base spec."""
     if stages != "static":
         raise BatchError(f"stages {stages!r}: the batch engine runs the static stages "
                          "(kinematics … hydraulics); the others run per design")
@@ -117,37 +124,75 @@ def evaluate(loaded, overrides: dict, stages: str = "static", chunk: int = CHUNK
         raise BatchError("a path is given twice")
     values = {v: np.asarray(overrides[v.text], dtype=float).reshape(-1) for v in varied}
     n = {x.size for x in values.values()}
+    if not varied:
+        raise BatchError("no path to vary: give at least one (the base alone is `cvtsize check`)")
     if len(n) != 1:
         raise BatchError(f"every path needs the same number of values, got {sorted(n)}")
     n = n.pop()
     seconds = dict.fromkeys(("validity",) + STAGES, 0.0)
     t0 = time.process_time()
-    if varied:
-        valid, first = validity.refused(loaded, varied, {v: x[:, None] for v, x in values.items()})
-        valid = ~valid
-    else:
-        valid, first = np.ones(n, bool), np.full(n, "", dtype=object)
+    refused, first = validity.refused(loaded, varied, {v: x[:, None] for v, x in values.items()})
+    valid = ~refused
     seconds["validity"] = time.process_time() - t0
-    idx = np.flatnonzero(valid)
-    columns, results, cache = {}, {}, {}
-    for lo in range(0, idx.size, chunk):
-        part = idx[lo:lo + chunk]
+    columns, kept, seen = {}, {}, set()
+    want = None if results is None else set(results)
+    _chunks(loaded, varied, values, np.flatnonzero(valid), chunk,
+            (columns, (kept, want, seen), seconds))
+    if not columns:             # no valid design: the ids of the base, all NaN / False
+        outs = _run(loaded.spec, loaded, (), 1, {k: 0.0 for k in seconds})
+        _gather(outs, np.array([], int), n, columns, (kept, want, seen))
+    _waive(loaded, columns)
+    if want is not None and want - seen:
+        raise BatchError(f"no headline result named {sorted(want - seen)[0]!r} (the stages' "
+                         f"results are named as their JSON keys, e.g. {', '.join(sorted(seen)[:3])})")
+    units = {name: unit for name, (_, unit) in kept.items()}
+    return BatchResult(n, {v.text: values[v] for v in varied}, valid, first, columns,
+                       {name: x for name, (x, _) in kept.items()}, units, seconds,
+                       loaded, varied)
+
+
+def _chunks(loaded, varied, values, idx, chunk, into):
+    """The valid designs ``idx`` through the stages, ``chunk`` at a time — more at a time when
+    the stages hold few numbers per design (memory stays at a chunk's worth of grid arrays)."""
+    columns, kept, seconds = into
+    n = values[varied[0]].size
+    cache, lo, size = {}, 0, chunk
+    while lo < idx.size:
+        part = idx[lo:lo + size]
+        lo += part.size
+        first = lo == part.size
+        if part[-1] - part[0] + 1 == part.size:
+            part = slice(int(part[0]), int(part[-1]) + 1)      # all valid here: a slice
+        m = len(values[varied[0]][part])
         spec = P.apply(loaded.spec, {v.path: values[v][part][:, None] for v in varied})
         try:
-            outs = _run(spec, loaded, varied, part.size, seconds, cache)
+            outs = _run(spec, loaded, varied, m, seconds, cache)
         except (TypeError, ValueError) as exc:     # a model that takes no arrays of these
             raise BatchError(f"{', '.join(v.text for v in varied)}: the static stages cannot "
                              f"take these over a batch ({type(exc).__name__}: {exc}); vary "
                              "them one design at a time") from None
-        _gather(outs, part, n, columns, results)
-    if not columns:             # no valid design: the ids of the base, all NaN / False
-        outs = _run(loaded.spec, loaded, (), 1, {k: 0.0 for k in seconds})
-        _gather(outs, np.array([], int), n, columns, results)
-    _waive(loaded, columns)
-    units = {name: unit for name, (_, unit) in results.items()}
-    return BatchResult(n, {v.text: values[v] for v in varied}, valid, first, columns,
-                       {name: x for name, (x, _) in results.items()}, units, seconds,
-                       loaded, varied)
+        _gather(outs, part, n, columns, kept)
+        if first:                  # after the first chunk: how many numbers per design
+            width = max((_width(res, m) for _, _, res in outs if res is not None), default=1)
+            size = int(chunk * min(GROW, max(1.0, GRID_WIDTH / max(width, 1))))
+
+
+def _width(x, m, depth=0) -> int:
+    """The most numbers per design any array of a stage result holds (its last axis where it
+    has a design axis of ``m``; 0 where it has none)."""
+    if isinstance(x, np.ndarray):
+        return x.size // m if x.ndim >= 2 and x.shape[0] == m else 0
+    if depth > 4 or x is None or isinstance(x, (str, bytes, int, float, bool)):
+        return 0
+    if dataclasses.is_dataclass(x):
+        items = [getattr(x, f.name) for f in dataclasses.fields(x)]
+    elif isinstance(x, (list, tuple)):
+        items = x
+    elif isinstance(x, dict):
+        items = list(x.values())
+    else:
+        items = list(getattr(x, "__dict__", {}).values())
+    return max((_width(v, m, depth + 1) for v in items), default=0)
 
 
 def _run(spec, loaded, varied, m, seconds, cache=None):
@@ -250,11 +295,13 @@ def _field_values(spec, v):
     return list(obj) if isinstance(obj, list) else [obj]
 
 
-def _gather(outs, part, n, columns, results):
-    """Write one chunk's verdicts and headline results into the [N] columns."""
+def _gather(outs, part, n, columns, kept):
+    """Write one chunk's verdicts and headline results into the [N] columns (``part``: the
+    chunk's designs, an index array or a slice; ``kept``: (results, the names wanted or None))."""
     from ..units import to_unit
 
-    m = part.size
+    results, want, seen = kept
+    m = part.stop - part.start if isinstance(part, slice) else part.size
     for stage, verdicts, result in outs:
         for v in verdicts:
             col = columns.get(v.id)
@@ -268,9 +315,13 @@ def _gather(outs, part, n, columns, results):
             col.present[part] = _design(v.present, m, bool)
         if result is not None:
             for name, x, unit in _headline(stage, result):
-                _slot(results, name, unit, n)[part] = _design(to_unit(x, unit), m, float)
+                seen.add(name)
+                if want is None or name in want:
+                    _slot(results, name, unit, n)[part] = _design(to_unit(x, unit), m, float)
     for name, x, unit in _aggregates(outs):
-        _slot(results, name, unit, n)[part] = _design(to_unit(x, unit), m, float)
+        seen.add(name)
+        if want is None or name in want:
+            _slot(results, name, unit, n)[part] = _design(to_unit(x, unit), m, float)
 
 
 def _slot(results, name, unit, n):
@@ -280,9 +331,10 @@ def _slot(results, name, unit, n):
 
 
 def _design(x, m, dtype):
-    """A design value (scalar or (m, 1)) as m values."""
-    return np.broadcast_to(np.asarray(x, dtype=dtype).reshape(-1) if np.ndim(x) else
-                           np.asarray(x, dtype=dtype), (m,))
+    """A design value (scalar or (m, 1)) as m values (a scalar as itself: assigned to all)."""
+    if np.ndim(x) == 0:
+        return dtype(x)
+    return np.broadcast_to(np.asarray(x, dtype=dtype).reshape(-1), (m,))
 
 
 def _shown(x, unit, m):
