@@ -271,7 +271,8 @@ def test_what_the_batch_cannot_vectorize_is_an_error_that_says_so():
 
 
 def test_the_readme_s_batch_claims():
-    """README, "Many designs at once": the chunk size and the four aggregates it names."""
+    """README, "Many designs at once": the chunk size and the four aggregates it names; its
+    Performance section: the κ equilibria per design and the grid they are solved on."""
     import re
 
     from cvtsize.spec import load_spec
@@ -283,6 +284,13 @@ def test_the_readme_s_batch_claims():
     assert chunk == batch.CHUNK
     named = re.search(r"four aggregates \(([^)]*)\)", section.replace("\n", " ")).group(1)
     names = re.findall(r"`([^`]+)`", named)
+    perf = text[text.index("## Performance"):text.index("## Development")].replace("\n", " ")
+    held = int(re.search(r"every design holds (\d+) κ equilibria", perf).group(1))
+    points = int(re.search(r"on the (\d+)-point band grid", perf).group(1))
+    run = __import__("cvtsize.pipeline", fromlist=["run"]).run(load_spec(SPEC))
+    clamp = run.stage("clamping").result
+    assert points == clamp.ratio.size
+    assert held == len(clamp.cases) * 2 * 2 == 12      # the count test_a_batch_costs… holds
     res = batch.evaluate(load_spec(SPEC), {"load.power": np.array([2e4, 3e4])})
     aggregates = [k for k in res.results if k.count(".") == 1 and "[" not in k and k.split(".")[1]
                   in ("safety_min", "pressure_max_bar", "power_max", "line_pressure_bar")]

@@ -388,13 +388,11 @@ def _aggregates(outs):
     hydraulics.power_max (highest actuation power of a continuous case, W),
     hydraulics.line_pressure_bar (the line's own pressure: a fixed value, or the regulated
     line's highest need + margin)."""
-    from ..stages.build import grid_min
-
     by = {stage: (vs, res) for stage, vs, res in outs}
     clamp = by["clamping"][1]
     arrs = [a for c in clamp.cases for a in c.arrangements]
     sf = np.broadcast_arrays(*(a.safety_min for a in arrs))
-    yield "clamping.safety_min", grid_min(np.fmin.reduce(sf)) if False else np.fmin.reduce(sf), "-"
+    yield "clamping.safety_min", np.fmin.reduce(sf), "-"           # NaN: none defined
     pmax = np.broadcast_arrays(*(a.pressure_max for a in arrs))
     yield "clamping.pressure_max_bar", np.maximum.reduce(pmax), "bar"
     if "hydraulics" in by:

@@ -12,6 +12,8 @@ Prints, in one run:
    (b) the actuation's paths, which move no force: actuation.max_pressure,
        hydraulics.pump.max_pressure, hydraulics.component_max_pressure,
        hydraulics.max_axial_speed;
+   (c) N/10 designs of the variator's geometry, which moves every radius (its belt-length
+       solve on every grid): variator.radius_min, variator.centre_distance;
    designs/s per core per stage and in total — per CPU second of this process, so that the
    other loads of a shared machine count less (the wall rate is printed too) —, the ratio to
    the per-design pipeline (also per CPU second), and the peak memory of the batch
@@ -41,6 +43,7 @@ SPEC = ROOT / "specs" / "cs-pto.yaml"
 
 FORCES = {"load.power": (15e3, 45e3), "actuation.max_pressure": (40e5, 80e5),
           "variator.traction_coefficient": (0.08, 0.10), "clamping.c_s": (0.2, 0.4)}
+GEOMETRY = {"variator.radius_min": (0.025, 0.03), "variator.centre_distance": (0.138, 0.15)}
 ACTUATION = {"actuation.max_pressure": (40e5, 80e5), "hydraulics.pump.max_pressure": (50e5, 80e5),
              "hydraulics.component_max_pressure": (40e5, 70e5),
              "hydraulics.max_axial_speed": (8e-3, 16e-3)}
@@ -120,8 +123,9 @@ def main(argv=None):
     per = _per_design()
     print(f"baseline: python -c 'import numpy' {t_np:.3f} s wall; the per-design pipeline (load "
           f"+ static stages) {per:.1f} designs/s per CPU second")
-    for name, ranges in (("a", FORCES), ("b", ACTUATION)):
-        rate = _batch(name, ranges, a.designs, chunk, a.repeat)
+    for name, ranges, n in (("a", FORCES, a.designs), ("b", ACTUATION, a.designs),
+                            ("c", GEOMETRY, a.designs // 10)):
+        rate = _batch(name, ranges, n, chunk, a.repeat)
         print(f"  {rate / per:,.0f}× the per-design pipeline")
     code = ("import sys, numpy as np; sys.path.insert(0, %r); from cvtsize.spec import load_spec; "
             "from cvtsize.study.batch import evaluate; from tests.benchmarks.batch import "
