@@ -4,11 +4,14 @@ All lengths [m], angles [rad].  Every function broadcasts over numpy arrays.
 
 Functions
 ---------
-bisect(too_high, lo, hi)         vectorized bisection on a monotone predicate
+bisect(too_high, lo, hi, guess=)  vectorized bisection on a monotone predicate; with a close
+                                 guess (Newton) it replays the same halvings, asking the
+                                 predicate only near the root — the same bits, faster
 wrap_angles(a, R_p, R_s)         φ, φ_p, φ_s [rad]                       eq. 2.3–2.4
 belt_length(a, R_p, R_s)         L [m]                                    eq. 2.2
 radii_at_ratio(a, L, r)          (R_p, R_s) [m] at geometric ratio r = R_p/R_s, solved
-                                 from the length constraint (bisection, not a fit)
+                                 from the length constraint (bisection from a Newton guess,
+                                 not a fit)
 partner_radius(a, L, R)          radius on the other pulley for R on one [m]
 ratio_limits(a, L, R_min, R_max) (UD, OD) [-]: the ratio range the radius limits allow
 radius_derivatives(a, R_p, R_s)  dR_p/dr, dR_s/dr [m] at constant L (implicit differentiation)
@@ -25,7 +28,7 @@ _BISECT_ITERS = 80  # interval shrinks by 2^-80: far below 1e-12 m
 #: predicate itself (outside it the predicate's answer is known: the guess is accurate to
 #: a few units in the last place of the root; the band is ~50 of them wide)
 _GUESS_BAND = 1e-15
-_FREEZE_FROM = 45
+_FREEZE_FROM = 45   # halvings before an interval of doubles can be down to two neighbours
 
 
 def bisect(too_high, lo, hi, iters=_BISECT_ITERS, guess=None, scale=0.0):
