@@ -79,10 +79,7 @@ def _module(f) -> str:
 
 #: what is left of issue 23's upward edges, cycles and private names; the test asserts this is
 #: exactly what it finds, so a new violation fails and a fixed one must be struck off here
-KNOWN: set = {
-    # the vectorized engine (branch batch) lands next; the study falls back until then
-    "cvtsize/study/engine.py:21 imports cvtsize.study.batch, which does not exist",
-}
+KNOWN: set = set()
 
 
 def test_every_unit_of_the_package_is_in_the_layer_table():

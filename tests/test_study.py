@@ -358,6 +358,9 @@ def test_a_crashing_design_is_an_error_row_and_a_dying_worker_loses_nothing(fold
     if start_method() != "fork":
         pytest.skip("the injected crash reaches the workers only through fork")
     monkeypatch.setattr(evaluate, "run_stages", flaky)
+    from cvtsize.study import engine
+
+    monkeypatch.setattr(engine, "_batch", lambda: None)   # the per-design evaluator's runs
     s = _load(folder, SMALL, name="small.yaml")
     res = sweep(s, Options(output=folder / "crash.csv", workers=2))
     got = {r["design"]: r for r in _rows(folder / "crash.csv")}

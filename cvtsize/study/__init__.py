@@ -15,6 +15,11 @@ paths.py     spec paths: the numeric field, its unit and physical range
 sampling.py  the designs: grid, lhs, sobol (Saltelli), montecarlo
 headline.py  the headline results of a design
 evaluate.py  the per-design evaluator (and the reference of the vectorized engine)
+batch.py     the vectorized engine: the static stages over N designs at once (override arrays
+             by dotted path → per check id value/limit/passed[N], the headline results, the
+             designs that break a spec rule)
+batch_paths.py  the engine's dotted paths: resolved on the validated base spec, applied as arrays
+validity.py  the spec's rules (field ranges, cross-field rules) over a batch of designs
 engine.py    which evaluator runs a chunk of designs
 runner.py    chunks of designs on local processes or a Dask cluster, rows as they come
 rows.py      result rows: the journal, CSV and parquet

@@ -42,7 +42,12 @@ def evaluate_chunk(base, var_paths, X, stages: str = "static"):
     over = overrides(var_paths, X)
     batch = _batch() if stages == "static" else None
     if batch is not None and over:
-        return as_evaluation(batch(base, over, stages="static"), len(X))
+        from .batch import BatchError
+
+        try:
+            return as_evaluation(batch(base, over, stages="static"), len(X))
+        except BatchError:     # a path the engine cannot vary (a control rule's): per design
+            pass
     from .evaluate import evaluate, evaluate_design, stack
 
     if over:
@@ -50,26 +55,41 @@ def evaluate_chunk(base, var_paths, X, stages: str = "static"):
     return stack([evaluate_design(base, [], [], stages) for _ in range(len(X))], stages)
 
 
+#: invalid designs whose messages are asked of the loader (each ~40 ms: one validation of the
+#: design); beyond, a row names the rule's path and says how to get the message
+INVALID_MESSAGES = 200
+
+
 def as_evaluation(res, n: int):
-    """The batch engine's result as an evaluate.Evaluation (the same object when it is one)."""
+    """The batch engine's BatchResult as an evaluate.Evaluation (the same object when it is
+    one): its check columns, the study's headline results (headline.from_batch) and, for
+    the designs the spec's rules refuse, the loader's path and first message."""
     from .evaluate import CheckArrays, Evaluation
+    from .headline import from_batch
 
     if isinstance(res, Evaluation):
         return res
+    checks = {cid: CheckArrays(cid, c.stage, c.severity, c.unit, c.spec_path,
+                               np.asarray(c.value, float), np.asarray(c.limit, float),
+                               np.asarray(c.passed, bool), np.full(n, bool(c.waived)),
+                               np.asarray(c.present, bool))
+              for cid, c in res.checks.items()}
+    results, units = from_batch(res)
+    return Evaluation(n, checks, results, units, np.asarray(res.valid, bool),
+                      _invalid(res, n), [None] * n)
 
-    def get(obj, name, default=None):
-        return obj.get(name, default) if isinstance(obj, dict) else getattr(obj, name, default)
 
-    checks = {}
-    for cid, c in (get(res, "checks") or {}).items():
-        value = np.asarray(get(c, "value"), dtype=float)
-        checks[cid] = CheckArrays(
-            cid, get(c, "stage", cid.split(".")[0]), get(c, "severity", "error"),
-            get(c, "unit", "-"), get(c, "spec_path", ""), value,
-            np.asarray(get(c, "limit"), dtype=float), np.asarray(get(c, "passed"), dtype=bool),
-            np.asarray(get(c, "waived", np.zeros(n, bool)), dtype=bool),
-            np.asarray(get(c, "present", np.ones(n, bool)), dtype=bool))
-    valid = np.asarray(get(res, "valid", np.ones(n, bool)), dtype=bool)
-    return Evaluation(n, checks, dict(get(res, "results") or {}), dict(get(res, "units") or {}),
-                      valid, list(get(res, "invalid") or [None] * n),
-                      list(get(res, "errors") or [None] * n))
+def _invalid(res, n: int) -> list:
+    """(path, message) per refused design (None: valid): the loader's own first error for the
+    first INVALID_MESSAGES of them, the rule's path alone for the rest."""
+    out, asked = [None] * n, 0
+    for i in np.flatnonzero(~np.asarray(res.valid, bool)):
+        if asked < INVALID_MESSAGES:
+            errs = res.errors(int(i))
+            asked += 1
+            if errs:
+                out[i] = errs[0]
+                continue
+        out[i] = (str(res.invalid_path[i]), "breaks a spec rule here (the message: `cvtsize "
+                  "check` on this design)")
+    return out
