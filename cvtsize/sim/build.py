@@ -6,15 +6,19 @@ default_step(delay, crossover)      the fixed step [s]: a whole fraction of the 
                                     ≤ 1 ms and ≤ 1/40 of the pressure loop's crossover period
 valve(valve, dt) → records.Valve    G_h without its delay, Tustin-discretized (sim/numerics.py),
                                     and its steady state
-tables(geo, kmodel, smodel, mu, beta)  ratio-grid tables: radii, dR/dr, dr/dx_p, the shift
-                                    model's constants (ShiftModel.constants) and validity,
-                                    κ(r, Ψ_s) and its primary-clamped form, where κ has an
-                                    equilibrium and is inside its fitted range
+tables(geo, kmodel, smodel, mu, beta, fallback)
+                                    ratio-grid tables: radii, dR/dr, dr/dx_p, the shift
+                                    model's constants (ShiftModel.constants, the fallback's
+                                    outside its validity: models/shift/validity.py) and where
+                                    it does not hold, κ(r, Ψ_s) and its primary-clamped form,
+                                    where κ has an equilibrium and is inside its fitted range
+kappa_tables(geo, kmodel, r, mu, beta)  the κ part alone (a plant of another μ)
+kappa_for(geo, kmodel, r, mus, beta)    … or None where κ does not depend on μ
 span(cycle, start, duration)        (t0, t1): the part of the cycle a run covers
+piecewise_linear(x, y, t)           straight lines through samples and their slopes
 cycle_inputs(cycle, dt, start, duration, load_power)
-                                    engine speed and acceleration per step (a monotone cubic
-                                    through the samples, PCHIP:
-                                    sim/numerics.py), the load power per step
+                                    engine speed and acceleration per step (straight lines
+                                    between the samples), the load power per step
 """
 from __future__ import annotations
 
@@ -98,32 +102,53 @@ def _filled(k):
     return k
 
 
-def _coefficients(smodel, r):
-    """(k, n) table of the model's constants at the grid's ratios (a constant repeated)."""
-    rows = [np.broadcast_to(np.asarray(c, dtype=np.float64), r.shape)
-            for c in smodel.constants(r)]
-    return np.stack(rows) if rows else np.zeros((0, r.size))
+def _coefficients(smodel, r, fallback):
+    """(k, n) table of the model's constants at the grid's ratios with the fallback's where
+    the model does not hold (models/shift/validity.py), and the (n,) mask of those ratios."""
+    from ..models.shift import validity
+
+    rows = validity.constants(smodel, r, fallback)
+    bad = (~validity.valid(smodel, r)).astype(float)
+    return (np.stack(rows) if rows else np.zeros((0, r.size))), bad
 
 
-def tables(geo, kmodel, smodel, mu, beta) -> Tables:
-    r = np.linspace(geo.ud, geo.od, N_R)
-    g = geo.at(r)
-    dRp, dRs = g["dradius_primary_dratio"], g["dradius_secondary_dratio"]
-    dr_dxp = 1 / (2 * np.tan(beta) * dRp)
-    psi = np.linspace(0.0, PSI_MAX, N_PSI)
-    inp = geo.kappa_inputs(r, mu)
-    R, Pg = np.meshgrid(np.arange(N_R), psi, indexing="ij")
+def kappa_tables(geo, kmodel, r, mu, beta):
+    """(κ, κ has an equilibrium, κ primary-clamped, κ inside its fit, Ψ step) on the (ratio ×
+    Ψ) grid for traction coefficient ``mu`` (the κ inputs' φ angles depend on it)."""
     from ..models.kappa import KappaInputs
 
+    psi = np.linspace(0.0, PSI_MAX, N_PSI)
+    inp = geo.kappa_inputs(r, mu)
+    R, Pg = np.meshgrid(np.arange(r.size), psi, indexing="ij")
     grid = KappaInputs(inp.r[R], inp.phi_p[R], inp.phi_s[R], mu, beta)
     with np.errstate(all="ignore"):
         k = kmodel.kappa(grid, np.maximum(Pg, 1e-6))
         kp, _ = kmodel.kappa_primary_clamped(grid, np.maximum(Pg, 1e-6))
         k_in = np.asarray(kmodel.in_range(grid, np.maximum(Pg, 1e-6)), float)
+    return _filled(k), np.isfinite(k).astype(float), _filled(kp), k_in, float(psi[1] - psi[0])
+
+
+def kappa_for(geo, kmodel, r, mus, beta):
+    """The κ tables (``kappa_tables``) for μ = mus[1], or None when the κ model gives the
+    same κ as at the design's μ = mus[0] on a probe of the grid (the fit, eq. A.18, has no μ)."""
+    probe = r[:: max(1, r.size // 8)]
+    a, b = (kappa_tables(geo, kmodel, probe, mu, beta) for mu in mus)
+    if all(np.array_equal(x, y) for x, y in zip(a[:4], b[:4])):
+        return None
+    return kappa_tables(geo, kmodel, r, mus[1], beta)
+
+
+def tables(geo, kmodel, smodel, mu, beta, fallback="hold") -> Tables:
+    """The grid's tables (Tables) from the solved geometry, the κ model, the shift model (with
+    its fallback outside its validity), μ and β."""
+    r = np.linspace(geo.ud, geo.od, N_R)
+    g = geo.at(r)
+    dRp, dRs = g["dradius_primary_dratio"], g["dradius_secondary_dratio"]
+    dr_dxp = 1 / (2 * np.tan(beta) * dRp)
+    coeff, bad = _coefficients(smodel, r, fallback)
+    k, k_ok, kp, k_in, psi_step = kappa_tables(geo, kmodel, r, mu, beta)
     return Tables(r, np.stack([g["radius_secondary"], g["radius_primary"], dRp, dRs, dr_dxp]),
-                  _coefficients(smodel, r), np.asarray(smodel.not_physical(r), float),
-                  _filled(k), np.isfinite(k).astype(float), _filled(kp), k_in,
-                  float(psi[1] - psi[0]))
+                  coeff, bad, k, k_ok, kp, k_in, psi_step)
 
 
 def span(cycle, start, duration):
@@ -134,12 +159,24 @@ def span(cycle, start, duration):
     return t0, t1
 
 
+def piecewise_linear(x, y, t):
+    """(f(t), f'(t)) of the straight lines through (x, y) (x strictly increasing, ≥ 2 points):
+    f' is each segment's slope, exactly, the slope of the segment a point starts (the last one
+    at the end); no overshoot at a corner.  Constant beyond the ends."""
+    x, y, t = (np.asarray(a, float) for a in (x, y, t))
+    slope = np.diff(y) / np.diff(x)
+    i = np.clip(np.searchsorted(x, t, side="right") - 1, 0, len(x) - 2)
+    inside = (t >= x[0]) & (t <= x[-1])
+    return np.interp(t, x, y), np.where(inside, slope[i], 0.0)
+
+
 def cycle_inputs(cycle, dt, start, duration, load_power):
-    """(time, ω_e, ω̇_e, P_load) per step over [start, start + duration] of the cycle."""
+    """(time, ω_e, ω̇_e, P_load) per step over [start, start + duration] of the cycle: the
+    samples joined by straight lines (``piecewise_linear``), the load power likewise."""
     t0, t1 = span(cycle, start, duration)
     n = int(math.floor((t1 - t0) / dt + 1e-9)) + 1
     t = t0 + dt * np.arange(n)
     P = (np.interp(t, cycle.time, cycle.load_power) if cycle.load_power is not None
          else np.full(n, load_power))
-    w, dw = numerics.monotone_cubic(cycle.time, cycle.engine_speed, t)
+    w, dw = piecewise_linear(cycle.time, cycle.engine_speed, t)
     return t, w, dw, P

@@ -12,8 +12,9 @@ import numpy as np
 from .lookup import LEAF, PART
 from .records import F_FLOW, F_INVALID, F_KAPPA, F_LINE, F_SLIP, F_STOP, F_ZERO
 
-#: the served band's edges and the required factor are met within these relative margins
-_BAND_EPS, _BELOW_REQ = 1e-9, 1e-3
+#: the served band's edges are met within this relative margin (the cycle's own samples at
+#: idle and over-speed, converted from rpm); the safety factors have none: a floor is ≥
+_BAND_EPS = 1e-9
 
 
 @numba.njit(**LEAF)
@@ -39,7 +40,7 @@ def _pump_flow(pump, pt):
 def _limit_rate(p, rdot, r, pt, q_net):
     """ṙ within what the pump can fill and the ratio's end stops; (ṙ, flow-limited, at a stop)."""
     flow, t2 = False, p.variator.t2
-    if p.pump.has_pump:
+    if p.pump.has_pump and p.pump.limit_flow:
         if rdot > 0.0 and pt.dRp > 0.0:
             top = q_net / (p.primary.A * t2 * pt.dRp)
             if rdot > top:
@@ -79,11 +80,13 @@ class Step(NamedTuple):
 
 @numba.njit(**LEAF)
 def _flags(p, f, sf, lims, kappa, limits):
-    """The step's flag bits from its forces f, safety factors sf, the valves' limits, κ's
-    (equilibrium, in its fit) and the rate's (flow-limited, end stop, model invalid)."""
+    """The step's flag bits from its forces f, safety factors sf (the design's μ; slip with
+    the plant's), the valves' limits, κ's (equilibrium, in its fit) and the rate's
+    (flow-limited, end stop, outside the shift model)."""
     kok, kin = kappa
     flow, stop, invalid = limits
-    return ((F_SLIP if min(sf[0], sf[1]) < 1.0 or not kok else 0) | (F_FLOW if flow else 0)
+    slip = min(sf[0], sf[1]) * p.variator.slip_scale < 1.0 or not kok
+    return ((F_SLIP if slip else 0) | (F_FLOW if flow else 0)
             | (F_STOP if stop else 0) | (F_ZERO if f.raw_p < 0 or f.raw_s < 0 else 0)
             | (F_LINE if f.raw_p > lims[0] or f.raw_s > lims[1] else 0)
             | (F_INVALID if invalid else 0) | (F_KAPPA if not kin else 0))
@@ -125,8 +128,8 @@ def _record(m, p, s):
     m.p_s_max = max(m.p_s_max, s.pss)
     m.line_max = max(m.line_max, s.line)
     _flag_times(m, s.flags, dt)
-    if min(s.sf_p, s.sf_s) < p.clamping.s_req * (1 - _BELOW_REQ):   # below by more than the
-        m.t_below_req += dt                                         # 0.1 % a PI tracks to
+    if min(s.sf_p, s.sf_s) < p.clamping.s_req:     # a floor: s_f ≥ s_req, no tolerance
+        m.t_below_req += dt
     if not s.kok:
         m.t_no_kappa += dt
     m.energy += s.power * dt
@@ -149,6 +152,8 @@ def _flag_times(m, flags, dt):
         m.t_invalid += dt
     if flags & F_KAPPA:
         m.t_kappa_out += dt
+    if flags & (F_INVALID | F_KAPPA):    # either model outside its range: the union's time
+        m.t_models_out += dt
 
 
 @numba.njit(**LEAF)

@@ -15,10 +15,11 @@ fresh installation) it says so on stderr first, once.
 The kernel: ``simulate(params, inputs, plant, ctrl, out)`` (sim/records.py: the packed Params,
 Inputs, Plant, Controller, Out) runs the whole cycle, one fixed step per entry of the inputs,
 and fills ``out``: the time series every ``p.run.every`` steps, the metrics of every step, the
-loop's state at the end. Per step (docs/models.md §11): the operating point, the arrangement,
-A.1's σ forces with the feedforward's shift force ṙ_d/G (G the controller's ``gain``), the
-speed and pressure loops, the plant's ṙ = plant_scale · ``rate`` (0 where the model is not
-physical), the limits, the metrics, the ratio's step.
+loop's state at the end. Per step (docs/models.md §11): the operating point, the controller's
+ω_e and ω̇_e (its sensor), the arrangement, A.1's σ forces with the feedforward's shift force
+ṙ_d/G (G the controller's ``gain``), the speed and pressure loops, the plant's ṙ =
+plant_scale · ``rate`` (outside the model's validity with its fallback's constants, flagged),
+the limits, the metrics, the ratio's step.
 """
 from __future__ import annotations
 
@@ -97,20 +98,20 @@ def _kernel(rate, gain, stamp):
         live, nr = p.strategy.feedforward, p.grid.n_r
         for n in range(inputs.w_e.shape[0]):
             pt = steps.point(p, plant.geo, inputs.w_e[n], inputs.dw_e[n], inputs.P_load[n], z.r)
-            new, dd = steps.switch(p, z, pt.dwe, n) or live, 0.0
+            w_m, dw_m = steps.sense(p, z, inputs.w_e, inputs.dw_e, n)
+            new, dd = steps.switch(p, z, dw_m, n) or live, 0.0
             if live:     # A.1's shift force from the controller's model
                 lookup.constants(ctrl.coeff, pt.u, nr, c_c)
                 G = gain(c_c, State(z.r, pt.w_p, pt.w_s, nan, nan, nan, pt.dxp, nan))
-                dd = steps.shift_force(pt, z.r, G)
+                dd = steps.shift_force(w_m, dw_m, z.r, G)
             f = steps.actuate(p, z, (ctrl, plant.valve), (ring, x), pt, (new, dd))
             k, kok, kin = steps.plant_kappa(p, plant.kappa, plant.kappa_ok, plant.kappa_in, pt,
                                             f.F_s)
             lookup.constants(plant.coeff, pt.u, nr, c_p)
             rdot = p.run.plant_scale * rate(c_p, State(z.r, pt.w_p, pt.w_s, f.F_p, f.F_s, k,
                                                        pt.dxp, nan))
-            invalid = steps.not_physical(plant.bad, pt, nr)   # there the run holds the ratio
-            finish.finish(p, z, m, series, pt,
-                         (f, n, (0.0 if invalid else rdot, invalid, kok, kin)))
+            outside = steps.outside_model(plant.bad, pt, nr)   # the fallback's constants there
+            finish.finish(p, z, m, series, pt, (f, n, (rdot, outside, kok, kin)))
         m.n_steps = inputs.w_e.shape[0]
 
     return simulate

@@ -46,12 +46,14 @@ class Variator(NamedTuple):
     ud: float            # ratio end stops [-]
     od: float
     t2: float            # 2 tan β [-] (β the half sheave angle): axial travel per radius
-    cb: float            # cos β / (2 μ) [-] (eq. 2.5)
+    cb: float            # cos β / (2 μ) [-] (eq. 2.5) with the design's μ: the controller's F_min
+    slip_scale: float    # μ_plant / μ_design: the plant's s_f = the design's × this (slip, Ψ_s)
 
 
 class Clamping(NamedTuple):
     cstm: float          # c_s τ_max [N·m], the shift margin of eq. 2.27
     s_req: float         # required safety factor [-]
+    s_cmd: float         # the factor the speed-side floor is commanded at (≥ s_req)
     floor_on: bool       # the speed-side floor (§6)
 
 
@@ -59,6 +61,9 @@ class Strategy(NamedTuple):
     feedforward: bool    # A.1's shift-force feedforward, live
     deadband: float      # [rad/s²] of the arrangement switch
     blend: float         # [s] of the commanded forces after a switch
+    ideal: bool          # the controller reads the cycle's exact ω̇_e (else its sensor's)
+    sense_n: int         # the speed sensor's delay in whole steps
+    sense_a: float       # the derivative filter's step coefficient 1 − exp(−h/τ_f) (1: none)
 
 
 class Pulley(NamedTuple):
@@ -76,6 +81,8 @@ class Loops(NamedTuple):
     Ti_v: float          # [s] (0: P only)
     delay_n: int         # the valve delay in whole steps
     p_cap: float         # the highest chamber pressure [Pa]
+    p_min: float         # the lowest (0: a chamber cannot pull; −inf only to measure the
+                         # effect of that limit)
 
 
 class Pump(NamedTuple):
@@ -91,6 +98,8 @@ class Pump(NamedTuple):
     line_margin: float   # [Pa] above the highest need, when regulated
     clutch_p: float      # [Pa]
     rating: float        # [Pa] the line's limit
+    limit_flow: bool     # the shift rate within the pump's flow (False only to measure the
+                         # effect of that limit)
 
 
 class Grid(NamedTuple):
@@ -144,7 +153,8 @@ class Valve(NamedTuple):
 class Plant(NamedTuple):
     geo: np.ndarray      # (5, n_r): R_s, R_p, dR_p/dr, dR_s/dr, dr/dx_p
     coeff: np.ndarray    # (k, n_r): the shift model's constants (ShiftModel.constants)
-    bad: np.ndarray      # (n_r,): 1 where the shift model is not physical
+    bad: np.ndarray      # (n_r,): 1 outside the shift model's validity (not physical, or
+                         # outside its fit): there ``coeff`` holds the fallback's constants
     kappa: np.ndarray    # (n_r, n_psi): κ(r, Ψ_s)
     kappa_ok: np.ndarray  # 1 where κ has an equilibrium
     kappa_in: np.ndarray  # 1 inside the κ model's fitted range
@@ -162,19 +172,23 @@ METRICS = (
     "max_dev", "sum_dev2", "t_outside", "t_out_band", "sf_p_min", "t_sf_p_min", "sf_s_min",
     "t_sf_s_min", "p_p_max", "p_s_max", "t_p_zero", "t_p_line", "t_flow", "t_stop", "t_slip",
     "t_invalid", "t_kappa_out", "energy", "n_steps", "t_no_kappa", "line_max", "t_max_dev",
-    "t_below_req")
+    "t_below_req", "t_models_out")
 METRICS_DTYPE = np.dtype([(name, np.float64) for name in METRICS], align=True)
 
 #: the loop's state (``Out.state``): the ratio and its last rate, the arrangement (and the one
 #: it blends from, and for how long), the speed loop's integral, the pressure loops' integrals
 #: and chamber forces (primary, secondary), the delay lines' position, the σ forces
 #: (eq, eq_floored) of up and down: [2 a + floored]; the next time-series row and its step;
-#: whether the valves have their start (the steady state of the first commands)
+#: whether the valves have their start (the steady state of the first commands); the commanded
+#: arrangement with its floored form (0 … 3) and the blend between those two (time left, the
+#: commands it starts from, the last commands); the controller's ω̇_e (its filter's output)
 STATE_DTYPE = np.dtype([
     ("r", np.float64), ("rdot_old", np.float64), ("a", np.int64), ("a_old", np.int64),
     ("blend_left", np.float64), ("I_v", np.float64), ("I_h", np.float64, (2,)),
     ("y", np.float64, (2,)), ("idx", np.int64), ("eqs", np.float64, (4,)),
-    ("row", np.int64), ("next_row", np.int64), ("started", np.bool_)], align=True)
+    ("row", np.int64), ("next_row", np.int64), ("started", np.bool_), ("sub", np.int64),
+    ("sub_left", np.float64), ("F0", np.float64, (2,)), ("F_last", np.float64, (2,)),
+    ("dw_c", np.float64)], align=True)
 
 #: time-series channels (columns of ``Out.series``)
 CHANNELS = ("time_s", "engine_speed", "engine_acceleration", "ratio", "generator_speed",

@@ -4,11 +4,13 @@ Functions
 ---------
 setup(spec, needs, loop, kmodel) → Setup     every model, table and record, built once
 run(setup, cycle, ...)           → Outcome   one cycle through the shift model's kernel
+batch(jobs, threads)             → [Outcome] many runs, on ``threads`` threads (the kernel
+                                             runs without the GIL: the same results)
 
 A Setup is reused for every cycle of a batch (tests/benchmarks/simulation.py); building it is
 the expensive part outside the kernel (the κ tables).  Its records (sim/records.py) are the
-kernel's whole input: a run of another plant (issue 20's corners) is the same Setup with
-another ``plant`` or ``params``, through the same compiled kernel.
+kernel's whole input: a run of another plant (the uncertainty corners, sim/plants.py) is the
+same Setup with another ``plant`` or ``params``, through the same compiled kernel.
 """
 from __future__ import annotations
 
@@ -38,6 +40,11 @@ class Setup:
     load_power: float        # [W] at the generator shaft, when the cycle gives none
     load_case: str
     gains: dict              # the controllers simulated (SI)
+    delay: float = 0.0       # [s] the valve's delay (delay_n steps)
+    kappa_at: object = None  # μ → the κ tables of a plant of that μ (build.kappa_tables), or
+                             # None where the κ model does not depend on μ
+    validity: str = ""       # where the shift model is left and what stands in (or "")
+    mu: float = 0.0          # the design's traction coefficient
 
 
 @dataclass
@@ -46,6 +53,7 @@ class Outcome:
     series: np.ndarray       # (samples, records.CHANNELS), every output interval
     time: np.ndarray         # [s] every step's time (the cycle segment run)
     duration: float          # [s]
+    engine: tuple = ()       # (least, largest ω_e [rad/s], largest |ω̇_e| [rad/s²]) fed in
 
 
 def _valve(spec, ctl):
@@ -61,7 +69,7 @@ def _pump(spec, hyd) -> Pump:
     if h is None or hyd is None:
         return make(Pump, has_pump=False, drive=0, ratio=1, speed=0, vd_eta=0, q_fixed=0, eta=1,
                     line_fixed=False, line_value=0, line_margin=0, clutch_p=0,
-                    rating=spec.actuation.max_pressure)
+                    rating=spec.actuation.max_pressure, limit_flow=True)
     lp = h.line_pressure
     return make(Pump, has_pump=True, drive=PUMP_DRIVES[h.pump.drive], ratio=h.pump.speed_ratio,
                 speed=h.pump.speed or 0.0, vd_eta=hyd.displacement * h.pump.volumetric_efficiency,
@@ -70,7 +78,7 @@ def _pump(spec, hyd) -> Pump:
                 line_value=lp.value or 0.0,
                 line_margin=lp.margin if lp.strategy == "regulated" else 0.0,
                 clutch_p=h.clutch_pressure,
-                rating=min(h.pump.max_pressure, h.component_max_pressure))
+                rating=min(h.pump.max_pressure, h.component_max_pressure), limit_flow=True)
 
 
 def _pressure_cap(spec, pump: Pump):
@@ -87,7 +95,17 @@ def _pulley(a) -> Pulley:
 def _loops(ctl, delay_n, p_cap) -> Loops:
     Ti = lambda d: 0.0 if not np.isfinite(d.integral_time) else d.integral_time   # noqa: E731
     return make(Loops, Kh=ctl.inner.gain, Ti_h=Ti(ctl.inner), Kv=ctl.outer.gain,
-                Ti_v=Ti(ctl.outer), delay_n=delay_n, p_cap=p_cap)
+                Ti_v=Ti(ctl.outer), delay_n=delay_n, p_cap=p_cap, p_min=0.0)
+
+
+def _strategy(sim, step) -> Strategy:
+    """The strategy's switch and blend, and how the controller reads ω̇_e (its sensor)."""
+    sensor = sim.acceleration_sensor
+    tau = sensor.time_constant
+    return make(Strategy, feedforward=sim.feedforward, deadband=sim.shift_deadband,
+                blend=sim.switch_blend, ideal=sensor.kind == "ideal",
+                sense_n=round(sensor.delay / step),
+                sense_a=1.0 if tau <= 0 else -math.expm1(-step / tau))
 
 
 def _params(spec, needs, step, delay_n, t: build.Tables) -> Params:
@@ -102,11 +120,11 @@ def _params(spec, needs, step, delay_n, t: build.Tables) -> Params:
                    tol=spec.load.tolerance, idle=spec.engine.speeds.idle,
                    over=spec.engine.speeds.overspeed),
         variator=make(Variator, ud=kin.ud, od=kin.od, t2=2.0 * math.tan(beta),
-                      cb=math.cos(beta) / (2 * v.traction_coefficient)),
+                      cb=math.cos(beta) / (2 * v.traction_coefficient), slip_scale=1.0),
         clamping=make(Clamping, cstm=c.c_s * c.tau_max, s_req=c.required_safety_factor,
+                      s_cmd=c.required_safety_factor * (1.0 + sim.floor_margin),
                       floor_on=c.speed_side_floor),
-        strategy=make(Strategy, feedforward=sim.feedforward, deadband=sim.shift_deadband,
-                      blend=sim.switch_blend),
+        strategy=_strategy(sim, step),
         primary=_pulley(needs.clamping.actuator("primary")),
         secondary=_pulley(needs.clamping.actuator("secondary")),
         loops=_loops(needs.control, delay_n, _pressure_cap(spec, pump)), pump=pump,
@@ -122,11 +140,13 @@ def setup(spec, needs, loop, kmodel) -> Setup:
     """Everything cycle-independent: the models' tables, the controllers, the plant constants.
     ``needs``: the simulation stage's Needs; ``loop``, ``kmodel``: the control stage's speed
     loop (its shift model) and κ model."""
+    from ..models.shift import validity
+
     sim, v, ctl = spec.simulation, spec.variator, needs.control
     valve, vp = _valve(spec, ctl)
-    step = sim.step or build.default_step(valve.delay, vp.crossover)
-    t = build.tables(needs.geometry.solved, kmodel, loop.model, v.traction_coefficient,
-                     v.half_sheave_angle)
+    step = step_of(sim, valve.delay, vp.crossover)
+    geo, beta = needs.geometry.solved, v.half_sheave_angle
+    t = build.tables(geo, kmodel, loop.model, v.traction_coefficient, beta, sim.shift_fallback)
     params = _params(spec, needs, step, round(valve.delay / step), t)
     plant = Plant(_c(t.geo), _c(t.coeff), _c(t.bad), _c(t.kappa), _c(t.kappa_ok),
                   _c(t.kappa_in), build.valve(valve, step))
@@ -136,7 +156,19 @@ def setup(spec, needs, loop, kmodel) -> Setup:
     lp = params.loops
     gains = dict(Kh=lp.Kh, Ti_h=lp.Ti_h, Kv=lp.Kv, Ti_v=lp.Ti_v)
     return Setup(params, plant, ctrl, loop.model.time_domain, loop.model.name, valve.name, step,
-                 load_power, ctl.load_case, gains)
+                 load_power, ctl.load_case, gains, valve.delay,
+                 lambda mu: build.kappa_for(geo, kmodel, t.r, (v.traction_coefficient, mu), beta),
+                 validity.describe(loop.model, t.r, sim.shift_fallback), v.traction_coefficient)
+
+
+def step_of(sim, delay, crossover) -> float:
+    """The fixed step [s]: the spec's, rounded to the nearest whole fraction of the valve
+    delay (the delay line is exact: the assumptions say so when it moved), or the default."""
+    if sim.step is None:
+        return build.default_step(delay, crossover)
+    if delay <= 0:
+        return sim.step
+    return delay / max(1, round(delay / sim.step))
 
 
 class _NoScipy:
@@ -162,24 +194,68 @@ def without_scipy():
         sys.meta_path.remove(_NoScipy)
 
 
-def run(s: Setup, cycle, start=0.0, duration=None, output_interval=0.01) -> Outcome:
-    """One cycle (or its segment) through the kernel."""
+def _kernel(s: Setup):
+    """The Setup's compiled kernel, imported (and loaded or compiled) without scipy."""
     with without_scipy():
         from . import kernel
 
-    t, we, dwe, P = build.cycle_inputs(cycle, s.step, start, duration, s.load_power)
+        return kernel, kernel.compiled(s.form)
+
+
+def run(s: Setup, cycle, start=0.0, duration=None, output_interval=0.01) -> Outcome:
+    """One cycle (or its segment) through the kernel."""
+    return _run(s, build.cycle_inputs(cycle, s.step, start, duration, s.load_power),
+                output_interval)
+
+
+def _run(s: Setup, inputs, output_interval) -> Outcome:
+    """One run of prepared inputs (time, ω_e, ω̇_e, P per step) through the kernel."""
+    kernel, compiled = _kernel(s)
+    t, we, dwe, P = inputs
     every = max(1, round(output_interval / s.step))
     d, vr = s.params.drive, s.params.variator
     r_init = min(max(d.w_ref / (d.r_bi * d.r_bf * we[0]), vr.ud), vr.od)
     p = s.params._replace(run=make(Run, dt=s.step, every=every, r_init=r_init,
                                    plant_scale=s.params.run.plant_scale))
     out = records.outputs(len(t) // every + 1, s.plant, s.ctrl, p.loops.delay_n)
-    with without_scipy():
-        kernel.run(kernel.compiled(s.form), s.model,
-                   (records.packed(p), records.Inputs(_c(we), _c(dwe), _c(P)), s.plant, s.ctrl,
-                    out))
+    args = (records.packed(p), records.Inputs(_c(we), _c(dwe), _c(P)), s.plant, s.ctrl, out)
+    if compiled.signatures:
+        compiled(*args)
+    else:
+        with without_scipy():
+            kernel.run(compiled, s.model, args)
     out.series[:, 0] += t[0]
     n_out = (len(t) - 1) // every + 1
     m = out.metrics[0]
     return Outcome({n: m[n] for n in records.METRICS}, out.series[:n_out], t,
-                   float(t[-1] - t[0] + s.step))
+                   float(t[-1] - t[0] + s.step),
+                   (float(we.min()), float(we.max()), float(np.abs(dwe).max())))
+
+
+@dataclass
+class Job:
+    """One run of a batch: a Setup (a plant of its own, or the design's), a cycle and its
+    segment, the time series' spacing."""
+    setup: Setup
+    cycle: object
+    start: float = 0.0
+    duration: float | None = None
+    output_interval: float = 0.01
+
+
+def batch(jobs: list, threads: int = 2) -> list:
+    """The Outcomes of ``jobs`` in their order.  The first runs alone (it may load or compile
+    the kernel); the rest on ``threads`` threads, which share the cores: the kernel holds no
+    GIL, and each run has its own records, so the results are those of a serial batch."""
+    def one(j):
+        return run(j.setup, j.cycle, j.start, j.duration, j.output_interval)
+
+    if not jobs:
+        return []
+    first = one(jobs[0])
+    if threads <= 1 or len(jobs) == 1:
+        return [first] + [one(j) for j in jobs[1:]]
+    from concurrent.futures import ThreadPoolExecutor
+
+    with ThreadPoolExecutor(max_workers=threads) as pool:
+        return [first] + list(pool.map(one, jobs[1:]))

@@ -2,12 +2,13 @@
 imported only when a simulation runs).  sim/kernel.py puts them into each model's kernel.
 
 Per step, in this order (docs/models.md §11): ``point`` (speeds, radii, F_min, F_κ at the
-ratio), ``switch`` (the arrangement, by the sign of ω̇_e beyond a deadband),
+ratio), ``sense`` (the controller's ω_e and ω̇_e: its sensor's, or the cycle's),
+``switch`` (the arrangement, by the sign of that ω̇_e beyond a deadband),
 ``shift_force`` (the feedforward's F_Δ,d = ṙ_d/G), ``actuate`` (A.1's σ forces, the speed
 PI, the strategy's commands blended after a switch, one pressure loop per pulley: PI with
 anti-windup → an exact delay line → the valve's state space → the chamber within 0 … the
 line), then the shift model's ṙ (the kernel's own call), ``plant_kappa`` (κ at Ψ_s),
-``not_physical``; sim/finish.py the rest.
+``outside_model``; sim/finish.py the rest.
 
 Records (sim/records.py): ``p`` the Params record (PARAMS_DTYPE: a pointer, cheap to pass),
 ``plant`` Plant, ``ctrl`` Controller, ``out`` Out and its ``z`` = out.state[0] (the loop's
@@ -76,21 +77,45 @@ def point(p, geo, we, dwe, P_load, r):
 
 
 @numba.njit(**PART)
+def sense(p, z, w_e, dw_e, n):
+    """The controller's engine speed and acceleration at step n (docs/models.md §11.3): with
+    ``ideal`` the cycle's own; else the speed sensor's sample of ``sense_n`` steps ago and the
+    difference of its samples through a first-order filter (state z.dw_c, which starts at the
+    cycle's ω̇_e: a controller that has been measuring; held until two samples exist)."""
+    st = p.strategy
+    if st.ideal:
+        return w_e[n], dw_e[n]
+    i = n - st.sense_n
+    if i < 0:
+        i = 0
+    if n == 0:
+        z.dw_c = dw_e[0]
+    elif i >= 1:
+        z.dw_c += st.sense_a * ((w_e[i] - w_e[i - 1]) / p.run.dt - z.dw_c)
+    return w_e[i], z.dw_c
+
+
+@numba.njit(**PART)
 def switch(p, z, dwe, n):
-    """The arrangement by the sign of ω̇_e beyond the deadband (down 1, up 0, else held); a
-    change starts the blend.  True at the start and at a change (the σ forces are new)."""
+    """The arrangement by the sign of the controller's ω̇_e beyond the deadband (down 1, up 0,
+    else held); a change starts the blend, the start does not (there is no arrangement before
+    it).  True at the start and at a change (the σ forces are new)."""
     db = p.strategy.deadband
     a_new = 1 if dwe > db else (0 if dwe < -db else z.a)
-    fresh = n == 0 or a_new != z.a
-    if a_new != z.a:
+    if n == 0:
+        z.a = z.a_old = a_new
+        return True
+    fresh = a_new != z.a
+    if fresh:
         z.a_old, z.a, z.blend_left = z.a, a_new, p.strategy.blend
     return fresh
 
 
 @numba.njit(**PART)
-def shift_force(pt, r, G):
-    """A.1's F_Δ,d = ṙ_d/G for the shift rate ṙ_d = −r ω̇_e/ω_e (0 without a G form: G ≤ 0)."""
-    rdot_d = -r * pt.dwe / pt.we
+def shift_force(w_m, dw_m, r, G):
+    """A.1's F_Δ,d = ṙ_d/G for the shift rate ṙ_d = −r ω̇_e/ω_e, the controller's ω_e and ω̇_e
+    (0 without a G form: G ≤ 0)."""
+    rdot_d = -r * dw_m / w_m
     return rdot_d / G if G > 0.0 else 0.0
 
 
@@ -98,11 +123,12 @@ def shift_force(pt, r, G):
 def _equilibrium(p, kappa, kappa_p, a, pt, dd):
     """The σ side's forces of direction a (0 up, 1 down) at which the ratio shifts at A.1's
     rate (dd = F_Δ,d; 0: holds), unfloored and floored: (eq, eq_floored).
-    up: F_p = κ F_κ + dd; floored: F_s with κ(Ψ_p) F_s = s_req F_min − dd.
-    down: F_s with κ(Ψ_p) F_s = F_κ − dd; floored: F_p = κ(1/s_req) s_req F_min + dd."""
-    g, s_req = p.grid, p.clamping.s_req
+    up: F_p = κ F_κ + dd; floored: F_s with κ(Ψ_p) F_s = s_cmd F_min − dd.
+    down: F_s with κ(Ψ_p) F_s = F_κ − dd; floored: F_p = κ(1/s_cmd) s_cmd F_min + dd
+    (s_cmd the factor the floor is commanded at)."""
+    g, s_cmd = p.grid, p.clamping.s_cmd
     F_min, F_k, u = pt.F_min, pt.F_k, pt.u
-    floor = s_req * F_min
+    floor = s_cmd * F_min
     if a == 0:
         k = bilin(kappa, cell(g, u, F_min / F_k))
         T = floor - dd
@@ -110,7 +136,7 @@ def _equilibrium(p, kappa, kappa_p, a, pt, dd):
         return k * F_k + dd, T / kp
     T = F_k - dd
     kp = bilin(kappa_p, cell(g, u, F_min / T)) if T > 0 else 1.0
-    k = bilin(kappa, cell(g, u, 1.0 / s_req))
+    k = bilin(kappa, cell(g, u, 1.0 / s_cmd))
     return T / kp, k * floor + dd
 
 
@@ -128,9 +154,9 @@ def _equilibria(p, ctrl, z, pt, dd):
 @numba.njit(**LEAF)
 def _commands(p, a, pt, u, eqs):
     """(F_p, F_s, arrangement) of A.1 with the speed controller's u on the σ side: up 0, down 1;
-    with the floor and the σ force below s_req F_min, floored: up 2, down 3 (the σ side held
+    with the floor and the σ force below s_cmd F_min, floored: up 2, down 3 (the σ side held
     at the floor, u on the other pulley)."""
-    floor = p.clamping.s_req * pt.F_min
+    floor = p.clamping.s_cmd * pt.F_min
     eq, eq_f = eqs[2 * a], eqs[2 * a + 1]
     if a == 0:    # up: secondary at F_κ, the primary speed-controlled
         Fp = eq + u
@@ -145,14 +171,26 @@ def _commands(p, a, pt, u, eqs):
 
 @numba.njit(**LEAF)
 def _blended(p, z, pt, u):
-    """The strategy's commands, blended linearly over the blend time after a switch; with the
-    feedforward the σ forces are the live ones, without it those of the start or the switch."""
+    """The strategy's commands, blended linearly over the blend time: after a switch of
+    arrangement from the old arrangement's commands (with the feedforward its σ forces are
+    the live ones, without it those of the start or the switch); after a change between an
+    arrangement and its floored form from the last commands (the σ side goes to the floor,
+    or leaves it, without a step).  The start takes its commands as they are."""
     Fp, Fs, arr = _commands(p, z.a, pt, u, z.eqs)
+    dt, blend = p.run.dt, p.strategy.blend
     if z.blend_left > 0.0:
         Fp_o, Fs_o, _ = _commands(p, z.a_old, pt, u, z.eqs)
-        wt = 1.0 - z.blend_left / p.strategy.blend
+        wt = 1.0 - z.blend_left / blend
         Fp, Fs = wt * Fp + (1.0 - wt) * Fp_o, wt * Fs + (1.0 - wt) * Fs_o
-        z.blend_left -= p.run.dt
+        z.blend_left -= dt
+    if z.started and arr != z.sub and arr % 2 == z.sub % 2 and blend > 0.0:
+        z.sub_left, z.F0[0], z.F0[1] = blend, z.F_last[0], z.F_last[1]
+    z.sub = arr
+    if z.sub_left > 0.0:
+        wt = 1.0 - z.sub_left / blend
+        Fp, Fs = wt * Fp + (1.0 - wt) * z.F0[0], wt * Fs + (1.0 - wt) * z.F0[1]
+        z.sub_left -= dt
+    z.F_last[0], z.F_last[1] = Fp, Fs
     return Fp, Fs, arr
 
 
@@ -196,23 +234,23 @@ def _pressure_loop(lp, z, v, work, k, target_lim):
     delayed command on the valve for the step.  With a delay of ≥ 1 step the measurement is
     this step's (the valve's input now is the command of D steps ago, already known); with
     none it is the last step's.  ``work`` = (delay lines, valve states); ``target_lim`` = (the
-    target force, its limit) [N]; lp the Loops record with the step (``dt``).  Updates z.y[k],
-    z.I_h[k]; returns the unlimited output."""
+    target force, its lower and upper limit [N], the step [s]); lp the Loops record.  Updates
+    z.y[k], z.I_h[k]; returns the unlimited output."""
     ring, x = work
-    target, lim, dt = target_lim[0], target_lim[1], target_lim[2]
+    target, lo, lim, dt = target_lim
     if lp.delay_n > 0:
         d = ring[k, z.idx]
         raw = _valve_out(x, k, v, d)
-        y = min(max(raw, 0.0), lim)
+        y = min(max(raw, lo), lim)
         e = target - y
         ring[k, z.idx] = _pi(lp.Kh, lp.Ti_h, e, z.I_h[k], dt)
     else:
         e = target - z.y[k]
         d = _pi(lp.Kh, lp.Ti_h, e, z.I_h[k], dt)
         raw = _valve_out(x, k, v, d)
-        y = min(max(raw, 0.0), lim)
+        y = min(max(raw, lo), lim)
     _valve_step(x, k, v, d)
-    if not ((raw > lim and e > 0) or (raw < 0.0 and e < 0)):
+    if not ((raw > lim and e > 0) or (raw < lo and e < 0)):
         z.I_h[k] += e * dt
     z.y[k] = y
     return raw
@@ -259,14 +297,15 @@ def actuate(p, z, tables, work, pt, ff):
     u = _pi(lp.Kv, lp.Ti_v, e, z.I_v, dt)
     Fp_c, Fs_c, arr = _blended(p, z, pt, u)
     Fp0, Fs0 = _floors(p, pt)
-    lim_p, lim_s = p.primary.A * lp.p_cap, p.secondary.A * lp.p_cap
-    tp, ts = min(max(Fp_c - Fp0, 0.0), lim_p), min(max(Fs_c - Fs0, 0.0), lim_s)
+    A_p, A_s = p.primary.A, p.secondary.A
+    lo_p, lo_s, lim_p, lim_s = A_p * lp.p_min, A_s * lp.p_min, A_p * lp.p_cap, A_s * lp.p_cap
+    tp, ts = min(max(Fp_c - Fp0, lo_p), lim_p), min(max(Fs_c - Fs0, lo_s), lim_s)
     if not z.started:
         _start(lp, z, v, (ring, x), 0, tp)
         _start(lp, z, v, (ring, x), 1, ts)
         z.started = True
-    raw_p = _pressure_loop(lp, z, v, (ring, x), 0, (tp, lim_p, dt))
-    raw_s = _pressure_loop(lp, z, v, (ring, x), 1, (ts, lim_s, dt))
+    raw_p = _pressure_loop(lp, z, v, (ring, x), 0, (tp, lo_p, lim_p, dt))
+    raw_s = _pressure_loop(lp, z, v, (ring, x), 1, (ts, lo_s, lim_s, dt))
     z.idx += 1
     if z.idx >= max(lp.delay_n, 1):
         z.idx = 0
@@ -274,14 +313,15 @@ def actuate(p, z, tables, work, pt, ff):
 
 
 @numba.njit(**PART)
-def not_physical(bad, pt, n):
-    """The shift model is not physical at the ratio (the plant's table ``bad``, e.g. σ ≤ 0)."""
+def outside_model(bad, pt, n):
+    """The ratio is outside the shift model's validity (the plant's table ``bad``: not
+    physical, e.g. σ ≤ 0, or outside its fit): the plant runs on the fallback's constants."""
     return lin(bad, pt.u, n) > 0.5
 
 
 @numba.njit(**PART)
 def plant_kappa(p, kappa, kappa_ok, kappa_in, pt, F_s):
-    """κ at the secondary's Ψ_s = F_min/F_s in the plant's maps: (κ, κ has an equilibrium,
-    κ inside its fit)."""
-    c = cell(p.grid, pt.u, pt.F_min / F_s)
+    """κ at the secondary's Ψ_s = F_min/F_s in the plant's maps, F_min with the plant's μ:
+    (κ, κ has an equilibrium, κ inside its fit)."""
+    c = cell(p.grid, pt.u, pt.F_min / (p.variator.slip_scale * F_s))
     return bilin(kappa, c), bilin(kappa_ok, c) > 0.5, bilin(kappa_in, c) > 0.5

@@ -42,6 +42,8 @@ from pydantic import Field, create_model
 
 from ..models.kappa import REGISTRY as KAPPA_MODELS
 from ..models.shift import REGISTRY as SHIFT_MODELS
+from ..defaults import (SIM_ENVELOPE_HOLD, SIM_ENVELOPE_SLOW, SIM_SENSOR_DELAY,
+                        SIM_SENSOR_FILTER)
 from ..fields import DEG, RPM, Q, Section
 
 
@@ -329,6 +331,56 @@ class WhtcSpeeds(Section):
     high_speed: Q("angular_speed", "n_hi: the highest speed with 70 % of the maximum power", ge=1 * RPM, why=SLOW)
 
 
+class AccelerationSensor(Section):
+    """How the controller sees the engine acceleration — the ω̇_e of the feedforward's shift
+    rate ṙ_d = −r ω̇_e/ω_e and of the arrangement switch (docs/models.md §11.3).  ``filtered``:
+    the engine speed sampled every step, ``delay`` late, differenced and passed through a
+    first-order low-pass of ``time_constant``; ``ideal``: the cycle's exact derivative."""
+
+    kind: Literal["filtered", "ideal"] = "filtered"
+    time_constant: Q("time", "Time constant of the derivative's first-order filter (0: none)",
+                     ge=0, usual=(0.0, 0.2), source="speed-derivative filters of engine and "
+                     "transmission controllers: 5 … 50 ms") = SIM_SENSOR_FILTER
+    delay: Q("time", "Delay of the speed signal (sensor, sampling, bus), in whole steps",
+             ge=0, usual=(0.0, 0.05), source="crank-speed sensing and a CAN frame: 1 … 20 "
+             "ms") = SIM_SENSOR_DELAY
+
+
+def _range(kind, what, **bounds):
+    return Optional[list[Q(kind, what, **bounds)]]
+
+
+class UncertaintySpec(Section):
+    """The plant's deviations from the controller's model (docs/models.md §11.5): each a range
+    [lo, hi]; the verdict is the worst over the nominal plant and every corner of the box
+    (2^k plants for the k ranges given), each run through the envelope set."""
+
+    plant_shift_scale: _range("dimensionless", "The plant's shift rate / the model's", gt=0) = \
+        Field(None, min_length=2, max_length=2)
+    kappa_error: _range("dimensionless", "The plant's κ relative to the κ model's (-5 %: 5 % "
+                        "lower)", gt=-0.5, lt=0.5) = Field(None, min_length=2, max_length=2)
+    valve_gain: _range("level", "The valves' static gain relative to the model's G_h",
+                       gt=-40, lt=40) = Field(None, min_length=2, max_length=2)
+    valve_delay: _range("time", "The valves' delay (rounded outward to whole steps)", ge=0,
+                        le=1.0) = Field(None, min_length=2, max_length=2)
+    traction_coefficient: _range("dimensionless", "The plant's μ (the controller clamps for "
+                                 "variator.traction_coefficient)", gt=0, lt=1) = \
+        Field(None, min_length=2, max_length=2)
+
+
+class EnvelopeSpec(Section):
+    """The envelope runs (docs/models.md §11.4): per load case idle → over-speed → idle at the
+    hydraulics acceleration table's rates (engine.max_acceleration without one, and at most
+    it), a slow ramp both ways at the rated case, and load steps between every two load cases
+    at idle and at over-speed."""
+
+    hold: Q("time", "Time held at each end of a ramp and at each load", gt=0, le=60) = \
+        SIM_ENVELOPE_HOLD
+    slow_rate: Q("angular_acceleration", "Rate of the slow ramp across the band", gt=0,
+                 le=100 * RPM) = SIM_ENVELOPE_SLOW
+    load_step_time: Q("time", "Time a load step takes, linearly (0: a step)", ge=0, le=60) = 0.0
+
+
 class SimulationSpec(Section):
     """Closed-loop drive-cycle simulation of the CS-PTO (the control stage's design in time)."""
 
@@ -357,6 +409,17 @@ class SimulationSpec(Section):
     plant_shift_scale: Q("dimensionless", "The plant's shift rate relative to the "
                          "controller's model (1: the same model; 0.7: the variator shifts 30 % "
                          "slower than the controller thinks)", gt=0) = 1.0
+    shift_fallback: Literal["hold"] = Field(
+        "hold", description="What stands in where the shift model does not hold (not "
+        "physical, or outside its fitted ratio range): 'hold', its constants held at their "
+        "last valid value (docs/models.md §5.1); the hydraulics stage's shift pressures use "
+        "the same")
+    floor_margin: Q("dimensionless", "How far above the required safety factor the "
+                    "controller commands the speed-side floor (its pressure loop follows a "
+                    "moving force with a lag)", ge=0, lt=1) = 0.0
+    acceleration_sensor: AccelerationSensor = AccelerationSensor()
+    envelope: EnvelopeSpec = EnvelopeSpec()
+    uncertainty: Optional[UncertaintySpec] = None
 
 
 class WaiverSpec(Section):

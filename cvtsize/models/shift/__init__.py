@@ -8,7 +8,8 @@
 The control stage linearizes the one named by ``control.shift_model``; the series CVT compares
 all of them; the simulation integrates the control stage's, compiling the model's own
 ``kernel`` (its ``time_domain``).  Every module of this package registers one model in
-``REGISTRY``.
+``REGISTRY``, except ``validity`` (where a model holds, and the fallback a spec chooses for
+where it does not: shared by the simulation and the hydraulics stage).
 """
 from __future__ import annotations
 

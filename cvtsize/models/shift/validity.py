@@ -1,0 +1,100 @@
+"""Where a shift model holds, and what stands in for it where it does not: the fallback that
+a spec chooses (``simulation.shift_fallback``), shared by the time-domain simulation and the
+hydraulics stage's shift pressures, so that one choice decides both (docs/models.md §5.1).
+
+A model is *valid* at a ratio where it is physical (``ShiftModel.not_physical`` is False:
+Ide's σ > 0) and inside the ratio range its constants were fitted on (``fitted_on.ratio``,
+when declared).  Outside, a model extrapolated may ask for anything: Ide's table 2.1 falls to
+σ = 0 at r = 0.474, where the shift force D = ṙ/(ω_p σ) a shift needs grows without bound,
+and a σ ≤ 0 holds or reverses the ratio whatever the forces.
+
+Fallbacks (FALLBACKS):
+
+``hold``   the model's constants held at their last valid value: at every ratio outside,
+           those of the nearest valid ratio (Ide: σ(r) = σ(0.5) below the fit's r = 0.5).  The
+           model's own form keeps running (a change of its constants table, not of its kernel).
+
+Without a fallback (a spec without a simulation) the hydraulics stage leaves the points
+outside unjudged (a warning); the simulation always has one (``hold`` unless chosen).
+
+Functions
+---------
+valid(model, r)                  → bool array: the model holds at r
+constants(model, r, fallback)    → the constants its time-domain form reads, each an array
+                                   of r's shape, with the fallback's outside
+gain(model, state, fallback)     → G of ṙ = G (F_p − κ F_s) with the fallback's constants
+                                   (NaN outside without one; None for a model of another form)
+describe(model, r, fallback)     → one line: where the model is left, what stands in
+"""
+from __future__ import annotations
+
+import numpy as np
+
+#: the fallbacks a spec may choose (module docstring)
+FALLBACKS = ("hold",)
+
+
+def valid(model, r) -> np.ndarray:
+    """True where ``model`` holds at ratios ``r``: physical and inside its fitted ratio range."""
+    r = np.asarray(r, dtype=float)
+    ok = ~np.asarray(model.not_physical(r), dtype=bool)
+    fit = model.fitted_on.ratio
+    if fit is not None:
+        ok &= (r >= fit[0]) & (r <= fit[1])
+    return np.broadcast_to(ok, r.shape).copy()
+
+
+def _nearest_valid(r, ok):
+    """For each ratio, the index of the nearest valid one (itself where valid)."""
+    idx = np.nonzero(ok)[0]
+    order = np.argsort(r[idx], kind="stable")
+    rv, iv = r[idx][order], idx[order]
+    j = np.clip(np.searchsorted(rv, r), 1, len(rv) - 1) if len(rv) > 1 else np.zeros(r.shape, int)
+    if len(rv) == 1:
+        return np.full(r.shape, iv[0])
+    left_closer = np.abs(r - rv[j - 1]) <= np.abs(rv[j] - r)
+    return np.where(ok, np.arange(r.size), np.where(left_closer, iv[j - 1], iv[j]))
+
+
+def constants(model, r, fallback: str | None = "hold") -> tuple:
+    """The model's constants at ratios ``r`` (1-D), each as an array of r's shape, with those
+    outside its validity replaced by the fallback's (``hold``: the nearest valid ratio's;
+    None: NaN).  A model valid nowhere on ``r`` gets NaN everywhere outside."""
+    r = np.asarray(r, dtype=float)
+    ok = valid(model, r)
+    rows = [np.broadcast_to(np.asarray(c, dtype=float), r.shape).copy()
+            for c in model.constants(r)]
+    if ok.all():
+        return tuple(rows)
+    if fallback == "hold" and ok.any():
+        near = _nearest_valid(r, ok)
+        return tuple(c[near] for c in rows)
+    return tuple(np.where(ok, c, np.nan) for c in rows)
+
+
+def gain(model, state, fallback: str | None):
+    """G [1/(s·N)] of ṙ = G (F_p − κ F_s) at ``state`` (a ShiftState over 1-D ratios) with the
+    fallback's constants outside the model's validity (None: NaN there); None for a model
+    of another form."""
+    td = model.time_domain
+    if td is None or td.gain is None:
+        return None
+    c = constants(model, state.r, fallback)
+    return np.asarray(td.gain(c, state), dtype=float) * np.ones(np.shape(state.r))
+
+
+def describe(model, r, fallback: str) -> str:
+    """Where on ratios ``r`` the model is left and what stands in for it ("" where it holds
+    throughout)."""
+    r = np.asarray(r, dtype=float)
+    ok = valid(model, r)
+    if ok.all():
+        return ""
+    out = r[~ok]
+    where = f"r = {out.min():.3g} … {out.max():.3g}" if out.size > 1 else f"r = {out[0]:.3g}"
+    if fallback == "hold" and ok.any():
+        edges = sorted({f"{x:.3g}" for x in r[_nearest_valid(r, ok)[~ok]]})
+        return (f"{model.label} holds only on r = {r[ok].min():.3g} … {r[ok].max():.3g}; at "
+                f"{where} its constants are held at their last valid value (those at "
+                f"r = {', '.join(edges)})")
+    return f"{model.label} holds only on part of the ratio range; at {where} nothing stands in"

@@ -1,0 +1,219 @@
+"""Stage — simulation (layout pto, with a ``simulation`` section): the design in the time
+domain, over the drive cycle and over the envelope, on the design's plant and on plants that
+are not its model.
+
+The CS-PTO closed loop (docs/models.md §11): the control stage's shift model and κ model (the
+same code, compiled), the clamping stage's strategy with its arrangement switch and floors,
+each pulley's valve with its exact delay, the designed (or as-built) PI controllers with
+anti-windup, the chamber pressure within 0 … the line, the shift rate within what the pump
+delivers, the ratio within UD … OD; the controller reads the engine acceleration through its
+sensor (a filtered derivative of the sampled speed); where the shift model does not hold, the
+fallback the spec chooses stands in (flagged).  The kernel is cvtsize/sim/kernel.py.
+
+The verdict's runs: the drive cycle (the WHTC, bundled, or a CSV) on the nominal plant; the
+envelope set (envelope.py: the served band up and down at the acceleration envelope for every
+load case, a slow ramp, load steps) on the nominal plant and every corner of
+``simulation.uncertainty`` (corners.py) — all independent, on every core (sim/run.py batch).
+A saturation that happened is run again without its limit, to measure its effect.
+
+Modules: envelope (the envelope set), corners (the plants), result (SimulationResult),
+checks (the checks, checks.py's docstring lists them).
+"""
+from __future__ import annotations
+
+import math
+import os
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Optional
+
+from ...results import StageOutput, StageResult, make_check
+from ...units import fmt
+from ..clamping import ClampingResult
+from ..control import ControlResult, speed_loop
+from ..geometry import GeometryResult
+from ..hydraulics import HydraulicsResult
+from ..kinematics import KinematicsResult
+from . import checks as checks_
+from . import corners as corners_
+from . import envelope
+from .result import SimulationResult, build, summary
+
+NAME = "simulation"
+TITLE = "Drive-cycle and envelope simulation: the closed loop in the time domain"
+__all__ = ["NAME", "TITLE", "Needs", "SimulationResult", "SimulationNotRun", "applies",
+           "load_cycle", "prepare", "run", "verdict"]
+
+#: time-series spacing of the envelope runs [s] (the figure's; metrics use every step)
+ENVELOPE_INTERVAL = 0.005
+#: … of the corners' runs (drawn only when one decides a check)
+CORNER_INTERVAL = 0.02
+#: counterfactual runs per saturation kind: the runs where the limit acted longest
+LIFTED_RUNS = 3
+
+
+def applies(spec) -> bool:
+    return getattr(spec, "simulation", None) is not None
+
+
+@dataclass(frozen=True)
+class Needs:
+    kinematics: KinematicsResult
+    geometry: GeometryResult
+    clamping: ClampingResult
+    control: ControlResult
+    hydraulics: Optional[HydraulicsResult] = None
+
+
+def load_cycle(sim, engine, base: Path):
+    """The cycle the section names: the bundled WHTC, denormalized with the spec's engine
+    speeds (UN GTR No. 4), or a CSV relative to the spec.  Raises SpecErrors for a bad file."""
+    from ...spec.cycle import Cycle, read_cycle, whtc, whtc_engine_speed
+
+    if sim.cycle == "whtc":
+        t, norm = whtc()
+        w = sim.whtc
+        n = whtc_engine_speed(norm, engine.speeds.idle, w.low_speed, w.preferred_speed,
+                              w.high_speed)
+        return Cycle("WHTC (UN GTR No. 4), denormalized with idle "
+                     f"{fmt(engine.speeds.idle, 'rpm', '.0f')}, n_lo {fmt(w.low_speed, 'rpm', '.0f')}, "
+                     f"n_pref {fmt(w.preferred_speed, 'rpm', '.0f')}, n_hi {fmt(w.high_speed, 'rpm', '.0f')}",
+                     t, n)
+    path = Path(sim.cycle)
+    return read_cycle(path if path.is_absolute() else base / path)
+
+
+def prepare(spec, needs: Needs):
+    """The cycle-independent part of a run (sim.run.Setup): models, tables, controllers.  One
+    Setup runs any number of cycles (the batch benchmark, the tests' own cycles)."""
+    from ...sim import run as sim_run
+
+    loop, _, kmodel = speed_loop(spec, needs.kinematics, needs.geometry.solved)
+    return sim_run.setup(spec, needs, loop, kmodel)
+
+
+@dataclass
+class SimulationNotRun(StageResult):
+    """The simulation was not run: why (the controllers it would simulate do not exist)."""
+    reason: str
+
+
+def _controllers_missing(ctl) -> str:
+    for loop in (ctl.inner, ctl.outer):
+        if not (math.isfinite(loop.gain) and loop.gain > 0):
+            return (f"the {loop.loop} loop has no gain to simulate ({loop.reason or 'not designed'})")
+    return ""
+
+
+def _bounded_run(sim, setup, cycle):
+    """The run must have at least two steps and at most MAX_SIM_STEPS (the spec's own step is
+    checked on reading; the automatic one, from the loops' dynamics, only here)."""
+    from ...sim.build import span
+    from ...spec.consistency import MAX_SIM_STEPS
+    from ...spec.errors import SpecProblem
+
+    t0, t1 = span(cycle, sim.start, sim.duration)
+    if t1 - t0 < 2 * setup.step:
+        raise SpecProblem(("simulation", "start"), (
+            f"starts at {sim.start:g} s into a cycle of {cycle.time[-1] - cycle.time[0]:g} s: "
+            "nothing left to simulate"))
+    n = (t1 - t0) / setup.step
+    if n > MAX_SIM_STEPS:
+        where = ("simulation", "step") if sim.step is not None else ("simulation",)
+        raise SpecProblem(where, (
+            f"{t1 - t0:g} s at a step of {setup.step:.3g} s is {n:.3g} steps (limit "
+            f"{MAX_SIM_STEPS:g}): a longer step or a shorter duration"))
+
+
+@dataclass(frozen=True)
+class Planned:
+    """A run of the verdict: its name and kind, its plant, the batch job."""
+    name: str
+    kind: str
+    corner: object            # corners.Corner
+    job: object               # sim.run.Job
+
+
+def threads() -> int:
+    """The cores this process may use (the runs share them as threads)."""
+    try:
+        return max(1, len(os.sched_getaffinity(0)))
+    except AttributeError:    # pragma: no cover - not Linux
+        return max(1, os.cpu_count() or 1)
+
+
+def plan(spec, needs: Needs, setup, cycle, which=("cycle", "envelope")) -> list[Planned]:
+    """The verdict's runs: the cycle on the nominal plant, the envelope set on every plant of
+    the uncertainty set (``which`` may leave out a part: the tests' variants)."""
+    from ...sim.run import Job
+
+    sim = spec.simulation
+    plants = corners_.corners(spec, setup)
+    out = []
+    if "cycle" in which:
+        out.append(Planned("drive cycle", "cycle", plants[0],
+                           Job(setup, cycle, sim.start, sim.duration, sim.output_interval)))
+    if "envelope" in which:
+        env = envelope.runs(spec, needs.clamping, setup)
+        for c in plants:
+            every = ENVELOPE_INTERVAL if c.label == corners_.NOMINAL else CORNER_INTERVAL
+            out += [Planned(r.name, r.kind, c, Job(c.setup, r.cycle, 0.0, None, every))
+                    for r in env]
+    return out
+
+
+def _slip_scale(corner) -> float:
+    return corner.setup.params.variator.slip_scale
+
+
+def _effects(planned, outcomes, summaries) -> dict:
+    """Each saturation that happened, run again without its limit (corners.lifted) where it
+    acted longest: kind → checks.Effect, the run where it cost most."""
+    from ...sim.run import batch
+
+    jobs, keys = [], []
+    for kind, (field_, _, _) in checks_.SATURATIONS.items():
+        hit = sorted((i for i, s in enumerate(summaries) if getattr(s, field_) > 0),
+                     key=lambda i: -getattr(summaries[i], field_))[:LIFTED_RUNS]
+        for i in hit:
+            j = planned[i].job
+            free = corners_.lifted(j.setup, kind)
+            jobs.append(type(j)(free, j.cycle, j.start, j.duration, 1.0))
+            keys.append((kind, i))
+    out = {}
+    for (kind, i), o in zip(keys, batch(jobs, threads())):
+        p = planned[i]
+        free = summary(p.name, p.kind, p.corner.label, o, _slip_scale(p.corner))
+        dev, sf = checks_.cost(summaries[i], free)
+        e = checks_.Effect(summaries[i], dev, sf)
+        best = out.get(kind)
+        if best is None or max(dev, sf) > max(best.deviation, best.safety):
+            out[kind] = e
+    return out
+
+
+def verdict(loaded, needs: Needs, which=("cycle", "envelope")):
+    """The verdict's runs through the kernel: (SimulationResult, effects) for ``run`` to check
+    (``which`` as in ``plan``)."""
+    from ...sim.run import batch
+
+    spec = loaded.spec
+    cycle = load_cycle(spec.simulation, spec.engine, Path(loaded.path).parent)
+    setup = prepare(spec, needs)
+    _bounded_run(spec.simulation, setup, cycle)
+    planned = plan(spec, needs, setup, cycle, which)
+    outcomes = batch([p.job for p in planned], threads())
+    summaries = [summary(p.name, p.kind, p.corner.label, o, _slip_scale(p.corner))
+                 for p, o in zip(planned, outcomes)]
+    effects = _effects(planned, outcomes, summaries)
+    return build(spec, setup, cycle, (planned, outcomes, summaries), needs), effects
+
+
+def run(loaded, needs: Needs) -> StageOutput:
+    missing = _controllers_missing(needs.control)
+    if missing:
+        return StageOutput(NAME, TITLE, SimulationNotRun(missing), [make_check(
+            "simulation.controllers", NAME, passed=False, value=None, limit=None, unit="-",
+            spec_path="control", message=f"not simulated: {missing}")])
+    res, effects = verdict(loaded, needs)
+    return StageOutput(NAME, TITLE, res, checks_.checks(loaded.spec, res, effects))
