@@ -177,17 +177,15 @@ METRICS_DTYPE = np.dtype([(name, np.float64) for name in METRICS], align=True)
 
 #: the loop's state (``Out.state``): the ratio and its last rate, the arrangement (and the one
 #: it blends from, and for how long), the speed loop's integral, the pressure loops' integrals
-#: and chamber forces (primary, secondary), the delay lines' position, the σ forces
-#: (eq, eq_floored) of up and down: [2 a + floored]; the next time-series row and its step;
-#: whether the valves have their start (the steady state of the first commands); the commanded
-#: arrangement with its floored form (0 … 3) and the blend between those two (time left, the
-#: commands it starts from, the last commands); the controller's ω̇_e (its filter's output)
+#: and chamber forces (primary, secondary), the delay lines' position, the σ force and its κ
+#: (eq, κ) of up and down: [2 a], [2 a + 1]; the next time-series row and its step;
+#: whether the valves have their start (the steady state of the first commands); the
+#: controller's ω̇_e (its filter's output)
 STATE_DTYPE = np.dtype([
     ("r", np.float64), ("rdot_old", np.float64), ("a", np.int64), ("a_old", np.int64),
     ("blend_left", np.float64), ("I_v", np.float64), ("I_h", np.float64, (2,)),
     ("y", np.float64, (2,)), ("idx", np.int64), ("eqs", np.float64, (4,)),
-    ("row", np.int64), ("next_row", np.int64), ("started", np.bool_), ("sub", np.int64),
-    ("sub_left", np.float64), ("F0", np.float64, (2,)), ("F_last", np.float64, (2,)),
+    ("row", np.int64), ("next_row", np.int64), ("started", np.bool_),
     ("dw_c", np.float64)], align=True)
 
 #: time-series channels (columns of ``Out.series``)

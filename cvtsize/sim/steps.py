@@ -121,23 +121,17 @@ def shift_force(w_m, dw_m, r, G):
 
 @numba.njit(**PART)
 def _equilibrium(p, kappa, kappa_p, a, pt, dd):
-    """The σ side's forces of direction a (0 up, 1 down) at which the ratio shifts at A.1's
-    rate (dd = F_Δ,d; 0: holds), unfloored and floored: (eq, eq_floored).
-    up: F_p = κ F_κ + dd; floored: F_s with κ(Ψ_p) F_s = s_cmd F_min − dd.
-    down: F_s with κ(Ψ_p) F_s = F_κ − dd; floored: F_p = κ(1/s_cmd) s_cmd F_min + dd
-    (s_cmd the factor the floor is commanded at)."""
-    g, s_cmd = p.grid, p.clamping.s_cmd
+    """The σ side's force of direction a (0 up, 1 down) at which the ratio shifts at A.1's
+    rate (dd = F_Δ,d; 0: holds), and the κ that relates the two pulleys there: (eq, κ).
+    up: F_p = κ(Ψ_s) F_κ + dd, Ψ_s = F_min/F_κ; down: F_s with κ(Ψ_p) F_s = F_κ − dd."""
+    g = p.grid
     F_min, F_k, u = pt.F_min, pt.F_k, pt.u
-    floor = s_cmd * F_min
     if a == 0:
         k = bilin(kappa, cell(g, u, F_min / F_k))
-        T = floor - dd
-        kp = bilin(kappa_p, cell(g, u, F_min / T)) if T > 0 else 1.0
-        return k * F_k + dd, T / kp
+        return k * F_k + dd, k
     T = F_k - dd
     kp = bilin(kappa_p, cell(g, u, F_min / T)) if T > 0 else 1.0
-    k = bilin(kappa, cell(g, u, 1.0 / s_cmd))
-    return T / kp, k * floor + dd
+    return T / kp, kp
 
 
 @numba.njit(**PART)
@@ -153,44 +147,38 @@ def _equilibria(p, ctrl, z, pt, dd):
 
 @numba.njit(**LEAF)
 def _commands(p, a, pt, u, eqs):
-    """(F_p, F_s, arrangement) of A.1 with the speed controller's u on the σ side: up 0, down 1;
-    with the floor and the σ force below s_cmd F_min, floored: up 2, down 3 (the σ side held
-    at the floor, u on the other pulley)."""
+    """(F_p, F_s, arrangement) of A.1 with the speed controller's u on the σ side: up 0 (F_s
+    = F_κ, F_p = eq + u), down 1 (F_p = F_κ, F_s = eq − u).  With the speed-side floor, a σ
+    force δ below s_cmd F_min is held at the floor and δ moves to the other pulley through
+    κ, so that the shift force F_p − κ F_s is the one asked for: up 2 (F_s = F_κ + δ/κ), down
+    3 (F_p = F_κ + κ δ).  Both pulleys stay at or above their bounds (F_κ on the clamped one,
+    the floor on the other: the least pair of the clamping stage's strategy), and the
+    commands are continuous where the floor takes over."""
     floor = p.clamping.s_cmd * pt.F_min
-    eq, eq_f = eqs[2 * a], eqs[2 * a + 1]
+    eq, k = eqs[2 * a], eqs[2 * a + 1]
     if a == 0:    # up: secondary at F_κ, the primary speed-controlled
         Fp = eq + u
         if p.clamping.floor_on and Fp < floor:
-            return floor, eq_f - u, 2
+            return floor, pt.F_k + (floor - Fp) / k, 2
         return Fp, pt.F_k, 0
     Fs = eq - u   # down: primary at F_κ, the secondary speed-controlled
     if p.clamping.floor_on and Fs < floor:
-        return eq_f + u, floor, 3
+        return pt.F_k + k * (floor - Fs), floor, 3
     return pt.F_k, Fs, 1
 
 
 @numba.njit(**LEAF)
 def _blended(p, z, pt, u):
-    """The strategy's commands, blended linearly over the blend time: after a switch of
-    arrangement from the old arrangement's commands (with the feedforward its σ forces are
-    the live ones, without it those of the start or the switch); after a change between an
-    arrangement and its floored form from the last commands (the σ side goes to the floor,
-    or leaves it, without a step).  The start takes its commands as they are."""
+    """The strategy's commands, blended linearly over the blend time after a switch of
+    arrangement, from the old arrangement's commands (with the feedforward its σ forces are
+    the live ones, without it those of the start or the switch).  The start takes its
+    commands as they are."""
     Fp, Fs, arr = _commands(p, z.a, pt, u, z.eqs)
-    dt, blend = p.run.dt, p.strategy.blend
     if z.blend_left > 0.0:
         Fp_o, Fs_o, _ = _commands(p, z.a_old, pt, u, z.eqs)
-        wt = 1.0 - z.blend_left / blend
+        wt = 1.0 - z.blend_left / p.strategy.blend
         Fp, Fs = wt * Fp + (1.0 - wt) * Fp_o, wt * Fs + (1.0 - wt) * Fs_o
-        z.blend_left -= dt
-    if z.started and arr != z.sub and arr % 2 == z.sub % 2 and blend > 0.0:
-        z.sub_left, z.F0[0], z.F0[1] = blend, z.F_last[0], z.F_last[1]
-    z.sub = arr
-    if z.sub_left > 0.0:
-        wt = 1.0 - z.sub_left / blend
-        Fp, Fs = wt * Fp + (1.0 - wt) * z.F0[0], wt * Fs + (1.0 - wt) * z.F0[1]
-        z.sub_left -= dt
-    z.F_last[0], z.F_last[1] = Fp, Fs
+        z.blend_left -= p.run.dt
     return Fp, Fs, arr
 
 

@@ -379,6 +379,8 @@ class EnvelopeSpec(Section):
     slow_rate: Q("angular_acceleration", "Rate of the slow ramp across the band", gt=0,
                  le=100 * RPM) = SIM_ENVELOPE_SLOW
     load_step_time: Q("time", "Time a load step takes, linearly (0: a step)", ge=0, le=60) = 0.0
+    corner_time: Q("time", "Time over which the engine's acceleration changes at a ramp's "
+                   "start and end, linearly (0: a step of ω̇_e)", ge=0, le=5) = 0.0
 
 
 class SimulationSpec(Section):

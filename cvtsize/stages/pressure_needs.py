@@ -69,6 +69,15 @@ class ShiftBasis:
     note: str                         # what is assumed, or why nothing is evaluated
     excluded: int = 0                 # band points per case and direction not judged
     excluded_reason: str = ""         # why: the gain G ≤ 0, or outside the fitted ratio range
+    fallback: str = ""                # judged there with the simulation's shift fallback
+    fallback_points: int = 0          # … at this many band points (models/shift/validity.py)
+
+
+def _fallback(spec):
+    """The shift fallback the spec chose (simulation.shift_fallback), or None: the same one
+    stands in for the shift model here and in the time domain."""
+    sim = getattr(spec, "simulation", None)
+    return None if sim is None else sim.shift_fallback
 
 
 def _shift_model(spec):
@@ -119,7 +128,7 @@ def _labels(direction, p_binds, lo_p_parts, lo_s_parts):
 
 def _shift(spec, clamp, geo, model, acc, dec):
     """Both directions of every load case over the envelope (module docstring)."""
-    from ..models.shift import ShiftState
+    from ..models.shift import ShiftState, validity
 
     c, v = spec.clamping, spec.variator
     r, w_e = clamp.ratio, clamp.engine_speed
@@ -127,14 +136,15 @@ def _shift(spec, clamp, geo, model, acc, dec):
     R_p, R_s = clamp.radius_primary, clamp.radius_secondary
     ones = np.ones_like(r)
     dr_dxp = 1 / (2 * np.tan(v.half_sheave_angle) * clamp.dradius_primary_dratio)
-    G = model.linear_gain(ShiftState(r, w_p, w_s, ones, ones, ones, dr_dxp, 0 * ones))
+    state, fb = ShiftState(r, w_p, w_s, ones, ones, ones, dr_dxp, 0 * ones), _fallback(spec)
+    G = model.linear_gain(state) if fb is None else validity.gain(model, state, fb)
     if G is None:
         return [], ShiftBasis(model.name, f"shift model '{model.name}' is not of the form "
                               "ṙ = G (F_p − κ F_s): the shift increments are not evaluated")
     G = np.asarray(G, float) * ones
     ok = np.isfinite(G) & (G > 0)
     fit = model.fitted_on.ratio
-    in_fit = np.ones_like(ok) if fit is None else (r >= fit[0]) & (r <= fit[1])
+    in_fit = np.ones_like(ok) if fit is None or fb else (r >= fit[0]) & (r <= fit[1])
     kappa, inp = make_model(c), geo.kappa_inputs(r, v.traction_coefficient)
     a_p, a_s = clamp.actuator("primary"), clamp.actuator("secondary")
     F0_p, F0_s = a_p.floor(w_p, R_p), a_s.floor(w_s, R_s)
@@ -166,9 +176,11 @@ def _shift(spec, clamp, geo, model, acc, dec):
         why.append(f"r = {_span(r[~in_fit])} is outside the ratio range its constants were "
                    f"fitted over ({fit[0]:.3g} … {fit[1]:.3g}, "
                    f"control.{getattr(model, 'section', '') or 'shift_model'}.fitted_on)")
+    n_fb = int((~validity.valid(model, r)).sum()) if fb else 0
     return out, ShiftBasis(model.name, f"shift model '{model.name}' of the control section "
                            "(A.5/A.6: the force difference D = ṙ/G on the equilibrium)",
-                           int((~(ok & in_fit)).sum()), "; ".join(why))
+                           int((~(ok & in_fit)).sum()), "; ".join(why),
+                           validity.describe(model, r, fb) if n_fb else "", n_fb)
 
 
 def _span(x) -> str:
@@ -251,7 +263,15 @@ def _need_check(cid, series, ln, w_e, what, extra=""):
 
 def _model_check(series, basis, ln, w_e):
     """Warning: band points where the shift model says nothing reliable (its gain ≤ 0, or
-    outside the ratio range its constants were fitted over), with what it asks for there."""
+    outside the ratio range its constants were fitted over), with what it asks for there;
+    with the simulation's fallback they are judged on it, and the warning says so."""
+    if basis.fallback_points and not basis.excluded:
+        return make_check(
+            "hydraulics.shift_model", NAME, passed=False, value=None, limit=None, unit="bar",
+            severity="warning", spec_path="simulation.shift_fallback",
+            message=f"the line pressure while shifting is judged at {basis.fallback_points} of "
+                    f"{len(w_e)} band points on the shift model's fallback, as the simulation "
+                    f"runs it: {basis.fallback}")
     rest = [s for s in series if s.kind == "shift"]
     need = np.stack([np.where(~s.judged, s.need, np.nan) for s in rest])
     worst, k = most(need)
@@ -288,7 +308,7 @@ def checks(h, series, basis: ShiftBasis, w_e) -> list:
                             "hydraulics.shift_model" if basis.excluded else "") + ")")
             out.append(_need_check(f"hydraulics.{kind}_pressure.{slug(case)}", mine, ln, w_e,
                                    f"{case}, {KIND[kind]}", extra))
-    if basis.excluded:
+    if basis.excluded or basis.fallback_points:
         out.append(_model_check(series, basis, ln, w_e))
     if not any(s.kind == "shift" for s in series):
         out.append(make_check("hydraulics.shift_pressure", NAME, passed=False, value=None,

@@ -83,18 +83,32 @@ def gain(model, state, fallback: str | None):
     return np.asarray(td.gain(c, state), dtype=float) * np.ones(np.shape(state.r))
 
 
-def describe(model, r, fallback: str) -> str:
+def _intervals(r, mask) -> list[str]:
+    """The runs of ``mask`` over ratios ``r`` as 'lo … hi' (one value for a single point)."""
+    out, i = [], 0
+    while i < len(r):
+        if not mask[i]:
+            i += 1
+            continue
+        j = i
+        while j + 1 < len(r) and mask[j + 1]:
+            j += 1
+        out.append(f"{r[i]:.4g}" if i == j else f"{r[i]:.4g} … {r[j]:.4g}")
+        i = j + 1
+    return out
+
+
+def describe(model, r, fallback: str | None) -> str:
     """Where on ratios ``r`` the model is left and what stands in for it ("" where it holds
     throughout)."""
-    r = np.asarray(r, dtype=float)
+    r = np.sort(np.asarray(r, dtype=float))
     ok = valid(model, r)
     if ok.all():
         return ""
-    out = r[~ok]
-    where = f"r = {out.min():.3g} … {out.max():.3g}" if out.size > 1 else f"r = {out[0]:.3g}"
+    where = "r = " + ", ".join(_intervals(r, ~ok))
+    held = "its constants held at their last valid value"
     if fallback == "hold" and ok.any():
-        edges = sorted({f"{x:.3g}" for x in r[_nearest_valid(r, ok)[~ok]]})
-        return (f"{model.label} holds only on r = {r[ok].min():.3g} … {r[ok].max():.3g}; at "
-                f"{where} its constants are held at their last valid value (those at "
-                f"r = {', '.join(edges)})")
-    return f"{model.label} holds only on part of the ratio range; at {where} nothing stands in"
+        edges = sorted({f"{x:.4g}" for x in r[_nearest_valid(r, ok)[~ok]]}, key=float)
+        return (f"{model.label} holds on r = {', '.join(_intervals(r, ok))}; at {where} "
+                f"{held} (those at r = {', '.join(edges)})")
+    return f"{model.label} holds on r = {', '.join(_intervals(r, ok)) or '–'}; at {where} nothing stands in"

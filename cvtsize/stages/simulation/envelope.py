@@ -13,13 +13,15 @@ stressed (docs/models.md §11.4), built from the spec and the stages' results.
   simulation step).
 
 Each run is a cycle of straight lines between breakpoints (sim/build.py: no overshoot of the
-acceleration at a corner).  The load power of a case at an engine speed is the clamping
+acceleration at a corner); ``envelope.corner_time`` spreads a ramp's start and end (ω̇_e
+changes linearly over it: an engine's acceleration does not step).  The load power of a case at an engine speed is the clamping
 stage's, so a torque case is what the static stages sized.
 
 Functions
 ---------
 rates(spec, w)                 → (acceleration, deceleration) magnitudes at engine speeds w
 ramp(w0, w1, rate_fn)          → (t, ω): breakpoints of a ramp at ω̇ = rate_fn(ω)
+rounded(t, ω, corner)          → (t, ω) with the acceleration's steps spread over ``corner``
 runs(spec, clamp, setup)       → [Run]
 """
 from __future__ import annotations
@@ -33,6 +35,8 @@ from ...units import fmt
 #: the ramps' breakpoints: at most this far apart in engine speed [rad/s] (10 rpm), so the
 #: lines' slopes follow the envelope's rate to 0.1 %
 _RAMP_DW = 10 * 2 * np.pi / 60
+#: [s] the sampling of a run whose corners are rounded (``rounded``)
+_CORNER_H = 0.002
 
 
 @dataclass(frozen=True)
@@ -71,9 +75,10 @@ def ramp(w0: float, w1: float, rate_fn) -> tuple[np.ndarray, np.ndarray]:
     return np.concatenate([[0.0], np.cumsum(dw / logmean)]), w
 
 
-def _cycle(name, pieces, load_fn):
+def _cycle(name, pieces, load_fn, corner=0.0):
     """A Cycle from (t, ω) pieces laid end to end (each from its own t = 0; a piece's first
-    point is the previous one's last) and the load power [W] as a function of (t, ω)."""
+    point is the previous one's last), its corners rounded over ``corner`` [s]
+    (``rounded``), and the load power [W] as a function of (t, ω)."""
     from ...spec.cycle import Cycle
 
     ts, ws = [np.array([0.0])], [pieces[0][1][:1]]
@@ -82,8 +87,24 @@ def _cycle(name, pieces, load_fn):
         ts.append(t_end + t[1:])
         ws.append(w[1:])
         t_end += t[-1]
-    t, w = np.concatenate(ts), np.concatenate(ws)
+    t, w = rounded(np.concatenate(ts), np.concatenate(ws), corner)
     return Cycle(name, t, w, load_fn(t, w))
+
+
+def rounded(t, w, corner):
+    """(t, ω) with the acceleration's steps spread over ``corner`` [s]: ω averaged over a
+    moving window of that width (so ω̇ is the window's average of ω̇, changing linearly at a
+    corner, jerk ω̇/corner), sampled every ``_CORNER_H``; unchanged for 0.  The ends hold."""
+    if corner <= 0:
+        return t, w
+    h = _CORNER_H
+    n = max(1, int(round(corner / h))) | 1          # odd: a centred window
+    tf = np.arange(t[0], t[-1] + 0.5 * h, h)
+    wf = np.interp(tf, t, w)
+    k = n // 2
+    pad = np.concatenate([np.full(k, wf[0]), wf, np.full(k, wf[-1])])
+    c = np.concatenate([[0.0], np.cumsum(pad)])
+    return tf, (c[n:] - c[:-n]) / n
 
 
 def _hold(w, T):
@@ -105,7 +126,8 @@ def _band(spec, power, name, env):
     dec = lambda w: rates(spec, w)[1]   # noqa: E731
     pieces = [_hold(idle, env.hold), ramp(idle, over, acc), _hold(over, env.hold),
               ramp(over, idle, dec), _hold(idle, env.hold)]
-    return Run(f"band, {name}", "band", _cycle(f"band, {name}", pieces, power[name]))
+    return Run(f"band, {name}", "band", _cycle(f"band, {name}", pieces, power[name],
+                                               env.corner_time))
 
 
 def _slow(spec, power, name, env):
@@ -114,7 +136,7 @@ def _slow(spec, power, name, env):
     pieces = [_hold(idle, env.hold), ramp(idle, over, r), _hold(over, env.hold),
               ramp(over, idle, r), _hold(idle, env.hold)]
     return Run(f"slow ramp {fmt(env.slow_rate, 'rpm/s', '.0f')}, {name}", "slow",
-               _cycle(f"slow ramp, {name}", pieces, power[name]))
+               _cycle(f"slow ramp, {name}", pieces, power[name], env.corner_time))
 
 
 def _tour(n: int) -> list[int]:
