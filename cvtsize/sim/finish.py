@@ -57,7 +57,8 @@ def _limit_rate(p, rdot, r, pt, q_net):
 class Step(NamedTuple):
     """What a step records: time [s], ω_e, ω̇_e, r, ω_g, deviation, forces [N], chamber and
     line pressures [Pa], safety factors, arrangement, actuation power [W], flags, pump flow
-    [m³/s] (CHANNELS' order), and whether κ had an equilibrium."""
+    [m³/s] (CHANNELS' order), whether κ had an equilibrium, the controller's ω̇_e and the
+    commanded forces, the load power."""
     t: float
     we: float
     dwe: float
@@ -76,6 +77,10 @@ class Step(NamedTuple):
     flags: int
     gross: float
     kok: bool
+    dw_c: float
+    cmd_p: float
+    cmd_s: float
+    P: float
 
 
 @numba.njit(**LEAF)
@@ -106,7 +111,8 @@ def _step(p, z, pt, f, n, rates):
     lims = (p.primary.A * cap, p.secondary.A * cap)
     flags = _flags(p, f, (sf_p, sf_s), lims, (kok, kin), (flow, stop, invalid))
     return Step(n * p.run.dt, pt.we, pt.dwe, z.r, pt.wg, pt.wg / p.drive.w_ref - 1.0, f.F_p,
-                f.F_s, pp, pss, line, sf_p, sf_s, f.arr, power, flags, gross, kok)
+                f.F_s, pp, pss, line, sf_p, sf_s, f.arr, power, flags, gross, kok, z.dw_c,
+                f.cmd_p, f.cmd_s, pt.P)
 
 
 @numba.njit(**PART)
@@ -164,6 +170,7 @@ def _row(series, i, s):
     o[i, 6], o[i, 7], o[i, 8], o[i, 9], o[i, 10] = s.F_p, s.F_s, s.pp, s.pss, s.line
     o[i, 11], o[i, 12], o[i, 13], o[i, 14], o[i, 15], o[i, 16] = (s.sf_p, s.sf_s, s.arr,
                                                                   s.power, s.flags, s.gross)
+    o[i, 17], o[i, 18], o[i, 19], o[i, 20] = s.dw_c, s.cmd_p, s.cmd_s, s.P
 
 
 @numba.njit(**PART)

@@ -62,7 +62,7 @@ class Strategy(NamedTuple):
     deadband: float      # [rad/s²] of the arrangement switch
     blend: float         # [s] of the commanded forces after a switch
     ideal: bool          # the controller reads the cycle's exact ω̇_e (else its sensor's)
-    sense_n: int         # the speed sensor's delay in whole steps
+    sense_d: float       # the speed sensor's delay in steps (a fraction interpolated)
     sense_a: float       # the derivative filter's step coefficient 1 − exp(−h/τ_f) (1: none)
 
 
@@ -192,7 +192,8 @@ STATE_DTYPE = np.dtype([
 CHANNELS = ("time_s", "engine_speed", "engine_acceleration", "ratio", "generator_speed",
             "deviation", "force_primary", "force_secondary", "pressure_primary",
             "pressure_secondary", "line_pressure", "safety_primary", "safety_secondary",
-            "arrangement", "power", "flags", "pump_flow")
+            "arrangement", "power", "flags", "pump_flow", "acceleration_sensed",
+            "command_primary", "command_secondary", "load_power")
 
 #: flags (bit field of the time series)
 F_SLIP, F_FLOW, F_STOP, F_ZERO, F_LINE, F_INVALID, F_KAPPA = 1, 2, 4, 8, 16, 32, 64

@@ -104,7 +104,7 @@ def _strategy(sim, step) -> Strategy:
     tau = sensor.time_constant
     return make(Strategy, feedforward=sim.feedforward, deadband=sim.shift_deadband,
                 blend=sim.switch_blend, ideal=sensor.kind == "ideal",
-                sense_n=round(sensor.delay / step),
+                sense_d=sensor.delay / step,
                 sense_a=1.0 if tau <= 0 else -math.expm1(-step / tau))
 
 

@@ -26,7 +26,8 @@ from .lookup import LEAF, PART, bilin, cell, lin, lin2
 
 class Point(NamedTuple):
     """One step's operating point: the cycle's ω_e, ω̇_e; ω_g, ω_p, ω_s [rad/s]; R_s, R_p [m],
-    dR_p/dr, dR_s/dr [m], dr/dx_p [1/m]; F_min, F_κ [N]; u the ratio's grid coordinate."""
+    dR_p/dr, dR_s/dr [m], dr/dx_p [1/m]; F_min, F_κ [N]; u the ratio's grid coordinate; the
+    load power P [W]."""
     we: float
     dwe: float
     wg: float
@@ -40,17 +41,21 @@ class Point(NamedTuple):
     F_min: float
     F_k: float
     u: float
+    P: float
 
 
 class Forces(NamedTuple):
     """One step's pulley forces F_p, F_s [N], the valves' unlimited outputs [N], the
-    arrangement (0 up, 1 down, 2 up floored, 3 down floored), the speed error e [rad/s]."""
+    arrangement (0 up, 1 down, 2 up floored, 3 down floored), the speed error e [rad/s], the
+    strategy's commanded forces [N]."""
     F_p: float
     F_s: float
     raw_p: float
     raw_s: float
     arr: int
     e: float
+    cmd_p: float
+    cmd_s: float
 
 
 @numba.njit(**PART)
@@ -73,26 +78,39 @@ def point(p, geo, we, dwe, P_load, r):
     tau = P_load / (d.eta_bf * w_s) if w_s > 0.0 else 0.0
     cb, cstm = p.variator.cb, p.clamping.cstm
     return Point(we, dwe, wg, w_p, w_s, Rs, Rp, dRp, dRs, dxp, cb * tau / Rs,
-                 cb * (tau + cstm) / Rs, u)
+                 cb * (tau + cstm) / Rs, u, P_load)
 
 
 @numba.njit(**PART)
 def sense(p, z, w_e, dw_e, n):
     """The controller's engine speed and acceleration at step n (docs/models.md §11.3): with
-    ``ideal`` the cycle's own; else the speed sensor's sample of ``sense_n`` steps ago and the
-    difference of its samples through a first-order filter (state z.dw_c, which starts at the
-    cycle's ω̇_e: a controller that has been measuring; held until two samples exist)."""
+    ``ideal`` the cycle's own; else the speed sensor's reading ``sense_d`` steps ago (a
+    fraction of a step interpolated between the steps around it: the delay is exact at any
+    step), differenced from step to step and passed through a first-order filter (state
+    z.dw_c, which starts at the cycle's ω̇_e: a controller that has been measuring; with
+    ``ideal`` it holds the cycle's, for the record).  Before
+    the cycle's start the engine is taken to run as at its start."""
     st = p.strategy
     if st.ideal:
+        z.dw_c = dw_e[n]
         return w_e[n], dw_e[n]
-    i = n - st.sense_n
-    if i < 0:
-        i = 0
+    w_now = _delayed(w_e, n - st.sense_d)
     if n == 0:
         z.dw_c = dw_e[0]
-    elif i >= 1:
-        z.dw_c += st.sense_a * ((w_e[i] - w_e[i - 1]) / p.run.dt - z.dw_c)
-    return w_e[i], z.dw_c
+    else:
+        w_before = _delayed(w_e, n - 1 - st.sense_d)
+        z.dw_c += st.sense_a * ((w_now - w_before) / p.run.dt - z.dw_c)
+    return w_now, z.dw_c
+
+
+@numba.njit(**LEAF)
+def _delayed(w_e, x):
+    """ω_e at fractional step x (linear between steps; the first step's value before it)."""
+    if x <= 0.0:
+        return w_e[0]
+    i = int(x)
+    f = x - i
+    return w_e[i] if f == 0.0 else (1.0 - f) * w_e[i] + f * w_e[i + 1]
 
 
 @numba.njit(**PART)
@@ -297,7 +315,7 @@ def actuate(p, z, tables, work, pt, ff):
     z.idx += 1
     if z.idx >= max(lp.delay_n, 1):
         z.idx = 0
-    return Forces(z.y[0] + Fp0, z.y[1] + Fs0, raw_p, raw_s, arr, e)
+    return Forces(z.y[0] + Fp0, z.y[1] + Fs0, raw_p, raw_s, arr, e, Fp_c, Fs_c)
 
 
 @numba.njit(**PART)

@@ -350,7 +350,19 @@ def _simulation(spec):
             out.append((p + ("whtc",), "needs idle < low_speed ≤ preferred_speed ≤ high_speed"))
     elif sim.whtc is not None:
         out.append((p + ("whtc",), "only for cycle 'whtc'"))
-    return out + _simulation_size(spec, sim)
+    return out + _simulation_size(spec, sim) + _uncertainty(sim)
+
+
+def _uncertainty(sim):
+    """Each range of simulation.uncertainty is [lo, hi] with lo ≤ hi."""
+    u = sim.uncertainty
+    if u is None:
+        return []
+    unit = {"kappa_error": "%", "valve_gain": "dB", "valve_delay": "ms"}
+    return [(("simulation", "uncertainty", name),
+             "a range is [lo, hi] with lo ≤ hi (got [" + ", ".join(
+                 fmt(x, unit.get(name, "-"), "g") for x in rng) + "])")
+            for name, rng in u if rng is not None and rng[0] > rng[1]]
 
 
 # --- layout scvt -------------------------------------------------------------------------

@@ -8,8 +8,9 @@ read_cycle(path)                → Cycle from a CSV; raises SpecErrors at file:
 
 CSV format: a header line naming the columns ``time_s`` and ``engine_speed_rpm`` (and
 optionally ``load_power_kw``), then one row per sample, comma-separated; ``#`` starts a
-comment line.  Time strictly increasing and uniformly spaced; speeds ≥ 0; power ≥ 0; every
-number finite.
+comment line.  Time strictly increasing, at any spacing: a sampled trace or breakpoints
+(0, 5, 5.1, 15 s), joined by straight lines (sim/build.py); speeds ≥ 0; power ≥ 0; every
+number finite.  Each error names its own row; a time out of order names the row before it.
 """
 from __future__ import annotations
 
@@ -29,7 +30,7 @@ RPM = si_factor("rpm")
 @dataclass(frozen=True)
 class Cycle:
     source: str                 # what it is, for the report
-    time: np.ndarray            # [s], uniform
+    time: np.ndarray            # [s], strictly increasing
     engine_speed: np.ndarray    # [rad/s]
     load_power: np.ndarray | None = None   # [W] at the generator shaft, or None
 
@@ -65,7 +66,9 @@ _LIMITS = {"time_s": PHYSICAL["time"],
            "load_power_kw": to_unit(PHYSICAL["power"], "kW")}
 
 
-def _row(file, n, s, cols, rows):
+def _row(file, n, s, cols, rows, last):
+    """Row ``n`` (text ``s``) into ``rows``, or its SpecError.  ``last`` holds [line, time] of
+    the latest row whose numbers were read (accepted or not): time must increase over it."""
     parts = [p.strip() for p in s.split(",")]
     if len(parts) != len(cols):
         return SpecError(file, n, "row", f"{len(parts)} values for {len(cols)} columns")
@@ -80,18 +83,14 @@ def _row(file, n, s, cols, rows):
     if big:
         return SpecError(file, n, big[0], f"{vals[big[0]]:g} is beyond what a cycle can hold "
                                           f"(|value| ≤ {_LIMITS[big[0]]:g})")
+    before = list(last)
+    last[:] = [n, vals["time_s"]]
+    if before and vals["time_s"] <= before[1]:
+        return SpecError(file, n, "time_s", f"must increase: {vals['time_s']:.10g} s here, "
+                                            f"{before[1]:.10g} s at line {before[0]}")
     if vals["engine_speed_rpm"] < 0 or vals.get("load_power_kw", 0.0) < 0:
         col = "engine_speed_rpm" if vals["engine_speed_rpm"] < 0 else "load_power_kw"
         return SpecError(file, n, col, f"must not be negative (got {vals[col]:g})")
-    if rows and vals["time_s"] <= rows[-1][1]["time_s"]:
-        return SpecError(file, n, "time_s", f"must increase (got {vals['time_s']:g} after "
-                                            f"{rows[-1][1]['time_s']:g})")
-    if len(rows) >= 2:
-        dt0 = rows[1][1]["time_s"] - rows[0][1]["time_s"]
-        dt = vals["time_s"] - rows[-1][1]["time_s"]
-        if abs(dt - dt0) > 1e-6 * dt0:
-            return SpecError(file, n, "time_s", f"must be uniformly spaced: a step of {dt:g} s "
-                                                f"after steps of {dt0:g} s")
     rows.append((n, vals))
     return None
 
@@ -103,7 +102,7 @@ def read_cycle(path) -> Cycle:
         text = Path(path).read_text("utf-8")
     except (OSError, UnicodeDecodeError) as exc:
         raise SpecErrors([SpecError(file, 0, "<document>", f"cannot read: {exc}")]) from None
-    cols, rows, errors = None, [], []
+    cols, rows, errors, last = None, [], [], []
     for n, line in enumerate(text.splitlines(), 1):
         s = line.strip()
         if not s or s.startswith("#"):
@@ -111,7 +110,7 @@ def read_cycle(path) -> Cycle:
         if cols is None:
             cols = _header(file, n, s)
             continue
-        err = _row(file, n, s, cols, rows)
+        err = _row(file, n, s, cols, rows, last)
         if err:
             errors.append(err)
             if len(errors) >= 20:

@@ -1,8 +1,10 @@
-"""Presenter of the simulation stage's result: its setup, its verdict and metrics, the time
-series as CSV, and one figure of the whole run (engine speed; ratio with UD/OD; generator
-speed with the tolerance band; pulley and line pressures; safety factors with the required
-and the physical line).  Drawing is decimated to a min/max envelope per pixel column; the
-metrics and the CSV are not.
+"""Presenter of the simulation stage's result: its setup, the drive cycle's metrics, the
+verdict's runs (the envelope set on the nominal plant, each uncertainty corner's worst), the
+drive cycle's time series as CSV, and two figures: the whole cycle (engine speed; ratio with
+UD/OD; generator speed with the tolerance band; pulley and line pressures with their limits;
+safety factors with the required, the commanded floor and the physical line) and the envelope
+runs (simulation_envelope.py).  Drawing is decimated to a min/max envelope per pixel column;
+the metrics and the CSV are not.
 """
 from __future__ import annotations
 
@@ -25,12 +27,15 @@ CSV = (("time_s", "time_s", "s"), ("engine_speed", "engine_speed_rpm", "rpm"),
        ("line_pressure", "line_pressure_bar", "bar"), ("safety_primary", "safety_primary", "-"),
        ("safety_secondary", "safety_secondary", "-"), ("arrangement", "arrangement", "-"),
        ("power", "actuation_power_w", "W"), ("pump_flow", "pump_flow_l_min", "L/min"),
-       ("flags", "flags", "-"))
+       ("acceleration_sensed", "acceleration_sensed_rpm_s", "rpm/s"),
+       ("command_primary", "command_primary_kn", "kN"),
+       ("command_secondary", "command_secondary_kn", "kN"),
+       ("load_power", "load_power_kw", "kW"), ("flags", "flags", "-"))
 ARRANGEMENTS = ("up", "down", "up, floored", "down, floored")
 
 
-def tables(res) -> list[Table]:
-    setup = Table("Drive-cycle simulation: what ran", ["item", "value", "unit"], [
+def _setup_table(res) -> Table:
+    return Table("Drive-cycle simulation: what ran", ["item", "value", "unit"], [
         ["cycle", res.cycle, ""],
         ["simulated", f"{fmt(res.duration, 1)}", "s"],
         ["fixed step", shown(res.step, "ms", 4), "ms"],
@@ -40,7 +45,16 @@ def tables(res) -> list[Table]:
         ["load", (f"{shown(res.load_power, 'kW', 2)} kW ({res.load_case})"
                   if np.isfinite(res.load_power) else "from the cycle (load_power_kw)"), ""],
         ["shift-force feedforward", "A.1's F_Δ,d" if res.feedforward else "off", ""],
+        ["engine acceleration the controller reads",
+         "the cycle's exact ω̇_e" if res.acceleration_sensor == "ideal"
+         else "its sensor's: the sampled speed, delayed, differenced, filtered", ""],
+        ["where the shift model does not hold", res.shift_fallback or "– (it holds throughout)",
+         ""],
+        ["uncertainty set", "; ".join(res.uncertainty) or "– (the nominal plant only)", ""],
     ], note="Assumptions: " + "; ".join(res.assumptions) + ".")
+
+
+def _results_table(res) -> Table:
     rows = [
         ["largest generator-speed deviation", shown(res.max_deviation, "%", 3),
          f"% at {fmt(res.max_deviation_time, 1)} s"],
@@ -50,21 +64,68 @@ def tables(res) -> list[Table]:
         ["engine outside the served band", f"{fmt(res.time_out_of_band, 1)} ({shown(res.fraction_out_of_band, '%', 2)} %)", "s"],
         ["least s_f, primary", f"{fmt(res.safety_primary_min, 3)} at {fmt(res.safety_primary_min_time, 1)} s", "-"],
         ["least s_f, secondary", f"{fmt(res.safety_secondary_min, 3)} at {fmt(res.safety_secondary_min_time, 1)} s", "-"],
-        ["time below the required s_f", fmt(res.time_below_required, 3), f"s (required {fmt(res.required_safety_factor, 2)})"],
+        ["time below the required s_f", fmt(res.time_below_required, 3),
+         f"s (required {fmt(res.required_safety_factor, 2)}; floor commanded at "
+         f"{fmt(res.floor_command, 3)})"],
         ["time slipping (s_f < 1)", fmt(res.time_slipping, 3), "s"],
         ["peak pressure primary / secondary / line",
          f"{shown(res.pressure_primary_max, 'bar', 1)} / {shown(res.pressure_secondary_max, 'bar', 1)} / "
-         f"{shown(res.line_pressure_max, 'bar', 1)}", "bar"],
+         f"{shown(res.line_pressure_max, 'bar', 1)}", f"bar (limit {shown(res.pressure_limit, 'bar', 1)})"],
         ["time at p = 0 / at the line", f"{fmt(res.time_pressure_zero, 3)} / {fmt(res.time_pressure_line, 3)}", "s"],
         ["time flow-limited / at an end stop", f"{fmt(res.time_flow_limited, 3)} / {fmt(res.time_end_stop, 3)}", "s"],
-        ["time outside the models (σ ≤ 0 / κ fit)", f"{fmt(res.time_model_invalid, 1)} / {fmt(res.time_kappa_out, 1)}", "s"],
+        ["time outside the models (shift model / κ fit / either)",
+         f"{fmt(res.time_model_invalid, 1)} / {fmt(res.time_kappa_out, 1)} / "
+         f"{fmt(res.time_outside_models, 1)}", "s"],
         ["actuation energy over the run", shown(res.actuation_energy, "kJ", 1), "kJ"],
         ["mean actuation power / baseline / saving",
          f"{fmt(res.actuation_power_mean, 0)} / {fmt(res.baseline_power, 0)} / {fmt(res.saving_mean, 0)}", "W"],
+        ["covered engine speed (every run)",
+         " … ".join(shown(w, "rpm", 0) for w in res.covered_engine_speed), "rpm"],
+        ["covered engine acceleration (every run)",
+         f"|ω̇_e| ≤ {shown(res.covered_engine_acceleration, 'rpm/s', 0)}", "rpm/s"],
     ]
-    return [setup, Table("Drive-cycle simulation: results", ["quantity", "value", "unit"], rows,
-                         note="Metrics from every step; the time series (CSV, figure) every "
-                              f"{shown(res.output_interval, 'ms', 1)} ms.")]
+    return Table("Drive-cycle simulation: results", ["quantity", "value", "unit"], rows,
+                 note="The drive cycle's run on the nominal plant; the covered range is every "
+                      "run's. Metrics from every step; the time series (CSV, figure) every "
+                      f"{shown(res.output_interval, 'ms', 1)} ms.")
+
+
+def _runs_table(res) -> Table:
+    rows = [[r.name, fmt(r.duration, 1),
+             f"{shown(r.max_deviation, '%', 3)} at {fmt(r.max_deviation_time, 2)} s",
+             f"{fmt(r.safety_min, 3)} ({r.safety_min_pulley}, {fmt(r.safety_min_time, 2)} s)",
+             fmt(r.slip_safety_min, 3), fmt(r.time_below_required, 3),
+             shown(r.pressure_max, "bar", 1),
+             f"{fmt(r.time_pressure_line, 3)} / {fmt(r.time_pressure_zero, 3)} / "
+             f"{fmt(r.time_flow_limited, 3)}",
+             f"{shown(r.engine_speed_min, 'rpm', 0)} … {shown(r.engine_speed_max, 'rpm', 0)}",
+             shown(r.engine_acceleration_max, "rpm/s", 0), fmt(r.time_outside_models, 1)]
+            for r in res.runs]
+    return Table("Simulation: the verdict's runs on the nominal plant",
+                 ["run", "s", "largest deviation", "least s_f", "least s_f (slip)",
+                  "below s_f,req [s]", "peak p [bar]", "line / zero / flow [s]",
+                  "engine speed [rpm]", "|ω̇_e| [rpm/s]", "outside models [s]"], rows,
+                 note="s_f against the design's μ (s_f,req) and against the plant's (slip); "
+                      "limit times: a valve asking beyond the line, below 0, the pump's flow.")
+
+
+def _corners_table(res) -> Table | None:
+    if not res.corners:
+        return None
+    rows = [[c.corner, f"{shown(c.max_deviation, '%', 3)} ({c.max_deviation_run})",
+             fmt(c.time_outside, 3), f"{fmt(c.safety_min, 3)} ({c.safety_min_run})",
+             fmt(c.slip_safety_min, 3), fmt(c.time_below_required, 3), fmt(c.time_slipping, 3)]
+            for c in res.corners]
+    return Table("Simulation: the uncertainty corners (each over the envelope set)",
+                 ["plant", "largest deviation (run)", "outside tol. [s]", "least s_f (run)",
+                  "least s_f (slip)", "below s_f,req [s]", "slipping [s]"], rows,
+                 note="Every corner of " + "; ".join(res.uncertainty) + ".")
+
+
+def tables(res) -> list[Table]:
+    out = [_setup_table(res), _results_table(res), _runs_table(res)]
+    corners = _corners_table(res)
+    return out + ([corners] if corners is not None else [])
 
 
 def csv_text(res) -> str:
@@ -144,19 +205,35 @@ def _pressures(ax, res, t, S, col):
     for c, lab, colr in (("pressure_primary", "primary", "C3"),
                          ("pressure_secondary", "secondary", "C4"), ("line_pressure", "line", "0.4")):
         _panel(ax, t, to_unit(S[:, col[c]], "bar"), color=colr, label=lab)
+    pressure_limits(ax, res)
     ax.set_ylabel("pressure\n[bar]")
     _legend(ax)
+
+
+def pressure_limits(ax, res):
+    """The chambers' highest pressure (the actuation limit and the line's) and 0."""
+    lim = to_unit(res.pressure_limit, "bar")
+    ax.axhline(lim, color="k", ls="--", lw=1, label=f"chamber limit {lim:.0f} bar")
+    ax.axhline(0.0, color="k", ls=":", lw=0.8)
 
 
 def _safety(ax, res, t, S, col):
     for c, lab, colr in (("safety_primary", "primary", "C3"), ("safety_secondary", "secondary", "C4")):
         _panel(ax, t, np.minimum(S[:, col[c]], 10), color=colr, label=lab)
-    ax.axhline(res.required_safety_factor, color="k", ls="--", lw=1,
-               label=f"required {res.required_safety_factor:g}")
-    ax.axhline(1.0, color="r", ls=":", lw=1.2, label="slip (s_f = 1)")
+    safety_limits(ax, res)
     ax.set_ylabel("safety\nfactor [-]")
     ax.set_xlabel("time [s]")
     _legend(ax)
+
+
+def safety_limits(ax, res):
+    """The required s_f, the factor the floor is commanded at (when above it), slip."""
+    ax.axhline(res.required_safety_factor, color="k", ls="--", lw=1,
+               label=f"required {res.required_safety_factor:g}")
+    if res.floor_command > res.required_safety_factor:
+        ax.axhline(res.floor_command, color="0.5", ls="-.", lw=0.8,
+                   label=f"floor commanded {res.floor_command:.3g}")
+    ax.axhline(1.0, color="r", ls=":", lw=1.2, label="slip (s_f = 1)")
 
 
 def plots(res) -> list[Plot]:
@@ -175,8 +252,11 @@ def plots(res) -> list[Plot]:
         fig.suptitle(f"Closed loop over {res.cycle.split(',')[0]} "
                      f"(step {fmt_unit(res.step, 'ms', '.3g')})")
 
+    from .simulation_envelope import envelope_plot
+
     return [Plot("The drive cycle through the closed loop: engine, ratio, generator speed, "
-                 "pressures, safety factors", "simulation-cycle", draw, size=(11, 10))]
+                 "pressures, safety factors", "simulation-cycle", draw, size=(11, 10))] + \
+        envelope_plot(res)
 
 
 register(SimulationResult, tables=tables, plots=plots, files=files)

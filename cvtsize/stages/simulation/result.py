@@ -188,8 +188,7 @@ def assumptions(spec, setup, cycle) -> list[str]:
         out.append("the controller reads the cycle's exact ω̇_e (an ideal sensor)")
     else:
         out.append(f"the controller reads ω̇_e from the engine speed sampled every step, "
-                   f"{p.strategy.sense_n} steps ({fmt(p.strategy.sense_n * setup.step, 'ms', '.3g')}) "
-                   f"late, differenced and filtered (first order, "
+                   f"{fmt(s.delay, 'ms', '.3g')} late, differenced and filtered (first order, "
                    f"{fmt(s.time_constant, 'ms', '.3g')})")
     out += ["the arrangement changes with the sign of that ω̇_e beyond "
             f"±{fmt(sim.shift_deadband, 'rpm/s', '.3g')} (up-shift / hold below, down-shift above)",

@@ -1,0 +1,124 @@
+"""The simulation's envelope figure (drawn for presenters/simulation.py): every envelope run
+of the nominal plant in a column — engine speed with the served band, generator-speed
+deviation with the tolerance band, safety factors with the required, the commanded floor and
+slip, chamber and line pressures with the chambers' limit — and, dashed, the uncertainty
+corners' runs that decided the largest deviation and the least s_f.  The title names the
+range the time-domain verdict covered.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from ...units import to_unit
+from ..plots import Plot
+
+#: rows of the figure: (label, unit)
+ROWS = (("engine speed", "rpm"), ("generator speed\ndeviation", "%"), ("safety factor", "-"),
+        ("pressure", "bar"))
+
+
+def _col(res):
+    return {c: i for i, c in enumerate(res.channels)}
+
+
+def _engine(ax, res, S, c, style):
+    t = S[:, c["time_s"]]
+    ax.plot(t, to_unit(S[:, c["engine_speed"]], "rpm"), color="C0", lw=0.9, label="engine",
+            **style)
+    if not style:
+        for w, name, ls in ((res.idle_speed, "idle", ":"), (res.overspeed, "over-speed", "-.")):
+            ax.axhline(to_unit(w, "rpm"), color="k", lw=0.8, ls=ls,
+                       label=f"{name} {to_unit(w, 'rpm'):.0f} rpm")
+        P = to_unit(S[:, c["load_power"]], "kW")
+        if np.ptp(P) > 0:     # load steps: the load on a scale of its own
+            tw = ax.twinx()
+            tw.plot(t, P, color="C1", lw=0.9)
+            tw.set_ylabel("load [kW]", color="C1", fontsize=8)
+            tw.tick_params(axis="y", colors="C1", labelsize=7)
+            tw.grid(False)
+
+
+def _deviation(ax, res, S, c, style):
+    t = S[:, c["time_s"]]
+    ax.plot(t, 100 * S[:, c["deviation"]], color="C2", lw=0.9,
+            label="deviation" if not style else "worst plant", **style)
+    if not style:
+        tol = 100 * res.tolerance
+        ax.axhspan(-tol, tol, color="0.9", zorder=0, label=f"±{tol:g} % tolerance")
+
+
+def _safety(ax, res, S, c, style):
+    t = S[:, c["time_s"]]
+    for ch, lab, colr in (("safety_primary", "primary", "C3"),
+                          ("safety_secondary", "secondary", "C4")):
+        ax.plot(t, np.minimum(S[:, c[ch]], 4.0), color=colr, lw=0.9,
+                label=lab if not style else None, **style)
+    if not style:
+        from .simulation import safety_limits
+
+        safety_limits(ax, res)
+
+
+def _pressure(ax, res, S, c, style):
+    t = S[:, c["time_s"]]
+    for ch, lab, colr in (("pressure_primary", "primary", "C3"),
+                          ("pressure_secondary", "secondary", "C4"),
+                          ("line_pressure", "line", "0.4")):
+        ax.plot(t, to_unit(S[:, c[ch]], "bar"), color=colr, lw=0.9,
+                label=lab if not style else None, **style)
+    if not style:
+        from .simulation import pressure_limits
+
+        pressure_limits(ax, res)
+
+
+PANELS = (_engine, _deviation, _safety, _pressure)
+
+
+def _worst(res, name):
+    """The decided-by corner runs of this run name: [(label, series)]."""
+    return [(k.split(" @ ", 1)[1], S) for k, S in res.envelope_series.items()
+            if " @ " in k and k.split(" @ ", 1)[0] == name]
+
+
+def _draw(fig, res):
+    names = [k for k in res.envelope_series if " @ " not in k]
+    c = _col(res)
+    axes = fig.subplots(len(ROWS), len(names), sharey="row", squeeze=False)
+    worst = set()
+    for j, name in enumerate(names):
+        S = res.envelope_series[name]
+        for i, panel in enumerate(PANELS):
+            ax = axes[i, j]
+            for label, W in _worst(res, name):
+                panel(ax, res, W, c, {"ls": "--", "alpha": 0.8})
+                worst.add(label)
+            panel(ax, res, S, c, {})
+            ax.grid(True, alpha=0.3)
+            ax.set_xlim(S[0, 0], S[-1, 0])
+        axes[0, j].set_title(name, fontsize=9)
+        axes[-1, j].set_xlabel("time [s]")
+    top = max(100 * res.tolerance, max(100 * np.max(np.abs(S[:, c["deviation"]]))
+                                       for S in res.envelope_series.values()))
+    axes[1, 0].set_ylim(-1.15 * top, 1.15 * top)
+    axes[2, 0].set_ylim(0.8, 4.0)
+    for i, (label, unit) in enumerate(ROWS):
+        axes[i, 0].set_ylabel(f"{label} [{unit}]")
+        axes[i, -1].legend(loc="upper left", bbox_to_anchor=(1.02, 1.0), fontsize=7,
+                           borderaxespad=0)
+    lo, hi = (to_unit(w, "rpm") for w in res.covered_engine_speed)
+    fig.suptitle(f"Envelope runs, nominal plant (solid): the verdict covered {lo:.0f} … "
+                 f"{hi:.0f} rpm, |ω̇_e| ≤ "
+                 f"{to_unit(res.covered_engine_acceleration, 'rpm/s'):.0f} rpm/s")
+    if worst:
+        fig.supxlabel("dashed: the corner with the largest deviation or the least s_f — "
+                      + " | ".join(sorted(worst)), fontsize=7)
+
+
+def envelope_plot(res) -> list[Plot]:
+    """The envelope figure, when the result has envelope runs."""
+    if not any(" @ " not in k for k in res.envelope_series):
+        return []
+    return [Plot("The envelope runs through the closed loop: engine speed, generator speed, "
+                 "safety factors, pressures, with their limits and the covered range",
+                 "simulation-envelope", lambda fig: _draw(fig, res), size=(17, 10))]
