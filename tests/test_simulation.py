@@ -200,7 +200,7 @@ def test_halving_the_step_moves_the_largest_deviation_by_less_than_one_percent(t
 BAD = {
     "missing_column": ("time_s,speed\n0,1000\n1,1000\n", 1, "header"),
     "decreasing": ("time_s,engine_speed_rpm\n0,1000\n1,1000\n0.5,1000\n", 4, "time_s"),
-    "non_uniform": ("time_s,engine_speed_rpm\n0,1000\n1,1000\n2,1000\n2.5,1000\n", 5, "time_s"),
+    "out_of_order": ("time_s,engine_speed_rpm\n0,1000\n1,1000\n2,1000\n2,1000\n", 5, "time_s"),
     "nan": ("time_s,engine_speed_rpm\n0,1000\n1,nan\n", 3, "engine_speed_rpm"),
     "negative": ("time_s,engine_speed_rpm\n# a comment\n0,1000\n1,-5\n", 4, "engine_speed_rpm"),
     "not_a_number": ("time_s,engine_speed_rpm\n0,1000\n1,fast\n", 3, "row"),
