@@ -96,15 +96,10 @@ hydraulics:                    # section 2.3.2; docs/models.md §6, §9
                                # 9.9 mm/s at cruise, so it is read as holding from cruise up.
                                # Below cruise the loaded engine is taken to reach at most
                                # 600 rpm/s (the largest of the analysis grid, eq. 2.18).
-                               # A flat 1200 rpm/s would need ~20 mm/s at idle.  Above 2200
-                               # rpm the governor's droop is taken to bring it down to
-                               # 900 rpm/s at the long-term over-speed: there r < 0.5, where
-                               # table 2.1's σ_Ide is 5× below its value at r = 0.67, and at
-                               # 1200 rpm/s a decelerating engine leaves the generator 6.5 %
-                               # slow (README, "What would change the verdict")
-    engine_speed: [550 rpm, 1200 rpm, 2200 rpm, 2500 rpm]
-    acceleration: [600 rpm/s, 1200 rpm/s, 1200 rpm/s, 900 rpm/s]
-    deceleration: [600 rpm/s, 1200 rpm/s, 1200 rpm/s, 900 rpm/s]
+                               # A flat 1200 rpm/s would need ~20 mm/s at idle.
+    engine_speed: [550 rpm, 1200 rpm, 2500 rpm]
+    acceleration: [600 rpm/s, 1200 rpm/s, 1200 rpm/s]
+    deceleration: [600 rpm/s, 1200 rpm/s, 1200 rpm/s]
   max_axial_speed: 12 mm/s     # ASSUMPTION: the thesis's 10 mm/s requirement + 20 %
   clutch_flow: 0.5 L/min       # ASSUMPTION: not given
   lubrication_flow: 1 L/min    # ASSUMPTION: not given
@@ -174,22 +169,24 @@ simulation:                    # the design through the WHTC in the time domain
     high_speed: 2200 rpm
   switch_blend: 0.5 s          # ASSUMPTION: not in the thesis. A.1 switches arrangements as a
                                # step; the pressure loop's step response then dips the σ side
-                               # below s_f 1.2 over the WHTC: 0.5 s blends it out
-  floor_margin: 5 %            # ASSUMPTION: not in the thesis. The controller commands the
-                               # speed-side floor at s_f 1.26: its pressure loop (28 % step
+                               # to s_f 1.14 in the envelope's band runs (0.79 in its
+                               # uncertainty corners): 0.5 s blends it out
+  floor_margin: 7 %            # ASSUMPTION: not in the thesis. The controller commands the
+                               # speed-side floor at s_f 1.284: its pressure loop (28 % step
                                # overshoot) follows a falling σ force to the floor with an
-                               # undershoot, to s_f 1.17 at the envelope's corners with the
-                               # uncertainty below if it commanded 1.2 exactly
+                               # undershoot, which would take a floor commanded at exactly 1.2
+                               # down to s_f 1.18 on the nominal plant, 1.13 in the corners
   envelope:                    # the runs besides the WHTC (docs/models.md §11.4)
     load_step_time: 50 ms      # ASSUMPTION: the generator's converter takes its load up over
                                # 50 ms; an instant step from part load to the start-up peak
                                # slips (s_f 0.62 for 9 ms)
     corner_time: 0.2 s         # ASSUMPTION: the engine's acceleration reaches the envelope's
                                # rate over 0.2 s (turbocharger, governor); a step of ω̇_e at
-                               # the ramps' ends dips the σ side to s_f 1.14
+                               # the ramps' ends dips the σ side to s_f 1.19, and in the
+                               # uncertainty corners to 0.82 (a slip of 35 ms)
   uncertainty:                 # ASSUMPTION: how far the variator may be from its models
     plant_shift_scale: [0.7, 1.4]  # σ_Ide within −30 % … +40 % of table 2.1
-    kappa_error: [-3 %, 3 %]   # fig. 2.11's measured κ scatter about the fit
+    kappa_error: [-3 %, 3 %]   # κ within ±3 % of the fit (eq. A.18)
     valve_gain: [-3 dB, 3 dB]  # the valves' static gain, unit to unit and with temperature
     valve_delay: [1.5 ms, 3 ms]  # about the 2 ms assumed (run as whole steps: 1.33, 3.33 ms)
     traction_coefficient: [0.08, 0.1]  # μ ±11 % about eq. 2.27's 0.09
