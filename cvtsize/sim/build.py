@@ -132,7 +132,7 @@ def kappa_for(geo, kmodel, r, mus, beta):
     """The κ tables (``kappa_tables``) for μ = mus[1], or None when the κ model gives the
     same κ as at the design's μ = mus[0] on a probe of the grid (the fit, eq. A.18, has no μ)."""
     probe = r[:: max(1, r.size // 8)]
-    a, b = (kappa_tables(geo, kmodel, probe, mu, beta) for mu in mus)
+    a, b = (kappa_tables(geo, kmodel, probe, mu, beta)[:4] for mu in mus)
     if all(np.array_equal(x, y) for x, y in zip(a[:4], b[:4])):
         return None
     return kappa_tables(geo, kmodel, r, mus[1], beta)

@@ -17,6 +17,7 @@ from __future__ import annotations
 import contextlib
 import math
 import sys
+import time
 from dataclasses import dataclass
 
 import numpy as np
@@ -54,6 +55,7 @@ class Outcome:
     time: np.ndarray         # [s] every step's time (the cycle segment run)
     duration: float          # [s]
     engine: tuple = ()       # (least, largest ω_e [rad/s], largest |ω̇_e| [rad/s²]) fed in
+    kernel_cpu: float = 0.0  # [s] the kernel call's CPU time on its thread (benchmarks only)
 
 
 def _valve(spec, ctl):
@@ -196,10 +198,31 @@ def without_scipy():
 
 def _kernel(s: Setup):
     """The Setup's compiled kernel, imported (and loaded or compiled) without scipy."""
+    return _form_kernel(s.form)
+
+
+def _form_kernel(form):
     with without_scipy():
         from . import kernel
 
-        return kernel, kernel.compiled(s.form)
+        return kernel, kernel.compiled(form)
+
+
+def preload(form, model_name: str, k: int) -> None:
+    """Import numba and load (or compile) the kernel of ``form`` (``k`` constants) by a call
+    of no steps with records of the real types: what a first run pays, done ahead (a thread
+    may do it while the Setup is built: the first run then finds it loaded)."""
+    kernel, compiled = _form_kernel(form)
+    z1, z2 = np.zeros(1), np.zeros((1, 1))
+    valve = records.Valve(z2, z1, z1, 0.0, z2, 1.0)
+    plant = Plant(z2, np.zeros((k, 1)), z1, z2, z2, z2, valve)
+    ctrl = Controller(np.zeros((k, 1)), z2, z2)
+    none = np.zeros(0)
+    args = (np.zeros(1, records.PARAMS_DTYPE), records.Inputs(none, none, none), plant, ctrl,
+            records.outputs(1, plant, ctrl, 1))
+    if not compiled.signatures:
+        with without_scipy():
+            kernel.run(compiled, model_name, args)
 
 
 def run(s: Setup, cycle, start=0.0, duration=None, output_interval=0.01) -> Outcome:
@@ -219,43 +242,66 @@ def _run(s: Setup, inputs, output_interval) -> Outcome:
                                    plant_scale=s.params.run.plant_scale))
     out = records.outputs(len(t) // every + 1, s.plant, s.ctrl, p.loops.delay_n)
     args = (records.packed(p), records.Inputs(_c(we), _c(dwe), _c(P)), s.plant, s.ctrl, out)
+    cpu = time.thread_time()
     if compiled.signatures:
         compiled(*args)
     else:
         with without_scipy():
             kernel.run(compiled, s.model, args)
+    cpu = time.thread_time() - cpu
     out.series[:, 0] += t[0]
     n_out = (len(t) - 1) // every + 1
     m = out.metrics[0]
     return Outcome({n: m[n] for n in records.METRICS}, out.series[:n_out], t,
                    float(t[-1] - t[0] + s.step),
-                   (float(we.min()), float(we.max()), float(np.abs(dwe).max())))
+                   (float(we.min()), float(we.max()), float(np.abs(dwe).max())), cpu)
 
 
 @dataclass
 class Job:
     """One run of a batch: a Setup (a plant of its own, or the design's), a cycle and its
-    segment, the time series' spacing."""
+    segment, the time series' spacing; ``inputs`` the cycle's per-step inputs when already
+    built (build.cycle_inputs at the Setup's step: shared by the plants of one cycle)."""
     setup: Setup
     cycle: object
     start: float = 0.0
     duration: float | None = None
     output_interval: float = 0.01
+    inputs: tuple | None = None
+
+    def steps(self) -> int:
+        """How many steps the run takes (its cost)."""
+        if self.inputs is not None:
+            return len(self.inputs[0])
+        t0, t1 = build.span(self.cycle, self.start, self.duration)
+        return int((t1 - t0) / self.setup.step) + 1
+
+
+def run_job(j: Job) -> Outcome:
+    """One Job through the kernel."""
+    inputs = j.inputs if j.inputs is not None else build.cycle_inputs(
+        j.cycle, j.setup.step, j.start, j.duration, j.setup.load_power)
+    return _run(j.setup, inputs, j.output_interval)
 
 
 def batch(jobs: list, threads: int = 2) -> list:
-    """The Outcomes of ``jobs`` in their order.  The first runs alone (it may load or compile
-    the kernel); the rest on ``threads`` threads, which share the cores: the kernel holds no
-    GIL, and each run has its own records, so the results are those of a serial batch."""
-    def one(j):
-        return run(j.setup, j.cycle, j.start, j.duration, j.output_interval)
-
+    """The Outcomes of ``jobs`` in their order.  The shortest runs first, alone (it may load
+    or compile the kernel); the rest, longest first, on ``threads`` threads, which share the
+    cores: the kernel holds no GIL, and each run has its own records, so the results are
+    those of a serial batch."""
     if not jobs:
         return []
-    first = one(jobs[0])
-    if threads <= 1 or len(jobs) == 1:
-        return [first] + [one(j) for j in jobs[1:]]
+    order = sorted(range(len(jobs)), key=lambda i: jobs[i].steps())
+    out = [None] * len(jobs)
+    out[order[0]] = run_job(jobs[order[0]])
+    rest = order[1:][::-1]
+    if threads <= 1 or len(rest) <= 1:
+        for i in rest:
+            out[i] = run_job(jobs[i])
+        return out
     from concurrent.futures import ThreadPoolExecutor
 
     with ThreadPoolExecutor(max_workers=threads) as pool:
-        return [first] + list(pool.map(one, jobs[1:]))
+        for i, o in zip(rest, pool.map(run_job, [jobs[i] for i in rest])):
+            out[i] = o
+    return out

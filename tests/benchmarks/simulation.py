@@ -1,6 +1,6 @@
 """Benchmark: the drive-cycle simulation of the reference design (issue 12).
 
-    python tests/benchmarks/simulation.py [--repeat N] [--variants M] [--compile]
+    python tests/benchmarks/simulation.py [--repeat N] [--variants M] [--compile] [--verdict]
 
 Prints, in one run:
 1. the WHTC (1800 s) through specs/cs-pto.yaml in a warm process (the kernel compiled, or
@@ -13,6 +13,14 @@ Prints, in one run:
    minute on this 2-core machine) and their ratio (the parallel speed-up, ideally 2).
 The time of building a Setup (the stages and the κ tables) is printed on its own; it is paid
 once per process, not per cycle.
+
+``--verdict`` measures the whole time-domain verdict of specs/cs-pto.yaml (issue 20 item 6,
+issue 22 item 1): in a warm process, the drive cycle, the envelope set on the nominal plant
+and on every uncertainty corner (199 runs) — the kernel's CPU time summed over the runs (goal
+≤ 1.5 s) and the batch's wall time on 1 and on 2 threads (median of N); then, as whole cold
+processes from bytecode with a warm kernel cache and ``--no-cache``, `cvtsize check
+specs/cs-pto.yaml -f json` against ``python -c "import numpy"``, interleaved, median of N each
+(goal ≤ 10×, 6× the stretch goal).
 
 ``--compile`` measures the kernel's compilation instead, each in a fresh process with a numba
 cache of its own (as a fresh installation has): the first model's kernel (the reference's
@@ -177,14 +185,87 @@ def _compile():
           f"{warm['first'][0] / numpy:.1f}×")
 
 
+def _verdict_runs(repeat):
+    """The verdict's batch in this process: kernel CPU summed over runs, wall on 1 and 2
+    threads (the stage's own plan, through sim.run.batch)."""
+    from cvtsize import pipeline
+    from cvtsize.sim import run as sim_run
+    from cvtsize.spec import load_spec
+    from cvtsize.stages import simulation as stage
+
+    loaded = load_spec(SPEC)
+    produced = []
+    for mod in pipeline.stages(loaded.spec.layout):
+        if mod is stage:
+            break
+        produced.append(mod.run(loaded, pipeline.needs_of(mod, produced)).result)
+    needs = pipeline.needs_of(stage, produced)
+    setup = stage.prepare(loaded.spec, needs)
+    cyc = stage.load_cycle(loaded.spec.simulation, loaded.spec.engine, SPEC.parent)
+    jobs = [p.job for p in stage.plan(loaded.spec, needs, setup, cyc)]
+    sim_run.batch(jobs[:1], 1)                     # the kernel loaded before timing
+    out = {}
+    for threads in (1, 2):
+        walls, cpus = [], []
+        for _ in range(repeat):
+            t0 = time.perf_counter()
+            res = sim_run.batch(jobs, threads)
+            walls.append(time.perf_counter() - t0)
+            cpus.append(sum(o.kernel_cpu for o in res))
+        out[threads] = (statistics.median(walls), statistics.median(cpus))
+    steps = sum(len(o.time) for o in res)
+    cycle = res[0].kernel_cpu
+    print(f"the verdict: {len(jobs)} runs, {steps / 1e6:.2f} M steps; kernel CPU "
+          f"{out[1][1]:.2f} s (the WHTC {cycle:.2f} s; goal ≤ 1.5 s: "
+          f"{'met' if out[1][1] <= 1.5 else 'NOT met'}); wall on 1 thread {out[1][0]:.2f} s, "
+          f"on 2 threads {out[2][0]:.2f} s ({out[1][0] / out[2][0]:.2f}×)")
+    return out
+
+
+def _cold_check(n):
+    """Cold `cvtsize check specs/cs-pto.yaml -f json --no-cache` processes (bytecode, warm
+    kernel cache) against `python -c "import numpy"`, interleaved: medians and ratios."""
+    import os
+    import subprocess
+
+    env = {k: v for k, v in os.environ.items() if k != "PYTHONDONTWRITEBYTECODE"}
+    base = [sys.executable, "-c", "import numpy"]
+    tool = [sys.executable, "-m", "cvtsize", "check", str(SPEC), "-f", "json", "--no-cache"]
+
+    def timed(cmd):
+        t0, c0 = time.perf_counter(), os.times()
+        subprocess.run(cmd, cwd=ROOT, env=env, stdout=subprocess.DEVNULL,
+                       stderr=subprocess.DEVNULL, check=False)
+        c1 = os.times()
+        return time.perf_counter() - t0, (c1.children_user - c0.children_user
+                                          + c1.children_system - c0.children_system)
+
+    timed(base), timed(tool)                       # bytecode written, kernel loaded
+    tb, tt = [], []
+    for _ in range(n):
+        tb.append(timed(base))
+        tt.append(timed(tool))
+    (bw, bc), (tw, tc) = ([statistics.median(x) for x in zip(*t)] for t in (tb, tt))
+    print(f"cold check with its whole time-domain verdict: {tw:.2f} s wall, {tc:.2f} s CPU; "
+          f"import numpy {bw:.3f} s wall, {bc:.3f} s CPU: {tw / bw:.1f}× wall, {tc / bc:.1f}× "
+          f"CPU (goal ≤ 10×, stretch 6×: {'met' if tw / bw <= 10 else 'NOT met'})")
+    return tw / bw
+
+
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--repeat", type=int, default=5)
     ap.add_argument("--variants", type=int, default=20)
     ap.add_argument("--compile", action="store_true", help="time the kernel's compilation")
+    ap.add_argument("--verdict", action="store_true",
+                    help="time the whole verdict: kernel CPU, threads, a cold check")
     a = ap.parse_args(argv)
     if a.compile:
         _compile()
+        return
+    if a.verdict:
+        _verdict_runs(a.repeat)
+        _cold_check(a.repeat)
         return
     t0 = time.perf_counter()
     _STATE["loaded"], _STATE["setup"] = _setup()

@@ -12,8 +12,9 @@ fallback the spec chooses stands in (flagged).  The kernel is cvtsize/sim/kernel
 
 The verdict's runs: the drive cycle (the WHTC, bundled, or a CSV) on the nominal plant; the
 envelope set (envelope.py: the served band up and down at the acceleration envelope for every
-load case, a slow ramp, load steps) on the nominal plant and every corner of
-``simulation.uncertainty`` (corners.py) — all independent, on every core (sim/run.py batch).
+load case, a slow ramp, load steps) on the nominal plant, and its band runs and load steps on
+every corner of ``simulation.uncertainty`` (corners.py) — all independent, on every core
+(sim/run.py batch), numba loading on a thread while the Setup is built.
 A saturation that happened is run again without its limit, to measure its effect.
 
 Modules: envelope (the envelope set), corners (the plants), result (SimulationResult),
@@ -24,6 +25,8 @@ from __future__ import annotations
 import math
 import os
 from dataclasses import dataclass
+
+import numpy as np
 from pathlib import Path
 from typing import Optional
 
@@ -50,6 +53,10 @@ ENVELOPE_INTERVAL = 0.005
 CORNER_INTERVAL = 0.02
 #: counterfactual runs per saturation kind: the runs where the limit acted longest
 LIFTED_RUNS = 3
+#: the envelope runs every uncertainty corner runs: the band runs and the load steps; the
+#: slow ramp (a steady test of the band, 84 s: a third of the corners' cost) runs on the
+#: nominal plant
+CORNER_KINDS = ("band", "steps")
 
 
 def applies(spec) -> bool:
@@ -83,13 +90,23 @@ def load_cycle(sim, engine, base: Path):
     return read_cycle(path if path.is_absolute() else base / path)
 
 
-def prepare(spec, needs: Needs):
+def prepare(spec, needs: Needs, preload: bool = False):
     """The cycle-independent part of a run (sim.run.Setup): models, tables, controllers.  One
-    Setup runs any number of cycles (the batch benchmark, the tests' own cycles)."""
+    Setup runs any number of cycles (the batch benchmark, the tests' own cycles).  With
+    ``preload``, numba and the model's kernel load on a thread meanwhile (returned, to join)."""
+    import threading
+
     from ...sim import run as sim_run
 
     loop, _, kmodel = speed_loop(spec, needs.kinematics, needs.geometry.solved)
-    return sim_run.setup(spec, needs, loop, kmodel)
+    loader = None
+    if preload:
+        k = len(loop.model.constants(np.array([1.0])))
+        loader = threading.Thread(target=sim_run.preload, daemon=True,
+                                  args=(loop.model.time_domain, loop.model.name, k))
+        loader.start()
+    s = sim_run.setup(spec, needs, loop, kmodel)
+    return (s, loader) if preload else s
 
 
 @dataclass
@@ -145,6 +162,7 @@ def threads() -> int:
 def plan(spec, needs: Needs, setup, cycle, which=("cycle", "envelope")) -> list[Planned]:
     """The verdict's runs: the cycle on the nominal plant, the envelope set on every plant of
     the uncertainty set (``which`` may leave out a part: the tests' variants)."""
+    from ...sim.build import cycle_inputs
     from ...sim.run import Job
 
     sim = spec.simulation
@@ -155,10 +173,12 @@ def plan(spec, needs: Needs, setup, cycle, which=("cycle", "envelope")) -> list[
                            Job(setup, cycle, sim.start, sim.duration, sim.output_interval)))
     if "envelope" in which:
         env = envelope.runs(spec, needs.clamping, setup)
+        inputs = [cycle_inputs(r.cycle, setup.step, 0.0, None, setup.load_power) for r in env]
         for c in plants:
-            every = ENVELOPE_INTERVAL if c.label == corners_.NOMINAL else CORNER_INTERVAL
-            out += [Planned(r.name, r.kind, c, Job(c.setup, r.cycle, 0.0, None, every))
-                    for r in env]
+            nominal = c.label == corners_.NOMINAL
+            every = ENVELOPE_INTERVAL if nominal else CORNER_INTERVAL
+            out += [Planned(r.name, r.kind, c, Job(c.setup, r.cycle, 0.0, None, every, x))
+                    for r, x in zip(env, inputs) if nominal or r.kind in CORNER_KINDS]
     return out
 
 
@@ -178,7 +198,7 @@ def _effects(planned, outcomes, summaries) -> dict:
         for i in hit:
             j = planned[i].job
             free = corners_.lifted(j.setup, kind)
-            jobs.append(type(j)(free, j.cycle, j.start, j.duration, 1.0))
+            jobs.append(type(j)(free, j.cycle, j.start, j.duration, 1.0, j.inputs))
             keys.append((kind, i))
     out = {}
     for (kind, i), o in zip(keys, batch(jobs, threads())):
@@ -199,9 +219,10 @@ def verdict(loaded, needs: Needs, which=("cycle", "envelope")):
 
     spec = loaded.spec
     cycle = load_cycle(spec.simulation, spec.engine, Path(loaded.path).parent)
-    setup = prepare(spec, needs)
+    setup, loader = prepare(spec, needs, preload=True)
     _bounded_run(spec.simulation, setup, cycle)
     planned = plan(spec, needs, setup, cycle, which)
+    loader.join()
     outcomes = batch([p.job for p in planned], threads())
     summaries = [summary(p.name, p.kind, p.corner.label, o, _slip_scale(p.corner))
                  for p, o in zip(planned, outcomes)]
