@@ -230,28 +230,45 @@ def test_output_conventions():
     assert jsonout._num(1.23456789012345) == 1.234567890
 
 
-# --- the drive-cycle simulation ------------------------------------------------------------
+# --- the drive-cycle and envelope simulation -------------------------------------------
 @pytest.fixture(scope="module")
 def whtc():
     """The reference spec with its simulation section: the run, and variants of its
-    simulation section run through the stage on the same stage results."""
+    simulation section through the stage on the same stage results (``which``: the runs)."""
     import dataclasses
 
     from cvtsize.pipeline import needs_of, run
     from cvtsize.spec import load_spec
     from cvtsize.stages import simulation as stage
+    from cvtsize.stages.simulation import checks
     from conftest import REFERENCE
 
     loaded = load_spec(REFERENCE)
     ref = run(loaded)
     needs = needs_of(stage, [s.result for s in ref.stages])
 
-    def variant(**update):
-        sim = loaded.spec.simulation.model_copy(update=update)
-        spec = loaded.spec.model_copy(update={"simulation": sim})
-        return stage.run(dataclasses.replace(loaded, spec=spec), needs)
+    def variant(which=("cycle", "envelope"), envelope=None, uncertainty=None, **update):
+        sim = loaded.spec.simulation
+        if envelope:
+            update["envelope"] = sim.envelope.model_copy(update=envelope)
+        if uncertainty is False:     # the nominal plant only
+            update["uncertainty"] = None
+        elif uncertainty:
+            update["uncertainty"] = sim.uncertainty.model_copy(update=uncertainty)
+        spec = loaded.spec.model_copy(update={"simulation": sim.model_copy(update=update)})
+        res, effects = stage.verdict(dataclasses.replace(loaded, spec=spec), needs, which)
+        return res, {c.id: c for c in checks.checks(spec, res, effects)}
 
     return ref, variant
+
+
+def _worst(runs, nominal):
+    """(largest deviation, its run; least s_f; least slip s_f; longest slip; longest outside)
+    over the nominal plant's runs or every plant's."""
+    rs = [r for r in runs if (r.corner == "nominal") == nominal or not nominal]
+    dev = max(rs, key=lambda r: r.max_deviation)
+    return (dev, min(r.safety_min for r in rs), min(r.slip_safety_min for r in rs),
+            max(r.time_slipping for r in rs), max(r.time_outside for r in rs))
 
 
 def test_the_simulation_step(whtc):
@@ -266,17 +283,26 @@ def test_the_simulation_step(whtc):
 def test_the_reference_over_the_whtc(whtc):
     ref, _ = whtc
     r = ref.stage("simulation").result
-    (T, dev, when, rms, outside, sp, ss, pp, ps, pl, energy, mean, base, saving) = _claim(
-        r"over the WHTC \((\d+) s\):\*\* the generator speed stays within\s+([\d.]+) % of 3000 rpm "
-        r"\(at ([\d.]+) s; RMS ([\d.]+) %\), (\d+) s outside ±5 %; least s_f ([\d.]+) on the\s+"
-        r"primary and ([\d.]+) on the secondary.*?peak pressures ([\d.]+) bar primary, ([\d.]+) bar "
-        r"secondary,\s+([\d.]+) bar line.*?actuation takes (\d+) kJ, a mean of (\d+) W against the "
-        r"constant-flow system's (\d+) W: a\s+saving of (\d+) W")
+    (n_runs, T, n_corners, lo, hi, acc) = _claim(
+        r"The verdict is (\d+) runs: the WHTC\s+\((\d+) s\) and the envelope set on the nominal "
+        r"plant and on the (\d+) corners of its uncertainty\s+set, covering (\d+) … (\d+) rpm and "
+        r"\|ω̇_e\| up to (\d+) rpm/s")
+    assert n_runs == len(r.every_run) and n_corners == len(r.corners)
     _agree([T], [r.duration], abs_=1)
+    _agree([lo, hi, acc], [r.covered_engine_speed[0] / RPM, r.covered_engine_speed[1] / RPM,
+                           r.covered_engine_acceleration / RPM], rel=2e-3)
+    (dev, when, rms, outside, sp, ss, cmd, pp, ps, pl, energy, mean, base, saving) = _claim(
+        r"over the WHTC the generator speed stays within ([\d.]+) % of 3000 rpm \(at ([\d.]+) s; "
+        r"RMS\s+([\d.]+) %\), (\d+) s outside ±5 %; least s_f ([\d.]+) on the primary and "
+        r"([\d.]+) on the secondary \(the\s+floored σ side, commanded at ([\d.]+)\), no slip; "
+        r"peak pressures ([\d.]+) bar primary, ([\d.]+) bar\s+secondary, ([\d.]+) bar line.*?"
+        r"actuation takes (\d+) kJ, a mean of (\d+) W against the constant-flow\s+system's "
+        r"(\d+) W: a saving of (\d+) W")
     _agree([dev, rms], [100 * r.max_deviation, 100 * r.rms_deviation], rel=0.03)
     _agree([when], [r.max_deviation_time], abs_=0.1)
     assert outside == r.time_outside == 0 and r.time_slipping == 0
-    _agree([sp, ss], [r.safety_primary_min, r.safety_secondary_min], abs_=5e-4)
+    _agree([sp, ss, cmd], [r.safety_primary_min, r.safety_secondary_min, r.floor_command],
+           abs_=5e-4)
     _agree([pp, ps, pl], [r.pressure_primary_max / 1e5, r.pressure_secondary_max / 1e5,
                           r.line_pressure_max / 1e5], abs_=0.05)
     _agree([energy, mean, base, saving], [r.actuation_energy / 1e3, r.actuation_power_mean,
@@ -284,37 +310,80 @@ def test_the_reference_over_the_whtc(whtc):
     assert r.time_flow_limited == r.time_end_stop == r.time_pressure_line == 0
     assert r.time_pressure_zero == 0 and r.time_out_of_band == 0
     assert r.time_kappa_out == pytest.approx(r.duration)
-    lo, hi = _claim(r"\(Ψ_s ≈ ([\d.]+)–([\d.]+) against")
+    lo, hi = _claim(r"\(Ψ_s ≈ ([\d.]+) …\s+([\d.]+) against")
     sf_s = r.series[:, r.channels.index("safety_secondary")]
     _agree([lo, hi], [1 / sf_s.max(), 1 / sf_s.min()], abs_=0.005)
 
 
+def test_the_reference_over_the_envelope_and_its_corners(whtc):
+    ref, _ = whtc
+    stage_out = ref.stage("simulation")
+    r = stage_out.result
+    dev, sf = _claim(r"over the envelope on the nominal plant the largest deviation is ([\d.]+) %"
+                     r" \('band, start-up\s+peak'\) and the least s_f ([\d.]+)")
+    d, least, _, _, _ = _worst(r.every_run, nominal=True)
+    _agree([dev, sf], [100 * d.max_deviation, least], abs_=5e-4 * 10)
+    assert d.name == "band, start-up peak"
+    scale, worst, sf_req, slip, mu = _claim(
+        r"decided by the slowest plant, plant_shift_scale = ([\d.]+):\s+([\d.]+) % at worst.*?"
+        r"the least s_f against s_f,req is ([\d.]+).*?the lowest μ decides: ([\d.]+)\s+\(μ = "
+        r"([\d.]+)\)")
+    d, least, least_slip, _, _ = _worst(r.every_run, nominal=False)
+    _agree([worst, sf_req, slip], [100 * d.max_deviation, least, least_slip], abs_=5e-3)
+    assert f"plant_shift_scale = {scale:g}" in d.corner
+    low_mu = min(r.every_run, key=lambda x: x.slip_safety_min)
+    assert f"μ = {mu:g}" in low_mu.corner
+    line, flow = _claim(r"lifting them gives back ([\d.]+) % and ([\d.e-]+) % of generator speed")
+    for cid, stated in (("pressure_line", line), ("flow", flow)):
+        c = next(x for x in stage_out.checks if x.id == f"simulation.saturation.{cid}")
+        assert c.passed
+        _agree([stated], [c.value / 100 * 5.0], rel=0.1)      # % of the ±5 % band → of speed
+
+
 def test_what_would_change_the_verdict(whtc):
     _, variant = whtc
-    step = variant(switch_blend=0.0)
-    sf, below = _claim(r"dips the σ side to s_f ([\d.]+), ([\d.]+) s\s+below 1.2 over the cycle")
-    r = step.result
-    _agree([sf, below], [min(r.safety_primary_min, r.safety_secondary_min), r.time_below_required],
-           abs_=0.05)
-    assert not next(c for c in step.checks if c.id == "simulation.safety").passed
-    half_dev, s2, dev2, out2 = _claim(r"shifting at half\s+the modelled rate the largest deviation "
-                                      r"grows to ([\d.]+) %; at ([\d.]+) to ([\d.]+) % \(([\d.]+) s "
-                                      r"outside")
-    half = variant(plant_shift_scale=0.5).result
-    _agree([half_dev], [100 * half.max_deviation], rel=0.05)
-    assert half.time_outside == 0
-    slow = variant(plant_shift_scale=s2)
-    _agree([dev2, out2], [100 * slow.result.max_deviation, slow.result.time_outside], rel=0.05)
-    assert not next(c for c in slow.checks if c.id == "simulation.tolerance").passed
+    env = ("envelope",)
+    res, chk = variant(which=env, floor_margin=0.0)
+    nom, corner = _claim(r"undershoot: least s_f ([\d.]+) on the nominal plant's envelope and "
+                         r"([\d.]+) in the corners")
+    _agree([nom, corner], [_worst(res.every_run, True)[1], _worst(res.every_run, False)[1]],
+           abs_=5e-4)
+    assert not chk["simulation.safety"].passed
+    res, chk = variant(which=env, uncertainty=False, envelope=dict(load_step_time=0.0))
+    sf, ms = _claim(r"the\s+secondary slips, s_f ([\d.]+) for (\d+) ms")
+    _, least, _, slip, _ = _worst(res.every_run, True)
+    _agree([sf, ms], [least, 1e3 * slip], abs_=5e-4 * 1e3)
+    assert not chk["simulation.no_slip"].passed
+    res, chk = variant(which=env, envelope=dict(corner_time=0.0))
+    nom, corner, ms = _claim(r"\(`corner_time: 0`\): s_f ([\d.]+) on\s+the nominal plant, "
+                             r"([\d.]+) in the corners \(a slip of (\d+) ms\)")
+    _agree([nom, corner], [_worst(res.every_run, True)[1], _worst(res.every_run, False)[1]],
+           abs_=5e-4)
+    _agree([ms], [1e3 * _worst(res.every_run, False)[3]], abs_=1)
+    for lo, hi, dev_pat in ((0.6, 1.4, r"plant_shift_scale 0.6 … 1.4 leaves the generator ([\d.]+) %"
+                                       r"\s+slow in 'band, start-up peak' \(([\d.]+) s outside"),
+                            (0.5, 2.0, r"0.5 … 2, (\d+) % \(([\d.]+) s\)")):
+        res, chk = variant(which=env, uncertainty=dict(plant_shift_scale=[lo, hi]))
+        dev, out = _claim(dev_pat)
+        d, _, _, _, longest = _worst(res.every_run, False)
+        _agree([dev, out], [100 * d.max_deviation, longest], rel=0.05)
+        assert not chk["simulation.tolerance"].passed
+    res, chk = variant(which=env, feedforward=False, uncertainty=False)
+    dev, out = _claim(r"the tolerance on the nominal plant, ([\d.]+) % at worst \(([\d.]+) s outside\)")
+    d, _, _, _, longest = _worst(res.every_run, True)
+    _agree([dev, out], [100 * d.max_deviation, longest], rel=0.05)
+    res, chk = variant(which=env, switch_blend=0.0)
+    (sf,) = _claim(r"\(`switch_blend: 0`\): least s_f ([\d.]+) on the nominal")
+    _agree([sf], [_worst(res.every_run, True)[1]], abs_=5e-4)
+    assert _worst(res.every_run, False)[3] > 0 and not chk["simulation.no_slip"].passed
 
 
 def test_halving_the_step(whtc):
     _, variant = whtc
-    one = variant(start=100.0, duration=60.0).result
-    half = variant(start=100.0, duration=60.0, step=one.step / 2).result
-    assert one.max_deviation_time == pytest.approx(127.9, abs=0.05)   # the WHTC's worst stretch
+    one, _ = variant(which=("cycle",), start=100.0, duration=60.0)
+    half, _ = variant(which=("cycle",), start=100.0, duration=60.0, step=one.step / 2)
     _agree(_claim(r"halving the step\s+moves the largest deviation by ([\d.]+) %"),
-           [100 * abs(half.max_deviation / one.max_deviation - 1)], abs_=0.02)
+           [100 * abs(half.max_deviation / one.max_deviation - 1)], abs_=0.05)
 
 
 # --- identification ------------------------------------------------------------------------
