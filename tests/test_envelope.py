@@ -85,8 +85,9 @@ def test_the_verdict_covers_the_served_band_at_the_envelopes_rates(reference, ru
     top = max(max(table.acceleration), max(table.deceleration))
     assert res.covered_engine_acceleration == pytest.approx(top, rel=2e-3)
     assert res.covered_engine_acceleration <= spec.engine.max_acceleration * (1 + 1e-9)
-    doc = json.loads(runner.invoke(app, ["simulate", str(REFERENCE), "-f", "json"]).stdout)
-    sim = doc["results"]["simulation"]
+    from cvtsize.report import jsonout
+
+    sim = json.loads(json.dumps(jsonout.serialize(res)))      # as the JSON writes it
     assert sim["covered_engine_speed_rpm"] == pytest.approx([550.0, 2500.0])
     assert sim["covered_engine_acceleration_rpm_s"] == pytest.approx(1200.0, rel=2e-3)
     text = runner.invoke(app, ["simulate", str(REFERENCE)], env={"COLUMNS": "200"}).stdout

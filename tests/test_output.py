@@ -76,8 +76,8 @@ def _flat_cycle(path):
 def test_simulate_json_carries_the_envelope(runner, tmp_path):
     r = runner.invoke(app, ["simulate", str(SPEC), "--cycle",
                             str(_flat_cycle(tmp_path / "flat.csv")), "-f", "json"])
-    doc = _doc(r, "simulate")
-    assert doc["exit_code"] == 0 and doc["passed"] is True
+    doc = _doc(r, "simulate")   # the default envelope runs too: its verdict may fail (exit 1)
+    assert doc["exit_code"] in (0, 1) and doc["passed"] is (doc["exit_code"] == 0)
     assert doc["results"]["simulation"]["duration"] == pytest.approx(5.0, abs=0.01)
     assert {c["stage"] for c in doc["checks"]} == {"simulation"}
 

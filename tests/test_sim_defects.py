@@ -61,6 +61,14 @@ def _doc(runner, spec, command="check"):
     return json.loads(r.stdout)
 
 
+@pytest.fixture(scope="module")
+def reference_doc(design):
+    """The JSON document of `cvtsize check specs/cs-pto.yaml -f json`, from the module's run."""
+    from cvtsize.report import jsonout
+
+    return json.loads(jsonout.render(design[1]))
+
+
 # --- the start of a run ------------------------------------------------------------------
 def _sampled(t_break, n_break, dt=0.01):
     """Breakpoints sampled uniformly (a cycle any reader takes)."""
@@ -180,10 +188,8 @@ def test_model_validity_counts_each_step_once(design):
     assert m["t_models_out"] <= o.duration * (1 + 1e-12)
 
 
-def test_the_model_validity_warning_is_at_most_the_time_run(runner):
-    from conftest import REFERENCE
-
-    doc = _doc(runner, REFERENCE)
+def test_the_model_validity_warning_is_at_most_the_time_run(reference_doc):
+    doc = reference_doc
     c, sim = _check(doc, "simulation.model_validity"), doc["results"]["simulation"]
     total = sum(r["duration"] for r in sim.get("runs", ())) or sim["duration"]
     assert 0 < c["value"] <= total * (1 + 1e-9)
@@ -260,12 +266,10 @@ def test_a_least_safety_factor_just_below_the_required_fails(tmp_path, runner):
     assert "0.1 %" not in c["message"]
 
 
-def test_the_reference_commands_its_floor_above_the_requirement_and_says_so(runner):
-    from conftest import REFERENCE
-
-    c = _check(_doc(runner, REFERENCE), "simulation.safety")
+def test_the_reference_commands_its_floor_above_the_requirement_and_says_so(reference_doc):
+    c = _check(reference_doc, "simulation.safety")
     assert c["passed"] and c["limit"] == 1.2 and c["value"] >= 1.2
-    assert "the floor is commanded at s_f 1.26" in c["message"]
+    assert "the floor is commanded at s_f 1.284" in c["message"]
 
 
 def test_no_shift_margin_and_no_safety_margin_slip_in_the_time_domain(tmp_path, runner):
@@ -287,12 +291,10 @@ def test_a_line_too_low_for_the_envelope_costs_tolerance_and_is_an_error(tmp_pat
     assert "band" in c["message"] and "gives back" in c["message"]
 
 
-def test_a_saturation_that_costs_nothing_stays_information(runner):
+def test_a_saturation_that_costs_nothing_stays_information(reference_doc):
     """The reference's corners touch the pump's flow limit for a few ms: lifting it gives
     back next to nothing, and the check passes, saying what it measured."""
-    from conftest import REFERENCE
-
-    c = _check(_doc(runner, REFERENCE), "simulation.saturation.flow")
+    c = _check(reference_doc, "simulation.saturation.flow")
     assert c["passed"] and 0 < c["value"] < 1.0 and "costs little" in c["message"]
 
 

@@ -159,26 +159,28 @@ def test_a_ramp_faster_than_the_pump_saturates_and_fails_the_gate(tmp_path, runn
     assert not checks["simulation.saturation.flow"]["passed"]
 
 
-def test_actuation_energy_is_the_integral_of_line_pressure_times_pump_flow(tmp_path, runner):
-    out = tmp_path / "out"
+def test_actuation_energy_is_the_integral_of_line_pressure_times_pump_flow(tmp_path):
+    """The time series as the CSV writes it (every step), against the pump's own data."""
+    import io
+
+    from cvtsize.pipeline import run
+    from cvtsize.report.presenters.simulation import csv_text
+    from cvtsize.spec import load_spec
+
     spec = _spec(tmp_path, "  cycle: whtc\n  whtc: {low_speed: 1000 rpm, preferred_speed: 1300 rpm,"
                            " high_speed: 2200 rpm}\n  start: 120 s\n  duration: 20 s\n"
                            "  output_interval: 0.0001 s\n")
-    res = runner.invoke(app, ["simulate", str(spec), "--format", "json", "-o", str(out)])
-    assert res.exit_code in (0, 1), res.output
-    sim = json.loads(res.stdout)["results"]["simulation"]
-    full = runner.invoke(app, ["check", str(spec), "--format", "json"])
-    hyd = json.loads(full.stdout)["results"]["hydraulics"]
-    data = np.genfromtxt(out / "simulation.csv", delimiter=",", names=True)
-    assert sim["output_interval_ms"] == pytest.approx(sim["step_ms"])   # every step written
+    rr = run(load_spec(spec))
+    sim, hyd = rr.stage("simulation").result, rr.stage("hydraulics").result
+    data = np.genfromtxt(io.StringIO(csv_text(sim)), delimiter=",", names=True)
+    assert sim.output_interval == pytest.approx(sim.step)      # every step written
     # Q from the pump's own data: V_d · n_pump · η_vol, the pump on the generator shaft
     # (speed ratio 1 in the spec); p the line pressure written; η_pump 0.98 of the spec
-    Vd = hyd["displacement_cm3"] * 1e-6
-    q = Vd * data["generator_speed_rpm"] / 60 * 0.9
+    q = hyd.displacement * data["generator_speed_rpm"] / 60 * 0.9
     p = data["line_pressure_bar"] * 1e5
-    energy = np.sum(p * q / 0.98) * sim["step_ms"] * 1e-3
-    assert energy / 1e3 == pytest.approx(sim["actuation_energy_kj"], rel=1e-6)
-    assert sim["actuation_power_mean"] == pytest.approx(energy / sim["duration"], rel=1e-6)
+    energy = np.sum(p * q / 0.98) * sim.step
+    assert energy == pytest.approx(sim.actuation_energy, rel=1e-6)
+    assert sim.actuation_power_mean == pytest.approx(energy / sim.duration, rel=1e-6)
 
 
 def test_halving_the_step_moves_the_largest_deviation_by_less_than_one_percent(tmp_path):
@@ -240,14 +242,19 @@ def test_simulate_with_a_cycle_option_overrides_the_spec(tmp_path, runner):
 
 
 def test_the_same_inputs_give_byte_identical_output(tmp_path, runner):
+    """Two processes' worth of the same spec: the JSON byte for byte, and the time series CSV
+    of two runs (in-process: the CSV the report writes, without drawing the figures)."""
+    from cvtsize.pipeline import run
+    from cvtsize.report.presenters.simulation import csv_text
+    from cvtsize.spec import load_spec
+
     t = np.arange(0.0, 10.0 + 1e-9, 0.1)
     _csv(tmp_path / "c.csv", t, 1000 + 300 * np.sin(t))
     spec = _spec(tmp_path, "  cycle: c.csv\n")
-    outs = [runner.invoke(app, ["simulate", str(spec), "--format", f, "-o", str(tmp_path / f"o{i}")])
-            for i in range(2) for f in ("json",)]
+    outs = [runner.invoke(app, ["simulate", str(spec), "--format", "json"]) for _ in range(2)]
     assert outs[0].stdout == outs[1].stdout
-    assert (tmp_path / "o0" / "simulation.csv").read_bytes() == \
-        (tmp_path / "o1" / "simulation.csv").read_bytes()
+    a, b = (csv_text(run(load_spec(spec)).stage("simulation").result) for _ in range(2))
+    assert a == b
 
 
 def test_the_report_of_the_reference_spec_carries_the_time_domain_verdict(tmp_path, runner):

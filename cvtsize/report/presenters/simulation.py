@@ -16,6 +16,7 @@ from ...units import fmt as fmt_unit
 from ...units import to_unit
 from ..plots import Plot
 from ..tables import Table, fmt, shown
+from .simulation_envelope import envelope_plot, pressure_limits, safety_limits
 
 # CSV columns: (channel, header, display unit)
 CSV = (("time_s", "time_s", "s"), ("engine_speed", "engine_speed_rpm", "rpm"),
@@ -210,13 +211,6 @@ def _pressures(ax, res, t, S, col):
     _legend(ax)
 
 
-def pressure_limits(ax, res):
-    """The chambers' highest pressure (the actuation limit and the line's) and 0."""
-    lim = to_unit(res.pressure_limit, "bar")
-    ax.axhline(lim, color="k", ls="--", lw=1, label=f"chamber limit {lim:.0f} bar")
-    ax.axhline(0.0, color="k", ls=":", lw=0.8)
-
-
 def _safety(ax, res, t, S, col):
     for c, lab, colr in (("safety_primary", "primary", "C3"), ("safety_secondary", "secondary", "C4")):
         _panel(ax, t, np.minimum(S[:, col[c]], 10), color=colr, label=lab)
@@ -224,16 +218,6 @@ def _safety(ax, res, t, S, col):
     ax.set_ylabel("safety\nfactor [-]")
     ax.set_xlabel("time [s]")
     _legend(ax)
-
-
-def safety_limits(ax, res):
-    """The required s_f, the factor the floor is commanded at (when above it), slip."""
-    ax.axhline(res.required_safety_factor, color="k", ls="--", lw=1,
-               label=f"required {res.required_safety_factor:g}")
-    if res.floor_command > res.required_safety_factor:
-        ax.axhline(res.floor_command, color="0.5", ls="-.", lw=0.8,
-                   label=f"floor commanded {res.floor_command:.3g}")
-    ax.axhline(1.0, color="r", ls=":", lw=1.2, label="slip (s_f = 1)")
 
 
 def plots(res) -> list[Plot]:
@@ -251,8 +235,6 @@ def plots(res) -> list[Plot]:
         axes[-1].set_xlim(t[0], t[-1])
         fig.suptitle(f"Closed loop over {res.cycle.split(',')[0]} "
                      f"(step {fmt_unit(res.step, 'ms', '.3g')})")
-
-    from .simulation_envelope import envelope_plot
 
     return [Plot("The drive cycle through the closed loop: engine, ratio, generator speed, "
                  "pressures, safety factors", "simulation-cycle", draw, size=(11, 10))] + \

@@ -1,4 +1,5 @@
-"""The simulation's envelope figure (drawn for presenters/simulation.py): every envelope run
+"""The simulation's envelope figure (drawn for presenters/simulation.py) and the limit lines
+both figures draw: every envelope run
 of the nominal plant in a column — engine speed with the served band, generator-speed
 deviation with the tolerance band, safety factors with the required, the commanded floor and
 slip, chamber and line pressures with the chambers' limit — and, dashed, the uncertainty
@@ -15,6 +16,23 @@ from ..plots import Plot
 #: rows of the figure: (label, unit)
 ROWS = (("engine speed", "rpm"), ("generator speed\ndeviation", "%"), ("safety factor", "-"),
         ("pressure", "bar"))
+
+
+def safety_limits(ax, res):
+    """The required s_f, the factor the floor is commanded at (when above it), slip."""
+    ax.axhline(res.required_safety_factor, color="k", ls="--", lw=1,
+               label=f"required {res.required_safety_factor:g}")
+    if res.floor_command > res.required_safety_factor:
+        ax.axhline(res.floor_command, color="0.5", ls="-.", lw=0.8,
+                   label=f"floor commanded {res.floor_command:.3g}")
+    ax.axhline(1.0, color="r", ls=":", lw=1.2, label="slip (s_f = 1)")
+
+
+def pressure_limits(ax, res):
+    """The chambers' highest pressure (the actuation limit and the line's) and 0."""
+    lim = to_unit(res.pressure_limit, "bar")
+    ax.axhline(lim, color="k", ls="--", lw=1, label=f"chamber limit {lim:.0f} bar")
+    ax.axhline(0.0, color="k", ls=":", lw=0.8)
 
 
 def _col(res):
@@ -54,8 +72,6 @@ def _safety(ax, res, S, c, style):
         ax.plot(t, np.minimum(S[:, c[ch]], 4.0), color=colr, lw=0.9,
                 label=lab if not style else None, **style)
     if not style:
-        from .simulation import safety_limits
-
         safety_limits(ax, res)
 
 
@@ -67,8 +83,6 @@ def _pressure(ax, res, S, c, style):
         ax.plot(t, to_unit(S[:, c[ch]], "bar"), color=colr, lw=0.9,
                 label=lab if not style else None, **style)
     if not style:
-        from .simulation import pressure_limits
-
         pressure_limits(ax, res)
 
 
@@ -84,6 +98,9 @@ def _worst(res, name):
 def _draw(fig, res):
     names = [k for k in res.envelope_series if " @ " not in k]
     c = _col(res)
+    fig.set_layout_engine(None)     # a fixed grid: constrained layout of 24 axes takes ~5 s
+    fig.subplots_adjust(left=0.055, right=0.885, top=0.935, bottom=0.085, wspace=0.3,
+                        hspace=0.28)
     axes = fig.subplots(len(ROWS), len(names), sharey="row", squeeze=False)
     worst = set()
     for j, name in enumerate(names):
