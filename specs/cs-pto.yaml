@@ -183,7 +183,7 @@ simulation:                    # the design through the WHTC in the time domain
     corner_time: 0.2 s         # ASSUMPTION: the engine's acceleration reaches the envelope's
                                # rate over 0.2 s (turbocharger, governor); a step of ω̇_e at
                                # the ramps' ends dips the σ side to s_f 1.19, and in the
-                               # uncertainty corners to 0.82 (a slip of 35 ms)
+                               # uncertainty corners to 0.82 (a slip of 36 ms)
   uncertainty:                 # ASSUMPTION: how far the variator may be from its models
     plant_shift_scale: [0.7, 1.4]  # σ_Ide within −30 % … +40 % of table 2.1
     kappa_error: [-3 %, 3 %]   # κ within ±3 % of the fit (eq. A.18)

@@ -326,14 +326,14 @@ def test_the_reference_over_the_envelope_and_its_corners(whtc):
     assert d.name == "band, start-up peak"
     scale, worst, sf_req, slip, mu = _claim(
         r"decided by the slowest plant, plant_shift_scale = ([\d.]+):\s+([\d.]+) % at worst.*?"
-        r"the least s_f against s_f,req is ([\d.]+).*?the lowest μ decides: ([\d.]+)\s+\(μ = "
+        r"the least s_f against s_f,req is ([\d.]+);.*?the lowest μ decides: ([\d.]+) \(μ = "
         r"([\d.]+)\)")
     d, least, least_slip, _, _ = _worst(r.every_run, nominal=False)
     _agree([worst, sf_req, slip], [100 * d.max_deviation, least, least_slip], abs_=5e-3)
     assert f"plant_shift_scale = {scale:g}" in d.corner
     low_mu = min(r.every_run, key=lambda x: x.slip_safety_min)
     assert f"μ = {mu:g}" in low_mu.corner
-    line, flow = _claim(r"lifting them gives back ([\d.]+) % and ([\d.e-]+) % of generator speed")
+    line, flow = _claim(r"lifting them gives back\s+([\d.]+) % and ([\d.e-]+) % of generator speed")
     for cid, stated in (("pressure_line", line), ("flow", flow)):
         c = next(x for x in stage_out.checks if x.id == f"simulation.saturation.{cid}")
         assert c.passed

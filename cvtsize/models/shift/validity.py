@@ -20,6 +20,7 @@ outside unjudged (a warning); the simulation always has one (``hold`` unless cho
 Functions
 ---------
 valid(model, r)                  → bool array: the model holds at r
+held_at(model, r)                → the ratio whose constants stand in at each r
 constants(model, r, fallback)    → the constants its time-domain form reads, each an array
                                    of r's shape, with the fallback's outside
 gain(model, state, fallback)     → G of ṙ = G (F_p − κ F_s) with the fallback's constants
@@ -49,26 +50,50 @@ def _nearest_valid(r, ok):
     idx = np.nonzero(ok)[0]
     order = np.argsort(r[idx], kind="stable")
     rv, iv = r[idx][order], idx[order]
-    j = np.clip(np.searchsorted(rv, r), 1, len(rv) - 1) if len(rv) > 1 else np.zeros(r.shape, int)
     if len(rv) == 1:
         return np.full(r.shape, iv[0])
+    j = np.clip(np.searchsorted(rv, r), 1, len(rv) - 1)
     left_closer = np.abs(r - rv[j - 1]) <= np.abs(rv[j] - r)
     return np.where(ok, np.arange(r.size), np.where(left_closer, iv[j - 1], iv[j]))
 
 
-def constants(model, r, fallback: str | None = "hold") -> tuple:
-    """The model's constants at ratios ``r`` (1-D), each as an array of r's shape, with those
-    outside its validity replaced by the fallback's (``hold``: the nearest valid ratio's;
-    None: NaN).  A model valid nowhere on ``r`` gets NaN everywhere outside."""
+#: the fine grid over the ratios asked for on which the nearest valid ratio is found (with the
+#: fit's own edges on it: every caller holds the same value, whatever its own grid)
+_FINE = 4001
+
+
+def held_at(model, r) -> np.ndarray:
+    """The ratio whose constants stand in at each of ``r`` (itself where the model holds):
+    the nearest valid one on a fine grid over r's span that contains the fitted range's edges
+    exactly (Ide on the reference: 0.5 below it, 2.0 above)."""
     r = np.asarray(r, dtype=float)
     ok = valid(model, r)
+    if ok.all() or r.size == 0:
+        return r.copy()
+    lo, hi = float(r.min()), float(r.max())
+    fit = model.fitted_on.ratio
+    edges = [x for x in (fit or ()) if lo <= x <= hi]
+    cand = np.union1d(np.linspace(lo, hi, _FINE), edges)
+    ok_c = valid(model, cand)
+    if not ok_c.any():
+        return np.where(ok, r, np.nan)
+    near = _nearest_valid(np.concatenate([cand, r]), np.concatenate([ok_c, np.zeros(r.size, bool)]))
+    return np.where(ok, r, cand[near[cand.size:]])
+
+
+def constants(model, r, fallback: str | None = "hold") -> tuple:
+    """The model's constants at ratios ``r`` (1-D), each as an array of r's shape, with those
+    outside its validity replaced by the fallback's (``hold``: those of ``held_at``; None:
+    NaN).  A model valid nowhere on ``r`` gets NaN everywhere outside."""
+    r = np.asarray(r, dtype=float)
+    ok = valid(model, r)
+    if fallback == "hold" and not ok.all():
+        at = held_at(model, r)
+        if np.isfinite(at).all():
+            return tuple(np.broadcast_to(np.asarray(c, dtype=float), r.shape).copy()
+                         for c in model.constants(at))
     rows = [np.broadcast_to(np.asarray(c, dtype=float), r.shape).copy()
             for c in model.constants(r)]
-    if ok.all():
-        return tuple(rows)
-    if fallback == "hold" and ok.any():
-        near = _nearest_valid(r, ok)
-        return tuple(c[near] for c in rows)
     return tuple(np.where(ok, c, np.nan) for c in rows)
 
 
@@ -107,8 +132,9 @@ def describe(model, r, fallback: str | None) -> str:
         return ""
     where = "r = " + ", ".join(_intervals(r, ~ok))
     held = "its constants held at their last valid value"
-    if fallback == "hold" and ok.any():
-        edges = sorted({f"{x:.4g}" for x in r[_nearest_valid(r, ok)[~ok]]}, key=float)
+    at = held_at(model, r)
+    if fallback == "hold" and np.isfinite(at).all():
+        edges = sorted({f"{x:.4g}" for x in at[~ok]}, key=float)
         return (f"{model.label} holds on r = {', '.join(_intervals(r, ok))}; at {where} "
                 f"{held} (those at r = {', '.join(edges)})")
     return f"{model.label} holds on r = {', '.join(_intervals(r, ok)) or '–'}; at {where} nothing stands in"
