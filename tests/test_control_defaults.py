@@ -32,8 +32,11 @@ def test_defaults_import_nothing_and_every_one_is_described():
     tree = ast.parse((ROOT / "cvtsize" / "defaults.py").read_text())
     assert not [n for n in ast.walk(tree) if isinstance(n, (ast.Import, ast.ImportFrom))]
     names = {n for n in dir(defaults) if n.isupper() and n != "ABOUT"}
-    assert names == set(defaults.ABOUT), names ^ set(defaults.ABOUT)
-    assert all(n.startswith("CONTROL_") for n in names)      # module-prefixed
+    model = (ROOT / "cvtsize" / "spec" / "model.py").read_text()
+    fields = {n for n in names if re.search(rf"\) = \\?\s*{n}\b", model)}  # a spec field's default
+    assert names - fields == set(defaults.ABOUT), (names - fields) ^ set(defaults.ABOUT)
+    assert not fields & set(defaults.ABOUT)     # the report shows those as the field's default
+    assert all(n.startswith(("CONTROL_", "SIM_")) for n in names)      # module-prefixed
     for name, (section, unit, note) in defaults.ABOUT.items():
         assert section and unit and note, name
 
@@ -41,7 +44,9 @@ def test_defaults_import_nothing_and_every_one_is_described():
 def test_the_stage_and_the_spec_rule_read_the_named_defaults():
     """Every control default is read outside defaults.py (by name), and the grid's span is one
     function that both the spec rule and the stage call."""
-    text = {f: f.read_text() for f in CONTROL_CODE + [ROOT / "cvtsize" / "stages" / "build.py"]}
+    sim = [*(ROOT / "cvtsize" / "sim").glob("*.py"),
+           *(ROOT / "cvtsize" / "stages" / "simulation").glob("*.py")]
+    text = {f: f.read_text() for f in CONTROL_CODE + sim + [ROOT / "cvtsize" / "stages" / "build.py"]}
     for name in defaults.ABOUT:
         assert any(name in t for t in text.values()), f"{name} is read nowhere"
     consistency = (ROOT / "cvtsize" / "spec" / "consistency.py").read_text()
@@ -58,7 +63,8 @@ def test_the_report_lists_the_built_in_defaults_with_their_values(reference_run)
     table = provenance_table(reference_run)
     rows = [dict(zip(table.headers, r)) for r in table.rows]
     shown = {r["spec path"]: r for r in rows if " · CONTROL_" in r["spec path"]}
-    assert set(shown) == {f"control · {n}" for n in defaults.ABOUT}
+    assert set(shown) == {f"control · {n}" for n, (section, _, _) in defaults.ABOUT.items()
+                          if section == "control"}
     assert shown["control · CONTROL_COARSE_POINTS"]["value"] == f"{defaults.CONTROL_COARSE_POINTS}"
     assert shown["control · CONTROL_FRF_LOW_PHASE"]["value"] == "30 deg"
     assert shown["control · CONTROL_INTEGRAL_TIMES"]["value"] == "[0.001, 10, 9]"
@@ -76,7 +82,10 @@ def test_a_spec_without_control_lists_no_control_default(variant):
     loaded = load_spec(spec)
     assert loaded.spec.control is None and built_in(loaded.spec) == []
     from conftest import SPEC
-    assert len(built_in(load_spec(SPEC).spec)) == len(defaults.ABOUT)
+    ref = load_spec(SPEC).spec
+    assert {p.path.split(" · ")[1] for p in built_in(ref)} == {
+        n for n, (section, _, _) in defaults.ABOUT.items()
+        if section == "control" or (section == "simulation" and ref.simulation is not None)}
 
 
 def test_the_readme_control_claims():

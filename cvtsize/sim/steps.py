@@ -2,12 +2,13 @@
 imported only when a simulation runs).  sim/kernel.py puts them into each model's kernel.
 
 Per step, in this order (docs/models.md §11): ``point`` (speeds, radii, F_min, F_κ at the
-ratio), ``switch`` (the arrangement, by the sign of ω̇_e beyond a deadband),
+ratio), ``sense`` (the controller's ω_e and ω̇_e: its sensor's, or the cycle's),
+``switch`` (the arrangement, by the sign of that ω̇_e beyond a deadband),
 ``shift_force`` (the feedforward's F_Δ,d = ṙ_d/G), ``actuate`` (A.1's σ forces, the speed
 PI, the strategy's commands blended after a switch, one pressure loop per pulley: PI with
 anti-windup → an exact delay line → the valve's state space → the chamber within 0 … the
 line), then the shift model's ṙ (the kernel's own call), ``plant_kappa`` (κ at Ψ_s),
-``not_physical``; sim/finish.py the rest.
+``outside_model``; sim/finish.py the rest.
 
 Records (sim/records.py): ``p`` the Params record (PARAMS_DTYPE: a pointer, cheap to pass),
 ``plant`` Plant, ``ctrl`` Controller, ``out`` Out and its ``z`` = out.state[0] (the loop's
@@ -25,7 +26,8 @@ from .lookup import LEAF, PART, bilin, cell, lin, lin2
 
 class Point(NamedTuple):
     """One step's operating point: the cycle's ω_e, ω̇_e; ω_g, ω_p, ω_s [rad/s]; R_s, R_p [m],
-    dR_p/dr, dR_s/dr [m], dr/dx_p [1/m]; F_min, F_κ [N]; u the ratio's grid coordinate."""
+    dR_p/dr, dR_s/dr [m], dr/dx_p [1/m]; F_min, F_κ [N]; u the ratio's grid coordinate; the
+    load power P [W]."""
     we: float
     dwe: float
     wg: float
@@ -39,17 +41,21 @@ class Point(NamedTuple):
     F_min: float
     F_k: float
     u: float
+    P: float
 
 
 class Forces(NamedTuple):
     """One step's pulley forces F_p, F_s [N], the valves' unlimited outputs [N], the
-    arrangement (0 up, 1 down, 2 up floored, 3 down floored), the speed error e [rad/s]."""
+    arrangement (0 up, 1 down, 2 up floored, 3 down floored), the speed error e [rad/s], the
+    strategy's commanded forces [N]."""
     F_p: float
     F_s: float
     raw_p: float
     raw_s: float
     arr: int
     e: float
+    cmd_p: float
+    cmd_s: float
 
 
 @numba.njit(**PART)
@@ -72,46 +78,78 @@ def point(p, geo, we, dwe, P_load, r):
     tau = P_load / (d.eta_bf * w_s) if w_s > 0.0 else 0.0
     cb, cstm = p.variator.cb, p.clamping.cstm
     return Point(we, dwe, wg, w_p, w_s, Rs, Rp, dRp, dRs, dxp, cb * tau / Rs,
-                 cb * (tau + cstm) / Rs, u)
+                 cb * (tau + cstm) / Rs, u, P_load)
+
+
+@numba.njit(**PART)
+def sense(p, z, w_e, dw_e, n):
+    """The controller's engine speed and acceleration at step n (docs/models.md §11.3): with
+    ``ideal`` the cycle's own; else the speed sensor's reading ``sense_d`` steps ago (a
+    fraction of a step interpolated between the steps around it: the delay is exact at any
+    step), differenced from step to step and passed through a first-order filter (state
+    z.dw_c, which starts at the cycle's ω̇_e: a controller that has been measuring; with
+    ``ideal`` it holds the cycle's, for the record).  Before
+    the cycle's start the engine is taken to run as at its start."""
+    st = p.strategy
+    if st.ideal:
+        z.dw_c = dw_e[n]
+        return w_e[n], dw_e[n]
+    w_now = _delayed(w_e, n - st.sense_d)
+    if n == 0:
+        z.dw_c = dw_e[0]
+    else:
+        w_before = _delayed(w_e, n - 1 - st.sense_d)
+        z.dw_c += st.sense_a * ((w_now - w_before) / p.run.dt - z.dw_c)
+    return w_now, z.dw_c
+
+
+@numba.njit(**LEAF)
+def _delayed(w_e, x):
+    """ω_e at fractional step x (linear between steps; the first step's value before it)."""
+    if x <= 0.0:
+        return w_e[0]
+    i = int(x)
+    f = x - i
+    return w_e[i] if f == 0.0 else (1.0 - f) * w_e[i] + f * w_e[i + 1]
 
 
 @numba.njit(**PART)
 def switch(p, z, dwe, n):
-    """The arrangement by the sign of ω̇_e beyond the deadband (down 1, up 0, else held); a
-    change starts the blend.  True at the start and at a change (the σ forces are new)."""
+    """The arrangement by the sign of the controller's ω̇_e beyond the deadband (down 1, up 0,
+    else held); a change starts the blend, the start does not (there is no arrangement before
+    it).  True at the start and at a change (the σ forces are new)."""
     db = p.strategy.deadband
     a_new = 1 if dwe > db else (0 if dwe < -db else z.a)
-    fresh = n == 0 or a_new != z.a
-    if a_new != z.a:
+    if n == 0:
+        z.a = z.a_old = a_new
+        return True
+    fresh = a_new != z.a
+    if fresh:
         z.a_old, z.a, z.blend_left = z.a, a_new, p.strategy.blend
     return fresh
 
 
 @numba.njit(**PART)
-def shift_force(pt, r, G):
-    """A.1's F_Δ,d = ṙ_d/G for the shift rate ṙ_d = −r ω̇_e/ω_e (0 without a G form: G ≤ 0)."""
-    rdot_d = -r * pt.dwe / pt.we
+def shift_force(w_m, dw_m, r, G):
+    """A.1's F_Δ,d = ṙ_d/G for the shift rate ṙ_d = −r ω̇_e/ω_e, the controller's ω_e and ω̇_e
+    (0 without a G form: G ≤ 0)."""
+    rdot_d = -r * dw_m / w_m
     return rdot_d / G if G > 0.0 else 0.0
 
 
 @numba.njit(**PART)
 def _equilibrium(p, kappa, kappa_p, a, pt, dd):
-    """The σ side's forces of direction a (0 up, 1 down) at which the ratio shifts at A.1's
-    rate (dd = F_Δ,d; 0: holds), unfloored and floored: (eq, eq_floored).
-    up: F_p = κ F_κ + dd; floored: F_s with κ(Ψ_p) F_s = s_req F_min − dd.
-    down: F_s with κ(Ψ_p) F_s = F_κ − dd; floored: F_p = κ(1/s_req) s_req F_min + dd."""
-    g, s_req = p.grid, p.clamping.s_req
+    """The σ side's force of direction a (0 up, 1 down) at which the ratio shifts at A.1's
+    rate (dd = F_Δ,d; 0: holds), and the κ that relates the two pulleys there: (eq, κ).
+    up: F_p = κ(Ψ_s) F_κ + dd, Ψ_s = F_min/F_κ; down: F_s with κ(Ψ_p) F_s = F_κ − dd."""
+    g = p.grid
     F_min, F_k, u = pt.F_min, pt.F_k, pt.u
-    floor = s_req * F_min
     if a == 0:
         k = bilin(kappa, cell(g, u, F_min / F_k))
-        T = floor - dd
-        kp = bilin(kappa_p, cell(g, u, F_min / T)) if T > 0 else 1.0
-        return k * F_k + dd, T / kp
+        return k * F_k + dd, k
     T = F_k - dd
     kp = bilin(kappa_p, cell(g, u, F_min / T)) if T > 0 else 1.0
-    k = bilin(kappa, cell(g, u, 1.0 / s_req))
-    return T / kp, k * floor + dd
+    return T / kp, kp
 
 
 @numba.njit(**PART)
@@ -127,26 +165,32 @@ def _equilibria(p, ctrl, z, pt, dd):
 
 @numba.njit(**LEAF)
 def _commands(p, a, pt, u, eqs):
-    """(F_p, F_s, arrangement) of A.1 with the speed controller's u on the σ side: up 0, down 1;
-    with the floor and the σ force below s_req F_min, floored: up 2, down 3 (the σ side held
-    at the floor, u on the other pulley)."""
-    floor = p.clamping.s_req * pt.F_min
-    eq, eq_f = eqs[2 * a], eqs[2 * a + 1]
+    """(F_p, F_s, arrangement) of A.1 with the speed controller's u on the σ side: up 0 (F_s
+    = F_κ, F_p = eq + u), down 1 (F_p = F_κ, F_s = eq − u).  With the speed-side floor, a σ
+    force δ below s_cmd F_min is held at the floor and δ moves to the other pulley through
+    κ, so that the shift force F_p − κ F_s is the one asked for: up 2 (F_s = F_κ + δ/κ), down
+    3 (F_p = F_κ + κ δ).  Both pulleys stay at or above their bounds (F_κ on the clamped one,
+    the floor on the other: the least pair of the clamping stage's strategy), and the
+    commands are continuous where the floor takes over."""
+    floor = p.clamping.s_cmd * pt.F_min
+    eq, k = eqs[2 * a], eqs[2 * a + 1]
     if a == 0:    # up: secondary at F_κ, the primary speed-controlled
         Fp = eq + u
         if p.clamping.floor_on and Fp < floor:
-            return floor, eq_f - u, 2
+            return floor, pt.F_k + (floor - Fp) / k, 2
         return Fp, pt.F_k, 0
     Fs = eq - u   # down: primary at F_κ, the secondary speed-controlled
     if p.clamping.floor_on and Fs < floor:
-        return eq_f + u, floor, 3
+        return pt.F_k + k * (floor - Fs), floor, 3
     return pt.F_k, Fs, 1
 
 
 @numba.njit(**LEAF)
 def _blended(p, z, pt, u):
-    """The strategy's commands, blended linearly over the blend time after a switch; with the
-    feedforward the σ forces are the live ones, without it those of the start or the switch."""
+    """The strategy's commands, blended linearly over the blend time after a switch of
+    arrangement, from the old arrangement's commands (with the feedforward its σ forces are
+    the live ones, without it those of the start or the switch).  The start takes its
+    commands as they are."""
     Fp, Fs, arr = _commands(p, z.a, pt, u, z.eqs)
     if z.blend_left > 0.0:
         Fp_o, Fs_o, _ = _commands(p, z.a_old, pt, u, z.eqs)
@@ -196,23 +240,23 @@ def _pressure_loop(lp, z, v, work, k, target_lim):
     delayed command on the valve for the step.  With a delay of ≥ 1 step the measurement is
     this step's (the valve's input now is the command of D steps ago, already known); with
     none it is the last step's.  ``work`` = (delay lines, valve states); ``target_lim`` = (the
-    target force, its limit) [N]; lp the Loops record with the step (``dt``).  Updates z.y[k],
-    z.I_h[k]; returns the unlimited output."""
+    target force, its lower and upper limit [N], the step [s]); lp the Loops record.  Updates
+    z.y[k], z.I_h[k]; returns the unlimited output."""
     ring, x = work
-    target, lim, dt = target_lim[0], target_lim[1], target_lim[2]
+    target, lo, lim, dt = target_lim
     if lp.delay_n > 0:
         d = ring[k, z.idx]
         raw = _valve_out(x, k, v, d)
-        y = min(max(raw, 0.0), lim)
+        y = min(max(raw, lo), lim)
         e = target - y
         ring[k, z.idx] = _pi(lp.Kh, lp.Ti_h, e, z.I_h[k], dt)
     else:
         e = target - z.y[k]
         d = _pi(lp.Kh, lp.Ti_h, e, z.I_h[k], dt)
         raw = _valve_out(x, k, v, d)
-        y = min(max(raw, 0.0), lim)
+        y = min(max(raw, lo), lim)
     _valve_step(x, k, v, d)
-    if not ((raw > lim and e > 0) or (raw < 0.0 and e < 0)):
+    if not ((raw > lim and e > 0) or (raw < lo and e < 0)):
         z.I_h[k] += e * dt
     z.y[k] = y
     return raw
@@ -259,29 +303,31 @@ def actuate(p, z, tables, work, pt, ff):
     u = _pi(lp.Kv, lp.Ti_v, e, z.I_v, dt)
     Fp_c, Fs_c, arr = _blended(p, z, pt, u)
     Fp0, Fs0 = _floors(p, pt)
-    lim_p, lim_s = p.primary.A * lp.p_cap, p.secondary.A * lp.p_cap
-    tp, ts = min(max(Fp_c - Fp0, 0.0), lim_p), min(max(Fs_c - Fs0, 0.0), lim_s)
+    A_p, A_s = p.primary.A, p.secondary.A
+    lo_p, lo_s, lim_p, lim_s = A_p * lp.p_min, A_s * lp.p_min, A_p * lp.p_cap, A_s * lp.p_cap
+    tp, ts = min(max(Fp_c - Fp0, lo_p), lim_p), min(max(Fs_c - Fs0, lo_s), lim_s)
     if not z.started:
         _start(lp, z, v, (ring, x), 0, tp)
         _start(lp, z, v, (ring, x), 1, ts)
         z.started = True
-    raw_p = _pressure_loop(lp, z, v, (ring, x), 0, (tp, lim_p, dt))
-    raw_s = _pressure_loop(lp, z, v, (ring, x), 1, (ts, lim_s, dt))
+    raw_p = _pressure_loop(lp, z, v, (ring, x), 0, (tp, lo_p, lim_p, dt))
+    raw_s = _pressure_loop(lp, z, v, (ring, x), 1, (ts, lo_s, lim_s, dt))
     z.idx += 1
     if z.idx >= max(lp.delay_n, 1):
         z.idx = 0
-    return Forces(z.y[0] + Fp0, z.y[1] + Fs0, raw_p, raw_s, arr, e)
+    return Forces(z.y[0] + Fp0, z.y[1] + Fs0, raw_p, raw_s, arr, e, Fp_c, Fs_c)
 
 
 @numba.njit(**PART)
-def not_physical(bad, pt, n):
-    """The shift model is not physical at the ratio (the plant's table ``bad``, e.g. σ ≤ 0)."""
+def outside_model(bad, pt, n):
+    """The ratio is outside the shift model's validity (the plant's table ``bad``: not
+    physical, e.g. σ ≤ 0, or outside its fit): the plant runs on the fallback's constants."""
     return lin(bad, pt.u, n) > 0.5
 
 
 @numba.njit(**PART)
 def plant_kappa(p, kappa, kappa_ok, kappa_in, pt, F_s):
-    """κ at the secondary's Ψ_s = F_min/F_s in the plant's maps: (κ, κ has an equilibrium,
-    κ inside its fit)."""
-    c = cell(p.grid, pt.u, pt.F_min / F_s)
+    """κ at the secondary's Ψ_s = F_min/F_s in the plant's maps, F_min with the plant's μ:
+    (κ, κ has an equilibrium, κ inside its fit)."""
+    c = cell(p.grid, pt.u, pt.F_min / (p.variator.slip_scale * F_s))
     return bilin(kappa, c), bilin(kappa_ok, c) > 0.5, bilin(kappa_in, c) > 0.5

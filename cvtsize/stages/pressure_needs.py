@@ -70,6 +70,15 @@ class ShiftBasis:
     note: str                         # what is assumed, or why nothing is evaluated
     excluded: int = 0                 # band points per case and direction not judged
     excluded_reason: str = ""         # why: the gain G ≤ 0, or outside the fitted ratio range
+    fallback: str = ""                # judged there with the simulation's shift fallback
+    fallback_points: int = 0          # … at this many band points (models/shift/validity.py)
+
+
+def _fallback(spec):
+    """The shift fallback the spec chose (simulation.shift_fallback), or None: the same one
+    stands in for the shift model here and in the time domain."""
+    sim = getattr(spec, "simulation", None)
+    return None if sim is None else sim.shift_fallback
 
 
 def _shift_model(spec):
@@ -121,7 +130,7 @@ def _labels(direction, p_binds, lo_p_parts, lo_s_parts):
 
 def _shift(spec, clamp, geo, model, acc, dec):
     """Both directions of every load case over the envelope (module docstring)."""
-    from ..models.shift import ShiftState
+    from ..models.shift import ShiftState, validity
 
     c, v = spec.clamping, spec.variator
     r, w_e = clamp.ratio, clamp.engine_speed
@@ -129,14 +138,15 @@ def _shift(spec, clamp, geo, model, acc, dec):
     R_p, R_s = clamp.radius_primary, clamp.radius_secondary
     ones = np.ones_like(r)
     dr_dxp = 1 / (2 * np.tan(v.half_sheave_angle) * clamp.dradius_primary_dratio)
-    G = model.linear_gain(ShiftState(r, w_p, w_s, ones, ones, ones, dr_dxp, 0 * ones))
+    state, fb = ShiftState(r, w_p, w_s, ones, ones, ones, dr_dxp, 0 * ones), _fallback(spec)
+    G = model.linear_gain(state) if fb is None else validity.gain(model, state, fb)
     if G is None:
         return [], ShiftBasis(model.name, f"shift model '{model.name}' is not of the form "
                               "ṙ = G (F_p − κ F_s): the shift increments are not evaluated")
     G = np.asarray(G, float) * ones
     ok = np.isfinite(G) & (G > 0)
     fit = model.fitted_on.ratio
-    in_fit = np.ones_like(r, dtype=bool) if fit is None else (r >= fit[0]) & (r <= fit[1])
+    in_fit = np.ones_like(r, dtype=bool) if fit is None or fb else (r >= fit[0]) & (r <= fit[1])
     kappa, inp = make_model(c), geo.kappa_inputs(r, v.traction_coefficient, (R_p, R_s))
     a_p, a_s = clamp.actuator("primary"), clamp.actuator("secondary")
     F0_p, F0_s = a_p.floor(w_p, R_p), a_s.floor(w_s, R_s)
@@ -162,8 +172,9 @@ def _shift(spec, clamp, geo, model, acc, dec):
             out.append(NeedSeries(cr.name, "shift", direction, labels,
                                   defined & in_fit, w_dot, F_p, F_s, pp, ps, np.maximum(pp, ps)))
     excluded = grid_sum(~(ok & in_fit))
+    n_fb = grid_sum(~validity.valid(model, r)) if fb else 0
     if np.ndim(excluded) > 0:           # a batch: the count per design, no words
-        return out, ShiftBasis(model.name, "", excluded, "")
+        return out, ShiftBasis(model.name, "", excluded, "", "", n_fb)
     why = []
     if not ok.all():
         why.append(f"its gain G of ṙ = G (F_p − κ F_s) is ≤ 0 at r = {_span(r[~ok])}: no shift "
@@ -174,7 +185,8 @@ def _shift(spec, clamp, geo, model, acc, dec):
                    f"control.{getattr(model, 'section', '') or 'shift_model'}.fitted_on)")
     return out, ShiftBasis(model.name, f"shift model '{model.name}' of the control section "
                            "(A.5/A.6: the force difference D = ṙ/G on the equilibrium)",
-                           excluded, "; ".join(why))
+                           excluded, "; ".join(why),
+                           validity.describe(model, r, fb) if n_fb else "", n_fb)
 
 
 def _span(x) -> str:
@@ -271,7 +283,13 @@ def _need_check(v, series, ln, w_e, what, extra=""):
 
 def _model_check(v, series, basis, ln, w_e):
     """Warning: band points where the shift model says nothing reliable (its gain ≤ 0, or
-    outside the ratio range its constants were fitted over), with what it asks for there."""
+    outside the ratio range its constants were fitted over), with what it asks for there;
+    with the simulation's fallback they are judged on it, and the warning says so."""
+    if basis.fallback_points and not basis.excluded:
+        return v.check(
+            NAME, f"the line pressure while shifting is judged at {basis.fallback_points} of "
+                  f"{len(w_e)} band points on the shift model's fallback, as the simulation "
+                  f"runs it: {basis.fallback}")
     rest = [s for s in series if s.kind == "shift"]
     worst, j, i = series_most(stack_series([np.where(~s.judged, s.need, np.nan) for s in rest]))
     there = ""
@@ -301,8 +319,12 @@ def verdicts(h, series, basis: ShiftBasis) -> list[Verdict]:
     ln = line(h)
     out = [_need_verdict(cid, mine, ln) for cid, _, _, mine in _groups(series)]
     if any(s.kind == "shift" for s in series):
+        on_fallback = np.all(np.asarray(basis.excluded) == 0) and \
+            np.any(np.asarray(basis.fallback_points) > 0)
         out.append(Verdict("hydraulics.shift_model", False, None, None, "bar",
-                           "control.shift_model", "warning", present=basis.excluded > 0))
+                           "simulation.shift_fallback" if on_fallback else "control.shift_model",
+                           "warning",
+                           present=(basis.excluded > 0) | (basis.fallback_points > 0)))
     else:
         out.append(Verdict("hydraulics.shift_pressure", False, None, None, "bar",
                            "hydraulics.line_pressure", "warning"))
