@@ -154,11 +154,11 @@ def test_many_specs_one_bad_the_others_still_checked(runner, variant, one_failur
     r = runner.invoke(app, ["check", str(SPEC), str(bad), str(one_failure)])
     assert r.exit_code == 2   # the worst code
     assert "clamping.c_s" in r.stderr
-    summary = r.stdout[r.stdout.index("Summary"):]
+    summary = r.stdout[r.stdout.index("Summary"):].splitlines()
     for name, verdict in ((SPEC.name, "PASSED"), ("bad.yaml", "SPEC-ERROR"),
                           ("one-failure.yaml", "FAILED")):
-        row = next(ln for ln in summary.splitlines() if name in ln)
-        assert verdict in row
+        i = next(i for i, ln in enumerate(summary) if name in ln)
+        assert summary[i].startswith(verdict) or summary[i - 1].startswith(verdict)  # long path: wrapped
     doc = json.loads(runner.invoke(app, ["check", str(SPEC), str(bad), "-f", "json"]).stdout)
     assert [d["exit_code"] for d in doc["runs"]] == [0, 2] and doc["exit_code"] == 2
     assert doc["runs"][0]["passed"] is True

@@ -38,9 +38,10 @@ def test_reference_spec_passes_and_the_summary_says_so(runner):
     from cvtsize.spec import load_spec
 
     verbose = runner.invoke(app, ["check", str(SPEC), "-v"]).stdout
+    words = " ".join(verbose.split())        # a title wraps at the width, between words
     for stage in run(load_spec(SPEC)).stages:
         for t in presenters.tables(stage.result):
-            assert t.title in verbose, t.title
+            assert " ".join(t.title.split()) in words, t.title
     for c in doc["checks"]:
         assert c["id"] in verbose
     assert "[rpm]" in verbose and "[kN]" in verbose and "[bar]" in verbose

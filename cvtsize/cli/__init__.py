@@ -43,8 +43,14 @@ def _version(value: bool):
 def main(version: bool = typer.Option(False, "--version", callback=_version, is_eager=True,
                                       help="Print the version and exit.")):
     """cvtsize: spec → kinematics, geometry, clamping, hydraulics → report and exit code."""
+    import sys
     import warnings
 
+    from ..report import safe_text
+
+    # a stream that cannot hold κ, ≥, … writes their plain spelling, never an encoding error
+    for stream in (sys.stdout, sys.stderr):
+        safe_text.install(stream)
     # numeric trouble never reaches stderr as a raw warning (its `file.py:line:` would read
     # like a spec error): a run records it as the check numerics.runtime; outside a run
     # (rendering an undefined value) it is the '–' the output shows

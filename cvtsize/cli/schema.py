@@ -30,6 +30,8 @@ def schema(
             from .files import ensure_writable
 
             ensure_writable(output)
-        write_output(output, lambda out: out.write(text), EXIT_PASS)
+        from ..report.safe_text import for_stream, json_ascii
+
+        write_output(output, lambda out: out.write(for_stream(text, out, json_ascii)), EXIT_PASS)
 
     guard(go)

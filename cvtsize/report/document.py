@@ -40,6 +40,7 @@ class Tables:
     lead: tuple = ()               # markdown: paragraphs under the heading
     text_lead: tuple = ()          # text: lines before the tables
     budget: int | None = None      # markdown: stay under this many characters (say what is left out)
+    verdict: str | None = None     # "PASSED …" / "FAILED …": the first line of text and markdown
 
 
 @dataclass(frozen=True)

@@ -26,6 +26,7 @@ class Table:
     rows: list[list[str]]
     note: str = ""
     highlight: list[bool] = field(default_factory=list)   # rows to highlight (failures)
+    keys: int = 1            # leading columns that name a row (repeated in every column group)
 
 
 def fmt(x, decimals: int = 3) -> str:
@@ -104,7 +105,7 @@ def summary_table(outcomes, strict: bool = False) -> Table:
                          str(o.code)])
         hl.append(o.code != 0)
     return Table("Summary", ["spec", "verdict", "checks", "failed", "warnings", "waived",
-                             "spec errors", "exit code"], rows, highlight=hl)
+                             "spec errors", "exit code"], rows, highlight=hl, keys=2)
 
 
 def provenance_table(run) -> Table:

@@ -1,25 +1,32 @@
-"""Terminal rendering with rich: summary first, the full tables on request.
+"""Terminal rendering with rich: the verdict first, in every mode; everything at the width.
 
 * ``summary(run, console, opts)``: the verdict and counts, the failed checks (id, value
-  against its limit with the unit, the message, ``file:line``), the waived ones with their
-  reasons, the warnings grouped by check family (one line each; ``-v`` gives every message),
-  a per-stage count. ``-q``: the verdict and the failures only.
-* ``render(run, console, opts)``: with ``-v`` every stage's tables and the checks table,
-  then the summary; otherwise the summary alone.
+  against its limit with the unit, the message, what would pass, ``file:line``), the
+  warnings grouped by check family (one entry each; ``-v`` gives every message in full),
+  the waived checks grouped by their waiver (its reason once), a per-stage count.
+  ``-q``: the verdict and the failures only.
+* ``render(run, console, opts)``: the summary; with ``-v`` then every stage's tables and
+  every check.
+* ``tables_document(doc, console)``: a command's tables (simulate, identify, …): its
+  verdict first, its lead lines, then each table.
 
-Width: the terminal's, or ``COLUMNS`` when the output is not a terminal (80 without it).
-Text wraps at spaces only and table columns are never narrower than their longest word, so
-a number or a check id is never broken (a table wider than the screen is printed at its own
-width). Colour: ``--color auto|always|never``; auto follows NO_COLOR and whether the output
-is a terminal.
+Width: the terminal's, or ``COLUMNS`` when the output is not a terminal (80 without it), or
+``Options.width``.  Every line fits it (report/layout.py: tables are stacked, split into
+column groups or wrapped between words; a number, an id or a word is never split; only a
+single word longer than the width — a long path — passes it).  A message is never cut
+with "…" (which also writes a range): the summary shows a long message's first two lines
+and says ``[more: -v]``.  A stream that cannot take UTF-8 gets every text in ASCII before
+it is laid out (report/safe_text.py), so the widths hold there too.  Colour: ``--color
+auto|always|never``; auto follows NO_COLOR and whether the output is a terminal.
 """
 from __future__ import annotations
 
-import textwrap
-
-from .tables import check_value as _value, checks_table, stage_tables
+from .tables import check_value as _value, stage_tables
 
 MARK = {"FAIL": "✗", "warn": "!", "waived": "~", "pass": "✓"}
+#: lines of a warning's message the summary shows (the rest with -v)
+SUMMARY_LINES = 2
+MORE = "[more: -v]"
 
 
 def make_console(color: str = "auto", file=None, width: int | None = None):
@@ -43,95 +50,164 @@ def make_console(color: str = "auto", file=None, width: int | None = None):
                    width=width)
 
 
-def rich_table(t, console=None):
+def rich_table(t, widths=None):
+    """A rich Table of ``t`` without its title and note (report/layout.py prints those);
+    ``widths``: each column's width (report/layout.py allocates them)."""
     from rich.table import Table as RTable
     from rich.text import Text
 
     # cells are plain text: "[rpm]" must not be read as rich markup
-    rt = RTable(title=Text(t.title), title_justify="left",
-                caption=Text(t.note) if t.note else None,
-                caption_justify="left", show_lines=False)
+    rt = RTable(show_lines=False)
     for j, h in enumerate(t.headers):
         words = [w for row in t.rows if j < len(row) for w in str(row[j]).split()] + h.split()
-        rt.add_column(Text(h), min_width=max((len(w) for w in words), default=1),
-                      overflow="fold")
+        least = max((len(w) for w in words), default=1)
+        rt.add_column(Text(h), min_width=least, overflow="fold",
+                      width=widths[j] if widths else None)
     for i, row in enumerate(t.rows):
-        style = "bold red" if (t.highlight and t.highlight[i]) else None
+        style = "bold red" if (t.highlight and i < len(t.highlight) and t.highlight[i]) else None
         if row and row[0] in ("warn", "waived"):
             style = "yellow" if row[0] == "warn" else "cyan"
         rt.add_row(*(Text(str(c)) for c in row), style=style)
     return rt
 
 
+class Writer:
+    """Lines at the console's width; text in ASCII when the stream cannot take UTF-8."""
+
+    def __init__(self, console):
+        self.console = console
+        self.width = max(console.width, 40)
+        self.plain = not console.encoding.lower().startswith("utf")
+
+    def text(self, s) -> str:
+        if not self.plain:
+            return str(s)
+        from .safe_text import transliterate
+
+        return transliterate(str(s))
+
+    def line(self, s, style=None) -> None:
+        from rich.text import Text
+
+        self.console.print(Text(s, style=style or ""), soft_wrap=True)
+
+    def para(self, s, indent="", sub=None, style=None, limit=None) -> None:
+        """``s`` wrapped at the width; ``limit`` lines at most (the last says MORE)."""
+        from .layout import wrap
+
+        lines = wrap(self.text(s), self.width, indent, sub)
+        if limit is not None and len(lines) > limit:
+            room = self.width - len(MORE) - 1
+            keep = lines[:limit]
+            last = keep[-1]
+            while len(last) > room and " " in last.strip():
+                last = last.rsplit(" ", 1)[0]
+            keep[-1] = f"{last} {MORE}"
+            lines = keep
+        for ln in lines:
+            self.line(ln, style)
+
+    def head(self, word, style, rest="", sub="") -> None:
+        """A section's head line: ``word`` in ``style``, then ``rest`` (wrapped; the next
+        lines indented by ``sub``)."""
+        from rich.text import Text
+
+        from .layout import wrap
+
+        lines = wrap(self.text(f"{word}{rest}"), self.width, "", sub)
+        first = Text(lines[0][:len(word)], style=style) + Text(lines[0][len(word):])
+        self.console.print(first, soft_wrap=True)
+        for ln in lines[1:]:
+            self.line(ln)
+
+    def table(self, t) -> None:
+        from .layout import fit, plain_table
+
+        if self.plain:
+            t = plain_table(t)
+        for block in fit(t, self.width):
+            if block.table is not None:
+                self.console.print(block.table, width=self.width)
+            for ln in block.lines:
+                self.line(ln, block.style)
+
+    def rule(self, title) -> None:
+        from rich.text import Text
+
+        self.console.rule(Text(self.text(title)))
+
+
 def print_table(console, t):
-    """A table at the console's width, or at its own when its words need more room."""
-    from rich.measure import Measurement
-
-    rt = rich_table(t)
-    need = Measurement.get(console, console.options, rt).minimum
-    console.print(rt, width=max(console.width, need), crop=False)
-
-
-def _wrap(text, width, indent):
-    return textwrap.fill(text, width=max(width, 40), initial_indent=indent,
-                         subsequent_indent=indent, break_long_words=False,
-                         break_on_hyphens=False)
-
-
-def _one_line(text, width):
-    """``text`` cut at a space to fit ``width`` (an ellipsis when cut): never inside a word."""
-    if len(text) <= width:
-        return text
-    cut = text[:max(width - 1, 10)].rsplit(" ", 1)[0]
-    return cut + " …"
+    """A table laid out at the console's width (report/layout.py)."""
+    Writer(console).table(t)
 
 
 def _where(run, c):
     return f"{run.spec_path}:{c.spec_line}" if c.spec_line else run.spec_path
 
 
-def _failed(console, run, failed):
-    w = console.width
-    console.print(f"[bold red]Failed ({len(failed)})[/bold red]", highlight=False)
+def _failed(w, run, failed):
+    from .hints import hint
+
+    w.line(w.text(f"Failed ({len(failed)})"), "bold red")
     for c in failed:
-        console.print(_wrap(f"{MARK['FAIL']} {c.id}   {_where(run, c)}", w, "  "), markup=False,
-                      highlight=False, soft_wrap=True)
+        w.para(f"{MARK['FAIL']} {c.id}   {_where(run, c)}", "  ", "    ")
         if _value(c):
-            console.print(_wrap(_value(c), w, "      "), markup=False, highlight=False)
-        console.print(_wrap(c.message, w, "      "), markup=False, highlight=False)
+            w.para(_value(c), "      ")
+        w.para(c.message, "      ")
+        h = hint(c, run)
+        if h:
+            w.para(f"→ {h}", "      ", "        ")
 
 
-def _family(cid):
+def family(cid) -> str:
+    """A check's family: its first two dotted parts (``clamping.kappa_range``)."""
     return ".".join(cid.split(".")[:2])
 
 
-def _warnings(console, run, warns, verbose):
-    w = console.width
-    console.print(f"[yellow]Warnings ({len(warns)})[/yellow]: model validity; "
-                  "`--strict` fails on them", highlight=False)
+def _warnings(w, run, warns, verbose):
+    w.head("Warnings", "yellow", f" ({len(warns)}): model validity; `--strict` fails on them")
     groups: dict = {}
     for c in warns:
-        groups.setdefault(_family(c.id) if not verbose else c.id, []).append(c)
+        groups.setdefault(family(c.id) if not verbose else c.id, []).append(c)
     for fam, cs in groups.items():
         c = cs[0]
         extra = f" ({len(cs)} checks)" if len(cs) > 1 else ""
-        console.print(_wrap(f"{MARK['warn']} {fam}{extra}   {_where(run, c)}", w, "  "),
-                      markup=False, highlight=False, soft_wrap=True)
-        text = c.message if verbose else _one_line(c.message, w - 6)
-        console.print(_wrap(text, w, "      "), markup=False, highlight=False)
+        w.para(f"{MARK['warn']} {fam}{extra}   {_where(run, c)}", "  ", "    ")
+        whole = verbose or c.id.startswith("waive.")   # advice about a waiver: in full
+        w.para(c.message, "      ", limit=None if whole else SUMMARY_LINES)
 
 
-def _waived(console, run, waived):
-    w = console.width
-    console.print(f"[cyan]Waived ({len(waived)})[/cyan]: accepted findings", highlight=False)
+def _by_waiver(waived) -> dict:
+    groups: dict = {}
     for c in waived:
-        console.print(_wrap(f"{MARK['waived']} {c.id}   {_where(run, c)}", w, "  "),
-                      markup=False, highlight=False, soft_wrap=True)
-        console.print(_wrap(f"reason: {c.waiver['reason']}", w, "      "), markup=False,
-                      highlight=False)
+        key = (c.waiver["pattern"], c.waiver["reason"], c.waiver.get("line"),
+               c.waiver.get("source"))
+        groups.setdefault(key, []).append(c)
+    return groups
 
 
-def _stages(console, run, strict):
+def _ids(cs) -> str:
+    """``family: a, b, c`` for checks of one family; their ids otherwise."""
+    fams = {family(c.id) for c in cs}
+    if len(fams) == 1 and len(cs) > 1:
+        fam = fams.pop()
+        return f"{fam}: " + ", ".join(c.id[len(fam) + 1:] or c.id for c in cs)
+    return ", ".join(c.id for c in cs)
+
+
+def _waived(w, run, waived):
+    w.head("Waived", "cyan", f" ({len(waived)}): accepted findings, by waiver")
+    for (pattern, reason, line, source), cs in _by_waiver(waived).items():
+        where = f"{run.spec_path}:{line}" if line else (source or "")
+        n = f" ({len(cs)} checks)" if len(cs) > 1 else ""
+        w.para(f"{MARK['waived']} {pattern}{n}   {where}", "  ", "    ")
+        w.para(f"reason: {reason}", "      ", "        ")
+        if len(cs) > 1 or cs[0].id != pattern:
+            w.para(_ids(cs), "      ", "        ")
+
+
+def _stages(w, run, strict):
     parts = []
     for s in run.stages:
         bad = sum(1 for c in s.checks if c.status == "FAIL" or (strict and c.status == "warn"))
@@ -139,37 +215,53 @@ def _stages(console, run, strict):
         wv = sum(1 for c in s.checks if c.status == "waived")
         note = ", ".join(x for x in (f"{bad} failed" if bad else "", f"{warn} warn" if warn else "",
                                      f"{wv} waived" if wv else "") if x)
-        parts.append(f"{s.name} {len(s.checks)}" + (f" ({note})" if note else " ✓"))
-    console.print(_wrap("Stages: " + " · ".join(parts), console.width, ""), markup=False,
-                  highlight=False)
+        parts.append(f"{s.name} {len(s.checks)}" + (f" ({note})" if note else f" {MARK['pass']}"))
+    w.para("Stages: " + " · ".join(parts))
 
 
 def summary(run, console, opts) -> None:
+    w = Writer(console)
     failed, warns, waived = run.failed(opts.strict), run.warnings(), run.waived()
-    ok = not failed
-    verdict = "[bold green]PASSED[/bold green]" if ok else "[bold red]FAILED[/bold red]"
-    from rich.markup import escape
-
-    head = _wrap(f"{run.spec_name or run.spec_path} ({run.spec_path}) · cvtsize {run.version}",
-                 console.width - 8, "").split("\n")
-    console.print(f"{verdict}  {escape(head[0])}", highlight=False, soft_wrap=True)
-    for more in head[1:]:
-        console.print(f"        {escape(more)}", highlight=False, soft_wrap=True)
-    console.print(f"  {len(run.checks)} checks: {len(failed)} failed, {len(warns)} warnings"
-                  f"{' (failing: --strict)' if opts.strict and warns else ''}, "
-                  f"{len(waived)} waived", highlight=False)
+    verdict = "PASSED" if not failed else "FAILED"
+    w.head(verdict, "bold green" if not failed else "bold red",
+           f"  {run.spec_name or run.spec_path} ({run.spec_path}) · cvtsize {run.version}")
+    w.para(f"{len(run.checks)} checks: {len(failed)} failed, {len(warns)} warnings"
+           f"{' (failing: --strict)' if opts.strict and warns else ''}, {len(waived)} waived",
+           "  ")
     if failed:
-        _failed(console, run, failed)
+        _failed(w, run, failed)
     if opts.verbosity < 0:
         return
     if warns and not opts.strict:      # under --strict they are in the failed list
-        _warnings(console, run, warns, opts.verbosity > 0)
+        _warnings(w, run, warns, opts.verbosity > 0)
     if waived:
-        _waived(console, run, waived)
-    _stages(console, run, opts.strict)
+        _waived(w, run, waived)
+    _stages(w, run, opts.strict)
     if opts.verbosity == 0:
-        console.print(f"Details: cvtsize check {run.spec_path} -v (every table), or "
-                      "cvtsize report", markup=False, highlight=False)
+        w.para(f"Details: cvtsize check {run.spec_path} -v (every table), or cvtsize report")
+
+
+def _checks(w, run) -> None:
+    """Every check as a record: status, id, value against limit, line; then its message."""
+    w.line(w.text(f"Checks ({len(run.checks)})"), "bold")
+    for c in run.checks:
+        style = {"FAIL": "bold red", "warn": "yellow", "waived": "cyan"}.get(c.status)
+        w.para(f"{MARK[c.status]} {c.status} {c.id}   {_where(run, c)}", "  ", "    ", style)
+        if _value(c):
+            w.para(_value(c), "      ")
+        w.para(c.message if not c.waived else f"waived ({c.waiver['reason']}): {c.message}",
+               "      ")
+
+
+def details(run, console) -> None:
+    """Every stage's tables, then every check (``-v``, after the summary)."""
+    w = Writer(console)
+    for stage in run.stages:
+        w.rule(stage.title)
+        for t in stage_tables(stage):
+            w.table(t)
+    w.rule("Checks")
+    _checks(w, run)
 
 
 def render(run, console=None, opts=None) -> None:
@@ -177,16 +269,36 @@ def render(run, console=None, opts=None) -> None:
 
     opts = opts or Options()
     console = console or make_console(opts.color)
-    if opts.verbosity > 0:
-        from rich.markup import escape
-
-        console.print(f"[bold]cvtsize {run.version}[/bold] — {escape(run.spec_name or run.spec_path)}"
-                      f" ({escape(run.spec_path)})")
-        for stage in run.stages:
-            console.rule(escape(stage.title))
-            for t in stage_tables(stage):
-                print_table(console, t)
-        console.rule("Checks")
-        print_table(console, checks_table(run))
-        console.rule("Summary")
     summary(run, console, opts)
+    if opts.verbosity > 0:
+        details(run, console)
+
+
+def spec_lines(w, outcomes, strict) -> None:
+    """One entry per spec of a many-spec run: its verdict, path, counts and exit code."""
+    styles = {"PASSED": "bold green", "FAILED": "bold red"}
+    for o in outcomes:
+        if o.run is None:
+            verdict = "SPEC-ERROR" if o.code == 2 else "INTERNAL-ERROR"
+            n = len(o.errors)
+            rest = f"{n} {'spec' if o.code == 2 else 'internal'} error{'s' if n != 1 else ''}"
+        else:
+            r = o.run
+            verdict = "FAILED" if r.failed(strict) else "PASSED"
+            rest = (f"{len(r.checks)} checks: {len(r.failed(strict))} failed, "
+                    f"{len(r.warnings())} warnings, {len(r.waived())} waived")
+        w.head(f"{verdict:<10}", styles.get(verdict, "bold red"),
+               f"  {o.path}   {rest}; exit {o.code}", sub="    ")
+
+
+def tables_document(body, console) -> None:
+    """A tables document: its verdict first, its lead lines, then each table."""
+    w = Writer(console)
+    if body.verdict:
+        word, _, rest = body.verdict.partition(" ")
+        style = {"PASSED": "bold green", "FAILED": "bold red"}.get(word)
+        w.head(word, style, " " + rest if rest else "")
+    for line in body.text_lead:
+        w.para(line)
+    for t in body.tables:
+        w.table(t)

@@ -28,9 +28,12 @@ def _run_doc(o, strict):
 
 
 def _dump(doc, out) -> None:
+    """The one place JSON is written: ASCII escapes (the same document) where the stream's
+    encoding cannot hold the text (report/safe_text.py)."""
     from ..jsonout import dumps
+    from ..safe_text import for_stream, json_ascii
 
-    out.write(dumps(doc))
+    out.write(for_stream(dumps(doc), out, json_ascii))
 
 
 def write_outcomes(doc, opts, out) -> None:

@@ -9,8 +9,9 @@ SPEC_ERRORS_ON_STDERR = True
 
 def write_outcomes(doc, opts, out) -> None:
     from .. import ci
+    from ..safe_text import for_stream, xml_ascii
 
-    out.write(ci.junit(doc.body, doc.strict))
+    out.write(for_stream(ci.junit(doc.body, doc.strict), out, xml_ascii))
 
 
 def reads_results(opts) -> bool:

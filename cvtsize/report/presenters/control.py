@@ -95,7 +95,7 @@ def tables(res) -> list[Table]:
              "the floor and the speed controller acts on the other pulley. p_p, p_s: the "
              "commanded chamber pressures. M1 > 0: the open loop is unstable there (the Nyquist "
              "count includes the pole). GM ↑ / ↓: how far the gain may rise / fall within the "
-             "stable gain range (∞: no limit).")
+             "stable gain range (∞: no limit).", keys=3)
     return [summary, valves, points]
 
 
