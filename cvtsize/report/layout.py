@@ -160,13 +160,32 @@ def fit(t, width: int) -> list[Block]:
 def _block(t, cols, keys, measured, width) -> Block:
     """The rich table of the key columns and ``cols``, its widths allocated here (rich's
     own allocation may cut a column below its longest word)."""
-    from .terminal import rich_table
-
     least, natural = measured
     keep = list(range(keys)) + cols
     widths = allocate([least[j] for j in keep],
                       tuple([n[j] for j in keep] for n in natural), width)
     return Block(table=rich_table(_sub(t, cols, "", keys), widths))
+
+
+def rich_table(t, widths=None):
+    """A rich Table of ``t`` without its title and note (report/layout.py prints those);
+    ``widths``: each column's width (report/layout.py allocates them)."""
+    from rich.table import Table as RTable
+    from rich.text import Text
+
+    # cells are plain text: "[rpm]" must not be read as rich markup
+    rt = RTable(show_lines=False)
+    for j, h in enumerate(t.headers):
+        words = [w for row in t.rows if j < len(row) for w in str(row[j]).split()] + h.split()
+        least = max((len(w) for w in words), default=1)
+        rt.add_column(Text(h), min_width=least, overflow="fold",
+                      width=widths[j] if widths else None)
+    for i, row in enumerate(t.rows):
+        style = "bold red" if (t.highlight and i < len(t.highlight) and t.highlight[i]) else None
+        if row and row[0] in ("warn", "waived"):
+            style = "yellow" if row[0] == "warn" else "cyan"
+        rt.add_row(*(Text(str(c)) for c in row), style=style)
+    return rt
 
 
 def _records(t, width, keys=1) -> list[str]:

@@ -50,27 +50,6 @@ def make_console(color: str = "auto", file=None, width: int | None = None):
                    width=width)
 
 
-def rich_table(t, widths=None):
-    """A rich Table of ``t`` without its title and note (report/layout.py prints those);
-    ``widths``: each column's width (report/layout.py allocates them)."""
-    from rich.table import Table as RTable
-    from rich.text import Text
-
-    # cells are plain text: "[rpm]" must not be read as rich markup
-    rt = RTable(show_lines=False)
-    for j, h in enumerate(t.headers):
-        words = [w for row in t.rows if j < len(row) for w in str(row[j]).split()] + h.split()
-        least = max((len(w) for w in words), default=1)
-        rt.add_column(Text(h), min_width=least, overflow="fold",
-                      width=widths[j] if widths else None)
-    for i, row in enumerate(t.rows):
-        style = "bold red" if (t.highlight and i < len(t.highlight) and t.highlight[i]) else None
-        if row and row[0] in ("warn", "waived"):
-            style = "yellow" if row[0] == "warn" else "cyan"
-        rt.add_row(*(Text(str(c)) for c in row), style=style)
-    return rt
-
-
 class Writer:
     """Lines at the console's width; text in ASCII when the stream cannot take UTF-8."""
 
