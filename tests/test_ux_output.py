@@ -133,3 +133,31 @@ def test_5_default_and_quiet_fit_and_the_many_spec_summary_has_totals(width):
             for p in (SPEC, truck))
     assert total.startswith(f"Total: 2 specs: 2 passed, 0 failed; {n} checks:")
     assert total.endswith("exit code 0")
+
+
+# --- 4. simulate's text: a verdict, and a checks table that is not cut ------------------------
+@pytest.fixture(scope="module")
+def short_sim(tmp_path_factory):
+    """The reference spec with a 20 s stretch of the WHTC (the whole cycle costs seconds)."""
+    text = (ROOT / "specs" / "cs-pto.yaml").read_text()
+    cut = text.index("\nsimulation:")
+    spec = tmp_path_factory.mktemp("sim") / "short.yaml"
+    spec.write_text(text[:cut] + "\nsimulation:\n  cycle: whtc\n  whtc: {low_speed: 1000 rpm, "
+                    "preferred_speed: 1300 rpm, high_speed: 2200 rpm}\n  start: 600 s\n"
+                    "  duration: 20 s\n")
+    return spec
+
+
+def test_4_simulate_says_passed_or_failed_first_and_fits_80_columns(short_sim):
+    r = _run("simulate", str(short_sim), env={"COLUMNS": "80"})
+    doc = json.loads(_run("simulate", str(short_sim), "-f", "json").stdout)
+    first = r.stdout.splitlines()[0]
+    assert first.startswith("PASSED" if doc["exit_code"] == 0 else "FAILED")
+    assert f"{len(doc['checks'])} checks" in " ".join(r.stdout.split()[:20])
+    assert _too_wide(r.stdout, 80) == []
+    assert not [ln for ln in r.stdout.splitlines() if re.fullmatch(r"[│ ]+", ln)]  # no blank rows
+    flat = " ".join(r.stdout.split())
+    for c in doc["checks"]:                                # every message readable, whole
+        assert " ".join(c["message"].split()) in flat, c["id"]
+    md = _run("simulate", str(short_sim), "-f", "markdown").stdout
+    assert md.splitlines()[2].startswith(("**PASSED**", "**FAILED**"))

@@ -87,8 +87,19 @@ def _document(result, stage, code):
                "checks": [dataclasses.asdict(c) for c in stage.checks],
                "results": {"simulation": jsonout.serialize(stage.result)}}
     checks = checks_table(dataclasses.replace(result, stages=[stage]))
-    body = Tables(stage.title, presenters.tables(stage.result) + [checks])
+    body = Tables(stage.title, presenters.tables(stage.result) + [checks],
+                  verdict=_verdict(result, stage, code))
     return Document("simulate", "tables", body, code, payload=payload)
+
+
+def _verdict(result, stage, code) -> str:
+    """``PASSED  name (path): simulation, 9 checks: 0 failed, 1 warning`` (the first line)."""
+    failed = [c for c in stage.checks if not c.passed and c.severity == "error"]
+    warns = [c for c in stage.checks if not c.passed and c.severity == "warning"]
+    return (f"{'PASSED' if code == EXIT_PASS else 'FAILED'}  {result.spec_name or result.spec_path}"
+            f" ({result.spec_path}) · simulation: {len(stage.checks)} checks: {len(failed)} "
+            f"failed, {len(warns)} warning{'' if len(warns) == 1 else 's'}"
+            + "".join(f"\n  ✗ {c.id}: {c.message}" for c in failed))
 
 
 def _failed(spec, errors):

@@ -11,6 +11,9 @@ word may be split across lines.  ``fit(table, width)`` chooses, in this order:
 3. stacked records, when not even the name and one column fit side by side: each row as
    ``name`` followed by ``header: value`` lines.
 
+A table marked ``records`` (a list of checks: short fields and a message) is always a list:
+each row's name, its short fields on one line, its last cell wrapped at the full width.
+
 Within a table, a cell wraps between words only: every column is at least as wide as its
 longest word, and a layout is chosen only when those widths fit.  Titles and notes are
 printed as wrapped lines at the full width, not at the table's.
@@ -138,6 +141,8 @@ def fit(t, width: int) -> list[Block]:
     tail = [Block(tuple(wrap(t.note, width)))] if t.note else []
     keys = min(max(getattr(t, "keys", 1), 1), max(len(t.headers) - 1, 1))
     every = list(range(keys, len(t.headers)))
+    if getattr(t, "records", False):
+        return head + [Block(tuple(_compact(t, width, keys)))] + tail
     if len(t.headers) <= 1 or _span(comfort) <= width:
         return head + [_block(t, every, keys, (least, natural), width)] + tail
     groups = _groups(comfort, width, keys)
@@ -196,6 +201,21 @@ def _records(t, width, keys=1) -> list[str]:
         out += wrap("  ".join(str(c) for c in row[:keys]) or f"row {i + 1}", width)
         for h, c in zip(t.headers[keys:], row[keys:]):
             out += wrap(f"{h}: {c}", width, "  ", "    ")
+    return out
+
+
+def _compact(t, width, keys) -> list[str]:
+    """Each row as its name, its short fields on one line, its last field (prose, a message)
+    wrapped below: a table of checks read as a list (``Table.records``)."""
+    out = []
+    for row in t.rows:
+        out += wrap("  ".join(str(c) for c in row[:keys]), width, "", "    ")
+        fields = [f"{h}: {c}" for h, c in zip(t.headers[keys:-1], row[keys:-1])
+                  if str(c) not in ("", "–")]
+        if fields:
+            out += wrap("   ".join(fields), width, "    ", "      ")
+        if len(row) > keys:
+            out += wrap(str(row[-1]), width, "    ", "    ")
     return out
 
 

@@ -27,6 +27,7 @@ class Table:
     note: str = ""
     highlight: list[bool] = field(default_factory=list)   # rows to highlight (failures)
     keys: int = 1            # leading columns that name a row (repeated in every column group)
+    records: bool = False    # text: a list (name, short fields, the last cell as prose below)
 
 
 def fmt(x, decimals: int = 3) -> str:
@@ -87,7 +88,7 @@ def checks_table(run) -> Table:
                      str(c.spec_line) if c.spec_line else "–", check_message(c)])
         hl.append(c.status == "FAIL")
     return Table("Checks", ["status", "check", "value", "limit", "unit", "line", "message"], rows,
-                 highlight=hl)
+                 highlight=hl, keys=2, records=True)
 
 
 def summary_table(outcomes, strict: bool = False) -> Table:

@@ -274,9 +274,12 @@ def tables_document(body, console) -> None:
     """A tables document: its verdict first, its lead lines, then each table."""
     w = Writer(console)
     if body.verdict:
-        word, _, rest = body.verdict.partition(" ")
+        first, *more = body.verdict.split("\n")
+        word, _, rest = first.partition(" ")
         style = {"PASSED": "bold green", "FAILED": "bold red"}.get(word)
-        w.head(word, style, " " + rest if rest else "")
+        w.head(word, style, " " + rest if rest else "", sub="  ")
+        for ln in more:
+            w.para(ln.strip(), "  ", "      ")
     for line in body.text_lead:
         w.para(line)
     for t in body.tables:

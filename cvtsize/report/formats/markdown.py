@@ -31,7 +31,13 @@ def write_tables(doc, opts, out) -> None:
     body = doc.body
     if body is None:
         return
-    parts = [f"## {body.title}\n"] + [f"{p}\n" for p in body.lead]
+    parts = [f"## {body.title}\n"]
+    if body.verdict:
+        first, *more = body.verdict.split("\n")
+        word, _, rest = first.partition(" ")
+        parts.append(f"**{word}** {rest.strip()}\n" + "".join(f"\n- {m.strip()}" for m in more)
+                     + ("\n" if more else ""))
+    parts += [f"{p}\n" for p in body.lead]
     used = sum(len(p) for p in parts)
     for i, t in enumerate(body.tables):
         block = f"### {t.title}\n\n{md_table(t)}\n" + (f"\n{t.note}\n" if t.note else "")
