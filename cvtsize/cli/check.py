@@ -8,7 +8,8 @@ from typing import Optional
 
 import typer
 
-from .common import EXIT_FAIL, EXIT_PASS, emit, format_choice, guard, spec_paths
+from .common import (EXIT_FAIL, EXIT_NOTHING, EXIT_PASS, emit, format_choice, guard, spec_paths,
+                     usage)
 
 
 class Color(str, Enum):
@@ -50,8 +51,9 @@ def check(
     """Run the pipeline on each SPEC and print the verdict.
 
     Exit codes: 0 every check passed (or was waived); 1 a design check failed (with --strict
-    also a model-validity warning); 2 a bad spec, file or option; 3 an internal error. With
-    several specs, the worst of them.
+    also a model-validity warning); 2 a bad spec, file or option; 3 an internal error; 5
+    nothing checked (no spec in the arguments or their folders). With several specs, the
+    worst of them.
 
     A spec whose inputs (the spec, the files it names, cvtsize itself, --ignore, today's date)
     did not change since its last check is not run again: its result comes from the cache.
@@ -59,6 +61,10 @@ def check(
 
     def go():
         from ..report.document import Document
+
+        if quiet and verbose:
+            usage("check", "-q/-v", "choose one: -q (the verdict and the failures) or -v "
+                  "(every table and check)")
         from ..report.formats import Options, reads_results
         from .files import ensure_writable
         from .runs import Batch, outcomes
@@ -66,9 +72,12 @@ def check(
         fmt = format or ("github" if os.environ.get("GITHUB_ACTIONS") == "true" else "text")
         if output is not None:
             ensure_writable(output)
-        paths = spec_paths(specs, only_specs)
+        notes: list = []
+        paths = spec_paths(specs, only_specs, notes)
         if not paths:
-            raise typer.Exit(EXIT_PASS)
+            nothing(fmt, notes, only_specs, output)
+        for n in notes:                   # what was skipped, beside what is checked
+            typer.echo(n, err=True)
         opts = Options(strict, -1 if quiet else (1 if verbose else 0), color.value)
         batch = Batch(strict, tuple(ignore), jobs, not no_cache, reads_results(fmt, opts))
         done = outcomes(paths, batch)
@@ -80,3 +89,21 @@ def check(
         raise typer.Exit(code)
 
     guard(go)
+
+
+def nothing(fmt, notes, hook: bool, output) -> None:
+    """No spec to check: exit 5 (EXIT_NOTHING) with what was looked at, in the format's own
+    form (JSON: a document without runs; GitHub: an error annotation); the pre-commit hook
+    (--only-specs) exits 0 — a commit of files that are no specs has nothing to check."""
+    import typer
+
+    from ..report.document import Document
+    from ..spec import SpecError
+
+    if hook:
+        raise typer.Exit(EXIT_PASS)
+    why = notes or ["no SPEC given"]
+    errors = tuple(SpecError(n.split(": ", 1)[0], 0, "SPEC", "nothing checked: "
+                             + n.split(": ", 1)[-1]) for n in why)
+    emit(Document("check", "outcomes", [], EXIT_NOTHING, errors), fmt, None, output)
+    raise typer.Exit(EXIT_NOTHING)

@@ -3,7 +3,7 @@ boundary, writing to stdout or a file, the spec arguments, errors on stderr, the
 choice and the hand-over of a command's Document to the output layer (``emit``).
 
 Exit codes: 0 every error-severity check passed; 1 a design check failed (or a warning under
---strict); 2 bad spec or usage; 3 internal error.
+--strict); 2 bad spec or usage; 3 internal error; 5 nothing checked (no spec found).
 """
 from __future__ import annotations
 
@@ -13,6 +13,25 @@ import sys
 import typer
 
 EXIT_PASS, EXIT_FAIL, EXIT_SPEC, EXIT_INTERNAL = 0, 1, 2, 3
+#: nothing was checked: no spec among the arguments or in the folders (as pytest's 5, "no
+#: tests collected"), so that a renamed specs/ folder never turns CI green
+EXIT_NOTHING = 5
+
+#: errors of a path the user gave (too long, a loop of links, not a folder …): exit 2
+_PATH_ERRNOS = ("ENAMETOOLONG", "ELOOP", "ENOTDIR", "EISDIR", "EACCES", "EPERM", "EROFS",
+                "ENOENT", "EINVAL")
+
+
+def path_error(exc: OSError) -> str | None:
+    """``path: message`` for an OSError about a path the user gave; None for another."""
+    import errno
+
+    names = {getattr(errno, n) for n in _PATH_ERRNOS if hasattr(errno, n)}
+    if exc.errno not in names or not exc.filename:
+        return None
+    name = str(exc.filename)
+    shown = name if len(name) <= 120 else f"{name[:60]}[{len(name) - 100} characters]{name[-40:]}"
+    return f"{shown}: {exc.strerror or exc}"
 
 
 def guard(fn):
@@ -29,12 +48,23 @@ def guard(fn):
         raise typer.Exit(EXIT_SPEC)
     except BrokenPipeError:
         stdout_closed(EXIT_PASS)
+    except OSError as exc:
+        msg = path_error(exc)
+        if msg is None:
+            internal(exc)
+        typer.echo(msg, err=True)
+        raise typer.Exit(EXIT_SPEC)
     except Exception as exc:  # noqa: BLE001 - the CLI boundary
-        if os.environ.get("CVTSIZE_DEBUG"):
-            raise
-        typer.echo(f"cvtsize: internal error: {type(exc).__name__}: {exc} "
-                   "(set CVTSIZE_DEBUG=1 for the traceback)", err=True)
-        raise typer.Exit(EXIT_INTERNAL)
+        internal(exc)
+
+
+def internal(exc):
+    """One line for an unexpected exception, exit 3 (CVTSIZE_DEBUG=1 re-raises it)."""
+    if os.environ.get("CVTSIZE_DEBUG"):
+        raise exc
+    typer.echo(f"cvtsize: internal error: {type(exc).__name__}: {exc} "
+               "(set CVTSIZE_DEBUG=1 for the traceback)", err=True)
+    raise typer.Exit(EXIT_INTERNAL)
 
 
 def usage(cmd: str, option: str, message: str):
@@ -68,13 +98,17 @@ def write_output(output, render, code):
     typer.echo(f"wrote {output}", err=True)
 
 
-def spec_paths(paths, only_specs):
-    """The spec files of the SPEC arguments (folders expanded), notes on stderr."""
+def spec_paths(paths, only_specs, notes_out=None):
+    """The spec files of the SPEC arguments (folders expanded), notes on stderr (or into the
+    list ``notes_out``)."""
     from .files import expand_specs
 
     specs, notes = expand_specs(paths, only_specs)
     for n in notes:
-        typer.echo(n, err=True)
+        if notes_out is not None:
+            notes_out.append(n)
+        else:
+            typer.echo(n, err=True)
     return specs
 
 

@@ -5,8 +5,8 @@ the reader of stdout goes away (``| head``).
 
 Functions
 ---------
-is_cvtsize_spec(path)          a YAML file that declares itself a spec (schema modeline or a
-                               top-level ``layout:`` key)
+is_cvtsize_spec(path)          a YAML file that declares itself a spec (schema modeline, the
+                               marker ``# cvtsize-spec``, or ``layout: pto|scvt`` at the top)
 expand_specs(paths, only)      → (specs to check, notes of what was skipped)
 write_atomic(path, text)       through a temporary file in the same folder
 ensure_writable(path, option)  raise UsageError before any work when ``path`` cannot be written
@@ -23,7 +23,10 @@ from pathlib import Path
 
 SPEC_SUFFIXES = (".yaml", ".yml")
 _MODELINE = re.compile(r"^#\s*yaml-language-server:\s*\$schema=\S*cvtsize", re.M)
-_LAYOUT = re.compile(r"^layout\s*:", re.M)
+#: the marker a spec without the schema modeline may carry: a comment line of its own
+_MARKER = re.compile(r"^#\s*cvtsize-spec\b", re.M)
+#: a top-level ``layout:`` naming a layout of cvtsize (not Jekyll's ``layout: post``)
+_LAYOUT = re.compile(r"^layout\s*:\s*['\"]?(\w+)['\"]?\s*(?:#.*)?$", re.M)
 
 
 class UsageError(Exception):
@@ -31,29 +34,56 @@ class UsageError(Exception):
 
 
 def is_cvtsize_spec(path: Path) -> bool:
+    """A YAML file that declares itself a cvtsize spec: the schema modeline naming cvtsize
+    (what `cvtsize init` writes), the comment marker ``# cvtsize-spec``, or a top-level
+    ``layout:`` that names one of cvtsize's layouts (pto, scvt)."""
+    from ..pipeline import LAYOUT_STAGES
+
     try:
         with open(path, "rb") as fh:
             head = fh.read(65536).decode("utf-8", "replace")
     except OSError:
         return False
-    return bool(_MODELINE.search(head) or _LAYOUT.search(head))
+    if _MODELINE.search(head) or _MARKER.search(head):
+        return True
+    return any(m.group(1) in LAYOUT_STAGES for m in _LAYOUT.finditer(head))
+
+
+#: folders a search for specs never enters (besides hidden ones): installed packages and caches
+SKIP_DIRS = frozenset({"node_modules", "__pycache__", "site-packages", "venv", "_build"})
+
+
+def _folder_specs(p: Path) -> list[Path]:
+    """The cvtsize specs under folder ``p``, sorted; hidden folders (``.git``, ``.venv``) and
+    SKIP_DIRS are not entered at all (a search must not read a repository's history)."""
+    found = []
+    for root, dirs, files in os.walk(p):
+        dirs[:] = sorted(d for d in dirs if not d.startswith(".") and d not in SKIP_DIRS)
+        for f in files:
+            path = Path(root) / f
+            if path.suffix in SPEC_SUFFIXES and not f.startswith(".") and path.is_file() \
+                    and is_cvtsize_spec(path):
+                found.append(path)
+    return sorted(found)
 
 
 def expand_specs(paths, only_specs: bool = False):
     """Folders become the cvtsize specs inside them (recursively, sorted, hidden folders
     left out); files that are not YAML are skipped with a note; with ``only_specs`` (the
-    pre-commit hook) a YAML file that does not declare itself a spec is skipped too."""
+    pre-commit hook) a YAML file that does not declare itself a spec is skipped too.  An
+    empty argument is a usage error (it would name the current folder)."""
     out, notes = [], []
     for raw in paths:
         text = str(raw)
+        if not text.strip():
+            raise UsageError("SPEC: an empty argument names no file (a variable that is not "
+                             "set?); give a spec or a folder, '.' for this one")
         p = Path(raw)
         if text.endswith(("/", os.sep)) and p.is_file():
             raise UsageError(f"{text.rstrip('/')}: SPEC: is a file, not a folder (drop the "
                              "trailing '/')")
         if p.is_dir():
-            found = sorted(f for f in p.rglob("*") if f.suffix in SPEC_SUFFIXES and f.is_file()
-                           and not any(part.startswith(".") for part in f.relative_to(p).parts)
-                           and is_cvtsize_spec(f))
+            found = _folder_specs(p)
             if not found:
                 notes.append(f"{p}: no cvtsize spec in this folder")
             out += found

@@ -30,8 +30,25 @@ def _option_record(param, record):
     return f"{', '.join(opts)} {label}", record[1]
 
 
+def first_sentence(text: str) -> str:
+    """The first sentence of ``text``'s first paragraph, whole: it ends at a period outside
+    parentheses ("(eq. 2.23 / 3.30)" does not end it), wherever it ends."""
+    para = " ".join((text or "").strip().split("\n\n")[0].split())
+    depth = 0
+    for i, ch in enumerate(para):
+        depth += {"(": 1, ")": -1}.get(ch, 0)
+        if ch == "." and depth <= 0 and (i + 1 == len(para) or para[i + 1] == " "):
+            return para[:i + 1]
+    return para
+
+
 class PlainCommand(typer.core.TyperCommand):
-    """A typer command whose usage line and help read as click's (see the module's doc)."""
+    """A typer command whose usage line and help read as click's (see the module's doc); its
+    summary in ``cvtsize -h`` is its first sentence, never cut (click cuts at 45 characters
+    or at the first period, "(eq." included)."""
+
+    def get_short_help_str(self, limit: int = 45) -> str:
+        return self.short_help or first_sentence(self.help or "")
 
     def collect_usage_pieces(self, ctx):
         pieces = [self.options_metavar] if self.options_metavar else []

@@ -111,6 +111,11 @@ def _command(kind: str, file: str, line: int, title: str, message: str) -> str:
     return f"::{kind} {','.join(props)}::{gh_escape_data(message)}"
 
 
+def spec_error_command(e) -> str:
+    """``::error`` for one spec error at its own file and line."""
+    return _command("error", e.file, e.line, f"cvtsize spec error: {e.path}", e.message)
+
+
 def github(items, strict: bool = False) -> str:
     """Workflow commands: annotations on the spec line each finding depends on most."""
     out = []

@@ -10,6 +10,9 @@ SPEC_ERRORS_ON_STDERR = False   # spec errors are annotations too
 def write_outcomes(doc, opts, out) -> None:
     from .. import ci
 
+    if not doc.body:     # nothing was checked: the reason, as an error annotation
+        out.write("".join(ci.spec_error_command(e) + "\n" for e in doc.errors))
+        return
     out.write(ci.github(doc.body, doc.strict))
 
 
