@@ -83,8 +83,9 @@ def Q(kind: str, description: str, *, gt=None, ge=None, lt=None, le=None, why: s
         except UnitError as exc:
             raise ValueError(str(exc)) from None
         if abs(x) > cap:
-            raise ValueError(f"{x / f:g}{shown} is not physically possible for a CVT system (a "
-                             f"{kind.replace('_', ' ')} of at most {cap / f:g}{shown})")
+            raise ValueError(f"{x / f:g}{shown} is not physically possible for a CVT system (at "
+                             f"most {cap / f:g}{shown} for any "
+                             f"{'plain number' if kind == 'dimensionless' else kind.replace('_', ' ')})")
         if gt == 0 and 0 < x < cap * 1e-15:   # a positive quantity, vanishingly small
             raise ValueError(f"{x / f:g}{shown} is too small to be physically meaningful here "
                              f"(at least {cap * 1e-15 / f:g}{shown})")

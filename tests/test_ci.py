@@ -49,15 +49,19 @@ def test_junit_parses_and_counts_match(runner, one_failure):
         assert int(s.get("failures")) == len(s.findall(".//failure"))
 
 
-def test_junit_reports_a_bad_spec_as_a_failed_case(runner, variant):
-    """The junit schema has no <error> inside a <testcase>: a spec that cannot be read is the
-    failed case spec.valid of its own suite, type SpecError, its errors in the text."""
+def test_junit_reports_a_bad_spec_as_an_error(runner, variant):
+    """A spec that cannot be read is the case spec.valid of its own suite with an <error>
+    (issue 24 item 11: it was a <failure> with errors="0"), type SpecError, its errors in the
+    text."""
     bad = variant("c_s: 0.3 ", "c_s: oops ", name="bad.yaml")
     r = runner.invoke(app, ["check", str(bad), str(SPEC), "-f", "junit"])
     assert r.exit_code == 2
     root = ET.fromstring(r.stdout)
     suite = next(s for s in root.findall("testsuite") if s.get("name") == f"{bad}::spec")
-    f = suite.find("testcase/failure")
+    f = suite.find("testcase/error")
+    assert suite.find("testcase/failure") is None
+    assert suite.get("errors") == "1" and suite.get("failures") == "0"
+    assert int(root.get("errors")) == 1
     assert f.get("type") == "SpecError" and "clamping.c_s" in f.text
     assert "clamping.c_s" in f.get("message")      # the first error, not "1 SpecError(s)"
     assert any(s.get("name") == f"{SPEC}::clamping" for s in root.findall("testsuite"))

@@ -273,7 +273,7 @@ def test_8_junit_validates_against_the_schema(runner, variant, which):
     assert root.get("time") is not None
     assert all(s.get("time") is not None for s in root.iter("testsuite"))
     if which == "bad":
-        f = root.find(".//testcase[@name='spec.valid']/failure")
+        f = root.find(".//testcase[@name='spec.valid']/error")
         assert f.get("type") == "SpecError" and "clamping.c_s" in f.get("message")
 
 

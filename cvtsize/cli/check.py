@@ -8,8 +8,8 @@ from typing import Optional
 
 import typer
 
-from .common import (EXIT_FAIL, EXIT_NOTHING, EXIT_PASS, emit, format_choice, guard, spec_paths,
-                     usage)
+from .common import (EXIT_FAIL, EXIT_NOTHING, EXIT_PASS, check_ignore, emit, format_choice, guard,
+                     spec_paths, usage)
 
 
 class Color(str, Enum):
@@ -69,6 +69,7 @@ def check(
         from .files import ensure_writable
         from .runs import Batch, outcomes
 
+        check_ignore("check", ignore)
         fmt = format or ("github" if os.environ.get("GITHUB_ACTIONS") == "true" else "text")
         if output is not None:
             ensure_writable(output)

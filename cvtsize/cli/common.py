@@ -98,6 +98,17 @@ def write_output(output, render, code):
     typer.echo(f"wrote {output}", err=True)
 
 
+def check_ignore(cmd: str, patterns) -> None:
+    """Each ``--ignore`` pattern must name a check or a family (waivers.pattern_problem):
+    else a usage error, exit 2, before anything runs."""
+    from ..waivers import pattern_problem
+
+    for p in patterns:
+        bad = pattern_problem(p)
+        if bad:
+            usage(cmd, "--ignore", bad)
+
+
 def spec_paths(paths, only_specs, notes_out=None):
     """The spec files of the SPEC arguments (folders expanded), notes on stderr (or into the
     list ``notes_out``)."""

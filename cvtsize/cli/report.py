@@ -8,7 +8,7 @@ from typing import Optional
 
 import typer
 
-from .common import EXIT_PASS, EXIT_SPEC, echo_errors, guard, spec_paths, write_output
+from .common import EXIT_PASS, EXIT_SPEC, check_ignore, echo_errors, guard, spec_paths, write_output
 
 
 def report(
@@ -30,6 +30,7 @@ def report(
     def go():
         from .files import ensure_writable
 
+        check_ignore("report", ignore)
         if template is not None and not template.is_file():
             typer.echo(f"{template}: --template: file not found", err=True)
             raise typer.Exit(EXIT_SPEC)

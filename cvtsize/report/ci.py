@@ -44,25 +44,27 @@ def _case(suite, c, path, stage, strict):
 
 
 def _spec_error_suite(root, it):
-    """A spec that could not be read: one suite, one failed case listing the errors (the
-    schema has no <error> element inside a testcase)."""
+    """A spec that could not be read: one suite, one case ``spec.valid`` with an <error> (the
+    run did not happen: an error, not a failed check), its errors in the text."""
     import xml.etree.ElementTree as ET
 
     kind = "SpecError" if it.code == 2 else "InternalError"
-    suite = ET.SubElement(root, "testsuite", name=f"{it.path}::spec", tests="1", failures="1",
-                          errors="0", skipped="0", time="0.000", file=str(it.path))
+    suite = ET.SubElement(root, "testsuite", name=f"{it.path}::spec", tests="1", failures="0",
+                          errors="1", skipped="0", time="0.000", file=str(it.path))
     case = ET.SubElement(suite, "testcase", name="spec.valid", classname=f"{it.path}.spec",
                          time="0")
     first = it.errors[0] if it.errors else None
     msg = (f"{len(it.errors)} {kind}(s); first: {first}" if first else kind)
-    err = ET.SubElement(case, "failure", type=kind, message=msg)
+    err = ET.SubElement(case, "error", type=kind, message=msg)
     err.text = "\n".join(str(e) for e in it.errors)
 
 
 def junit(items, strict: bool = False) -> str:
     """JUnit XML valid against the Surefire/JUnit-10 schema pytest tests its own output with:
     a <testsuite> per spec × stage (with ``time``, ``file``), a <testcase> per check; failed
-    checks are <failure>, waived ones <skipped> with the reason, warnings <system-out>."""
+    checks are <failure>, waived ones <skipped> with the reason, warnings <system-out>; a spec
+    that could not be run is an <error> (``errors`` counts it), as pytest writes a test that
+    could not run."""
     import xml.etree.ElementTree as ET
 
     root = ET.Element("testsuites", name="cvtsize")
@@ -72,7 +74,7 @@ def junit(items, strict: bool = False) -> str:
         if it.run is None:
             _spec_error_suite(root, it)
             totals["tests"] += 1
-            totals["failures"] += 1
+            totals["errors"] += 1
             continue
         for stage in it.run.stages:
             secs = getattr(stage, "seconds", 0.0)

@@ -84,19 +84,64 @@ def _model_at(model, loc):
     return cur if isinstance(cur, type) and issubclass(cur, BaseModel) else None
 
 
+#: pydantic's wording → the spec's: what the value must be, in the words of a spec
+_TYPE_WORDS = {
+    "string_type": "text", "list_type": "a list ([a, b, …])", "tuple_type": "a list",
+    "dict_type": "a section of keys (key: value lines)", "bool_type": "true or false",
+    "bool_parsing": "true or false", "int_type": "a whole number", "int_parsing": "a whole number",
+    "int_from_float": "a whole number", "date_type": "a date (YYYY-MM-DD)",
+    "date_parsing": "a date (YYYY-MM-DD)", "date_from_datetime_parsing": "a date (YYYY-MM-DD)",
+    "model_type": "a section of keys (key: value lines)",
+    "model_attributes_type": "a section of keys (key: value lines)",
+}
+
+
+def _got(err) -> str:
+    v = err.get("input")
+    if isinstance(v, (dict, list)):
+        return f"a {'section' if isinstance(v, dict) else 'list'}"
+    return repr(v)
+
+
 def _message(err: dict) -> str:
-    t, msg = err["type"], err["msg"]
+    """One pydantic error in the words of a spec: what the value must be and what it is —
+    never pydantic's own 'Input should be …' or 'Value error, …'."""
+    t, msg, ctx = err["type"], err["msg"], err.get("ctx") or {}
     if t == "extra_forbidden":
         return "unknown key"
     if t == "missing":
         return "required key is missing"
-    if msg.startswith("Value error, "):
-        msg = msg[len("Value error, "):]
-    if t in ("float_parsing", "float_type"):
-        msg = f"expected a number or a quantity string like '3000 rpm', got {err.get('input')!r}"
+    if t in _TYPE_WORDS:
+        return f"must be {_TYPE_WORDS[t]}, got {_got(err)}"
     if t == "literal_error":
-        msg = f"{msg}, got {err.get('input')!r}"
+        return f"must be {ctx.get('expected', msg)}, got {_got(err)}"
+    if t in ("float_parsing", "float_type"):
+        return f"expected a number or a quantity string like '3000 rpm', got {_got(err)}"
+    for prefix in ("Value error, ", "Assertion failed, "):
+        if msg.startswith(prefix):
+            return msg[len(prefix):]
+    if msg.startswith("Input should be "):
+        return f"must be {msg[len('Input should be '):]}, got {_got(err)}"
     return msg
+
+
+def _merge_branches(found: list) -> list:
+    """Errors of one value from the branches of a union ('auto' or a quantity) as one: ``must
+    be 'auto', or: cannot read '' as …``."""
+    by_loc: dict = {}
+    for loc, err, msg in found:
+        by_loc.setdefault(loc, []).append((err, msg))
+    out = []
+    for loc, items in by_loc.items():
+        literal = [m for e, m in items if e["type"] == "literal_error"]
+        other = [m for e, m in items if e["type"] != "literal_error"]
+        if literal and other and all(e["type"] not in ("missing", "extra_forbidden")
+                                     for e, _ in items):
+            head = literal[0].rsplit(", got ", 1)[0]
+            out.append((loc, items[0][0], f"{head}, or: {other[0]}"))
+            continue
+        out += [(loc, e, m) for e, m in items]
+    return out
 
 
 def _clean_loc(loc) -> tuple:
@@ -124,23 +169,41 @@ def _layout_message(err, loc, cls, layouts) -> str | None:
 
 
 def _errors(exc, cls, layouts, lines, file) -> list[SpecError]:
-    errors, seen = [], set()
+    """The validation errors as spec errors, one per cause: a mistyped key and the required
+    key it misses are one error at the typo's line (the root cause), not two."""
+    found = []
     for err in exc.errors(include_url=False):
         loc = _clean_loc(err["loc"])
-        msg = _layout_message(err, loc, cls, layouts) or _message(err)
+        found.append((loc, err, _layout_message(err, loc, cls, layouts) or _message(err)))
+    found = _merge_branches(found)
+    missing = {loc for loc, err, _ in found if err["type"] == "missing"}
+    errors, seen, dropped = [], set(), set()
+    for loc, err, msg in found:
         if err["type"] == "extra_forbidden" and not msg.startswith("'"):
-            owner = _model_at(cls, loc)
-            if owner is not None:
-                close = difflib.get_close_matches(str(loc[-1]), list(owner.model_fields), n=1)
-                allowed = ", ".join(owner.model_fields)
-                msg = f"unknown key {loc[-1]!r}" + (f" (did you mean {close[0]!r}?)" if close
-                                                     else f" (allowed: {allowed})")
+            msg, meant = _unknown_key(cls, loc, missing)
+            if meant is not None:
+                dropped.add(meant)
         key = (loc, msg)
-        if key in seen:
-            continue
-        seen.add(key)
-        errors.append(SpecError(file, lines.line(loc), dotted(loc), msg))
-    return errors
+        if key not in seen:
+            seen.add(key)
+            errors.append((loc, msg))
+    return [SpecError(file, lines.line(loc), dotted(loc), msg) for loc, msg in errors
+            if loc not in dropped]
+
+
+def _unknown_key(cls, loc, missing):
+    """(message, the missing key the typo meant or None) for an unknown key at ``loc``."""
+    owner = _model_at(cls, loc)
+    if owner is None:
+        return f"unknown key {loc[-1]!r}", None
+    close = difflib.get_close_matches(str(loc[-1]), list(owner.model_fields), n=1)
+    if not close:
+        return (f"unknown key {loc[-1]!r} (allowed: {', '.join(owner.model_fields)})", None)
+    meant = loc[:-1] + (close[0],)
+    if meant in missing:
+        return (f"unknown key {loc[-1]!r} (did you mean {close[0]!r}? it is required, and "
+                "missing)", meant)
+    return f"unknown key {loc[-1]!r} (did you mean {close[0]!r}?)", None
 
 
 def validate_data(data: dict, lines: LineMap, file: str):
@@ -156,7 +219,7 @@ def validate_data(data: dict, lines: LineMap, file: str):
     if not isinstance(layout, str) or layout not in ns.layouts:
         names = " or ".join(repr(n) for n in ns.layouts)
         raise SpecErrors([SpecError(file, lines.line(("layout",)), "layout",
-                                    f"Input should be {names}, got {layout!r}")])
+                                    f"must be {names}, got {layout!r}")])
     cls = ns.layouts[layout]
     try:
         spec = cls.model_validate(data)
