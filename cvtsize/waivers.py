@@ -43,7 +43,7 @@ class Waiver:
     reason: str
     expires: datetime.date | None = None
     owner: str | None = None
-    source: str = "spec"            # "spec" (waive[i]) or "--ignore"
+    source: str = "spec"            # "spec" (waive[i]), "--ignore" or "pyproject.toml [tool.cvtsize]"
     spec_path: str = ""             # waive[i] in the spec
     line: int = 0
 
@@ -91,7 +91,11 @@ def collect(loaded, ignore=()) -> list[Waiver]:
                           loaded.line(("waive", i))))
     if errors:
         raise SpecErrors(errors)
-    out += [Waiver(p, "--ignore on the command line", source="--ignore") for p in ignore]
+    for p in ignore:    # a pattern (--ignore), or (pattern, source) ([tool.cvtsize] ignore)
+        pattern, source = (p, "--ignore") if isinstance(p, str) else tuple(p)
+        reason = ("--ignore on the command line" if source == "--ignore" else
+                  f"ignore in {source}")
+        out.append(Waiver(pattern, reason, source=source))
     return out
 
 
@@ -111,7 +115,8 @@ def _finding(kind, i, w, passed, message):
 
 def _unused(w, ids) -> str:
     """What a waiver that matches no failing check should do, with the closest ids."""
-    who = f"--ignore '{w.pattern}'" if w.source == "--ignore" else f"waiver '{w.pattern}'"
+    who = {"spec": f"waiver '{w.pattern}'", "--ignore": f"--ignore '{w.pattern}'"}.get(
+        w.source, f"ignore '{w.pattern}' ({w.source})")
     matched = [c for c in ids if w.matches(c)]
     if matched:
         return (f"{who} matches {len(matched)} check(s) that pass: remove it (nothing left to "

@@ -204,7 +204,7 @@ def test_5_the_hook_checks_every_declared_spec_quietly_in_one_run(runner, tmp_pa
 
     hooks = {h["id"]: h for h in yaml.safe_load((ROOT / ".pre-commit-hooks.yaml").read_text())}
     hook = hooks["cvtsize-check"]
-    assert hook["require_serial"] is True and "files" not in hook and hook["types"] == ["yaml"]
+    assert hook["require_serial"] is True and hook["types_or"] == ["yaml", "csv"]
     assert runner.invoke(app, ["init", str(tmp_path / "cvtsize.yaml")]).exit_code == 0
     (tmp_path / "deploy").mkdir()
     (tmp_path / "deploy" / "workflow.yml").write_text("on: push\njobs: {}\n")   # not a spec
@@ -216,8 +216,8 @@ def test_5_the_hook_checks_every_declared_spec_quietly_in_one_run(runner, tmp_pa
     r = runner.invoke(app, args)
     assert r.exit_code == 0, r.output
     assert "workflow.yml" not in r.output
-    assert r.stdout.count("PASSED") == 4          # two specs and their two summary rows
-    assert r.stdout.count("┏") == 1              # one summary table: one run
+    assert r.stdout.startswith("PASSED  2 specs: 2 passed")   # one run, the verdict first
+    assert r.stdout.count("PASSED") == 5          # it, two specs and their two summary lines
     assert len(r.stdout.splitlines()) < 20
     strict = hooks["cvtsize-check-strict"]["entry"].split()[1:] + files
     assert runner.invoke(app, strict).exit_code == 0

@@ -8,6 +8,7 @@ Functions
 is_cvtsize_spec(path)          a YAML file that declares itself a spec (schema modeline, the
                                marker ``# cvtsize-spec``, or ``layout: pto|scvt`` at the top)
 expand_specs(paths, only)      → (specs to check, notes of what was skipped)
+specs_reading(paths, roots)    → the specs that read a data file among ``paths`` (pre-commit)
 write_atomic(path, text)       through a temporary file in the same folder
 ensure_writable(path, option)  raise UsageError before any work when ``path`` cannot be written
 stdout_closed(code)            exit quietly with ``code`` after a broken pipe
@@ -97,6 +98,39 @@ def expand_specs(paths, only_specs: bool = False):
             continue
         out.append(p)
     return out, notes
+
+
+def _reads(spec: Path, data: set) -> bool:
+    """Whether ``spec`` names one of the files ``data`` (resolved paths): from its validated
+    fields (spec.data_files), or — a spec that does not validate — its text naming the file."""
+    from ..spec import SpecErrors, data_files, validate_data
+    from ..spec.loader import load_yaml
+
+    try:
+        raw_data, lines, raw = load_yaml(spec)
+    except SpecErrors:
+        return False
+    try:
+        named = data_files(validate_data(raw_data, lines, str(spec)), str(spec))
+    except SpecErrors:
+        text = raw.decode("utf-8", "replace")
+        return any(d.name in text for d in data)
+    return any(f.resolve() in data for f in named)
+
+
+def specs_reading(paths, roots=()) -> list[Path]:
+    """The specs that read one of the data files among ``paths`` (a changed FRF or cycle CSV
+    in a commit): searched in ``roots`` (``[tool.cvtsize] specs``), or under the current
+    folder."""
+    data = {Path(p).resolve() for p in paths
+            if Path(p).suffix not in SPEC_SUFFIXES and Path(p).is_file()}
+    if not data:
+        return []
+    roots = [Path(s) for s in roots] or [Path(".")]
+    candidates = []
+    for r in roots:
+        candidates += _folder_specs(r) if r.is_dir() else ([r] if r.is_file() else [])
+    return [s for s in dict.fromkeys(candidates) if _reads(s, data)]
 
 
 def ensure_writable(path: Path, option: str = "-o", folder: bool = False) -> None:

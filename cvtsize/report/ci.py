@@ -3,8 +3,9 @@
 Functions
 ---------
 junit(items, strict)        → JUnit XML: a <testsuite> per spec × stage, a <testcase> per check
-github(items, strict)       → ``::error`` / ``::warning`` / ``::notice`` (waived) lines, one per
-                              failed check or spec error
+github(items, strict)       → ``::error`` / ``::warning`` / ``::notice`` (waived) lines, errors
+                              first, at most ANNOTATIONS_PER_KIND of each kind (GitHub shows
+                              no more per step): grouped by family, waived ones by waiver
 gh_escape_data(s)           → message escaped as GitHub requires (%, \\r, \\n)
 gh_escape_property(s)       → property value escaped (also : and ,)
 
@@ -118,27 +119,103 @@ def spec_error_command(e) -> str:
     return _command("error", e.file, e.line, f"cvtsize spec error: {e.path}", e.message)
 
 
-def github(items, strict: bool = False) -> str:
-    """Workflow commands: annotations on the spec line each finding depends on most."""
-    out = []
+#: annotations of one kind GitHub shows per step (error, warning and notice each); beyond it
+#: they are dropped without a word, so cvtsize groups before it gets there
+ANNOTATIONS_PER_KIND = 10
+
+
+def _family(cid: str) -> str:
+    return ".".join(cid.split(".")[:2])
+
+
+def _findings(items, strict):
+    """(kind, path, checks) of every annotation, one per failed, warned or waived check; the
+    spec errors as (kind, error)."""
+    errors, checks = [], {"error": [], "warning": [], "notice": []}
     for it in items:
-        path, run, errors = it.path, it.run, it.errors
-        for e in errors:
-            out.append(_command("error", e.file, e.line, f"cvtsize spec error: {e.path}",
-                                e.message))
-        if run is None:
+        errors += [("error", e) for e in it.errors]
+        if it.run is None:
             continue
-        for c in run.checks:
+        for c in it.run.checks:
             if c.passed:
                 continue
-            if c.waived:
-                out.append(_command("notice", path, c.spec_line, f"cvtsize {c.id} (waived)",
-                                    f"waived: {c.waiver['reason']} — {_detail(c)}"))
-                continue
-            kind = "error" if (c.severity == "error" or strict) else "warning"
-            out.append(_command(kind, path, c.spec_line, f"cvtsize {c.id}", _detail(c)))
-        failed = run.failed(strict)
+            kind = ("notice" if c.waived else
+                    "error" if (c.severity == "error" or strict) else "warning")
+            checks[kind].append((it.path, c))
+    return errors, checks
+
+
+def _grouped(kind, found, limit=ANNOTATIONS_PER_KIND):
+    """One annotation per check when they fit the step's limit, else one per family (waived:
+    per waiver) of each spec, and the last one counting what is left over."""
+    def key(pc):
+        path, c = pc
+        if kind == "notice":
+            return (path, c.waiver["pattern"], c.waiver["reason"])
+        return (path, _family(c.id))
+
+    if limit <= 0 or not found:
+        return []
+    groups = [[pc] for pc in found] if len(found) <= limit else None
+    if groups is None:
+        by: dict = {}
+        for pc in found:
+            by.setdefault(key(pc), []).append(pc)
+        groups = list(by.values())
+    out = []
+    for g in groups[:limit - (len(groups) > limit)]:
+        out.append(_annotation(kind, g))
+    rest = groups[len(out):]
+    if rest:
+        n = sum(len(g) for g in rest)
+        path = rest[0][0][0]
+        out.append(_command(kind, path, 0, f"cvtsize: {n} more ({kind})",
+                            f"{n} more {kind}s in {len(rest)} families: "
+                            + ", ".join(sorted({_family(c.id) for g in rest for _, c in g}))
+                            + " (cvtsize check shows every one)"))
+    return out
+
+
+def _annotation(kind, group) -> str:
+    path, c = group[0]
+    detail = _detail(c)
+    if kind == "notice":
+        detail = f"waived: {c.waiver['reason']} — {detail}"
+    if len(group) == 1:
+        title = f"cvtsize {c.id}" + (" (waived)" if kind == "notice" else "")
+        return _command(kind, path, c.spec_line, title, detail)
+    name = c.waiver["pattern"] if kind == "notice" else _family(c.id)
+    ids = ", ".join(x.id for _, x in group)
+    title = f"cvtsize {name} ({len(group)} checks{', waived' if kind == 'notice' else ''})"
+    return _command(kind, path, c.spec_line, title, f"{detail}\n{len(group)} checks: {ids}")
+
+
+def github(items, strict: bool = False) -> str:
+    """Workflow commands: annotations on the spec line each finding depends on most, errors
+    first (spec errors, failed checks), then warnings, then waived checks; each kind within
+    GitHub's limit of ANNOTATIONS_PER_KIND per step (grouped by family when there are more:
+    warnings always, as one family's checks say the same); then a verdict line per spec."""
+    errors, checks = _findings(items, strict)
+    out = [spec_error_command(e) for _, e in errors][:ANNOTATIONS_PER_KIND]
+    out += _grouped("error", checks["error"], ANNOTATIONS_PER_KIND - len(out))
+    out += _family_first("warning", checks["warning"])
+    out += _grouped("notice", checks["notice"])
+    for it in items:
+        if it.run is None:
+            continue
+        failed = it.run.failed(strict)
         verdict = "FAILED" if failed else "PASSED"
-        out.append(f"{path}: {verdict} ({len(run.checks)} checks, {len(failed)} failed, "
-                   f"{len(run.waived())} waived)")
+        out.append(f"{it.path}: {verdict} ({len(it.run.checks)} checks, {len(failed)} failed, "
+                   f"{len(it.run.waived())} waived)")
     return "\n".join(out) + ("\n" if out else "")
+
+
+def _family_first(kind, found):
+    """Warnings: one annotation per family of each spec (its checks share a message), within
+    the step's limit."""
+    by: dict = {}
+    for pc in found:
+        by.setdefault((pc[0], _family(pc[1].id)), []).append(pc)
+    if len(by) <= ANNOTATIONS_PER_KIND:
+        return [_annotation(kind, g) for g in by.values()]
+    return _grouped(kind, found)

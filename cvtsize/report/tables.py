@@ -4,6 +4,7 @@ Functions
 ---------
 stage_tables(stage_output) → list[Table]   the stage result's own tables (report/presenters/)
 checks_table(run), summary_table(outcomes), provenance_table(run) → Table
+totals(outcomes, strict)   "3 specs: 2 passed, 1 failed; 180 checks: …" (several specs)
 fmt(x, decimals)           fixed-point formatting, "–" for NaN / None
 shown(x, unit, d)          an SI value in a display unit, formatted
 header(label, unit)        "label [unit]"
@@ -107,6 +108,26 @@ def summary_table(outcomes, strict: bool = False) -> Table:
         hl.append(o.code != 0)
     return Table("Summary", ["spec", "verdict", "checks", "failed", "warnings", "waived",
                              "spec errors", "exit code"], rows, highlight=hl, keys=2)
+
+
+def totals(outcomes, strict: bool, checks: bool = True) -> str:
+    """``3 specs: 2 passed, 1 failed[, 1 spec error][; 180 checks: 1 failed, 2 warnings, 0
+    waived]`` (a kind of error only when there is one)."""
+    runs = [o.run for o in outcomes if o.run is not None]
+    passed = sum(1 for r in runs if r.passed(strict))
+    parts = [f"{passed} passed", f"{len(runs) - passed} failed"]
+    spec_err = sum(1 for o in outcomes if o.run is None and o.code == 2)
+    internal = sum(1 for o in outcomes if o.run is None and o.code != 2)
+    parts += [f"{spec_err} with spec errors"] if spec_err else []
+    parts += [f"{internal} with internal errors"] if internal else []
+    text = f"{len(outcomes)} specs: " + ", ".join(parts)
+    if not checks:
+        return text
+    n = sum(len(r.checks) for r in runs)
+    failed = sum(len(r.failed(strict)) for r in runs)
+    warns = sum(len(r.warnings()) for r in runs)
+    waived = sum(len(r.waived()) for r in runs)
+    return text + f"; {n} checks: {failed} failed, {warns} warnings, {waived} waived"
 
 
 def provenance_table(run) -> Table:

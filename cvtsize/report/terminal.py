@@ -123,7 +123,7 @@ def print_table(console, t):
 
 def _where(run, c):
     if not c.spec_line and c.stage == "waivers":
-        return "the command line (--ignore)"        # not a line of the spec
+        return "(not in the spec)"     # --ignore, [tool.cvtsize] ignore: the message says which
     return f"{run.spec_path}:{c.spec_line}" if c.spec_line else run.spec_path
 
 

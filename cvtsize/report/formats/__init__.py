@@ -39,6 +39,7 @@ class Options:
     verbosity: int = 0          # -1: -q (verdict and failures), 0: summary, 1: -v (every table)
     color: str = "auto"         # auto | always | never
     width: int | None = None    # text: the width to lay out at (None: the terminal's, COLUMNS)
+    summary: bool = False       # markdown: the short form that fits a PR comment (--summary)
 
 _FORMATS: dict | None = None
 

@@ -17,6 +17,11 @@ def write_outcomes(doc, opts, out) -> None:
     from ..tables import summary_table
 
     outcomes, strict = doc.body, doc.strict
+    if opts.summary:                          # the form that fits a PR comment
+        from ..summary_md import render
+
+        out.write(render(outcomes, strict))
+        return
     parts = []
     if len(outcomes) > 1:
         parts.append("# cvtsize check\n\n" + markdown.md_table(summary_table(outcomes, strict))
