@@ -79,9 +79,16 @@ def test_github_annotates_the_failed_check_at_its_input_line(runner, one_failure
     warnings = [ln for ln in r.stdout.splitlines() if ln.startswith("::warning ")]
     doc = json.loads(runner.invoke(app, ["check", str(one_failure), "-f", "json"]).stdout)
     expected = [c for c in doc["checks"] if not c["passed"] and c["severity"] == "warning"]
-    assert len(warnings) == len(expected) and any("kappa_range" in w for w in warnings)
-    for c, w in zip(expected, warnings):   # each at the line of the input it depends on most
-        assert w.startswith(f"::warning file={one_failure},line={c['spec_line']},title=cvtsize {c['id']}::")
+    families = list(dict.fromkeys(".".join(c["id"].split(".")[:2]) for c in expected))
+    # one annotation per family (issue 24 item 8: GitHub shows 10 per step), each at the line
+    # of the input its first check depends on most
+    assert len(warnings) == len(families) and any("kappa_range" in w for w in warnings)
+    for fam, w in zip(families, warnings):
+        mine = [c for c in expected if ".".join(c["id"].split(".")[:2]) == fam]
+        first, n = mine[0], len(mine)
+        title = f"cvtsize {first['id']}" if n == 1 else f"cvtsize {fam} ({n} checks)"
+        assert w.startswith(f"::warning file={one_failure},line={first['spec_line']},"
+                            f"title={title}::"), w
 
 
 def test_github_escapes_properties_and_messages(reference_run):

@@ -82,7 +82,7 @@ def test_8_the_summary_leaves_out_what_would_pass_its_budget(runner, variant, mo
     many = variant("max_pressure: 60 bar ", "max_pressure: 5 bar ",
                    "required_safety_factor: 1.2", "required_safety_factor: 2.5", name="many.yaml")
     one = runner.invoke(app, ["check", str(many), "-f", "markdown", "--summary"]).stdout
-    assert "## FAILED" in one
+    assert "## FAILED" in one and "**what would pass:**" in one
     monkeypatch.setattr(summary_md, "BUDGET", len(one) + 2500)   # room for the table and one
     r = runner.invoke(app, ["check", str(many), str(SPEC), str(many), "-f", "markdown",
                             "--summary", "-j", "1"])

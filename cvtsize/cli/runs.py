@@ -88,6 +88,8 @@ def outcomes(paths, batch: Batch = Batch()) -> list:
     done = {}
     for i, p in enumerate(paths):
         run = store.get(p, batch.ignore, batch.results) if store is not None else None
+        if run is not None and not batch.results and run.failed(batch.strict):
+            run = store.get(p, batch.ignore, True) or run    # what would pass reads results
         if run is not None:
             done[i] = Outcome(str(p), run, [], _code(run, batch.strict))
     todo = [i for i in range(len(paths)) if i not in done]

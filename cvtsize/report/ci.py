@@ -16,14 +16,18 @@ to the good ones.
 from __future__ import annotations
 
 
-def _detail(c) -> str:
+def _detail(c, run=None) -> str:
+    """``value against limit: message`` (and, for a failed check of ``run``, what would pass)."""
+    from .hints import hint
     from .tables import check_value
 
     v = check_value(c)
-    return f"{v}: {c.message}" if v else c.message
+    text = f"{v}: {c.message}" if v else c.message
+    h = hint(c, run) if run is not None and not c.waived else None
+    return f"{text} — what would pass: {h}" if h else text
 
 
-def _case(suite, c, path, stage, strict):
+def _case(suite, c, path, stage, strict, run=None):
     import xml.etree.ElementTree as ET
 
     case = ET.SubElement(suite, "testcase", name=c.id, classname=f"{path}.{stage.name}",
@@ -36,8 +40,8 @@ def _case(suite, c, path, stage, strict):
                       message=f"waived: {c.waiver['reason']}").text = f"{where}: {_detail(c)}"
         return 0, 1
     if c.severity == "error" or strict:
-        f = ET.SubElement(case, "failure", type=c.severity, message=_detail(c))
-        f.text = f"{where}: {c.id} ({c.spec_path}): {_detail(c)}"
+        f = ET.SubElement(case, "failure", type=c.severity, message=_detail(c, run))
+        f.text = f"{where}: {c.id} ({c.spec_path}): {_detail(c, run)}"
         return 1, 0
     out = ET.SubElement(case, "system-out")   # a model-validity warning: reported, not failed
     out.text = f"warning at {where}: {_detail(c)}"
@@ -85,7 +89,7 @@ def junit(items, strict: bool = False) -> str:
                                   skipped="0", time=f"{secs:.3f}", file=str(it.path))
             n_fail = n_skip = 0
             for c in stage.checks:
-                f, k = _case(suite, c, it.path, stage, strict)
+                f, k = _case(suite, c, it.path, stage, strict, it.run)
                 n_fail, n_skip = n_fail + f, n_skip + k
             suite.set("failures", str(n_fail))
             suite.set("skipped", str(n_skip))
@@ -141,7 +145,7 @@ def _findings(items, strict):
                 continue
             kind = ("notice" if c.waived else
                     "error" if (c.severity == "error" or strict) else "warning")
-            checks[kind].append((it.path, c))
+            checks[kind].append((it.path, c, it.run))
     return errors, checks
 
 
@@ -149,7 +153,7 @@ def _grouped(kind, found, limit=ANNOTATIONS_PER_KIND):
     """One annotation per check when they fit the step's limit, else one per family (waived:
     per waiver) of each spec, and the last one counting what is left over."""
     def key(pc):
-        path, c = pc
+        path, c = pc[0], pc[1]
         if kind == "notice":
             return (path, c.waiver["pattern"], c.waiver["reason"])
         return (path, _family(c.id))
@@ -171,21 +175,21 @@ def _grouped(kind, found, limit=ANNOTATIONS_PER_KIND):
         path = rest[0][0][0]
         out.append(_command(kind, path, 0, f"cvtsize: {n} more ({kind})",
                             f"{n} more {kind}s in {len(rest)} families: "
-                            + ", ".join(sorted({_family(c.id) for g in rest for _, c in g}))
+                            + ", ".join(sorted({_family(c.id) for g in rest for _, c, _ in g}))
                             + " (cvtsize check shows every one)"))
     return out
 
 
 def _annotation(kind, group) -> str:
-    path, c = group[0]
-    detail = _detail(c)
+    path, c, run = group[0]
+    detail = _detail(c, run if kind == "error" else None)
     if kind == "notice":
         detail = f"waived: {c.waiver['reason']} — {detail}"
     if len(group) == 1:
         title = f"cvtsize {c.id}" + (" (waived)" if kind == "notice" else "")
         return _command(kind, path, c.spec_line, title, detail)
     name = c.waiver["pattern"] if kind == "notice" else _family(c.id)
-    ids = ", ".join(x.id for _, x in group)
+    ids = ", ".join(x.id for _, x, _ in group)
     title = f"cvtsize {name} ({len(group)} checks{', waived' if kind == 'notice' else ''})"
     return _command(kind, path, c.spec_line, title, f"{detail}\n{len(group)} checks: {ids}")
 

@@ -35,6 +35,8 @@ def default_template() -> str:
 def template_context(run, strict: bool = False, plots: dict | None = None,
                      plots_note: str = "", data: dict | None = None) -> dict:
     """Every variable a report template sees (docs/templates.md lists them)."""
+    from .hints import hint
+
     failed = run.failed(strict)
     warnings = run.warnings()
     plots, data = plots or {}, data or {}
@@ -45,6 +47,7 @@ def template_context(run, strict: bool = False, plots: dict | None = None,
         "n_warnings": len(warnings), "failed": failed, "warnings": warnings,
         "waived": run.waived(), "n_waived": len(run.waived()),
         "value": check_value,
+        "hint": lambda c: hint(c, run),
     }
     return dict(run=run, stages=stages, checks=checks_table(run), summary=summary,
                 strict=strict, provenance=provenance_table(run), plots_note=plots_note)

@@ -212,9 +212,12 @@ def _arrangement_checks(spec, case, arr, grid, model, F_min) -> list:
     i_w = least(sf)[1]
     crit = "primary" if arr.safety_primary[i_w] <= arr.safety_secondary[i_w] else "secondary"
     slip = ~_held(arr, F_min)                 # NaN (no equilibrium) counts as slipping
+    tau_s = F_min * 2 * spec.variator.traction_coefficient * grid.Rs / np.cos(
+        spec.variator.half_sheave_angle)               # eq. 2.5 read back: |τ_s| [N·m]
+    cause = _safety_path(spec, case, aname, crit, float(np.max(tau_s)))
     checks.append(make_check(
         f"clamping.no_slip.{tag}", NAME, passed=not np.any(slip), value=arr.safety_min, limit=1.0,
-        unit="-", spec_path="clamping.speed_side_floor" if aname == "down" else "clamping.c_s",
+        unit="-", spec_path=cause,
         message=(f"{case.name}, {aname}: both pulleys hold the torque (s_f ≥ 1, Ψ ≤ 1) at every "
                  "point" + _at_limit(sf) if not np.any(slip) else
                  f"{case.name}, {aname}: the {crit} pulley slips (s_f = {arr.safety_min:.3f} < 1, "
@@ -223,8 +226,7 @@ def _arrangement_checks(spec, case, arr, grid, model, F_min) -> list:
     checks.append(make_check(
         f"clamping.safety.{tag}", NAME,
         passed=bool(np.all(_held(arr, s_req * F_min))),
-        value=arr.safety_min, limit=s_req, unit="-",
-        spec_path="clamping.speed_side_floor" if aname == "down" else "clamping.c_s",
+        value=arr.safety_min, limit=s_req, unit="-", spec_path=cause,
         message=f"{case.name}, {arr.description.split(':')[0]}: least safety factor "
                 f"{arr.safety_min:.3f} ({crit} pulley, r = {r[i_w]:.3f}) ≥ required {s_req:g}",
         fail=f"{case.name}, {arr.description.split(':')[0]}: the {crit} pulley's safety factor "
@@ -315,6 +317,21 @@ def _span(x) -> str:
     x = np.asarray(x)
     lo, hi = float(np.min(x)), float(np.max(x))
     return f"{lo:.3g}" if abs(hi - lo) < 1e-12 else f"{lo:.3g} … {hi:.3g}"
+
+
+def _safety_path(spec, case, aname, crit, tau_s_max) -> str:
+    """The input a safety or no-slip check points at: the speed-side floor when the pulley
+    the κ equilibrium sets is the weak one; on the clamped pulley (F_κ,d), the load case when
+    its secondary torque exceeds the strategy's τ_max (a raised load, not c_s, is the cause),
+    else c_s."""
+    if crit != ("secondary" if aname == "up" else "primary"):
+        return "clamping.speed_side_floor"
+    if tau_s_max <= spec.clamping.tau_max * (1 + 1e-9):    # read back from F_min: rounding
+        return "clamping.c_s"
+    i = spec.load_cases.index(case)
+    if case.torque is not None:
+        return f"load_cases[{i}].torque"
+    return "load.power" if case.power == "rated" else f"load_cases[{i}].power"
 
 
 def _case_path(spec, case) -> str:
