@@ -173,3 +173,13 @@ waive:                         # accepted findings: this spec exists to show whe
     reason: eq. 2.38's C_v = 80 N/(rad/s) keeps the speed loop stable but misses |S_v| and |S_d| at every design point; shown, not a design
   - check: control.outer.margins
     reason: 80 N/(rad/s) is just above the least stabilizing gain at the two open-loop-unstable points (gain margin about 1.3 dB)
+  - check: clamping.kappa_range.*
+    reason: eq. A.18's κ fit was measured at Ψ_s 0.2 … 0.5 and r 0.5 … 2 (fig. 2.11); the thesis's own strategy (eq. 2.27, c_s = 0.3) runs at Ψ_s 0.52 … 0.83 and the served band reaches r = 0.41, so the fit is extrapolated, as in the thesis, until κ is measured there on the RHVF 143
+  - check: control.kappa_range
+    reason: the same extrapolation of eq. A.18 at the control grid's points (Ψ_s 0.76 … 0.83); the fit is the only κ map the thesis gives for this variator
+  - check: control.sigma_valid
+    reason: table 2.1's σ_Ide fit crosses zero at r = 0.474, below the r 0.5 … 2 fig. 2.12 measured; the control grid's 2500 rpm points (r = 0.41, the long-term over-speed at UD) lie there and are left out of the loop design, as no shift model of the thesis covers them
+  - check: control.open_loop
+    reason: M1 > 0 at 1700 rpm, -600 rpm/s is the plant's own dynamics (an open-loop-unstable speed loop there, appendix A's M1), not a model's limit; the loops are designed with the pole counted in the Nyquist test and control.outer.stable passes
+  - check: hydraulics.shift_model
+    reason: below r = 0.5 (above about 2050 rpm, down to UD at 2500 rpm) table 2.1's σ_Ide is outside the ratios it was fitted over and its shift gain reaches zero at r = 0.464 (no finite shift force); the line is judged while shifting at the other 33 band points and while holding at all 43

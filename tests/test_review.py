@@ -488,5 +488,6 @@ def test_the_repositorys_own_specs_are_green_in_the_github_format(runner):
     r = runner.invoke(app, ["check", str(ROOT / "specs"), "-f", "github"])
     assert r.exit_code == 0, r.stdout
     notices = [ln for ln in r.stdout.splitlines() if ln.startswith("::notice ")]
-    assert notices and all("cs-pto-thesis-gains.yaml" in n and "waived: " in n for n in notices)
+    assert notices and all(("cs-pto-thesis-gains.yaml" in n or "cs-pto.yaml" in n) and
+                           "waived: " in n for n in notices)
     assert not any(ln.startswith("::error ") for ln in r.stdout.splitlines())

@@ -203,3 +203,26 @@ def test_12_without_a_config_a_bare_check_is_a_usage_error(runner, tmp_path, mon
     monkeypatch.chdir(tmp_path)
     r = runner.invoke(app, ["check"])
     assert r.exit_code == 2 and "[tool.cvtsize]" in r.stderr
+
+
+# --- 12. the bundled specs pass the strict hook out of the box ----------------------------------
+def test_12_the_bundled_specs_pass_the_strict_hook(cached):
+    """README: the reference spec fails the strict hook no more (it had 10 unwaived warnings):
+    each accepted finding is waived in the spec with its reason; what the waivers accept is
+    model validity only, and every waiver is used."""
+    entry = HOOKS["cvtsize-check-strict"]["entry"].split()[1:]
+    specs = sorted(str(p) for p in SPECS.glob("*.yaml"))
+    r = cached(*entry, *specs)
+    assert r.exit_code == 0, r.output
+    doc = json.loads(cached("check", *specs, "-f", "json", "--strict").stdout)
+    for run in doc["runs"]:
+        assert run["exit_code"] == 0 and run["passed"]
+        waived = [c for c in run["checks"] if c["status"] == "waived"]
+        text = (ROOT / run["spec"]["path"]).read_text() if not run["spec"]["path"].startswith("/") \
+            else open(run["spec"]["path"]).read()
+        for c in waived:
+            assert c["waiver"]["reason"] and len(c["waiver"]["reason"]) > 40   # a reason, not a word
+            if "thesis-gains" not in run["spec"]["path"]:      # that spec shows as-built gains
+                assert c["severity"] == "warning", c["id"]
+        assert all(c["status"] == "pass" for c in run["checks"] if c["id"].endswith(".used"))
+        assert "waive:" in text or not waived

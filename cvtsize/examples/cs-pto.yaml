@@ -170,3 +170,18 @@ simulation:                    # the design through the WHTC in the time domain
   switch_blend: 0.5 s          # ASSUMPTION: not in the thesis. A.1 switches arrangements as a
                                # step; the pressure loop's step response then dips the σ side
                                # to s_f 1.175 (3.1 s below 1.2 over the WHTC): 0.5 s blends it out
+
+waive:                         # accepted model-validity findings, each with its reason, so that
+                               # the strict pre-commit hook passes (README "CI and review")
+  - check: clamping.kappa_range.*
+    reason: eq. A.18's κ fit was measured at Ψ_s 0.2 … 0.5 and r 0.5 … 2 (fig. 2.11); the thesis's own strategy (eq. 2.27, c_s = 0.3) runs at Ψ_s 0.52 … 0.83 and the served band reaches r = 0.41, so the fit is extrapolated, as in the thesis, until κ is measured there on the RHVF 143
+  - check: control.kappa_range
+    reason: the same extrapolation of eq. A.18 at the control grid's points (Ψ_s 0.76 … 0.83); the fit is the only κ map the thesis gives for this variator
+  - check: simulation.model_validity
+    reason: the same extrapolation of eq. A.18 over the WHTC (κ outside its fitted range for the whole run at the 30 kW load, Ψ_s above 0.5); σ ≤ 0 is never reached (0 s)
+  - check: control.sigma_valid
+    reason: table 2.1's σ_Ide fit crosses zero at r = 0.474, below the r 0.5 … 2 fig. 2.12 measured; the control grid's 2500 rpm points (r = 0.41, the long-term over-speed at UD) lie there and are left out of the loop design, as no shift model of the thesis covers them
+  - check: control.open_loop
+    reason: M1 > 0 at 1700 rpm, -600 rpm/s is the plant's own dynamics (an open-loop-unstable speed loop there, appendix A's M1), not a model's limit; the loops are designed with the pole counted in the Nyquist test and control.outer.stable passes
+  - check: hydraulics.shift_model
+    reason: below r = 0.5 (above about 2050 rpm, down to UD at 2500 rpm) table 2.1's σ_Ide is outside the ratios it was fitted over and its shift gain reaches zero at r = 0.464 (no finite shift force); the line is judged while shifting at the other 33 band points and while holding at all 43

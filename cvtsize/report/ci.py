@@ -173,8 +173,10 @@ def _grouped(kind, found, limit=ANNOTATIONS_PER_KIND):
     if rest:
         n = sum(len(g) for g in rest)
         path = rest[0][0][0]
+        what = {"error": f"{n} more failed checks", "warning": f"{n} more warnings",
+                "notice": f"waived: {n} more checks"}[kind]
         out.append(_command(kind, path, 0, f"cvtsize: {n} more ({kind})",
-                            f"{n} more {kind}s in {len(rest)} families: "
+                            f"{what} in {len(rest)} groups: "
                             + ", ".join(sorted({_family(c.id) for g in rest for _, c, _ in g}))
                             + " (cvtsize check shows every one)"))
     return out
