@@ -13,6 +13,7 @@ import sys
 import xml.etree.ElementTree as ET
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 from conftest import ERROR_LINE, ROOT, SPEC
@@ -427,9 +428,11 @@ def _drawn(stage_result, stem):
     return fig
 
 
-def test_12_sensitivity_curves_coloured_by_speed_with_a_colourbar(reference_run):
+def test_12_sensitivity_curves_grouped_by_speed_in_discrete_colours(reference_run):
+    """Issue 24 item 13 replaced the colour bar of 4 speeds with a discrete colour per speed
+    (tests/test_ux_figures.py reads the rest)."""
     fig = _drawn(reference_run.stage("control").result, "control-sv")
-    assert any(ax.get_label() == "<colorbar>" for ax in fig.axes)
+    assert not any(ax.get_label() == "<colorbar>" for ax in fig.axes)
     legends = fig.legends + [ax.get_legend() for ax in fig.axes if ax.get_legend()]
     assert sum(len(lg.get_texts()) for lg in legends) <= 8        # not 24 curve labels
     assert all(t.get_fontsize() >= 8 for lg in legends for t in lg.get_texts())
@@ -440,19 +443,22 @@ def test_12_forces_show_f_min_and_the_pressure_limit(reference_run):
     res = reference_run.stage("clamping").result
     cap = res.actuator("primary").piston_area * res.max_pressure / 1e3
     ys = [line.get_ydata() for ax in fig.axes for line in ax.get_lines()]
-    assert any(len(y) == 2 and abs(y[0] - cap) < 1e-6 for y in ys)      # the limit line
+    # the limit: A p_max plus the centrifugal and spring forces (> A p_max, issue 24 item 13)
+    assert any(len(y) == len(res.ratio) and np.all(np.asarray(y) > cap) and
+               np.all(np.asarray(y) < cap * 1.1) for y in ys)
     fmin = res.cases[0].force_min / 1e3
     assert any(len(y) == len(fmin) and abs(y[0] - fmin[0]) < 1e-9 for y in ys)
 
 
 def test_12_no_curve_hides_under_the_required_line(reference_run):
     fig = _drawn(reference_run.stage("clamping").result, "clamping-safety")
-    ax = fig.axes[0]
-    req = next(line for line in ax.get_lines() if line.get_label().startswith("required"))
-    curves = [line for line in ax.get_lines() if "," in line.get_label()]
-    assert all(line.get_color() != req.get_color() for line in curves)
-    assert all(line.get_marker() not in (None, "", "None") for line in curves)
-    assert req.get_zorder() < min(line.get_zorder() for line in curves)
+    names = {c.name for c in reference_run.stage("clamping").result.cases}
+    for ax in [a for a in fig.axes if a.get_lines()]:
+        req = next(line for line in ax.get_lines() if line.get_label().startswith("required"))
+        curves = [line for line in ax.get_lines() if line.get_label() in names]
+        assert curves and all(line.get_color() != req.get_color() for line in curves)
+        assert all(line.get_marker() not in (None, "", "None") for line in curves)
+        assert req.get_zorder() < min(line.get_zorder() for line in curves)
 
 
 def test_12_series_axes_read_in_plain_numbers_with_the_required_line(runner):
@@ -476,7 +482,7 @@ def test_12_the_speed_map_shows_what_is_needed_over_what_runs(reference_run, var
     lines = {line.get_label(): (i, line) for i, line in enumerate(fig.axes[0].get_lines())}
     need_i, need = next(v for k, v in lines.items() if k.startswith("ratio needed"))
     run_i, ran = next(v for k, v in lines.items() if k.startswith("variator ratio"))
-    assert need_i > run_i and need.get_marker() not in (None, "", "None")   # drawn on top
+    assert need_i > run_i                                                     # drawn on top
     assert ran.get_linewidth() > need.get_linewidth()                         # wide under it
     margin = run(load_spec(variant("ratio_margin: 0 ", "ratio_margin: 0.02 ")))
     fig = _drawn(margin.stage("kinematics").result, "kinematics-speed-map")

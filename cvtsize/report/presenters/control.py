@@ -104,49 +104,83 @@ def _gm(x) -> str:
     return "∞" if x is not None and np.isinf(x) and x > 0 else fmt(x, 1)
 
 
+#: what each sensitivity is, for the axis label (both are ratios of like quantities)
+_SENS_UNIT = {"|S_v|": "|S_v| [dB re 1 (rad/s)/(rad/s)]",
+              "|S_d|": "|S_d| = |δω_g/δω_e| [dB re 1 (rad/s)/(rad/s)]"}
+
+
+def _groups(res, data):
+    """{(direction, engine speed [rpm]): [(acceleration [rpm/s], |S| in dB)]} of the valid
+    points with a finite response."""
+    out: dict = {}
+    for p, row in zip(res.points, data):
+        if p.valid and np.all(np.isfinite(row)):
+            key = (p.direction, round(float(to_unit(p.engine_speed, "rpm"))))
+            out.setdefault(key, []).append((round(float(to_unit(p.engine_acceleration, "rpm/s"))),
+                                            20 * np.log10(row)))
+    return out
+
+
+def _sensitivity_figure(fig, res, which, name, title):
+    """A panel per shift direction; per engine speed (a discrete colour) the band over its
+    accelerations and its upper edge; the bound; the worst point below the bound's frequency
+    marked with its margin."""
+    f = to_unit(res.freq, "Hz")
+    b = {x["name"]: x for x in res.bounds}[name]
+    groups = _groups(res, getattr(res, which))
+    speeds = sorted({w for _, w in groups})
+    colour = {w: f"C{i % 10}" for i, w in enumerate(speeds)}
+    axes = fig.subplots(1, 2, sharey=True)
+    band = f <= b["below_hz"]
+    for ax, d in zip(axes, ("up", "down")):
+        worst = None
+        for w in speeds:
+            rows = groups.get((d, w))
+            if not rows:
+                continue
+            db = np.stack([r for _, r in rows])
+            ax.fill_between(f, db.min(axis=0), db.max(axis=0), color=colour[w], alpha=0.2, lw=0)
+            ax.semilogx(f, db.max(axis=0), color=colour[w], lw=1.5,
+                        label=f"{w} rpm (band over {len(rows)} accelerations)")
+            for a, r in rows:
+                if band.any() and (worst is None or np.max(r[band]) > worst[0]):
+                    k = int(np.argmax(np.where(band, r, -np.inf)))
+                    worst = (float(r[k]), float(f[k]), w, a)
+        ax.plot([f[0], b["below_hz"]], [b["max_db"]] * 2, color="r", lw=2.4, solid_capstyle="butt",
+                label=f"bound {b['max_db']:g} dB below {b['below_hz']:.3g} Hz")
+        ax.axvline(b["below_hz"], color="r", lw=0.8, ls=":")
+        if worst is not None:
+            ax.plot([worst[1]], [worst[0]], "o", ms=9, mfc="none", mec="k", mew=1.8, zorder=5,
+                    label="worst point below the bound's frequency")
+            note = ax.annotate(
+                f"worst {worst[0]:.1f} dB\n({worst[2]} rpm, {worst[3]:+d} rpm/s):\n"
+                f"{abs(b['max_db'] - worst[0]):.1f} dB "
+                f"{'inside' if worst[0] <= b['max_db'] else 'beyond'} the bound",
+                (worst[1], worst[0]), textcoords="offset points", xytext=(12, -6), ha="left",
+                va="top", fontsize=8,
+                bbox=dict(boxstyle="round,pad=0.2", fc="white", ec="0.6", alpha=0.95))
+            note.set_in_layout(False)
+        ax.set_title(f"{d}-shifting")
+        ax.set_xlabel("frequency [Hz]")
+        ax.set_xlim(f[0], max(b["below_hz"] * 1e3, f[0] * 10))
+        ax.grid(True, which="both", alpha=0.3)
+    axes[0].set_ylabel(_SENS_UNIT.get(name, f"{name} [dB]"))
+    axes[0].set_ylim(-80, 20)
+    handles: dict = {}
+    for ax in axes:
+        for h, lab in zip(*ax.get_legend_handles_labels()):
+            handles.setdefault(lab, h)
+    fig.legend(list(handles.values()), list(handles), loc="outside lower center",
+               ncol=min(len(handles), 3), fontsize=8)
+    fig.suptitle(title)
+
+
 def plots(res) -> list[Plot]:
     f = to_unit(res.freq, "Hz")
     bounds = {b["name"]: b for b in res.bounds}
 
     def sens(fig, which, name, title):
-        import matplotlib as mpl
-
-        axes = fig.subplots(1, 2, sharey=True)
-        data = getattr(res, which)
-        b = bounds[name]
-        pts = [(p, row) for p, row in zip(res.points, data)
-               if p.valid and np.all(np.isfinite(row))]
-        speeds = sorted({round(to_unit(p.engine_speed, "rpm")) for p, _ in pts})
-        accs = sorted({round(to_unit(p.engine_acceleration, "rpm/s")) for p, _ in pts})
-        norm = mpl.colors.Normalize(min(speeds), max(speeds) if len(speeds) > 1 else min(speeds) + 1)
-        cmap = mpl.colormaps["viridis"]
-        styles = ["-", "--", "-.", ":", (0, (10, 3)), (0, (3, 1, 1, 1, 1, 1))]
-        style_of = {a: styles[i % len(styles)] for i, a in enumerate(accs)}
-        for ax, d in zip(axes, ("up", "down")):
-            for p, row in pts:
-                if p.direction != d:
-                    continue
-                ax.semilogx(f, 20 * np.log10(row), lw=1.0,
-                            color=cmap(norm(to_unit(p.engine_speed, "rpm"))),
-                            ls=style_of[round(to_unit(p.engine_acceleration, "rpm/s"))])
-            ax.plot([f[0], b["below_hz"]], [b["max_db"]] * 2, color="r", lw=2.2,
-                    solid_capstyle="butt")
-            ax.axvline(b["below_hz"], color="r", lw=0.8, ls=":")
-            ax.set_title(f"{d}-shifting")
-            ax.set_xlabel("frequency [Hz]")
-            ax.set_xlim(f[0], max(b["below_hz"] * 1e3, f[0] * 10))
-            ax.grid(True, which="both", alpha=0.3)
-        axes[0].set_ylabel(f"{name} [dB]")
-        axes[0].set_ylim(-80, 20)
-        handles = [mpl.lines.Line2D([], [], color="0.2", ls=style_of[a], label=f"{a:+d} rpm/s")
-                   for a in accs]
-        handles.append(mpl.lines.Line2D([], [], color="r", lw=2.2,
-                                        label=f"bound {b['max_db']:g} dB"))
-        fig.legend(handles=handles, title="engine acceleration", loc="outside lower center",
-                   ncol=len(handles), fontsize=8, title_fontsize=8)
-        sm = mpl.cm.ScalarMappable(norm=norm, cmap=cmap)
-        fig.colorbar(sm, ax=list(axes), label="engine speed [rpm]", ticks=speeds, pad=0.02)
-        fig.suptitle(title)
+        _sensitivity_figure(fig, res, which, name, title)
 
     def inner(fig):
         ax = fig.add_subplot()

@@ -4,6 +4,7 @@ Registered for ``HydraulicsResult`` (presenters.register); reads the result only
 """
 from __future__ import annotations
 
+import warnings
 
 import numpy as np
 
@@ -105,22 +106,39 @@ def needs_table(res) -> Table:
 
 def plots(res) -> list[Plot]:
     def flows(fig):
-        ax = fig.add_subplot()
-        ne = to_unit(res.engine_speed, "rpm")
-        ax.plot(ne, to_unit(res.pump_flow, "L/min"), color="C0", lw=2,
-                label="pump delivers (V_d n η_vol)")
-        ax.plot(ne, to_unit(res.demand_flow, "L/min"), color="C3",
-                label="demand (shift + clutch + lubrication + leakage)")
-        ax.plot(ne, to_unit(res.shift_flow, "L/min"), color="C1", ls="--", label="shift flow")
-        ax.grid(True, alpha=0.3)
-        ax.set_xlabel("engine speed [rpm]")
-        ax.set_ylabel("flow [L/min]")
-        ax.set_title("Pump flow against demand (section 2.3.2)")
-        ax.set_ylim(bottom=0)
-        ax.legend(fontsize=8, loc="best")
+        _flow_figure(fig, res)
     return [Plot("Pump flow against demand", "hydraulics-flow", flows),
             Plot("Line pressure against every need", "hydraulics-needs",
                  lambda fig: _needs_figure(fig, res))]
+
+
+def _flow_figure(fig, res):
+    """Pump delivery against the demand and the demand with the flow margin the pump is sized
+    on ('auto': the least displacement that covers it); the peak demand and the least reserve
+    marked."""
+    ax = fig.add_subplot()
+    ne = to_unit(res.engine_speed, "rpm")
+    q_pump, q_dem = to_unit(res.pump_flow, "L/min"), to_unit(res.demand_flow, "L/min")
+    m = res.flow_margin
+    ax.plot(ne, q_pump, color="C0", lw=2, label="pump delivers (V_d n η_vol)")
+    ax.plot(ne, q_dem * (1 + m), color="C3", lw=1.0, ls="--",
+            label=f"demand + {m * 100:g} % flow margin (what `auto` sizes the pump on)")
+    ax.plot(ne, q_dem, color="C3", lw=1.6, label="demand (shift + clutch + lubrication + leakage)")
+    ax.plot(ne, to_unit(res.shift_flow, "L/min"), color="C1", ls=":", label="shift flow")
+    i = int(np.argmax(q_dem))
+    ax.plot([ne[i]], [q_dem[i]], "o", ms=8, mfc="none", mec="k", mew=1.5, zorder=5,
+            label=f"peak demand {q_dem[i]:.2f} L/min at {ne[i]:.0f} rpm")
+    j = int(np.argmin(q_pump / q_dem))
+    ax.annotate("", (ne[j], q_pump[j]), (ne[j], q_dem[j]),
+                arrowprops=dict(arrowstyle="<->", color="0.3", lw=1.0))
+    ax.plot([], [], color="0.3", lw=1.0,
+            label=f"least reserve: pump / demand = {q_pump[j] / q_dem[j]:.2f} at {ne[j]:.0f} rpm")
+    ax.grid(True, alpha=0.3)
+    ax.set_xlabel("engine speed [rpm]")
+    ax.set_ylabel("flow [L/min]")
+    ax.set_title("Pump flow against demand (section 2.3.2)")
+    ax.set_ylim(0, 1.1 * max(q_pump.max(), (q_dem * (1 + m)).max()))
+    fig.legend(*ax.get_legend_handles_labels(), loc="outside lower center", ncol=2, fontsize=8)
 
 
 def _needs_figure(fig, res):
@@ -134,7 +152,10 @@ def _needs_figure(fig, res):
             mine = [s for s in res.needs if s.load_case == case and s.kind == kind]
             if not mine:
                 continue
-            need = np.nanmax(np.stack([np.where(s.judged, s.need, np.nan) for s in mine]), axis=0)
+            with warnings.catch_warnings():        # a point no series judged: NaN, not drawn
+                warnings.simplefilter("ignore", RuntimeWarning)
+                need = np.nanmax(np.stack([np.where(s.judged, s.need, np.nan) for s in mine]),
+                                 axis=0)
             need = to_unit(need, "bar")
             ax.plot(ne, need, color=f"C{k}", ls=ls, lw=1.6,
                     label=f"{case}: {'holding' if kind == 'hold' else 'shifting (envelope)'}")
