@@ -17,6 +17,12 @@ renders without an exception), and a failed ``report -o`` leaves nothing behind.
 
 Used by tests/test_fuzz.py (a fast profile in the normal run) and tests/fuzz_long.py (the
 long profile: ``python tests/fuzz_long.py --cases 5000``).
+
+``REGRESSIONS`` and ``ARG_REGRESSIONS`` keep each exit-3 and absurd-value case of issue 24 as
+a fixed case (``check_regression``, ``check_arg_regression``): tiny numbers in spec fields, the
+values that break no law (plausibility warnings) and those no system has (spec errors), a
+catch-all waiver, stdout in cp1252 and ascii, a path name too long, an empty SPEC, a folder
+without a spec (exit 5), and the identification files that were IndexError / KeyError.
 """
 from __future__ import annotations
 
@@ -365,3 +371,141 @@ def check_case(runner, tmp: Path, base: str, cls: str, seed: int, report: bool =
         if rr.exit_code == 2:
             assert not (tmp / "rep").exists() or not any((tmp / "rep").iterdir()), where
     return r.exit_code, dt
+
+
+# --- regressions: every exit-3 and absurd-value case of issue 24 (items 1-3) -------------------
+#: (name, base, text replaced, replacement, exit codes allowed, a check id it must carry or the
+#: dotted path its spec error must name); each was exit 3, or exit 0 without a word, before
+REGRESSIONS = [
+    ("1e-308 in a spec field: the valve delay (ZeroDivisionError)", "cs-pto-sim",
+     "      delay: 2 ms", "      delay: 1e-308 ms", (2,), "control.valve[0].delay"),
+    ("1e-308 in a spec field: c_s", "cs-pto", "  c_s: 0.3 ", "  c_s: 1e-308 ", (0, 1, 2), None),
+    ("1e-308 in a spec field: the pressure limit", "cs-pto", "  max_pressure: 60 bar ",
+     "  max_pressure: 1e-308 bar ", (1, 2), None),
+    ("1e-308 in a spec field: the centre distance", "cs-pto", "  centre_distance: 140 mm ",
+     "  centre_distance: 1e-308 mm ", (2,), None),
+    ("half_sheave_angle 0.001 deg: possible, unusual", "cs-pto", "  half_sheave_angle: 11 deg ",
+     "  half_sheave_angle: 0.001 deg ", (0, 1), "plausibility.variator.half_sheave_angle"),
+    ("load.efficiency 1e-9: possible, unusual", "cs-pto", "  efficiency: 0.87 ",
+     "  efficiency: 1e-9 ", (0, 1), "plausibility.load.efficiency"),
+    ("driveline.max_power 1e-9 kW: no engine", "scvt-truck", "  max_power: 136 kW",
+     "  max_power: 1e-9 kW", (2,), "driveline.max_power"),
+    ("kappa_fit.c_k 1e308: κ ≤ 0 on the range", "cs-pto", "  kappa_model: fit",
+     "  kappa_model: fit\n  kappa_fit: {c_k: 1e308}", (2,), "clamping.kappa_fit.c_k"),
+    ("a waiver of everything (item 11)", "cs-pto", "layout: pto",
+     "layout: pto\nwaive: [{check: '*', reason: all}]", (2,), "waive[0].check"),
+]
+
+
+def check_regression(runner, tmp: Path, name: str):
+    """One REGRESSIONS case through `check -f json` (and every format): its exit code, no
+    traceback or warning on stderr, and the finding it must carry."""
+    import json
+
+    from cvtsize.cli import app
+    from cvtsize.cli.runs import outcome
+    from cvtsize.report import formats
+    from cvtsize.report.document import Document
+
+    _, base, old, new, codes, expect = next(r for r in REGRESSIONS if r[0] == name)
+    text = BASES[base]
+    assert old in text, (name, old)
+    spec = tmp / "spec.yaml"
+    spec.write_text(text.replace(old, new, 1), encoding="utf-8")
+    r = runner.invoke(app, ["check", str(spec), "-f", "json"])
+    assert r.exit_code in codes, f"{name}: exit {r.exit_code}: {r.output[-600:]}"
+    assert not WARNING_LINE.search(r.stderr), f"{name}: {r.stderr[-600:]}"
+    doc = json.loads(r.stdout)
+    if expect is not None:
+        found = {c["id"] for c in doc.get("checks", [])} | {e["path"] for e in doc["errors"]}
+        assert expect in found, (name, sorted(found)[:20])
+    o = outcome(spec, False)
+    for fmt in formats.names("outcomes"):
+        formats.write(Document("check", "outcomes", [o], o.code, tuple(o.errors)), fmt,
+                      formats.Options(), io.StringIO())
+    return r.exit_code
+
+
+#: the command-line and identification cases (items 2, 3): a name; the arguments and the exit
+#: code are ``_arg_case``'s (files made in ``tmp``)
+ARG_REGRESSIONS = ("JUnit on a cp1252 stdout", "the text on an ascii stdout",
+                   "a path name too long", "an empty SPEC", "a folder without a spec",
+                   "an identification line beyond Nyquist", "a segment without periods",
+                   "an output that is its own input", "a data header naming a column twice")
+
+
+def _ident_files(tmp: Path):
+    """A small multisine experiment: (data CSV, its description as a dict)."""
+    import json
+
+    import numpy as np
+
+    from cvtsize.ident import multisine as ms
+
+    x = ms.design(ms.Design(1000, 10, (10, 200), kind="odd-random", inputs=("u",), periods=2,
+                            realizations=2, offset=0, amplitude=1, limits=(-1, 1), seed=1))
+    n = x.design.samples_per_period
+    u = x.signals[:, 0]
+    f = np.fft.rfftfreq(n, 1e-3)
+    y = np.fft.irfft(np.fft.rfft(u.reshape(-1, n), axis=1) / (1 + 1j * f / 30), n=n).ravel()
+    data = tmp / "d.csv"
+    np.savetxt(data, np.column_stack([np.arange(u.size) / 1000, u, y]), fmt="%.12g",
+               delimiter=",", header="time_s,u,y", comments="")
+    return data, json.loads(json.dumps(x.description()))
+
+
+def _arg_case(tmp: Path, name: str):
+    """The command line of one ARG_REGRESSIONS case and the exit code it must give."""
+    import json
+
+    if name == "JUnit on a cp1252 stdout":
+        (tmp / "s.yaml").write_text(BASES["cs-pto"], encoding="utf-8")
+        return ["check", str(tmp / "s.yaml"), "-f", "junit"], 0
+    if name == "the text on an ascii stdout":
+        (tmp / "s.yaml").write_text(BASES["scvt-truck"], encoding="utf-8")
+        return ["check", str(tmp / "s.yaml"), "-v"], 0
+    if name == "a path name too long":
+        return ["check", str(tmp / ("a" * 300 + ".yaml"))], 2
+    if name == "an empty SPEC":
+        return ["check", ""], 2
+    if name == "a folder without a spec":
+        (tmp / "empty").mkdir(exist_ok=True)
+        return ["check", str(tmp / "empty")], 5
+    data, desc = _ident_files(tmp)
+    ident = ["identify", str(data), "--input", "u", "--output", "y"]
+    if name == "an output that is its own input":
+        return ["identify", str(data), "--input", "u", "--output", "u", "--period", "1"], 2
+    if name == "a data header naming a column twice":
+        rows = data.read_text().splitlines()
+        dup = tmp / "dup.csv"
+        dup.write_text("time_s,u,y,u\n" + "\n".join(r + "," + r.split(",")[1] for r in rows[1:])
+                       + "\n")
+        (tmp / "desc.json").write_text(json.dumps(desc))
+        return ["identify", str(dup), "--excitation", str(tmp / "desc.json"), "--input", "u",
+                "--output", "y"], 2
+    if name == "an identification line beyond Nyquist":
+        desc["lines"][-1] = desc["samples_per_period"] // 2 + 7           # IndexError before
+    else:
+        desc["segments"][1].pop("periods")                                 # KeyError before
+    (tmp / "bad.json").write_text(json.dumps(desc, indent=1))
+    return ident + ["--excitation", str(tmp / "bad.json")], 2
+
+
+def check_arg_regression(runner, tmp: Path, name: str):
+    """One ARG_REGRESSIONS case: its exit code, never a traceback; a refusal says why on
+    stderr; output to a stream of another encoding is in that encoding (item 1)."""
+    from typer.testing import CliRunner
+
+    from cvtsize.cli import app
+
+    args, code = _arg_case(tmp, name)
+    charset = next((c for c in ("cp1252", "ascii") if f" {c} " in name), None)
+    r = (CliRunner(charset=charset) if charset else runner).invoke(app, args)
+    assert r.exit_code == code, f"{name}: exit {r.exit_code}: {r.output[-600:]}"
+    assert "Traceback" not in r.output and "internal error" not in r.output, r.output
+    assert not WARNING_LINE.search(r.stderr), r.stderr
+    if charset:
+        r.stdout_bytes.decode(charset)               # what it says it is
+    else:
+        assert r.stderr.strip(), name                # it says why
+    return r.exit_code

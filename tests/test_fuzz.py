@@ -31,3 +31,14 @@ def test_every_mutation_class_once(runner, tmp_path, cls):
     """One fixed mutant per class and base family, so every class runs in every test run."""
     base = {"anchors and aliases": "cs-pto", "encoding": "scvt-truck"}.get(cls, "cs-pto")
     fuzz.check_case(runner, tmp_path, base, cls, seed=sum(map(ord, cls)))
+
+
+@pytest.mark.parametrize("name", [r[0] for r in fuzz.REGRESSIONS])
+def test_every_regression_of_issue_24(runner, tmp_path, name):
+    """The exit-3 and absurd-value cases of issue 24 (items 1-3), each kept as a fixed case."""
+    fuzz.check_regression(runner, tmp_path, name)
+
+
+@pytest.mark.parametrize("name", fuzz.ARG_REGRESSIONS)
+def test_every_command_line_regression_of_issue_24(runner, tmp_path, name):
+    fuzz.check_arg_regression(runner, tmp_path, name)
