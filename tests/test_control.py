@@ -274,7 +274,7 @@ def test_thesis_gains_fall_short_and_say_where(runner):
     failed = [c for c in doc["checks"] if not c["passed"] and c["severity"] == "error"]
     assert failed and all(c["id"].startswith("control.") and c["status"] == "waived"
                           for c in failed)
-    bare = runner.invoke(app, ["check", str(spec), "-f", "json", "--ignore", "none"])
+    bare = runner.invoke(app, ["check", str(spec), "-f", "json", "--ignore", "no.such_check"])
     assert bare.exit_code == 0
     assert all(c["waiver"]["reason"] for c in failed)
     assert any("rpm" in c["message"] for c in failed)   # names operating points

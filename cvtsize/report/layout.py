@@ -50,10 +50,12 @@ def wrap(text: str, width: int, indent: str = "", subsequent: str | None = None)
     """``text`` wrapped at spaces to ``width`` (a word longer than the width stays whole)."""
     sub = indent if subsequent is None else subsequent
     out = []
-    for para in str(text).split("\n"):
-        out += textwrap.wrap(para, width=max(width, len(indent) + 10), initial_indent=indent,
-                             subsequent_indent=sub, break_long_words=False,
-                             break_on_hyphens=False) or [indent.rstrip()]
+    for para in str(text).split("\n"):      # a range "0.5 … 2" stays on one line: a line that
+        para = para.replace(" … ", "\xa0…\xa0")   # ended in "…" would read as cut
+        out += [ln.replace("\xa0", " ") for ln in textwrap.wrap(
+            para, width=max(width, len(indent) + 10), initial_indent=indent,
+            subsequent_indent=sub, break_long_words=False, break_on_hyphens=False)
+            or [indent.rstrip()]]
     return out
 
 
