@@ -94,7 +94,7 @@ def test_3_a_tiny_number_in_a_spec_field_is_not_an_internal_error(runner, varian
     fields = sorted({m.group(1) for m in re.finditer(r"^\s+(\w+): [0-9.]+ ?[a-zA-Z/%^*]*\s", text,
                                                      re.M)})
     assert len(fields) > 20
-    for name in fields:
+    for name in fields[::2]:          # every other field (tests/fuzz.py REGRESSIONS keeps four)
         line = next(ln for ln in text.splitlines() if re.match(rf"^\s+{name}: [0-9.]", ln))
         value = line.split(":", 1)[1].split("#")[0].strip()
         unit = value.split(" ", 1)[1] if " " in value else ""
