@@ -66,8 +66,11 @@ def test_6_a_waiver_s_reason_is_said_once(runner):
     assert " ".join(r.stdout.split()).count(reason) == 1
     doc = json.loads(runner.invoke(app, ["check", str(GAINS), "-f", "json"]).stdout)
     waived = [c["id"] for c in doc["checks"] if c["status"] == "waived"]
-    flat = " ".join(r.stdout.split())
-    for cid in waived:            # every waived check still named (by its family's list)
+    verbose = runner.invoke(app, ["check", str(GAINS), "-v"], env={"COLUMNS": "100"}).stdout
+    summary = verbose[:verbose.index("Stages: ")]
+    assert " ".join(summary.split()).count(reason) == 1      # -v: once too, in full
+    flat = " ".join(summary.split())
+    for cid in waived:            # -v names every waived check (by its family's list)
         fam, _, rest = cid.partition(".")[2].partition(".")
         assert cid in flat or rest in flat, cid
 
@@ -125,3 +128,11 @@ def test_11_a_broken_spec_is_a_junit_error(runner, variant):
     suite = next(s for s in root.iter("testsuite") if s.get("name") == f"{bad}::spec")
     assert suite.get("errors") == "1" and suite.get("failures") == "0"
     assert suite.find("testcase/error") is not None and suite.find("testcase/failure") is None
+
+
+def test_6_the_reference_spec_s_summary_is_one_screen(runner):
+    """README: 25 lines at 80 columns for the bundled reference spec (its 11 waived findings
+    by 6 waivers, each reason once)."""
+    out = runner.invoke(app, ["check", str(ROOT / "specs" / "cs-pto.yaml")],
+                        env={"COLUMNS": "80"}).stdout
+    assert out.startswith("PASSED") and len(out.splitlines()) <= 25

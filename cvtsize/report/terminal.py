@@ -3,7 +3,8 @@
 * ``summary(run, console, opts)``: the verdict and counts, the failed checks (id, value
   against its limit with the unit, the message, what would pass, ``file:line``), the
   warnings grouped by check family (one entry each; ``-v`` gives every message in full),
-  the waived checks grouped by their waiver (its reason once), a per-stage count.
+  the waived checks grouped by their waiver (its reason once; ``-v``: in full, with the ids it
+  waives), a per-stage count.
   ``-q``: the verdict and the failures only.
 * ``render(run, console, opts)``: the summary; with ``-v`` then every stage's tables and
   every check.
@@ -177,14 +178,16 @@ def _ids(cs) -> str:
     return ", ".join(c.id for c in cs)
 
 
-def _waived(w, run, waived):
+def _waived(w, run, waived, verbose):
+    """By waiver, its reason once (the summary: its first two lines; -v: in full, with the
+    ids it waives)."""
     w.head("Waived", "cyan", f" ({len(waived)}): accepted findings, by waiver")
     for (pattern, reason, line, source), cs in _by_waiver(waived).items():
         where = f"{run.spec_path}:{line}" if line else (source or "")
         n = f" ({len(cs)} checks)" if len(cs) > 1 else ""
         w.para(f"{MARK['waived']} {pattern}{n}   {where}", "  ", "    ")
-        w.para(f"reason: {reason}", "      ", "        ")
-        if len(cs) > 1 or cs[0].id != pattern:
+        w.para(f"reason: {reason}", "      ", "        ", limit=None if verbose else SUMMARY_LINES)
+        if verbose and (len(cs) > 1 or cs[0].id != pattern):
             w.para(_ids(cs), "      ", "        ")
 
 
@@ -216,7 +219,7 @@ def summary(run, console, opts) -> None:
     if warns and not opts.strict:      # under --strict they are in the failed list
         _warnings(w, run, warns, opts.verbosity > 0)
     if waived:
-        _waived(w, run, waived)
+        _waived(w, run, waived, opts.verbosity > 0)
     _stages(w, run, opts.strict)
     if opts.verbosity == 0:
         w.para(f"Details: cvtsize check {run.spec_path} -v (every table), or cvtsize report")
