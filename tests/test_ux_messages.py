@@ -130,9 +130,9 @@ def test_11_a_broken_spec_is_a_junit_error(runner, variant):
     assert suite.find("testcase/error") is not None and suite.find("testcase/failure") is None
 
 
-def test_6_the_reference_spec_s_summary_is_one_screen(runner):
+def test_6_the_reference_spec_s_summary_is_one_screen(runner, monkeypatch):
     """README: 25 lines at 80 columns for the bundled reference spec (its 11 waived findings
-    by 6 waivers, each reason once)."""
-    out = runner.invoke(app, ["check", str(ROOT / "specs" / "cs-pto.yaml")],
-                        env={"COLUMNS": "80"}).stdout
+    by 6 waivers, each reason once), run as the README runs it."""
+    monkeypatch.chdir(ROOT)
+    out = runner.invoke(app, ["check", "specs/cs-pto.yaml"], env={"COLUMNS": "80"}).stdout
     assert out.startswith("PASSED") and len(out.splitlines()) <= 25
