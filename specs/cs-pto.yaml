@@ -190,3 +190,18 @@ simulation:                    # the design through the WHTC in the time domain
     valve_gain: [-3 dB, 3 dB]  # the valves' static gain, unit to unit and with temperature
     valve_delay: [1.5 ms, 3 ms]  # about the 2 ms assumed (run as whole steps: 1.33, 3.33 ms)
     traction_coefficient: [0.08, 0.1]  # μ ±11 % about eq. 2.27's 0.09
+
+waive:                         # accepted model-validity findings, each with its reason, so that
+                               # the strict pre-commit hook passes (README "CI and review")
+  - check: clamping.kappa_range.*
+    reason: eq. A.18's κ fit was measured at Ψ_s 0.2 … 0.5 and r 0.5 … 2 (fig. 2.11); the thesis's own strategy (eq. 2.27, c_s = 0.3) runs at Ψ_s 0.52 … 0.83 and the served band reaches r = 0.41, so the fit is extrapolated, as in the thesis, until κ is measured there on the RHVF 143
+  - check: control.kappa_range
+    reason: the same extrapolation of eq. A.18 at the control grid's points (Ψ_s 0.76 … 0.83); the fit is the only κ map the thesis gives for this variator
+  - check: simulation.model_validity
+    reason: the same extrapolation of eq. A.18 over the WHTC and the envelope runs (κ outside its fitted range for nearly the whole run, Ψ_s above 0.5); Ide's σ below its fitted r = 0.5 (and above r = 2 in the uncertainty corners) runs on the hold fallback, σ(0.5) and σ(2), for about 23 s of the WHTC
+  - check: control.sigma_valid
+    reason: table 2.1's σ_Ide fit crosses zero at r = 0.474, below the r 0.5 … 2 fig. 2.12 measured; the control grid's 2500 rpm points (r = 0.41, the long-term over-speed at UD) lie there and are left out of the loop design, as no shift model of the thesis covers them
+  - check: control.open_loop
+    reason: M1 > 0 at 1700 rpm, -600 rpm/s is the plant's own dynamics (an open-loop-unstable speed loop there, appendix A's M1), not a model's limit; the loops are designed with the pole counted in the Nyquist test and control.outer.stable passes
+  - check: hydraulics.shift_model
+    reason: below r = 0.5 (above about 2050 rpm, down to UD at 2500 rpm) table 2.1's σ_Ide is outside the ratios it was fitted over and its shift gain reaches zero at r = 0.464 (no finite shift force); the line is judged while shifting at those 10 of 43 band points on the simulation's hold fallback, σ(0.5), the same as the time domain runs

@@ -49,15 +49,19 @@ def test_junit_parses_and_counts_match(runner, one_failure):
         assert int(s.get("failures")) == len(s.findall(".//failure"))
 
 
-def test_junit_reports_a_bad_spec_as_a_failed_case(runner, variant):
-    """The junit schema has no <error> inside a <testcase>: a spec that cannot be read is the
-    failed case spec.valid of its own suite, type SpecError, its errors in the text."""
+def test_junit_reports_a_bad_spec_as_an_error(runner, variant):
+    """A spec that cannot be read is the case spec.valid of its own suite with an <error>
+    (issue 24 item 11: it was a <failure> with errors="0"), type SpecError, its errors in the
+    text."""
     bad = variant("c_s: 0.3 ", "c_s: oops ", name="bad.yaml")
     r = runner.invoke(app, ["check", str(bad), str(SPEC), "-f", "junit"])
     assert r.exit_code == 2
     root = ET.fromstring(r.stdout)
     suite = next(s for s in root.findall("testsuite") if s.get("name") == f"{bad}::spec")
-    f = suite.find("testcase/failure")
+    f = suite.find("testcase/error")
+    assert suite.find("testcase/failure") is None
+    assert suite.get("errors") == "1" and suite.get("failures") == "0"
+    assert int(root.get("errors")) == 1
     assert f.get("type") == "SpecError" and "clamping.c_s" in f.text
     assert "clamping.c_s" in f.get("message")      # the first error, not "1 SpecError(s)"
     assert any(s.get("name") == f"{SPEC}::clamping" for s in root.findall("testsuite"))
@@ -75,9 +79,16 @@ def test_github_annotates_the_failed_check_at_its_input_line(runner, one_failure
     warnings = [ln for ln in r.stdout.splitlines() if ln.startswith("::warning ")]
     doc = json.loads(runner.invoke(app, ["check", str(one_failure), "-f", "json"]).stdout)
     expected = [c for c in doc["checks"] if not c["passed"] and c["severity"] == "warning"]
-    assert len(warnings) == len(expected) and any("kappa_range" in w for w in warnings)
-    for c, w in zip(expected, warnings):   # each at the line of the input it depends on most
-        assert w.startswith(f"::warning file={one_failure},line={c['spec_line']},title=cvtsize {c['id']}::")
+    families = list(dict.fromkeys(".".join(c["id"].split(".")[:2]) for c in expected))
+    # one annotation per family (issue 24 item 8: GitHub shows 10 per step), each at the line
+    # of the input its first check depends on most
+    assert len(warnings) == len(families) and any("kappa_range" in w for w in warnings)
+    for fam, w in zip(families, warnings):
+        mine = [c for c in expected if ".".join(c["id"].split(".")[:2]) == fam]
+        first, n = mine[0], len(mine)
+        title = f"cvtsize {first['id']}" if n == 1 else f"cvtsize {fam} ({n} checks)"
+        assert w.startswith(f"::warning file={one_failure},line={first['spec_line']},"
+                            f"title={title}::"), w
 
 
 def test_github_escapes_properties_and_messages(reference_run):
@@ -154,11 +165,11 @@ def test_many_specs_one_bad_the_others_still_checked(runner, variant, one_failur
     r = runner.invoke(app, ["check", str(SPEC), str(bad), str(one_failure)])
     assert r.exit_code == 2   # the worst code
     assert "clamping.c_s" in r.stderr
-    summary = r.stdout[r.stdout.index("Summary"):]
+    summary = r.stdout[r.stdout.index("Summary"):].splitlines()
     for name, verdict in ((SPEC.name, "PASSED"), ("bad.yaml", "SPEC-ERROR"),
                           ("one-failure.yaml", "FAILED")):
-        row = next(ln for ln in summary.splitlines() if name in ln)
-        assert verdict in row
+        i = next(i for i, ln in enumerate(summary) if name in ln)
+        assert summary[i].startswith(verdict) or summary[i - 1].startswith(verdict)  # long path: wrapped
     doc = json.loads(runner.invoke(app, ["check", str(SPEC), str(bad), "-f", "json"]).stdout)
     assert [d["exit_code"] for d in doc["runs"]] == [0, 2] and doc["exit_code"] == 2
     assert doc["runs"][0]["passed"] is True

@@ -40,6 +40,17 @@ def test_every_mutation_class_once(runner, tmp_path, cls):
     fuzz.check_case(runner, tmp_path, base, cls, seed=sum(map(ord, cls)))
 
 
+@pytest.mark.parametrize("name", [r[0] for r in fuzz.REGRESSIONS])
+def test_every_regression_of_issue_24(runner, tmp_path, name):
+    """The exit-3 and absurd-value cases of issue 24 (items 1-3), each kept as a fixed case."""
+    fuzz.check_regression(runner, tmp_path, name)
+
+
+@pytest.mark.parametrize("name", fuzz.ARG_REGRESSIONS)
+def test_every_command_line_regression_of_issue_24(runner, tmp_path, name):
+    fuzz.check_arg_regression(runner, tmp_path, name)
+
+
 @pytest.mark.fuzz_long
 def test_the_long_profile(capsys):
     import fuzz_long

@@ -5,9 +5,10 @@ the reader of stdout goes away (``| head``).
 
 Functions
 ---------
-is_cvtsize_spec(path)          a YAML file that declares itself a spec (schema modeline or a
-                               top-level ``layout:`` key)
+is_cvtsize_spec(path)          a YAML file that declares itself a spec (schema modeline, the
+                               marker ``# cvtsize-spec``, or ``layout: pto|scvt`` at the top)
 expand_specs(paths, only)      → (specs to check, notes of what was skipped)
+specs_reading(paths, roots)    → the specs that read a data file among ``paths`` (pre-commit)
 write_atomic(path, text)       through a temporary file in the same folder
 ensure_writable(path, option)  raise UsageError before any work when ``path`` cannot be written
 stdout_closed(code)            exit quietly with ``code`` after a broken pipe
@@ -23,7 +24,10 @@ from pathlib import Path
 
 SPEC_SUFFIXES = (".yaml", ".yml")
 _MODELINE = re.compile(r"^#\s*yaml-language-server:\s*\$schema=\S*cvtsize", re.M)
-_LAYOUT = re.compile(r"^layout\s*:", re.M)
+#: the marker a spec without the schema modeline may carry: a comment line of its own
+_MARKER = re.compile(r"^#\s*cvtsize-spec\b", re.M)
+#: a top-level ``layout:`` naming a layout of cvtsize (not Jekyll's ``layout: post``)
+_LAYOUT = re.compile(r"^layout\s*:\s*['\"]?(\w+)['\"]?\s*(?:#.*)?$", re.M)
 
 
 class UsageError(Exception):
@@ -31,29 +35,56 @@ class UsageError(Exception):
 
 
 def is_cvtsize_spec(path: Path) -> bool:
+    """A YAML file that declares itself a cvtsize spec: the schema modeline naming cvtsize
+    (what `cvtsize init` writes), the comment marker ``# cvtsize-spec``, or a top-level
+    ``layout:`` that names one of cvtsize's layouts (pto, scvt)."""
+    from ..pipeline import LAYOUT_STAGES
+
     try:
         with open(path, "rb") as fh:
             head = fh.read(65536).decode("utf-8", "replace")
     except OSError:
         return False
-    return bool(_MODELINE.search(head) or _LAYOUT.search(head))
+    if _MODELINE.search(head) or _MARKER.search(head):
+        return True
+    return any(m.group(1) in LAYOUT_STAGES for m in _LAYOUT.finditer(head))
+
+
+#: folders a search for specs never enters (besides hidden ones): installed packages and caches
+SKIP_DIRS = frozenset({"node_modules", "__pycache__", "site-packages", "venv", "_build"})
+
+
+def _folder_specs(p: Path) -> list[Path]:
+    """The cvtsize specs under folder ``p``, sorted; hidden folders (``.git``, ``.venv``) and
+    SKIP_DIRS are not entered at all (a search must not read a repository's history)."""
+    found = []
+    for root, dirs, files in os.walk(p):
+        dirs[:] = sorted(d for d in dirs if not d.startswith(".") and d not in SKIP_DIRS)
+        for f in files:
+            path = Path(root) / f
+            if path.suffix in SPEC_SUFFIXES and not f.startswith(".") and path.is_file() \
+                    and is_cvtsize_spec(path):
+                found.append(path)
+    return sorted(found)
 
 
 def expand_specs(paths, only_specs: bool = False):
     """Folders become the cvtsize specs inside them (recursively, sorted, hidden folders
     left out); files that are not YAML are skipped with a note; with ``only_specs`` (the
-    pre-commit hook) a YAML file that does not declare itself a spec is skipped too."""
+    pre-commit hook) a YAML file that does not declare itself a spec is skipped too.  An
+    empty argument is a usage error (it would name the current folder)."""
     out, notes = [], []
     for raw in paths:
         text = str(raw)
+        if not text.strip():
+            raise UsageError("SPEC: an empty argument names no file (a variable that is not "
+                             "set?); give a spec or a folder, '.' for this one")
         p = Path(raw)
         if text.endswith(("/", os.sep)) and p.is_file():
             raise UsageError(f"{text.rstrip('/')}: SPEC: is a file, not a folder (drop the "
                              "trailing '/')")
         if p.is_dir():
-            found = sorted(f for f in p.rglob("*") if f.suffix in SPEC_SUFFIXES and f.is_file()
-                           and not any(part.startswith(".") for part in f.relative_to(p).parts)
-                           and is_cvtsize_spec(f))
+            found = _folder_specs(p)
             if not found:
                 notes.append(f"{p}: no cvtsize spec in this folder")
             out += found
@@ -67,6 +98,39 @@ def expand_specs(paths, only_specs: bool = False):
             continue
         out.append(p)
     return out, notes
+
+
+def _reads(spec: Path, data: set) -> bool:
+    """Whether ``spec`` names one of the files ``data`` (resolved paths): from its validated
+    fields (spec.data_files), or — a spec that does not validate — its text naming the file."""
+    from ..spec import SpecErrors, data_files, validate_data
+    from ..spec.loader import load_yaml
+
+    try:
+        raw_data, lines, raw = load_yaml(spec)
+    except SpecErrors:
+        return False
+    try:
+        named = data_files(validate_data(raw_data, lines, str(spec)), str(spec))
+    except SpecErrors:
+        text = raw.decode("utf-8", "replace")
+        return any(d.name in text for d in data)
+    return any(f.resolve() in data for f in named)
+
+
+def specs_reading(paths, roots=()) -> list[Path]:
+    """The specs that read one of the data files among ``paths`` (a changed FRF or cycle CSV
+    in a commit): searched in ``roots`` (``[tool.cvtsize] specs``), or under the current
+    folder."""
+    data = {Path(p).resolve() for p in paths
+            if Path(p).suffix not in SPEC_SUFFIXES and Path(p).is_file()}
+    if not data:
+        return []
+    roots = [Path(s) for s in roots] or [Path(".")]
+    candidates = []
+    for r in roots:
+        candidates += _folder_specs(r) if r.is_dir() else ([r] if r.is_file() else [])
+    return [s for s in dict.fromkeys(candidates) if _reads(s, data)]
 
 
 def ensure_writable(path: Path, option: str = "-o", folder: bool = False) -> None:

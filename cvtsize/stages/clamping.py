@@ -212,13 +212,18 @@ def _held(arr, F_floor):
     return (arr.force_primary >= F_floor) & (arr.force_secondary >= F_floor)
 
 
-def _arrangement_verdicts(spec, case, arr, F_min) -> list[Verdict]:
+def _arrangement_verdicts(spec, case, arr, cr) -> list[Verdict]:
     """kappa_solved (present only where κ has no equilibrium somewhere), no_slip, safety,
     pressure, kappa_range of one arrangement of one load case."""
-    k, s_req = arr.kappa, spec.clamping.required_safety_factor
+    k, s_req, F_min = arr.kappa, spec.clamping.required_safety_factor, cr.force_min
     p_lim = spec.actuation.max_pressure
     tag = f"{slug(case.name)}.{arr.name}"
     side_path = "clamping.speed_side_floor" if arr.name == "down" else "clamping.c_s"
+    if np.ndim(arr.safety_min) == 0:          # one design: the input that caused it
+        i_w = least(arr.safety)[1]
+        crit = "primary" if arr.safety_primary[i_w] <= arr.safety_secondary[i_w] else "secondary"
+        side_path = _safety_path(spec, case, arr.name, crit,
+                                 float(np.max(np.abs(cr.torque_secondary))))
     out = ~arr.kappa_in_range & np.isfinite(k)
     psi_s = arr.psi_secondary
     any_out = grid_any(out)
@@ -333,7 +338,7 @@ def verdicts(spec, res) -> list[Verdict]:
     out = []
     for case, cr in zip(spec.load_cases, res.cases):
         for arr in cr.arrangements:
-            out += _arrangement_verdicts(spec, case, arr, cr.force_min)
+            out += _arrangement_verdicts(spec, case, arr, cr)
     model = make_model(spec.clamping)
     return out + [_rated_power_verdict(spec, res.cases),
                   provenance_verdict(NAME, model, spec.variator, "clamping.kappa_model")]
@@ -364,6 +369,21 @@ def _span(x) -> str:
     x = np.asarray(x)
     lo, hi = float(np.min(x)), float(np.max(x))
     return f"{lo:.3g}" if abs(hi - lo) < 1e-12 else f"{lo:.3g} … {hi:.3g}"
+
+
+def _safety_path(spec, case, aname, crit, tau_s_max) -> str:
+    """The input a safety or no-slip check points at: the speed-side floor when the pulley
+    the κ equilibrium sets is the weak one; on the clamped pulley (F_κ,d), the load case when
+    its secondary torque exceeds the strategy's τ_max (a raised load, not c_s, is the cause),
+    else c_s."""
+    if crit != ("secondary" if aname == "up" else "primary"):
+        return "clamping.speed_side_floor"
+    if tau_s_max <= spec.clamping.tau_max * (1 + 1e-9):    # read back from F_min: rounding
+        return "clamping.c_s"
+    i = spec.load_cases.index(case)
+    if case.torque is not None:
+        return f"load_cases[{i}].torque"
+    return "load.power" if case.power == "rated" else f"load_cases[{i}].power"
 
 
 def _case_path(spec, case) -> str:
