@@ -30,6 +30,7 @@ import numpy as np
 from ..models.kappa import KappaInputs, make_model
 from ..models.strategy import hold_ratio
 from ..physics import clamping as cl
+from ..physics.grids import union
 from ..results import StageOutput, StageResult, least, make_check, most, quantity, slug
 from ..units import fmt
 from .build import Actuator, actuator, provenance_check, pto_secondary_torque
@@ -158,8 +159,8 @@ class _Grid:
 def _grid(spec, kin, g) -> _Grid:
     v, sp = spec.variator, spec.engine.speeds
     served = [b for b in kin.bands if b.served]
-    w_e = np.unique(np.concatenate([np.linspace(sp.idle, sp.overspeed, GRID_POINTS),
-                                    [b.engine_speed for b in served]]))
+    w_e = union(np.linspace(sp.idle, sp.overspeed, GRID_POINTS),
+                [b.engine_speed for b in served])
     labels = [next((b.band for b in served if abs(b.engine_speed - w) < 1e-9), "") for w in w_e]
     r = np.clip(kin.load_speed / (kin.initial_belt_ratio * kin.final_belt_ratio * w_e), g.ud, g.od)
     geom = g.at(r)

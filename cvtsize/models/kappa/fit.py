@@ -17,6 +17,7 @@ from typing import Optional
 
 from .. import FittedOn
 from ...fields import FittedOnSpec, Q, Section
+from ...physics.grids import union
 from . import REGISTRY
 from ._base import KappaModel
 
@@ -91,7 +92,7 @@ class FitKappa(KappaModel):
         rectangle (exact); the region where κ ≤ 0 is reported on a 401 × 201 grid of it."""
         m = cls(params.c_k, params.c_i, params.c_l, params.c_j, params.c_h)
         lo, hi = ratio
-        r = np.union1d(np.linspace(lo, hi, 401), [1.0] if lo < 1.0 < hi else [])
+        r = union(np.linspace(lo, hi, 401), [1.0] if lo < 1.0 < hi else [])
         psi = np.linspace(0.0, 1.0, 201)
         R, P = np.meshgrid(r, psi, indexing="ij")
         with np.errstate(all="ignore"):

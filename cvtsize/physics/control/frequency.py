@@ -22,6 +22,7 @@ from __future__ import annotations
 import numpy as np
 
 from ...defaults import CONTROL_DELAY_STEP, CONTROL_GRID_BELOW_BAND, CONTROL_GRID_PAST_BAND
+from ..grids import union
 
 
 # --- frequency responses -----------------------------------------------------------------
@@ -48,9 +49,9 @@ def frequency_grid(w_lo: float, w_hi: float, delay: float = 0.0, per_decade: int
     w, w_lin0 = _lattice(w_lo, w_hi, delay, per_decade, max_step)
     if w_lin0 is not None:   # from w_lin0 on, log steps are too wide: linear steps
         lin = w_lin0 + np.arange(_linear_count(w[-1], w_lin0, delay, max_step)) * max_step / delay
-        w = np.union1d(w[w < w_lin0], lin)
+        w = union(w[w < w_lin0], lin)
     anchors = [a for a in anchors if w_lo <= a <= w[-1]]
-    return np.union1d(w, anchors) if anchors else w
+    return union(w, anchors) if anchors else w
 
 
 def grid_size(w_lo: float, w_hi: float, delay: float = 0.0, per_decade: int = 200,

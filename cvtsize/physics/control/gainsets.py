@@ -79,7 +79,9 @@ def complement_by_model(ivs: np.ndarray, mods: np.ndarray, n: int):
     last[:-1] = fm[1:] != fm[:-1]
     # per model: (0, first lo), (hi, next lo) …, (last hi, ∞); a model with none: (0, ∞)
     lo = np.where(first, 0.0, np.roll(f[:, 1], 1))
-    none = np.setdiff1d(np.arange(n), fm)
+    has = np.zeros(n, bool)        # np.setdiff1d(np.arange(n), fm), without np.unique (whose
+    has[fm.astype(np.intp)] = True  # first call imports numpy.ma: physics/grids.py)
+    none = np.flatnonzero(~has)
     lo = np.concatenate([lo, f[last, 1], np.zeros(len(none))])
     hi = np.concatenate([f[:, 0], np.full(int(last.sum()) + len(none), INF)])
     m = np.concatenate([fm, fm[last], none])
