@@ -339,9 +339,17 @@ def test_diff_keeps_rows_with_the_same_label_apart(runner, tmp_path):
     assert len(rates) == 12   # 4 models × 3 points, none hidden behind a shared key
 
 
+#: what the start-up path of `check` without a simulation never imports (README
+#: "Performance"): the simulation's and the report's libraries, and what cvtsize keeps off it
+#: — pydantic's plugin loader with importlib.metadata (cli/startup.py), numpy.ma (which
+#: np.unique imports: physics/grids.py), the terminal renderer's rich for JSON
+NOT_ON_THE_CHECK_PATH = ("numba", "scipy", "matplotlib", "pint", "jinja2", "tabulate",
+                         "importlib.metadata", "pydantic.plugin._loader", "numpy.ma", "rich")
+
+
 def test_a_check_without_a_simulation_imports_no_heavy_module():
-    """The start-up path of `check` (README "Performance"): no numba, scipy, matplotlib, pint,
-    jinja2 or tabulate for a spec without a simulation section."""
+    """The start-up path of `check` (README "Performance"): none of NOT_ON_THE_CHECK_PATH
+    for a spec without a simulation section, in JSON."""
     import subprocess
     import sys
 
@@ -351,8 +359,12 @@ def test_a_check_without_a_simulation_imports_no_heavy_module():
             f"sys.argv = ['cvtsize', 'check', {str(SPEC)!r}, '--format', 'json']\n"
             "try:\n    runpy.run_module('cvtsize', run_name='__main__')\n"
             "except SystemExit:\n    pass\n"
-            "heavy = ('numba', 'scipy', 'matplotlib', 'pint', 'jinja2', 'tabulate')\n"
-            "print(','.join(m for m in heavy if m in sys.modules), file=sys.stderr)\n")
+            f"heavy = {NOT_ON_THE_CHECK_PATH!r}\n"
+            "loader = sys.modules.get('pydantic.plugin._loader')\n"
+            "real = [m for m in heavy if m in sys.modules and m != 'pydantic.plugin._loader']\n"
+            "stub = getattr(loader, 'get_plugins', None).__module__ == 'cvtsize.cli.startup'\n"
+            "real += ['pydantic.plugin._loader'] if loader is not None and not stub else []\n"
+            "print(','.join(real), file=sys.stderr)\n")
     r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
     assert r.stdout.startswith("{"), r.stderr
     assert r.stderr.strip().splitlines()[-1:] in ([], [""]), r.stderr

@@ -63,4 +63,7 @@ for _command in (sweep.sweep, size.size):
 
 def entry() -> None:
     """Console-script entry point."""
+    from .startup import without_pydantic_plugins
+
+    without_pydantic_plugins()   # before typer builds its first validator (cli/startup.py)
     app()

@@ -100,9 +100,13 @@ def outcomes(paths, batch: Batch = Batch()) -> list:
 
 
 def _quiet() -> None:
-    """A worker's start: numeric warnings stay off stderr, as in the main process."""
+    """A worker's start: numeric warnings stay off stderr, and pydantic loads no plugins, as
+    in the main process."""
     import warnings
 
+    from .startup import without_pydantic_plugins
+
+    without_pydantic_plugins()
     warnings.filterwarnings("ignore", category=RuntimeWarning)
 
 
