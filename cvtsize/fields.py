@@ -166,8 +166,13 @@ def _span(lo, hi, unit, f) -> str:
 
 
 class Section(BaseModel):
-    # NaN and ±inf are refused in every float field, quantities or not (κ-fit constants …)
-    model_config = ConfigDict(extra="forbid", frozen=True, allow_inf_nan=False)
+    # NaN and ±inf are refused in every float field, quantities or not (κ-fit constants …).
+    # defer_build: a section's own validator is built when it is first used on its own; a
+    # layout's model builds the schema of every section it holds in one go, so the ~50
+    # sections do not each build a validator at import that a check never calls (nor the
+    # other layout's sections).  Validation is the same either way.
+    model_config = ConfigDict(extra="forbid", frozen=True, allow_inf_nan=False,
+                              defer_build=True)
 
 
 class FittedOnSpec(Section):
