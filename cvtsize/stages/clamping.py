@@ -30,6 +30,7 @@ import numpy as np
 from ..models.kappa import KappaInputs, make_model
 from ..models.strategy import hold_ratio
 from ..physics import clamping as cl
+from ..physics.grids import union
 from ..results import StageOutput, StageResult, least, most, quantity, slug
 from ..units import fmt
 from .build import (Actuator, Verdict, actuator, bands, filled, grid_all, grid_any, grid_least_value,
@@ -161,8 +162,8 @@ def engine_grid(sp, served):
     over-speed and the served bands' own speeds — (M,) for one design (duplicates removed),
     (N, M) sorted over a batch (a band that falls on a grid point is there twice)."""
     if all(np.ndim(x) == 0 for x in [sp.idle, sp.overspeed] + [b.engine_speed for b in served]):
-        return np.unique(np.concatenate([np.linspace(sp.idle, sp.overspeed, GRID_POINTS),
-                                         [b.engine_speed for b in served]]))
+        return union(np.linspace(sp.idle, sp.overspeed, GRID_POINTS),
+                     [b.engine_speed for b in served])
     inner = [b.engine_speed for b in served if b.band not in ("idle", "overspeed")]
     lo, hi, *_ = np.broadcast_arrays(sp.idle, sp.overspeed, *inner)
     lin = np.linspace(lo[:, 0], hi[:, 0], GRID_POINTS, axis=-1)

@@ -17,6 +17,7 @@ from typing import Optional
 
 from .. import FittedOn
 from ...fields import FittedOnSpec, Q, Section
+from ...physics.grids import union
 from . import REGISTRY
 from ._base import KappaInputs, KappaModel
 
@@ -112,7 +113,7 @@ class FitKappa(KappaModel):
             return [(path, bad)] if bad.any() else []
         if not bad:
             return []
-        r = np.union1d(np.linspace(lo, hi, 401), [1.0] if lo < 1.0 < hi else [])
+        r = union(np.linspace(lo, hi, 401), [1.0] if lo < 1.0 < hi else [])
         psi = np.linspace(0.0, 1.0, 201)
         R, P = np.meshgrid(r, psi, indexing="ij")
         with np.errstate(all="ignore"):

@@ -31,6 +31,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from ...physics.grids import union
+
 #: the fallbacks a spec may choose (module docstring)
 FALLBACKS = ("hold",)
 
@@ -73,7 +75,7 @@ def held_at(model, r) -> np.ndarray:
     lo, hi = float(r.min()), float(r.max())
     fit = model.fitted_on.ratio
     edges = [x for x in (fit or ()) if lo <= x <= hi]
-    cand = np.union1d(np.linspace(lo, hi, _FINE), edges)
+    cand = union(np.linspace(lo, hi, _FINE), edges)
     ok_c = valid(model, cand)
     if not ok_c.any():
         return np.where(ok, r, np.nan)
