@@ -239,11 +239,5 @@ def test_functions_take_at_most_six_positional_parameters():
     assert KNOWN_PARAMS - found == set(), f"fixed — strike off KNOWN_PARAMS: {KNOWN_PARAMS - found}"
 
 
-#: functions with more than 6 positional parameters that issue 23 turns into records
-KNOWN_PARAMS = {
-    "cvtsize/ident/lpm.py:_segment_spectra",
-    "cvtsize/ident/lpm.py:fast_lpm",
-    "cvtsize/stages/clamping.py:_bounds",
-    "cvtsize/stages/clamping.py:_arrangement",
-    "cvtsize/stages/clamping.py:_solve_arrangement",
-}
+#: functions with more than 6 positional parameters still allowed (issue 23: none; pass a record)
+KNOWN_PARAMS: set = set()

@@ -353,7 +353,7 @@ def test_the_vectorized_lpm_equals_a_line_by_line_reference(inputs, orthogonal, 
         y = np.stack(_mimo_data(u2[0], u2[1])) + np.stack([np.sin(np.arange(2 * N) / 7)] * 2)
         y = y + 0.3 * y ** 3                       # distortions for the detection lines
         recs.append((seg["realization"], seg["experiment"], u, y, 2))
-    mine = lpm.fast_lpm(recs, N, x.lines, x.detection, 2.0)
+    mine = lpm.fast_lpm(recs, lpm.Lines(N, x.lines, x.detection, 2.0))
     G, vt, vn = lpm_reference.fast_lpm(recs, N, x.lines, x.detection)
     assert np.allclose(mine.G, G, rtol=1e-9, atol=1e-12)
     assert np.allclose(mine.var_noise, vn, rtol=1e-7, atol=1e-18)

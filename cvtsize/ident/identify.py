@@ -259,7 +259,7 @@ def identify(req: Request) -> IdentResult:
     if not k.size:
         raise ValueError("no excited line found in the input's spectrum")
     try:
-        bla = lpm.fast_lpm(_records(req, data, segs, N), N, k, det, f0)
+        bla = lpm.fast_lpm(_records(req, data, segs, N), lpm.Lines(N, k, det, f0))
     except np.linalg.LinAlgError:
         raise SpecErrors([SpecError(data.file, 0, ", ".join(req.inputs), (
             "the inputs' spectra are singular (inputs identical or dependent across the "

@@ -35,7 +35,7 @@ spectrum(x, N, P)        → (channels, bins) complex, scaled 1/P
 transient(X, P, bins, R) → (transient (ch, L), noise variance (ch, L), c00 (L,))
 local_bla(U, vn, k, R)   → (G, noise factor) at every line, one realization, one experiment
 direct_bla(U, Y)         → (G, noise factor): Y U⁻¹ line by line
-fast_lpm(records, ...)   → BLA
+fast_lpm(records, Lines(N, k, det, f0)) → BLA
 """
 from __future__ import annotations
 
@@ -182,12 +182,24 @@ def direct_bla(U, Y):
     return G, np.sum(np.abs(Ui) ** 2, axis=1)       # (L, nu): [(U Uᴴ)⁻¹]_jj
 
 
-def _segment_spectra(u, y, N, P, k, det, R):
+@dataclass(frozen=True)
+class Lines:
+    """The frequency lines of a periodic record: N samples per period, the excited lines k
+    and the detection lines det (multiples of the line spacing), f0 [Hz] that spacing."""
+
+    N: int
+    k: np.ndarray
+    det: np.ndarray
+    f0: float
+
+
+def _segment_spectra(u, y, P, lines: Lines, R):
     """One segment: transient-free U, Y at the excited lines, Y at the detection lines, the
     noise variances (Y's, inflated by the transient removal)."""
+    k, det = lines.k, lines.det
     bins = P * np.concatenate([k, det]).astype(int)
     nu = u.shape[0]
-    X = spectrum(np.vstack([u, y]), N, P)
+    X = spectrum(np.vstack([u, y]), lines.N, P)
     T, var, c00 = transient(X, P, bins, R)
     C = X[:, bins] - T
     vY = var[nu:] * (1 + c00)[None, :]
@@ -228,14 +240,16 @@ def _realization(segs, k, R_G, q):
     return G, noise[:, :, None] * diag[:, None, :], diag, window
 
 
-def fast_lpm(records, N: int, k, det, f0: float, R_T: int = 2, R_G: int = 2,
-             q: int | None = None) -> BLA:
-    """The BLA from ``records``: [(realization, experiment, u (nu, N P), y (ny, N P), P)]."""
-    k, det = np.asarray(k, int), np.asarray(det, int)
+def fast_lpm(records, lines: Lines, R_T: int = 2, R_G: int = 2, q: int | None = None) -> BLA:
+    """The BLA from ``records``: [(realization, experiment, u (nu, N P), y (ny, N P), P)] at
+    ``lines``; R_T, R_G the transient's and the plant's local polynomial degrees, q the
+    window's half width in lines (default from R_G)."""
+    k, det, f0 = np.asarray(lines.k, int), np.asarray(lines.det, int), lines.f0
+    lines = Lines(lines.N, k, det, f0)
     by_m: dict = {}
     det_lv, det_nv = [], []
     for m, e, u, y, P in records:
-        U, Y, vY, Yd, vYd = _segment_spectra(u, y, N, P, k, det, R_T)
+        U, Y, vY, Yd, vYd = _segment_spectra(u, y, P, lines, R_T)
         by_m.setdefault(m, []).append((e, U, Y, vY))
         det_lv.append(np.abs(Yd) ** 2)
         det_nv.append(vYd)

@@ -111,22 +111,36 @@ class ClampingResult(StageResult):
         return next(a for a in self.actuators if a.side == side)
 
 
-def _bounds(name, F_min, F_k, F0_p, F0_s, s_req, floor):
+@dataclass(frozen=True)
+class _Floors:
+    """What bounds one load case's forces from below [N] (arrays over the grid): F_min
+    (eq. 2.5), F_κ,d (eq. 2.27), the zero-pressure floors F0 of both pulleys, the required
+    safety factor and whether the speed-side floor s_f,req·F_min is on."""
+
+    F_min: object
+    F_k: object
+    F0_p: object
+    F0_s: object
+    s_req: float
+    floor: bool
+
+
+def _bounds(name, b: _Floors):
     """Lower bounds (primary, secondary) [N] of an arrangement: F_κ,d on the clamped side,
     the speed-side floor on the other (when on), the zero-pressure floor on both."""
-    speed = s_req * F_min if floor else 0.0
+    speed = b.s_req * b.F_min if b.floor else 0.0
     if name == "up":      # secondary clamped at F_κ,d, primary speed-controlled
-        return np.maximum(F0_p, speed), np.maximum(F0_s, F_k)
-    return np.maximum(F0_p, F_k), np.maximum(F0_s, speed)
+        return np.maximum(b.F0_p, speed), np.maximum(b.F0_s, b.F_k)
+    return np.maximum(b.F0_p, b.F_k), np.maximum(b.F0_s, speed)
 
 
-def _arrangement(name, model, inp, F_min, F_k, F0_p, F0_s, s_req, floor):
+def _arrangement(name, model, inp, b: _Floors):
     """Forces of one arrangement (SI arrays over the grid) and which bound set them."""
-    lo_p, lo_s = _bounds(name, F_min, F_k, F0_p, F0_s, s_req, floor)
-    held = hold_ratio(model, inp, F_min, lo_p, lo_s)
+    lo_p, lo_s = _bounds(name, b)
+    held = hold_ratio(model, inp, b.F_min, lo_p, lo_s)
     binds = held.p_binds if name == "up" else ~held.p_binds   # the speed side's bound set it
-    speed_floor = floor & binds & ((s_req * F_min) >= (F0_p if name == "up" else F0_s))
-    zero_p = (held.p_binds & (F0_p >= lo_p)) | (~held.p_binds & (F0_s >= lo_s))
+    speed_floor = b.floor & binds & ((b.s_req * b.F_min) >= (b.F0_p if name == "up" else b.F0_s))
+    zero_p = (held.p_binds & (b.F0_p >= lo_p)) | (~held.p_binds & (b.F0_s >= lo_s))
     return held.F_p, held.F_s, held.kappa, speed_floor, zero_p
 
 
@@ -185,13 +199,16 @@ def _grid(spec, kin, g) -> _Grid:
     return _Grid(w_e, labels, r, geom, inp, w_s / r, w_s)
 
 
-def _solve_arrangement(aname, desc, model, grid, tau_s, F_min, F_k, spec, a_p, a_s):
-    """One arrangement's forces, Ψ, safety factors and pressures over the grid."""
+def _solve_arrangement(which, model, grid, load, spec, actuators):
+    """One arrangement's forces, Ψ, safety factors and pressures over the grid; ``which`` its
+    (name, description), ``load`` the case's (τ_s [N·m], F_min, F_κ,d [N]), ``actuators`` the
+    (primary, secondary) Actuator."""
+    (aname, desc), (tau_s, F_min, F_k), (a_p, a_s) = which, load, actuators
     c, v = spec.clamping, spec.variator
     mu, beta, r = v.traction_coefficient, v.half_sheave_angle, grid.r
     F0_p, F0_s = a_p.floor(grid.w_p, grid.Rp), a_s.floor(grid.w_s, grid.Rs)
-    Fp, Fs, k, low, zero_p = _arrangement(aname, model, grid.inp, F_min, F_k, F0_p, F0_s,
-                                          c.required_safety_factor, c.speed_side_floor)
+    Fp, Fs, k, low, zero_p = _arrangement(aname, model, grid.inp, _Floors(
+        F_min, F_k, F0_p, F0_s, c.required_safety_factor, c.speed_side_floor))
     psi_s = cl.normalized_torque(tau_s, grid.Rs, Fs, mu, beta)
     psi_p = cl.normalized_torque(tau_s * r, grid.Rp, Fp, mu, beta)
     sf_p, sf_s = Fp / F_min, Fs / F_min
@@ -319,8 +336,8 @@ def solve(spec, kin, geometry):
         tau_s, basis = pto_secondary_torque(case, spec, kin, r)
         F_min = cl.f_min(tau_s, Rs, mu, beta)
         F_k = cl.f_kappa(tau_s, Rs, c.c_s, c.tau_max, mu, beta)
-        arrs = [_solve_arrangement(aname, desc, model, grid, tau_s, F_min, F_k, spec, a_p, a_s)
-                for aname, desc in ARRANGEMENTS.items()]
+        arrs = [_solve_arrangement(which, model, grid, (tau_s, F_min, F_k), spec, (a_p, a_s))
+                for which in ARRANGEMENTS.items()]
         cases.append(LoadCaseResult(case.name, case.kind, basis, arrs, tau_s,
                                     tau_s * r, tau_s * grid.w_s, F_min, F_k))
     return ClampingResult(

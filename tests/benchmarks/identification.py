@@ -110,11 +110,11 @@ def steps(data, desc, repeat: int):
     recs = ident._records(req, d, segs, N)
     k, det = np.array(dsc["lines"]), np.array(dsc["detection_lines"], int)
     f0 = FS / N
-    lpm.fast_lpm(recs, N, k, det, f0)
+    lpm.fast_lpm(recs, lpm.Lines(N, k, det, f0))
     times = []
     for _ in range(repeat):
         t0 = time.perf_counter()
-        lpm.fast_lpm(recs, N, k, det, f0)
+        lpm.fast_lpm(recs, lpm.Lines(N, k, det, f0))
         times.append(time.perf_counter() - t0)
     res = ident.identify(req)
     from cvtsize.report.presenters import identification as presenter
