@@ -12,6 +12,7 @@ goes to stdout or plots are switched off.
 from __future__ import annotations
 
 from importlib import resources
+from functools import lru_cache
 from pathlib import Path
 
 from .tables import Table, check_value, checks_table, provenance_table, stage_tables
@@ -60,12 +61,18 @@ def render(run, template: str | None = None, strict: bool = False,
     ``plots``: stage name → [(title, image path relative to the report)];
     ``data``: stage name → [(file name, path relative to the report)] (e.g. a time series).
     """
+    source = Path(template).read_text("utf-8") if template else default_template()
+    return _compiled(source).render(**template_context(run, strict, plots, plots_note, data))
+
+
+@lru_cache(maxsize=8)
+def _compiled(source: str):
+    """The sandboxed template of ``source``, compiled once per process (a template's text is
+    its key: an edited file is compiled anew)."""
     from jinja2 import StrictUndefined
     from jinja2.sandbox import SandboxedEnvironment
 
-    source = Path(template).read_text("utf-8") if template else default_template()
     env = SandboxedEnvironment(undefined=StrictUndefined, keep_trailing_newline=True,
                                trim_blocks=True, lstrip_blocks=True, autoescape=False)
     env.filters["table"] = md_table
-    tpl = env.from_string(source)
-    return tpl.render(**template_context(run, strict, plots, plots_note, data))
+    return env.from_string(source)
