@@ -17,28 +17,31 @@ Columns (CSV and parquet alike; a quantity's unit in brackets, none for plain nu
                             design has not; waived: true where a waiver accepts its failure);
                             ``warning.<id>.…`` the same for model-validity warnings
 
-The journal (``<output>.journal.jsonl``) holds the rows as they come, one JSON object a
-line, so that an interrupted study loses nothing and ``--resume`` runs only what is
-missing; the output file is written (atomically) when every design has a row.
+Rows are held column by column (block.Block): one numpy array per column, a chunk at a time.
+The journal (``<output>.journal``, study/journal.py) holds the chunks as they come, so that
+an interrupted study loses nothing and ``--resume`` runs only what is missing; the output
+file is written (atomically) when every design has a row.
 
 Functions
 ---------
-from_evaluation(ev, indices, X, study_info) → [row]
-columns(rows, study_info)    the output's columns, in a fixed order
-Journal(path)                .append(rows), .read(hash)
-write(path, rows, cols)      CSV or parquet (by the file's suffix)
-read(path)                   → [row] of a CSV or parquet written by ``write``
+from_evaluation(ev, indices, X, info) → Block (one row per design, built column by column)
+error_rows(indices, X, info, message) → Block of error rows
+columns(block, info)         the output's columns, in a fixed order
+write(path, block, cols)     CSV or parquet (by the file's suffix)
+read_block(path)             → Block of a CSV or parquet written by ``write``
+read(path)                   → [row dict] of the same (``Block.rows``)
 """
 from __future__ import annotations
 
-import json
-import math
 import os
-import re
 from dataclasses import dataclass
 from pathlib import Path
 
-FIXED = ("design", "study", "status", "passed", "failed_checks", "path", "message")
+import numpy as np
+
+from .block import (FIXED, Block, check_columns, empty, factorize, kind,  # noqa: F401
+                    label, prefix)
+from .journal import Journal  # noqa: F401 (rows.Journal: where the rows go as they come)
 
 
 @dataclass(frozen=True)
@@ -50,220 +53,239 @@ class Info:
     results: tuple = ()    # (key, unit) per headline result
 
 
-def label(name: str, unit: str) -> str:
-    return name if unit in ("-", "") else f"{name} [{unit}]"
+def _finite(x) -> np.ndarray:
+    """Floats, NaN where not finite (an undefined value's cell is empty)."""
+    x = np.asarray(x, dtype=float)
+    return np.where(np.isfinite(x), x, np.nan)
 
 
-def _num(x):
-    x = float(x)
-    return x if math.isfinite(x) else None
+def _fixed(indices, info: Info, n: int) -> dict:
+    return {"design": np.asarray(indices, dtype=np.int64).reshape(n),
+            "study": np.full(n, info.hash, dtype=object),
+            "status": np.full(n, "ok", dtype=object), "passed": np.full(n, np.nan),
+            "failed_checks": np.full(n, "", dtype=object),
+            "path": np.full(n, "", dtype=object), "message": np.full(n, "", dtype=object)}
 
 
-def _check_cells(ev, i):
-    out = {}
+def _inputs(cols, X, info: Info) -> None:
+    X = np.asarray(X, dtype=float).reshape(len(cols["design"]), len(info.inputs))
+    for j, (name, unit) in enumerate(info.inputs):
+        cols[label(f"input.{name}", unit)] = _finite(X[:, j])
+
+
+def _failed(ev, ok) -> np.ndarray:
+    """Per design the failed error checks (not waived), ';'-joined in the Evaluation's order:
+    one string per distinct set of failures, not per design."""
+    n = ev.n
+    errs = [c for c in ev.checks.values() if c.severity == "error"]
+    out = np.full(n, "", dtype=object)
+    if not errs or not n:
+        return out
+    F = np.stack([np.asarray(c.present & ~c.passed & ~c.waived, bool) for c in errs], axis=1)
+    F &= np.asarray(ok, bool)[:, None]
+    hit = np.flatnonzero(F.any(axis=1))
+    if not hit.size:
+        return out
+    packed = np.packbits(F[hit], axis=1)
+    keys, inv = np.unique(packed, axis=0, return_inverse=True)
+    ids = np.array([c.id for c in errs], dtype=object)
+    names = [";".join(ids[np.unpackbits(k, count=len(errs)).astype(bool)]) for k in keys]
+    out[hit] = np.array(names, dtype=object)[np.asarray(inv).reshape(-1)]
+    return out
+
+
+def from_evaluation(ev, indices, X, info: Info) -> Block:
+    """One row per design of an Evaluation (``indices``: the designs' numbers; ``X``: their
+    inputs in display units, [n, d]), built column by column."""
+    n = ev.n
+    cols = _fixed(indices, info, n)
+    ok = ev.ok()
+    cols["passed"] = np.where(ok, ev.passed().astype(float), np.nan)
+    status, path, message = cols["status"], cols["path"], cols["message"]
+    for i in np.flatnonzero(~ok):
+        if ev.errors[i] is not None:
+            status[i], message[i] = "error", str(ev.errors[i])
+        else:
+            status[i] = "invalid"
+            path[i], message[i] = ev.invalid[i]
+    cols["failed_checks"] = _failed(ev, ok)
+    _inputs(cols, X, info)
+    for key, unit in info.results:
+        cols[label(f"result.{key}", unit)] = np.where(ok, _finite(ev.results[key]), np.nan)
     for c in ev.checks.values():
-        if not c.present[i]:
+        have = ok & np.asarray(c.present, bool)
+        if not have.any():
             continue
         pre = prefix(c.severity)
-        out[label(f"{pre}.{c.id}.value", c.unit)] = _num(c.value[i])
-        out[label(f"{pre}.{c.id}.limit", c.unit)] = _num(c.limit[i])
-        out[f"{pre}.{c.id}.pass"] = bool(c.passed[i])
-        if c.waived[i]:
-            out[f"{pre}.{c.id}.waived"] = True
-    return out
+        cols[label(f"{pre}.{c.id}.value", c.unit)] = np.where(have, _finite(c.value), np.nan)
+        cols[label(f"{pre}.{c.id}.limit", c.unit)] = np.where(have, _finite(c.limit), np.nan)
+        cols[f"{pre}.{c.id}.pass"] = np.where(have, np.asarray(c.passed, float), np.nan)
+        waived = have & np.asarray(c.waived, bool)
+        if waived.any():
+            cols[f"{pre}.{c.id}.waived"] = np.where(waived, 1.0, np.nan)
+    return Block(cols)
 
 
-def prefix(severity: str) -> str:
-    """The column prefix of a check: 'check' (error severity) or 'warning'."""
-    return "check" if severity == "error" else "warning"
-
-
-_CHECK = re.compile(r"^(check|warning)\.(.+)\.(value|limit|pass|waived)(?: \[(.+)\])?$")
-
-
-def check_columns(cols) -> dict:
-    """{check id: {"severity", "unit", "value", "limit", "pass", "waived"}} from the column
-    names (the last four: the column's name, or None)."""
-    out: dict = {}
-    for c in cols:
-        m = _CHECK.match(c)
-        if not m:
-            continue
-        pre, cid, what, unit = m.groups()
-        d = out.setdefault(cid, {"severity": "error" if pre == "check" else "warning",
-                                 "unit": "-", "value": None, "limit": None, "pass": None,
-                                 "waived": None})
-        d[what] = c
-        if unit:
-            d["unit"] = unit
-    return out
-
-
-def from_evaluation(ev, indices, X, info: Info) -> list[dict]:
-    """One row per design of an Evaluation (``indices``: the designs' numbers; ``X``: their
-    inputs in display units, [n, d])."""
-    passed = ev.passed()
-    rows = []
-    for i, design in enumerate(indices):
-        row = {"design": int(design), "study": info.hash}
-        if ev.errors[i] is not None:
-            row.update(status="error", passed=None, failed_checks="", path="",
-                       message=str(ev.errors[i]))
-        elif not ev.valid[i]:
-            path, msg = ev.invalid[i]
-            row.update(status="invalid", passed=None, failed_checks="", path=path, message=msg)
-        else:
-            row.update(status="ok", passed=bool(passed[i]),
-                       failed_checks=";".join(ev.failed_checks(i)), path="", message="")
-        for (name, unit), x in zip(info.inputs, X[i]):
-            row[label(f"input.{name}", unit)] = _num(x)
-        if row["status"] == "ok":
-            for key, unit in info.results:
-                row[label(f"result.{key}", unit)] = _num(ev.results[key][i])
-            row.update(_check_cells(ev, i))
-        rows.append(row)
-    return rows
-
-
-def error_rows(indices, X, info: Info, message: str) -> list[dict]:
+def error_rows(indices, X, info: Info, message: str) -> Block:
     """Rows of designs that could not be run (a worker that died on them …)."""
-    rows = []
-    for i, design in enumerate(indices):
-        row = {"design": int(design), "study": info.hash, "status": "error", "passed": None,
-               "failed_checks": "", "path": "", "message": message}
-        for (name, unit), x in zip(info.inputs, X[i]):
-            row[label(f"input.{name}", unit)] = _num(x)
-        rows.append(row)
-    return rows
+    n = len(indices)
+    cols = _fixed(indices, info, n)
+    cols["status"][:] = "error"
+    cols["message"][:] = message
+    _inputs(cols, X, info)
+    return Block(cols)
 
 
-def columns(rows, info: Info) -> list[str]:
+def columns(block: Block, info: Info) -> list[str]:
     """FIXED, the inputs, the results, then the checks in the order the designs (by index)
-    first have them: the same columns however the rows arrived."""
+    first have them (block.concat orders a Block's columns so): the same columns however the
+    rows arrived."""
     cols = list(FIXED) + [label(f"input.{n}", u) for n, u in info.inputs] \
         + [label(f"result.{k}", u) for k, u in info.results]
     seen = set(cols)
-    for r in sorted(rows, key=lambda r: r["design"]):
-        for k in r:
-            if k not in seen:
-                seen.add(k)
-                cols.append(k)
-    return cols
+    return cols + [c for c in block.cols if c not in seen]
 
 
-class Journal:
-    """The rows as they come, one JSON line each (appended and flushed per chunk)."""
-
-    def __init__(self, path):
-        self.path = Path(path)
-
-    def append(self, rows) -> None:
-        with open(self.path, "a", encoding="utf-8", newline="\n") as f:
-            for r in rows:
-                f.write(json.dumps(r, ensure_ascii=False, allow_nan=False) + "\n")
-            f.flush()
-            os.fsync(f.fileno())
-
-    def read(self) -> list[dict]:
-        """Every complete row (a line cut by a crash is skipped)."""
-        if not self.path.is_file():
-            return []
-        out = []
-        for line in self.path.read_text(encoding="utf-8").splitlines():
-            try:
-                row = json.loads(line)
-            except json.JSONDecodeError:
-                continue
-            if isinstance(row, dict) and "design" in row:
-                out.append(row)
-        return out
-
-    def remove(self) -> None:
-        self.path.unlink(missing_ok=True)
+# --- the output file ------------------------------------------------------------------------
+def _text(col: str, a) -> list:
+    """A column's CSV cells: '' empty, true/false, repr of a float (each distinct value
+    formatted once where the column holds few)."""
+    k = kind(col)
+    if k == "str":
+        return a.tolist()
+    if k == "int":
+        return [str(v) for v in a.tolist()]
+    if k == "bool":
+        return np.array(["false", "true", ""], dtype=object)[
+            np.where(np.isnan(a), 2, a == 1).astype(int)].tolist()
+    good = ~np.isnan(a)
+    vals, inv = np.unique(a[good], return_inverse=True)
+    if vals.size * 4 < good.sum():
+        shown = np.array([repr(v) for v in vals.tolist()], dtype=object)[inv.reshape(-1)]
+    else:
+        shown = np.array([repr(v) for v in a[good].tolist()], dtype=object)
+    out = np.full(len(a), "", dtype=object)
+    out[good] = shown
+    return out.tolist()
 
 
-def _cell(v) -> str:
-    if v is None:
-        return ""
-    if isinstance(v, bool):
-        return "true" if v else "false"
-    if isinstance(v, float):
-        return repr(v)
-    return str(v)
-
-
-def _csv_text(rows, cols) -> str:
+def _write_csv(tmp, block: Block, cols) -> None:
     import csv
-    import io
 
-    buf = io.StringIO()
-    w = csv.writer(buf, lineterminator="\n")
-    w.writerow(cols)
-    for r in rows:
-        w.writerow([_cell(r.get(c)) for c in cols])
-    return buf.getvalue()
+    n = block.n
+    with open(tmp, "w", encoding="utf-8", newline="\n") as f:
+        w = csv.writer(f, lineterminator="\n")
+        w.writerow(cols)
+        cells = [_text(c, block.cols[c]) if c in block.cols else [""] * n for c in cols]
+        w.writerows(zip(*cells))
 
 
-def _arrow_table(rows, cols):
+def _bits(mask) -> object:
     import pyarrow as pa
 
-    def kind(c):
-        if c == "design":
-            return pa.int64()
-        if c == "passed" or c.endswith((".pass", ".waived")):
-            return pa.bool_()
-        if c.startswith(("input.", "result.", "check.", "warning.")):
-            return pa.float64()
-        return pa.string()
-
-    schema = pa.schema([(c, kind(c)) for c in cols])
-    return pa.Table.from_pydict({c: [r.get(c) for r in rows] for c in cols}, schema=schema)
+    return pa.py_buffer(np.packbits(np.asarray(mask, bool), bitorder="little"))
 
 
-def write(path, rows, cols) -> None:
-    """``rows`` sorted by design into ``path`` (CSV, or parquet for .parquet), atomically."""
+def _arrow_array(col: str, a):
+    """A column as an Arrow array, built from its buffers (pyarrow.array would import pandas:
+    half a second of a sweep)."""
+    import pyarrow as pa
+
+    k, n = kind(col), len(a)
+    if k == "str":
+        values, codes = factorize(a)
+        data = [s.encode("utf-8") for s in values]
+        offsets = np.zeros(n + 1, dtype=np.int32)
+        np.cumsum(np.array([len(b) for b in data], dtype=np.int32)[codes], dtype=np.int32,
+                  out=offsets[1:])
+        return pa.Array.from_buffers(pa.string(), n, [None, pa.py_buffer(offsets), pa.py_buffer(
+            b"".join([data[c] for c in codes.tolist()]))])
+    if k == "int":
+        return pa.Array.from_buffers(pa.int64(), n, [None, pa.py_buffer(
+            np.ascontiguousarray(a, dtype=np.int64))])
+    miss = np.isnan(a)
+    valid = _bits(~miss) if miss.any() else None
+    data = _bits(a == 1) if k == "bool" else pa.py_buffer(np.where(miss, 0.0, a))
+    return pa.Array.from_buffers(pa.bool_() if k == "bool" else pa.float64(), n,
+                                 [valid, data], null_count=int(miss.sum()))
+
+
+def _arrow_table(block: Block, cols):
+    import pyarrow as pa
+
+    arrays = [_arrow_array(c, block.cols[c] if c in block.cols else empty(c, block.n))
+              for c in cols]
+    types = {"int": pa.int64(), "bool": pa.bool_(), "float": pa.float64(), "str": pa.string()}
+    return pa.Table.from_arrays(arrays, schema=pa.schema([(c, types[kind(c)]) for c in cols]))
+
+
+def write(path, block: Block, cols) -> None:
+    """``block``'s rows sorted by design into ``path`` (CSV, or parquet for .parquet),
+    atomically."""
     path = Path(path)
-    rows = sorted(rows, key=lambda r: r["design"])
+    d = block.cols["design"]
+    if np.any(d[1:] < d[:-1]):
+        block = block.take(np.argsort(d, kind="stable"))
     tmp = path.with_name(f".{path.name}.tmp")
     try:
         if path.suffix == ".parquet":
             import pyarrow.parquet as pq
 
-            pq.write_table(_arrow_table(rows, cols), tmp)
+            pq.write_table(_arrow_table(block, cols), tmp)
         else:
-            tmp.write_text(_csv_text(rows, cols), encoding="utf-8", newline="\n")
+            _write_csv(tmp, block, cols)
         os.replace(tmp, path)
     finally:
         tmp.unlink(missing_ok=True)
 
 
-def _from_csv(path) -> list[dict]:
+def _csv_block(path) -> Block:
     import csv
-
-    def value(col, s):
-        if s == "":
-            return "" if col in FIXED and col not in ("design", "passed") else None
-        if col == "design":
-            return int(s)
-        if col == "passed" or col.endswith((".pass", ".waived")):
-            return s == "true"
-        if col.startswith(("input.", "result.", "check.", "warning.")):
-            return float(s)
-        return s
 
     with open(path, encoding="utf-8", newline="") as f:
         reader = csv.reader(f)
         head = next(reader, [])
-        return [{c: value(c, s) for c, s in zip(head, line) if s != "" or c in FIXED}
-                for line in reader]
+        lines = list(reader)
+    cells = list(zip(*lines)) if lines else [() for _ in head]
+    cols = {}
+    for c, vals in zip(head, cells):
+        k = kind(c)
+        s = np.array(vals, dtype=object)
+        if k == "str":
+            cols[c] = s
+        elif k == "int":
+            cols[c] = np.array([int(v) for v in vals], dtype=np.int64)
+        elif k == "bool":
+            cols[c] = np.where(s == "", np.nan, (s == "true").astype(float))
+        else:
+            cols[c] = np.where(s == "", "nan", s).astype(float) if len(s) else np.zeros(0)
+    return Block(cols)
+
+
+def _parquet_block(path) -> Block:
+    import pyarrow.parquet as pq
+
+    table = pq.read_table(path)
+    cols = {}
+    for c in table.column_names:
+        k, col = kind(c), table.column(c)
+        if k == "str":
+            cols[c] = np.array(["" if v is None else v for v in col.to_pylist()], dtype=object)
+        elif k == "int":
+            cols[c] = np.asarray(col.to_numpy(), dtype=np.int64)
+        elif k == "bool":
+            cols[c] = np.array([np.nan if v is None else float(v) for v in col.to_pylist()])
+        else:
+            cols[c] = np.asarray(col.to_numpy(zero_copy_only=False), dtype=float)
+    return Block(cols)
+
+
+def read_block(path) -> Block:
+    """The rows of an output file ``write`` made, as a Block."""
+    path = Path(path)
+    return _parquet_block(path) if path.suffix == ".parquet" else _csv_block(path)
 
 
 def read(path) -> list[dict]:
-    """The rows of an output file ``write`` made (cells that are empty are left out)."""
-    path = Path(path)
-    if path.suffix == ".parquet":
-        import pyarrow.parquet as pq
-
-        table = pq.read_table(path).to_pylist()
-        return [{k: v for k, v in r.items() if v is not None or k in FIXED} for r in table]
-    return _from_csv(path)
+    """The rows of an output file ``write`` made, one dict per design (Block.rows)."""
+    return read_block(path).rows()

@@ -37,9 +37,8 @@ def _triangular(u, lo, mode, hi):
 def transform(var, u):
     """SI values of ``var`` (load.Var) for uniform draws ``u`` in (0, 1): inverse CDFs in
     closed form through the normal's (scipy.special.ndtri; scipy.stats is not imported, it
-    costs seconds of a sweep's start-up)."""
-    from scipy.special import ndtr, ndtri
-
+    costs seconds of a sweep's start-up; scipy.special only for the distributions that need
+    it)."""
     u = np.clip(np.asarray(u, dtype=float), U_EDGE, 1 - U_EDGE)
     p = var.params
     if var.how in ("values", "catalogue"):
@@ -47,6 +46,8 @@ def transform(var, u):
         return np.asarray(p, dtype=float)[idx]
     if var.how in ("range", "uniform", "bounds"):
         return p[0] + u * (p[1] - p[0])
+    from scipy.special import ndtr, ndtri
+
     if var.how == "normal":
         return p[0] + p[1] * ndtri(u)
     if var.how == "truncnormal":

@@ -130,13 +130,22 @@ def deciding(table, checks: dict):
 
 
 def ranks(x) -> np.ndarray:
-    """Ranks 1 … n of ``x``, ties given their average rank."""
+    """Ranks 1 … n of ``x``, ties given their average rank (one sort)."""
+    x = np.asarray(x, dtype=float)
+    n = len(x)
     order = np.argsort(x, kind="mergesort")
-    r = np.empty(len(x))
-    r[order] = np.arange(1, len(x) + 1)
-    _, inv, counts = np.unique(x, return_inverse=True, return_counts=True)
-    sums = np.bincount(inv, weights=r)
-    return (sums / counts)[inv]
+    xs = x[order]
+    start = np.flatnonzero(np.r_[True, xs[1:] != xs[:-1]])     # each run of equal values
+    counts = np.diff(np.r_[start, n])
+    r = np.empty(n)
+    r[order] = np.repeat(start + (counts + 1) / 2, counts)      # the run's mean rank
+    return r
+
+
+def _pearson(rx, ry):
+    rx, ry = rx - rx.mean(), ry - ry.mean()
+    rho = float(np.sum(rx * ry) / np.sqrt(np.sum(rx * rx) * np.sum(ry * ry)))
+    return rho if math.isfinite(rho) else None
 
 
 def spearman(x, y):
@@ -144,22 +153,33 @@ def spearman(x, y):
     good = np.isfinite(x) & np.isfinite(y)
     if good.sum() < 3 or np.ptp(x[good]) == 0 or np.ptp(y[good]) == 0:
         return None
-    rx, ry = ranks(x[good]), ranks(y[good])
-    rx, ry = rx - rx.mean(), ry - ry.mean()
-    rho = float(np.sum(rx * ry) / np.sqrt(np.sum(rx * rx) * np.sum(ry * ry)))
-    return rho if math.isfinite(rho) else None
+    return _pearson(ranks(x[good]), ranks(y[good]))
 
 
 def _rank(table, study, checks):
+    """Spearman's ρ of each check's margin with each input; the ranks of a column over the
+    same designs computed once (an input's for every check, a margin's for every input)."""
+    ok = _ok(table)
+    inputs = [(v.name, table[_input_col(v)]) for v in study.vary]
+    cache: dict = {}
+
+    def ranked(key, x, good):
+        hit = cache.get(key)
+        if hit is None or not np.array_equal(hit[0], good):
+            hit = cache[key] = (good, ranks(x[good]))
+        return hit[1]
+
     out = {}
     for cid, meta in checks.items():
-        m = margins(table, meta)
-        m = np.where(_ok(table), m, np.nan)
+        m = np.where(ok, margins(table, meta), np.nan)
         rows = []
-        for v in study.vary:
-            rho = spearman(table[_input_col(v)], m)
+        for name, x in inputs:
+            good = np.isfinite(x) & np.isfinite(m)
+            if good.sum() < 3 or np.ptp(x[good]) == 0 or np.ptp(m[good]) == 0:
+                continue
+            rho = _pearson(ranked(name, x, good), ranked(("margin", cid), m, good))
             if rho is not None:
-                rows.append({"input": v.name, "rho": rho})
+                rows.append({"input": name, "rho": rho})
         if rows:
             out[cid] = sorted(rows, key=lambda r: (-abs(r["rho"]), r["input"]))
     return out

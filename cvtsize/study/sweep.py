@@ -33,7 +33,7 @@ class Options:
 
 def journal_path(output) -> Path:
     output = Path(output)
-    return output.with_name(output.name + ".journal.jsonl")
+    return output.with_name(output.name + ".journal")
 
 
 def info_of(study):
@@ -44,63 +44,60 @@ def info_of(study):
                 tuple((k, HEADLINE[k].unit) for k in keys(study.stages)))
 
 
-def _kept(study, opts, n: int) -> dict:
-    """{design: row} already there for --resume (the output's rows, then the journal's)."""
+def _kept(study, opts, n: int):
+    """The rows already there for --resume (the output's, then the journal's): a Block with
+    the first row of each design in 0 … n − 1, or None."""
     from . import rows
+    from .block import concat, unique
 
     if not (opts.resume and opts.output):
-        return {}
+        return None
     found = []
     if Path(opts.output).is_file():
         try:
-            found += rows.read(opts.output)
+            found.append(rows.read_block(opts.output))
         except Exception as exc:  # noqa: BLE001 - a file that is not ours
             raise StudyError(f"{opts.output}: --resume: cannot read it as results ({exc})") \
                 from None
-    found += rows.Journal(journal_path(opts.output)).read()
-    other = {r.get("study") for r in found} - {study.hash}
+    found.append(rows.Journal(journal_path(opts.output)).read())
+    every = concat(found)
+    other = set(every.cols["study"].tolist()) - {study.hash}
     if other:
         raise StudyError(f"{opts.output}: --resume: it holds rows of another study (hash "
                          f"{sorted(map(str, other))[0]}, this one is {study.hash}: the study, "
                          "its base spec or cvtsize changed); remove it or run without --resume")
-    kept: dict = {}
-    for r in found:
-        d = r.get("design")
-        if isinstance(d, int) and 0 <= d < n and d not in kept:
-            kept[d] = r
-    return kept
+    d = every.cols["design"]
+    return unique(every.take(np.flatnonzero((d >= 0) & (d < n))))
 
 
 def run_rows(study, opts: Options, X):
-    """Every design's row (resumed ones kept), in design order; and how many were resumed."""
+    """Every design's row (resumed ones kept), in design order, as a Block; and how many
+    were resumed."""
     from . import rows, runner
+    from .block import concat, unique
 
     kept = _kept(study, opts, len(X))
     journal = rows.Journal(journal_path(opts.output)) if opts.output else None
-    if journal is not None and not opts.resume:
-        journal.remove()
-    if journal is not None and kept:   # one place holds them all, whatever happens next
-        journal.remove()
-        journal.append([kept[d] for d in sorted(kept)])
+    if journal is not None:   # a fresh run starts it empty; a resumed one holds what it keeps
+        journal.replace(kept)
     new: list = []
 
-    def on_rows(chunk):
+    def on_rows(block):
         if journal is not None:
-            journal.append(chunk)
-        new.extend(chunk)
+            journal.append(block)
+        new.append(block)
 
-    todo = tuple(i for i in range(len(X)) if i not in kept)
+    done = kept.cols["design"] if kept is not None else np.zeros(0, int)
+    todo = tuple(np.setdiff1d(np.arange(len(X)), done).tolist())
     info = info_of(study)
     if todo:
         runner.run(runner.Plan(study, X, todo, opts.workers, opts.scheduler, opts.progress),
                    info, on_rows)
-    every = {r["design"]: r for r in new}
-    every.update(kept)
-    out = [every[d] for d in sorted(every)]
+    every = unique(concat(([kept] if kept is not None else []) + new))
     if opts.output:
-        rows.write(opts.output, out, rows.columns(out, info))
+        rows.write(opts.output, every, rows.columns(every, info))
         journal.remove()
-    return out, len(kept)
+    return every, len(done)
 
 
 def sweep(study, opts: Options = Options()):
@@ -108,29 +105,30 @@ def sweep(study, opts: Options = Options()):
     from .sampling import designs
 
     X = designs(study)
-    all_rows, resumed = run_rows(study, opts, X)
-    return summarize(study, all_rows, resumed, opts)
+    every, resumed = run_rows(study, opts, X)
+    return summarize(study, every, resumed, opts)
 
 
-def summarize(study, all_rows, resumed: int, opts: Options):
-    """The SweepResult of a study's rows."""
+def summarize(study, every, resumed: int, opts: Options):
+    """The SweepResult of a study's rows (a Block in design order): the statistics on its
+    columns."""
     from ..results import SweepResult
     from . import rows, stats
     from .engine import engine_name
 
     info = info_of(study)
-    cols = rows.columns(all_rows, info)
-    table = stats.columns(all_rows)
+    cols = rows.columns(every, info)
+    table = dict(every.cols)
     for c in cols:   # a column no row has a value in (every design invalid …)
-        table.setdefault(c, np.full(len(all_rows), np.nan))
+        table.setdefault(c, np.full(every.n, np.nan))
     checks = rows.check_columns(cols)
     who, least = stats.deciding(table, checks)
     summary = {
         "study": _study_record(study, engine_name(study.stages)),
-        "counts": dict(_counts(table, resumed), shown=min(len(all_rows), opts.max_rows)
-                       if opts.max_rows is not None else len(all_rows)),
+        "counts": dict(_counts(table, resumed), shown=min(every.n, opts.max_rows)
+                       if opts.max_rows is not None else every.n),
         "output": str(opts.output) if opts.output else None,
-        "designs": _designs(study, all_rows, opts.max_rows),
+        "designs": _designs(study, every, opts.max_rows),
         "failure_probability": stats.failure_probability(table, checks),
         "sensitivity": stats.sensitivity(table, checks, study),
     }
@@ -169,18 +167,24 @@ def _counts(table, resumed: int) -> dict:
             "resumed": int(resumed)}
 
 
-def _designs(study, all_rows, max_rows) -> list:
+def _designs(study, every, max_rows) -> list:
+    """The JSON's designs (the first ``max_rows``), read from the columns they need."""
     from .rows import label
 
-    shown = all_rows if max_rows is None else all_rows[:max_rows]
+    part = slice(0, max_rows)
+    c = every.cols
+    inputs = [(v.name, [None if x != x else x for x in
+                        c[label(f"input.{v.name}", v.unit)][part].tolist()]) for v in study.vary]
+    passed = [None if x != x else x == 1 for x in c["passed"][part].tolist()]
     out: list = []
-    for r in shown:
-        d = {"design": r["design"],
-             "inputs": {v.name: r.get(label(f"input.{v.name}", v.unit)) for v in study.vary},
-             "status": r["status"], "passed": r.get("passed"),
-             "failed_checks": [c for c in (r.get("failed_checks") or "").split(";") if c]}
-        if r["status"] != "ok":
-            d["path"], d["message"] = r.get("path") or None, r.get("message")
+    for i, (design, status, failed, path, message) in enumerate(zip(
+            *(c[k][part].tolist() for k in ("design", "status", "failed_checks", "path",
+                                            "message")))):
+        d = {"design": design, "inputs": {name: xs[i] for name, xs in inputs},
+             "status": status, "passed": passed[i],
+             "failed_checks": [f for f in failed.split(";") if f]}
+        if status != "ok":
+            d["path"], d["message"] = path or None, message
         out.append(d)
     return out
 
