@@ -98,12 +98,12 @@ def column(col: str, values) -> np.ndarray:
 
 
 def factorize(a) -> tuple[list, np.ndarray]:
-    """A column of strings as (its distinct strings in first-seen order, int32 codes): one
-    dict look-up a cell, where sorting the strings (numpy.unique) took ten times longer."""
-    seen: dict = {}
-    codes = np.fromiter((seen.setdefault(s, len(seen)) for s in a.tolist()), dtype=np.int32,
-                        count=len(a))
-    return list(seen), codes
+    """A column of strings as (its distinct strings in first-seen order, int32 codes): dict
+    look-ups at C speed, where sorting the strings (numpy.unique) took ten times longer."""
+    cells = a.tolist()
+    values = list(dict.fromkeys(cells))
+    index = {v: i for i, v in enumerate(values)}
+    return values, np.fromiter(map(index.__getitem__, cells), dtype=np.int32, count=len(cells))
 
 
 @dataclass
@@ -190,6 +190,9 @@ def concat(blocks) -> Block:
 
 
 def unique(block: Block) -> Block:
-    """The first row of each design, in design order."""
-    _, idx = np.unique(block.cols["design"], return_index=True)
+    """The first row of each design, in design order (the block itself when it is so)."""
+    d = block.cols["design"]
+    if np.all(d[1:] > d[:-1]):
+        return block
+    _, idx = np.unique(d, return_index=True)
     return block.take(idx)

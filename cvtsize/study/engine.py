@@ -8,7 +8,7 @@ same shape (evaluate.py's docstring), which ``rows`` turns into one row per desi
 overrides(fields_by_var, X)   → {spec path: SI column} (a linked variable sets every path)
 evaluate_chunk(base, paths, X, stages) → Evaluation
 engine_name(stages)           "batch" | "per-design"
-rows(ev, chunk)               → [row dict] (rows.py's columns)
+rows.from_evaluation(ev, …)   → the chunk's rows, column by column (rows.py, block.py)
 """
 from __future__ import annotations
 

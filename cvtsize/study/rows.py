@@ -44,6 +44,10 @@ from .block import (FIXED, Block, check_columns, empty, factorize, kind,  # noqa
 from .journal import Journal  # noqa: F401 (rows.Journal: where the rows go as they come)
 
 
+#: CSV lines joined in memory at a time
+CSV_LINES = 10_000
+
+
 @dataclass(frozen=True)
 class Info:
     """What the rows of a study need to know: its hash, its inputs and units."""
@@ -147,37 +151,57 @@ def columns(block: Block, info: Info) -> list[str]:
 
 
 # --- the output file ------------------------------------------------------------------------
+def _quoted(cells: list) -> list:
+    """String cells as the csv module writes them: the few with a delimiter, a quote or a line
+    break through csv.writer itself, the others as they are."""
+    import csv
+    import io
+
+    special = [i for i, s in enumerate(cells) if any(ch in s for ch in ',"\r\n')]
+    for i in special:
+        buf = io.StringIO()
+        csv.writer(buf, lineterminator="\n").writerow([cells[i]])
+        cells[i] = buf.getvalue()[:-1]
+    return cells
+
+
 def _text(col: str, a) -> list:
     """A column's CSV cells: '' empty, true/false, repr of a float (each distinct value
-    formatted once where the column holds few)."""
+    formatted once where the column holds few), a string as the csv module quotes it."""
     k = kind(col)
     if k == "str":
-        return a.tolist()
+        values, codes = factorize(a)        # each distinct string quoted once
+        return np.array(_quoted(values), dtype=object)[codes].tolist() if len(a) else []
     if k == "int":
         return [str(v) for v in a.tolist()]
     if k == "bool":
         return np.array(["false", "true", ""], dtype=object)[
             np.where(np.isnan(a), 2, a == 1).astype(int)].tolist()
     good = ~np.isnan(a)
+    if not good.any():
+        return [""] * len(a)
+    if good.all() and a.min() == a.max():         # one value (a limit that does not move)
+        return [repr(float(a[0]))] * len(a)
     vals, inv = np.unique(a[good], return_inverse=True)
     if vals.size * 4 < good.sum():
         shown = np.array([repr(v) for v in vals.tolist()], dtype=object)[inv.reshape(-1)]
-    else:
-        shown = np.array([repr(v) for v in a[good].tolist()], dtype=object)
+    else:                               # ~1 µs a value: CPython's shortest repr
+        shown = np.array(list(map(repr, a[good].tolist())), dtype=object)
     out = np.full(len(a), "", dtype=object)
     out[good] = shown
     return out.tolist()
 
 
 def _write_csv(tmp, block: Block, cols) -> None:
-    import csv
-
+    """The header and one line a design, joined column by column (no cell but a string one
+    needs quoting: numbers and true/false hold no delimiter)."""
     n = block.n
+    cells = [_text(c, block.cols[c]) if c in block.cols else [""] * n for c in cols]
     with open(tmp, "w", encoding="utf-8", newline="\n") as f:
-        w = csv.writer(f, lineterminator="\n")
-        w.writerow(cols)
-        cells = [_text(c, block.cols[c]) if c in block.cols else [""] * n for c in cols]
-        w.writerows(zip(*cells))
+        f.write(",".join(_quoted(list(cols))) + "\n")
+        for k in range(0, n, CSV_LINES):
+            f.write("\n".join(map(",".join, zip(*(c[k:k + CSV_LINES] for c in cells))))
+                    + "\n")
 
 
 def _bits(mask) -> object:

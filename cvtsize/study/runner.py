@@ -25,7 +25,8 @@ The rows depend only on the study and the design's index and values, never on wh
 which order it ran.
 
 run(plan, on_rows)   plan: Plan; ``on_rows(rows)`` called per finished chunk
-run_chunk(task)      one chunk on a worker → rows (the function a worker imports)
+run_chunk(task)      one chunk on a worker → its rows, a block.Block (the function a worker
+                     imports)
 """
 from __future__ import annotations
 

@@ -19,7 +19,8 @@ by the total index or |ρ|.
 
 Functions
 ---------
-columns(rows)                       → {column: numpy array} (float; pass columns 1/0/NaN)
+columns(rows)                       → {column: numpy array} of row dicts (float; pass 1/0/NaN)
+                                      — a sweep hands its Block's columns (block.py) instead
 wilson(k, n)                        → (lo, hi)
 probability(k, n)                   → {p, ci95: [lo, hi], n, failed}
 failure_probability(table, checks)  → {overall, by_check, invalid, errors}

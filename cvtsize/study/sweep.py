@@ -93,6 +93,7 @@ def run_rows(study, opts: Options, X):
     if todo:
         runner.run(runner.Plan(study, X, todo, opts.workers, opts.scheduler, opts.progress),
                    info, on_rows)
+    new.sort(key=lambda b: int(b.cols["design"].min()) if b.n else -1)   # chunks: in order
     every = unique(concat(([kept] if kept is not None else []) + new))
     if opts.output:
         rows.write(opts.output, every, rows.columns(every, info))

@@ -6,7 +6,8 @@
 Prints, in one run, the wall time of ``cvtsize sweep STUDY -o rows.<output> -f json
 --max-rows 20`` as a new process (N designs, default 1e5, on W local workers, default every
 core; the median of R runs) against ``python -c "import numpy"`` measured in the same run
-(median of 5), for two Latin-hypercube studies of specs/cs-pto.yaml (stages: static):
+(median of 5), with the CPU seconds the sweep took (its worker processes included: what
+the other loads of a shared machine do not change), for two Latin-hypercube studies of specs/cs-pto.yaml (stages: static):
 
 (a) load.power and both pistons' outer radius (one linked value): every force moves;
 (b) actuation.max_pressure and hydraulics.pump.max_pressure: no force moves.
@@ -20,6 +21,7 @@ from __future__ import annotations
 import argparse
 import json
 import os
+import resource
 import statistics
 import subprocess
 import sys
@@ -41,15 +43,23 @@ STUDIES = {
 }
 
 
+def _cpu() -> float:
+    """CPU seconds (user + system) of this process's finished children, their workers too."""
+    ru = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return ru.ru_utime + ru.ru_stime
+
+
 def _wall(cmd, repeat):
-    times = []
+    """Median wall and CPU seconds of ``repeat`` runs of ``cmd`` as a new process; its stdout."""
+    times, cpus = [], []
     for _ in range(repeat):
-        t = time.perf_counter()
+        t, c = time.perf_counter(), _cpu()
         done = subprocess.run(cmd, capture_output=True, text=True)
         times.append(time.perf_counter() - t)
+        cpus.append(_cpu() - c)
         if done.returncode not in (0, 1):
             raise SystemExit(f"{' '.join(map(str, cmd))}: exit {done.returncode}\n{done.stderr}")
-    return statistics.median(times), done.stdout
+    return statistics.median(times), statistics.median(cpus), done.stdout
 
 
 def _load():
@@ -68,7 +78,7 @@ def main():
     ap.add_argument("--study", choices=("a", "b", "both"), default="both")
     args = ap.parse_args()
     folder = Path(tempfile.mkdtemp(prefix="cvtsize-sweep-bench-"))
-    numpy, _ = _wall([sys.executable, "-c", "import numpy"], 5)
+    numpy, _, _ = _wall([sys.executable, "-c", "import numpy"], 5)
     print(f"load average {_load():.2f}; `python -c \"import numpy\"` {numpy:.3f} s (median of 5)")
     for key in ("a", "b") if args.study == "both" else (args.study,):
         what, vary = STUDIES[key]
@@ -80,12 +90,13 @@ def main():
                "-f", "json", "--max-rows", "20"]
         if args.workers:
             cmd += ["--workers", str(args.workers)]
-        wall, stdout = _wall(cmd, args.repeat)
+        wall, cpu, stdout = _wall(cmd, args.repeat)
         c = json.loads(stdout)["counts"]
         total = c["passed"] + c["failed"] + c["invalid"] + c["errors"]
         assert total == c["designs"] == args.designs, c
         print(f"({key}) {what}: {args.designs} designs in {wall:.2f} s wall "
-              f"({args.designs / wall:,.0f} designs/s, ×{wall / numpy:.0f} `import numpy`), "
+              f"({args.designs / wall:,.0f} designs/s, ×{wall / numpy:.0f} `import numpy`; "
+              f"{cpu:.2f} CPU s, its workers included), "
               f"{out.stat().st_size / 1e6:.1f} MB of rows; passed {c['passed']}, failed "
               f"{c['failed']}, invalid {c['invalid']}, errors {c['errors']}; "
               f"load {_load():.2f}")
