@@ -280,3 +280,28 @@ def test_a_path_the_batch_refuses_runs_design_by_design(monkeypatch):
     assert got.ok().all()
     assert rows.from_evaluation(got, [0, 1], X, info).rows() == \
         rows.from_evaluation(want, [0, 1], X, info).rows()
+
+
+def test_the_readme_s_sweep_claims():
+    """README: the journal's name, and in Performance the chunks of tests/benchmarks/sweep.py
+    (4 a worker; 12 500 designs for its default 1e5 designs on this machine's 2 cores)."""
+    import re
+
+    from conftest import ROOT
+
+    from cvtsize.study import runner
+    from cvtsize.study.sweep import journal_path
+
+    text = (ROOT / "README.md").read_text()
+    assert f"written as they come to `{journal_path('rows.parquet').name}`" in text
+    perf = text[text.index("## Performance"):text.index("## Development")].replace("\n", " ")
+    para = perf[perf.index("tests/benchmarks/sweep.py"):]
+    per = int(re.search(r"\((\d+) chunks a worker\)", para).group(1))
+    designs = float(re.search(r"of N designs \(default ([\de.]+)\)", para).group(1))
+    chunk = int(re.search(r"a chunk of ([\d ]+) designs", para).group(1).replace(" ", ""))
+    bench = (ROOT / "tests" / "benchmarks" / "sweep.py").read_text()
+    assert f"default={int(designs):_}" in bench and '"--max-rows", "20"' in bench
+    assert "--max-rows 20" in para
+    assert runner.chunk_size("static", int(designs), 2) == chunk == int(designs) // (per * 2)
+    assert runner.chunk_size("static", 10**6, 2) == runner.CHUNK_BATCH       # at most
+    assert runner.chunk_size("static", 100, 2) == runner.CHUNK_BATCH_MIN     # at least

@@ -132,11 +132,15 @@ def chunk_size(stages: str, n: int, workers: int) -> int:
 
 
 def tasks(plan: Plan, info, size: int) -> list:
+    import hashlib
+
     from .. import __version__
 
     s = plan.study
     base = s.base
     raw = base.text.encode("utf-8")
+    # this process has the base loaded already (its bytes are these): no second validation
+    _BASES.setdefault((base.path, hashlib.sha256(raw).hexdigest()), base)
     var_paths = tuple(tuple(f.path for f in v.fields) for v in s.vary)
     units = tuple(v.unit for v in s.vary)
     todo = list(plan.todo)

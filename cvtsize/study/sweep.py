@@ -2,7 +2,7 @@
 rows say (failure probabilities, sensitivities, the Pareto front) as a SweepResult.
 
 sweep(study, options) → results.SweepResult
-    rows as they come go to ``<output>.journal.jsonl``; the output file (CSV or parquet) is
+    rows as they come go to ``<output>.journal`` (journal.py); the output file (CSV or parquet) is
     written when every design has its row, and the journal removed.  ``resume``: the rows
     of the output file and of the journal that belong to this study (its hash) are kept and
     only the missing designs run; rows of another study are an error (nothing is mixed).

@@ -7,7 +7,8 @@ Prints, in one run, the wall time of ``cvtsize sweep STUDY -o rows.<output> -f j
 --max-rows 20`` as a new process (N designs, default 1e5, on W local workers, default every
 core; the median of R runs) against ``python -c "import numpy"`` measured in the same run
 (median of 5), with the CPU seconds the sweep took (its worker processes included: what
-the other loads of a shared machine do not change), for two Latin-hypercube studies of specs/cs-pto.yaml (stages: static):
+the other loads of a shared machine change less), for two Latin-hypercube studies of
+specs/cs-pto.yaml (stages: static):
 
 (a) load.power and both pistons' outer radius (one linked value): every force moves;
 (b) actuation.max_pressure and hydraulics.pump.max_pressure: no force moves.
