@@ -282,9 +282,38 @@ def test_a_path_the_batch_refuses_runs_design_by_design(monkeypatch):
         rows.from_evaluation(want, [0, 1], X, info).rows()
 
 
+def test_the_rows_do_not_depend_on_the_workers(tmp_path, monkeypatch):
+    """The batch engine's chunks are the same whatever the workers (a refused design's loader
+    message is asked within a budget per chunk): chunks of 5 designs, a budget of one message,
+    24 designs of which some are refused — the same CSV bytes on 1 worker and on 3."""
+    from studyfiles import study_file
+
+    from cvtsize.study import engine, runner
+    from cvtsize.study.load import load_study
+    from cvtsize.study.sweep import Options, sweep
+
+    if runner.start_method() != "fork":
+        pytest.skip("the patched budget reaches the workers only through fork")
+    monkeypatch.setattr(runner, "CHUNK_BATCH", 5)
+    monkeypatch.setattr(engine, "INVALID_MESSAGES", 1)
+    base_spec(tmp_path)
+    study = load_study(study_file(tmp_path, """
+        method: grid
+        vary:
+          load.power: {values: [20 kW, 30 kW, 40 kW, 45 kW]}
+          variator.radius_min: {range: [27 mm, 90 mm], n: 6}
+        """))
+    texts = []
+    for workers in (1, 3):
+        sweep(study, Options(output=tmp_path / f"w{workers}.csv", workers=workers))
+        texts.append((tmp_path / f"w{workers}.csv").read_text())
+    assert texts[0] == texts[1]
+    assert "breaks a spec rule here" in texts[0] and "must be below radius_max" in texts[0]
+
+
 def test_the_readme_s_sweep_claims():
     """README: the journal's name, and in Performance the chunks of tests/benchmarks/sweep.py
-    (4 a worker; 12 500 designs for its default 1e5 designs on this machine's 2 cores)."""
+    (of CHUNK_BATCH designs, whatever the workers; so many for its default 1e5 designs)."""
     import re
 
     from conftest import ROOT
@@ -296,12 +325,12 @@ def test_the_readme_s_sweep_claims():
     assert f"written as they come to `{journal_path('rows.parquet').name}`" in text
     perf = text[text.index("## Performance"):text.index("## Development")].replace("\n", " ")
     para = perf[perf.index("tests/benchmarks/sweep.py"):]
-    per = int(re.search(r"\((\d+) chunks a worker\)", para).group(1))
+    size = int(re.search(r"\(chunks of ([\d ]+) designs", para).group(1).replace(" ", ""))
     designs = float(re.search(r"of N designs \(default ([\de.]+)\)", para).group(1))
-    chunk = int(re.search(r"a chunk of ([\d ]+) designs", para).group(1).replace(" ", ""))
+    chunks = int(re.search(r"1e5 designs: (\d+) chunks", para).group(1))
     bench = (ROOT / "tests" / "benchmarks" / "sweep.py").read_text()
     assert f"default={int(designs):_}" in bench and '"--max-rows", "20"' in bench
     assert "--max-rows 20" in para
-    assert runner.chunk_size("static", int(designs), 2) == chunk == int(designs) // (per * 2)
-    assert runner.chunk_size("static", 10**6, 2) == runner.CHUNK_BATCH       # at most
-    assert runner.chunk_size("static", 100, 2) == runner.CHUNK_BATCH_MIN     # at least
+    for workers in (1, 2, 8):
+        assert runner.chunk_size("static", int(designs), workers) == size
+    assert math.ceil(designs / size) == chunks

@@ -40,8 +40,9 @@ import numpy as np
 #: designs per chunk: enough to amortize a task's overhead, few enough to spread the work
 CHUNK_PER_DESIGN = 16      # the per-design evaluator (~0.1–0.3 s a static design)
 CHUNK_ALL = 1              # stages: all (a drive-cycle simulation each)
-CHUNK_BATCH = 20_000       # the vectorized engine: at most …
-CHUNK_BATCH_MIN = 2_000    # … and at least (its own chunk), ~4 chunks a worker between
+#: the vectorized engine: the same chunks whatever the workers (engine.INVALID_MESSAGES is
+#: a budget per chunk, so the rows depend on the chunks); 1e5 designs: 10, 5 a worker of 2
+CHUNK_BATCH = 10_000
 #: tries of a design whose process dies before it is recorded as an error row
 RETRIES = 2
 
@@ -126,8 +127,8 @@ def chunk_size(stages: str, n: int, workers: int) -> int:
 
     if stages == "all":
         return CHUNK_ALL
-    if engine_name(stages) == "batch":   # 4 a worker: no worker idles long at the end
-        return max(CHUNK_BATCH_MIN, min(CHUNK_BATCH, math.ceil(n / max(1, 4 * workers))))
+    if engine_name(stages) == "batch":
+        return CHUNK_BATCH
     return max(1, min(CHUNK_PER_DESIGN, math.ceil(n / max(1, 4 * workers))))
 
 
