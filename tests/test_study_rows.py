@@ -285,17 +285,18 @@ def test_a_path_the_batch_refuses_runs_design_by_design(monkeypatch):
 def test_the_rows_do_not_depend_on_the_workers(tmp_path, monkeypatch):
     """The batch engine's chunks are the same whatever the workers (a refused design's loader
     message is asked within a budget per chunk): chunks of 5 designs, a budget of one message,
-    24 designs of which some are refused — the same CSV bytes on 1 worker and on 3."""
+    24 designs of which some are refused — the same CSV bytes on 1 worker and on 3 (their
+    chunks run here, the last first: the order a pool may finish them in)."""
     from studyfiles import study_file
 
     from cvtsize.study import engine, runner
     from cvtsize.study.load import load_study
     from cvtsize.study.sweep import Options, sweep
 
-    if runner.start_method() != "fork":
-        pytest.skip("the patched budget reaches the workers only through fork")
     monkeypatch.setattr(runner, "CHUNK_BATCH", 5)
     monkeypatch.setattr(engine, "INVALID_MESSAGES", 1)
+    monkeypatch.setattr(runner, "_pool", lambda chunks, workers, done: [
+        done(runner.run_chunk(t)) for t in reversed(chunks)])
     base_spec(tmp_path)
     study = load_study(study_file(tmp_path, """
         method: grid
