@@ -25,7 +25,8 @@ The rows depend only on the study and the design's index and values, never on wh
 which order it ran.
 
 run(plan, on_rows)   plan: Plan; ``on_rows(rows)`` called per finished chunk
-run_chunk(task)      one chunk on a worker → rows (the function a worker imports)
+run_chunk(task)      one chunk on a worker → its rows, a block.Block (the function a worker
+                     imports)
 """
 from __future__ import annotations
 
@@ -39,7 +40,9 @@ import numpy as np
 #: designs per chunk: enough to amortize a task's overhead, few enough to spread the work
 CHUNK_PER_DESIGN = 16      # the per-design evaluator (~0.1–0.3 s a static design)
 CHUNK_ALL = 1              # stages: all (a drive-cycle simulation each)
-CHUNK_BATCH = 20_000       # the vectorized engine
+#: the vectorized engine: the same chunks whatever the workers (engine.INVALID_MESSAGES is
+#: a budget per chunk, so the rows depend on the chunks); 1e5 designs: 10, 5 a worker of 2
+CHUNK_BATCH = 10_000
 #: tries of a design whose process dies before it is recorded as an error row
 RETRIES = 2
 
@@ -130,11 +133,15 @@ def chunk_size(stages: str, n: int, workers: int) -> int:
 
 
 def tasks(plan: Plan, info, size: int) -> list:
+    import hashlib
+
     from .. import __version__
 
     s = plan.study
     base = s.base
     raw = base.text.encode("utf-8")
+    # this process has the base loaded already (its bytes are these): no second validation
+    _BASES.setdefault((base.path, hashlib.sha256(raw).hexdigest()), base)
     var_paths = tuple(tuple(f.path for f in v.fields) for v in s.vary)
     units = tuple(v.unit for v in s.vary)
     todo = list(plan.todo)
@@ -213,34 +220,46 @@ def _split(task) -> list:
 
 def _pool(chunks, workers: int, done) -> None:
     """Chunks on a process pool; a broken pool is started again, its unfinished chunks then
-    run design by design, a design that kills its process RETRIES times is an error row."""
-    from concurrent.futures import ProcessPoolExecutor, as_completed
-    from concurrent.futures.process import BrokenProcessPool
-
+    run design by design, a design that kills its process RETRIES times is an error row.  A
+    try is counted only where it is known whose it was: the one design whose run the pool
+    lost, else each design of the next round in a pool of its own."""
     from . import rows
 
     _warm(chunks)
-    pending, tries = list(chunks), {}
+    pending, tries, alone = list(chunks), {}, False
     while pending:
         broken = []
-        with ProcessPoolExecutor(workers, mp_context=_context(), initializer=_start) as pool:
-            futures = {pool.submit(run_chunk, t): t for t in pending}
-            for f in as_completed(futures):
-                try:
-                    done(f.result())
-                except BrokenProcessPool:
-                    broken.append(futures[f])
-        pending = []
+        for group in ([[t] for t in pending] if alone else [pending]):
+            broken += _pool_round(group, 1 if alone else workers, done)
+        known = alone or len(broken) == 1
+        alone, pending = not known, []
         for t in broken:
             if len(t.indices) > 1:
                 pending += _split(t)
                 continue
-            tries[t.indices[0]] = tries.get(t.indices[0], 0) + 1
-            if tries[t.indices[0]] >= RETRIES:
+            if known:
+                tries[t.indices[0]] = tries.get(t.indices[0], 0) + 1
+            if tries.get(t.indices[0], 0) >= RETRIES:
                 done(rows.error_rows(t.indices, _shown(t), t.info, f"its worker process died "
                                      f"while running it ({RETRIES} tries)"))
             else:
                 pending.append(t)
+
+
+def _pool_round(chunks, workers: int, done) -> list:
+    """One process pool over ``chunks``: each result to ``done``; the chunks it lost."""
+    from concurrent.futures import ProcessPoolExecutor, as_completed
+    from concurrent.futures.process import BrokenProcessPool
+
+    broken = []
+    with ProcessPoolExecutor(workers, mp_context=_context(), initializer=_start) as pool:
+        futures = {pool.submit(run_chunk, t): t for t in chunks}
+        for f in as_completed(futures):
+            try:
+                done(f.result())
+            except BrokenProcessPool:
+                broken.append(futures[f])
+    return broken
 
 
 # --- a Dask cluster -------------------------------------------------------------------------
