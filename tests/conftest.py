@@ -12,6 +12,10 @@ from typer.testing import CliRunner
 # the tests run `check` hundreds of times on specs they write and patch: no result cache
 # (it would also land in the repository as .cvtsize_cache/); tests/test_cache.py turns it on
 os.environ.setdefault("CVTSIZE_NO_CACHE", "1")
+# several specs one after another (pytest-xdist already runs a worker per core, and a process
+# with threads — numba's, the test session's — starts its check workers by spawn, each
+# importing everything again); tests/test_cache.py runs -j 2 explicitly
+os.environ.setdefault("CVTSIZE_JOBS", "1")
 
 ROOT = Path(__file__).resolve().parents[1]
 REFERENCE = ROOT / "specs" / "cs-pto.yaml"   # the reference spec, with its WHTC simulation
@@ -91,6 +95,25 @@ def pytest_addoption(parser):
     parser.addoption("--update-goldens", action="store_true", default=False,
                      help="rewrite tests/golden/ from the current outputs (a behaviour change, "
                           "committed on its own with the reason)")
+
+
+#: session fixtures that cost seconds (the reference spec's report with its figures, its JSON
+#: with the whole time-domain verdict): the tests that read them run on one xdist worker
+SHARED = {"reference_report", "reference_document"}
+
+
+def pytest_collection_modifyitems(config, items):
+    """xdist groups (``--dist loadgroup``), so that an expensive fixture is built once, not
+    once per worker: the tests using a SHARED fixture form one group, and the tests of a
+    module that use one of its module-scoped fixtures form the module's group."""
+    for item in items:
+        names = set(getattr(item, "fixturenames", ()))
+        if SHARED & names:
+            item.add_marker(pytest.mark.xdist_group("reference"))
+            continue
+        defs = getattr(getattr(item, "_fixtureinfo", None), "name2fixturedefs", {})
+        if any(d[-1].scope == "module" for n, d in defs.items() if n in names and d):
+            item.add_marker(pytest.mark.xdist_group(item.module.__name__))
 
 
 def md_table(markdown: str, title: str) -> list[dict]:

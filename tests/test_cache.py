@@ -59,6 +59,26 @@ def test_parallel_gives_the_bytes_of_serial_in_argument_order(runner, variant):
     assert runner.invoke(app, ["check", str(SPEC), "-j", "0"]).exit_code == 2   # a usage error
 
 
+def test_cvtsize_jobs_is_the_default_of_j(runner, variant, monkeypatch):
+    """$CVTSIZE_JOBS sets -j when it is not given (the suite sets 1); -j wins; a bad value is
+    a usage error."""
+    from cvtsize.cli import runs
+
+    fail = variant("rated_power: 40 kW", "rated_power: 25 kW", name="fail.yaml")
+    specs = [str(fail), str(SPEC)]
+    seen = []
+    real = runs._parallel
+    monkeypatch.setattr(runs, "_parallel", lambda *a: seen.append(a[-1]) or real(*a))
+    one = runner.invoke(app, ["check", *specs, "-f", "json", "--no-cache"])
+    two = runner.invoke(app, ["check", *specs, "-f", "json", "--no-cache"],
+                        env={"CVTSIZE_JOBS": "2"})
+    assert seen == [2] and one.stdout == two.stdout and one.exit_code == two.exit_code == 1
+    runner.invoke(app, ["check", *specs, "-j", "1", "--no-cache"], env={"CVTSIZE_JOBS": "2"})
+    assert seen == [2]
+    for bad in ("0", "two"):
+        assert runner.invoke(app, ["check", str(SPEC)], env={"CVTSIZE_JOBS": bad}).exit_code == 2
+
+
 # --- the cache serves an unchanged spec --------------------------------------------------------
 def _fresh(o, fmt, verbosity=0):
     """``check SPEC -f fmt`` rendered from the outcome ``o`` of a run made now (what the

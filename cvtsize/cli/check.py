@@ -64,8 +64,10 @@ def check(
     color: Color = typer.Option(Color.auto, "--color", metavar="WHEN",
                                 help="auto (default), always or never."),
     jobs: Optional[int] = typer.Option(None, "--jobs", "-j", metavar="N", min=1,
+                                       envvar="CVTSIZE_JOBS", show_envvar=False,
                                        help="Check N specs at a time, each in its own process "
-                                            "(default: one per core; 1: one after another)."),
+                                            "(default: $CVTSIZE_JOBS, else one per core; 1: one "
+                                            "after another)."),
     no_cache: bool = typer.Option(False, "--no-cache",
                                   help="Neither read nor write the result cache (.cvtsize_cache/; "
                                        "also CVTSIZE_NO_CACHE=1)."),
