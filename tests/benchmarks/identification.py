@@ -145,7 +145,7 @@ def reference(recs, N, k, f0):
     t0 = time.perf_counter()
     G, _, _ = lpm_reference.fast_lpm(one, N, sub)
     t_ref = (time.perf_counter() - t0) * k.size / sub.size
-    mine = lpm.fast_lpm(one, N, sub, np.array([], int), f0)
+    mine = lpm.fast_lpm(one, lpm.Lines(N, sub, np.array([], int), f0))
     return t_ref, float(np.max(np.abs(mine.G - G) / np.abs(G)))
 
 
