@@ -280,17 +280,43 @@ def test_8_junit_validates_against_the_schema(runner, variant, which):
 
 
 # --- 9. the command line ----------------------------------------------------------------
-@pytest.mark.parametrize("command", ["check", "report", "diff", "simulate", "identify",
-                                     "excite", "init", "schema"])
-def test_9_help_reads_like_ruff_and_pytest(command):
-    r = _cli(command, "-h", env={"COLUMNS": "100"})
-    assert r.returncode == 0
+HELPED = ["check", "report", "diff", "simulate", "identify", "excite", "init", "schema"]
+
+
+@pytest.fixture(scope="module")
+def helps():
+    """Every command's `-h` as a real process prints it (stdout a pipe, COLUMNS=100): one
+    process runs the console entry point once per command, each help between markers, with
+    its exit code."""
+    marker = "=== cvtsize-help {} ==="
+    code = ("import sys\nfrom cvtsize.cli import entry\n"
+            f"for c in {HELPED!r}:\n"
+            f"    print({marker!r}.format(c), flush=True)\n"
+            "    sys.argv = ['cvtsize', c, '-h']\n"
+            "    try:\n        entry()\n    except SystemExit as e:\n"
+            "        print('=== exit', e.code, flush=True)\n")
+    e = dict(os.environ, COLUMNS="100")
+    e.pop("FORCE_COLOR", None)
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                         env=e).stdout
+    parts = {}
+    for c in HELPED:
+        body = out.split(marker.format(c) + "\n", 1)[1]
+        text, rest = body.split("=== exit ", 1)
+        parts[c] = (int(rest.split()[0] if rest.split()[0] != "None" else 0), text)
+    return parts
+
+
+@pytest.mark.parametrize("command", HELPED)
+def test_9_help_reads_like_ruff_and_pytest(helps, command):
+    code, text = helps[command]
+    assert code == 0 and text.startswith("Usage: cvtsize " + command), text[:200]
     for bad in ("<bool>", "<list[", "{specs}", "{spec}", "{data}", "<Path>", "<path>", "<float",
                 "<int>", "<str>", ">..."):
-        assert bad not in r.stdout, (bad, r.stdout)
+        assert bad not in text, (bad, text)
     if command == "check":
-        assert "3 an internal error" in r.stdout and "-o, --output FILE" in r.stdout
-        assert "--color WHEN" in r.stdout
+        assert "3 an internal error" in text and "-o, --output FILE" in text
+        assert "--color WHEN" in text
 
 
 def test_9_folders_expand_and_other_files_are_skipped(runner, tmp_path):
