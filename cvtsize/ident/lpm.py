@@ -48,7 +48,7 @@ import numpy as np
 DETECTION_WINDOW = 8     # detection lines averaged for the distortion level at an excited line
 
 
-@dataclass
+@dataclass(kw_only=True)
 class BLA:
     lines: np.ndarray          # excited line numbers k (f = f0 k)
     f0: float                  # [Hz]
@@ -65,7 +65,6 @@ class BLA:
     order_plant: int
     window: Optional[int]      # excited lines per local regression (None: Y U⁻¹ per line)
     nl_source: Optional[str] = None    # how σ_NL was separated (None: it was not)
-    nl_lines: int = 0          # detection lines used for σ_NL (one realization)
 
     @property
     def freq(self):
@@ -259,7 +258,7 @@ def fast_lpm(records, lines: Lines, R_T: int = 2, R_G: int = 2, q: int | None = 
     G = Gs.mean(axis=0)
     vn = np.mean([o[1] for o in out], axis=0) / M
     lv, nv = np.mean(det_lv, axis=0), np.mean(det_nv, axis=0)
-    vt, source, used = None, None, 0
+    vt, source = None, None
     if M >= 2:
         vt = np.sum(np.abs(Gs - G) ** 2, axis=0) / (M * (M - 1))
         source = f"the spread over {M} realizations"
@@ -269,8 +268,9 @@ def fast_lpm(records, lines: Lines, R_T: int = 2, R_G: int = 2, q: int | None = 
             sel = np.isin(det, nl_det)
             nl_y = _nl_from_detection(k, det[sel], lv[:, sel] - nv[:, sel])   # (ny, L)
             vt = vn + nl_y.T[:, :, None] * out[0][2][:, None, :]
-            used = int(nl_det.size)
-            source = f"the {used} {'odd ' if np.all(k % 2 == 1) else ''}detection lines"
+            source = (f"the {int(nl_det.size)} {'odd ' if np.all(k % 2 == 1) else ''}"
+                      "detection lines")
     E = len(by_m[next(iter(by_m))])
-    return BLA(k, f0, G, vt, vn, det, lv, nv, M, records[0][4], E, R_T, R_G, out[0][3],
-               source, used)
+    return BLA(lines=k, f0=f0, G=G, var_total=vt, var_noise=vn, detection=det, det_level=lv,
+               det_noise=nv, realizations=M, periods=records[0][4], experiments=E,
+               order_transient=R_T, order_plant=R_G, window=out[0][3], nl_source=source)
