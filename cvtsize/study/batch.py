@@ -35,6 +35,7 @@ import numpy as np
 
 from . import batch_paths as P
 from . import validity
+from .evaluate import CheckArrays
 from .validity import BatchError
 
 #: designs per chunk: the clamping grid is ~45 points × 12 force series, so a chunk of 2000
@@ -47,28 +48,7 @@ GROW = 16
 
 STAGES = ("plausibility", "kinematics", "geometry", "clamping", "hydraulics")
 
-__all__ = ["BatchError", "BatchResult", "CheckColumn", "evaluate"]
-
-
-@dataclass
-class CheckColumn:
-    """One check over the designs (NaN value/limit: none; invalid designs: NaN, False)."""
-
-    id: str
-    stage: str
-    severity: str
-    unit: str
-    spec_path: str
-    value: np.ndarray
-    limit: np.ndarray
-    passed: np.ndarray
-    present: np.ndarray
-    waived: bool = False          # a live waiver of the spec matches this id (where it fails)
-
-    @property
-    def failed(self) -> np.ndarray:
-        """Present, failed and not waived, per design."""
-        return self.present & ~self.passed & (not self.waived)
+__all__ = ["BatchError", "BatchResult", "evaluate"]
 
 
 @dataclass
@@ -77,7 +57,7 @@ class BatchResult:
     inputs: dict                     # path text → SI values [N]
     valid: np.ndarray                # bool [N]: the design passes the spec's rules
     invalid_path: np.ndarray         # object [N]: the first error's dotted path ("": valid)
-    checks: dict                     # id → CheckColumn, in the per-spec order
+    checks: dict                     # id → evaluate.CheckArrays, in the per-spec order
     results: dict                    # JSON-style name → values [N] in its display unit
     units: dict                      # result name → display unit
     seconds: dict                    # stage → CPU time [s] of this process (rules: "validity")
@@ -306,9 +286,10 @@ def _gather(outs, part, n, columns, kept):
         for v in verdicts:
             col = columns.get(v.id)
             if col is None:
-                col = columns[v.id] = CheckColumn(
-                    v.id, stage, v.severity, v.unit, v.spec_path, np.full(n, np.nan),
-                    np.full(n, np.nan), np.zeros(n, bool), np.zeros(n, bool))
+                col = columns[v.id] = CheckArrays(
+                    v.id, stage, v.severity, v.unit, v.spec_path, value=np.full(n, np.nan),
+                    limit=np.full(n, np.nan), passed=np.zeros(n, bool),
+                    waived=np.zeros(n, bool), present=np.zeros(n, bool))
             col.value[part] = _shown(v.value, v.unit, m)
             col.limit[part] = _shown(v.limit, v.unit, m)
             col.passed[part] = _design(v.passed, m, bool)
@@ -411,4 +392,4 @@ def _waive(loaded, columns):
     live = [w for w in waivers.collect(loaded)
             if w.expires is None or w.expires >= waivers.today()]
     for col in columns.values():
-        col.waived = any(w.matches(col.id) for w in live)
+        col.waived[:] = any(w.matches(col.id) for w in live)

@@ -64,18 +64,13 @@ def as_evaluation(res, n: int):
     """The batch engine's BatchResult as an evaluate.Evaluation (the same object when it is
     one): its check columns, the study's headline results (headline.from_batch) and, for
     the designs the spec's rules refuse, the loader's path and first message."""
-    from .evaluate import CheckArrays, Evaluation
+    from .evaluate import Evaluation
     from .headline import from_batch
 
     if isinstance(res, Evaluation):
         return res
-    checks = {cid: CheckArrays(cid, c.stage, c.severity, c.unit, c.spec_path,
-                               np.asarray(c.value, float), np.asarray(c.limit, float),
-                               np.asarray(c.passed, bool), np.full(n, bool(c.waived)),
-                               np.asarray(c.present, bool))
-              for cid, c in res.checks.items()}
     results, units = from_batch(res)
-    return Evaluation(n, checks, results, units, np.asarray(res.valid, bool),
+    return Evaluation(n, dict(res.checks), results, units, np.asarray(res.valid, bool),
                       _invalid(res, n), [None] * n)
 
 

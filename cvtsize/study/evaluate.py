@@ -44,6 +44,11 @@ class CheckArrays:
     waived: np.ndarray
     present: np.ndarray
 
+    @property
+    def failed(self) -> np.ndarray:
+        """Present, failed and not waived, per design."""
+        return self.present & ~self.passed & ~self.waived
+
 
 @dataclass
 class Evaluation:
@@ -64,12 +69,11 @@ class Evaluation:
         out = self.ok().copy()
         for c in self.checks.values():
             if c.severity == "error":
-                out &= ~(c.present & ~c.passed & ~c.waived)
+                out &= ~c.failed
         return out
 
     def failed_checks(self, i: int) -> list[str]:
-        return [c.id for c in self.checks.values() if c.severity == "error" and c.present[i]
-                and not c.passed[i] and not c.waived[i]]
+        return [c.id for c in self.checks.values() if c.severity == "error" and c.failed[i]]
 
 
 @dataclass

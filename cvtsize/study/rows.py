@@ -85,7 +85,7 @@ def _failed(ev, ok) -> np.ndarray:
     out = np.full(n, "", dtype=object)
     if not errs or not n:
         return out
-    F = np.stack([np.asarray(c.present & ~c.passed & ~c.waived, bool) for c in errs], axis=1)
+    F = np.stack([np.asarray(c.failed, bool) for c in errs], axis=1)
     F &= np.asarray(ok, bool)[:, None]
     hit = np.flatnonzero(F.any(axis=1))
     if not hit.size:
