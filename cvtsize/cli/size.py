@@ -11,7 +11,7 @@ from typing import Optional
 
 import typer
 
-from .common import EXIT_FAIL, EXIT_PASS, EXIT_SPEC, emit, format_choice, guard, usage
+from .common import EXIT_FAIL, EXIT_PASS, emit, format_choice, guard, usage
 
 
 def _check_options(output, study) -> None:
@@ -77,17 +77,10 @@ def size(
     """Find the design that minimizes a result with every check passing."""
 
     def go():
-        from ..spec import SpecErrors
-        from ..study.load import load_study
         from ..study.size import size as run_size
-        from .sweep import document, failed_document
+        from .sweep import document, load_or_exit
 
-        try:
-            s = load_study(study)
-            _no_design(s)
-        except SpecErrors as exc:
-            emit(failed_document("size", exc.errors), format)
-            raise typer.Exit(EXIT_SPEC)
+        s = load_or_exit(study, "size", format, _no_design)
         _check_options(output, s)
         if figures is not None:
             from .files import ensure_writable

@@ -50,8 +50,6 @@ def sweep(
     """Run every design of STUDY; failure probabilities, sensitivities, figures."""
 
     def go():
-        from ..spec import SpecErrors
-        from ..study.load import load_study
         from ..study.sweep import Options, StudyError
         from ..study.sweep import sweep as run_sweep
 
@@ -60,12 +58,7 @@ def sweep(
             from .files import ensure_writable
 
             ensure_writable(figures, "--figures", folder=True)
-        try:
-            s = load_study(study)
-            _needs_vary(s)
-        except SpecErrors as exc:
-            emit(failed_document("sweep", exc.errors), format)
-            raise typer.Exit(EXIT_SPEC)
+        s = load_or_exit(study, "sweep", format, _needs_vary)
         opts = Options(output, workers, scheduler, resume, sys.stderr.isatty(), max_rows)
         try:
             result = run_sweep(s, opts)
@@ -88,6 +81,21 @@ def _needs_vary(study) -> None:
         raise SpecErrors([SpecError(study.path, study.line("vary"), "vary", "cvtsize sweep "
                                     "needs a vary: section (the inputs, each with values, a "
                                     "range or a distribution)")])
+
+
+def load_or_exit(study: Path, command: str, fmt: str, rule):
+    """The study file, loaded and checked by ``rule`` (a function raising SpecErrors); a
+    bad one is the failed document of ``command`` and exit 2."""
+    from ..spec import SpecErrors
+    from ..study.load import load_study
+
+    try:
+        s = load_study(study)
+        rule(s)
+    except SpecErrors as exc:
+        emit(failed_document(command, exc.errors), fmt)
+        raise typer.Exit(EXIT_SPEC)
+    return s
 
 
 def failed_document(command: str, errors):
