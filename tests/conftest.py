@@ -116,6 +116,20 @@ def pytest_collection_modifyitems(config, items):
             item.add_marker(pytest.mark.xdist_group(item.module.__name__))
 
 
+def write_valve_frf(path, gain, points=4000):
+    """A measured valve FRF CSV: the reference spec's parametric valve (``gain``, a 5 Hz pole,
+    a 2 ms delay) at ``points`` log-spaced frequencies, 1e-6 … 2e4 Hz."""
+    import numpy as np
+
+    f = np.geomspace(1e-6, 2e4, points)
+    s = 2j * np.pi * f
+    h = gain / (s / (2 * np.pi * 5) + 1) * np.exp(-s * 2e-3)
+    rows = ["frequency_hz,magnitude_db,phase_deg"] + [
+        f"{a:.12g},{m:.12g},{p:.12g}" for a, m, p in
+        zip(f, 20 * np.log10(np.abs(h)), np.degrees(np.unwrap(np.angle(h))))]
+    path.write_text("\n".join(rows) + "\n")
+
+
 def md_table(markdown: str, title: str) -> list[dict]:
     """The rows of the markdown table under heading ``### title`` as {header: cell} dicts."""
     lines = markdown.splitlines()

@@ -12,10 +12,9 @@ import json
 import pickle
 import re
 
-import numpy as np
 import pytest
 
-from conftest import SPEC
+from conftest import SPEC, write_valve_frf
 
 from cvtsize.cli import app
 
@@ -130,27 +129,16 @@ def test_strict_is_a_verdict_on_the_stored_result(runner, cached):
 
 
 # --- ... and never a stale one -------------------------------------------------------------------
-def _valve(path, gain):
-    """A measured valve: the reference spec's parametric valve (gain, 5 Hz pole, 2 ms delay)."""
-    f = np.geomspace(1e-6, 2e4, 4000)
-    s = 2j * np.pi * f
-    h = gain / (s / (2 * np.pi * 5) + 1) * np.exp(-s * 2e-3)
-    rows = ["frequency_hz,magnitude_db,phase_deg"] + [
-        f"{a:.12g},{m:.12g},{p:.12g}" for a, m, p in
-        zip(f, 20 * np.log10(np.abs(h)), np.degrees(np.unwrap(np.angle(h))))]
-    path.write_text("\n".join(rows) + "\n")
-
-
 def test_a_changed_data_file_is_run_again(runner, cached, variant, tmp_path):
     _, calls = cached
     spec = variant("      gain: 1e5 N\n", "      frf_file: valve.csv\n      # gain 1e5 N\n",
                    "      poles: [5 Hz]\n", "      # poles [5 Hz]\n",
                    "      delay: 2 ms\n", "      # delay 2 ms\n", name="measured.yaml")
-    _valve(tmp_path / "valve.csv", 1e5)
+    write_valve_frf(tmp_path / "valve.csv", 1e5)
     _, a = _json(runner, spec)
     _, again = _json(runner, spec)
     assert len(calls) == 1 and again == a
-    _valve(tmp_path / "valve.csv", 2e5)              # the same file name, twice the gain
+    write_valve_frf(tmp_path / "valve.csv", 2e5)        # the same file name, twice the gain
     _, b = _json(runner, spec)
     assert len(calls) == 2
     lo_a, hi_a = a["results"]["control"]["inner"]["intervals"][0]

@@ -7,11 +7,10 @@ from __future__ import annotations
 import json
 import re
 
-import numpy as np
 import pytest
 import yaml
 
-from conftest import ROOT, SPEC
+from conftest import ROOT, SPEC, write_valve_frf
 
 from cvtsize.cli import app
 
@@ -99,16 +98,6 @@ def _hook(runner, files, strict=False):
     return runner.invoke(app, entry + [str(f) for f in files])
 
 
-def _valve_csv(path, gain):
-    f = np.geomspace(1e-6, 2e4, 400)
-    s = 2j * np.pi * f
-    h = gain / (s / (2 * np.pi * 5) + 1) * np.exp(-s * 2e-3)
-    rows = ["frequency_hz,magnitude_db,phase_deg"] + [
-        f"{a:.12g},{m:.12g},{p:.12g}" for a, m, p in
-        zip(f, 20 * np.log10(np.abs(h)), np.degrees(np.unwrap(np.angle(h))))]
-    path.write_text("\n".join(rows) + "\n")
-
-
 def test_9_the_hook_takes_csv_files_and_skips_yaml_that_is_no_spec(runner, tmp_path):
     assert HOOKS["cvtsize-check"]["types_or"] == ["yaml", "csv"]
     jekyll = tmp_path / "_config.yml"
@@ -133,7 +122,7 @@ def test_9_a_changed_data_file_checks_the_specs_that_read_it(runner, tmp_path, m
     (repo / "specs" / "measured.yaml").write_text(text)
     (repo / "specs" / "other.yaml").write_text(SPEC.read_text())   # reads no data file
     csv = repo / "specs" / "data" / "valve.csv"
-    _valve_csv(csv, 1e5)
+    write_valve_frf(csv, 1e5, points=400)
     monkeypatch.chdir(repo)
     r = _hook(runner, [csv.relative_to(repo)])
     assert r.exit_code == 0, r.output

@@ -48,8 +48,8 @@ RPM = 2 * math.pi / 60
 _STATE = {}
 
 
-def _setup():
-    """The reference spec's stages up to the simulation, and its simulation Setup."""
+def _needs():
+    """The reference spec loaded and what its simulation stage needs (the stages before it)."""
     from cvtsize import pipeline
     from cvtsize.spec import load_spec
     from cvtsize.stages import simulation as stage
@@ -60,7 +60,15 @@ def _setup():
         if mod is stage:
             break
         produced.append(mod.run(loaded, pipeline.needs_of(mod, produced)).result)
-    return loaded, stage.prepare(loaded.spec, pipeline.needs_of(stage, produced))
+    return loaded, pipeline.needs_of(stage, produced)
+
+
+def _setup():
+    """The reference spec's stages up to the simulation, and its simulation Setup."""
+    from cvtsize.stages import simulation as stage
+
+    loaded, needs = _needs()
+    return loaded, stage.prepare(loaded.spec, needs)
 
 
 def _variants(m):
@@ -188,18 +196,10 @@ def _compile():
 def _verdict_runs(repeat):
     """The verdict's batch in this process: kernel CPU summed over runs, wall on 1 and 2
     threads (the stage's own plan, through sim.run.batch)."""
-    from cvtsize import pipeline
     from cvtsize.sim import run as sim_run
-    from cvtsize.spec import load_spec
     from cvtsize.stages import simulation as stage
 
-    loaded = load_spec(SPEC)
-    produced = []
-    for mod in pipeline.stages(loaded.spec.layout):
-        if mod is stage:
-            break
-        produced.append(mod.run(loaded, pipeline.needs_of(mod, produced)).result)
-    needs = pipeline.needs_of(stage, produced)
+    loaded, needs = _needs()
     setup = stage.prepare(loaded.spec, needs)
     cyc = stage.load_cycle(loaded.spec.simulation, loaded.spec.engine, SPEC.parent)
     jobs = [p.job for p in stage.plan(loaded.spec, needs, setup, cyc)]
