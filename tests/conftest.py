@@ -130,6 +130,34 @@ def write_valve_frf(path, gain, points=4000):
     path.write_text("\n".join(rows) + "\n")
 
 
+def excite(runner, tmp_path, *args, name="exc"):
+    """`cvtsize excite -o <tmp>/<name>.csv ARGS`: (the CSV, its description file, the
+    description, the CSV's columns)."""
+    import json
+
+    import numpy as np
+    from cvtsize.cli import app
+
+    out = tmp_path / f"{name}.csv"
+    r = runner.invoke(app, ["excite", "-o", str(out), *args])
+    assert r.exit_code == 0, r.output
+    desc = json.loads((tmp_path / f"{name}.json").read_text())
+    data = np.genfromtxt(out, delimiter=",", names=True)
+    return out, tmp_path / f"{name}.json", desc, data
+
+
+def write_data(path, t, cols):
+    """A measured-data CSV as a rig log writes it: time_s and the named columns ``cols``."""
+    import numpy as np
+
+    names = list(cols)
+    rows = np.column_stack([t] + [cols[c] for c in names])
+    with open(path, "w") as f:
+        f.write("time_s," + ",".join(names) + "\n")
+        np.savetxt(f, rows, fmt=["%.9g"] + ["%.12g"] * len(names), delimiter=",")
+    return path
+
+
 def md_table(markdown: str, title: str) -> list[dict]:
     """The rows of the markdown table under heading ``### title`` as {header: cell} dicts."""
     lines = markdown.splitlines()

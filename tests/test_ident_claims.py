@@ -18,27 +18,9 @@ import json
 import numpy as np
 import pytest
 
-from conftest import ERROR_LINE
+from conftest import ERROR_LINE, excite, write_data
 
 from cvtsize.cli import app
-
-
-def _excite(runner, tmp_path, *args, name="exc"):
-    out = tmp_path / f"{name}.csv"
-    r = runner.invoke(app, ["excite", "-o", str(out), *args])
-    assert r.exit_code == 0, r.output
-    desc = json.loads((tmp_path / f"{name}.json").read_text())
-    data = np.genfromtxt(out, delimiter=",", names=True)
-    return tmp_path / f"{name}.json", desc, data
-
-
-def _write(path, t, cols):
-    names = list(cols)
-    rows = np.column_stack([t] + [cols[c] for c in names])
-    with open(path, "w") as f:
-        f.write("time_s," + ",".join(names) + "\n")
-        np.savetxt(f, rows, fmt="%.12g", delimiter=",")
-    return path
 
 
 def _periodic(u, N, G_of_f, fs, offset=0.0):
@@ -69,7 +51,7 @@ IN_VEHICLE = ("--fs", "100", "--f0", str(100 / 1024), "--band", "0.09", "3.2", "
 @pytest.fixture
 def vehicle(runner, tmp_path):
     """The thesis's in-vehicle experiment: 100 Hz, N = 1024, 32 lines up to 3.1 Hz."""
-    return _excite(runner, tmp_path, *IN_VEHICLE)
+    return excite(runner, tmp_path, *IN_VEHICLE)[1:]
 
 
 @pytest.mark.parametrize("K, extra_deg, verdict", [
@@ -86,7 +68,7 @@ def test_the_slip_criterion_reads_either_sign_convention(runner, tmp_path, vehic
     N, fs, a = desc["samples_per_period"], desc["sampling_rate_hz"], 0.5
     G = lambda f: K / (2j * np.pi * f + a) * np.exp(1j * np.radians(extra_deg))   # noqa: E731
     y = _periodic(d["u"], N, G, fs, offset=0.5)
-    data = _write(tmp_path / "vehicle.csv", d["time_s"], {"u": d["u"], "r": y})
+    data = write_data(tmp_path / "vehicle.csv", d["time_s"], {"u": d["u"], "r": y})
     res = _json(runner, str(data), "--excitation", str(desc_path), "--input", "u", "--output",
                 "r", "--slip", code=0 if verdict == "micro-slip" else 1)
     f = np.array(desc["lines"][27:32]) * desc["f0_hz"]
@@ -104,7 +86,7 @@ def test_a_fixed_sign_is_still_available(runner, tmp_path, vehicle):
     desc_path, desc, d = vehicle
     N, fs = desc["samples_per_period"], desc["sampling_rate_hz"]
     y = _periodic(d["u"], N, lambda f: 2.0 / (2j * np.pi * f + 0.5), fs, offset=0.5)
-    data = _write(tmp_path / "v.csv", d["time_s"], {"u": d["u"], "r": y})
+    data = write_data(tmp_path / "v.csv", d["time_s"], {"u": d["u"], "r": y})
     res = _json(runner, str(data), "--excitation", str(desc_path), "--input", "u", "--output",
                 "r", "--slip", "--slip-sign", "positive", code=1)
     assert res["slip"]["e_theta_deg"] > 800
@@ -131,13 +113,13 @@ def _lag_delay(f):
 
 
 def _lag_run(runner, tmp_path, noise, *extra, name="lag"):
-    desc_path, desc, d = _excite(runner, tmp_path, "--fs", "1000", "--f0", "1", "--band", "1",
+    _, desc_path, desc, d = excite(runner, tmp_path, "--fs", "1000", "--f0", "1", "--band", "1",
                                  "200", "--offset", "0", "--amplitude", "1", "--range", "-1", "1",
                                  "--seed", "4", *extra, name=name)
     N = desc["samples_per_period"]
     y = _periodic(d["u"], N, _lag_delay, 1000.0)
     y = y + noise * np.random.default_rng(8).standard_normal(y.size)
-    data = _write(tmp_path / f"{name}.csv", d["time_s"], {"u": d["u"], "y": y})
+    data = write_data(tmp_path / f"{name}.csv", d["time_s"], {"u": d["u"], "y": y})
     return data, desc_path, desc
 
 
@@ -205,7 +187,7 @@ def test_an_frf_file_without_separable_distortions_carries_sigma_noise_only(runn
 @pytest.fixture
 def two_second(runner, tmp_path):
     """A 2 s period (100 Hz, N = 200), three periods, through a 3 Hz lag."""
-    desc_path, desc, d = _excite(runner, tmp_path, "--fs", "100", "--f0", "0.5", "--band", "0.5",
+    _, desc_path, desc, d = excite(runner, tmp_path, "--fs", "100", "--f0", "0.5", "--band", "0.5",
                                  "20", "--periods", "3", "--offset", "0", "--amplitude", "1",
                                  "--range", "-1", "1", name="two")
     y = _periodic(d["u"], desc["samples_per_period"], lambda f: 1 / (1 + 1j * f / 3), 100.0)
@@ -216,7 +198,7 @@ def test_a_period_that_does_not_fit_the_data_is_exit_2(runner, tmp_path, two_sec
     """Issue 19.10: data with a 2 s period run with --period 1.3 exited 0 with 30 "excited
     lines". The input's energy between the harmonics of 1.3 s is most of it."""
     _, _, d, y = two_second
-    data = _write(tmp_path / "two.csv", d["time_s"], {"u": d["u"], "y": y})
+    data = write_data(tmp_path / "two.csv", d["time_s"], {"u": d["u"], "y": y})
     for wrong in ("1.3", "1", "0.7"):
         r = runner.invoke(app, ["identify", str(data), "--period", wrong, "--input", "u",
                                 "--output", "y", "-o", str(tmp_path / "frf.csv")])
@@ -227,14 +209,14 @@ def test_a_period_that_does_not_fit_the_data_is_exit_2(runner, tmp_path, two_sec
     assert res["lines"] == 40
     # a measured input with a little noise (30 dB below it) still fits its period
     noisy = d["u"] + 0.03 * np.std(d["u"]) * np.random.default_rng(1).standard_normal(d["u"].size)
-    data = _write(tmp_path / "noisy.csv", d["time_s"], {"u": noisy, "y": y})
+    data = write_data(tmp_path / "noisy.csv", d["time_s"], {"u": noisy, "y": y})
     _json(runner, str(data), "--period", "2", "--input", "u", "--output", "y")
 
 
 def test_data_not_periodic_with_its_description_is_a_data_error(runner, tmp_path, two_second):
     desc_path, _, d, y = two_second
     other = np.random.default_rng(3).standard_normal(d["u"].size)    # another signal
-    data = _write(tmp_path / "other.csv", d["time_s"], {"u": other, "y": y})
+    data = write_data(tmp_path / "other.csv", d["time_s"], {"u": other, "y": y})
     r = runner.invoke(app, ["identify", str(data), "--excitation", str(desc_path), "--input", "u",
                             "--output", "y"])
     assert r.exit_code == 2
@@ -247,7 +229,7 @@ def test_what_is_discarded_is_always_said(runner, tmp_path, two_second):
     _, desc, d, y = two_second
     N = desc["samples_per_period"]
     n = int(2.5 * N)
-    data = _write(tmp_path / "half.csv", d["time_s"][:n], {"u": d["u"][:n], "y": y[:n]})
+    data = write_data(tmp_path / "half.csv", d["time_s"][:n], {"u": d["u"][:n], "y": y[:n]})
     res = _json(runner, str(data), "--period", "2", "--input", "u", "--output", "y")
     dis = res["discarded"]
     assert dis["samples"] == n - 2 * N and dis["time"] == pytest.approx((n - 2 * N) / 100)
@@ -257,7 +239,7 @@ def test_what_is_discarded_is_always_said(runner, tmp_path, two_second):
     assert r.exit_code == 0
     assert f"{n - 2 * N} samples" in r.stdout and "0.5 of a period" in r.stdout
     # nothing discarded says so; --discard and --periods are counted
-    full = _write(tmp_path / "full.csv", d["time_s"], {"u": d["u"], "y": y})
+    full = write_data(tmp_path / "full.csv", d["time_s"], {"u": d["u"], "y": y})
     assert _json(runner, str(full), "--period", "2", "--input", "u", "--output",
                  "y")["discarded"]["samples"] == 0
     res = _json(runner, str(full), "--period", "2", "--input", "u", "--output", "y",
@@ -282,11 +264,11 @@ def _line_of(text, needle, start=0):
 
 @pytest.fixture
 def small(runner, tmp_path):
-    desc_path, desc, d = _excite(runner, tmp_path, "--fs", "1000", "--f0", "10", "--band", "10",
+    _, desc_path, desc, d = excite(runner, tmp_path, "--fs", "1000", "--f0", "10", "--band", "10",
                                  "200", "--offset", "0", "--amplitude", "1", "--range", "-1", "1",
                                  "--realizations", "2", name="small")
     y = _periodic(d["u"], desc["samples_per_period"], lambda f: 1 / (1 + 1j * f / 30), 1000.0)
-    data = _write(tmp_path / "small.csv", d["time_s"], {"u": d["u"], "y": y})
+    data = write_data(tmp_path / "small.csv", d["time_s"], {"u": d["u"], "y": y})
     return data, desc_path, desc
 
 

@@ -23,29 +23,11 @@ import numpy as np
 import pytest
 import scipy.signal as sg
 
-from conftest import ERROR_LINE, RPM, SPEC
+from conftest import ERROR_LINE, RPM, SPEC, excite, write_data
 
 from cvtsize.cli import app
 
 FS = 1000.0
-
-
-def _excite(runner, tmp_path, *args, name="exc"):
-    out = tmp_path / f"{name}.csv"
-    r = runner.invoke(app, ["excite", "-o", str(out), *args])
-    assert r.exit_code == 0, r.output
-    desc = json.loads((tmp_path / f"{name}.json").read_text())
-    data = np.genfromtxt(out, delimiter=",", names=True)
-    return out, tmp_path / f"{name}.json", desc, data
-
-
-def _write(path, t, cols):
-    names = list(cols)
-    with open(path, "w") as f:
-        f.write("time_s," + ",".join(names) + "\n")
-        for i, ti in enumerate(t):
-            f.write(f"{ti:.9g}," + ",".join(f"{cols[c][i]:.12g}" for c in names) + "\n")
-    return path
 
 
 def _identify(runner, data, *args):
@@ -85,7 +67,7 @@ def _true(plant, f_hz):
 
 @pytest.fixture
 def siso(runner, tmp_path):
-    csv, desc_path, desc, d = _excite(runner, tmp_path, "--fs", "1000", "--f0", "1", "--band",
+    csv, desc_path, desc, d = excite(runner, tmp_path, "--fs", "1000", "--f0", "1", "--band",
                                       "1", "200", "--offset", "0", "--amplitude", "1",
                                       "--range", "-1", "1", "--seed", "3")
     return csv, desc_path, desc, d
@@ -96,7 +78,7 @@ def test_linear_plant_with_a_transient_is_covered_by_three_sigma(runner, tmp_pat
     plant = _plant()
     rng = np.random.default_rng(1)
     y = _respond(d["u"], plant, zi=np.array([3.0, -2.0])) + 0.01 * rng.standard_normal(len(d["u"]))
-    data = _write(tmp_path / "data.csv", d["time_s"], {"u": d["u"], "y": y})
+    data = write_data(tmp_path / "data.csv", d["time_s"], {"u": d["u"], "y": y})
     res, code = _identify(runner, data, "--excitation", str(desc_path), "--input", "u",
                           "--output", "y")
     assert code == 0
@@ -117,12 +99,12 @@ def test_linear_plant_with_a_transient_is_covered_by_three_sigma(runner, tmp_pat
 
 
 def _wiener_run(runner, tmp_path, cubic):
-    _, desc_path, desc, d = _excite(runner, tmp_path, "--fs", "1000", "--f0", "1", "--band", "1",
+    _, desc_path, desc, d = excite(runner, tmp_path, "--fs", "1000", "--f0", "1", "--band", "1",
                                     "200", "--kind", "odd-random", "--offset", "0", "--amplitude",
                                     "1", "--range", "-1", "1", "--seed", "5", name=f"w{cubic}")
     v = _respond(d["u"], _plant(0))
     y = v + cubic * v ** 3 + 0.01 * np.random.default_rng(2).standard_normal(len(v))
-    data = _write(tmp_path / f"w{cubic}.csv", d["time_s"], {"u": d["u"], "y": y})
+    data = write_data(tmp_path / f"w{cubic}.csv", d["time_s"], {"u": d["u"], "y": y})
     res, _ = _identify(runner, data, "--excitation", str(desc_path), "--input", "u", "--output", "y")
     return res
 
@@ -159,12 +141,12 @@ def _mimo_data(u1, u2):
 def test_two_by_two_mimo(runner, tmp_path, orthogonal, f0):
     """One experiment with independent phases: G_0 of the local polynomial, biased where G
     curves over its 2n + 1 lines (docs/identification.md: a finer f0), hence 1 Hz."""
-    _, desc_path, desc, d = _excite(runner, tmp_path, "--fs", "1000", "--f0", f0, "--band", f0,
+    _, desc_path, desc, d = excite(runner, tmp_path, "--fs", "1000", "--f0", f0, "--band", f0,
                                     "300", "--input", "a", "--input", "b", orthogonal,
                                     "--offset", "0", "--amplitude", "1", "--range", "-1", "1")
     assert desc["experiments"] == (2 if orthogonal == "--orthogonal" else 1)
     y1, y2 = _mimo_data(d["a"], d["b"])
-    data = _write(tmp_path / "m.csv", d["time_s"], {"a": d["a"], "b": d["b"], "y1": y1, "y2": y2})
+    data = write_data(tmp_path / "m.csv", d["time_s"], {"a": d["a"], "b": d["b"], "y1": y1, "y2": y2})
     res, _ = _identify(runner, data, "--excitation", str(desc_path), "--input", "a", "--input",
                        "b", "--output", "y1", "--output", "y2")
     f = np.array(res["frequency_hz"])
@@ -178,12 +160,12 @@ def test_two_by_two_mimo(runner, tmp_path, orthogonal, f0):
 
 
 def test_realizations_and_periods_are_averaged(runner, tmp_path):
-    _, desc_path, desc, d = _excite(runner, tmp_path, "--fs", "1000", "--f0", "2", "--band", "2",
+    _, desc_path, desc, d = excite(runner, tmp_path, "--fs", "1000", "--f0", "2", "--band", "2",
                                     "200", "--periods", "4", "--realizations", "4",
                                     "--offset", "0", "--amplitude", "1", "--range", "-1", "1")
     plant = _plant()
     y = _respond(d["u"], plant) + 0.01 * np.random.default_rng(3).standard_normal(len(d["u"]))
-    data = _write(tmp_path / "r.csv", d["time_s"], {"u": d["u"], "y": y})
+    data = write_data(tmp_path / "r.csv", d["time_s"], {"u": d["u"], "y": y})
     res, _ = _identify(runner, data, "--excitation", str(desc_path), "--input", "u",
                        "--output", "y", "--discard", "1")
     assert res["realizations"] == 4 and res["periods"] == 3
@@ -198,7 +180,7 @@ def test_data_from_another_generator_without_a_description(runner, tmp_path, sis
     _, desc_path, desc, d = siso
     plant = _plant()
     y = _respond(d["u"], plant) + 0.01 * np.random.default_rng(4).standard_normal(len(d["u"]))
-    data = _write(tmp_path / "o.csv", d["time_s"], {"u": d["u"], "y": y})
+    data = write_data(tmp_path / "o.csv", d["time_s"], {"u": d["u"], "y": y})
     a, _ = _identify(runner, data, "--excitation", str(desc_path), "--input", "u", "--output", "y")
     b, _ = _identify(runner, data, "--period", "1", "--input", "u", "--output", "y")
     assert b["frequency_hz"] == a["frequency_hz"]
@@ -220,7 +202,7 @@ def test_the_ide_model_matches_the_control_stages_linearization(runner, tmp_path
     F0 = float(loop.steady_force(w_g, w_e, 0.0, tau, "up"))
     M1, M2, M3, M4, M5 = (float(m) for m in loop.jacobian(w_g, w_e, 0.0, F0, tau, "up"))
     amp = 0.005 * F0
-    _, desc_path, desc, _ = _excite(runner, tmp_path, "--fs", "100", "--f0", str(100 / 1024),
+    _, desc_path, desc, _ = excite(runner, tmp_path, "--fs", "100", "--f0", str(100 / 1024),
                                     "--band", "0.09", "3.2", "--offset", "0", "--amplitude",
                                     str(amp), "--range", str(-amp), str(amp), "--seed", "11")
     k, ph, c = np.array(desc["lines"]), np.array(desc["phases_rad"][0][0]), desc["inputs"][0]["scale"]
@@ -252,7 +234,7 @@ def test_the_ide_model_matches_the_control_stages_linearization(runner, tmp_path
     t = np.arange(n) * h
     u = np.array([dF(ti) for ti in t])
     y = np.array(ys) + 1e-3 * np.random.default_rng(5).standard_normal(n)
-    data = _write(tmp_path / "ide.csv", t, {"F_sigma": u, "w_g": y})
+    data = write_data(tmp_path / "ide.csv", t, {"F_sigma": u, "w_g": y})
     res, _ = _identify(runner, data, "--excitation", str(desc_path), "--input", "F_sigma",
                        "--output", "w_g")
     s = 2j * np.pi * np.array(res["frequency_hz"])
@@ -267,7 +249,7 @@ def test_an_identified_valve_gives_the_parametric_valves_c_h_interval(runner, tm
                                                                       variant, reference_run):
     """The reference valve (1e5 N, a 5 Hz lag, 2 ms delay) simulated here in its periodic
     steady state plus noise, identified, written with -o and designed on."""
-    _, desc_path, desc, d = _excite(runner, tmp_path, "--fs", "2000", "--f0", "0.5", "--band",
+    _, desc_path, desc, d = excite(runner, tmp_path, "--fs", "2000", "--f0", "0.5", "--band",
                                     "0.5", "400", "--offset", "0.5", "--amplitude", "0.3")
     N = desc["samples_per_period"]
     f = np.fft.rfftfreq(N, 1 / 2000)
@@ -275,7 +257,7 @@ def test_an_identified_valve_gives_the_parametric_valves_c_h_interval(runner, tm
     u = d["u"]
     one = np.fft.irfft(np.fft.rfft(u[:N]) * G, n=N)
     y = np.tile(one, len(u) // N) + 1.0 * np.random.default_rng(9).standard_normal(len(u))
-    data = _write(tmp_path / "valve-data.csv", d["time_s"], {"u": u, "force": y})
+    data = write_data(tmp_path / "valve-data.csv", d["time_s"], {"u": u, "force": y})
     frf = tmp_path / "valve.csv"
     r = runner.invoke(app, ["identify", str(data), "--excitation", str(desc_path), "--input", "u",
                             "--output", "force", "-o", str(frf)])
@@ -318,7 +300,7 @@ def test_the_slip_criterion_on_known_phases():
 
 
 def test_the_slip_verdict_through_the_cli(runner, tmp_path):
-    _, desc_path, desc, d = _excite(runner, tmp_path, "--fs", "100", "--f0", str(100 / 1024),
+    _, desc_path, desc, d = excite(runner, tmp_path, "--fs", "100", "--f0", str(100 / 1024),
                                     "--band", "0.09", "3.2", "--offset", "0.5", "--amplitude",
                                     "0.2")
     N = desc["samples_per_period"]
@@ -326,7 +308,7 @@ def test_the_slip_verdict_through_the_cli(runner, tmp_path):
         gain = 0.3 * np.exp(1j * np.radians(90 + delta))
         one = np.fft.irfft(np.fft.rfft(d["u"][:N] - 0.5) * gain, n=N)
         y = np.tile(one, 2)
-        data = _write(tmp_path / f"s{code}.csv", d["time_s"], {"u": d["u"], "r": y})
+        data = write_data(tmp_path / f"s{code}.csv", d["time_s"], {"u": d["u"], "r": y})
         res, ex = _identify(runner, data, "--excitation", str(desc_path), "--input", "u",
                             "--output", "r", "--slip")
         assert ex == code
@@ -364,7 +346,7 @@ def test_the_vectorized_lpm_equals_a_line_by_line_reference(inputs, orthogonal, 
 
 
 def test_the_excitation_is_what_it_says(runner, tmp_path):
-    _, _, desc, d = _excite(runner, tmp_path, "--fs", "1000", "--f0", "1", "--band", "3", "150",
+    _, _, desc, d = excite(runner, tmp_path, "--fs", "1000", "--f0", "1", "--band", "3", "150",
                             "--kind", "odd-random", "--group", "4", "--input", "p", "--input", "s",
                             "--periods", "2", "--realizations", "2", "--offset", "0.4",
                             "--amplitude", "0.25", "--seed", "8")
@@ -446,7 +428,7 @@ def test_bad_data_files_are_errors_at_file_and_line(runner, tmp_path, kind):
 def test_data_shorter_than_its_description_promises(runner, tmp_path, siso):
     _, desc_path, desc, d = siso
     n = int(1.5 * desc["samples_per_period"])
-    data = _write(tmp_path / "short.csv", d["time_s"][:n], {"u": d["u"][:n], "y": d["u"][:n]})
+    data = write_data(tmp_path / "short.csv", d["time_s"][:n], {"u": d["u"][:n], "y": d["u"][:n]})
     r = runner.invoke(app, ["identify", str(data), "--excitation", str(desc_path), "--input", "u",
                             "--output", "y"])
     assert r.exit_code == 2
@@ -457,7 +439,7 @@ def test_data_shorter_than_its_description_promises(runner, tmp_path, siso):
 
 def test_a_rate_other_than_the_descriptions_and_a_broken_description(runner, tmp_path, siso):
     _, desc_path, desc, d = siso
-    data = _write(tmp_path / "slow.csv", d["time_s"] * 2, {"u": d["u"], "y": d["u"]})
+    data = write_data(tmp_path / "slow.csv", d["time_s"] * 2, {"u": d["u"], "y": d["u"]})
     r = runner.invoke(app, ["identify", str(data), "--excitation", str(desc_path), "--input", "u",
                             "--output", "y"])
     assert r.exit_code == 2 and "slow.csv:3: time_s:" in r.stderr and "1000 Hz" in r.stderr
