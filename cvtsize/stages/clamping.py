@@ -396,7 +396,7 @@ def _safety_path(spec, case, aname, crit, tau_s_max) -> str:
     else c_s."""
     if crit != ("secondary" if aname == "up" else "primary"):
         return "clamping.speed_side_floor"
-    if tau_s_max <= spec.clamping.tau_max * (1 + 1e-9):    # read back from F_min: rounding
+    if tau_s_max <= spec.clamping.tau_max * (1 + 1e-9):    # τ_s = P/ω: rounding
         return "clamping.c_s"
     i = spec.load_cases.index(case)
     if case.torque is not None:
