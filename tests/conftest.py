@@ -4,6 +4,7 @@ from __future__ import annotations
 import math
 import os
 import re
+import sys
 from pathlib import Path
 
 import pytest
@@ -16,6 +17,12 @@ os.environ.setdefault("CVTSIZE_NO_CACHE", "1")
 # with threads — numba's, the test session's — starts its check workers by spawn, each
 # importing everything again); tests/test_cache.py runs -j 2 explicitly
 os.environ.setdefault("CVTSIZE_JOBS", "1")
+# bytecode: where PYTHONDONTWRITEBYTECODE is set (this machine's default), every test worker,
+# every `cvtsize` subprocess and every rewrite of a test module would compile its modules
+# from source again (~0.35 s of CPU per subprocess): the suite writes and reuses __pycache__
+# (git ignores it) — the workers xdist starts, and their subprocesses, inherit this
+os.environ.pop("PYTHONDONTWRITEBYTECODE", None)
+sys.dont_write_bytecode = False
 
 ROOT = Path(__file__).resolve().parents[1]
 REFERENCE = ROOT / "specs" / "cs-pto.yaml"   # the reference spec, with its WHTC simulation
@@ -95,6 +102,33 @@ def pytest_addoption(parser):
     parser.addoption("--update-goldens", action="store_true", default=False,
                      help="rewrite tests/golden/ from the current outputs (a behaviour change, "
                           "committed on its own with the reason)")
+
+
+#: the reference spec's shift model: its simulation kernel, which most simulating tests run
+_WARM = ("from cvtsize.models.shift import REGISTRY\nfrom cvtsize.sim import run\n"
+         "m = next(c for c in REGISTRY if c.name == 'ide')\nrun.preload(m.time_domain, m.name, 1)\n")
+
+
+def pytest_configure(config):
+    """With xdist workers: the reference model's simulation kernel is loaded — on a cold
+    numba cache (a new clone, CI) compiled, ~15 s — by one process of its own from the start,
+    while the workers collect; a worker that needs the kernel meanwhile waits for it
+    (sim/kernel.py compiles a model's kernel one process at a time) instead of compiling it
+    a second time on the other core."""
+    import subprocess
+
+    if hasattr(config, "workerinput") or not config.getoption("numprocesses", None):
+        return
+    config._cvtsize_warm = subprocess.Popen([sys.executable, "-c", _WARM], cwd=ROOT,
+                                            stdout=subprocess.DEVNULL,
+                                            stderr=subprocess.DEVNULL)
+
+
+def pytest_unconfigure(config):
+    warm = getattr(config, "_cvtsize_warm", None)
+    if warm is not None and warm.poll() is None:
+        warm.kill()
+        warm.wait()
 
 
 #: session fixtures that cost seconds (the reference spec's report with its figures, its JSON

@@ -314,6 +314,48 @@ def test_the_compile_note_is_one_stderr_line_and_only_when_numba_compiles(tmp_pa
     assert warm.stderr == ""
 
 
+def test_two_processes_on_a_cold_cache_compile_the_kernel_once(tmp_path):
+    """kernel.run lets one process at a time compile a model's kernel: two processes that
+    start together on a cold cache (released into kernel.run at once, while the lock is held
+    here) give one compile note; the other loaded the kernel the first compiled (numba's
+    cache), and both compute."""
+    import os
+    import subprocess
+    import sys
+    import time
+
+    from conftest import ROOT
+
+    (tmp_path / "toy.py").write_text("import numba\n\n\n@numba.njit(cache=True)\n"
+                                     "def f(x):\n    return 2.0 * x\n")
+    sys.path[:0] = [str(tmp_path)]
+    try:
+        import toy
+
+        from cvtsize.sim import kernel
+        code = (f"import sys\nsys.path[:0] = [{str(tmp_path)!r}, {str(ROOT)!r}]\nimport toy\n"
+                "from cvtsize.sim import kernel\nprint('up', flush=True)\nsys.stdin.readline()\n"
+                "kernel.run(toy.f, 'toy-lock', (1.0,))\nprint(toy.f(3.0))\n")
+        env = dict(os.environ, NUMBA_CACHE_DIR=str(tmp_path / "cache"))
+        with kernel._compiling(toy.f, "toy-lock"):
+            procs = [subprocess.Popen([sys.executable, "-c", code], stdin=subprocess.PIPE,
+                                      stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                                      text=True, env=env) for _ in range(2)]
+            for p in procs:     # both past their imports ...
+                assert p.stdout.readline() == "up\n"
+            for p in procs:     # ... and then both at once into kernel.run
+                p.stdin.write("go\n")
+                p.stdin.flush()
+            time.sleep(0.5)
+        outs = [p.communicate() for p in procs]
+    finally:
+        sys.path.remove(str(tmp_path))
+        sys.modules.pop("toy", None)
+    assert [o for o, _ in outs] == ["6.0\n", "6.0\n"], outs
+    notes = [e for _, e in outs if "compiling the simulation kernel" in e]
+    assert len(notes) == 1, outs
+
+
 def test_every_time_domain_form_compiles_to_its_numpy_values():
     """The function the control stage runs on arrays and the one numba compiles into the
     kernel give the same ṙ (and G) at random states, for every registered model with a form."""

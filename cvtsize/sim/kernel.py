@@ -10,7 +10,8 @@ a model: any registered model with a time-domain form runs.  One kernel per form
 carries a fingerprint of the sources compiled in, so an edited model or step recompiles).
 
 ``run(kernel, model_name, args)`` calls a kernel; when numba compiles it (a cold cache: a
-fresh installation) it says so on stderr first, once.
+fresh installation) it says so on stderr first, once, and one process at a time compiles a
+model's kernel (the others wait and load it from the cache).
 
 The kernel: ``simulate(params, inputs, plant, ctrl, out)`` (sim/records.py: the packed Params,
 Inputs, Plant, Controller, Out) runs the whole cycle, one fixed step per entry of the inputs,
@@ -23,10 +24,12 @@ the limits, the metrics, the ratio's step.
 """
 from __future__ import annotations
 
+import contextlib
 import functools
 import hashlib
 import inspect
 import marshal
+import os
 import sys
 
 import numba
@@ -135,10 +138,36 @@ class _Announce(event.Listener):
         pass
 
 
+@contextlib.contextmanager
+def _compiling(kernel, model_name: str):
+    """One process at a time compiles a model's kernel: an exclusive lock on a file in the
+    temporary folder, named after the model and the installation (``check -j 2`` on a cold
+    cache, or two test workers, would otherwise compile the same kernel twice, ~15 s of CPU
+    each). A process that waited finds the kernel in numba's cache and loads it.  Where the
+    platform has no ``fcntl`` (Windows), nothing is locked."""
+    try:
+        import fcntl
+    except ImportError:       # pragma: no cover - not POSIX
+        yield
+        return
+    import tempfile
+
+    key = hashlib.sha256(f"{kernel.py_func.__code__.co_filename}:{model_name}".encode())
+    path = os.path.join(tempfile.gettempdir(), f"cvtsize-kernel-{key.hexdigest()[:16]}.lock")
+    with open(path, "a") as lock:
+        fcntl.flock(lock, fcntl.LOCK_EX)
+        try:
+            yield
+        finally:
+            fcntl.flock(lock, fcntl.LOCK_UN)
+
+
 def run(kernel, model_name: str, args: tuple) -> None:
-    """kernel(*args); the first call in a process may compile it, and then says so."""
+    """kernel(*args); the first call in a process may compile it (one process at a time,
+    ``_compiling``), and then says so."""
     if kernel.signatures:
         kernel(*args)
         return
-    with event.install_listener("numba:compile", _Announce(kernel, model_name)):
+    with _compiling(kernel, model_name), \
+            event.install_listener("numba:compile", _Announce(kernel, model_name)):
         kernel(*args)
