@@ -184,3 +184,24 @@ def test_the_readme_states_the_envelope():
     block = text[text.index("## JSON output"):]
     keys = re.findall(r'"(\w+)":', block[:block.index("```", block.index("```json") + 7)])
     assert tuple(k for k in keys if k in ENVELOPE) == ENVELOPE
+
+
+def test_the_json_writes_each_array_of_numbers_on_one_line_and_holds_the_same_document(runner):
+    """`check -f json`: every array of numbers is one line (``[a, b, …]``, the lines that
+    open an array hold no number alone), and the document is the standard library's own
+    reading of the same results: ``json.dumps(document(run), indent=2)`` parsed gives the
+    same values (the run's numbers at 10 significant digits, undefined ones null)."""
+    from cvtsize.pipeline import run
+    from cvtsize.report.jsonout import document
+    from cvtsize.spec import load_spec
+
+    r = runner.invoke(app, ["check", str(SPEC), "-f", "json"])
+    text = r.stdout
+    doc = json.loads(text)
+    alone = [ln for ln in text.splitlines() if re.fullmatch(r"\s*(-?[\d.eE+-]+|null),?", ln)]
+    assert not alone, alone[:5]             # no number on a line of its own
+    ratio = doc["results"]["clamping"]["ratio"]
+    assert len(ratio) > 10 and f'"ratio": {json.dumps(ratio)}' in text
+    plain = json.loads(json.dumps(document(run(load_spec(SPEC))), indent=2))
+    for key in ("passed", "checks", "results"):
+        assert doc[key] == plain[key], key

@@ -29,12 +29,24 @@ def number(x):
     return None if x is None else _num(x)
 
 
+def _nums(v) -> list:
+    """``[_num(x) for x in v]`` of a 1-D array, at once: one %-format of every element (the
+    same 10 significant digits as ``_num``), read back as floats; null where undefined."""
+    v = np.asarray(v, dtype=float).ravel()
+    if not v.size:
+        return []
+    out = [float(s) for s in ("%.10g " * v.size % tuple(v.tolist())).split()]
+    if not np.isfinite(v).all():
+        out = [x if math.isfinite(x) else None for x in out]
+    return out
+
+
 def _value(v, unit=None):
     if isinstance(v, np.ndarray):
         if v.dtype == bool:
             return [bool(b) for b in v.tolist()]
         v = to_unit(v, unit) if unit else v
-        return [_num(x) for x in np.ravel(v)] if v.ndim <= 1 else [_value(r) for r in v]
+        return _nums(v) if v.ndim <= 1 else [_value(r) for r in v]
     if isinstance(v, (bool, np.bool_)):
         return bool(v)
     if isinstance(v, (int, float, np.floating, np.integer)):
@@ -72,7 +84,7 @@ def document(run, strict: bool = False) -> dict:
 
 
 def render(run, strict: bool = False) -> str:
-    return json.dumps(document(run, strict), indent=2, ensure_ascii=False, allow_nan=False) + "\n"
+    return dumps(document(run, strict))
 
 
 # --- one-line arrays --------------------------------------------------------------------
@@ -94,19 +106,27 @@ class OneLine:
         return "[" + body + "]"
 
 
+_SCALARS = (float, int, bool, type(None))
+
+
 def dumps(doc) -> str:
-    """``doc`` as indented JSON (2 spaces, UTF-8, no NaN) with each OneLine on one line;
-    without OneLine values exactly ``json.dumps(doc, indent=2, ensure_ascii=False)``."""
+    """``doc`` as indented JSON (2 spaces, UTF-8, no NaN) with every array of numbers — a
+    list of numbers, booleans and nulls, or a OneLine — on one line (``[1.5, 2.0, null]``):
+    a quantity's values read as one row, and the document is written by json's C encoder
+    but for its skeleton (the indented encoder is Python's, ~1 µs per element)."""
     arrays = []
 
     def hold(o):
-        if isinstance(o, OneLine):
-            arrays.append(o)
-            return f"\ue000{len(arrays) - 1}\ue000"
         if isinstance(o, dict):
             return {k: hold(v) for k, v in o.items()}
         if isinstance(o, list):
+            if o and all(type(x) in _SCALARS for x in o):
+                arrays.append(json.dumps(o, allow_nan=False))
+                return f"\ue000{len(arrays) - 1}\ue000"
             return [hold(v) for v in o]
+        if isinstance(o, OneLine):
+            arrays.append(o.text())
+            return f"\ue000{len(arrays) - 1}\ue000"
         return o
 
     text = json.dumps(hold(doc), indent=2, ensure_ascii=False, allow_nan=False)
@@ -114,5 +134,5 @@ def dumps(doc) -> str:
     out = [parts[0]]
     for part in parts[1:]:
         n, rest = part.split('\ue000"', 1)
-        out.append(arrays[int(n)].text() + rest)
+        out.append(arrays[int(n)] + rest)
     return "".join(out) + "\n"
