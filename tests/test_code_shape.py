@@ -3,6 +3,7 @@ cyclomatic complexity of 25 (radon's measure), and no layer importing one above 
 from __future__ import annotations
 
 import ast
+import functools
 
 import pytest
 
@@ -16,18 +17,29 @@ def _sources():
     return sorted(PACKAGE.rglob("*.py"))
 
 
+@functools.cache
+def _tree(f) -> ast.Module:
+    """The parsed module (once per file and process: every rule below reads it)."""
+    return ast.parse(f.read_text())
+
+
+@functools.cache
+def _nodes(f) -> tuple:
+    """Every node of the module (``ast.walk``)."""
+    return tuple(ast.walk(_tree(f)))
+
+
 def test_no_function_is_too_long_or_too_complex():
-    from radon.complexity import cc_visit
+    from radon.complexity import cc_visit_ast
 
     too_long, too_complex = [], []
     for f in _sources():
-        text = f.read_text()
-        for node in ast.walk(ast.parse(text)):
+        for node in _nodes(f):
             if isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef)):
                 n = node.end_lineno - node.lineno + 1
                 if n > MAX_LINES:
                     too_long.append(f"{f.relative_to(ROOT)}:{node.lineno} {node.name} ({n} lines)")
-        for block in cc_visit(text):
+        for block in cc_visit_ast(_tree(f)):
             for b in [block] + list(getattr(block, "methods", [])):
                 if b.complexity > MAX_CC:
                     too_complex.append(f"{f.relative_to(ROOT)}:{b.lineno} {b.name} (CC {b.complexity})")
@@ -41,7 +53,7 @@ def _imports(f):
     parts = f.relative_to(ROOT).with_suffix("").parts
     pkg = parts[:-1]
     out = []
-    for node in ast.walk(ast.parse(f.read_text())):
+    for node in _nodes(f):
         if isinstance(node, ast.ImportFrom):
             if node.level > len(pkg):   # beyond the package: an ImportError when it runs
                 mod = "cvtsize.<beyond the package>"
@@ -113,9 +125,8 @@ def _violations():
 
 def _private_attributes(f) -> set:
     """``module._name`` read or written through an imported module (ours or a library's)."""
-    tree = ast.parse(f.read_text())
     imported = {}
-    for node in ast.walk(tree):
+    for node in _nodes(f):
         if isinstance(node, ast.Import):
             for a in node.names:
                 imported[(a.asname or a.name).split(".")[0]] = a.name
@@ -123,7 +134,7 @@ def _private_attributes(f) -> set:
             for a in node.names:
                 imported[a.asname or a.name] = f"{node.module}.{a.name}"
     out = set()
-    for node in ast.walk(tree):
+    for node in _nodes(f):
         if isinstance(node, ast.Attribute) and node.attr.startswith("_") \
                 and not node.attr.startswith("__"):
             chain, root = [node.attr], node.value
@@ -227,7 +238,7 @@ def test_functions_take_at_most_six_positional_parameters():
         rel = f.relative_to(ROOT).as_posix()
         if rel.startswith("cvtsize/cli"):
             continue
-        for node in ast.walk(ast.parse(f.read_text())):
+        for node in _nodes(f):
             if isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef)):
                 a = node.args
                 names = [x.arg for x in a.posonlyargs + a.args]

@@ -288,37 +288,11 @@ def test_the_report_of_the_reference_spec_carries_the_time_domain_verdict(refere
     assert head[:2] == ["time_s", "engine_speed_rpm"] and "flags" in head
 
 
-def test_the_compile_note_is_one_stderr_line_and_only_when_numba_compiles(tmp_path):
-    """kernel.run says "compiling … once" on stderr when numba compiles (a cold cache), once
-    per process, never on stdout; with the cache warm (a second process) it says nothing."""
-    import os
-    import subprocess
-    import sys
-
-    from conftest import ROOT
-
-    (tmp_path / "toy.py").write_text("import numba\n\n\n@numba.njit(cache=True)\n"
-                                     "def f(x):\n    return 2.0 * x\n")
-    code = (f"import sys\nsys.path[:0] = [{str(tmp_path)!r}, {str(ROOT)!r}]\nimport toy\n"
-            "from cvtsize.sim import kernel\n"
-            "kernel.run(toy.f, 'toy', (1.0,))\nkernel.run(toy.f, 'toy', (2.0,))\n"
-            "print(toy.f(3.0))\n")
-    env = dict(os.environ, NUMBA_CACHE_DIR=str(tmp_path / "cache"))
-    cold, warm = (subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
-                                 env=env) for _ in range(2))
-    assert cold.stdout == warm.stdout == "6.0\n", (cold.stderr, warm.stderr)
-    note = cold.stderr.strip().splitlines()
-    assert len(note) == 1 and note[0].startswith(
-        "cvtsize: compiling the simulation kernel for shift model 'toy' once (~"), cold.stderr
-    assert note[0].endswith("later runs load it from the cache")
-    assert warm.stderr == ""
-
-
-def test_two_processes_on_a_cold_cache_compile_the_kernel_once(tmp_path):
-    """kernel.run lets one process at a time compile a model's kernel: two processes that
-    start together on a cold cache (released into kernel.run at once, while the lock is held
-    here) give one compile note; the other loaded the kernel the first compiled (numba's
-    cache), and both compute."""
+def test_one_process_compiles_and_says_so_on_one_stderr_line(tmp_path):
+    """Two processes on a cold numba cache, released into kernel.run at once while the
+    compile lock (sim/kernel.py ``_compiling``) is held here: one of them compiles and says
+    "compiling … once" on stderr, once although it runs the kernel twice, never on stdout; the
+    other waited, loaded the kernel from the cache and says nothing; both compute."""
     import os
     import subprocess
     import sys
@@ -328,16 +302,17 @@ def test_two_processes_on_a_cold_cache_compile_the_kernel_once(tmp_path):
 
     (tmp_path / "toy.py").write_text("import numba\n\n\n@numba.njit(cache=True)\n"
                                      "def f(x):\n    return 2.0 * x\n")
+    code = (f"import sys\nsys.path[:0] = [{str(tmp_path)!r}, {str(ROOT)!r}]\nimport toy\n"
+            "from cvtsize.sim import kernel\nprint('up', flush=True)\nsys.stdin.readline()\n"
+            "kernel.run(toy.f, 'toy', (1.0,))\nkernel.run(toy.f, 'toy', (2.0,))\n"
+            "print(toy.f(3.0))\n")
+    env = dict(os.environ, NUMBA_CACHE_DIR=str(tmp_path / "cache"))
     sys.path[:0] = [str(tmp_path)]
     try:
         import toy
 
         from cvtsize.sim import kernel
-        code = (f"import sys\nsys.path[:0] = [{str(tmp_path)!r}, {str(ROOT)!r}]\nimport toy\n"
-                "from cvtsize.sim import kernel\nprint('up', flush=True)\nsys.stdin.readline()\n"
-                "kernel.run(toy.f, 'toy-lock', (1.0,))\nprint(toy.f(3.0))\n")
-        env = dict(os.environ, NUMBA_CACHE_DIR=str(tmp_path / "cache"))
-        with kernel._compiling(toy.f, "toy-lock"):
+        with kernel._compiling(toy.f, "toy"):
             procs = [subprocess.Popen([sys.executable, "-c", code], stdin=subprocess.PIPE,
                                       stdout=subprocess.PIPE, stderr=subprocess.PIPE,
                                       text=True, env=env) for _ in range(2)]
@@ -352,8 +327,12 @@ def test_two_processes_on_a_cold_cache_compile_the_kernel_once(tmp_path):
         sys.path.remove(str(tmp_path))
         sys.modules.pop("toy", None)
     assert [o for o, _ in outs] == ["6.0\n", "6.0\n"], outs
-    notes = [e for _, e in outs if "compiling the simulation kernel" in e]
-    assert len(notes) == 1, outs
+    cold, warm = sorted((e for _, e in outs), key=len, reverse=True)
+    note = cold.strip().splitlines()
+    assert len(note) == 1 and note[0].startswith(
+        "cvtsize: compiling the simulation kernel for shift model 'toy' once (~"), outs
+    assert note[0].endswith("later runs load it from the cache")
+    assert warm == "", outs
 
 
 def test_every_time_domain_form_compiles_to_its_numpy_values():
