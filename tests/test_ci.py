@@ -387,7 +387,8 @@ def _heavy_modules(code: str) -> set[str]:
     import sys
 
     code += ("\nimport sys\nprint(','.join(m for m in sys.modules if m.split('.')[0] in "
-             "('numba', 'scipy', 'matplotlib', 'pint', 'jinja2', 'tabulate')), file=sys.stderr)\n")
+             "('numba', 'scipy', 'matplotlib', 'pint', 'jinja2', 'tabulate', 'cffi')), "
+             "file=sys.stderr)\n")
     r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
     return r, set(filter(None, r.stderr.strip().splitlines()[-1].split(",")))
 
@@ -395,7 +396,9 @@ def _heavy_modules(code: str) -> set[str]:
 def test_a_check_with_a_simulation_imports_no_scipy():
     """The reference spec with its WHTC: numba is imported (the kernel runs), scipy is not —
     not even the top-level package numba itself probes on import (a process importing numba
-    alone loads it: the probe is real, the kernel keeps it from finding scipy)."""
+    alone loads it: the probe is real, the kernel keeps it from finding scipy) — and neither
+    is cffi, which numba's typing context probes when the kernel loads (~0.1 s: sim/run.py
+    ``_PROBED``; cffi is installed, pymoo's)."""
     from conftest import REFERENCE
 
     r, loaded = _heavy_modules(
@@ -406,7 +409,8 @@ def test_a_check_with_a_simulation_imports_no_scipy():
     assert json.loads(r.stdout)["results"]["simulation"]["duration"] > 1000, r.stderr
     _, numba_alone = _heavy_modules("import numba")
     assert "numba" in loaded and "scipy" in numba_alone
-    assert not {m for m in loaded if m.split(".")[0] == "scipy"}, sorted(loaded)
+    assert not {m for m in loaded if m.split(".")[0] in ("scipy", "cffi")}, sorted(loaded)
+    import cffi  # noqa: F401  - installed: the probe would find it
 
 
 def test_the_installed_package_has_every_module_and_data_file():

@@ -173,22 +173,29 @@ def step_of(sim, delay, crossover) -> float:
     return delay / max(1, round(delay / sim.step))
 
 
+#: what numba probes for and the kernels never use: scipy (scipy.linalg's BLAS, for np.dot
+#: and np.linalg in compiled code: ~0.4 s of a check) and cffi (its typing context builds a
+#: cffi.FFI() — a C parser — for calls of cffi functions: ~0.1 s; cffi comes with pymoo)
+_PROBED = ("scipy", "cffi")
+
+
 class _NoScipy:
-    """An import finder that refuses scipy (as if it were not installed)."""
+    """An import finder that refuses scipy and cffi (as if they were not installed)."""
 
     @staticmethod
     def find_spec(name, path=None, target=None):
-        if name.split(".")[0] == "scipy":
+        if name.split(".")[0] in _PROBED:
             raise ModuleNotFoundError(f"no {name} for the simulation kernel", name=name)
         return None
 
 
 @contextlib.contextmanager
 def without_scipy():
-    """numba probes scipy on import and when it sets up its compiler (scipy.linalg's BLAS, for
-    np.dot and np.linalg in compiled code: ~0.4 s of a check).  The kernels use neither, so
-    the probes find no scipy: numba runs as it does where scipy is not installed (a supported
-    setup).  A scipy already imported stays; scipy imports work again after the block."""
+    """numba probes scipy and cffi on import and when it sets up its compiler (``_PROBED``).
+    The kernels use neither, so the probes find none: numba runs as it does where they are
+    not installed (a supported setup).  One already imported stays; imports work again after
+    the block (numba's own cffi support stays off in a process whose first kernel loaded
+    here, unless cffi had been imported before)."""
     sys.meta_path.insert(0, _NoScipy)
     try:
         yield
