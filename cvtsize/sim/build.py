@@ -90,14 +90,16 @@ class Tables:
 
 def _filled(k):
     """κ table with its no-equilibrium holes filled from the nearest valid Ψ (the holes are
-    reported separately, as slip)."""
+    reported separately, as slip).  Only rows with a hole are interpolated (a row without
+    one is its own interpolant, bit for bit)."""
     k = k.copy()
-    for i in range(k.shape[0]):
-        row, ok = k[i], np.isfinite(k[i])
+    holes = ~np.isfinite(k)
+    idx = np.arange(k.shape[1])
+    for i in np.flatnonzero(holes.any(axis=1)):
+        row, ok = k[i], ~holes[i]
         if not ok.any():
             row[:] = 1.0
             continue
-        idx = np.arange(row.size)
         row[:] = np.interp(idx, idx[ok], row[ok])
     return k
 
@@ -112,30 +114,39 @@ def _coefficients(smodel, r, fallback):
     return (np.stack(rows) if rows else np.zeros((0, r.size))), bad
 
 
-def kappa_tables(geo, kmodel, r, mu, beta):
+def kappa_tables(geo, kmodel, r, mu, beta, radii=None):
     """(κ, κ has an equilibrium, κ primary-clamped, κ inside its fit, Ψ step) on the (ratio ×
-    Ψ) grid for traction coefficient ``mu`` (the κ inputs' φ angles depend on it)."""
+    Ψ) grid for traction coefficient ``mu`` (the κ inputs' φ angles depend on it); ``radii``:
+    (R_p, R_s) [m] at r when already solved.  The models see the ratio as a column and Ψ as
+    a row (they broadcast: each entry is the same arithmetic as on the full grid)."""
     from ..models.kappa import KappaInputs
 
     psi = np.linspace(0.0, PSI_MAX, N_PSI)
-    inp = geo.kappa_inputs(r, mu)
-    R, Pg = np.meshgrid(np.arange(r.size), psi, indexing="ij")
-    grid = KappaInputs(inp.r[R], inp.phi_p[R], inp.phi_s[R], mu, beta)
+    inp = geo.kappa_inputs(r, mu, radii)
+    grid = KappaInputs(inp.r[:, None], inp.phi_p[:, None], inp.phi_s[:, None], mu, beta)
+    shape = (r.size, psi.size)
+    p = np.maximum(psi, 1e-6)[None, :]
     with np.errstate(all="ignore"):
-        k = kmodel.kappa(grid, np.maximum(Pg, 1e-6))
-        kp, _ = kmodel.kappa_primary_clamped(grid, np.maximum(Pg, 1e-6))
-        k_in = np.asarray(kmodel.in_range(grid, np.maximum(Pg, 1e-6)), float)
+        k = np.broadcast_to(kmodel.kappa(grid, p), shape)
+        kp = np.broadcast_to(kmodel.kappa_primary_clamped(grid, p)[0], shape)
+        k_in = np.broadcast_to(np.asarray(kmodel.in_range(grid, p), float), shape).copy()
     return _filled(k), np.isfinite(k).astype(float), _filled(kp), k_in, float(psi[1] - psi[0])
 
 
-def kappa_for(geo, kmodel, r, mus, beta):
+def kappa_for(geo, kmodel, r, mus, beta, radii=None):
     """The κ tables (``kappa_tables``) for μ = mus[1], or None when the κ model gives the
-    same κ as at the design's μ = mus[0] on a probe of the grid (the fit, eq. A.18, has no μ)."""
-    probe = r[:: max(1, r.size // 8)]
-    a, b = (kappa_tables(geo, kmodel, probe, mu, beta)[:4] for mu in mus)
+    same κ as at the design's μ = mus[0] on a probe of the grid (the fit, eq. A.18, has no μ).
+    ``radii``: (R_p, R_s) [m] at r when already solved (they do not depend on μ)."""
+    if radii is None:
+        from ..physics.geometry import radii_at_ratio
+
+        radii = radii_at_ratio(geo.a, geo.L, r)
+    every = max(1, r.size // 8)
+    probe, at = r[::every], tuple(x[::every] for x in radii)
+    a, b = (kappa_tables(geo, kmodel, probe, mu, beta, at)[:4] for mu in mus)
     if all(np.array_equal(x, y) for x, y in zip(a[:4], b[:4])):
         return None
-    return kappa_tables(geo, kmodel, r, mus[1], beta)
+    return kappa_tables(geo, kmodel, r, mus[1], beta, radii)
 
 
 def tables(geo, kmodel, smodel, mu, beta, fallback="hold") -> Tables:
@@ -146,7 +157,8 @@ def tables(geo, kmodel, smodel, mu, beta, fallback="hold") -> Tables:
     dRp, dRs = g["dradius_primary_dratio"], g["dradius_secondary_dratio"]
     dr_dxp = 1 / (2 * np.tan(beta) * dRp)
     coeff, bad = _coefficients(smodel, r, fallback)
-    k, k_ok, kp, k_in, psi_step = kappa_tables(geo, kmodel, r, mu, beta)
+    radii = (g["radius_primary"], g["radius_secondary"])
+    k, k_ok, kp, k_in, psi_step = kappa_tables(geo, kmodel, r, mu, beta, radii)
     return Tables(r, np.stack([g["radius_secondary"], g["radius_primary"], dRp, dRs, dr_dxp]),
                   coeff, bad, k, k_ok, kp, k_in, psi_step)
 

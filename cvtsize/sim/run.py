@@ -159,7 +159,8 @@ def setup(spec, needs, loop, kmodel) -> Setup:
     gains = dict(Kh=lp.Kh, Ti_h=lp.Ti_h, Kv=lp.Kv, Ti_v=lp.Ti_v)
     return Setup(params, plant, ctrl, loop.model.time_domain, loop.model.name, valve.name, step,
                  load_power, ctl.load_case, gains, valve.delay,
-                 lambda mu: build.kappa_for(geo, kmodel, t.r, (v.traction_coefficient, mu), beta),
+                 lambda mu: build.kappa_for(geo, kmodel, t.r, (v.traction_coefficient, mu), beta,
+                                           (t.geo[1], t.geo[0])),
                  validity.describe(loop.model, t.r, sim.shift_fallback), v.traction_coefficient)
 
 

@@ -81,7 +81,7 @@ def _with(setup, name, value, hi, kappa_cache):
         return replace(setup, params=p._replace(run=p.run._replace(plant_scale=value))), \
             _label(name, value, setup)
     if name == "kappa_error":
-        return replace(setup, plant=pl._replace(kappa=_c(pl.kappa * (1.0 + value)))), \
+        return replace(setup, plant=pl._replace(kappa=_scaled(pl.kappa, value, kappa_cache))), \
             _label(name, value, setup)
     if name == "valve_gain":
         g, v = 10.0 ** (value / 20.0), pl.valve
@@ -92,6 +92,15 @@ def _with(setup, name, value, hi, kappa_cache):
         return replace(setup, params=p._replace(loops=p.loops._replace(delay_n=n))), \
             _label(name, value, setup, n)
     return _traction(setup, value, kappa_cache), _label(name, value, setup)
+
+
+def _scaled(kappa, error, cache):
+    """The κ map × (1 + error), made once per map and error (the corners share it)."""
+    key = ("kappa_error", id(kappa), error)
+    hit = cache.get(key)
+    if hit is None or hit[0] is not kappa:
+        hit = cache[key] = (kappa, _c(kappa * (1.0 + error)))
+    return hit[1]
 
 
 def _traction(setup, mu, cache):
