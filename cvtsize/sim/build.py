@@ -174,12 +174,27 @@ def span(cycle, start, duration):
 def piecewise_linear(x, y, t):
     """(f(t), f'(t)) of the straight lines through (x, y) (x strictly increasing, ≥ 2 points):
     f' is each segment's slope, exactly, the slope of the segment a point starts (the last one
-    at the end); no overshoot at a corner.  Constant beyond the ends."""
+    at the end); no overshoot at a corner.  Constant beyond the ends.  For sorted ``t`` (a
+    run's steps) the slopes are laid out segment by segment (``_sorted_slopes``): the same
+    values as one search per point, at a fraction of its cost."""
     x, y, t = (np.asarray(a, float) for a in (x, y, t))
     slope = np.diff(y) / np.diff(x)
+    if t.ndim == 1 and t.size > 1 and np.all(t[1:] >= t[:-1]):
+        return np.interp(t, x, y), _sorted_slopes(x, slope, t)
     i = np.clip(np.searchsorted(x, t, side="right") - 1, 0, len(x) - 2)
     inside = (t >= x[0]) & (t <= x[-1])
     return np.interp(t, x, y), np.where(inside, slope[i], 0.0)
+
+
+def _sorted_slopes(x, slope, t):
+    """f' at sorted t: the points before x[0] get 0, those in [x[k], x[k+1]) slope[k] (the
+    segment they start), those at x[-1] the last slope, those beyond 0 — the points of each
+    group counted by a search of the (few) samples among the (many) points."""
+    cut = np.searchsorted(t, x, side="left")            # points before each sample
+    end = np.searchsorted(t, x[-1], side="right")       # points up to the last sample
+    counts = np.diff(np.concatenate(([0], cut[:-1], [end, t.size])))
+    values = np.concatenate(([0.0], slope, [0.0]))      # before; per segment; beyond
+    return np.repeat(values, counts)
 
 
 def cycle_inputs(cycle, dt, start, duration, load_power):

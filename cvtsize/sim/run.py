@@ -239,8 +239,8 @@ def _run(s: Setup, inputs, output_interval) -> Outcome:
     every = max(1, round(output_interval / s.step))
     d, vr = s.params.drive, s.params.variator
     r_init = min(max(d.w_ref / (d.r_bi * d.r_bf * we[0]), vr.ud), vr.od)
-    p = s.params._replace(run=make(Run, dt=s.step, every=every, r_init=r_init,
-                                   plant_scale=s.params.run.plant_scale))
+    p = s.params._replace(run=s.params.run._replace(dt=float(s.step), every=int(every),
+                                                    r_init=float(r_init)))
     out = records.outputs(len(t) // every + 1, s.plant, s.ctrl, p.loops.delay_n)
     args = (records.packed(p), records.Inputs(_c(we), _c(dwe), _c(P)), s.plant, s.ctrl, out)
     cpu = time.thread_time()
@@ -285,24 +285,32 @@ def run_job(j: Job) -> Outcome:
     return _run(j.setup, inputs, j.output_interval)
 
 
+def _loaded(jobs) -> bool:
+    """Whether every kernel the jobs run is loaded (compiled or from the cache) already."""
+    forms = {id(j.setup.form): j.setup for j in jobs}
+    return all(_kernel(s)[1].signatures for s in forms.values())
+
+
 def batch(jobs: list, threads: int = 2) -> list:
-    """The Outcomes of ``jobs`` in their order.  The shortest runs first, alone (it may load
-    or compile the kernel); the rest, longest first, on ``threads`` threads, which share the
-    cores: the kernel holds no GIL, and each run has its own records, so the results are
-    those of a serial batch."""
+    """The Outcomes of ``jobs`` in their order, the longest runs first on ``threads`` threads,
+    which share the cores (the longest, the drive cycle, is the critical path: it starts at
+    once, the short runs fill the other cores): the kernel holds no GIL, and each run has its
+    own records, so the results are those of a serial batch.  A kernel not loaded yet is
+    loaded (or compiled) by the shortest run, alone."""
     if not jobs:
         return []
-    order = sorted(range(len(jobs)), key=lambda i: jobs[i].steps())
+    order = sorted(range(len(jobs)), key=lambda i: -jobs[i].steps())
     out = [None] * len(jobs)
-    out[order[0]] = run_job(jobs[order[0]])
-    rest = order[1:][::-1]
-    if threads <= 1 or len(rest) <= 1:
-        for i in rest:
+    if not _loaded(jobs):
+        first = order.pop()
+        out[first] = run_job(jobs[first])
+    if threads <= 1 or len(order) <= 1:
+        for i in order:
             out[i] = run_job(jobs[i])
         return out
     from concurrent.futures import ThreadPoolExecutor
 
     with ThreadPoolExecutor(max_workers=threads) as pool:
-        for i, o in zip(rest, pool.map(run_job, [jobs[i] for i in rest])):
+        for i, o in zip(order, pool.map(run_job, [jobs[i] for i in order])):
             out[i] = o
     return out
