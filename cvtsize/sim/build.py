@@ -12,10 +12,14 @@ tables(geo, kmodel, smodel, mu, beta, fallback)
                                     outside its validity: models/shift/validity.py) and where
                                     it does not hold, κ(r, Ψ_s) and its primary-clamped form,
                                     where κ has an equilibrium and is inside its fitted range
-kappa_tables(geo, kmodel, r, mu, beta)  the κ part alone (a plant of another μ)
-kappa_for(geo, kmodel, r, mus, beta)    … or None where κ does not depend on μ
+kappa_tables(geo, kmodel, r, mu, beta, radii=)
+                                    the κ part alone (a plant of another μ; ``radii``: the
+                                    (R_p, R_s) [m] at r when solved already)
+kappa_for(geo, kmodel, r, mus, beta, radii=)
+                                    … or None where κ does not depend on μ
 span(cycle, start, duration)        (t0, t1): the part of the cycle a run covers
-piecewise_linear(x, y, t)           straight lines through samples and their slopes
+piecewise_linear(x, y, t)           straight lines through samples and their slopes (for a
+                                    run's sorted steps laid out segment by segment)
 cycle_inputs(cycle, dt, start, duration, load_power)
                                     engine speed and acceleration per step (straight lines
                                     between the samples), the load power per step
