@@ -276,7 +276,7 @@ def design_gain(pb: LoopProblem) -> GainDesign:
     if not feasible:
         return _infeasible(pb, results, ti_of)
     ti, _, total, stable, mf, forbidden, _ = max(feasible, key=width)
-    L0 = pb.L0_of(ti)
+    L0 = pb.L0_of(ti, out=work.pop("L0"))   # the attempts are done: their buffer, no new one
     K, reason = recommend(total)
     if pb.structure == "PI" and len(results) > 1:
         reason += (f"; T_i = {ti:.3g} s gives the widest interval of the {len(results)} evaluated "

@@ -113,9 +113,11 @@ def speed_loop_magnitudes(M1, M2, M3, M4, X, w):
     b *= b
     a += b                        # |s − M1 + M4 X|²
     w2 = w * w
-    s_v = np.sqrt((M1 * M1 + w2) / a)
-    s_d = np.sqrt((M2 * M2 + (M3 * M3) * w2) / a)
-    return s_v, s_d
+    s_v = M1 * M1 + w2
+    s_v /= a
+    s_d = M2 * M2 + (M3 * M3) * w2
+    s_d /= a
+    return np.sqrt(s_v, out=s_v), np.sqrt(s_d, out=s_d)
 
 
 def controller(w, ti):

@@ -42,9 +42,10 @@ def complement(forbidden: np.ndarray) -> np.ndarray:
     f = merge(forbidden)
     if not len(f):
         return np.array([[0.0, INF]])
-    lo = np.concatenate([[0.0], f[:, 1]])
-    hi = np.concatenate([f[:, 0], [INF]])
-    return merge(np.column_stack([lo, hi]))
+    # the gaps of sorted disjoint intervals are sorted and disjoint already (each starts at an
+    # end, past the previous gap's): only the empty ones — (0, 0), (∞, ∞) — are dropped
+    gaps = np.column_stack([np.concatenate([[0.0], f[:, 1]]), np.concatenate([f[:, 0], [INF]])])
+    return gaps[gaps[:, 1] > gaps[:, 0]]
 
 
 def merge_by_model(ivs: np.ndarray, mods: np.ndarray):
@@ -111,9 +112,14 @@ def bound_forbidden(L0, c, *, mag=None, q=None, re=None, q_negative=None):
         q = 1 - np.broadcast_to(c, L0.shape) ** 2
     a2 = (np.abs(L0) if mag is None else mag) ** 2
     bre = L0.real if re is None else re
-    nbre = -bre
     disc = bre ** 2 - a2 * q
-    if np.all(q < 0) if q_negative is None else q_negative:
+    neg = bool(np.all(q < 0)) if q_negative is None else q_negative
+    if a2.size and a2.min() > 0 and (not neg or disc.min() > 0):
+        fast = _positive(bre, disc, a2, neg)
+        if fast is not None:
+            return fast
+    nbre = -bre
+    if neg:
         # c > 1 (|S| ≤ b < 1): the lower root is < 0, every interval is (0, k2)
         return _from_zero(nbre, disc, a2)
     real = disc > 0
@@ -132,6 +138,37 @@ def bound_forbidden(L0, c, *, mag=None, q=None, re=None, q_negative=None):
     return (np.concatenate([np.column_stack([np.zeros(len(mz)), top[mz]]),
                             np.column_stack([k1[rest], k2[rest]])]),
             np.concatenate([mz, m]))
+
+
+def _positive(bre, disc, a2, neg):
+    """bound_forbidden where |L0|² > 0 everywhere (and, when 1 − c² < 0 everywhere (``neg``),
+    the discriminant too): the same intervals in fewer passes, or None where a NaN needs the
+    general path.  k2 = (√disc − Re L0)/|L0|², −k1 = (√disc + Re L0)/|L0|² (the same roundings
+    as (−Re L0 ± √disc)/|L0|²).  A model's intervals from 0 are those with k1 ≤ 0: their
+    largest k2, when > 0 (the others' k2 ≤ 0 change no positive maximum; where disc ≤ 0, √disc
+    is NaN, or 0 with k2 = −k1, and nothing is counted); the rest, k1 > 0 and k2 > k1, are few.
+    """
+    with np.errstate(invalid="ignore", divide="ignore", over="ignore"):
+        sq = np.sqrt(disc)
+        k2 = sq - bre
+        k2 /= a2
+        if neg:
+            top = np.max(k2, axis=1)
+        else:
+            sq += bre
+            sq /= a2                                    # −k1
+            top = np.max(k2, axis=1, where=sq >= 0, initial=-INF)
+    if np.isnan(top).any():
+        return None
+    mz = np.flatnonzero((top > 0) & np.isfinite(top))
+    zero = np.column_stack([np.zeros(len(mz)), top[mz]])
+    if neg:
+        return zero, mz
+    cand = np.flatnonzero(sq < 0)                       # k1 > 0
+    k1, k2 = -sq.flat[cand], k2.flat[cand]
+    keep = k2 > k1
+    return (np.concatenate([zero, np.column_stack([k1[keep], k2[keep]])]),
+            np.concatenate([mz, cand[keep] // sq.shape[1]]))
 
 
 def _from_zero(nbre, disc, a2):
@@ -164,11 +201,10 @@ def margin_forbidden(L0, w, segments, gm: float, pm: float, cap: float = INF, *,
     # angle between L0 and −1 (K > 0 keeps it) below pm ⟺ −Re L0 > cos(pm) |L0|, only where
     # |L0| ≥ 1/cap (K = 1/|L0| ≤ cap)
     mag = np.abs(L0) if mag is None else mag
-    t = mag * cap
-    loud = t >= 1
-    np.multiply(mag, -np.cos(pm), out=t)       # −Re L0 > cos(pm)|L0| ⟺ Re L0 < −cos(pm)|L0|
-    loud &= (L0.real if re is None else re) < t
-    mi, ii = nonzero_2d(loud)
+    # −Re L0 > cos(pm)|L0| ⟺ Re L0 < −cos(pm)|L0| (a few samples), then |L0| cap ≥ 1 of those
+    near = np.flatnonzero((L0.real if re is None else re) < mag * -np.cos(pm))
+    near = near[mag.flat[near] * cap >= 1]
+    mi, ii = np.divmod(near, mag.shape[1])
     if len(mi):   # runs of consecutive samples near −180°: the K that put them on |L| = 1
         starts = np.concatenate([[0], np.nonzero((np.diff(ii) != 1) | (np.diff(mi) != 0))[0] + 1])
         v = 1 / mag[mi, ii]

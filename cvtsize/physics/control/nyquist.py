@@ -20,8 +20,9 @@ crossings(L0, w)                      real-axis crossings of L0: (model, x, dire
 gain_segments(L0, w, P, origin)       the gain axis cut at the critical gains, stable or not
 stable_gain_set(L0, w, P, origin)     the gains K > 0 for which 1 + K L0 has no RHP zero
 merged_by_model(segments, n)          the stable segments merged, per model
-unstable_poles(L, w, P, origin)       Z = number of closed-loop RHP poles at a fixed gain
-margins(L, w)                         (gain margin, phase margin, crossover) at a fixed gain
+unstable_poles(L, w, P, origin, cross) Z = number of closed-loop RHP poles at a fixed gain
+margins(L, w, cross)                  (gain margin, phase margin, crossover) at a fixed gain
+                                      (``cross``: crossings(L, w), computed once for both)
 gain_margins_at(K, stable_sets, gm)   upper and lower gain margins [dB] of a fixed gain
 """
 from __future__ import annotations
@@ -51,9 +52,10 @@ def crossings(L0: np.ndarray, w: np.ndarray):
     return m, x, d
 
 
-def _events(L0, w, origin):
-    """All winding events per model: (model, x, weight) incl. ω = 0 and the s = 0 indentation."""
-    m, x, d = crossings(L0, w)
+def _events(L0, w, origin, cross=None):
+    """All winding events per model: (model, x, weight) incl. ω = 0 and the s = 0 indentation;
+    ``cross``: crossings(L0, w) if at hand."""
+    m, x, d = crossings(L0, w) if cross is None else cross
     ms, xs, ws = [m], [x], [2 * d]
     n = L0.shape[0]
     idx = np.arange(n)
@@ -126,23 +128,25 @@ def merged_by_model(segments, n: int) -> list[np.ndarray]:
     return np.split(rows, np.searchsorted(mods[first], np.arange(1, n)))
 
 
-def unstable_poles(L, w, P, origin=None) -> np.ndarray:
-    """Closed-loop RHP poles Z of 1 + L (L at a fixed gain) per model: Z = P − W(−1)."""
+def unstable_poles(L, w, P, origin=None, cross=None) -> np.ndarray:
+    """Closed-loop RHP poles Z of 1 + L (L at a fixed gain) per model: Z = P − W(−1);
+    ``cross``: crossings(L, w) if at hand (``margins`` needs them too)."""
     P = np.broadcast_to(np.asarray(P), (L.shape[0],))
-    m, x, wt = _events(L, w, origin)
+    m, x, wt = _events(L, w, origin, cross)
     W = np.bincount(m, weights=np.where(x < -1, wt, 0), minlength=L.shape[0])
     return (P - W).astype(int)
 
 
-def margins(L, w):
+def margins(L, w, cross=None):
     """(gain margin [-], phase margin [rad], crossover [rad/s]) per model at a fixed gain.
 
     Gain margin: the smallest 1/|L| over the crossings of the negative real axis with
     |L| < 1 (∞ when none); phase margin: the smallest angle between L and −1 over the
     crossovers |L| = 1 (∞ when |L| < 1 everywhere).  Upper margins only; a gain set's
-    lower end is reported by the caller from stable_gain_set.
+    lower end is reported by the caller from stable_gain_set.  ``cross``: crossings(L, w) if
+    at hand.
     """
-    m, x, d = crossings(L, w)
+    m, x, d = crossings(L, w) if cross is None else cross
     gm = np.full(L.shape[0], INF)
     sel = (x < 0) & (x > -1)
     np.minimum.at(gm, m[sel], -1 / x[sel])

@@ -89,8 +89,9 @@ def inner_evaluation(c, fq, inner):
     Lh = inner.gain * L0h
     Sh = 1 / (1 + Lh)
     worst_h, ih = ctl.worst_in_band(20 * np.log10(np.abs(Sh)), band)
-    Z = ctl.unstable_poles(Lh, w, 0, origin)
-    gm_up, pm, wc = ctl.margins(Lh, w)
+    cross = ctl.crossings(Lh, w)                  # once, for the count and the margins
+    Z = ctl.unstable_poles(Lh, w, 0, origin, cross)
+    gm_up, pm, wc = ctl.margins(Lh, w, cross)
     gm_hi, gm_lo = ctl.gain_margins_at(inner.gain, stable_h, gm_up)
     valves = []
     for j, v in enumerate(c.valve):

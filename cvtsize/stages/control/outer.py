@@ -25,9 +25,12 @@ def extend_for_outer(c, fq, inner, pts, vi) -> float:
     Thc = Kh * fq.Hc * ch / (1 + Kh * fq.Hc * ch)
     M1c = np.array([pts[i].m1 for i in vi])
     M4c = np.array([pts[i].m4 for i in vi])
-    L0vc = (np.abs(M4c)[:, None] / (1j * fq.coarse[None, :] - M1c[:, None]))[:, None, :] \
-        * Thc[None, :, :]
-    L0vc = L0vc.reshape(-1, len(fq.coarse))
+    L0vc = 1j * fq.coarse[None, :] - M1c[:, None]     # s − M1, then written over in place
+    np.divide(np.abs(M4c)[:, None], L0vc, out=L0vc)    # sign(M4) G_v
+    if len(Thc) == 1:                                   # one valve point: T_h broadcasts
+        np.multiply(L0vc, Thc, out=L0vc)
+    else:                                               # model n·nv + v: point n, valve v
+        L0vc = (L0vc[:, None, :] * Thc[None, :, :]).reshape(-1, len(fq.coarse))
     sv = c.bounds.speed_sensitivity
     outer_cap = ctl.search_cap(L0vc, fq.coarse, 1 / 10 ** (sv.max / 20), sv.below)
     top_o = ctl.grid_top(L0vc, fq.coarse, outer_cap)
@@ -46,7 +49,7 @@ class OuterModels:
     M3: np.ndarray
     M4: np.ndarray
     GvTh: np.ndarray         # sign(M4) G_v T_h per model (models, freq)
-    Gd: np.ndarray           # G_d in the |S_d| bound's band (NaN above it)
+    aGd: np.ndarray          # |G_d| in the |S_d| bound's band (NaN above it)
     Th: np.ndarray           # T_h per model (models, freq), or (1, freq) with one valve
     P: np.ndarray            # open-loop RHP poles per model
     nv: int                  # valve points per operating point
@@ -79,15 +82,16 @@ def outer_models(c, pts, vi, w, Th) -> OuterModels:
     """The speed-loop models: every designed point × every valve point."""
     M1, M2, M3, M4 = (np.array([getattr(pts[i], m) for i in vi]) for m in ("m1", "m2", "m3", "m4"))
     s = 1j * w[None, :]
-    Gv = (np.abs(M4)[:, None]) / (s - M1[:, None])      # sign(M4) G_v
+    Gv = s - M1[:, None]
+    np.divide(np.abs(M4)[:, None], Gv, out=Gv)          # sign(M4) G_v, in place
     nd = int(np.count_nonzero(w <= c.bounds.disturbance_sensitivity.below))   # a prefix of w
-    Gd = np.full(Gv.shape, np.nan + 0j)       # only its band is ever read (the |S_d| bound)
-    Gd[:, :nd] = (M3[:, None] * s[:, :nd] + M2[:, None]) / (s[:, :nd] - M1[:, None])
+    aGd = np.full(Gv.shape, np.nan)           # only its band is ever read (the |S_d| bound)
+    aGd[:, :nd] = np.abs((M3[:, None] * s[:, :nd] + M2[:, None]) / (s[:, :nd] - M1[:, None]))
     nv = len(c.valve)
     if nv > 1:   # model n·nv + v: point n with valve v (one valve: T_h broadcasts as it is)
-        Gv, Gd, Th = np.repeat(Gv, nv, axis=0), np.repeat(Gd, nv, axis=0), np.tile(Th, (len(vi), 1))
-    return OuterModels(M1, M2, M3, M4, Gv * Th, Gd, Th, np.repeat((M1 > 0).astype(int), nv), nv,
-                       _Labels(pts, vi, c.valve))
+        Gv, aGd, Th = np.repeat(Gv, nv, axis=0), np.repeat(aGd, nv, axis=0), np.tile(Th, (len(vi), 1))
+    return OuterModels(M1, M2, M3, M4, np.multiply(Gv, Th, out=Gv), aGd, Th,
+                       np.repeat((M1 > 0).astype(int), nv), nv, _Labels(pts, vi, c.valve))
 
 
 @dataclass
@@ -107,7 +111,7 @@ def outer_design(c, om, w, outer_cap) -> OuterDesign:
         L0v = om.L0(w, ti)
         return OuterDesign(design, L0v, ctl.stable_gain_set(L0v, w, om.P, om.origin(ti)))
     sv, sd = c.bounds.speed_sensitivity, c.bounds.disturbance_sensitivity
-    aGd = np.abs(om.Gd)
+    aGd = om.aGd
     bounds = [ctl.Bound("|S_v|", 1 / 10 ** (sv.max / 20), w <= sv.below, sv.max, 1.0),
               ctl.Bound("|S_d|", aGd / 10 ** (sd.max / 20), w <= sd.below, sd.max, aGd)]
     gd = ctl.design_gain(ctl.LoopProblem(
@@ -140,12 +144,14 @@ def outer_evaluation(c, om, w, od: OuterDesign, pts, vi):
     Sv, Sd = ctl.speed_loop_magnitudes(   # |S_v|, |S_d| in real arithmetic
         rep(om.M1), rep(om.M2), rep(om.M3), rep(np.abs(om.M4)),
         om.Th * Kv * ctl.controller(w, ti)[None, :], w)
-    Z = ctl.unstable_poles(Lv, w, om.P, om.origin(ti))
-    gm_up, pm, wc = ctl.margins(Lv, w)
+    cross = ctl.crossings(Lv, w)                  # once, for the count and the margins
+    Z = ctl.unstable_poles(Lv, w, om.P, om.origin(ti), cross)
+    gm_up, pm, wc = ctl.margins(Lv, w, cross)
     gm_hi, gm_lo = ctl.gain_margins_at(Kv, stable_v, gm_up)
     # the bands are prefixes of the grid (w ascending): the worst in band on those columns only
-    wv, iv_ = ctl.worst_in_band(20 * np.log10(np.abs(Sv[:, :nb_v])), np.ones(nb_v, bool))
-    wd, id_ = ctl.worst_in_band(20 * np.log10(np.abs(Sd[:, :nb_d])), np.ones(nb_d, bool))
+    # (Sv, Sd are magnitudes already: square roots)
+    wv, iv_ = ctl.worst_in_band(20 * np.log10(Sv[:, :nb_v]), np.ones(nb_v, bool))
+    wd, id_ = ctl.worst_in_band(20 * np.log10(Sd[:, :nb_d]), np.ones(nb_d, bool))
     sv_db, jv = _worst(wv, nv)
     sd_db, jd = _worst(wd, nv)
     pm2 = pm.reshape(-1, nv)
@@ -165,6 +171,6 @@ def outer_evaluation(c, om, w, od: OuterDesign, pts, vi):
                                 or e["phase_margin"] >= c.margins.phase - 1e-12))
         for k, v in e.items():   # the point was made by points() for this run: set in place
             setattr(pts[i], k, v)
-        Sv_all[i] = np.abs(Sv[jv[n]])
-        Sd_all[i] = np.abs(Sd[jd[n]])
+        Sv_all[i] = Sv[jv[n]]
+        Sd_all[i] = Sd[jd[n]]
     return Sv_all, Sd_all
