@@ -203,11 +203,14 @@ def margin_forbidden(L0, w, segments, gm: float, pm: float, cap: float = INF, *,
     mag = np.abs(L0) if mag is None else mag
     # −Re L0 > cos(pm)|L0| ⟺ Re L0 < −cos(pm)|L0| (a few samples), then |L0| cap ≥ 1 of those
     near = np.flatnonzero((L0.real if re is None else re) < mag * -np.cos(pm))
-    near = near[mag.flat[near] * cap >= 1]
-    mi, ii = np.divmod(near, mag.shape[1])
-    if len(mi):   # runs of consecutive samples near −180°: the K that put them on |L| = 1
-        starts = np.concatenate([[0], np.nonzero((np.diff(ii) != 1) | (np.diff(mi) != 0))[0] + 1])
-        v = 1 / mag[mi, ii]
+    a = mag.flat[near]
+    loud = a * cap >= 1
+    near, a = near[loud], a[loud]
+    if len(near):   # runs of consecutive samples near −180°: the K that put them on |L| = 1
+        mi, ii = np.divmod(near, mag.shape[1])
+        # a run ends where the next sample is not the next one, or is in the next row
+        starts = np.concatenate([[0], np.flatnonzero((np.diff(near) != 1) | (ii[1:] == 0)) + 1])
+        v = 1 / a
         ivs.append(np.column_stack([np.minimum.reduceat(v, starts) * (1 - 1e-9),
                                     np.maximum.reduceat(v, starts) * (1 + 1e-9)]))
         mods.append(mi[starts])

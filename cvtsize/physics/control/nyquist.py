@@ -79,32 +79,36 @@ def gain_segments(L0, w, P, origin=None):
     """
     n = L0.shape[0]
     P = np.broadcast_to(np.asarray(P), (n,))
-    m, x, wt = _events(L0, w, origin)
-    base = np.bincount(m, weights=np.where(x == -INF, wt, 0), minlength=n)
+    if origin is None:
+        m, x, wt = _events(L0, w, None)
+        base = np.bincount(m, weights=np.where(x == -INF, wt, 0), minlength=n)
+    else:   # the indentation's arc through −∞ only counts (one upward crossing where < 0)
+        m, x, d = crossings(L0, w)
+        wt = 2 * d
+        base = (np.bincount(m, weights=np.where(x == -INF, wt, 0), minlength=n)
+                - (np.broadcast_to(np.asarray(origin, dtype=float), (n,)) < 0))
     neg = (x < 0) & np.isfinite(x)
     m, x, wt = m[neg], x[neg], wt[neg]
     order = np.lexsort((x, m))
     m, x, wt = m[order], x[order], wt[order]
+    k = len(m)
+    step = m[1:] != m[:-1]                                 # a new model starts after
+    first, last = np.ones(k, bool), np.ones(k, bool)
+    first[1:], last[:-1] = step, step
     cum = np.cumsum(wt)
-    first = np.concatenate([[True], m[1:] != m[:-1]]) if len(m) else np.zeros(0, bool)
-    start_cum = np.maximum.accumulate(np.where(first, np.arange(len(m)), 0)) if len(m) else m
-    before = cum[start_cum] - wt[start_cum] if len(m) else cum
-    W_after = base[m] + cum - before                       # W on (x_j, next)
-    last = np.concatenate([m[1:] != m[:-1], [True]]) if len(m) else np.zeros(0, bool)
-    nxt = np.where(last, 0.0, np.append(x[1:], 0.0))
-    # first segment of every model: (−∞, its first x) or (−∞, 0) without crossings
-    has = np.zeros(n, bool)
-    has[m] = True
+    start = np.searchsorted(m, m)                          # each model's first event
+    W_after = base[m] + cum - (cum[start] - wt[start])     # W on (x_j, next)
+    nxt = np.where(last, 0.0, np.concatenate((x[1:], [0.0])))
+    # first segment of every model: (−∞, its first x), or (−∞, 0) without crossings
     fx = np.zeros(n)
     fx[m[first]] = x[first]
-    p_lo = np.concatenate([np.full(n, -INF), x])
-    p_hi = np.concatenate([np.where(has, fx, 0.0), nxt])
-    W = np.concatenate([base, W_after])
-    mods = np.concatenate([np.arange(n), m])
+    p_hi = np.concatenate([fx, nxt])
     with np.errstate(divide="ignore"):
-        lo = np.where(np.isinf(p_lo), 0.0, -1 / p_lo)
+        lo = np.concatenate([np.zeros(n), -1 / x])         # x finite < 0; −∞ ↦ K = 0
         hi = np.where(p_hi == 0, INF, -1 / p_hi)
     keep = hi > lo
+    W = np.concatenate([base, W_after])
+    mods = np.concatenate([np.arange(n), m])
     return lo[keep], hi[keep], mods[keep], (W == P[mods])[keep]
 
 

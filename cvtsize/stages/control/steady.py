@@ -89,6 +89,16 @@ def speed_loop(spec, kin, geo: Solved, acts=None) -> tuple[SpeedLoop, _Geometry,
 SIDE = {"p": "primary", "s": "secondary"}
 
 
+def _designed(grid, bad, d, M) -> np.ndarray:
+    """Per point: whether _exclusion finds nothing (the same tests, over the grid at once)."""
+    with np.errstate(invalid="ignore"):
+        ok = (np.asarray(grid.in_ratio, bool) & ~np.asarray(bad, bool) & np.isfinite(d.F)
+              & ~(d.st.F_min >= d.F) & ~(d.F_p < d.F0_p) & ~(d.F_s < d.F0_s))
+    for m in M:
+        ok &= np.isfinite(m)
+    return ok
+
+
 def _exclusion(grid, i, model, bad, d, M) -> str:
     """Why point i is left out of the design ("" if it is designed on); ``d`` a _Direction."""
     F, st = d.F, d.st
@@ -215,12 +225,15 @@ def points(spec, loop, geo, kmodel, grid, acts) -> tuple[list, list[int]]:
         base = dict(engine_speed=grid.we.tolist(), engine_acceleration=grid.ae.tolist(),
                     ratio=grid.r.tolist(), sigma=np.asarray(sig, float).tolist(),
                     force_held=st.F_held.tolist())
+        designed = _designed(grid, bad, dd, M).tolist()
+        solved_all = np.isfinite(F).tolist()   # κ, Ψ_s, forces are defined only at a solution
+        k_ok_l = k_ok.tolist()
         for i in range(len(grid.we)):
-            why = _exclusion(grid, i, loop.model, bad, dd, M)
+            why = "" if designed[i] else _exclusion(grid, i, loop.model, bad, dd, M)
             m = [x[i] if not why else NAN for x in Ml]
-            solved = np.isfinite(F[i])         # κ, Ψ_s, forces are defined only at a solution
+            solved = solved_all[i]
             pts.append(OperatingPoint(
-                d, not why, why, bool(k_ok[i]), bool(not why and M[0][i] > 0),
+                d, not why, why, k_ok_l[i], bool(not why and m[0] > 0),
                 arrangement=dd.arrangement[i], arrangement_reason=dd.reason[i],
                 **{k: x[i] for k, x in base.items()},
                 **{k: (x[i] if solved else NAN) for k, x in col.items()},
