@@ -176,13 +176,15 @@ class SpeedLoop:
                                                       for v in (w_g, w_e, dw_e, tau_s)))
         r = self.ratio(w_g, w_e)
         target = -r * dw_e / w_e
-        probe = self.state(w_g, w_e, np.ones_like(r), tau_s, self.arrangement("up"))
+        probe_arr = self.arrangement("up")
+        probe = self.state(w_g, w_e, np.ones_like(r), tau_s, probe_arr)
         G = self.model.linear_gain(probe.shift)
         if G is None:
             return self._steady_bisect(w_g, w_e, tau_s, arr, target, probe)
         with np.errstate(divide="ignore", invalid="ignore"):
             D_star = np.where(G > 0, target / G, np.nan)
-        held = self.state(w_g, w_e, np.ones_like(r), tau_s, arr)
+        held = (probe if arr == probe_arr else   # up-shifting: the probe is the held state
+                self.state(w_g, w_e, np.ones_like(r), tau_s, arr))
         if arr.input_side == "p":
             F = held.kappa * held.F_held + D_star
         else:
@@ -211,13 +213,14 @@ class SpeedLoop:
         ok = np.abs(res) <= 1e-9 * np.maximum(np.abs(target), 1e-12)
         return np.where(ok, F, np.nan)
 
-    def jacobian(self, w_g, w_e, dw_e, F_sigma, tau_s, arr):
-        """(M1, M2, M3, M4, M5) of eq. 2.19 at the point (module docstring).
+    def jacobian(self, w_g, w_e, dw_e, F_sigma, tau_s, arr, *, state=None):
+        """(M1, M2, M3, M4, M5) of eq. 2.19 at the point (module docstring); ``state``: this
+        point's ``state(w_g, w_e, F_sigma, tau_s, arr)`` if at hand.
 
         Units: M1, M2 [1/s]; M3 [-]; M4 [rad/s² per N]; M5 [rad/s² per N·m].
         """
         arr = self.arrangement(arr) if isinstance(arr, str) else arr
-        st = self.state(w_g, w_e, F_sigma, tau_s, arr)
+        st = self.state(w_g, w_e, F_sigma, tau_s, arr) if state is None else state
         rho = self.model.rate(st.shift)
         d = self.model.partials(st.shift)
         ln_R = st.dR_s / st.R_s                                   # R_s'/R_s

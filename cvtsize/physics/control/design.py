@@ -30,7 +30,7 @@ from ...defaults import (CONTROL_GAIN_HEADROOM, CONTROL_GRID_TOP_MARGIN, CONTROL
                          CONTROL_STABILITY_HEADROOM)
 from ...units import fmt
 from .gainsets import (bound_forbidden, complement, complement_by_model, intersect,
-                       margin_forbidden, widest)
+                       margin_forbidden, pairs, widest)
 from .nyquist import crossings, gain_segments
 
 INF = np.inf
@@ -66,7 +66,8 @@ class Bound:
     """A sensitivity bound |N S| ≤ 10^(max_db/20) on the band (N = 1 for |S|, |G_d| for |S_d|)."""
 
     name: str
-    c: object               # 10^(−max_db/20)·|N|: scalar or (models, freq)
+    c: object               # 10^(−max_db/20)·|N|: scalar, (models, freq), or (models, n)
+                            # when the band is the grid's first n frequencies
     band: np.ndarray        # frequency mask
     max_db: float
     numerator: object       # |N|: scalar or (models, freq)
@@ -161,7 +162,7 @@ def best_compromise(L0, bounds, stable, mf, cap):
     basis = "stable with the required margins at every point"
     if not len(ok):
         lo, hi, _, good = stable     # gain_segments of every model
-        ok = complement(np.concatenate([np.column_stack([lo[~good], hi[~good]]),
+        ok = complement(np.concatenate([pairs(lo[~good], hi[~good]),
                                         np.array([[cap, np.inf]])]))
         basis = "stable at every point (the margins cannot be met)"
     if not len(ok):
@@ -254,11 +255,7 @@ def design_gain(pb: LoopProblem) -> GainDesign:
     def attempt(ti):
         L0 = work["L0"] = pb.L0_of(ti, out=work.get("L0"))
         mag = work["mag"] = np.abs(L0, out=work.get("mag"))
-        if "re" in work:
-            np.copyto(work["re"], L0.real)
-        else:
-            work["re"] = np.ascontiguousarray(L0.real)
-        re = work["re"]
+        re = L0.real      # a view: a contiguous copy costs about what the strided reads save
         bsets = [bound_forbidden(L0[:, k], None, mag=mag[:, k], q=qb, re=re[:, k], q_negative=n)
                  for k, qb, n in zip(cols, q, q_neg)]
         total, stable, mf, forbidden = admissible(pb, L0, pb.origin_of(ti), bsets, (mag, re))

@@ -113,7 +113,7 @@ def speed_loop_magnitudes(M1, M2, M3, M4, X, w):
     b *= b
     a += b                        # |s − M1 + M4 X|²
     w2 = w * w
-    s_v = M1 * M1 + w2
+    s_v = np.add(M1 * M1, w2, out=b)   # b is free again
     s_v /= a
     s_d = M2 * M2 + (M3 * M3) * w2
     s_d /= a

@@ -5,6 +5,7 @@ Functions
 ---------
 merge / complement / intersect / widest   unions of intervals
 merge_by_model / complement_by_model      the same for every model's intervals at once
+pairs(lo, hi)                         (n, 2) rows [lo, hi]
 bound_forbidden(L0, c)                gains with |1 + K L0| < c at some given frequency
 margin_forbidden(L0, w, segments, gm, pm, cap)
                                       gains unstable or with gain margin < gm or phase
@@ -23,6 +24,14 @@ def nonzero_2d(mask):
     return np.divmod(np.flatnonzero(mask), mask.shape[1])
 
 
+def pairs(lo, hi) -> np.ndarray:
+    """(n, 2) rows [lo, hi] of a 1-D array hi and lo (1-D or a scalar): np.column_stack's
+    numbers in fewer calls."""
+    out = np.empty((len(hi), 2))
+    out[:, 0], out[:, 1] = lo, hi
+    return out
+
+
 # --- gain sets ---------------------------------------------------------------------------
 def merge(ivs: np.ndarray) -> np.ndarray:
     """Union of intervals as sorted disjoint [lo, hi] rows (empty ones dropped)."""
@@ -34,7 +43,7 @@ def merge(ivs: np.ndarray) -> np.ndarray:
     hi = np.maximum.accumulate(ivs[:, 1])
     start = np.concatenate([[True], ivs[1:, 0] > hi[:-1]])
     idx = np.nonzero(start)[0]
-    return np.column_stack([ivs[idx, 0], np.append(hi[idx[1:] - 1], hi[-1])])
+    return pairs(ivs[idx, 0], np.append(hi[idx[1:] - 1], hi[-1]))
 
 
 def complement(forbidden: np.ndarray) -> np.ndarray:
@@ -44,7 +53,7 @@ def complement(forbidden: np.ndarray) -> np.ndarray:
         return np.array([[0.0, INF]])
     # the gaps of sorted disjoint intervals are sorted and disjoint already (each starts at an
     # end, past the previous gap's): only the empty ones — (0, 0), (∞, ∞) — are dropped
-    gaps = np.column_stack([np.concatenate([[0.0], f[:, 1]]), np.concatenate([f[:, 0], [INF]])])
+    gaps = pairs(np.concatenate([[0.0], f[:, 1]]), np.concatenate([f[:, 0], [INF]]))
     return gaps[gaps[:, 1] > gaps[:, 0]]
 
 
@@ -64,7 +73,7 @@ def merge_by_model(ivs: np.ndarray, mods: np.ndarray):
     start = np.ones(len(lo), bool)
     start[1:] = (mods[1:] != mods[:-1]) | (lo[1:] > H[:-1])
     idx = np.nonzero(start)[0]
-    return np.column_stack([lo[idx], H[np.append(idx[1:] - 1, len(lo) - 1)]]), mods[idx]
+    return pairs(lo[idx], H[np.append(idx[1:] - 1, len(lo) - 1)]), mods[idx]
 
 
 def complement_by_model(ivs: np.ndarray, mods: np.ndarray, n: int):
@@ -86,7 +95,7 @@ def complement_by_model(ivs: np.ndarray, mods: np.ndarray, n: int):
     lo = np.concatenate([lo, f[last, 1], np.zeros(len(none))])
     hi = np.concatenate([f[:, 0], np.full(int(last.sum()) + len(none), INF)])
     m = np.concatenate([fm, fm[last], none])
-    return merge_by_model(np.column_stack([lo, hi]), m)
+    return merge_by_model(pairs(lo, hi), m)
 
 
 def intersect(a: np.ndarray, b: np.ndarray) -> np.ndarray:
@@ -96,7 +105,7 @@ def intersect(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     lo = np.maximum(a[:, None, 0], b[None, :, 0])
     hi = np.minimum(a[:, None, 1], b[None, :, 1])
     keep = hi > lo
-    return merge(np.column_stack([lo[keep], hi[keep]]))
+    return merge(pairs(lo[keep], hi[keep]))
 
 
 def bound_forbidden(L0, c, *, mag=None, q=None, re=None, q_negative=None):
@@ -135,8 +144,8 @@ def bound_forbidden(L0, c, *, mag=None, q=None, re=None, q_negative=None):
     mz = np.nonzero(np.isfinite(top))[0]
     rest = ok & ~zero
     m = nonzero_2d(rest)[0]
-    return (np.concatenate([np.column_stack([np.zeros(len(mz)), top[mz]]),
-                            np.column_stack([k1[rest], k2[rest]])]),
+    return (np.concatenate([pairs(0.0, top[mz]),
+                            pairs(k1[rest], k2[rest])]),
             np.concatenate([mz, m]))
 
 
@@ -161,13 +170,13 @@ def _positive(bre, disc, a2, neg):
     if np.isnan(top).any():
         return None
     mz = np.flatnonzero((top > 0) & np.isfinite(top))
-    zero = np.column_stack([np.zeros(len(mz)), top[mz]])
+    zero = pairs(0.0, top[mz])
     if neg:
         return zero, mz
     cand = np.flatnonzero(sq < 0)                       # k1 > 0
-    k1, k2 = -sq.flat[cand], k2.flat[cand]
+    k1, k2 = -np.take(sq, cand), np.take(k2, cand)
     keep = k2 > k1
-    return (np.concatenate([zero, np.column_stack([k1[keep], k2[keep]])]),
+    return (np.concatenate([zero, pairs(k1[keep], k2[keep])]),
             np.concatenate([mz, cand[keep] // sq.shape[1]]))
 
 
@@ -180,7 +189,7 @@ def _from_zero(nbre, disc, a2):
     ok = real & (k2 > 0)
     top = np.max(np.where(ok, k2, -INF), axis=1)
     mz = np.nonzero(np.isfinite(top))[0]
-    return np.column_stack([np.zeros(len(mz)), top[mz]]), mz
+    return pairs(0.0, top[mz]), mz
 
 
 def margin_forbidden(L0, w, segments, gm: float, pm: float, cap: float = INF, *, mag=None,
@@ -190,12 +199,12 @@ def margin_forbidden(L0, w, segments, gm: float, pm: float, cap: float = INF, *,
     every model: (intervals (n, 2), model index (n,)) — unmerged.  ``segments``: from
     gain_segments; ``mag``: |L0|, ``re``: Re L0 if at hand."""
     lo, hi, mods, ok = segments
-    ivs = [np.column_stack([lo[~ok], hi[~ok]])]
+    ivs = [pairs(lo[~ok], hi[~ok])]
     mods_out = [mods[~ok]]
     if gm > 1:
         l, h, mm = lo[ok], hi[ok], mods[ok]
         low = l > 0
-        ivs += [np.column_stack([l[low], l[low] * gm]), np.column_stack([h / gm, h])]
+        ivs += [pairs(l[low], l[low] * gm), pairs(h / gm, h)]
         mods_out += [mm[low], mm]
     ivs, mods = list(ivs), list(mods_out)
     # angle between L0 and −1 (K > 0 keeps it) below pm ⟺ −Re L0 > cos(pm) |L0|, only where
@@ -203,7 +212,7 @@ def margin_forbidden(L0, w, segments, gm: float, pm: float, cap: float = INF, *,
     mag = np.abs(L0) if mag is None else mag
     # −Re L0 > cos(pm)|L0| ⟺ Re L0 < −cos(pm)|L0| (a few samples), then |L0| cap ≥ 1 of those
     near = np.flatnonzero((L0.real if re is None else re) < mag * -np.cos(pm))
-    a = mag.flat[near]
+    a = np.take(mag, near)
     loud = a * cap >= 1
     near, a = near[loud], a[loud]
     if len(near):   # runs of consecutive samples near −180°: the K that put them on |L| = 1
@@ -211,8 +220,8 @@ def margin_forbidden(L0, w, segments, gm: float, pm: float, cap: float = INF, *,
         # a run ends where the next sample is not the next one, or is in the next row
         starts = np.concatenate([[0], np.flatnonzero((np.diff(near) != 1) | (ii[1:] == 0)) + 1])
         v = 1 / a
-        ivs.append(np.column_stack([np.minimum.reduceat(v, starts) * (1 - 1e-9),
-                                    np.maximum.reduceat(v, starts) * (1 + 1e-9)]))
+        ivs.append(pairs(np.minimum.reduceat(v, starts) * (1 - 1e-9),
+                         np.maximum.reduceat(v, starts) * (1 + 1e-9)))
         mods.append(mi[starts])
     return np.concatenate(ivs), np.concatenate(mods)
 

@@ -31,7 +31,7 @@ import math
 
 import numpy as np
 
-from .gainsets import nonzero_2d
+from .gainsets import nonzero_2d, pairs
 
 INF = np.inf
 
@@ -128,7 +128,7 @@ def merged_by_model(segments, n: int) -> list[np.ndarray]:
     start[1:] = (mods[1:] != mods[:-1]) | (lo[1:] > hi[:-1])
     first = np.nonzero(start)[0]
     last = np.append(first[1:] - 1, len(lo) - 1) if len(first) else first
-    rows = np.column_stack([lo[first], hi[last]])
+    rows = pairs(lo[first], hi[last])
     return np.split(rows, np.searchsorted(mods[first], np.arange(1, n)))
 
 

@@ -111,9 +111,10 @@ def outer_design(c, om, w, outer_cap) -> OuterDesign:
         L0v = om.L0(w, ti)
         return OuterDesign(design, L0v, ctl.stable_gain_set(L0v, w, om.P, om.origin(ti)))
     sv, sd = c.bounds.speed_sensitivity, c.bounds.disturbance_sensitivity
-    aGd = om.aGd
+    aGd, band_d = om.aGd, w <= sd.below                 # a prefix of the grid: c on it only
     bounds = [ctl.Bound("|S_v|", 1 / 10 ** (sv.max / 20), w <= sv.below, sv.max, 1.0),
-              ctl.Bound("|S_d|", aGd / 10 ** (sd.max / 20), w <= sd.below, sd.max, aGd)]
+              ctl.Bound("|S_d|", aGd[:, :int(np.count_nonzero(band_d))] / 10 ** (sd.max / 20),
+                        band_d, sd.max, aGd)]
     gd = ctl.design_gain(ctl.LoopProblem(
         c.outer.structure, integral_times(c.outer, sv.below),
         lambda ti, out=None: om.L0(w, ti, out), w, om.P, om.origin, bounds, 10 ** (c.margins.gain / 20), c.margins.phase, outer_cap, om.labels))
@@ -128,6 +129,16 @@ def _worst(x, nv):
     return x.max(axis=1), np.arange(len(x)) * nv + np.argmax(x, axis=1)
 
 
+def _stability(om, w, Lv, ti, at):
+    """Closed-loop RHP poles, phase margin, crossover and the gain margins of every model at
+    the loop Lv = K_v L0 (``at``: K_v and the stable gain sets); Lv is let go on return, before
+    the magnitudes are made."""
+    cross = ctl.crossings(Lv, w)                  # once, for the count and the margins
+    Z = ctl.unstable_poles(Lv, w, om.P, om.origin(ti), cross)
+    gm_up, pm, wc = ctl.margins(Lv, w, cross)
+    return (Z, pm, wc) + tuple(ctl.gain_margins_at(*at, gm_up))
+
+
 def outer_evaluation(c, om, w, od: OuterDesign, pts, vi):
     """Every design point at the chosen C_v (the worst over its valve points); |S_v|, |S_d|
     for the figures."""
@@ -139,15 +150,11 @@ def outer_evaluation(c, om, w, od: OuterDesign, pts, vi):
         return Sv_all, Sd_all
     sv, sd = c.bounds.speed_sensitivity, c.bounds.disturbance_sensitivity
     nb_v, nb_d = int(np.count_nonzero(w <= sv.below)), int(np.count_nonzero(w <= sd.below))
-    Lv = Kv * L0v
+    Z, pm, wc, gm_hi, gm_lo = _stability(om, w, Kv * L0v, ti, (Kv, stable_v))
     rep = lambda a: np.repeat(a, nv)   # noqa: E731
     Sv, Sd = ctl.speed_loop_magnitudes(   # |S_v|, |S_d| in real arithmetic
         rep(om.M1), rep(om.M2), rep(om.M3), rep(np.abs(om.M4)),
         om.Th * Kv * ctl.controller(w, ti)[None, :], w)
-    cross = ctl.crossings(Lv, w)                  # once, for the count and the margins
-    Z = ctl.unstable_poles(Lv, w, om.P, om.origin(ti), cross)
-    gm_up, pm, wc = ctl.margins(Lv, w, cross)
-    gm_hi, gm_lo = ctl.gain_margins_at(Kv, stable_v, gm_up)
     # the bands are prefixes of the grid (w ascending): the worst in band on those columns only
     # (Sv, Sd are magnitudes already: square roots)
     wv, iv_ = ctl.worst_in_band(20 * np.log10(Sv[:, :nb_v]), np.ones(nb_v, bool))

@@ -151,8 +151,8 @@ def _solve(loop, grid, arr):
         F = loop.steady_force(grid.w_g, grid.we, grid.ae, grid.tau_s, arr)
         F = np.where(grid.in_ratio, F, np.nan)
         Fs = np.where(np.isfinite(F), F, 1.0)   # only to evaluate; these points are excluded
-        M = loop.jacobian(grid.w_g, grid.we, grid.ae, Fs, grid.tau_s, arr)
         st = loop.state(grid.w_g, grid.we, Fs, grid.tau_s, arr)
+        M = loop.jacobian(grid.w_g, grid.we, grid.ae, Fs, grid.tau_s, arr, state=st)
     return F, list(M), st
 
 
