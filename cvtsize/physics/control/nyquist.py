@@ -44,11 +44,13 @@ def crossings(L0: np.ndarray, w: np.ndarray):
     (Im + → −), −1 upward.  Grid points exactly on the axis are nudged to +0.
     """
     up = L0.imag >= 0
-    m, i = nonzero_2d(up[:, 1:] != up[:, :-1])
-    a, b = L0[m, i], L0[m, i + 1]
-    t = a.imag / (a.imag - b.imag)
+    f = np.flatnonzero(up[:, 1:] != up[:, :-1])   # row-major over the (rows, n − 1) steps
+    m = f // max(L0.shape[1] - 1, 1)
+    a, b = np.take(L0, f + m), np.take(L0, f + m + 1)   # L0[m, i], L0[m, i + 1]
+    ai = a.imag
+    t = ai / (ai - b.imag)
     x = a.real + t * (b.real - a.real)
-    d = np.where(up[m, i], 1, -1)
+    d = np.where(ai >= 0, 1, -1)
     return m, x, d
 
 

@@ -169,8 +169,9 @@ def outer_evaluation(c, om, w, od: OuterDesign, pts, vi):
               gain_margin_lower=gm_lo.reshape(-1, nv).min(axis=1),
               phase_margin=np.where(np.all(np.isfinite(pm2), axis=1), pm2.min(axis=1), NAN),
               crossover=wc[jv], speed_margin=sv.max - sv_db, disturbance_margin=sd.max - sd_db)
+    ev = {k: v.tolist() for k, v in ev.items()}   # Python floats and bools, once
     for n, i in enumerate(vi):
-        e = {k: (bool(v[n]) if k == "stable" else float(v[n])) for k, v in ev.items()}
+        e = {k: v[n] for k, v in ev.items()}
         e["worst_bound"] = "|S_v|" if e["speed_margin"] <= e["disturbance_margin"] else "|S_d|"
         e["passed"] = bool(e["stable"] and e["speed_margin"] >= 0 and e["disturbance_margin"] >= 0
                            and least_gm(e) >= c.margins.gain - 1e-9
@@ -178,6 +179,5 @@ def outer_evaluation(c, om, w, od: OuterDesign, pts, vi):
                                 or e["phase_margin"] >= c.margins.phase - 1e-12))
         for k, v in e.items():   # the point was made by points() for this run: set in place
             setattr(pts[i], k, v)
-        Sv_all[i] = Sv[jv[n]]
-        Sd_all[i] = Sd[jd[n]]
+    Sv_all[vi], Sd_all[vi] = Sv[jv], Sd[jd]
     return Sv_all, Sd_all
