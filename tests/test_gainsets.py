@@ -61,3 +61,29 @@ def test_stable_sets_of_every_model_at_once_equal_one_model_at_a_time(n, T, a, P
     for k in range(n):
         g1, p1, w1 = ctl.margins(2.0 * L0[k:k + 1], w)
         assert np.array_equal(np.array([wc[k]]), w1, equal_nan=True)
+
+
+@settings(max_examples=60, deadline=None)
+@given(st.integers(1, 4), st.integers(2, 40), st.floats(-0.9, 1.5), st.booleans(),
+       st.integers(0, 2 ** 31 - 1))
+def test_bound_forbidden_is_the_direct_test_of_every_gain(n, nw, lg_c, zero, seed):
+    """The gains bound_forbidden forbids are those with |1 + K L0(jω)| < c at some ω, judged
+    gain by gain from |1 + K L0| itself, for c of either side of 1 (the from-zero path and the
+    general one) and with an exact zero of L0 (the |L0| > 0 path not taken)."""
+    rng = np.random.default_rng(seed)
+    L0 = rng.normal(size=(n, nw)) + 1j * rng.normal(size=(n, nw))
+    c = np.exp(lg_c + rng.normal(scale=0.5, size=(n, nw)) * (lg_c < 0))   # some c < 1, some > 1
+    if zero:   # |1 + K·0| = 1: forbidden for no gain where c ≤ 1 (where c > 1 for every gain,
+        L0[0, nw // 2] = 0                  # which bound_forbidden does not report: left out)
+        c[0, nw // 2] = min(c[0, nw // 2], 0.9)
+    ivs, mods = ctl.bound_forbidden(L0, c)
+    K = np.geomspace(1e-3, 1e3, 400)
+    S = np.abs(1 + K[:, None, None] * L0[None])            # (gains, models, freq)
+    direct = np.any(S < c[None], axis=2)                    # forbidden, gain by gain
+    for k in range(n):
+        f = ctl.merge(ivs[mods == k])
+        inside = np.any((K[:, None] > f[:, 0]) & (K[:, None] < f[:, 1]), axis=1)
+        ends = f[np.isfinite(f)] if len(f) else np.zeros(0)
+        clear = np.all(np.abs(np.log(K[:, None] / np.maximum(ends, 1e-300))) > 1e-6, axis=1) \
+            if len(ends) else np.ones(len(K), bool)
+        assert np.array_equal(inside[clear], direct[clear, k]), k
