@@ -5,6 +5,7 @@ Functions
 ---------
 merge / complement / intersect / widest   unions of intervals
 merge_by_model / complement_by_model      the same for every model's intervals at once
+pairs(lo, hi)                         (n, 2) rows [lo, hi]
 bound_forbidden(L0, c)                gains with |1 + K L0| < c at some given frequency
 margin_forbidden(L0, w, segments, gm, pm, cap)
                                       gains unstable or with gain margin < gm or phase
@@ -23,6 +24,14 @@ def nonzero_2d(mask):
     return np.divmod(np.flatnonzero(mask), mask.shape[1])
 
 
+def pairs(lo, hi) -> np.ndarray:
+    """(n, 2) rows [lo, hi] of a 1-D array hi and lo (1-D or a scalar): np.column_stack's
+    numbers in fewer calls."""
+    out = np.empty((len(hi), 2))
+    out[:, 0], out[:, 1] = lo, hi
+    return out
+
+
 # --- gain sets ---------------------------------------------------------------------------
 def merge(ivs: np.ndarray) -> np.ndarray:
     """Union of intervals as sorted disjoint [lo, hi] rows (empty ones dropped)."""
@@ -34,7 +43,7 @@ def merge(ivs: np.ndarray) -> np.ndarray:
     hi = np.maximum.accumulate(ivs[:, 1])
     start = np.concatenate([[True], ivs[1:, 0] > hi[:-1]])
     idx = np.nonzero(start)[0]
-    return np.column_stack([ivs[idx, 0], np.append(hi[idx[1:] - 1], hi[-1])])
+    return pairs(ivs[idx, 0], np.append(hi[idx[1:] - 1], hi[-1]))
 
 
 def complement(forbidden: np.ndarray) -> np.ndarray:
@@ -42,9 +51,10 @@ def complement(forbidden: np.ndarray) -> np.ndarray:
     f = merge(forbidden)
     if not len(f):
         return np.array([[0.0, INF]])
-    lo = np.concatenate([[0.0], f[:, 1]])
-    hi = np.concatenate([f[:, 0], [INF]])
-    return merge(np.column_stack([lo, hi]))
+    # the gaps of sorted disjoint intervals are sorted and disjoint already (each starts at an
+    # end, past the previous gap's): only the empty ones — (0, 0), (∞, ∞) — are dropped
+    gaps = pairs(np.concatenate([[0.0], f[:, 1]]), np.concatenate([f[:, 0], [INF]]))
+    return gaps[gaps[:, 1] > gaps[:, 0]]
 
 
 def merge_by_model(ivs: np.ndarray, mods: np.ndarray):
@@ -63,7 +73,7 @@ def merge_by_model(ivs: np.ndarray, mods: np.ndarray):
     start = np.ones(len(lo), bool)
     start[1:] = (mods[1:] != mods[:-1]) | (lo[1:] > H[:-1])
     idx = np.nonzero(start)[0]
-    return np.column_stack([lo[idx], H[np.append(idx[1:] - 1, len(lo) - 1)]]), mods[idx]
+    return pairs(lo[idx], H[np.append(idx[1:] - 1, len(lo) - 1)]), mods[idx]
 
 
 def complement_by_model(ivs: np.ndarray, mods: np.ndarray, n: int):
@@ -85,7 +95,7 @@ def complement_by_model(ivs: np.ndarray, mods: np.ndarray, n: int):
     lo = np.concatenate([lo, f[last, 1], np.zeros(len(none))])
     hi = np.concatenate([f[:, 0], np.full(int(last.sum()) + len(none), INF)])
     m = np.concatenate([fm, fm[last], none])
-    return merge_by_model(np.column_stack([lo, hi]), m)
+    return merge_by_model(pairs(lo, hi), m)
 
 
 def intersect(a: np.ndarray, b: np.ndarray) -> np.ndarray:
@@ -95,7 +105,7 @@ def intersect(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     lo = np.maximum(a[:, None, 0], b[None, :, 0])
     hi = np.minimum(a[:, None, 1], b[None, :, 1])
     keep = hi > lo
-    return merge(np.column_stack([lo[keep], hi[keep]]))
+    return merge(pairs(lo[keep], hi[keep]))
 
 
 def bound_forbidden(L0, c, *, mag=None, q=None, re=None, q_negative=None):
@@ -111,9 +121,14 @@ def bound_forbidden(L0, c, *, mag=None, q=None, re=None, q_negative=None):
         q = 1 - np.broadcast_to(c, L0.shape) ** 2
     a2 = (np.abs(L0) if mag is None else mag) ** 2
     bre = L0.real if re is None else re
-    nbre = -bre
     disc = bre ** 2 - a2 * q
-    if np.all(q < 0) if q_negative is None else q_negative:
+    neg = bool(np.all(q < 0)) if q_negative is None else q_negative
+    if a2.size and a2.min() > 0 and (not neg or disc.min() > 0):
+        fast = _positive(bre, disc, a2, neg)
+        if fast is not None:
+            return fast
+    nbre = -bre
+    if neg:
         # c > 1 (|S| ≤ b < 1): the lower root is < 0, every interval is (0, k2)
         return _from_zero(nbre, disc, a2)
     real = disc > 0
@@ -129,9 +144,40 @@ def bound_forbidden(L0, c, *, mag=None, q=None, re=None, q_negative=None):
     mz = np.nonzero(np.isfinite(top))[0]
     rest = ok & ~zero
     m = nonzero_2d(rest)[0]
-    return (np.concatenate([np.column_stack([np.zeros(len(mz)), top[mz]]),
-                            np.column_stack([k1[rest], k2[rest]])]),
+    return (np.concatenate([pairs(0.0, top[mz]),
+                            pairs(k1[rest], k2[rest])]),
             np.concatenate([mz, m]))
+
+
+def _positive(bre, disc, a2, neg):
+    """bound_forbidden where |L0|² > 0 everywhere (and, when 1 − c² < 0 everywhere (``neg``),
+    the discriminant too): the same intervals in fewer passes, or None where a NaN needs the
+    general path.  k2 = (√disc − Re L0)/|L0|², −k1 = (√disc + Re L0)/|L0|² (the same roundings
+    as (−Re L0 ± √disc)/|L0|²).  A model's intervals from 0 are those with k1 ≤ 0: their
+    largest k2, when > 0 (the others' k2 ≤ 0 change no positive maximum; where disc ≤ 0, √disc
+    is NaN, or 0 with k2 = −k1, and nothing is counted); the rest, k1 > 0 and k2 > k1, are few.
+    """
+    with np.errstate(invalid="ignore", divide="ignore", over="ignore"):
+        sq = np.sqrt(disc)
+        k2 = sq - bre
+        k2 /= a2
+        if neg:
+            top = np.max(k2, axis=1)
+        else:
+            sq += bre
+            sq /= a2                                    # −k1
+            top = np.max(k2, axis=1, where=sq >= 0, initial=-INF)
+    if np.isnan(top).any():
+        return None
+    mz = np.flatnonzero((top > 0) & np.isfinite(top))
+    zero = pairs(0.0, top[mz])
+    if neg:
+        return zero, mz
+    cand = np.flatnonzero(sq < 0)                       # k1 > 0
+    k1, k2 = -np.take(sq, cand), np.take(k2, cand)
+    keep = k2 > k1
+    return (np.concatenate([zero, pairs(k1[keep], k2[keep])]),
+            np.concatenate([mz, cand[keep] // sq.shape[1]]))
 
 
 def _from_zero(nbre, disc, a2):
@@ -143,7 +189,7 @@ def _from_zero(nbre, disc, a2):
     ok = real & (k2 > 0)
     top = np.max(np.where(ok, k2, -INF), axis=1)
     mz = np.nonzero(np.isfinite(top))[0]
-    return np.column_stack([np.zeros(len(mz)), top[mz]]), mz
+    return pairs(0.0, top[mz]), mz
 
 
 def margin_forbidden(L0, w, segments, gm: float, pm: float, cap: float = INF, *, mag=None,
@@ -153,27 +199,29 @@ def margin_forbidden(L0, w, segments, gm: float, pm: float, cap: float = INF, *,
     every model: (intervals (n, 2), model index (n,)) — unmerged.  ``segments``: from
     gain_segments; ``mag``: |L0|, ``re``: Re L0 if at hand."""
     lo, hi, mods, ok = segments
-    ivs = [np.column_stack([lo[~ok], hi[~ok]])]
+    ivs = [pairs(lo[~ok], hi[~ok])]
     mods_out = [mods[~ok]]
     if gm > 1:
         l, h, mm = lo[ok], hi[ok], mods[ok]
         low = l > 0
-        ivs += [np.column_stack([l[low], l[low] * gm]), np.column_stack([h / gm, h])]
+        ivs += [pairs(l[low], l[low] * gm), pairs(h / gm, h)]
         mods_out += [mm[low], mm]
     ivs, mods = list(ivs), list(mods_out)
     # angle between L0 and −1 (K > 0 keeps it) below pm ⟺ −Re L0 > cos(pm) |L0|, only where
     # |L0| ≥ 1/cap (K = 1/|L0| ≤ cap)
     mag = np.abs(L0) if mag is None else mag
-    t = mag * cap
-    loud = t >= 1
-    np.multiply(mag, -np.cos(pm), out=t)       # −Re L0 > cos(pm)|L0| ⟺ Re L0 < −cos(pm)|L0|
-    loud &= (L0.real if re is None else re) < t
-    mi, ii = nonzero_2d(loud)
-    if len(mi):   # runs of consecutive samples near −180°: the K that put them on |L| = 1
-        starts = np.concatenate([[0], np.nonzero((np.diff(ii) != 1) | (np.diff(mi) != 0))[0] + 1])
-        v = 1 / mag[mi, ii]
-        ivs.append(np.column_stack([np.minimum.reduceat(v, starts) * (1 - 1e-9),
-                                    np.maximum.reduceat(v, starts) * (1 + 1e-9)]))
+    # −Re L0 > cos(pm)|L0| ⟺ Re L0 < −cos(pm)|L0| (a few samples), then |L0| cap ≥ 1 of those
+    near = np.flatnonzero((L0.real if re is None else re) < mag * -np.cos(pm))
+    a = np.take(mag, near)
+    loud = a * cap >= 1
+    near, a = near[loud], a[loud]
+    if len(near):   # runs of consecutive samples near −180°: the K that put them on |L| = 1
+        mi, ii = np.divmod(near, mag.shape[1])
+        # a run ends where the next sample is not the next one, or is in the next row
+        starts = np.concatenate([[0], np.flatnonzero((np.diff(near) != 1) | (ii[1:] == 0)) + 1])
+        v = 1 / a
+        ivs.append(pairs(np.minimum.reduceat(v, starts) * (1 - 1e-9),
+                         np.maximum.reduceat(v, starts) * (1 + 1e-9)))
         mods.append(mi[starts])
     return np.concatenate(ivs), np.concatenate(mods)
 

@@ -20,8 +20,9 @@ crossings(L0, w)                      real-axis crossings of L0: (model, x, dire
 gain_segments(L0, w, P, origin)       the gain axis cut at the critical gains, stable or not
 stable_gain_set(L0, w, P, origin)     the gains K > 0 for which 1 + K L0 has no RHP zero
 merged_by_model(segments, n)          the stable segments merged, per model
-unstable_poles(L, w, P, origin)       Z = number of closed-loop RHP poles at a fixed gain
-margins(L, w)                         (gain margin, phase margin, crossover) at a fixed gain
+unstable_poles(L, w, P, origin, cross) Z = number of closed-loop RHP poles at a fixed gain
+margins(L, w, cross)                  (gain margin, phase margin, crossover) at a fixed gain
+                                      (``cross``: crossings(L, w), computed once for both)
 gain_margins_at(K, stable_sets, gm)   upper and lower gain margins [dB] of a fixed gain
 """
 from __future__ import annotations
@@ -30,7 +31,7 @@ import math
 
 import numpy as np
 
-from .gainsets import nonzero_2d
+from .gainsets import nonzero_2d, pairs
 
 INF = np.inf
 
@@ -43,17 +44,20 @@ def crossings(L0: np.ndarray, w: np.ndarray):
     (Im + → −), −1 upward.  Grid points exactly on the axis are nudged to +0.
     """
     up = L0.imag >= 0
-    m, i = nonzero_2d(up[:, 1:] != up[:, :-1])
-    a, b = L0[m, i], L0[m, i + 1]
-    t = a.imag / (a.imag - b.imag)
+    f = np.flatnonzero(up[:, 1:] != up[:, :-1])   # row-major over the (rows, n − 1) steps
+    m = f // max(L0.shape[1] - 1, 1)
+    a, b = np.take(L0, f + m), np.take(L0, f + m + 1)   # L0[m, i], L0[m, i + 1]
+    ai = a.imag
+    t = ai / (ai - b.imag)
     x = a.real + t * (b.real - a.real)
-    d = np.where(up[m, i], 1, -1)
+    d = np.where(ai >= 0, 1, -1)
     return m, x, d
 
 
-def _events(L0, w, origin):
-    """All winding events per model: (model, x, weight) incl. ω = 0 and the s = 0 indentation."""
-    m, x, d = crossings(L0, w)
+def _events(L0, w, origin, cross=None):
+    """All winding events per model: (model, x, weight) incl. ω = 0 and the s = 0 indentation;
+    ``cross``: crossings(L0, w) if at hand."""
+    m, x, d = crossings(L0, w) if cross is None else cross
     ms, xs, ws = [m], [x], [2 * d]
     n = L0.shape[0]
     idx = np.arange(n)
@@ -77,32 +81,36 @@ def gain_segments(L0, w, P, origin=None):
     """
     n = L0.shape[0]
     P = np.broadcast_to(np.asarray(P), (n,))
-    m, x, wt = _events(L0, w, origin)
-    base = np.bincount(m, weights=np.where(x == -INF, wt, 0), minlength=n)
+    if origin is None:
+        m, x, wt = _events(L0, w, None)
+        base = np.bincount(m, weights=np.where(x == -INF, wt, 0), minlength=n)
+    else:   # the indentation's arc through −∞ only counts (one upward crossing where < 0)
+        m, x, d = crossings(L0, w)
+        wt = 2 * d
+        base = (np.bincount(m, weights=np.where(x == -INF, wt, 0), minlength=n)
+                - (np.broadcast_to(np.asarray(origin, dtype=float), (n,)) < 0))
     neg = (x < 0) & np.isfinite(x)
     m, x, wt = m[neg], x[neg], wt[neg]
     order = np.lexsort((x, m))
     m, x, wt = m[order], x[order], wt[order]
+    k = len(m)
+    step = m[1:] != m[:-1]                                 # a new model starts after
+    first, last = np.ones(k, bool), np.ones(k, bool)
+    first[1:], last[:-1] = step, step
     cum = np.cumsum(wt)
-    first = np.concatenate([[True], m[1:] != m[:-1]]) if len(m) else np.zeros(0, bool)
-    start_cum = np.maximum.accumulate(np.where(first, np.arange(len(m)), 0)) if len(m) else m
-    before = cum[start_cum] - wt[start_cum] if len(m) else cum
-    W_after = base[m] + cum - before                       # W on (x_j, next)
-    last = np.concatenate([m[1:] != m[:-1], [True]]) if len(m) else np.zeros(0, bool)
-    nxt = np.where(last, 0.0, np.append(x[1:], 0.0))
-    # first segment of every model: (−∞, its first x) or (−∞, 0) without crossings
-    has = np.zeros(n, bool)
-    has[m] = True
+    start = np.searchsorted(m, m)                          # each model's first event
+    W_after = base[m] + cum - (cum[start] - wt[start])     # W on (x_j, next)
+    nxt = np.where(last, 0.0, np.concatenate((x[1:], [0.0])))
+    # first segment of every model: (−∞, its first x), or (−∞, 0) without crossings
     fx = np.zeros(n)
     fx[m[first]] = x[first]
-    p_lo = np.concatenate([np.full(n, -INF), x])
-    p_hi = np.concatenate([np.where(has, fx, 0.0), nxt])
-    W = np.concatenate([base, W_after])
-    mods = np.concatenate([np.arange(n), m])
+    p_hi = np.concatenate([fx, nxt])
     with np.errstate(divide="ignore"):
-        lo = np.where(np.isinf(p_lo), 0.0, -1 / p_lo)
+        lo = np.concatenate([np.zeros(n), -1 / x])         # x finite < 0; −∞ ↦ K = 0
         hi = np.where(p_hi == 0, INF, -1 / p_hi)
     keep = hi > lo
+    W = np.concatenate([base, W_after])
+    mods = np.concatenate([np.arange(n), m])
     return lo[keep], hi[keep], mods[keep], (W == P[mods])[keep]
 
 
@@ -122,27 +130,29 @@ def merged_by_model(segments, n: int) -> list[np.ndarray]:
     start[1:] = (mods[1:] != mods[:-1]) | (lo[1:] > hi[:-1])
     first = np.nonzero(start)[0]
     last = np.append(first[1:] - 1, len(lo) - 1) if len(first) else first
-    rows = np.column_stack([lo[first], hi[last]])
+    rows = pairs(lo[first], hi[last])
     return np.split(rows, np.searchsorted(mods[first], np.arange(1, n)))
 
 
-def unstable_poles(L, w, P, origin=None) -> np.ndarray:
-    """Closed-loop RHP poles Z of 1 + L (L at a fixed gain) per model: Z = P − W(−1)."""
+def unstable_poles(L, w, P, origin=None, cross=None) -> np.ndarray:
+    """Closed-loop RHP poles Z of 1 + L (L at a fixed gain) per model: Z = P − W(−1);
+    ``cross``: crossings(L, w) if at hand (``margins`` needs them too)."""
     P = np.broadcast_to(np.asarray(P), (L.shape[0],))
-    m, x, wt = _events(L, w, origin)
+    m, x, wt = _events(L, w, origin, cross)
     W = np.bincount(m, weights=np.where(x < -1, wt, 0), minlength=L.shape[0])
     return (P - W).astype(int)
 
 
-def margins(L, w):
+def margins(L, w, cross=None):
     """(gain margin [-], phase margin [rad], crossover [rad/s]) per model at a fixed gain.
 
     Gain margin: the smallest 1/|L| over the crossings of the negative real axis with
     |L| < 1 (∞ when none); phase margin: the smallest angle between L and −1 over the
     crossovers |L| = 1 (∞ when |L| < 1 everywhere).  Upper margins only; a gain set's
-    lower end is reported by the caller from stable_gain_set.
+    lower end is reported by the caller from stable_gain_set.  ``cross``: crossings(L, w) if
+    at hand.
     """
-    m, x, d = crossings(L, w)
+    m, x, d = crossings(L, w) if cross is None else cross
     gm = np.full(L.shape[0], INF)
     sel = (x < 0) & (x > -1)
     np.minimum.at(gm, m[sel], -1 / x[sel])
