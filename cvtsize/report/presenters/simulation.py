@@ -135,8 +135,8 @@ def csv_text(res) -> str:
     head = ",".join(h for _, h, _ in CSV)
     data = np.column_stack([to_unit(res.series[:, col[c]], u) if u not in ("-", "s")
                             else res.series[:, col[c]] for c, _, u in CSV])
-    lines = [",".join(f"{x:.10g}" for x in row) for row in data]
-    return head + "\n" + "\n".join(lines) + "\n"
+    row = ",".join(["%.10g"] * data.shape[1])      # one format per row, not one per number
+    return head + "\n" + "\n".join([row % tuple(r) for r in data.tolist()]) + "\n"
 
 
 def files(res) -> list[tuple[str, str]]:
@@ -144,18 +144,19 @@ def files(res) -> list[tuple[str, str]]:
 
 
 def _envelope(t, y, buckets=1500):
-    """Min/max per time bucket (for drawing only): a 1800 s run stays readable."""
+    """Min/max per time bucket (for drawing only): a 1800 s run stays readable.  Per bucket
+    its least and its largest sample (the first of equal ones), in time order."""
     if len(t) <= 2 * buckets:
         return t, y
     edges = np.linspace(0, len(t), buckets + 1).astype(int)
-    tt, yy = [], []
-    for a, b in zip(edges[:-1], edges[1:]):
-        seg = y[a:b]
-        i, j = int(np.argmin(seg)), int(np.argmax(seg))
-        for k in sorted((i, j)):
-            tt.append(t[a + k])
-            yy.append(seg[k])
-    return np.array(tt), np.array(yy)
+    start, size = edges[:-1], np.diff(edges)
+    k = start[:, None] + np.arange(size.max())          # the buckets as rows, padded
+    pad = k >= (start + size)[:, None]
+    seg = y[np.minimum(k, len(y) - 1)]
+    i = np.argmin(np.where(pad, np.inf, seg), axis=1)   # padding never wins: ties go to the
+    j = np.argmax(np.where(pad, -np.inf, seg), axis=1)  # first, and padding comes last
+    at = (start[:, None] + np.sort(np.stack([i, j], axis=1), axis=1)).ravel()
+    return t[at], y[at]
 
 
 def _panel(ax, t, y, **kw):
