@@ -5,12 +5,15 @@ Functions
 stage_plots(stage)            → [Plot]  the figures of one StageOutput (its result's presenter)
 write_plots(run, folder)      → {stage name: [(title, file name)]}  PNGs written into ``folder``,
                                 with the data files the results ship (``presenters.files(result)``)
+save_png(fig, path)           the figure as the report's PNG
 
 A ``Plot`` is a title, a file stem and a ``draw(fig)`` callable that fills a
 matplotlib Figure from the result object only.  PNGs are written without a
 timestamp or software tag, so the same spec gives the same files.  They are encoded here
 (``save_png``): RGB when every pixel is opaque, zlib level ``PNG_COMPRESSION`` — the same
 pixels as matplotlib's own PNG (RGBA, level 6) in half the encoding time and ~2 % fewer bytes.
+With more than one core, forked worker processes draw a share of the figures beside this one
+(each figure is drawn by one process alone, so the bytes do not depend on which).
 """
 from __future__ import annotations
 
@@ -23,6 +26,8 @@ from typing import Callable
 
 DPI = 150      # the report's figures: ≥ 1200 px wide at 8 in and more
 PNG_COMPRESSION = 3   # zlib level: 6 (PIL's default) takes twice the time for 7 % fewer bytes
+FORK_FIGURES = 4      # fewer figures than this: drawn here (a worker costs ~50 ms to start)
+MAX_PROCESSES = 4     # processes drawing figures at most (ten figures: the gain stops there)
 
 
 @dataclass
@@ -56,37 +61,113 @@ def save_png(fig, path) -> None:
     img.save(path, format="png", compress_level=PNG_COMPRESSION, dpi=(DPI, DPI))
 
 
-def write_plots(run, folder, prefix: str = "") -> dict[str, list[tuple[str, str]]]:
-    """Draw every stage's plots into ``folder`` as PNG; return titles and file names."""
-    import matplotlib
+RC = {"figure.dpi": DPI, "savefig.dpi": DPI, "font.size": 9, "axes.grid": True,
+      "grid.alpha": 0.3}
+_PLAN: list = []     # the figures of the write_plots call in progress: [(Plot, path)]
 
-    matplotlib.use("Agg", force=True)
+
+def _draw_one(i: int) -> None:
+    """Draw ``_PLAN[i]`` into its PNG (a temporary name first: no half-written figure)."""
     import matplotlib.pyplot as plt
-    from pathlib import Path
 
+    p, path = _PLAN[i]
+    with plt.rc_context(RC):
+        fig = plt.figure(figsize=p.size, layout="constrained")
+        try:
+            p.draw(fig)
+            tmp = path.with_name(f".{path.name}.tmp")
+            save_png(fig, tmp)
+            os.replace(tmp, path)
+        finally:
+            plt.close(fig)
+
+
+def _workers(n: int, jobs: int | None) -> int:
+    """Processes besides this one that draw the ``n`` figures: ``jobs`` − 1, or (None) one per
+    further core when there are enough figures to pay for it; none where this process cannot
+    be forked safely (no fork, or threads running)."""
+    import multiprocessing
+    import threading
+
+    if "fork" not in multiprocessing.get_all_start_methods() or threading.active_count() > 1:
+        return 0
+    if jobs is None:
+        try:
+            cores = len(os.sched_getaffinity(0))
+        except AttributeError:    # pragma: no cover - not Linux
+            cores = os.cpu_count() or 1
+        jobs = min(cores, MAX_PROCESSES) if n >= FORK_FIGURES else 1
+    return max(0, min(jobs, n // 2) - 1)
+
+
+def _shares(plan, k: int) -> list[list[int]]:
+    """The figures split over ``k`` processes, the largest first onto the least loaded (their
+    area in in² stands in for their cost); the lightest share first: this process's, which
+    writes the data files besides."""
+    load, shares = [0.0] * k, [[] for _ in range(k)]
+    for i in sorted(range(len(plan)), key=lambda i: -plan[i][0].size[0] * plan[i][0].size[1]):
+        j = load.index(min(load))
+        shares[j].append(i)
+        load[j] += plan[i][0].size[0] * plan[i][0].size[1]
+    return [shares[j] for j in sorted(range(k), key=lambda j: load[j])]
+
+
+def _draw_all(plan, jobs: int | None, also: Callable) -> None:
+    """Every figure of ``plan``, and ``also()`` (the data files) in this process; with
+    workers (``_workers``) forked beside it, each figure drawn by one process alone (the
+    same bytes either way), a worker's error raised here."""
+    global _PLAN
+    extra = _workers(len(plan), jobs)
+    _PLAN = plan
+    try:
+        if not extra:
+            for i in range(len(plan)):
+                _draw_one(i)
+            also()
+            return
+        import multiprocessing
+        from concurrent.futures import ProcessPoolExecutor
+
+        mine, *theirs = _shares(plan, extra + 1)
+        with ProcessPoolExecutor(extra, mp_context=multiprocessing.get_context("fork")) as pool:
+            futures = [pool.submit(_draw_one, i) for share in theirs for i in share]
+            for i in mine:
+                _draw_one(i)
+            also()
+            for f in futures:
+                f.result()
+    finally:
+        _PLAN = []
+
+
+def _write_files(run, folder, prefix: str, out: dict) -> None:
+    """The data files the results ship (e.g. a time series CSV) into ``folder``."""
     from . import presenters
 
-    folder = Path(folder)
-    folder.mkdir(parents=True, exist_ok=True)
-    out: dict[str, list[tuple[str, str]]] = {}
-    with plt.rc_context({"figure.dpi": DPI, "savefig.dpi": DPI, "font.size": 9,
-                         "axes.grid": True, "grid.alpha": 0.3}):
-        for stage in run.stages:
-            for p in stage_plots(stage):
-                fig = plt.figure(figsize=p.size, layout="constrained")
-                try:
-                    p.draw(fig)
-                    name = f"{prefix}{p.stem}.png"
-                    tmp = folder / f".{name}.tmp"      # no half-written figure on a crash
-                    save_png(fig, tmp)
-                    os.replace(tmp, folder / name)
-                finally:
-                    plt.close(fig)
-                out.setdefault(stage.name, []).append((p.title, name))
-    for stage in run.stages:   # the data files a result ships (e.g. a time series CSV)
+    for stage in run.stages:
         for name, text in presenters.files(stage.result):
             tmp = folder / f".{prefix}{name}.tmp"
             tmp.write_text(text, encoding="utf-8", newline="\n")
             os.replace(tmp, folder / f"{prefix}{name}")
             out.setdefault(stage.name, [])
+
+
+def write_plots(run, folder, prefix: str = "", jobs: int | None = None
+                ) -> dict[str, list[tuple[str, str]]]:
+    """Draw every stage's plots into ``folder`` as PNG and write the results' data files;
+    return titles and file names.  ``jobs``: processes drawing the figures (None: one per
+    core when it pays, see _workers)."""
+    import matplotlib
+
+    matplotlib.use("Agg", force=True)
+    from pathlib import Path
+
+    folder = Path(folder)
+    folder.mkdir(parents=True, exist_ok=True)
+    plan = [(stage.name, p) for stage in run.stages for p in stage_plots(stage)]
+    out: dict[str, list[tuple[str, str]]] = {}
+    for name, p in plan:
+        out.setdefault(name, []).append((p.title, f"{prefix}{p.stem}.png"))
+    _draw_all([(p, folder / f"{prefix}{p.stem}.png") for _, p in plan], jobs,
+              lambda: _write_files(run, folder, prefix, out))
     return out
