@@ -160,3 +160,30 @@ def test_a_workers_error_is_raised_and_leaves_no_half_written_figure(monkeypatch
     with pytest.raises(ValueError, match="cannot draw b-3"):
         write_plots(run, tmp_path, jobs=2)
     assert not list(tmp_path.glob(".*.tmp")) and not (tmp_path / "b-3.png").exists()
+
+
+@pytest.mark.parametrize("env, jobs", [("1", 1), ("3", 3), (None, None), ("x", None), ("0", None)])
+def test_report_draws_its_figures_on_cvtsize_jobs_processes(runner, tmp_path, monkeypatch,
+                                                            env, jobs):
+    """`cvtsize report -o` hands write_plots the processes ``CVTSIZE_JOBS`` names (as for
+    `check -j`; the test suite sets 1: its workers already fill the cores), else lets it
+    choose (one per core); a value that is not a whole number ≥ 1 is not a number of
+    processes."""
+    from conftest import SPEC
+    from cvtsize.cli import app
+    from cvtsize.report import plots
+
+    seen = []
+
+    def spy(run, folder, prefix="", jobs=None):
+        seen.append(jobs)
+        return {}
+
+    monkeypatch.setattr(plots, "write_plots", spy)
+    if env is None:
+        monkeypatch.delenv("CVTSIZE_JOBS", raising=False)
+    else:
+        monkeypatch.setenv("CVTSIZE_JOBS", env)
+    r = runner.invoke(app, ["report", str(SPEC), "-o", str(tmp_path / "r.md")])
+    assert r.exit_code == 0, r.output
+    assert seen == [jobs]

@@ -100,6 +100,15 @@ def _render_report(run, assets, template, strict, note):
         raise typer.Exit(EXIT_SPEC)
 
 
+def _figure_jobs() -> int | None:
+    """The processes that draw the figures: ``CVTSIZE_JOBS`` as for ``check -j`` (a whole
+    number ≥ 1; 1: this process alone), else one per core (report/plots.py decides)."""
+    import os
+
+    value = os.environ.get("CVTSIZE_JOBS", "").strip()
+    return int(value) if value.isdigit() and int(value) >= 1 else None
+
+
 def _draw_plots(run, assets: Path):
     """Draw into a temporary folder beside ``assets``; (folder, links).  Nothing final yet."""
     from ..report.plots import write_plots
@@ -111,7 +120,7 @@ def _draw_plots(run, assets: Path):
     except OSError as exc:
         raise UsageError(f"{assets}: -o: cannot write ({exc.strerror or exc})") from None
     try:
-        return tmp, write_plots(run, tmp)
+        return tmp, write_plots(run, tmp, jobs=_figure_jobs())
     except BaseException:
         import shutil
 
