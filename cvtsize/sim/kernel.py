@@ -154,7 +154,12 @@ def _compiling(kernel, model_name: str):
 
     key = hashlib.sha256(f"{kernel.py_func.__code__.co_filename}:{model_name}".encode())
     path = os.path.join(tempfile.gettempdir(), f"cvtsize-kernel-{key.hexdigest()[:16]}.lock")
-    with open(path, "a") as lock:
+    try:
+        lock = open(path, "a")
+    except OSError:           # another user's lock file, a read-only temp: compile unlocked
+        yield
+        return
+    with lock:
         fcntl.flock(lock, fcntl.LOCK_EX)
         try:
             yield
