@@ -39,11 +39,14 @@ BOX_PER_COLUMN, BOX_EXTRA = 3, 1
 
 @dataclass(frozen=True)
 class Block:
-    """One piece of a laid-out table: ``lines`` of text, or a rich ``table``."""
+    """One piece of a laid-out table: ``lines`` of text, or a rich ``table`` (with its
+    ``grid``)."""
 
     lines: tuple = ()
     table: object = None
     style: str | None = None
+    #: the table's (headers, rows, column widths): report/boxtable.py draws it without rich
+    grid: tuple | None = None
 
 
 def wrap(text: str, width: int, indent: str = "", subsequent: str | None = None) -> list[str]:
@@ -171,7 +174,8 @@ def _block(t, cols, keys, measured, width) -> Block:
     keep = list(range(keys)) + cols
     widths = allocate([least[j] for j in keep],
                       tuple([n[j] for j in keep] for n in natural), width)
-    return Block(table=rich_table(_sub(t, cols, "", keys), widths))
+    sub = _sub(t, cols, "", keys)
+    return Block(table=rich_table(sub, widths), grid=(sub.headers, sub.rows, widths))
 
 
 def rich_table(t, widths=None):

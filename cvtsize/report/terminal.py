@@ -106,10 +106,24 @@ class Writer:
         if self.plain:
             t = plain_table(t)
         for block in fit(t, self.width):
-            if block.table is not None:
+            drawn = self._drawn(block)
+            if drawn is not None:
+                from rich.text import Text
+
+                self.console.print(Text("\n".join(drawn)), soft_wrap=True)
+            elif block.table is not None:
                 self.console.print(block.table, width=self.width)
             for ln in block.lines:
                 self.line(ln, block.style)
+
+    def _drawn(self, block):
+        """The block's table as lines (report/boxtable.py) where rich would draw the same
+        characters and nothing else: no colour or style, UTF-8; else None."""
+        if block.grid is None or self.plain or self.console.color_system is not None:
+            return None
+        from .boxtable import lines
+
+        return lines(*block.grid, self.width)
 
     def rule(self, title) -> None:
         from rich.text import Text
