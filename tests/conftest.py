@@ -150,6 +150,22 @@ def pytest_collection_modifyitems(config, items):
             item.add_marker(pytest.mark.xdist_group(item.module.__name__))
 
 
+def partials(f, x0, rel=1e-4) -> list:
+    """∂f/∂x_k at x0 for every k: central differences with a step of ``rel``·|x_k|,
+    Richardson-extrapolated ((4 D(h/2) − D(h))/3: error O(h⁴)) — the independent route the
+    closed-form linearizations (eq. 2.19's M1 … M5) are judged against."""
+    out = []
+    for k in range(len(x0)):
+        def d(h):
+            up, dn = list(x0), list(x0)
+            up[k] += h
+            dn[k] -= h
+            return (f(up) - f(dn)) / (2 * h)
+        h = rel * abs(x0[k])
+        out.append((4 * d(h / 2) - d(h)) / 3)
+    return out
+
+
 def write_valve_frf(path, gain, points=4000):
     """A measured valve FRF CSV: the reference spec's parametric valve (``gain``, a 5 Hz pole,
     a 2 ms delay) at ``points`` log-spaced frequencies, 1e-6 … 2e4 Hz."""

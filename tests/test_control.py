@@ -14,7 +14,7 @@ import numpy as np
 import pytest
 from scipy.optimize import brentq
 
-from conftest import RPM, SPEC
+from conftest import RPM, SPEC, partials
 from cvtsize.cli import app
 from cvtsize.physics import control as ctl
 
@@ -55,18 +55,7 @@ def test_linearization_equals_the_numerical_derivative(loop_and_kin, we_rpm, ae_
     assert abs(float(loop.g(*x0, arr))) < 1e-9 * abs(x0[2] * w_g / x0[1])   # steady: ω̇_g = 0
     M = [float(m) for m in loop.jacobian(*x0, arr)]
 
-    def g(x):
-        return float(loop.g(*x, arr))
-
-    for k in range(5):
-        h = 1e-4 * abs(x0[k])
-
-        def d(h):
-            up, dn = list(x0), list(x0)
-            up[k] += h
-            dn[k] -= h
-            return (g(up) - g(dn)) / (2 * h)
-        num = (4 * d(h / 2) - d(h)) / 3
+    for k, num in enumerate(partials(lambda x: float(loop.g(*x, arr)), x0)):
         assert M[k] == pytest.approx(num, rel=1e-6, abs=1e-12 * max(abs(num), 1)), (k, M[k], num)
 
 

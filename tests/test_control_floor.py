@@ -19,7 +19,7 @@ import numpy as np
 import pytest
 from scipy.optimize import brentq
 
-from conftest import RPM
+from conftest import RPM, partials
 
 SPRING = "      preload: 30000 N"
 
@@ -96,18 +96,8 @@ class Independent:
         return kap * F_s + (-r * dw_e / w_e) / (self.r_bi * w_e * self.sigma(r)), F_s
 
     def jacobian(self, x0):
-        """M1 … M5: Richardson-extrapolated central differences of g."""
-        out = []
-        for k in range(5):
-            h = 1e-4 * abs(x0[k])
-
-            def d(h):
-                up, dn = list(x0), list(x0)
-                up[k] += h
-                dn[k] -= h
-                return (self.g(*up) - self.g(*dn)) / (2 * h)
-            out.append((4 * d(h / 2) - d(h)) / 3)
-        return out
+        """M1 … M5: Richardson-extrapolated central differences of g (conftest.partials)."""
+        return partials(lambda x: self.g(*x), x0)
 
 
 def _designed(res):

@@ -16,11 +16,11 @@ from __future__ import annotations
 
 import os
 import statistics
-import subprocess
 import sys
 import tempfile
-import time
 from pathlib import Path
+
+from timing import process
 
 ROOT = Path(__file__).resolve().parents[2]
 SPECS = sorted(str(p) for p in (ROOT / "specs").glob("*.yaml"))
@@ -36,15 +36,7 @@ def _env(cache: str) -> dict:
 
 def timed(cmd, env) -> tuple[float, float]:
     """(wall, CPU) seconds of one process, its workers' CPU included."""
-    import resource
-
-    before = resource.getrusage(resource.RUSAGE_CHILDREN)
-    t0 = time.perf_counter()
-    subprocess.run(cmd, check=False, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
-                   cwd=ROOT, env=env)
-    wall = time.perf_counter() - t0
-    after = resource.getrusage(resource.RUSAGE_CHILDREN)
-    return wall, (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
+    return process(cmd, ROOT, env)[:2]
 
 
 def _medians(cmds: dict, env, n: int) -> dict:

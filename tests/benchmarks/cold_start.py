@@ -14,12 +14,11 @@ benchmarks being a test module).
 from __future__ import annotations
 
 import os
-import resource
 import statistics
-import subprocess
 import sys
-import time
 from pathlib import Path
+
+from timing import process, without_bytecode_switch
 
 ROOT = Path(__file__).resolve().parents[2]
 SPEC = ROOT / "specs" / "cs-pto.yaml"
@@ -30,18 +29,12 @@ GOAL = 3.0
 # compile every module anew, which is the development setup's cost, not the tool's: the
 # processes timed here may write and reuse __pycache__ (the warm-up run writes it).  The
 # result cache is off (--no-cache, and CVTSIZE_NO_CACHE is not inherited either way).
-ENV = {k: v for k, v in os.environ.items() if k not in ("PYTHONDONTWRITEBYTECODE",)}
+ENV = without_bytecode_switch()
 
 
 def timed(cmd) -> tuple[float, float]:
     """(wall, CPU) seconds of one process."""
-    before = resource.getrusage(resource.RUSAGE_CHILDREN)
-    t0 = time.perf_counter()
-    subprocess.run(cmd, check=False, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, cwd=ROOT,
-                   env=ENV)
-    wall = time.perf_counter() - t0
-    after = resource.getrusage(resource.RUSAGE_CHILDREN)
-    return wall, (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
+    return process(cmd, ROOT, ENV)[:2]
 
 
 def _without_simulation() -> Path:

@@ -23,7 +23,6 @@ from __future__ import annotations
 
 import argparse
 import json
-import os
 import statistics
 import subprocess
 import sys
@@ -32,6 +31,7 @@ import time
 from pathlib import Path
 
 import numpy as np
+from timing import process, without_bytecode_switch
 
 ROOT = Path(__file__).resolve().parents[2]
 sys.path.insert(0, str(ROOT))
@@ -40,7 +40,7 @@ sys.path.insert(0, str(ROOT / "tests"))
 FS = 1000.0
 GAINS, POLES = [[1.0, 0.5], [-0.3, 2.0]], [[0.9, 0.7], [0.95, 0.8]]
 # From bytecode, as an installed package runs (cold_start.py says why).
-ENV = {k: v for k, v in os.environ.items() if k != "PYTHONDONTWRITEBYTECODE"}
+ENV = without_bytecode_switch()
 
 
 def _experiment(N, realizations=2):
@@ -74,10 +74,7 @@ def _files(x, u, y, folder: Path):
 
 
 def _timed(cmd) -> float:
-    t0 = time.perf_counter()
-    subprocess.run(cmd, check=False, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
-                   cwd=ROOT, env=ENV)
-    return time.perf_counter() - t0
+    return process(cmd, ROOT, ENV)[0]
 
 
 def cold(data, desc, n: int):

@@ -225,20 +225,14 @@ def _verdict_runs(repeat):
 def _cold_check(n):
     """Cold `cvtsize check specs/cs-pto.yaml -f json --no-cache` processes (bytecode, warm
     kernel cache) against `python -c "import numpy"`, interleaved: medians and ratios."""
-    import os
-    import subprocess
+    from timing import process, without_bytecode_switch
 
-    env = {k: v for k, v in os.environ.items() if k != "PYTHONDONTWRITEBYTECODE"}
+    env = without_bytecode_switch()
     base = [sys.executable, "-c", "import numpy"]
     tool = [sys.executable, "-m", "cvtsize", "check", str(SPEC), "-f", "json", "--no-cache"]
 
     def timed(cmd):
-        t0, c0 = time.perf_counter(), os.times()
-        subprocess.run(cmd, cwd=ROOT, env=env, stdout=subprocess.DEVNULL,
-                       stderr=subprocess.DEVNULL, check=False)
-        c1 = os.times()
-        return time.perf_counter() - t0, (c1.children_user - c0.children_user
-                                          + c1.children_system - c0.children_system)
+        return process(cmd, ROOT, env)[:2]
 
     timed(base), timed(tool)                       # bytecode written, kernel loaded
     tb, tt = [], []

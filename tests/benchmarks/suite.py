@@ -14,26 +14,13 @@ ratio to `import numpy` (the median of 5 before and 5 after).  Not collected by 
 from __future__ import annotations
 
 import argparse
-import resource
 import statistics
 import subprocess
 import sys
 import tempfile
-import time
 from pathlib import Path
 
-ROOT = Path(__file__).resolve().parents[2]
-
-
-def timed(cmd, cwd) -> tuple[float, float, int]:
-    """(wall, CPU of the process tree, exit code) of one command."""
-    before = resource.getrusage(resource.RUSAGE_CHILDREN)
-    t0 = time.perf_counter()
-    code = subprocess.run(cmd, cwd=cwd, stdout=subprocess.DEVNULL,
-                          stderr=subprocess.DEVNULL).returncode
-    wall = time.perf_counter() - t0
-    after = resource.getrusage(resource.RUSAGE_CHILDREN)
-    return wall, (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime), code
+from timing import ROOT, process as timed
 
 
 def numpy_baseline(n: int = 5) -> float:
