@@ -48,13 +48,14 @@ def test_every_bundled_table_is_drawn_as_rich_draws_it(tables, width):
     drawn = 0
     for t in tables:
         for block in fit(t, width):
-            if block.grid is None:
+            if block.table is None:
                 continue
-            mine = boxtable.lines(*block.grid, width)
+            sub, widths = block.table
+            mine = boxtable.lines(sub.headers, sub.rows, widths, width)
             if mine is None:      # only where rich must shrink it: wider than the width
-                assert sum(w + 3 for w in block.grid[2]) + 1 > width, (t.title, width)
+                assert sum(w + 3 for w in widths) + 1 > width, (t.title, width)
                 continue
-            assert mine == _rich(block.table, width), (t.title, width)
+            assert mine == _rich(rich_table(sub, widths), width), (t.title, width)
             drawn += 1
     assert drawn >= len(tables) // 2
 

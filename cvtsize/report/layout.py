@@ -20,7 +20,7 @@ printed as wrapped lines at the full width, not at the table's.
 
 Functions
 ---------
-fit(table, width)             → [Block]: what to print (a rich table or lines), in order
+fit(table, width)             → [Block]: what to print (a table and its widths, or lines)
 wrap(text, width, indent)     text wrapped between words at ``width`` (never inside a word)
 plain_table(table)            the table with every string in ASCII (a stream without UTF-8)
 """
@@ -39,14 +39,12 @@ BOX_PER_COLUMN, BOX_EXTRA = 3, 1
 
 @dataclass(frozen=True)
 class Block:
-    """One piece of a laid-out table: ``lines`` of text, or a rich ``table`` (with its
-    ``grid``)."""
+    """One piece of a laid-out table: ``lines`` of text, or a ``table``: (the Table of its
+    columns, their widths), drawn by report/boxtable.py or by rich (``rich_table``)."""
 
     lines: tuple = ()
-    table: object = None
+    table: tuple | None = None
     style: str | None = None
-    #: the table's (headers, rows, column widths): report/boxtable.py draws it without rich
-    grid: tuple | None = None
 
 
 def wrap(text: str, width: int, indent: str = "", subsequent: str | None = None) -> list[str]:
@@ -174,8 +172,7 @@ def _block(t, cols, keys, measured, width) -> Block:
     keep = list(range(keys)) + cols
     widths = allocate([least[j] for j in keep],
                       tuple([n[j] for j in keep] for n in natural), width)
-    sub = _sub(t, cols, "", keys)
-    return Block(table=rich_table(sub, widths), grid=(sub.headers, sub.rows, widths))
+    return Block(table=(_sub(t, cols, "", keys), widths))
 
 
 def rich_table(t, widths=None):

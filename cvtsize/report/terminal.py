@@ -106,24 +106,26 @@ class Writer:
         if self.plain:
             t = plain_table(t)
         for block in fit(t, self.width):
-            drawn = self._drawn(block)
-            if drawn is not None:
-                from rich.text import Text
-
-                self.console.print(Text("\n".join(drawn)), soft_wrap=True)
-            elif block.table is not None:
-                self.console.print(block.table, width=self.width)
+            if block.table is not None:
+                self._table(*block.table)
             for ln in block.lines:
                 self.line(ln, block.style)
 
-    def _drawn(self, block):
-        """The block's table as lines (report/boxtable.py) where rich would draw the same
-        characters and nothing else: no colour or style, UTF-8; else None."""
-        if block.grid is None or self.plain or self.console.color_system is not None:
-            return None
-        from .boxtable import lines
+    def _table(self, t, widths) -> None:
+        """A laid-out table: its lines drawn here (report/boxtable.py) where rich would draw
+        the same characters and nothing else — no colour or style, UTF-8 —, else by rich."""
+        from rich.text import Text
 
-        return lines(*block.grid, self.width)
+        from .boxtable import lines
+        from .layout import rich_table
+
+        drawn = None
+        if not self.plain and self.console.color_system is None:
+            drawn = lines(t.headers, t.rows, widths, self.width)
+        if drawn is not None:
+            self.console.print(Text("\n".join(drawn)), soft_wrap=True)
+        else:
+            self.console.print(rich_table(t, widths), width=self.width)
 
     def rule(self, title) -> None:
         from rich.text import Text
