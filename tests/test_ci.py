@@ -355,7 +355,13 @@ def test_diff_keeps_rows_with_the_same_label_apart(runner, tmp_path):
 #: — pydantic's plugin loader with importlib.metadata (cli/startup.py), numpy.ma (which
 #: np.unique imports: physics/grids.py), the terminal renderer's rich for JSON
 NOT_ON_THE_CHECK_PATH = ("numba", "scipy", "matplotlib", "pint", "jinja2", "tabulate",
-                         "importlib.metadata", "pydantic.plugin._loader", "numpy.ma", "rich")
+                         "importlib.metadata", "pydantic.plugin._loader", "numpy.ma", "rich",
+                         # the simulation stage beyond what the pipeline reads of it (its
+                         # name, needs, applies): its runs, plants, checks and result records
+                         "cvtsize.sim", "cvtsize.stages.simulation.runs",
+                         "cvtsize.stages.simulation.result", "cvtsize.stages.simulation.checks",
+                         "cvtsize.stages.simulation.corners",
+                         "cvtsize.stages.simulation.envelope")
 
 
 def test_a_check_without_a_simulation_imports_no_heavy_module():
