@@ -45,6 +45,29 @@ RPM = 2 * math.pi / 60
 ERROR_LINE = re.compile(r"^(?P<file>[^:\n]+):(?P<line>\d+): (?P<path>[^:\n]+): (?P<msg>.+)$")
 
 
+def _commands_once():
+    """typer's CliRunner builds the click command tree of the app at every invoke (~9 ms,
+    ~950 invokes a session); a cvtsize process builds it once.  The tests build it once per
+    app and commands registered on it (a test that registers one gets a tree with it)."""
+    import typer.testing
+
+    built: dict = {}
+    build = typer.testing._get_command
+
+    def command(app):
+        key = (id(app), tuple(id(c) for c in app.registered_commands),
+               tuple(id(g) for g in app.registered_groups), id(app.registered_callback))
+        if key not in built:
+            built.clear()
+            built[key] = build(app)
+        return built[key]
+
+    typer.testing._get_command = command
+
+
+_commands_once()
+
+
 @pytest.fixture
 def runner():
     return CliRunner()
