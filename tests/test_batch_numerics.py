@@ -14,6 +14,8 @@ from types import SimpleNamespace
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from cvtsize.physics import geometry as geo
 
@@ -118,3 +120,29 @@ def test_the_rules_over_a_batch_are_the_rules_of_each_design():
         alone = consistency(P.apply(loaded.spec, {p: float(v[i]) for p, v in values.items()}))
         assert flagged[i] == bool(alone), (i, alone)
         assert all(isinstance(m, str) for _, m in alone)
+
+
+@settings(max_examples=60, deadline=None)
+@given(st.floats(0.05, 0.5), st.floats(0.1, 0.99), st.floats(0.05, 0.95), st.floats(0.97, 1.03),
+       st.integers(1, 40), st.booleans())
+def test_the_float_replay_and_the_array_loop_end_where_the_plain_bisection_does(
+        a, f_max, f_min, stretch, n, arrays):
+    """Both routes of ``bisect`` with a guess — halvings on Python floats point by point
+    (up to _REPLAY_UP_TO points) and every halving as arrays (more points) — against the plain
+    80-halving bisection, bit for bit: random geometries, lengths a little off the radii
+    limits' (some ratios outside what the belt allows: NaN both ways)."""
+    rmax = a / 2 * f_max
+    rmin = rmax * f_min
+    L = float(geo.belt_length(a, rmax, rmin)) * stretch
+    r = np.geomspace(0.2, 5.0, n)
+    R = np.linspace(rmin * 0.8, rmax * 1.1, n)
+    limit = geo._REPLAY_UP_TO
+    try:
+        if arrays:
+            geo._REPLAY_UP_TO = -1
+        with np.errstate(all="ignore"):
+            assert _same(geo.radii_at_ratio(a, L, r)[1], _plain_radii(a, L, r))
+            assert _same(geo.partner_radius(a, L, R), _plain_partner(a, L, R))
+            assert _same(geo.radii_at_ratio(a, L, float(r[0]))[1], _plain_radii(a, L, r[0]))
+    finally:
+        geo._REPLAY_UP_TO = limit

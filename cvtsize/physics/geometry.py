@@ -56,6 +56,8 @@ def bisect(too_high, lo, hi, iters=_BISECT_ITERS, guess=None, scale=0.0):
     guess = np.broadcast_to(guess, shape).reshape(-1)
     band = _GUESS_BAND * (np.abs(guess) + np.broadcast_to(scale, shape).reshape(-1))
     g_lo, g_hi = guess - band, guess + band
+    if lo.size <= _REPLAY_UP_TO:
+        return _replayed(too_high, (lo, hi, g_lo, g_hi), iters).reshape(shape)[()]
     for i in range(iters):
         mid = 0.5 * (lo + hi)
         up = mid > g_hi
@@ -68,6 +70,71 @@ def bisect(too_high, lo, hi, iters=_BISECT_ITERS, guess=None, scale=0.0):
         hi = np.where(up, mid, hi)
         lo = np.where(up, lo, mid)
     return (0.5 * (lo + hi)).reshape(shape)[()]
+
+
+#: up to this many points ``bisect`` replays the halvings the guess answers on Python floats,
+#: point by point (IEEE doubles: the same sums and products as numpy's), and only the few
+#: halvings near each root as arrays — for a few hundred points, a fraction of 80 array passes
+_REPLAY_UP_TO = 512
+
+
+def _known_halvings(lo, hi, g_lo, g_hi, iters):
+    """Per point (flat arrays): the halvings whose answer lies outside the guess's band
+    [g_lo, g_hi], made on Python floats until a midpoint falls inside it (or is NaN) →
+    (lo, hi, halvings made) lists; ``iters`` halvings made: the point is final (its interval
+    no longer changes, or all were made)."""
+    los, his, made = [], [], []
+    for lo_, hi_, gl, gh in zip(lo.tolist(), hi.tolist(), g_lo.tolist(), g_hi.tolist()):
+        k = 0
+        while k < iters:
+            mid = 0.5 * (lo_ + hi_)
+            if mid > gh:
+                if mid == hi_:
+                    k = iters
+                    break
+                hi_ = mid
+            elif mid < gl:
+                if mid == lo_:
+                    k = iters
+                    break
+                lo_ = mid
+            else:
+                break            # near the guess (or NaN): the predicate is asked
+            k += 1
+        los.append(lo_)
+        his.append(hi_)
+        made.append(k)
+    return los, his, made
+
+
+def _replayed(too_high, bounds, iters):
+    """``bisect`` with a guess, the known halvings on floats (_known_halvings), the rest as
+    arrays over the points still open, each to its own ``iters`` halvings or until its
+    interval stops changing: every point ends where the all-array loop leaves it (a point's
+    halvings depend on that point alone).  ``bounds``: flat (lo, hi, g_lo, g_hi)."""
+    g_lo, g_hi = bounds[2], bounds[3]
+    los, his, made = _known_halvings(*bounds, iters)
+    out_lo, out_hi, k = np.array(los), np.array(his), np.array(made)
+    idx = np.flatnonzero(k < iters)
+    lo, hi, k = out_lo[idx], out_hi[idx], k[idx]
+    while idx.size:
+        mid = 0.5 * (lo + hi)
+        up = mid > g_hi[idx]
+        near = ~(up | (mid < g_lo[idx]))
+        if near.any():
+            where = np.zeros(out_lo.size, dtype=bool)
+            where[idx[near]] = True
+            up[near] = too_high(mid[near], where)
+        fixed = np.where(up, mid == hi, mid == lo)
+        hi = np.where(up, mid, hi)
+        lo = np.where(up, lo, mid)
+        k += 1
+        done = fixed | (k >= iters)
+        if done.any():
+            out_lo[idx[done]], out_hi[idx[done]] = lo[done], hi[done]
+            keep = ~done
+            idx, lo, hi, k = idx[keep], lo[keep], hi[keep], k[keep]
+    return 0.5 * (out_lo + out_hi)
 
 
 def _flat(shape, *xs):
