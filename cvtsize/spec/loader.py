@@ -41,10 +41,21 @@ class LineMap:
 
     def path_at(self, line: int) -> str:
         """Dotted path of the deepest key or item that starts on ``line``."""
-        on_line = [p for p, ln in self.lines.items() if ln == line]
+        on_line = self._by_line().get(line, [])
         keys = [p for p in on_line if p and isinstance(p[-1], str)]
         best = max(keys or on_line, key=len, default=())
         return dotted(best)
+
+    def _by_line(self) -> dict[int, list]:
+        """Line → the paths on it, in the map's order; made once (again if paths were added
+        since: the map only grows while the file is read)."""
+        cached = self.__dict__.get("_index")
+        if cached is None or cached[0] != len(self.lines):
+            index: dict[int, list] = {}
+            for p, ln in self.lines.items():
+                index.setdefault(ln, []).append(p)
+            cached = self.__dict__["_index"] = (len(self.lines), index)
+        return cached[1]
 
 
 # A spec is a few kilobytes of plain YAML; anything far beyond is a mistake or an attack.

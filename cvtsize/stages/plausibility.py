@@ -32,6 +32,19 @@ def _values(value):
     return []
 
 
+#: (model class, field name) → (its usual range or None, its unit or "-"): a class's fields
+#: do not change, so each is looked up once per process
+_USUAL: dict = {}
+
+
+def _usual(cls, name, info):
+    key = (cls, name)
+    if key not in _USUAL:
+        u = usual_of(info)
+        _USUAL[key] = (u, (unit_of(info) or "-") if u is not None else "-")
+    return _USUAL[key]
+
+
 def outside(spec: BaseModel, prefix: str = "", seen: list | None = None
             ) -> list[tuple[str, float, Usual, str]]:
     """(dotted path, value, its usual range, unit) of every value outside its usual range;
@@ -47,10 +60,9 @@ def outside(spec: BaseModel, prefix: str = "", seen: list | None = None
             for i, item in enumerate(value):
                 out += outside(item, f"{path}[{i}]", seen)
             continue
-        u = usual_of(info)
+        u, unit = _usual(type(spec), name, info)
         if u is None:
             continue
-        unit = unit_of(info) or "-"
         if seen is not None and _values(value):
             seen.append(path)
         for x in _values(value):
