@@ -112,17 +112,17 @@ def _replayed(too_high, bounds, iters):
     arrays over the points still open, each to its own ``iters`` halvings or until its
     interval stops changing: every point ends where the all-array loop leaves it (a point's
     halvings depend on that point alone).  ``bounds``: flat (lo, hi, g_lo, g_hi)."""
-    g_lo, g_hi = bounds[2], bounds[3]
     los, his, made = _known_halvings(*bounds, iters)
     out_lo, out_hi, k = np.array(los), np.array(his), np.array(made)
     idx = np.flatnonzero(k < iters)
-    lo, hi, k = out_lo[idx], out_hi[idx], k[idx]
+    lo, hi, k, g_lo, g_hi = out_lo[idx], out_hi[idx], k[idx], bounds[2][idx], bounds[3][idx]
+    where = np.zeros(out_lo.size, dtype=bool)
     while idx.size:
         mid = 0.5 * (lo + hi)
-        up = mid > g_hi[idx]
-        near = ~(up | (mid < g_lo[idx]))
+        up = mid > g_hi
+        near = ~(up | (mid < g_lo))
         if near.any():
-            where = np.zeros(out_lo.size, dtype=bool)
+            where[:] = False
             where[idx[near]] = True
             up[near] = too_high(mid[near], where)
         fixed = np.where(up, mid == hi, mid == lo)
@@ -133,7 +133,7 @@ def _replayed(too_high, bounds, iters):
         if done.any():
             out_lo[idx[done]], out_hi[idx[done]] = lo[done], hi[done]
             keep = ~done
-            idx, lo, hi, k = idx[keep], lo[keep], hi[keep], k[keep]
+            idx, lo, hi, k, g_lo, g_hi = (x[keep] for x in (idx, lo, hi, k, g_lo, g_hi))
     return 0.5 * (out_lo + out_hi)
 
 

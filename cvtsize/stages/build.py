@@ -188,22 +188,24 @@ def _over_grid(f, x):
     return f(x.reshape(-1), axis=-1) if x.ndim <= 1 else f(x, axis=-1, keepdims=True)
 
 
+# the reductions as the ufuncs' own reduce (what np.max, np.sum, np.all, np.any call, without
+# their Python wrappers: the same results, a few µs less each, ~150 calls a run)
 def grid_max(x):
     """Largest value over the grid (NaN propagates): a float-like, or (N, 1)."""
-    return _over_grid(np.max, x)
+    return _over_grid(np.maximum.reduce, x)
 
 
 def grid_min(x):
     """Smallest value over the grid (NaN propagates)."""
-    return _over_grid(np.min, x)
+    return _over_grid(np.minimum.reduce, x)
 
 
 def grid_all(x):
-    return _over_grid(np.all, x)
+    return _over_grid(np.logical_and.reduce, x)
 
 
 def grid_any(x):
-    return _over_grid(np.any, x)
+    return _over_grid(np.logical_or.reduce, x)
 
 
 def at_point(x, i):
@@ -215,7 +217,7 @@ def at_point(x, i):
 
 def grid_sum(x):
     """How many / how much over the grid: an int-like, or (N, 1)."""
-    return _over_grid(np.sum, x)
+    return _over_grid(np.add.reduce, x)
 
 
 def grid_least(x):
