@@ -122,27 +122,53 @@ def test_the_rules_over_a_batch_are_the_rules_of_each_design():
         assert all(isinstance(m, str) for _, m in alone)
 
 
-@settings(max_examples=60, deadline=None)
+ROUTES = {"window": {}, "replay": {"_WINDOW_MAX": 0}, "arrays": {"_REPLAY_UP_TO": -1}}
+
+
+@pytest.mark.parametrize("route", ROUTES)
+@settings(max_examples=40, deadline=None)
 @given(st.floats(0.05, 0.5), st.floats(0.1, 0.99), st.floats(0.05, 0.95), st.floats(0.97, 1.03),
-       st.integers(1, 40), st.booleans())
-def test_the_float_replay_and_the_array_loop_end_where_the_plain_bisection_does(
-        a, f_max, f_min, stretch, n, arrays):
-    """Both routes of ``bisect`` with a guess — halvings on Python floats point by point
-    (up to _REPLAY_UP_TO points) and every halving as arrays (more points) — against the plain
-    80-halving bisection, bit for bit: random geometries, lengths a little off the radii
-    limits' (some ratios outside what the belt allows: NaN both ways)."""
+       st.integers(1, 40))
+def test_each_route_of_the_guessed_bisection_ends_where_the_plain_one_does(
+        route, a, f_max, f_min, stretch, n):
+    """Every route of ``bisect`` with a guess — the predicate asked once over each band
+    (_windowed, the rest replayed), the halvings replayed on Python floats (_replayed), every
+    halving as arrays (more than _REPLAY_UP_TO points) — against the plain 80-halving
+    bisection, bit for bit: random geometries, lengths a little off the radii limits' (some
+    ratios outside what the belt allows: NaN both ways)."""
     rmax = a / 2 * f_max
     rmin = rmax * f_min
     L = float(geo.belt_length(a, rmax, rmin)) * stretch
     r = np.geomspace(0.2, 5.0, n)
     R = np.linspace(rmin * 0.8, rmax * 1.1, n)
-    limit = geo._REPLAY_UP_TO
+    saved = {k: getattr(geo, k) for k in ROUTES[route]}
     try:
-        if arrays:
-            geo._REPLAY_UP_TO = -1
+        for k, v in ROUTES[route].items():
+            setattr(geo, k, v)
         with np.errstate(all="ignore"):
             assert _same(geo.radii_at_ratio(a, L, r)[1], _plain_radii(a, L, r))
             assert _same(geo.partner_radius(a, L, R), _plain_partner(a, L, R))
             assert _same(geo.radii_at_ratio(a, L, float(r[0]))[1], _plain_radii(a, L, r[0]))
     finally:
-        geo._REPLAY_UP_TO = limit
+        for k, v in saved.items():
+            setattr(geo, k, v)
+
+
+def test_a_band_whose_answers_fall_and_rise_is_replayed_beside_the_windowed_ones(monkeypatch):
+    """Rounding makes belt_length(a, R, y) > L fall back to False just past its first True at
+    some radii (the reference spec's partner of radius_max is one): those points go to the
+    replay, the others are settled by their band — one call, both routes, the plain bisection's
+    radii."""
+    a, L = 0.14, float(geo.belt_length(0.14, 0.0676, 0.0277))
+    R = np.linspace(0.0277, 0.0676, 200)
+    routes = []
+    real = geo._windowed
+
+    def spy(*args):
+        out = real(*args)
+        routes.append(out[1].size)
+        return out
+
+    monkeypatch.setattr(geo, "_windowed", spy)
+    assert _same(geo.partner_radius(a, L, R), _plain_partner(a, L, R))
+    assert 0 < routes[0] < R.size, routes

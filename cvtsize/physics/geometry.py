@@ -39,9 +39,11 @@ def bisect(too_high, lo, hi, iters=_BISECT_ITERS, guess=None, scale=0.0):
     where a midpoint falls within _GUESS_BAND · (|guess| + ``scale``) of the guess (``scale``:
     the size of the quantities the predicate rounds, e.g. L; elsewhere ``mid > guess`` is its
     answer), as ``too_high(x, where)`` at those points alone (``where`` a mask over the
-    flattened shape) — the same result bit for bit
-    (tests/test_batch.py), at a fraction of the cost; and halving stops once no interval can
-    change any more.
+    flattened shape, or an index array into it: one point per value) — the same result bit
+    for bit (tests/test_batch_numerics.py), at a fraction of the cost; and halving stops once
+    no interval can change any more.  Up to _REPLAY_UP_TO points, the predicate is asked once
+    at every double of each band instead, where that settles the halvings' end
+    (``_windowed``), and the halvings are replayed elsewhere (``_replayed``).
     """
     lo, hi = np.broadcast_arrays(np.asarray(lo, dtype=float), np.asarray(hi, dtype=float))
     if guess is None:
@@ -57,7 +59,11 @@ def bisect(too_high, lo, hi, iters=_BISECT_ITERS, guess=None, scale=0.0):
     band = _GUESS_BAND * (np.abs(guess) + np.broadcast_to(scale, shape).reshape(-1))
     g_lo, g_hi = guess - band, guess + band
     if lo.size <= _REPLAY_UP_TO:
-        return _replayed(too_high, (lo, hi, g_lo, g_hi), iters).reshape(shape)[()]
+        out, rest = _windowed(too_high, (lo, hi, g_lo, g_hi), iters)
+        if rest.size:
+            out[rest] = _replayed(too_high, tuple(x[rest] for x in (lo, hi, g_lo, g_hi)),
+                                  iters, (rest, lo.size))
+        return out.reshape(shape)[()]
     for i in range(iters):
         mid = 0.5 * (lo + hi)
         up = mid > g_hi
@@ -76,6 +82,46 @@ def bisect(too_high, lo, hi, iters=_BISECT_ITERS, guess=None, scale=0.0):
 #: point by point (IEEE doubles: the same sums and products as numpy's), and only the few
 #: halvings near each root as arrays — for a few hundred points, a fraction of 80 array passes
 _REPLAY_UP_TO = 512
+
+
+#: the most doubles per point ``_windowed`` asks the predicate at (a band of ~1e-15 (R + L)
+#: around R holds a few hundred)
+_WINDOW_MAX = 1024
+_SPARE_HALVINGS = 8   # _windowed: the halvings to the neighbours at least this far within iters
+
+
+def _windowed(too_high, bounds, iters):
+    """``bisect`` with a guess where its halvings need not be made: the predicate asked once at
+    every double of each point's band [g_lo, g_hi] (``where``: the point of each value, an
+    index array).  Outside the band the halvings take mid < g_lo as False and mid > g_hi as
+    True; where the band's answers rise too (False … True), that rule is monotone on every
+    double, so the halvings from any bracket [lo, hi] around the band end on its flip: the
+    last False double f and its neighbour t, as 0.5 (f + t) — once they can reach neighbours
+    within ``iters`` (the width (hi − lo) over the spacing at f, _SPARE_HALVINGS to spare).
+    → (results, the flat indices where that does not hold: a band whose answers fall and
+    rise (rounding), a NaN, a band not strictly inside its bracket — for ``_replayed``)."""
+    lo, hi, g_lo, g_hi = bounds
+    out = np.full(lo.size, np.nan)
+    with np.errstate(invalid="ignore"):
+        ok = ((lo >= 0) & (lo < g_lo) & (g_lo > 0) & (g_lo <= g_hi) & (g_hi < hi)
+              & np.isfinite(hi))
+    b_lo = np.where(ok, g_lo, 1.0).view(np.int64)      # positive doubles: their bits count them
+    count = np.where(ok, g_hi, 1.0).view(np.int64) - b_lo + 1
+    ok &= count <= _WINDOW_MAX
+    pts = np.flatnonzero(ok)
+    if pts.size:
+        b_lo, count = b_lo[pts], count[pts]
+        K = int(count.max())
+        bits = b_lo[:, None] + np.minimum(np.arange(K)[None, :], (count - 1)[:, None])
+        up = np.asarray(too_high(bits.view(np.float64).reshape(-1), np.repeat(pts, K)),
+                        bool).reshape(pts.size, K)
+        t_bits = b_lo + np.where(up.any(axis=1), np.argmax(up, axis=1), count)
+        t, f = t_bits.view(np.float64), (t_bits - 1).view(np.float64)
+        good = (np.all(up[:, 1:] >= up[:, :-1], axis=1)
+                & (hi[pts] - lo[pts] < np.spacing(f) * 2.0 ** (iters - _SPARE_HALVINGS)))
+        out[pts[good]] = 0.5 * (f[good] + t[good])
+        ok[pts[~good]] = False
+    return out, np.flatnonzero(~ok)
 
 
 def _known_halvings(lo, hi, g_lo, g_hi, iters):
@@ -107,23 +153,25 @@ def _known_halvings(lo, hi, g_lo, g_hi, iters):
     return los, his, made
 
 
-def _replayed(too_high, bounds, iters):
+def _replayed(too_high, bounds, iters, subset=None):
     """``bisect`` with a guess, the known halvings on floats (_known_halvings), the rest as
     arrays over the points still open, each to its own ``iters`` halvings or until its
     interval stops changing: every point ends where the all-array loop leaves it (a point's
-    halvings depend on that point alone).  ``bounds``: flat (lo, hi, g_lo, g_hi)."""
+    halvings depend on that point alone).  ``bounds``: flat (lo, hi, g_lo, g_hi); ``subset``:
+    (their flat indices, the size) in the predicate's problem when they are a part of it."""
     los, his, made = _known_halvings(*bounds, iters)
     out_lo, out_hi, k = np.array(los), np.array(his), np.array(made)
     idx = np.flatnonzero(k < iters)
     lo, hi, k, g_lo, g_hi = out_lo[idx], out_hi[idx], k[idx], bounds[2][idx], bounds[3][idx]
-    where = np.zeros(out_lo.size, dtype=bool)
+    at, size = (np.arange(out_lo.size), out_lo.size) if subset is None else subset
+    where = np.zeros(size, dtype=bool)
     while idx.size:
         mid = 0.5 * (lo + hi)
         up = mid > g_hi
         near = ~(up | (mid < g_lo))
         if near.any():
             where[:] = False
-            where[idx[near]] = True
+            where[at[idx[near]]] = True
             up[near] = too_high(mid[near], where)
         fixed = np.where(up, mid == hi, mid == lo)
         hi = np.where(up, mid, hi)
