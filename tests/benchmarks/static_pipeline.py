@@ -10,9 +10,10 @@ section (tests/conftest.py's SPEC), warms up, then runs every stage of the pipel
 times through its contract (pipeline.stages / needs_of / run) and reports each stage's
 CPU time (this thread's: on a shared machine the wall time moves with the other processes'
 load, the CPU time much less) and the whole ``pipeline.run``'s wall time, beside a fixed
-numpy workload (no cvtsize code) timed in the same process.  Printed: the median over all
-rounds of every stage, for both trees, their ratio, and each tree's ratio to the numpy
-workload.
+numpy workload (no cvtsize code) timed in the same process.  Printed, for every stage and
+both trees, with their ratio and each tree's ratio to the numpy workload: the median over the
+rounds of each round's median, and the least of them (on a shared machine the other
+processes' load comes and goes between rounds; the least is the least disturbed).
 """
 from __future__ import annotations
 
@@ -79,6 +80,23 @@ def _round(tree: Path, repeat: int, spec: Path) -> dict:
     return json.loads(out.strip().splitlines()[-1])
 
 
+def _table(how, med, args):
+    b, n = med["base"], med["this"]
+    keys = [k for k in b if k not in ("numpy", "run_wall", "load_spec")]
+    print(f"static pipeline, specs/cs-pto.yaml without simulation: {args.rounds} rounds × "
+          f"{args.repeat} runs per tree, the {how} over the rounds of each round's median; "
+          f"base = {args.base}")
+    print(f"{'':16s}{'base [ms]':>11s}{'this [ms]':>11s}{'base/this':>11s}")
+    for k in keys + ["load_spec"]:
+        print(f"{k:16s}{b[k] * 1e3:11.2f}{n[k] * 1e3:11.2f}{b[k] / n[k]:10.2f}×")
+    sb, sn = sum(b[k] for k in keys), sum(n[k] for k in keys)
+    print(f"{'all stages':16s}{sb * 1e3:11.2f}{sn * 1e3:11.2f}{sb / sn:10.2f}×")
+    print(f"{'pipeline.run':16s}{b['run_wall'] * 1e3:11.2f}{n['run_wall'] * 1e3:11.2f}"
+          f"{b['run_wall'] / n['run_wall']:10.2f}×  (wall)")
+    print(f"{'numpy workload':16s}{b['numpy'] * 1e3:11.2f}{n['numpy'] * 1e3:11.2f}"
+          f"   (the stages: {sb / b['numpy']:.2f}× / {sn / n['numpy']:.2f}× of it)")
+
+
 def main() -> int:
     ap = argparse.ArgumentParser()
     ap.add_argument("--base", default=BASE)
@@ -99,20 +117,8 @@ def main() -> int:
         finally:
             subprocess.run(["git", "worktree", "remove", "--force", str(old)], cwd=ROOT,
                            check=False, capture_output=True)
-    med = {t: {k: statistics.median(r[k] for r in rs) for k in rs[0]} for t, rs in runs.items()}
-    b, n = med["base"], med["this"]
-    keys = [k for k in b if k not in ("numpy", "run_wall", "load_spec")]
-    print(f"static pipeline, specs/cs-pto.yaml without simulation: {args.rounds} rounds × "
-          f"{args.repeat} runs per tree, medians; base = {args.base}")
-    print(f"{'':16s}{'base [ms]':>11s}{'this [ms]':>11s}{'base/this':>11s}")
-    for k in keys + ["load_spec"]:
-        print(f"{k:16s}{b[k] * 1e3:11.2f}{n[k] * 1e3:11.2f}{b[k] / n[k]:10.2f}×")
-    sb, sn = sum(b[k] for k in keys), sum(n[k] for k in keys)
-    print(f"{'all stages':16s}{sb * 1e3:11.2f}{sn * 1e3:11.2f}{sb / sn:10.2f}×")
-    print(f"{'pipeline.run':16s}{b['run_wall'] * 1e3:11.2f}{n['run_wall'] * 1e3:11.2f}"
-          f"{b['run_wall'] / n['run_wall']:10.2f}×  (wall)")
-    print(f"{'numpy workload':16s}{b['numpy'] * 1e3:11.2f}{n['numpy'] * 1e3:11.2f}"
-          f"   (the stages: {sb / b['numpy']:.2f}× / {sn / n['numpy']:.2f}× of it)")
+    for how, agg in (("median", statistics.median), ("least", min)):
+        _table(how, {t: {k: agg(r[k] for r in rs) for k in rs[0]} for t, rs in runs.items()}, args)
     return 0
 
 
