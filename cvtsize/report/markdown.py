@@ -1,4 +1,4 @@
-"""Markdown rendering: a jinja2 template (sandboxed) filled with tabulate tables.
+"""Markdown rendering: a jinja2 template (sandboxed) filled with pipe tables (pipetable.py).
 
 The default template ships inside the package (cvtsize/templates/report.md.j2,
 also reachable as templates/ at the repository top); ``--template`` renders a
@@ -15,17 +15,20 @@ from importlib import resources
 from functools import lru_cache
 from pathlib import Path
 
+from .pipetable import pipe_table
 from .tables import Table, check_value, checks_table, provenance_table, stage_tables
 
 
 def md_table(t: Table) -> str:
-    from tabulate import tabulate
+    """``t`` as a GitHub pipe table, pipes in its cells escaped: report/pipetable.py's writer,
+    which prints what tabulate prints (tabulate itself where that writer declines)."""
+    headers = [str(h).replace("|", "\\|") for h in t.headers]
+    rows = [[str(c).replace("|", "\\|") for c in r] for r in t.rows]
+    body = pipe_table(headers, rows)
+    if body is None:
+        from tabulate import tabulate
 
-    def esc(s):
-        return str(s).replace("|", "\\|")
-
-    body = tabulate([[esc(c) for c in r] for r in t.rows], headers=[esc(h) for h in t.headers],
-                    tablefmt="github", disable_numparse=True)
+        body = tabulate(rows, headers=headers, tablefmt="github", disable_numparse=True)
     return body
 
 

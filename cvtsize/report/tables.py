@@ -32,6 +32,8 @@ class Table:
 
 
 def fmt(x, decimals: int = 3) -> str:
+    if type(x) is float or type(x) is np.float64:     # the common cases first
+        return "%.*f" % (decimals, x) if math.isfinite(x) else "–"
     if x is None:
         return "–"
     if isinstance(x, (bool, np.bool_)):
