@@ -5,6 +5,7 @@ numbers, booleans and nulls, or a OneLine) put on one line — what ``dumps`` di
 out below — on the documents of the bundled specs and on random documents (hypothesis)."""
 from __future__ import annotations
 
+import dataclasses
 import json
 import math
 
@@ -98,3 +99,76 @@ def test_what_json_cannot_hold_is_refused_as_the_standard_library_refuses_it():
         with pytest.raises((ValueError, TypeError)) as theirs:
             _stdlib(bad)
         assert mine.type is theirs.type, bad
+
+
+def test_a_scalar_is_converted_as_to_unit_converts_it():
+    """The JSON divides a scalar by its unit's SI factor, looked up once per unit: the same
+    number as units.to_unit, for every unit a result field of the reference run declares."""
+    from cvtsize.pipeline import run
+    from cvtsize.spec import load_spec
+    from cvtsize.units import to_unit
+
+    units, todo = set(), [s.result for s in run(load_spec(SPEC)).stages]
+    while todo:
+        obj = todo.pop()
+        for f in dataclasses.fields(obj):
+            units.add(f.metadata.get("unit"))
+            v = getattr(obj, f.name)
+            todo += [x for x in (v if isinstance(v, (list, tuple)) else [v])
+                     if dataclasses.is_dataclass(x)]
+    units.discard(None)
+    assert len(units) > 10
+    for u in units:
+        for x in (1.0, -3.7, 1234.5678, 1e-7):
+            assert x / jsonout._factor(u) == to_unit(x, u), u
+
+
+def _printed(v) -> list:
+    """``float("%.10g" % x)`` of each element: the 10 significant digits as text, read back."""
+    return [float("%.10g" % x) for x in np.asarray(v, dtype=float).tolist()]
+
+
+_NEAR = st.builds(lambda e, d, s: float(np.nextafter(10.0 ** e, s * np.inf, dtype=float)
+                                        if d else 10.0 ** e) * s,
+                  st.integers(-40, 40), st.booleans(), st.sampled_from([-1.0, 1.0]))
+_TIES = st.integers(-2**40, 2**40).map(lambda i: i / 2.0 ** np.random.default_rng(abs(i))
+                                       .integers(0, 12))
+_DECIMAL = st.builds(lambda x, k: round(x, k), st.floats(-1e12, 1e12), st.integers(0, 12))
+
+
+@settings(max_examples=300, deadline=None)
+@given(v=st.lists(st.one_of(st.floats(), st.floats(-1e6, 1e6), _NEAR, _TIES, _DECIMAL),
+                  min_size=1, max_size=40))
+def test_ten_digit_rounding_at_once_is_printing_and_reading_back(v):
+    """jsonout._round10 (scale by an exact power of ten, round, scale back: two correctly
+    rounded operations) gives, bit for bit, what formatting each number to 10 significant
+    digits and reading it back gives: on any double (subnormal, huge, NaN, ±inf, ±0), on
+    powers of ten and their neighbours (where ⌊log₁₀⌋ is off by one), on exact halves (ties
+    at the tenth digit) and on short decimals."""
+    mine = jsonout._round10(np.array(v, dtype=float)).tolist()
+    theirs = _printed(v)
+    same = [a == b or (math.isnan(a) and math.isnan(b)) for a, b in zip(mine, theirs)]
+    assert all(same), [(x, a, b) for x, a, b, s in zip(v, mine, theirs, same) if not s][:3]
+    assert [math.copysign(1, a) for a in mine] == [math.copysign(1, b) for b in theirs]
+
+
+def test_a_result_s_arrays_are_the_numbers_of_the_number_function():
+    """serialize: every element of an array is ``number(x)`` of it, null where undefined,
+    in arrays of every length and of two dimensions."""
+    @dataclasses.dataclass
+    class R:
+        a: np.ndarray
+        b: np.ndarray = dataclasses.field(metadata={"unit": "rpm"})
+        c: list = dataclasses.field(default_factory=list)
+
+    from cvtsize.units import to_unit
+
+    rng = np.random.default_rng(3)
+    x = rng.normal(size=57) * 10.0 ** rng.integers(-15, 30, size=57)
+    x[[3, 9]] = [math.nan, math.inf]
+    y = rng.normal(size=(3, 4))
+    out = jsonout.serialize(R(x, y, [R(np.array([]), np.array([1.5]))]))
+    assert out["a"] == [None if not math.isfinite(n) else jsonout.number(n) for n in x]
+    assert out["b_rpm"] == [[jsonout.number(to_unit(n, "rpm")) for n in r] for r in y]
+    assert out["c"] == [{"a": [], "b_rpm": [jsonout.number(to_unit(1.5, "rpm"))],
+                         "c": []}]

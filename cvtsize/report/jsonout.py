@@ -14,7 +14,7 @@ import math
 
 import numpy as np
 
-from ..units import json_suffix, to_unit
+from ..units import json_suffix, si_factor, to_unit
 
 
 def _num(x):
@@ -29,22 +29,63 @@ def number(x):
     return None if x is None else _num(x)
 
 
-def _nums(v) -> list:
-    """``[_num(x) for x in v]`` of a 1-D array, at once: one %-format of every element (the
-    same 10 significant digits as ``_num``), read back as floats; null where undefined."""
-    v = np.asarray(v, dtype=float).ravel()
-    if not v.size:
-        return []
-    out = list(map(float, ("%.10g " * v.size % tuple(v.tolist())).split()))
-    if not np.isfinite(v).all():
-        out = [x if math.isfinite(x) else None for x in out]
-    return out
+def _fill(pending: list) -> None:
+    """Fill each list of ``pending`` — (list, 1-D array) pairs — with ``_num`` of every
+    element of its array (the same 10 significant digits; null where undefined), all the
+    arrays of a document rounded at once (``_round10``)."""
+    if not pending:
+        return
+    arrays = [np.asarray(v, dtype=float).ravel() for _, v in pending]
+    flat = np.concatenate(arrays)
+    rounded = _round10(flat).tolist()
+    finite = bool(np.isfinite(flat).all())
+    i = 0
+    for (out, _), v in zip(pending, arrays):
+        out[:] = rounded[i:i + v.size]
+        i += v.size
+        if not finite and not np.isfinite(v).all():
+            out[:] = [x if math.isfinite(x) else None for x in out]
 
 
-def _value(v, unit=None):
+#: 10⁰ … 10²²: every one a double exactly
+_P10 = 10.0 ** np.arange(23)
+#: a scaled value within this of a half is rounded by "%.10g" instead (its product or
+#: quotient is off by at most half an ulp of 10¹⁰, 1e-6)
+_TIE = 1e-5
+
+
+def _round10(v: np.ndarray) -> np.ndarray:
+    """``float("%.10g" % x)`` of each element, vectorized: x scaled by 10^k to ten digits
+    before the point (k = 9 − ⌊log₁₀|x|⌋, |k| ≤ 22, so that 10^k is exact and the one
+    product or quotient is correctly rounded), rounded to the integer m, and m / 10^k,
+    again one correctly rounded operation on exact operands: the double nearest the
+    decimal m·10^−k, which is what float() of the 10-digit text gives.  An element
+    whose scaled value lies within _TIE of a half (the rounding could go either way),
+    whose m is not 10⁹ … 10¹⁰ (⌊log₁₀⌋ off by one at a power of ten), or outside
+    1e-13 … 1e32 (0, NaN, ±inf too) is formatted and read back instead.  Both guards are
+    margins: tests/test_jsonout.py compares the two routes on random doubles."""
+    with np.errstate(all="ignore"):
+        a = np.abs(v)
+        k = 9 - np.floor(np.log10(a))
+        ok = np.abs(k) <= 22          # False for 0, ±inf and NaN (their k is ±inf or NaN)
+        k = np.where(ok, k, 0).astype(np.int64)
+        p = _P10[np.abs(k)]
+        up = k >= 0
+        s = np.where(up, a * p, a / p)
+        m = np.rint(s)
+        ok &= (m >= 1e9) & (m <= 1e10) & (np.abs(s - np.floor(s) - 0.5) > _TIE)
+        d = np.copysign(np.where(up, m / p, m * p), v)
+    if not ok.all():
+        bad = np.flatnonzero(~ok)
+        d[bad] = [float(t) for t in ("%.10g " * bad.size % tuple(v[bad].tolist())).split()]
+    return d
+
+
+def _value(v, unit, pending: list):
+    """``v`` as the JSON holds it; a float array's list is filled in by ``_fill(pending)``."""
     t = type(v)
     if t is float or t is np.float64 or t is int:           # the common cases first: _num
-        x = to_unit(float(v), unit) if unit else float(v)
+        x = float(v) / _factor(unit) if unit else float(v)        # to_unit's own division
         return float(f"{x:.10g}") if math.isfinite(x) else None
     if t is str or v is None:
         return v
@@ -52,16 +93,32 @@ def _value(v, unit=None):
         if v.dtype.kind == "b":
             return [bool(b) for b in v.tolist()]
         v = to_unit(v, unit) if unit else v
-        return _nums(v) if v.ndim <= 1 else [_value(r) for r in v]
+        if v.ndim > 1:
+            return [_value(r, None, pending) for r in v]
+        out: list = []
+        pending.append((out, v))
+        return out
     if isinstance(v, (bool, np.bool_)):
         return bool(v)
     if isinstance(v, (int, float, np.floating, np.integer)):
         return _num(to_unit(float(v), unit) if unit else v)
     if dataclasses.is_dataclass(v):
-        return serialize(v)
+        return _serialize(v, pending)
     if isinstance(v, (list, tuple)):
-        return [_value(x, unit) for x in v]
+        return [_value(x, unit, pending) for x in v]
     return v
+
+
+_FACTORS: dict = {}
+
+
+def _factor(unit: str) -> float:
+    """``si_factor(unit)``, looked up once per unit: ``to_unit(x, unit)`` is ``x /
+    si_factor(unit)`` (tests/test_jsonout.py holds the two to each other)."""
+    f = _FACTORS.get(unit)
+    if f is None:
+        f = _FACTORS[unit] = si_factor(unit)
+    return f
 
 
 _FIELDS: dict = {}
@@ -85,18 +142,29 @@ def _fields(cls) -> tuple:
 
 def serialize(obj) -> dict:
     """A result dataclass → dict with unit-suffixed keys."""
-    return {key: _value(getattr(obj, name), unit) for name, key, unit in _fields(type(obj))}
+    pending: list = []
+    out = _serialize(obj, pending)
+    _fill(pending)
+    return out
+
+
+def _serialize(obj, pending: list) -> dict:
+    return {key: _value(getattr(obj, name), unit, pending)
+            for name, key, unit in _fields(type(obj))}
 
 
 def document(run, strict: bool = False) -> dict:
-    return {
+    pending: list = []
+    doc = {
         "spec": {"path": run.spec_path, "name": run.spec_name, "sha256": run.spec_sha256,
                  "cvtsize_version": run.version},
         "passed": run.passed(strict),
         "strict": strict,
         "checks": [_check(c) for c in run.checks],
-        "results": {s.name: serialize(s.result) for s in run.stages},
+        "results": {s.name: _serialize(s.result, pending) for s in run.stages},
     }
+    _fill(pending)
+    return doc
 
 
 _ATOMS = frozenset((str, float, int, bool, type(None)))
@@ -161,13 +229,20 @@ def dumps(doc) -> str:
     (tests/test_jsonout.py): the arrays by json's C encoder, the skeleton here (the standard
     library's indented encoder is Python's, ~1 µs per element)."""
     out: list[str] = []
-    _write(doc, "", out)
+    arrays: list = []
+    _write(doc, "", out, arrays)
+    if arrays:                  # one encoder call for all: its text split between arrays
+        texts = _one_line([a for _, a in arrays])[2:-2].split("], [")
+        for (i, _), text in zip(arrays, texts):
+            out[i] = "[" + text + "]"
     out.append("\n")
     return "".join(out)
 
 
-def _write(o, ind: str, out: list) -> None:
-    """Append ``o`` to ``out`` as indented JSON, its lines after the first indented ``ind``."""
+def _write(o, ind: str, out: list, arrays: list) -> None:
+    """Append ``o`` to ``out`` as indented JSON, its lines after the first indented ``ind``;
+    an array of numbers as a place in ``out`` that ``dumps`` fills: (index, list) in
+    ``arrays`` (numbers, booleans and nulls only: no bracket in the text of any)."""
     if isinstance(o, dict):
         if not o:
             out.append("{}")
@@ -182,7 +257,7 @@ def _write(o, ind: str, out: list) -> None:
             leaf = leaves.get(type(v))
             if leaf is None:
                 out.append(f"{sep}{key}: ")
-                _write(v, inner, out)
+                _write(v, inner, out, arrays)
             else:
                 out.append(f"{sep}{key}: {leaf(v)}")
             sep = ",\n" + inner
@@ -190,7 +265,8 @@ def _write(o, ind: str, out: list) -> None:
     elif isinstance(o, list):
         types = set(map(type, o))
         if o and types <= _SCALARS:
-            out.append(_one_line(o))
+            arrays.append((len(out), o))
+            out.append("")
             return
         if not o:
             out.append("[]")
@@ -202,7 +278,7 @@ def _write(o, ind: str, out: list) -> None:
         sep = "[\n" + inner
         for v in o:
             out.append(sep)
-            _write(v, inner, out)
+            _write(v, inner, out, arrays)
             sep = ",\n" + inner
         out.append("\n" + ind + "]")
     elif isinstance(o, OneLine):
