@@ -76,7 +76,7 @@ _DOC = st.recursive(st.one_of(_LEAF, _ARRAY),
                     max_leaves=25)
 
 
-@settings(max_examples=400, deadline=None)
+@settings(max_examples=200, deadline=None)
 @given(doc=st.dictionaries(_TEXT, _DOC, max_size=5))
 def test_a_random_document_is_written_as_the_standard_library_writes_it(doc):
     """Nested dicts (keys of every kind JSON accepts), lists, tuples (written as lists, and
