@@ -103,27 +103,21 @@ def _wcswidth(s: str) -> int:
 
 @settings(max_examples=100, deadline=None)
 @given(data=st.data(), n=st.integers(1, 4))
-def test_with_wcwidth_installed_the_widths_are_tabulate_s(monkeypatch_module, data, n):
+def test_with_wcwidth_installed_the_widths_are_tabulate_s(data, n):
     """Where wcwidth is installed tabulate measures display width with it (a wide character
     two columns); pipetable then does too (a cell wcswidth cannot measure goes to tabulate)."""
+    import tabulate as tab
+
     cell = st.text(alphabet="ab1 宽字κ\u0307–\t", max_size=8)
     headers = data.draw(st.lists(cell, min_size=n, max_size=n))
     rows = data.draw(st.lists(st.lists(cell, min_size=n, max_size=n), min_size=1, max_size=4))
     t = Table("", headers, rows)
-    assert md_table(t) == _tabulate(t)
-
-
-@pytest.fixture(scope="module")
-def monkeypatch_module():
-    import tabulate as tab
-
-    mp = pytest.MonkeyPatch()
-    mp.setattr(tab, "wcwidth", types.SimpleNamespace(wcswidth=_wcswidth))
-    mp.setattr(tab, "WIDE_CHARS_MODE", True)
-    mp.setattr(pipetable, "WIDTH", _wcswidth)
-    assert _tabulate(Table("", ["宽"], [["a"]])) == "| 宽   |\n|------|\n| a    |"
-    yield mp
-    mp.undo()
+    with pytest.MonkeyPatch.context() as mp:
+        mp.setattr(tab, "wcwidth", types.SimpleNamespace(wcswidth=_wcswidth))
+        mp.setattr(tab, "WIDE_CHARS_MODE", True)
+        mp.setattr(pipetable, "WIDTH", _wcswidth)
+        assert _tabulate(Table("", ["宽"], [["a"]])) == "| 宽   |\n|------|\n| a    |"
+        assert md_table(t) == _tabulate(t)
 
 
 def test_what_pipetable_does_not_write_is_left_to_tabulate():
