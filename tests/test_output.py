@@ -205,3 +205,28 @@ def test_the_json_writes_each_array_of_numbers_on_one_line_and_holds_the_same_do
     plain = json.loads(json.dumps(document(run(load_spec(SPEC))), indent=2))
     for key in ("passed", "checks", "results"):
         assert doc[key] == plain[key], key
+
+
+@pytest.mark.parametrize("spec", ["cs-pto-thesis-gains", "scvt-truck", "reference"])
+def test_every_table_row_has_one_cell_per_header(reference_run, spec):
+    """Every table the presenters build for a run has exactly one cell per header in every
+    row (a short row shifts its cells under the wrong headers: an excluded operating point's
+    reason used to land under "stable"), and one highlight flag per row where it has any.
+    The reference spec (without its drive cycle) has excluded down-shift points."""
+    from cvtsize.pipeline import run
+    from cvtsize.report import presenters
+    from cvtsize.spec import load_spec
+
+    result = (reference_run if spec == "reference"      # the others simulate nothing
+              else run(load_spec(ROOT / "specs" / f"{spec}.yaml")))
+    checked = 0
+    for stage in result.stages:
+        for t in presenters.tables(stage.result):
+            bad = [r for r in t.rows if len(r) != len(t.headers)]
+            assert not bad, f"{t.title}: {len(t.headers)} headers, rows of {len(bad[0])} cells"
+            assert not t.highlight or len(t.highlight) == len(t.rows), t.title
+            checked += 1
+    assert checked >= 5
+    if spec == "reference":
+        ctl = next(s.result for s in result.stages if s.name == "control")
+        assert any(not p.valid for p in ctl.points), "no excluded point left to show"

@@ -67,8 +67,8 @@ def tables(res) -> list[Table]:
     for p in res.points:
         if not p.valid:
             prow.append([p.direction, shown(p.engine_speed, "rpm", 0), shown(p.engine_acceleration, "rpm/s", 0),
-                         fmt(p.ratio, 3), f"{p.sigma:.3g}", p.arrangement, "–", "–", "–", "–", "–",
-                         "–", "–", "–", "–", "–", "–", "excluded: " + p.excluded])
+                         fmt(p.ratio, 3), f"{p.sigma:.3g}", p.arrangement, *["–"] * 12,
+                         "excluded: " + p.excluded])
             hl.append(False)
             continue
         prow.append([p.direction, shown(p.engine_speed, "rpm", 0), shown(p.engine_acceleration, "rpm/s", 0),
