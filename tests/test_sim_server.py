@@ -80,6 +80,18 @@ def test_a_server_starts_only_where_forking_is_safe_and_pays(case, expected):
     assert r.stdout.strip().splitlines()[-1:] == [expected], r.stderr
 
 
+def test_only_a_process_s_first_simulation_starts_one():
+    """A study simulating many designs in one process loads the kernel once, in process,
+    after its first design's server (no fork and numba load per design)."""
+    r = _python("""
+        a = server.start(object(), 'none')
+        b = server.start(object(), 'none')
+        print(type(a).__name__, b)
+        a.close()
+    """)
+    assert r.stdout.strip() == "Server None", r.stderr
+
+
 def test_the_environment_turns_the_server_off():
     r = _python("print(server.start(object(), 'none'))", CVTSIZE_SIM_PROCESS="0")
     assert r.stdout.strip() == "None", r.stderr

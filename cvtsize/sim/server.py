@@ -11,8 +11,9 @@ same machine code from the same cache), so the Outcomes are those this process w
 computed.  This process never imports numba.
 
 Only where forking is safe and pays: a Linux process running one thread (forking a threaded
-process can deadlock), which has not loaded numba yet (a study or a test session that has
-run a simulation runs its next batches in process), and unless ``CVTSIZE_SIM_PROCESS=0``.
+process can deadlock), for its first simulation, before it has loaded numba (a study that
+simulates many designs in one process, or a test session, loads the kernel once and runs
+every later batch in process, without pickling), and unless ``CVTSIZE_SIM_PROCESS=0``.
 Whatever goes wrong with the server (it died, a job cannot be pickled, the kernel failed to
 load there), ``batch`` returns None and the caller runs the batch in this process, as
 before: the server may only make a result come sooner, never change or lose it.
@@ -32,6 +33,8 @@ import threading
 
 #: the environment switch: "0" runs every batch in process
 ENV = "CVTSIZE_SIM_PROCESS"
+#: whether this process has started a server (only its first simulation may)
+_STARTED = [False]
 
 
 def _serve(conn, form, model_name: str) -> None:
@@ -65,8 +68,8 @@ def _serve(conn, form, model_name: str) -> None:
 def _worthwhile() -> bool:
     import multiprocessing
 
-    return (os.environ.get(ENV, "1") != "0" and "numba" not in sys.modules
-            and threading.active_count() == 1
+    return (os.environ.get(ENV, "1") != "0" and not _STARTED[0]
+            and "numba" not in sys.modules and threading.active_count() == 1
             and "fork" in multiprocessing.get_all_start_methods())
 
 
@@ -127,6 +130,7 @@ def start(form, model_name: str):
     module's docstring) or cannot be started."""
     if not _worthwhile():
         return None
+    _STARTED[0] = True
     try:
         return Server(form, model_name)
     except Exception:  # noqa: BLE001 - no server: in process
