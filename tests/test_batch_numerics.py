@@ -60,13 +60,18 @@ def test_the_replayed_bisection_is_the_plain_one_bit_for_bit(seed):
         assert _same(geo.partner_radius(A, L, Rmin), _plain_partner(A, L, Rmin))
 
 
-def _fixed_point(m, r, psi, iters=3000):
+def _fixed_point(m, r, psi, iters=3000, then=0):
+    """A.18's iterate after ``iters`` steps; with ``then`` > 0 also the one ``then`` steps
+    further, from the same iteration (the same arithmetic as a second call, without
+    repeating the first ``iters`` steps)."""
     x = (r - 1) / (r + 1)
     base = m.c_k * np.sign(x) * np.abs(x) ** m.c_i + m.c_h
     k = np.ones(np.broadcast(r, psi).shape)
-    for _ in range(iters):
+    for i in range(iters + then):
+        if i == iters:
+            first = k
         k = base + m.c_l * np.abs(psi * k) ** m.c_j
-    return k
+    return (first, k) if then else k
 
 
 def test_the_fit_s_newton_equilibrium_is_the_fixed_point_s_limit():
@@ -90,9 +95,8 @@ def test_the_fit_s_newton_equilibrium_is_the_fixed_point_s_limit():
             continue
         with np.errstate(all="ignore"):
             k = m.kappa_primary_clamped(KappaInputs(r, None, None, 0.09, 0.19), psi)[0]
-            exact = _fixed_point(m, r, psi, 1500)
-            ok = np.isfinite(exact) & (np.abs(_fixed_point(m, r, psi, 1501) - exact)
-                                       < 1e-13 * exact)
+            exact, further = _fixed_point(m, r, psi, 1500, then=1)
+            ok = np.isfinite(exact) & (np.abs(further - exact) < 1e-13 * exact)
         assert np.all(np.isfinite(k[ok]))
         assert np.max(np.abs(k[ok] / exact[ok] - 1)) < 1e-12
 
