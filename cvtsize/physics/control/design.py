@@ -34,6 +34,11 @@ from .gainsets import (bound_forbidden, complement, complement_by_model, interse
 from .nyquist import crossings, gain_segments
 
 INF = np.inf
+#: a round of the T_i search is evaluated in stacked passes of at most this many bytes of base
+#: loops [B] (complex (models, freq) blocks, at least one): a one-valve pressure loop's round
+#: in one pass (per-pass call overhead dominates there); a speed loop's 48 models × 1114
+#: frequencies (0.85 MB a T_i) one T_i a pass, as its arrays already leave the core's cache
+STACK_BYTES = 1 << 18
 
 
 def search_cap(L0c, wc, need, wb):
@@ -120,12 +125,19 @@ def admissible(pb: LoopProblem, L0, origin, bound_sets, parts=None):
     mag, re = parts or (None, None)
     seg = gain_segments(L0, pb.w, pb.P, origin)
     mf = margin_forbidden(L0, pb.w, seg, pb.gm, pb.pm, cap, mag=mag, re=re)
+    total, forbidden = _admitted(cap, mf, bound_sets)
+    return total, seg, mf, forbidden
+
+
+def _admitted(cap, mf, bound_sets):
+    """The complement of everything forbidden (margin_forbidden's ``mf``, the bounds' sets,
+    the gains above ``cap``), and everything forbidden below the cap (intervals, model)."""
     ivs = np.concatenate([mf[0]] + [b[0] for b in bound_sets] + [np.array([[cap, np.inf]])])
     mods = np.concatenate([mf[1]] + [b[1] for b in bound_sets] + [np.array([-1])])
     below = ivs[:, 0] < cap              # gains above the cap are out anyway
     below[-1] = True
     ivs, mods = ivs[below], mods[below]
-    return complement(ivs), seg, mf, (ivs, mods)
+    return complement(ivs), (ivs, mods)
 
 
 def recommend(total):
@@ -185,16 +197,87 @@ def best_compromise(L0, bounds, stable, mf, cap):
     return best, -best_val, basis, best_detail
 
 
-def _search_integral_times(structure, tis, attempt, width):
+def _search_integral_times(structure, tis, attempts, width):
     """PI: every other T_i first, then the neighbours of the best (all of them if none is
-    feasible, for the least shortfall); P: the one attempt."""
+    feasible, for the least shortfall); P: the one attempt.  ``attempts(tis)``: the attempts
+    of a list of T_i, in its order (each round in one call: ``_attempts`` stacks them)."""
     tis = list(tis) if structure == "PI" else [None]
-    done = {i: attempt(tis[i]) for i in range(0, len(tis), 2)}
+    first = list(range(0, len(tis), 2))
+    done = dict(zip(first, attempts([tis[i] for i in first])))
     best = max(done, key=lambda i: width(done[i]))
     todo = [i for i in range(len(tis)) if i not in done and
             (width(done[best]) == -np.inf or abs(i - best) == 1)]
-    done.update({i: attempt(tis[i]) for i in todo})
+    if todo:
+        done.update(zip(todo, attempts([tis[i] for i in todo])))
     return [done[i] for i in sorted(done)]
+
+
+def _split(parts, mods, k: int, n: int):
+    """Per block t < k of a stacked problem (model t·n + m: model m of attempt t): the rows of
+    ``parts`` (arrays along ``mods``) of its models, in their order, and their own model
+    index m (``mods`` − t·n).  Every row-wise function's output restricted to one block is the
+    output it gives for that block alone, so these are the block's own (unmerged) sets."""
+    if k == 1:
+        return [(parts, mods)]
+    blk = mods // n
+    out = []
+    for t in range(k):
+        sel = blk == t
+        out.append(([a[sel] for a in parts], mods[sel] - t * n))
+    return out
+
+
+def _stacked(pb: LoopProblem, tis, work):
+    """The base loops of ``tis`` stacked: (len(tis)·models, freq), each written by
+    ``pb.L0_of`` into its block of one buffer (``work``: kept for the next round); with the
+    stacked P and s = 0 indentation (None: none for every T_i)."""
+    k, n = len(tis), len(pb.labels)
+    buf = _buffer(work, "L0", (k, n, len(pb.w)), complex)
+    for j, ti in enumerate(tis):
+        pb.L0_of(ti, out=buf[j])
+    origins = [pb.origin_of(ti) for ti in tis]
+    origin = None if origins[0] is None else np.concatenate(
+        [np.broadcast_to(np.asarray(o, float), (n,)) for o in origins])
+    P = np.tile(np.broadcast_to(np.asarray(pb.P), (n,)), k)
+    return buf.reshape(k * n, len(pb.w)), P, origin, n
+
+
+def _attempts(pb: LoopProblem, prep, work, tis):
+    """The attempts of every T_i in ``tis`` (one round of the search) in one stacked pass:
+    per T_i (ti, None, feasible gains, its gain_segments, margin_forbidden's sets, everything
+    forbidden, cap) — the numbers of that T_i's attempt on its own.  ``prep``: the bounds'
+    columns, 1 − c² and whether it is < 0 everywhere."""
+    if len(tis) > 1 and len({pb.origin_of(ti) is None for ti in tis}) > 1:
+        return [r for ti in tis for r in _attempts(pb, prep, work, [ti])]
+    cols, q, q_neg = prep
+    L0, P, origin, n = _stacked(pb, tis, work)
+    k = len(tis)
+    mag = np.abs(L0, out=_buffer(work, "mag", L0.shape))
+    re = L0.real      # a view: a contiguous copy costs about what the strided reads save
+    qs = [qb if qb.ndim == 0 or k == 1 else np.tile(qb, (k, 1)) for qb in q]
+    bsets = [_split((b[0],), b[1], k, n) for b in (
+        bound_forbidden(L0[:, c], None, mag=mag[:, c], q=qb, re=re[:, c], q_negative=ng)
+        for c, qb, ng in zip(cols, qs, q_neg))]
+    seg = gain_segments(L0, pb.w, P, origin)
+    mf = margin_forbidden(L0, pb.w, seg, pb.gm, pb.pm, pb.cap, mag=mag, re=re)
+    segs = _split(seg[:2] + seg[3:], seg[2], k, n)
+    mfs = _split((mf[0],), mf[1], k, n)
+    out = []
+    for t, ti in enumerate(tis):
+        (lo, hi, ok), m = segs[t]
+        stable, mft = (lo, hi, m, ok), (mfs[t][0][0], mfs[t][1])
+        total, forbidden = _admitted(pb.cap, mft, [(b[t][0][0], b[t][1]) for b in bsets])
+        out.append((ti, None, total, stable, mft, forbidden, pb.cap))   # L0 made again
+    return out
+
+
+def _buffer(work, name, shape, dtype=float):
+    """An array of ``shape`` from ``work``: the first blocks of the largest one made so far
+    (a round of the search writes over the previous round's numbers)."""
+    buf = work.get(name)
+    if buf is None or buf.shape[0] < shape[0] or buf.shape[1:] != shape[1:]:
+        buf = work[name] = np.empty(shape, dtype)
+    return buf[:shape[0]]
 
 
 def _ends_set_by(total, n, forbidden, labels):
@@ -241,25 +324,25 @@ def _columns(band):
     return slice(0, n) if band[:n].all() else band
 
 
+def _prepare(pb: LoopProblem):
+    """What every attempt of ``pb`` shares: per bound its columns, 1 − c² on them and whether
+    that is < 0 everywhere."""
+    cols = [_columns(b.band) for b in pb.bounds]
+    q = [1 - np.square(np.asarray(b.c if np.isscalar(b.c) else b.c[:, k], float))   # 1 − c²
+         for b, k in zip(pb.bounds, cols)]
+    return cols, q, [bool(np.all(qb < 0)) for qb in q]
+
+
 def design_gain(pb: LoopProblem) -> GainDesign:
     """Design the gain K > 0 of one loop over every model (a LoopProblem): the feasible
     intervals and the recommendation (``recommend``), or the best compromise and its
     shortfall."""
-    cols = [_columns(b.band) for b in pb.bounds]
-    q = [1 - np.square(np.asarray(b.c if np.isscalar(b.c) else b.c[:, k], float))   # 1 − c²
-         for b, k in zip(pb.bounds, cols)]
-    q_neg = [bool(np.all(qb < 0)) for qb in q]
+    prep, work = _prepare(pb), {}   # work: the stacked base loops and |L0| of a round
+    per = max(STACK_BYTES // (16 * len(pb.labels) * len(pb.w)), 1)   # T_i per stacked pass
 
-    work: dict = {}    # the base loop, |L0| and Re L0 of one attempt: written over by the next
-
-    def attempt(ti):
-        L0 = work["L0"] = pb.L0_of(ti, out=work.get("L0"))
-        mag = work["mag"] = np.abs(L0, out=work.get("mag"))
-        re = L0.real      # a view: a contiguous copy costs about what the strided reads save
-        bsets = [bound_forbidden(L0[:, k], None, mag=mag[:, k], q=qb, re=re[:, k], q_negative=n)
-                 for k, qb, n in zip(cols, q, q_neg)]
-        total, stable, mf, forbidden = admissible(pb, L0, pb.origin_of(ti), bsets, (mag, re))
-        return (ti, None, total, stable, mf, forbidden, pb.cap)   # L0 made again when chosen
+    def attempts(tis):
+        return [r for j in range(0, len(tis), per)
+                for r in _attempts(pb, prep, work, tis[j:j + per])]
 
     def width(r):
         iv = widest(r[2])
@@ -268,12 +351,12 @@ def design_gain(pb: LoopProblem) -> GainDesign:
     def ti_of(ti):
         return float("nan") if ti is None else ti
 
-    results = _search_integral_times(pb.structure, pb.tis, attempt, width)
+    results = _search_integral_times(pb.structure, pb.tis, attempts, width)
     feasible = [r for r in results if width(r) > -np.inf]
     if not feasible:
         return _infeasible(pb, results, ti_of)
     ti, _, total, stable, mf, forbidden, _ = max(feasible, key=width)
-    L0 = pb.L0_of(ti, out=work.pop("L0"))   # the attempts are done: their buffer, no new one
+    L0 = pb.L0_of(ti, out=work.pop("L0")[0])   # the attempts are done: a block of their buffer
     K, reason = recommend(total)
     if pb.structure == "PI" and len(results) > 1:
         reason += (f"; T_i = {ti:.3g} s gives the widest interval of the {len(results)} evaluated "
