@@ -115,7 +115,8 @@ def speed_loop_magnitudes(M1, M2, M3, M4, X, w):
     w2 = w * w
     s_v = np.add(M1 * M1, w2, out=b)   # b is free again
     s_v /= a
-    s_d = M2 * M2 + (M3 * M3) * w2
+    s_d = np.multiply(M3 * M3, w2)     # M2² + M3² ω², the product's array written over
+    s_d += M2 * M2
     s_d /= a
     return np.sqrt(s_v, out=s_v), np.sqrt(s_d, out=s_d)
 

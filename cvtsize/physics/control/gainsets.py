@@ -121,7 +121,8 @@ def bound_forbidden(L0, c, *, mag=None, q=None, re=None, q_negative=None):
         q = 1 - np.broadcast_to(c, L0.shape) ** 2
     a2 = (np.abs(L0) if mag is None else mag) ** 2
     bre = L0.real if re is None else re
-    disc = bre ** 2 - a2 * q
+    disc = np.square(bre)         # Re² − |L0|² (1 − c²), the square's array written over
+    disc -= a2 * q
     neg = bool(np.all(q < 0)) if q_negative is None else q_negative
     if a2.size and a2.min() > 0 and (not neg or disc.min() > 0):
         fast = _positive(bre, disc, a2, neg)

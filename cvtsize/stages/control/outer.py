@@ -150,7 +150,8 @@ def outer_evaluation(c, om, w, od: OuterDesign, pts, vi):
         return Sv_all, Sd_all
     sv, sd = c.bounds.speed_sensitivity, c.bounds.disturbance_sensitivity
     nb_v, nb_d = int(np.count_nonzero(w <= sv.below)), int(np.count_nonzero(w <= sd.below))
-    Z, pm, wc, gm_hi, gm_lo = _stability(om, w, Kv * L0v, ti, (Kv, stable_v))
+    # K_v L0 written over L0 (the design's base loop, not read after this)
+    Z, pm, wc, gm_hi, gm_lo = _stability(om, w, np.multiply(L0v, Kv, out=L0v), ti, (Kv, stable_v))
     rep = lambda a: np.repeat(a, nv)   # noqa: E731
     Sv, Sd = ctl.speed_loop_magnitudes(   # |S_v|, |S_d| in real arithmetic
         rep(om.M1), rep(om.M2), rep(om.M3), rep(np.abs(om.M4)),
