@@ -8,10 +8,6 @@ A stage module (cvtsize/stages/) declares
                                      for a stage that may be absent
     run(loaded, needs) -> StageOutput
     applies(spec) -> bool            optional: skipped when False (a section not in the spec)
-    start(loaded) -> handle | None   optional: begun before the first stage runs, with what
-                                     the spec alone gives (the simulation's kernel process);
-                                     run then receives it, run(loaded, needs, handle), and
-                                     the pipeline calls handle.close() after the last stage
 
 and receives exactly the results it declares, by type — never another stage's output by
 name or position.  Renderers (cvtsize/report/) only read the RunResult.
@@ -94,28 +90,14 @@ def run(loaded, ignore=()) -> RunResult:
 
 
 def _stages(loaded) -> list:
-    """Every applicable stage in order; a stage with a ``start`` first starts what it can
-    begin before the earlier stages' results exist (the simulation forks its kernel's
-    process), receives it as its ``run``'s third argument, and the pipeline closes it."""
-    mods = [m for m in stages(loaded.spec.layout)
-            if getattr(m, "applies", None) is None or m.applies(loaded.spec)]
-    early = {m.NAME: m.start(loaded) for m in mods if hasattr(m, "start")}
-    try:
-        return _outputs(loaded, mods, early)
-    finally:
-        for handle in early.values():
-            if handle is not None:
-                handle.close()
-
-
-def _outputs(loaded, mods, early: dict) -> list:
     outputs: list[StageOutput] = []
-    for mod in mods:
+    for mod in stages(loaded.spec.layout):
+        applies = getattr(mod, "applies", None)
+        if applies is not None and not applies(loaded.spec):
+            continue
         t0 = time.perf_counter()
-        needs = needs_of(mod, [o.result for o in outputs])
         try:
-            out = (mod.run(loaded, needs, early[mod.NAME]) if mod.NAME in early
-                   else mod.run(loaded, needs))
+            out = mod.run(loaded, needs_of(mod, [o.result for o in outputs]))
         except SpecProblem as exc:
             from .spec.loader import dotted
 

@@ -387,57 +387,36 @@ def test_a_check_without_a_simulation_imports_no_heavy_module():
     assert r.stderr.strip().splitlines()[-1:] in ([], [""]), r.stderr
 
 
-def _heavy_modules(code: str, **env) -> set[str]:
-    """The heavy modules a Python process running ``code`` (with ``env`` added to the
-    environment) imported (printed to stderr last)."""
-    import os
+def _heavy_modules(code: str) -> set[str]:
+    """The heavy modules a Python process running ``code`` imported (printed to stderr last)."""
     import subprocess
     import sys
 
     code += ("\nimport sys\nprint(','.join(m for m in sys.modules if m.split('.')[0] in "
              "('numba', 'scipy', 'matplotlib', 'pint', 'jinja2', 'tabulate', 'cffi')), "
              "file=sys.stderr)\n")
-    r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
-                       env={**os.environ, **env})
-    last = r.stderr.split("\n")[-2] if r.stderr.endswith("\n") else ""   # the print's line
-    return r, set(filter(None, last.split(",")))
-
-
-def _check_reference(**env):
-    from conftest import REFERENCE
-
-    return _heavy_modules(
-        "import runpy, sys\n"
-        f"sys.argv = ['cvtsize', 'check', {str(REFERENCE)!r}, '--format', 'json']\n"
-        "try:\n    runpy.run_module('cvtsize', run_name='__main__')\n"
-        "except SystemExit:\n    pass\n", **env)
+    r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
+    return r, set(filter(None, r.stderr.strip().splitlines()[-1].split(",")))
 
 
 def test_a_check_with_a_simulation_imports_no_scipy():
-    """The reference spec with its WHTC, the kernel run in this process
-    (CVTSIZE_SIM_PROCESS=0, sim/server.py): numba is imported (the kernel runs), scipy is
-    not — not even the top-level package numba itself probes on import (a process importing
-    numba alone loads it: the probe is real, the kernel keeps it from finding scipy) — and
-    neither is cffi, which numba's typing context probes when the kernel loads (~0.1 s:
-    sim/run.py ``_PROBED``; cffi is installed, pymoo's)."""
-    r, loaded = _check_reference(CVTSIZE_SIM_PROCESS="0")
+    """The reference spec with its WHTC: numba is imported (the kernel runs), scipy is not —
+    not even the top-level package numba itself probes on import (a process importing numba
+    alone loads it: the probe is real, the kernel keeps it from finding scipy) — and neither
+    is cffi, which numba's typing context probes when the kernel loads (~0.1 s: sim/run.py
+    ``_PROBED``; cffi is installed, pymoo's)."""
+    from conftest import REFERENCE
+
+    r, loaded = _heavy_modules(
+        "import runpy, sys\n"
+        f"sys.argv = ['cvtsize', 'check', {str(REFERENCE)!r}, '--format', 'json']\n"
+        "try:\n    runpy.run_module('cvtsize', run_name='__main__')\n"
+        "except SystemExit:\n    pass\n")
     assert json.loads(r.stdout)["results"]["simulation"]["duration"] > 1000, r.stderr
     _, numba_alone = _heavy_modules("import numba")
     assert "numba" in loaded and "scipy" in numba_alone
     assert not {m for m in loaded if m.split(".")[0] in ("scipy", "cffi")}, sorted(loaded)
     import cffi  # noqa: F401  - installed: the probe would find it
-
-
-def test_a_check_runs_its_kernel_in_a_process_of_its_own_with_the_same_results(
-        reference_document):
-    """By default the kernel loads in a forked process while the check runs its stages
-    (sim/server.py): the check's own process imports neither numba nor scipy, and its
-    document is the one the kernel gives run in process (the session's reference document:
-    a test worker runs threads, so its kernel runs in process)."""
-    r, loaded = _check_reference()
-    assert not {m for m in loaded if m.split(".")[0] in ("numba", "scipy", "cffi")}, \
-        sorted(loaded)
-    assert json.loads(r.stdout) == reference_document
 
 
 def test_the_installed_package_has_every_module_and_data_file():

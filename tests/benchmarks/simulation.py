@@ -20,8 +20,7 @@ and on every uncertainty corner (199 runs) — the kernel's CPU time summed over
 ≤ 1.5 s) and the batch's wall time on 1 and on 2 threads (median of N); then, as whole cold
 processes from bytecode with a warm kernel cache and ``--no-cache``, `cvtsize check
 specs/cs-pto.yaml -f json` against ``python -c "import numpy"``, interleaved, median of N each
-(goal ≤ 10×, 6× the stretch goal), as it runs (the kernel loading in a forked process while
-the stages run: sim/server.py) and with ``CVTSIZE_SIM_PROCESS=0`` (in the check's process).
+(goal ≤ 10×, 6× the stretch goal).
 
 ``--compile`` measures the kernel's compilation instead, each in a fresh process with a numba
 cache of its own (as a fresh installation has): the first model's kernel (the reference's
@@ -225,35 +224,26 @@ def _verdict_runs(repeat):
 
 def _cold_check(n):
     """Cold `cvtsize check specs/cs-pto.yaml -f json --no-cache` processes (bytecode, warm
-    kernel cache) against `python -c "import numpy"`, interleaved: medians and ratios; the
-    check as it runs (the kernel in its forked process, sim/server.py) and with
-    CVTSIZE_SIM_PROCESS=0 (the kernel in the check's own process, as before)."""
+    kernel cache) against `python -c "import numpy"`, interleaved: medians and ratios."""
     from timing import process, without_bytecode_switch
 
     env = without_bytecode_switch()
     base = [sys.executable, "-c", "import numpy"]
     tool = [sys.executable, "-m", "cvtsize", "check", str(SPEC), "-f", "json", "--no-cache"]
-    envs = {"check": env, "check, kernel in process": {**env, "CVTSIZE_SIM_PROCESS": "0"}}
 
-    def timed(cmd, e=env):
-        return process(cmd, ROOT, e)[:2]
+    def timed(cmd):
+        return process(cmd, ROOT, env)[:2]
 
     timed(base), timed(tool)                       # bytecode written, kernel loaded
-    tb, tt = [], {k: [] for k in envs}
+    tb, tt = [], []
     for _ in range(n):
         tb.append(timed(base))
-        for k, e in envs.items():
-            tt[k].append(timed(tool, e))
-    bw, bc = (statistics.median(x) for x in zip(*tb))
-    print(f"import numpy {bw:.3f} s wall, {bc:.3f} s CPU")
-    ratios = {}
-    for k, t in tt.items():
-        tw, tc = (statistics.median(x) for x in zip(*t))
-        ratios[k] = tw / bw
-        print(f"cold {k} with its whole time-domain verdict: {tw:.2f} s wall, {tc:.2f} s CPU: "
-              f"{tw / bw:.1f}× wall, {tc / bc:.1f}× CPU (goal ≤ 10×, stretch 6×: "
-              f"{'met' if tw / bw <= 10 else 'NOT met'})")
-    return ratios["check"]
+        tt.append(timed(tool))
+    (bw, bc), (tw, tc) = ([statistics.median(x) for x in zip(*t)] for t in (tb, tt))
+    print(f"cold check with its whole time-domain verdict: {tw:.2f} s wall, {tc:.2f} s CPU; "
+          f"import numpy {bw:.3f} s wall, {bc:.3f} s CPU: {tw / bw:.1f}× wall, {tc / bc:.1f}× "
+          f"CPU (goal ≤ 10×, stretch 6×: {'met' if tw / bw <= 10 else 'NOT met'})")
+    return tw / bw
 
 
 def main(argv=None):

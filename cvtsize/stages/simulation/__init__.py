@@ -39,7 +39,7 @@ from ..kinematics import KinematicsResult
 NAME = "simulation"
 TITLE = "Drive-cycle and envelope simulation: the closed loop in the time domain"
 __all__ = ["NAME", "TITLE", "Needs", "SimulationResult", "SimulationNotRun", "applies",
-           "load_cycle", "prepare", "run", "start", "verdict"]
+           "load_cycle", "prepare", "run", "verdict"]
 
 #: the names this package gives from its modules, imported on first use (PEP 562)
 _LAZY = {"SimulationResult": "result", "build": "result", "summary": "result",
@@ -81,15 +81,7 @@ def _controllers_missing(ctl) -> str:
     return ""
 
 
-def start(loaded):
-    """Before the first stage (the pipeline calls it): the kernel's process starts loading
-    the shift model's kernel (sim/server.py), or None."""
-    from .runs import start as start_
-
-    return start_(loaded)
-
-
-def run(loaded, needs: Needs, server=None) -> StageOutput:
+def run(loaded, needs: Needs) -> StageOutput:
     missing = _controllers_missing(needs.control)
     if missing:
         return StageOutput(NAME, TITLE, SimulationNotRun(missing), [make_check(
@@ -98,5 +90,5 @@ def run(loaded, needs: Needs, server=None) -> StageOutput:
     from .checks import checks
     from .runs import verdict
 
-    res, effects = verdict(loaded, needs, server=server)
+    res, effects = verdict(loaded, needs)
     return StageOutput(NAME, TITLE, res, checks(loaded.spec, res, effects))

@@ -130,9 +130,11 @@ def _slip_scale(corner) -> float:
     return corner.setup.params.variator.slip_scale
 
 
-def _effects(planned, outcomes, summaries, server=None) -> dict:
+def _effects(planned, outcomes, summaries) -> dict:
     """Each saturation that happened, run again without its limit (corners.lifted) where it
     acted longest: kind → checks.Effect, the run where it cost most."""
+    from ...sim.run import batch
+
     jobs, keys = [], []
     for kind, (field_, _, _) in checks_.SATURATIONS.items():
         hit = sorted((i for i, s in enumerate(summaries) if getattr(s, field_) > 0),
@@ -143,7 +145,7 @@ def _effects(planned, outcomes, summaries, server=None) -> dict:
             jobs.append(type(j)(free, j.cycle, j.start, j.duration, 1.0, j.inputs))
             keys.append((kind, i))
     out = {}
-    for (kind, i), o in zip(keys, _batch(server, jobs)):
+    for (kind, i), o in zip(keys, batch(jobs, threads())):
         p = planned[i]
         free = summary(p.name, p.kind, p.corner.label, o, _slip_scale(p.corner))
         dev, sf = checks_.cost(summaries[i], free)
@@ -154,39 +156,21 @@ def _effects(planned, outcomes, summaries, server=None) -> dict:
     return out
 
 
-def _batch(server, jobs: list) -> list:
-    """The Outcomes of ``jobs``: by the kernel's process where one was started (sim/
-    server.py), else (or where it cannot run them) in this process."""
+def verdict(loaded, needs: Needs, which=("cycle", "envelope")):
+    """The verdict's runs through the kernel: (SimulationResult, effects) for ``run`` to check
+    (``which`` as in ``plan``)."""
     from ...sim.run import batch
 
-    out = server.batch(jobs, threads()) if server is not None and jobs else None
-    return out if out is not None else batch(jobs, threads())
-
-
-def start(loaded):
-    """The kernel's process for ``loaded``'s shift model (sim/server.py), forked before the
-    stages run, or None (the batches run in this process)."""
-    from ...models.shift import REGISTRY
-    from ...sim import server
-
-    model = REGISTRY.get(loaded.spec.control.shift_model)
-    return server.start(model.time_domain, model.name)
-
-
-def verdict(loaded, needs: Needs, which=("cycle", "envelope"), server=None):
-    """The verdict's runs through the kernel: (SimulationResult, effects) for ``run`` to check
-    (``which`` as in ``plan``); with a ``server`` (``start``), run there."""
     spec = loaded.spec
     cycle = load_cycle(spec.simulation, spec.engine, Path(loaded.path).parent)
-    setup, loader = prepare(spec, needs, preload=server is None), None
-    if server is None:
-        setup, loader = setup
+    setup, loader = prepare(spec, needs, preload=True)
     _bounded_run(spec.simulation, setup, cycle)
     planned = plan(spec, needs, setup, cycle, which)
-    if loader is not None:
-        loader.join()
-    outcomes = _batch(server, [p.job for p in planned])
+    loader.join()
+    outcomes = batch([p.job for p in planned], threads())
     summaries = [summary(p.name, p.kind, p.corner.label, o, _slip_scale(p.corner))
                  for p, o in zip(planned, outcomes)]
-    effects = _effects(planned, outcomes, summaries, server)
+    effects = _effects(planned, outcomes, summaries)
     return build(spec, setup, cycle, (planned, outcomes, summaries), needs), effects
+
+
