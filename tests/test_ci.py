@@ -372,10 +372,8 @@ def test_a_check_without_a_simulation_imports_no_heavy_module():
 
     from conftest import SPEC
 
-    code = ("import sys, runpy\n"
-            f"sys.argv = ['cvtsize', 'check', {str(SPEC)!r}, '--format', 'json']\n"
-            "try:\n    runpy.run_module('cvtsize', run_name='__main__')\n"
-            "except SystemExit:\n    pass\n"
+    code = ("import sys\nfrom cvtsize.cli import run\n"   # what `cvtsize` runs, then ends
+            f"run(['check', {str(SPEC)!r}, '--format', 'json'])\n"
             f"heavy = {NOT_ON_THE_CHECK_PATH!r}\n"
             "loader = sys.modules.get('pydantic.plugin._loader')\n"
             "real = [m for m in heavy if m in sys.modules and m != 'pydantic.plugin._loader']\n"
@@ -408,10 +406,8 @@ def test_a_check_with_a_simulation_imports_no_scipy():
     from conftest import REFERENCE
 
     r, loaded = _heavy_modules(
-        "import runpy, sys\n"
-        f"sys.argv = ['cvtsize', 'check', {str(REFERENCE)!r}, '--format', 'json']\n"
-        "try:\n    runpy.run_module('cvtsize', run_name='__main__')\n"
-        "except SystemExit:\n    pass\n")
+        "from cvtsize.cli import run\n"
+        f"run(['check', {str(REFERENCE)!r}, '--format', 'json'])\n")
     assert json.loads(r.stdout)["results"]["simulation"]["duration"] > 1000, r.stderr
     _, numba_alone = _heavy_modules("import numba")
     assert "numba" in loaded and "scipy" in numba_alone
@@ -445,3 +441,29 @@ def test_the_installed_package_has_every_module_and_data_file():
     assert r.returncode == 0, r.stderr
     where, missing = (r.stdout.splitlines() + [""])[:2]
     assert not missing, f"not in the installed package at {where}: {missing}"
+
+
+def test_the_process_ends_at_once_with_its_whole_output_and_its_code(runner, variant):
+    """`cvtsize` ends its process without the interpreter's teardown (cli.entry, as mypy's
+    hard_exit): what it wrote still arrives whole — a JSON document larger than a pipe's
+    buffer, byte for byte the one the command writes in process — with the command's exit
+    code, 0, 1 (a failing design) and 2 (a usage error, its message on stderr)."""
+    import subprocess
+    import sys
+
+    from conftest import SPEC
+    from cvtsize.cli import app
+
+    failing = variant("coverage_margin: 0.2", "coverage_margin: 0.9")   # coverage fails
+
+    def real(*args):
+        return subprocess.run([sys.executable, "-m", "cvtsize", *args], capture_output=True,
+                              cwd=ROOT, timeout=120)
+
+    for spec, code in ((SPEC, 0), (failing, 1)):
+        r = real("check", str(spec), "-f", "json")
+        here = runner.invoke(app, ["check", str(spec), "-f", "json"])
+        assert (r.returncode, here.exit_code) == (code, code), r.stderr
+        assert len(r.stdout) > 65536 and r.stdout == here.stdout_bytes
+    r = real("check", str(SPEC), "--format", "nonsense")
+    assert r.returncode == 2 and b"nonsense" in r.stderr and not r.stdout

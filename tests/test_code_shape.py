@@ -123,8 +123,13 @@ def _violations():
     return out
 
 
+#: names with a leading underscore that their library documents as public
+PUBLIC_UNDERSCORED = {"os._exit"}   # docs.python.org/3/library/os.html#os._exit
+
+
 def _private_attributes(f) -> set:
-    """``module._name`` read or written through an imported module (ours or a library's)."""
+    """``module._name`` read or written through an imported module (ours or a library's),
+    but for PUBLIC_UNDERSCORED."""
     imported = {}
     for node in _nodes(f):
         if isinstance(node, ast.Import):
@@ -143,6 +148,8 @@ def _private_attributes(f) -> set:
                 root = root.value
             if isinstance(root, ast.Name) and root.id in imported:
                 path = ".".join([imported[root.id]] + chain[::-1][:-1] + [node.attr])
+                if path in PUBLIC_UNDERSCORED:
+                    continue
                 verb = "patches" if isinstance(node.ctx, ast.Store) else "uses"
                 out.add(f"{f.relative_to(ROOT)} {verb} {path}")
     return out

@@ -289,12 +289,12 @@ def helps():
     process runs the console entry point once per command, each help between markers, with
     its exit code."""
     marker = "=== cvtsize-help {} ==="
-    code = ("import sys\nfrom cvtsize.cli import entry\n"
+    code = ("import sys\nfrom cvtsize.cli import run\n"     # what `cvtsize` runs
             f"for c in {HELPED!r}:\n"
             f"    print({marker!r}.format(c), flush=True)\n"
             "    sys.argv = ['cvtsize', c, '-h']\n"
-            "    try:\n        entry()\n    except SystemExit as e:\n"
-            "        print('=== exit', e.code, flush=True)\n")
+            "    code = run([c, '-h'])\n"
+            "    print('=== exit', code, flush=True)\n")
     e = dict(os.environ, COLUMNS="100")
     e.pop("FORCE_COLOR", None)
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,

@@ -67,9 +67,40 @@ for _command in (sweep.sweep, size.size):
     app.command(cls=PlainCommand)(_command)
 
 
-def entry() -> None:
-    """Console-script entry point."""
+def run(argv=None) -> int:
+    """The command line as a function: the exit code of ``cvtsize ARGV`` (sys.argv[1:] by
+    default), with everything written to stdout and stderr."""
+    import sys
+
     from .startup import without_pydantic_plugins
 
     without_pydantic_plugins()   # before typer builds its first validator (cli/startup.py)
-    app()
+    try:
+        app(args=argv)
+    except SystemExit as exc:    # how typer ends every command
+        code = exc.code
+        if code is None or isinstance(code, int):
+            return code or 0
+        print(code, file=sys.stderr)    # a message instead of a code: as Python's own exit
+        return 1
+    return 0
+
+
+def entry() -> None:
+    """Console-script entry point (and ``python -m cvtsize``): ``run``, then the process ends
+    at once, as mypy's does (``util.hard_exit``): stdout and stderr are flushed, and the
+    interpreter's teardown — freeing every object, numba's and llvmlite's finalizers — is left
+    to the operating system.  That teardown took ~0.3 s after a check with a simulation
+    (~0.07 s without), a sixth of the whole check.  Nothing is left to it: every file the
+    commands write is written, closed and renamed into place before they return, worker
+    processes are joined, and no temporary file waits for a finalizer."""
+    import os
+    import sys
+
+    code = run()
+    for stream in (sys.stdout, sys.stderr):
+        try:
+            stream.flush()
+        except (OSError, ValueError):   # a closed pipe (cli/files.py stdout_closed): quiet
+            pass
+    os._exit(code)
