@@ -87,11 +87,17 @@ def test_the_csv_has_the_bytes_of_a_format_per_number():
 
 
 def _buckets_loop(t, y, buckets):
+    """Per bucket: its least and largest defined samples (both, when they are one), its first
+    NaN, in time order; an all-NaN bucket: its first sample."""
     edges = np.linspace(0, len(t), buckets + 1).astype(int)
     tt, yy = [], []
     for a, b in zip(edges[:-1], edges[1:]):
         seg = y[a:b]
-        for k in sorted((int(np.argmin(seg)), int(np.argmax(seg)))):
+        bad = np.isnan(seg)
+        picks = [] if bad.all() else [int(np.nanargmin(seg)), int(np.nanargmax(seg))]
+        if bad.any():
+            picks.append(int(np.argmax(bad)))
+        for k in sorted(picks):
             tt.append(t[a + k])
             yy.append(seg[k])
     return np.array(tt), np.array(yy)
@@ -99,17 +105,21 @@ def _buckets_loop(t, y, buckets):
 
 @pytest.mark.parametrize("n", [3001, 7877, 35981])
 def test_the_drawn_envelope_keeps_each_buckets_least_and_largest(n):
+    """… and its gaps: a bucket with an undefined sample (NaN) keeps its defined peaks and one
+    NaN (the line breaks there); an all-NaN bucket is one NaN."""
     from cvtsize.report.presenters.simulation import _envelope
 
     rng = np.random.default_rng(n)
     t = np.arange(n) * 0.05
-    for y in (rng.normal(size=n), np.round(rng.normal(size=n)), np.zeros(n),
-              np.where(rng.random(n) < 0.01, np.nan, rng.normal(size=n))):
+    holes = np.where(rng.random(n) < 0.01, np.nan, rng.normal(size=n))
+    gap = rng.normal(size=n)
+    gap[n // 3: n // 3 + 200] = np.nan                            # whole buckets undefined
+    for y in (rng.normal(size=n), np.round(rng.normal(size=n)), np.zeros(n), holes, gap):
         got, ref = _envelope(t, y, 1500), _buckets_loop(t, y, 1500)
         assert np.array_equal(got[0], ref[0])
         assert np.array_equal(got[1], ref[1], equal_nan=True)
-        if np.isfinite(y).all():                                  # the peaks survive
-            assert got[1].max() == y.max() and got[1].min() == y.min()
+        assert np.nanmax(got[1]) == np.nanmax(y) and np.nanmin(got[1]) == np.nanmin(y)
+        assert np.isnan(got[1]).any() == np.isnan(y).any()        # the peaks and the gaps
     short = t[:3000]                                              # already ≤ 2 per bucket
     assert _envelope(short, short)[0] is short
 

@@ -145,7 +145,9 @@ def files(res) -> list[tuple[str, str]]:
 
 def _envelope(t, y, buckets=1500):
     """Min/max per time bucket (for drawing only): a 1800 s run stays readable.  Per bucket
-    its least and its largest sample (the first of equal ones), in time order."""
+    its least and its largest defined sample (the first of equal ones), and where it holds an
+    undefined one (NaN) also the first of those, so that the line shows the gap and still
+    reaches the bucket's peaks — in time order."""
     if len(t) <= 2 * buckets:
         return t, y
     edges = np.linspace(0, len(t), buckets + 1).astype(int)
@@ -153,9 +155,19 @@ def _envelope(t, y, buckets=1500):
     k = start[:, None] + np.arange(size.max())          # the buckets as rows, padded
     pad = k >= (start + size)[:, None]
     seg = y[np.minimum(k, len(y) - 1)]
-    i = np.argmin(np.where(pad, np.inf, seg), axis=1)   # padding never wins: ties go to the
-    j = np.argmax(np.where(pad, -np.inf, seg), axis=1)  # first, and padding comes last
-    at = (start[:, None] + np.sort(np.stack([i, j], axis=1), axis=1)).ravel()
+    nan = np.isnan(seg) & ~pad
+    i = np.argmin(np.where(pad | nan, np.inf, seg), axis=1)   # padding and NaN never win:
+    j = np.argmax(np.where(pad | nan, -np.inf, seg), axis=1)  # ties go to the first
+    if not nan.any():
+        at = (start[:, None] + np.sort(np.stack([i, j], axis=1), axis=1)).ravel()
+        return t[at], y[at]
+    n = np.where(nan.any(axis=1), np.argmax(nan, axis=1), -1)   # the first NaN, or none
+    picks = np.sort(np.stack([i, j, n], axis=1), axis=1)
+    keep = picks >= 0
+    defined = (~nan & ~pad).any(axis=1)                         # an all-NaN bucket: one gap
+    keep &= defined[:, None] | (picks == n[:, None])
+    keep[:, 1:] &= defined[:, None] | (picks[:, 1:] != picks[:, :-1])
+    at = (start[:, None] + picks)[keep]
     return t[at], y[at]
 
 
