@@ -8,7 +8,6 @@ import json
 import os
 import subprocess
 import sys
-import time
 
 import pytest
 from hypothesis import given, settings
@@ -22,9 +21,11 @@ TRUCK = ROOT / "specs" / "scvt-truck.yaml"
 
 
 def _check(runner, path, *args):
-    t0 = time.perf_counter()
-    r = runner.invoke(app, ["check", str(path), *args])
-    return r, time.perf_counter() - t0
+    """`cvtsize check PATH ARGS` in process.  "Not a hang" is what these tests say by ending:
+    each guard refuses by counting (the YAML's nodes, the frequency grid's points:
+    physics.control.grid_size, tested against the grid it counts) before the work it
+    bounds, and no default test times anything (README "Development")."""
+    return runner.invoke(app, ["check", str(path), *args])
 
 
 def _first_error(r):
@@ -49,18 +50,18 @@ def _bomb(levels, width):
     ("a: " + "[" * 990 + "]" * 990 + "\n", "nested more than"),
     ("name: x\n---\nname: y\n", "single document"),
 ])
-def test_1_yaml_that_cannot_be_a_spec_is_refused_fast(runner, tmp_path, text, fragment):
+def test_1_yaml_that_cannot_be_a_spec_is_refused(runner, tmp_path, text, fragment):
     spec = tmp_path / "s.yaml"
     spec.write_text(SPEC.read_text() + "\n" + text)
-    r, dt = _check(runner, spec)
-    assert r.exit_code == 2 and dt < 2, (r.exit_code, dt)
+    r = _check(runner, spec)
+    assert r.exit_code == 2, r.exit_code
     assert fragment in r.stderr, r.stderr
 
 
 def test_1_a_file_too_large_for_a_spec(runner, tmp_path):
     spec = tmp_path / "s.yaml"
     spec.write_text(SPEC.read_text() + "\n# " + "x" * 1_100_000 + "\n")
-    r, _ = _check(runner, spec)
+    r = _check(runner, spec)
     assert r.exit_code == 2 and r.stderr.startswith(f"{spec}: <document>: ")
     assert "limit 1000000" in r.stderr
 
@@ -70,15 +71,15 @@ def test_1_a_file_too_large_for_a_spec(runner, tmp_path):
 def test_2_a_bound_far_above_any_loop_is_an_error_not_a_hang(runner, variant, below):
     spec = variant("speed_sensitivity: {max: -26 dB, below: 0.1 rad/s}",
                    f"speed_sensitivity: {{max: -26 dB, below: {below}}}")
-    r, dt = _check(runner, spec)
-    assert r.exit_code == 2 and dt < 2
+    r = _check(runner, spec)
+    assert r.exit_code == 2
     assert _first_error(r)["path"] == "control.bounds.speed_sensitivity.below"
 
 
 def test_2_a_valve_that_never_rolls_off_is_an_error_not_a_hang(runner, variant):
     spec = variant("      poles: [5 Hz]\n", "      poles: []\n")
-    r, dt = _check(runner, spec)
-    assert r.exit_code == 2 and dt < 2
+    r = _check(runner, spec)
+    assert r.exit_code == 2
     m = _first_error(r)
     assert m["path"] == "control.valve" and "limit 20000" in m["msg"]
 
@@ -100,8 +101,8 @@ def test_2_a_shift_model_far_faster_than_a_variator_is_an_error_at_its_section(r
     """Found by the fuzz suite: c_n = 0.083 1/(rad·N) (table 2.1's is −8.3e-8) keeps the speed
     loop's gain to ~1 MHz; the grid it would need is an error at control.sigma_ide, fast."""
     spec = variant("c_n: [-3.7e-7, -0.83e-7,", "c_n: [-3.7e-7, 0.083,")
-    r, dt = _check(runner, spec)
-    assert r.exit_code == 2 and dt < 2, (r.exit_code, dt)
+    r = _check(runner, spec)
+    assert r.exit_code == 2, r.exit_code
     m = _first_error(r)
     assert m["path"] == "control.sigma_ide" and "limit 20000" in m["msg"]
     mild = variant("c_n: [-3.7e-7, -0.83e-7,", "c_n: [-3.7e-7, -2e-4,")
@@ -117,7 +118,7 @@ def test_2_a_shift_model_far_faster_than_a_variator_is_an_error_at_its_section(r
 ])
 def test_3_a_malformed_unit_is_a_message(runner, variant, value, fragment):
     spec = variant("    idle: 550 rpm", f"    idle: {value}")
-    r, _ = _check(runner, spec)
+    r = _check(runner, spec)
     assert r.exit_code == 2
     m = _first_error(r)
     assert m["path"] == "engine.speeds.idle" and fragment in m["msg"]
@@ -149,7 +150,7 @@ def test_4_absurd_values_are_errors_or_checks_never_a_crash(runner, variant, old
     else:
         assert old in text
         spec = variant(old, new)
-    r, _ = _check(runner, spec)
+    r = _check(runner, spec)
     assert r.exit_code in (1, 2), r.output
     assert "internal error" not in r.output and "Traceback" not in r.output
 
@@ -163,7 +164,7 @@ def test_4_the_series_cvt_too(runner, tmp_path, old, new):
     assert old in text
     spec = tmp_path / "t.yaml"
     spec.write_text(text.replace(old, new, 1))
-    r, _ = _check(runner, spec)
+    r = _check(runner, spec)
     assert r.exit_code == 2 and "internal error" not in r.output
 
 
@@ -184,7 +185,7 @@ def test_5_an_frf_file_with_absurd_numbers(runner, variant, tmp_path):
     spec = variant("      gain: 1e5 N\n", "      frf_file: valve.csv\n      # gain 1e5 N\n",
                    "      poles: [5 Hz]\n", "      # poles\n", "      delay: 2 ms\n", "      # d\n")
     (spec.parent / "valve.csv").write_text(csv.read_text())
-    r, _ = _check(runner, spec)
+    r = _check(runner, spec)
     assert r.exit_code == 2
     m = _first_error(r)
     assert m["file"].endswith("valve.csv") and int(m["line"]) == 3
@@ -215,8 +216,8 @@ def test_5_a_cycle_file_that_no_run_can_take(runner, tmp_path, csv_text, extra, 
     """Data files too: absurd or non-finite samples at their line; a cycle too long for the
     step bound, or a start past its end, at the spec's simulation keys."""
     spec = _with_cycle(tmp_path, csv_text, extra)
-    r, dt = _check(runner, spec)
-    assert r.exit_code == 2 and dt < 10, (r.exit_code, dt, r.stderr)
+    r = _check(runner, spec)
+    assert r.exit_code == 2, (r.exit_code, r.stderr)
     m = _first_error(r)
     assert m["file"].endswith(where[0]) and fragment in m["msg"], r.stderr
     if where[1] is not None:
@@ -272,7 +273,7 @@ def test_6_absurd_designs_are_errors_or_warnings(runner, variant, old, new, outc
     spec = variant(old, new)
     path = None
     if outcome == "error":
-        r, _ = _check(runner, spec)
+        r = _check(runner, spec)
         assert r.exit_code == 2 and "physically possible" in r.stderr or "must be" in r.stderr
         return
     doc = json.loads(runner.invoke(app, ["check", str(spec), "-f", "json"]).stdout)
@@ -306,9 +307,9 @@ def test_7_exit_codes_do_not_depend_on_the_format(runner, variant):
 def test_8_a_file_level_error_names_the_file_without_a_line(runner, tmp_path):
     bad = tmp_path / "latin.yaml"
     bad.write_bytes(SPEC.read_bytes() + b"# caf\xe9\n")
-    r, _ = _check(runner, bad)
+    r = _check(runner, bad)
     assert r.exit_code == 2 and r.stderr.startswith(f"{bad}: <document>: not UTF-8")
-    r, _ = _check(runner, tmp_path / "missing.yaml")
+    r = _check(runner, tmp_path / "missing.yaml")
     assert r.exit_code == 2 and ":0:" not in r.stderr
 
 
@@ -320,7 +321,7 @@ def test_8_a_file_level_error_names_the_file_without_a_line(runner, tmp_path):
 def test_8_keys_are_shown_as_written(runner, tmp_path, text, fragment):
     spec = tmp_path / "k.yaml"
     spec.write_text(SPEC.read_text() + "\n" + text)
-    r, _ = _check(runner, spec)
+    r = _check(runner, spec)
     assert r.exit_code == 2 and fragment in r.stderr, r.stderr
     assert "None" not in r.stderr and "datetime" not in r.stderr
 
@@ -337,7 +338,7 @@ def test_8_a_path_that_is_not_a_regular_file(runner, tmp_path):
 
 # --- issue 24 item 3: exit 3 and absurd values, each decided from the physics ----------------
 def _first_error_of(runner, path):
-    r, _ = _check(runner, path)
+    r = _check(runner, path)
     assert r.exit_code == 2 and "internal error" not in r.output, r.output
     return _first_error(r)
 
@@ -353,7 +354,7 @@ def test_24_a_vanishing_valve_delay_is_an_error_not_a_zero_division(runner, tmp_
     assert int(m["line"]) == next(i for i, ln in enumerate(spec.read_text().splitlines(), 1)
                                   if "1e-308 ms" in ln)
     spec.write_text(text.replace("      delay: 2 ms", "      delay: 0 ms", 1))   # none: allowed
-    r, _ = _check(runner, spec)
+    r = _check(runner, spec)
     assert "delay" not in r.stderr and "internal error" not in r.output
 
 

@@ -78,9 +78,11 @@ def bisect(too_high, lo, hi, iters=_BISECT_ITERS, guess=None, scale=0.0):
     return (0.5 * (lo + hi)).reshape(shape)[()]
 
 
-#: up to this many points ``bisect`` replays the halvings the guess answers on Python floats,
-#: point by point (IEEE doubles: the same sums and products as numpy's), and only the few
-#: halvings near each root as arrays — for a few hundred points, a fraction of 80 array passes
+#: up to this many points ``bisect`` finds each point's end in its guess band at once
+#: (``_windowed``) and, for the points that does not settle, replays the halvings the guess
+#: answers on Python floats (IEEE doubles: the same sums and products as numpy's) and only the
+#: few near each root as arrays (``_replayed``) — for a few hundred points, a fraction of 80
+#: array passes
 _REPLAY_UP_TO = 512
 
 
@@ -153,17 +155,17 @@ def _known_halvings(lo, hi, g_lo, g_hi, iters):
     return los, his, made
 
 
-def _replayed(too_high, bounds, iters, subset=None):
+def _replayed(too_high, bounds, iters, subset):
     """``bisect`` with a guess, the known halvings on floats (_known_halvings), the rest as
     arrays over the points still open, each to its own ``iters`` halvings or until its
     interval stops changing: every point ends where the all-array loop leaves it (a point's
     halvings depend on that point alone).  ``bounds``: flat (lo, hi, g_lo, g_hi); ``subset``:
-    (their flat indices, the size) in the predicate's problem when they are a part of it."""
+    (their flat indices, the size) in the predicate's problem, of which they are a part."""
     los, his, made = _known_halvings(*bounds, iters)
     out_lo, out_hi, k = np.array(los), np.array(his), np.array(made)
     idx = np.flatnonzero(k < iters)
     lo, hi, k, g_lo, g_hi = out_lo[idx], out_hi[idx], k[idx], bounds[2][idx], bounds[3][idx]
-    at, size = (np.arange(out_lo.size), out_lo.size) if subset is None else subset
+    at, size = subset
     where = np.zeros(size, dtype=bool)
     while idx.size:
         mid = 0.5 * (lo + hi)

@@ -15,7 +15,7 @@ tables(geo, kmodel, smodel, mu, beta, fallback)
 kappa_tables(geo, kmodel, r, mu, beta, radii=)
                                     the κ part alone (a plant of another μ; ``radii``: the
                                     (R_p, R_s) [m] at r when solved already)
-kappa_for(geo, kmodel, r, mus, beta, radii=)
+kappa_for(geo, kmodel, r, mus, beta, radii)
                                     … or None where κ does not depend on μ
 span(cycle, start, duration)        (t0, t1): the part of the cycle a run covers
 piecewise_linear(x, y, t)           straight lines through samples and their slopes (for a
@@ -137,14 +137,10 @@ def kappa_tables(geo, kmodel, r, mu, beta, radii=None):
     return _filled(k), np.isfinite(k).astype(float), _filled(kp), k_in, float(psi[1] - psi[0])
 
 
-def kappa_for(geo, kmodel, r, mus, beta, radii=None):
+def kappa_for(geo, kmodel, r, mus, beta, radii):
     """The κ tables (``kappa_tables``) for μ = mus[1], or None when the κ model gives the
     same κ as at the design's μ = mus[0] on a probe of the grid (the fit, eq. A.18, has no μ).
-    ``radii``: (R_p, R_s) [m] at r when already solved (they do not depend on μ)."""
-    if radii is None:
-        from ..physics.geometry import radii_at_ratio
-
-        radii = radii_at_ratio(geo.a, geo.L, r)
+    ``radii``: (R_p, R_s) [m] at r, solved once (they do not depend on μ)."""
     every = max(1, r.size // 8)
     probe, at = r[::every], tuple(x[::every] for x in radii)
     a, b = (kappa_tables(geo, kmodel, probe, mu, beta, at)[:4] for mu in mus)

@@ -99,7 +99,8 @@ class OuterDesign:
     """The speed loop's gain (designed or as built), its base loop and stable gain sets."""
 
     design: LoopDesign
-    L0: np.ndarray           # (models, freq) at the design's T_i
+    L0: np.ndarray           # (models, freq) at the design's T_i; outer_evaluation, its one
+                             # reader, writes K_v L0 over it
     stable: list             # physics.control.stable_gain_set of L0
 
 
@@ -131,8 +132,7 @@ def _worst(x, nv):
 
 def _stability(om, w, Lv, ti, at):
     """Closed-loop RHP poles, phase margin, crossover and the gain margins of every model at
-    the loop Lv = K_v L0 (``at``: K_v and the stable gain sets); Lv is let go on return, before
-    the magnitudes are made."""
+    the loop Lv = K_v L0 (``at``: K_v and the stable gain sets)."""
     cross = ctl.crossings(Lv, w)                  # once, for the count and the margins
     Z = ctl.unstable_poles(Lv, w, om.P, om.origin(ti), cross)
     gm_up, pm, wc = ctl.margins(Lv, w, cross)

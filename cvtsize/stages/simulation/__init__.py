@@ -21,7 +21,8 @@ Modules: runs (the verdict's runs: the cycle, the Setup, the plan, the batch), e
 envelope set), corners (the plants), result (SimulationResult), checks (the checks, checks.py's
 docstring lists them).  This module is what the pipeline reads of the stage (its name, needs,
 ``applies`` and ``run``); the others are imported when it runs, so that a spec without a
-``simulation`` section does not import them (the names of ``__all__`` resolve on first use).
+``simulation`` section does not import them (the names of ``__all__`` that they define
+resolve on first use).
 """
 from __future__ import annotations
 
@@ -39,12 +40,11 @@ from ..kinematics import KinematicsResult
 NAME = "simulation"
 TITLE = "Drive-cycle and envelope simulation: the closed loop in the time domain"
 __all__ = ["NAME", "TITLE", "Needs", "SimulationResult", "SimulationNotRun", "applies",
-           "load_cycle", "prepare", "run", "verdict"]
+           "load_cycle", "plan", "prepare", "run", "verdict"]
 
-#: the names this package gives from its modules, imported on first use (PEP 562)
-_LAZY = {"SimulationResult": "result", "build": "result", "summary": "result",
-         "load_cycle": "runs", "prepare": "runs", "verdict": "runs", "plan": "runs",
-         "threads": "runs", "Planned": "runs"}
+#: the names of ``__all__`` that live in the other modules, imported on first use (PEP 562)
+_LAZY = {"SimulationResult": "result", "load_cycle": "runs", "plan": "runs",
+         "prepare": "runs", "verdict": "runs"}
 
 
 def __getattr__(name: str):

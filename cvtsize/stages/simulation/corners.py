@@ -97,10 +97,9 @@ def _with(setup, name, value, hi, kappa_cache):
 def _scaled(kappa, error, cache):
     """The κ map × (1 + error), made once per map and error (the corners share it)."""
     key = ("kappa_error", id(kappa), error)
-    hit = cache.get(key)
-    if hit is None or hit[0] is not kappa:
-        hit = cache[key] = (kappa, _c(kappa * (1.0 + error)))
-    return hit[1]
+    if key not in cache:      # the map is held beside its scaled copy: its id stays its own
+        cache[key] = (kappa, _c(kappa * (1.0 + error)))
+    return cache[key][1]
 
 
 def _traction(setup, mu, cache):

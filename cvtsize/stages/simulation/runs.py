@@ -130,7 +130,7 @@ def _slip_scale(corner) -> float:
     return corner.setup.params.variator.slip_scale
 
 
-def _effects(planned, outcomes, summaries) -> dict:
+def _effects(planned, summaries) -> dict:
     """Each saturation that happened, run again without its limit (corners.lifted) where it
     acted longest: kind → checks.Effect, the run where it cost most."""
     from ...sim.run import batch
@@ -170,7 +170,7 @@ def verdict(loaded, needs: Needs, which=("cycle", "envelope")):
     outcomes = batch([p.job for p in planned], threads())
     summaries = [summary(p.name, p.kind, p.corner.label, o, _slip_scale(p.corner))
                  for p, o in zip(planned, outcomes)]
-    effects = _effects(planned, outcomes, summaries)
+    effects = _effects(planned, summaries)
     return build(spec, setup, cycle, (planned, outcomes, summaries), needs), effects
 
 
