@@ -29,6 +29,7 @@ Reading rules
 """
 from __future__ import annotations
 
+import functools
 import math
 import re
 
@@ -261,6 +262,7 @@ def parse_quantity(value, kind: str) -> float:
     return number * factor
 
 
+@functools.lru_cache(maxsize=None)    # a few dozen display units, asked per number written
 def si_factor(unit: str) -> float:
     """Factor that converts a value in ``unit`` to SI (angle-free speeds as in parse)."""
     if unit in _CYCLES:

@@ -101,26 +101,21 @@ def test_what_json_cannot_hold_is_refused_as_the_standard_library_refuses_it():
         assert mine.type is theirs.type, bad
 
 
-def test_a_scalar_is_converted_as_to_unit_converts_it():
-    """The JSON divides a scalar by its unit's SI factor, looked up once per unit: the same
-    number as units.to_unit, for every unit a result field of the reference run declares."""
-    from cvtsize.pipeline import run
-    from cvtsize.spec import load_spec
-    from cvtsize.units import to_unit
+def test_a_scalar_is_written_in_its_display_unit_by_the_published_factors():
+    """A result's scalar leaves SI for its display unit by the units' definitions (rpm =
+    2π/60 rad/s, bar = 1e5 Pa, kN = 1e3 N, mm = 1e-3 m, L/min = 1e-3/60 m³/s, kW = 1e3 W,
+    deg = π/180 rad), rounded to 10 significant digits, whichever route the value takes
+    (a float, a numpy float, an int)."""
+    import math
 
-    units, todo = set(), [s.result for s in run(load_spec(SPEC)).stages]
-    while todo:
-        obj = todo.pop()
-        for f in dataclasses.fields(obj):
-            units.add(f.metadata.get("unit"))
-            v = getattr(obj, f.name)
-            todo += [x for x in (v if isinstance(v, (list, tuple)) else [v])
-                     if dataclasses.is_dataclass(x)]
-    units.discard(None)
-    assert len(units) > 10
-    for u in units:
-        for x in (1.0, -3.7, 1234.5678, 1e-7):
-            assert x / jsonout._factor(u) == to_unit(x, u), u
+    published = {"rpm": 2 * math.pi / 60, "bar": 1e5, "kN": 1e3, "mm": 1e-3,
+                 "L/min": 1e-3 / 60, "kW": 1e3, "deg": math.pi / 180}
+    for unit, factor in published.items():
+        for si in (1.0, -3.7, 1234.5678, 1e-7):
+            want = float("%.10g" % (si / factor))
+            for v in (si, np.float64(si)):
+                assert jsonout._value(v, unit, []) == want, (unit, si)
+        assert jsonout._value(3, unit, []) == float("%.10g" % (3 / factor)), unit
 
 
 def _printed(v) -> list:

@@ -202,9 +202,15 @@ def test_the_json_writes_each_array_of_numbers_on_one_line_and_holds_the_same_do
     assert not alone, alone[:5]             # no number on a line of its own
     ratio = doc["results"]["clamping"]["ratio"]
     assert len(ratio) > 10 and f'"ratio": {json.dumps(ratio)}' in text
-    plain = json.loads(json.dumps(document(run(load_spec(SPEC))), indent=2))
+    result = run(load_spec(SPEC))
+    plain = json.loads(json.dumps(document(result), indent=2))
     for key in ("passed", "checks", "results"):
         assert doc[key] == plain[key], key
+    # the numbers themselves, from the run's SI arrays: 10 significant digits in their unit
+    clamping = next(s.result for s in result.stages if s.name == "clamping")
+    assert ratio == [float("%.10g" % x) for x in clamping.ratio]
+    assert doc["results"]["clamping"]["dradius_primary_dratio_mm"] == \
+        [float("%.10g" % (x / 1e-3)) for x in clamping.dradius_primary_dratio]
 
 
 @pytest.mark.parametrize("spec", ["cs-pto-thesis-gains", "scvt-truck", "reference"])

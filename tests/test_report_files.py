@@ -185,7 +185,7 @@ def test_report_draws_its_figures_on_cvtsize_jobs_processes(runner, tmp_path, mo
 
     seen = []
 
-    def spy(run, folder, prefix="", jobs=None):
+    def spy(run, folder, prefix="", jobs=None, files=None):
         seen.append(jobs)
         return {}
 

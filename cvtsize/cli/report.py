@@ -61,11 +61,16 @@ def _report_one(spec, output, template, strict, plots, ignore) -> int:
     assets = Path(output).parent / f"{Path(output).stem}_files" if output and plots else None
     note = "" if assets is not None else ("Figures are drawn only when the report is written "
                                           "to a file (`cvtsize report SPEC -o report.md`).")
-    text = _render_report(run, assets, template, strict, note)
+    files = None
+    if assets is not None:
+        from ..report.plots import data_files
+
+        files = data_files(run)       # made once: linked in the text, written beside it
+    text = _render_report(run, assets, template, strict, note, files)
     if output is None:
         write_output(None, lambda out: out.write(text), o.code)
         return o.code
-    staged = _draw_plots(run, assets) if assets is not None else None
+    staged = _draw_plots(run, assets, files) if assets is not None else None
     try:
         if staged:
             _replace_dir(staged[0], assets)
@@ -79,16 +84,16 @@ def _report_one(spec, output, template, strict, plots, ignore) -> int:
     return o.code
 
 
-def _render_report(run, assets, template, strict, note):
+def _render_report(run, assets, template, strict, note, files):
     """The report's markdown; the figures' and data files' links are their known names in
-    ``assets`` (report.plots.write_plots writes exactly those)."""
+    ``assets`` (report.plots.write_plots writes exactly those; ``files``: the data files)."""
     from ..report import markdown, presenters
 
     links = ({s.name: [(p.title, f"{assets.name}/{p.stem}.png") for p in presenters.plots(s.result)]
               for s in run.stages} if assets is not None else {})
     links = {k: v for k, v in links.items() if v}
-    data = ({s.name: [(n, f"{assets.name}/{n}") for n, _ in presenters.files(s.result)]
-             for s in run.stages} if assets is not None else {})
+    data = ({k: [(n, f"{assets.name}/{n}") for n, _ in v] for k, v in files.items()}
+            if assets is not None else {})
     try:
         return markdown.render(run, template=str(template) if template else None,
                                strict=strict, plots=links, plots_note=note, data=data)
@@ -103,13 +108,11 @@ def _render_report(run, assets, template, strict, note):
 def _figure_jobs() -> int | None:
     """The processes that draw the figures: ``CVTSIZE_JOBS`` as for ``check -j`` (a whole
     number ≥ 1; 1: this process alone), else one per core (report/plots.py decides)."""
-    import os
-
     value = os.environ.get("CVTSIZE_JOBS", "").strip()
     return int(value) if value.isdigit() and int(value) >= 1 else None
 
 
-def _draw_plots(run, assets: Path):
+def _draw_plots(run, assets: Path, files):
     """Draw into a temporary folder beside ``assets``; (folder, links).  Nothing final yet."""
     from ..report.plots import write_plots
     from .files import UsageError
@@ -120,7 +123,7 @@ def _draw_plots(run, assets: Path):
     except OSError as exc:
         raise UsageError(f"{assets}: -o: cannot write ({exc.strerror or exc})") from None
     try:
-        return tmp, write_plots(run, tmp, jobs=_figure_jobs())
+        return tmp, write_plots(run, tmp, jobs=_figure_jobs(), files=files)
     except BaseException:
         import shutil
 

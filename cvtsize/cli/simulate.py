@@ -114,10 +114,11 @@ def _write_simulation(result, stage, folder: Path):
     """The time series (CSV) and the figure into ``folder`` (the report's own writer)."""
     import dataclasses
 
-    from ..report import presenters
-    from ..report.plots import write_plots
+    from ..report.plots import data_files, write_plots
 
-    written = write_plots(dataclasses.replace(result, stages=[stage]), folder)
-    names = [n for _, n in written.get(stage.name, [])] + [n for n, _ in presenters.files(stage.result)]
+    run = dataclasses.replace(result, stages=[stage])
+    files = data_files(run)
+    written = write_plots(run, folder, files=files)
+    names = [n for _, n in written.get(stage.name, [])] + [n for n, _ in files[stage.name]]
     for name in names:
         typer.echo(f"wrote {folder / name}", err=True)

@@ -14,7 +14,7 @@ import math
 
 import numpy as np
 
-from ..units import json_suffix, si_factor, to_unit
+from ..units import json_suffix, to_unit
 
 
 def _num(x):
@@ -84,9 +84,8 @@ def _round10(v: np.ndarray) -> np.ndarray:
 def _value(v, unit, pending: list):
     """``v`` as the JSON holds it; a float array's list is filled in by ``_fill(pending)``."""
     t = type(v)
-    if t is float or t is np.float64 or t is int:           # the common cases first: _num
-        x = float(v) / _factor(unit) if unit else float(v)        # to_unit's own division
-        return float(f"{x:.10g}") if math.isfinite(x) else None
+    if t is float or t is np.float64 or t is int:           # the common cases first
+        return _scalar(v, unit)
     if t is str or v is None:
         return v
     if isinstance(v, np.ndarray):
@@ -101,7 +100,7 @@ def _value(v, unit, pending: list):
     if isinstance(v, (bool, np.bool_)):
         return bool(v)
     if isinstance(v, (int, float, np.floating, np.integer)):
-        return _num(to_unit(float(v), unit) if unit else v)
+        return _scalar(v, unit)
     if dataclasses.is_dataclass(v):
         return _serialize(v, pending)
     if isinstance(v, (list, tuple)):
@@ -109,16 +108,9 @@ def _value(v, unit, pending: list):
     return v
 
 
-_FACTORS: dict = {}
-
-
-def _factor(unit: str) -> float:
-    """``si_factor(unit)``, looked up once per unit: ``to_unit(x, unit)`` is ``x /
-    si_factor(unit)`` (tests/test_jsonout.py holds the two to each other)."""
-    f = _FACTORS.get(unit)
-    if f is None:
-        f = _FACTORS[unit] = si_factor(unit)
-    return f
+def _scalar(v, unit):
+    """A number in its display ``unit`` (None: as it is), as _num writes it."""
+    return _num(to_unit(float(v), unit) if unit else v)
 
 
 _FIELDS: dict = {}
@@ -167,6 +159,8 @@ def document(run, strict: bool = False) -> dict:
     return doc
 
 
+#: the plain JSON values (exact types): what a check holds without a copy; the items of a
+#: container ``dumps`` writes by one call of json's C encoder
 _ATOMS = frozenset((str, float, int, bool, type(None)))
 
 
@@ -204,7 +198,7 @@ class OneLine:
 
 
 #: the element types of an array that ``dumps`` writes on one line (exact types)
-_SCALARS = frozenset((float, int, bool, type(None)))
+_SCALARS = _ATOMS - {str}
 #: a one-line array: json's C encoder, as ``json.dumps(o, allow_nan=False)``
 _one_line = json.JSONEncoder(allow_nan=False).encode
 _string = json.encoder.encode_basestring          # a string as json writes it (UTF-8)
@@ -248,7 +242,7 @@ def _write(o, ind: str, out: list, arrays: list) -> None:
             out.append("{}")
             return
         inner = ind + "  "
-        if set(map(type, o.values())) <= _FLAT:
+        if set(map(type, o.values())) <= _ATOMS:
             out.append("{\n" + inner + _flat(inner)(o)[1:-1] + "\n" + ind + "}")
             return
         leaves, sep = _LEAVES, "{\n" + inner
@@ -272,7 +266,7 @@ def _write(o, ind: str, out: list, arrays: list) -> None:
             out.append("[]")
             return
         inner = ind + "  "
-        if types <= _FLAT:
+        if types <= _ATOMS:
             out.append("[\n" + inner + _flat(inner)(o)[1:-1] + "\n" + ind + "]")
             return
         sep = "[\n" + inner
@@ -288,8 +282,6 @@ def _write(o, ind: str, out: list, arrays: list) -> None:
         out.append(leaf(o) if leaf else _stdlib(o).replace("\n", "\n" + ind))
 
 
-#: the exact types of the items of a container written by one call of json's C encoder
-_FLAT = frozenset(_LEAVES)
 _FLATS: dict = {}
 
 

@@ -166,8 +166,8 @@ def fit(t, width: int) -> list[Block]:
 
 
 def _block(t, cols, keys, measured, width) -> Block:
-    """The rich table of the key columns and ``cols``, its widths allocated here (rich's
-    own allocation may cut a column below its longest word)."""
+    """The block of the key columns and ``cols``: their sub-Table and its widths, allocated
+    here (rich's own allocation may cut a column below its longest word)."""
     least, natural = measured
     keep = list(range(keys)) + cols
     widths = allocate([least[j] for j in keep],

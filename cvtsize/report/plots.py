@@ -3,8 +3,10 @@
 Functions
 ---------
 stage_plots(stage)            → [Plot]  the figures of one StageOutput (its result's presenter)
-write_plots(run, folder)      → {stage name: [(title, file name)]}  PNGs written into ``folder``,
-                                with the data files the results ship (``presenters.files(result)``)
+data_files(run)               → {stage name: [(file name, text)]}  the data files the results ship
+write_plots(run, folder, prefix, jobs, files)
+                              → {stage name: [(title, file name)]}  PNGs written into ``folder``,
+                                and the data files beside them
 save_png(fig, path)           the figure as the report's PNG
 
 A ``Plot`` is a title, a file stem and a ``draw(fig)`` callable that fills a
@@ -12,8 +14,9 @@ matplotlib Figure from the result object only.  PNGs are written without a
 timestamp or software tag, so the same spec gives the same files.  They are encoded here
 (``save_png``): RGB when every pixel is opaque, zlib level ``PNG_COMPRESSION`` — the same
 pixels as matplotlib's own PNG (RGBA, level 6) in half the encoding time and ~2 % fewer bytes.
-With more than one core, forked worker processes draw a share of the figures beside this one
-(each figure is drawn by one process alone, so the bytes do not depend on which).
+With more than one core, at least FORK_FIGURES figures, fork available and this process running
+one thread, forked worker processes draw a share of the figures beside this one (each figure
+is drawn by one process alone, so the bytes do not depend on which).
 """
 from __future__ import annotations
 
@@ -27,7 +30,8 @@ from typing import Callable
 DPI = 150      # the report's figures: ≥ 1200 px wide at 8 in and more
 PNG_COMPRESSION = 3   # zlib level: 6 (PIL's default) takes twice the time for 7 % fewer bytes
 FORK_FIGURES = 4      # fewer figures than this: drawn here (a worker costs ~50 ms to start)
-MAX_PROCESSES = 4     # processes drawing figures at most (ten figures: the gain stops there)
+MAX_PROCESSES = 4     # processes drawing figures by default at most (ten figures: the gain
+                      # stops there); an explicit ``jobs`` is taken as given
 
 
 @dataclass
@@ -53,6 +57,7 @@ def save_png(fig, path) -> None:
     from PIL import Image
 
     raw = io.BytesIO()
+    fig.set_dpi(DPI)          # the canvas's size below is the one rendered (write_plots' RC: DPI)
     fig.savefig(raw, format="rgba", dpi=DPI)
     w, h = fig.canvas.get_width_height()
     img = Image.frombuffer("RGBA", (w, h), raw.getbuffer(), "raw", "RGBA", 0, 1)
@@ -140,23 +145,30 @@ def _draw_all(plan, jobs: int | None, also: Callable) -> None:
         _PLAN = []
 
 
-def _write_files(run, folder, prefix: str, out: dict) -> None:
-    """The data files the results ship (e.g. a time series CSV) into ``folder``."""
+def data_files(run) -> dict[str, list[tuple[str, str]]]:
+    """{stage name: [(file name, text)]}: the data files the results ship (e.g. a time
+    series CSV: presenters.files), each made once — a caller that also links them passes
+    these to ``write_plots``."""
     from . import presenters
 
-    for stage in run.stages:
-        for name, text in presenters.files(stage.result):
+    return {s.name: presenters.files(s.result) for s in run.stages}
+
+
+def _write_files(folder, prefix: str, files: dict) -> None:
+    """The data files (``data_files``) into ``folder``."""
+    for texts in files.values():
+        for name, text in texts:
             tmp = folder / f".{prefix}{name}.tmp"
             tmp.write_text(text, encoding="utf-8", newline="\n")
             os.replace(tmp, folder / f"{prefix}{name}")
-            out.setdefault(stage.name, [])
 
 
-def write_plots(run, folder, prefix: str = "", jobs: int | None = None
+def write_plots(run, folder, prefix: str = "", jobs: int | None = None, files=None
                 ) -> dict[str, list[tuple[str, str]]]:
-    """Draw every stage's plots into ``folder`` as PNG and write the results' data files;
-    return titles and file names.  ``jobs``: processes drawing the figures (None: one per
-    core when it pays, see _workers)."""
+    """Draw every stage's plots into ``folder`` as PNG and write the results' data files
+    (``files``: ``data_files(run)`` when already made); return the figures' titles and file
+    names.  ``jobs``: processes drawing the figures (None: one per core when it pays, see
+    _workers)."""
     import matplotlib
 
     matplotlib.use("Agg", force=True)
@@ -169,5 +181,5 @@ def write_plots(run, folder, prefix: str = "", jobs: int | None = None
     for name, p in plan:
         out.setdefault(name, []).append((p.title, f"{prefix}{p.stem}.png"))
     _draw_all([(p, folder / f"{prefix}{p.stem}.png") for _, p in plan], jobs,
-              lambda: _write_files(run, folder, prefix, out))
+              lambda: _write_files(folder, prefix, data_files(run) if files is None else files))
     return out

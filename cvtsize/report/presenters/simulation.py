@@ -158,9 +158,6 @@ def _envelope(t, y, buckets=1500):
     nan = np.isnan(seg) & ~pad
     i = np.argmin(np.where(pad | nan, np.inf, seg), axis=1)   # padding and NaN never win:
     j = np.argmax(np.where(pad | nan, -np.inf, seg), axis=1)  # ties go to the first
-    if not nan.any():
-        at = (start[:, None] + np.sort(np.stack([i, j], axis=1), axis=1)).ravel()
-        return t[at], y[at]
     n = np.where(nan.any(axis=1), np.argmax(nan, axis=1), -1)   # the first NaN, or none
     picks = np.sort(np.stack([i, j, n], axis=1), axis=1)
     keep = picks >= 0
