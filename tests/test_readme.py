@@ -228,6 +228,10 @@ def test_output_conventions():
     assert (rows, budget) == (diff.ROWS_PER_STAGE, diff.BUDGET) and limit == 65536
     assert _claim(r"Numbers have (\d+)\s+significant digits")[0] == 10
     assert jsonout._num(1.23456789012345) == 1.234567890
+    assert _claim(r"Numbers\s+carry (\d+) significant digits")[0] == 10
+    assert "The document is indented by two spaces" in README
+    text = jsonout.dumps({"a": {"b": [1.5, 2.5]}, "c": "x"})
+    assert text.splitlines()[1:3] == ['  "a": {', '    "b": [1.5, 2.5]'], text
 
 
 # --- the drive-cycle and envelope simulation -------------------------------------------
