@@ -14,13 +14,12 @@ package does (see cold_start.py).
 """
 from __future__ import annotations
 
-import os
 import statistics
 import sys
 import tempfile
 from pathlib import Path
 
-from timing import process
+from timing import process, without_bytecode_switch
 
 ROOT = Path(__file__).resolve().parents[2]
 SPECS = sorted(str(p) for p in (ROOT / "specs").glob("*.yaml"))
@@ -28,8 +27,8 @@ REFERENCE = str(ROOT / "specs" / "cs-pto.yaml")
 
 
 def _env(cache: str) -> dict:
-    env = {k: v for k, v in os.environ.items()
-           if k not in ("PYTHONDONTWRITEBYTECODE", "CVTSIZE_NO_CACHE")}
+    env = without_bytecode_switch()
+    env.pop("CVTSIZE_NO_CACHE", None)
     env["CVTSIZE_CACHE_DIR"] = cache
     return env
 

@@ -20,7 +20,7 @@ import statistics
 import sys
 from pathlib import Path
 
-from timing import process, without_bytecode_switch
+from timing import process, static_spec, without_bytecode_switch
 
 ROOT = Path(__file__).resolve().parents[2]
 SPEC = ROOT / "specs" / "cs-pto.yaml"
@@ -39,15 +39,6 @@ def timed(cmd) -> tuple[float, float]:
     return process(cmd, ROOT, ENV)[:2]
 
 
-def _without_simulation() -> Path:
-    import tempfile
-
-    text = SPEC.read_text()
-    out = Path(tempfile.mkdtemp(prefix="cvtsize-bench-")) / SPEC.name
-    out.write_text(text[:text.index("\nsimulation:")] + "\n" if "\nsimulation:" in text else text)
-    return out
-
-
 #: what the check's dependencies cost by themselves, whatever cvtsize does with them: numpy,
 #: PyYAML, typer with a command of one option (typer builds a pydantic validator per option)
 #: and a pydantic model of one constrained field, validated once, plugins off as in cvtsize
@@ -55,9 +46,10 @@ def _without_simulation() -> Path:
 FLOOR = """
 import sys
 from typing import Annotated
+import runpy
 import numpy, yaml, typer
-from cvtsize.cli.startup import without_pydantic_plugins
-without_pydantic_plugins()
+# cvtsize's plugin stub from its file alone: importing cvtsize.cli would load every command
+runpy.run_path("cvtsize/cli/startup.py")["without_pydantic_plugins"]()
 from pydantic import BaseModel, Field
 class M(BaseModel):
     x: Annotated[float, Field(ge=0)] = 1.0
@@ -74,7 +66,7 @@ app()
 
 
 def main(n: int = 11) -> float:
-    spec = str(_without_simulation())
+    spec = str(static_spec())
     cmds = {"python -c 'import numpy'": [sys.executable, "-c", "import numpy"],
             "its dependencies alone": [sys.executable, "-c", FLOOR],
             "check --format json": [sys.executable, "-m", "cvtsize", "check", spec, "--format",

@@ -21,12 +21,12 @@ import io
 import statistics
 import subprocess
 import sys
-import tempfile
 import time
 import types
-from pathlib import Path
 
-from timing import ROOT
+from timing import ROOT, static_spec
+
+sys.path.insert(0, str(ROOT))     # this tree's cvtsize, whatever is installed
 
 #: the modules whose older text stands in for this tree's
 MODULES = ("cvtsize.report.tables", "cvtsize.report.markdown", "cvtsize.report.jsonout")
@@ -82,23 +82,21 @@ def older(ref: str, cache: dict = {}):
             setattr(m, name, v)
 
 
-def _median_ms(fn, rounds: int) -> tuple[float, object]:
-    ts, out = [], None
-    for _ in range(rounds):
-        t0 = time.perf_counter()
-        out = fn()
-        ts.append(time.perf_counter() - t0)
-    return statistics.median(ts) * 1e3, out
+def _ms(fn) -> tuple[float, object]:
+    """(wall [ms], result) of one call."""
+    t0 = time.perf_counter()
+    out = fn()
+    return (time.perf_counter() - t0) * 1e3, out
 
 
 def paired(new_fn, old_fn, ref: str, rounds: int) -> tuple[float, float]:
     """(new, old) medians [ms], one call of each in turn; asserts the same output."""
     new_t, old_t = [], []
     for _ in range(rounds):
-        t, a = _median_ms(new_fn, 1)
+        t, a = _ms(new_fn)
         new_t.append(t)
         with older(ref):
-            t, b = _median_ms(old_fn, 1)
+            t, b = _ms(old_fn)
         old_t.append(t)
         assert a == b, "the output changed"
     return statistics.median(new_t), statistics.median(old_t)
@@ -111,9 +109,7 @@ def reference_doc():
     from cvtsize.results import Outcome
     from cvtsize.spec import load_spec
 
-    text = (ROOT / "specs" / "cs-pto.yaml").read_text()
-    path = Path(tempfile.mkdtemp(prefix="cvtsize-bench-")) / "cs-pto.yaml"
-    path.write_text(text[:text.index("\nsimulation:")] + "\n")
+    path = static_spec()
     r = run(load_spec(path))
     return Document("check", "outcomes", [Outcome(str(path), r)], 0), r
 

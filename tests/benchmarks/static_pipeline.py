@@ -22,8 +22,9 @@ import json
 import statistics
 import subprocess
 import sys
-import tempfile
 from pathlib import Path
+
+from timing import static_spec, worktree
 
 ROOT = Path(__file__).resolve().parents[2]
 BASE = "0080c1a"   # the tree before the static pipeline's speed-up (issue 22)
@@ -54,7 +55,7 @@ def stages(loaded):
         results.append(res)
     return out
 
-t0 = time.thread_time(); loaded = load_spec(spec); first_load = time.thread_time() - t0
+loaded = load_spec(spec)
 pipeline.run(loaded); numpy_work()
 rows = []
 for _ in range(repeat):
@@ -65,13 +66,6 @@ for _ in range(repeat):
     rows.append(row)
 print(json.dumps({k: statistics.median(r[k] for r in rows) for k in rows[0]}))
 '''
-
-
-def _spec(tmp: Path) -> Path:
-    text = (ROOT / "specs" / "cs-pto.yaml").read_text()
-    out = tmp / "cs-pto-static.yaml"
-    out.write_text(text[:text.index("\nsimulation:")] + "\n")
-    return out
 
 
 def _round(tree: Path, repeat: int, spec: Path) -> dict:
@@ -103,20 +97,12 @@ def main() -> int:
     ap.add_argument("--rounds", type=int, default=5)
     ap.add_argument("--repeat", type=int, default=15)
     args = ap.parse_args()
-    with tempfile.TemporaryDirectory() as tmp:
-        tmp = Path(tmp)
-        old = tmp / "base"
-        subprocess.run(["git", "worktree", "add", "--detach", str(old), args.base], cwd=ROOT,
-                       check=True, capture_output=True)
-        try:
-            spec = _spec(tmp)
-            runs = {"base": [], "this": []}
-            for _ in range(args.rounds):
-                runs["base"].append(_round(old, args.repeat, spec))
-                runs["this"].append(_round(ROOT, args.repeat, spec))
-        finally:
-            subprocess.run(["git", "worktree", "remove", "--force", str(old)], cwd=ROOT,
-                           check=False, capture_output=True)
+    spec = static_spec()
+    with worktree(args.base) as old:
+        runs = {"base": [], "this": []}
+        for _ in range(args.rounds):
+            runs["base"].append(_round(old, args.repeat, spec))
+            runs["this"].append(_round(ROOT, args.repeat, spec))
     for how, agg in (("median", statistics.median), ("least", min)):
         _table(how, {t: {k: agg(r[k] for r in rs) for k in rs[0]} for t, rs in runs.items()}, args)
     return 0

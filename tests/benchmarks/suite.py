@@ -20,7 +20,7 @@ import sys
 import tempfile
 from pathlib import Path
 
-from timing import ROOT, process as timed
+from timing import ROOT, process as timed, worktree
 
 
 def numpy_baseline(n: int = 5) -> float:
@@ -51,13 +51,8 @@ def main() -> None:
     rows = []
     with tempfile.TemporaryDirectory(prefix="cvtsize-suite-") as tmp:
         if a.against:
-            old = Path(tmp) / "old"
-            subprocess.run(["git", "worktree", "add", "-q", "--detach", str(old), a.against],
-                           cwd=ROOT, check=True)
-            try:
+            with worktree(a.against) as old:
                 rows.append((f"python -m pytest at {a.against}", *_suite(old)))
-            finally:
-                subprocess.run(["git", "worktree", "remove", "--force", str(old)], cwd=ROOT)
         rows.append(("python -m pytest (this tree)", *_suite(ROOT)))
         if a.ci:
             clone = Path(tmp) / "clone"

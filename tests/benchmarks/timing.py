@@ -8,16 +8,43 @@ process(cmd, cwd=ROOT, env=None)   → (wall [s], CPU [s], exit code) of one com
 without_bytecode_switch(env=None)  the environment without PYTHONDONTWRITEBYTECODE: an
                                      installed package runs from bytecode, and a timed process
                                      may write and reuse __pycache__ (this machine sets it)
+static_spec()                      → the reference spec without its simulation section, in a
+                                     temporary folder (tests/conftest.py SPEC, without importing
+                                     conftest and its session settings)
+worktree(ref)                      a temporary git worktree of commit ``ref`` (a context)
 """
 from __future__ import annotations
 
+import contextlib
 import os
 import resource
 import subprocess
+import tempfile
 import time
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[2]
+
+
+def static_spec() -> Path:
+    text = (ROOT / "specs" / "cs-pto.yaml").read_text()
+    out = Path(tempfile.mkdtemp(prefix="cvtsize-bench-")) / "cs-pto.yaml"
+    out.write_text(text[:text.index("\nsimulation:")] + "\n")
+    return out
+
+
+@contextlib.contextmanager
+def worktree(ref: str):
+    """The tree of commit ``ref`` checked out into a temporary folder, removed afterwards."""
+    with tempfile.TemporaryDirectory(prefix="cvtsize-ref-") as tmp:
+        tree = Path(tmp) / "tree"
+        subprocess.run(["git", "worktree", "add", "-q", "--detach", str(tree), ref], cwd=ROOT,
+                       check=True, capture_output=True)
+        try:
+            yield tree
+        finally:
+            subprocess.run(["git", "worktree", "remove", "--force", str(tree)], cwd=ROOT,
+                           check=False, capture_output=True)
 
 
 def without_bytecode_switch(env=None) -> dict:
