@@ -13,7 +13,10 @@ LoopProblem                           one loop's design problem: structure, T_i 
 GainDesign                            the outcome: feasible intervals, gain, T_i, shortfall
 search_cap / grid_top                 the largest gain worth searching; the grid's top frequency
 admissible(problem, L0, origin, bound_sets)
-                                      the gains meeting everything, and the parts of it
+                                      the gains of one loop meeting everything, and the parts
+                                      of it (design_gain evaluates a round of T_i stacked, in
+                                      _attempts, with the same parts: tests/test_control_stacked
+                                      holds the two to each other)
 design_gain(problem)                  → GainDesign: feasible K intervals and the recommended K
                                       (the geometric centre of the widest), or the best
                                       compromise and its shortfall in dB
