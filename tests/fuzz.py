@@ -336,6 +336,25 @@ def _timed(runner, spec):
         gc.unfreeze()
 
 
+def _caught(runner, spec):
+    """``_timed``, and the outcome the check rendered, caught on its way out of
+    ``cvtsize.cli.runs.outcome`` (a spy: the formats below render that run, not a second
+    one): (result, seconds, [outcome]) — no outcome when the check ran none (a cache hit)."""
+    from cvtsize.cli import runs
+
+    real, seen = runs.outcome, []
+
+    def spy(*args, **kwargs):
+        seen.append(real(*args, **kwargs))
+        return seen[-1]
+
+    runs.outcome = spy
+    try:
+        return (*_timed(runner, spec), seen)
+    finally:
+        runs.outcome = real
+
+
 def limit_of(base: str) -> float:
     """The time a case of ``base`` should take at most (the long profile's report)."""
     return LIMIT * (3 if base == "cs-pto-sim" else 1)   # + the 20 s drive cycle
@@ -358,7 +377,7 @@ def check_case(runner, tmp: Path, base: str, cls: str, seed: int, report: bool =
         _warm(runner, tmp)
     spec = tmp / "spec.yaml"
     spec.write_bytes(mutate(base, cls, seed))
-    r, dt = _timed(runner, spec)
+    r, dt, seen = _caught(runner, spec)
     where = f"{base} / {cls} / seed {seed}"
     assert r.exit_code in (0, 1, 2), f"{where}: exit {r.exit_code}: {r.output[-800:]}"
     assert not WARNING_LINE.search(r.stderr), f"{where}: stderr: {r.stderr[-800:]}"
@@ -367,7 +386,7 @@ def check_case(runner, tmp: Path, base: str, cls: str, seed: int, report: bool =
     assert doc["exit_code"] == r.exit_code, where
     if timed and dt > limit_of(base):
         dt = min(dt, _timed(runner, spec)[1])
-    o = outcome(spec, False)
+    o = seen[0] if len(seen) == 1 else outcome(spec, False)    # the run the check printed
     assert o.code == r.exit_code, where
     doc = Document("check", "outcomes", [o], o.code, tuple(o.errors))
     for name in formats.names("outcomes"):       # every format renders: the same code
