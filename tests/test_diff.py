@@ -159,3 +159,26 @@ def test_a_bad_document_is_exit_2_with_where(runner, tmp_path, content, message)
     assert r.stderr.startswith(str(bad))
     r = runner.invoke(app, ["diff", str(tmp_path / "missing.json"), str(SPEC)])
     assert r.exit_code == 2 and "file not found" in r.stderr
+
+
+def test_every_moved_result_has_its_unit_against_a_saved_document(runner, tmp_path):
+    """A saved document's keys name a unit by their suffix only when it is not plain SI
+    (``_rpm``, ``_bar``, …): against a spec, the unit column carries what the spec's result
+    fields declare — a time in s, a controller gain in the unit its loop names (the inner
+    loop's valve command per newton of clamping force, the outer loop's newton per rad/s of
+    speed error), a ratio as dimensionless — the same for spec against spec."""
+    saved = tmp_path / "old.json"
+    saved.write_text(runner.invoke(app, ["check", str(SPEC), "-f", "json"]).stdout)
+    for old in (saved, SPEC):
+        r = runner.invoke(app, ["diff", str(old), str(GAINS), "-f", "markdown"])
+        assert r.exit_code == 0, r.output
+        rows = {row["result"]: row for row in md_table(r.stdout, "Results moved")}
+        assert rows and all(row["unit"] for row in rows.values()), \
+            [k for k, row in rows.items() if not row["unit"]]
+        assert rows["control.inner.gain"]["unit"] == "1/N"
+        assert rows["control.outer.gain"]["unit"] == "N/(rad/s)"
+        assert rows["plausibility.compared"]["unit"] == "-"
+    doc = {row["result"]: row for row in md_table(runner.invoke(
+        app, ["diff", str(saved), str(GAINS), "-f", "markdown"]).stdout, "Results moved")}
+    assert doc["control.inner.integral_time"]["unit"] == "s"
+    assert doc["control.outer.intervals (max)"]["unit"] == "N/(rad/s)"   # absent in NEW

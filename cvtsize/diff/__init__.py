@@ -40,7 +40,8 @@ import math
 from dataclasses import dataclass, field
 
 from ..units import pretty
-from .sides import CheckView, Side, flatten_inputs, flatten_results
+from .sides import (CheckView, Side, document_units, flatten_inputs, flatten_results,
+                    unit_for)
 
 REL_TOL = 1e-6
 ABS_TOL = 1e-9
@@ -56,13 +57,14 @@ def side_of_run(label: str, data, run, as_document: bool = False) -> Side:
         from ..report.jsonout import document
 
         results = flatten_document(json.loads(json.dumps(document(run)["results"])))
+        units = document_units(run)      # the units the keys' suffixes do not name
         results["exit_code"] = (0.0 if run.passed(False) else 1.0, "-")   # as `check` exits
     else:
-        results = flatten_results(run)
+        results, units = flatten_results(run), {}
     checks = {c.id: CheckView(c.stage, c.status, c.value, c.limit, c.unit, c.message)
               for c in run.checks}
     layout = data.get("layout", "pto") if isinstance(data, dict) else None
-    return Side(label, layout, results, checks, flatten_inputs(data))
+    return Side(label, layout, results, checks, flatten_inputs(data), units=units)
 
 
 # --- the diff -----------------------------------------------------------------------------
@@ -129,10 +131,12 @@ def _keys(old: Side, new: Side, cross: bool) -> list[str]:
 def _results(d: DesignDiff, old: Side, new: Side, tol, cross: bool):
     for k in _keys(old, new, cross):
         va, vb = old.results.get(k), new.results.get(k)
+        unit = (next((x[1] for x in (vb, va) if x and x[1]), "")      # NEW's, else OLD's,
+                or unit_for(k, new.units) or unit_for(k, old.units))   # else a run's field's
         if va is None or vb is None:
-            d.results.append(Moved(k, va and va[0], vb and vb[0], (va or vb)[1]))
+            d.results.append(Moved(k, va and va[0], vb and vb[0], unit))
         elif _moved(va[0], vb[0], *tol):
-            d.results.append(Moved(k, va[0], vb[0], vb[1] or va[1]))
+            d.results.append(Moved(k, va[0], vb[0], unit))
     if cross:
         d.results_left_out = len(set(old.results) ^ set(new.results))
 

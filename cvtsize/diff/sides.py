@@ -50,12 +50,22 @@ def extremes(key: str, values, unit: str, out: dict) -> None:
         out[f"{key} (max)"] = (float(finite.max()), unit)
 
 
+def _unit(obj, f) -> str | None:
+    """The display unit of field ``f`` of result ``obj``: its ``unit`` (results.quantity), or
+    the unit the record itself names in the field that ``unit_field`` names (a controller's
+    gain, in its ``gain_unit``); None: a plain number."""
+    unit = f.metadata.get("unit")
+    if unit is None and "unit_field" in f.metadata:
+        unit = getattr(obj, f.metadata["unit_field"]) or None
+    return unit
+
+
 def _walk(obj, prefix: str, out: dict):
     for f in dataclasses.fields(obj):
         if f.metadata.get("json") is False:   # figure data
             continue
         v = getattr(obj, f.name)
-        unit = f.metadata.get("unit")
+        unit = _unit(obj, f)
         key = f"{prefix}.{f.name}"
         if dataclasses.is_dataclass(v):
             _walk(v, key, out)
@@ -67,6 +77,40 @@ def _walk(obj, prefix: str, out: dict):
         elif isinstance(v, (float, int, np.floating)) and not isinstance(v, bool):
             x = float(to_unit(float(v), unit) if unit else v)
             out[key] = (x, unit or "-")
+
+
+def _json_units(obj, prefix: str, out: dict):
+    """{JSON key: display unit} of every field of result ``obj`` the JSON writes, keyed as
+    report.jsonout keys it (the suffix of the field's own ``unit``)."""
+    for f in dataclasses.fields(obj):
+        if f.metadata.get("json") is False:
+            continue
+        v, own = getattr(obj, f.name), f.metadata.get("unit")
+        key = f"{prefix}.{f.name}" + (f"_{json_suffix(own)}" if own and json_suffix(own) else "")
+        if dataclasses.is_dataclass(v):
+            _json_units(v, key, out)
+        elif isinstance(v, list) and v and dataclasses.is_dataclass(v[0]):
+            for lab, item in zip(labels(v, lambda o, n: getattr(o, n, None)), v):
+                _json_units(item, f"{key}[{lab}]", out)
+        else:
+            out[key] = _unit(obj, f) or "-"
+
+
+def document_units(run) -> dict[str, str]:
+    """{key: display unit} of every result a run's JSON document holds, keyed as
+    flatten_document keys them (an array's ``(min)``/``(max)`` rows: see ``unit_for``): the
+    units a suffix cannot say — plain SI (N, N·m, m, W, s), dimensionless (-) and a unit the
+    record names (a gain in its ``gain_unit``)."""
+    out: dict[str, str] = {}
+    for s in run.stages:
+        _json_units(s.result, s.name, out)
+    return out
+
+
+def unit_for(key: str, units: dict[str, str]) -> str:
+    """The unit of a flattened key in ``units`` (document_units): an array's ``(min)`` and
+    ``(max)`` rows have its unit; '' when the key is not there."""
+    return units.get(key[:-6] if key.endswith((" (min)", " (max)")) else key, "")
 
 
 def drop_duplicates(out: dict) -> dict:
@@ -118,5 +162,7 @@ class Side:
     checks: dict | None                  # id → CheckView; None: the document holds none
     inputs: dict | None = None           # dotted spec path → value as written (a spec only)
     document: bool = False               # a saved document: compared on what it holds
+    units: dict = dataclasses.field(default_factory=dict)   # JSON key → unit (a spec's run:
+    #   document_units), for the keys of a saved document whose suffix names none
 
 

@@ -99,8 +99,10 @@ class LoopDesign:
     feasible: bool
     reason: str                # why this gain (design) / where it falls short
     limits: list[str]          # what bounds the feasible set, or what makes it empty
-    intervals: list[list[float]]   # feasible K intervals [lo, hi] in gain_unit (design)
-    gain: float = float("nan")                 # the gain used (recommended or as built), SI
+    # feasible K intervals [lo, hi] (design) and the gain used (recommended or as built),
+    # both SI, in the unit ``gain_unit`` names
+    intervals: list[list[float]] = field(metadata={"unit_field": "gain_unit"})
+    gain: float = field(default=float("nan"), metadata={"unit_field": "gain_unit"})
     integral_time: float = quantity("s", "PI only", default=float("nan"))
     shortfall: float = quantity("dB", "most-violated requirement at the best gain (design)",
                                 default=float("nan"))
