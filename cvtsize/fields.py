@@ -14,11 +14,11 @@ own spec sections without importing the whole spec.
 
 import math
 import typing
-from dataclasses import dataclass
 from typing import Annotated, Literal, Optional
 
 from pydantic import BaseModel, BeforeValidator, ConfigDict, Field, WithJsonSchema
 
+from .records import dataclass
 from .units import KINDS, PHYSICAL, USUAL, UnitError, parse_quantity, pretty, si_factor
 
 DEG = math.pi / 180

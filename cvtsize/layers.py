@@ -12,6 +12,8 @@ This module is data only: it imports nothing.
 LAYERS = (
     ("__init__", "the version"),
     ("layers", "this table"),
+    ("records", "dataclasses whose generated methods are compiled when first used (the "
+                "standard library's fields, params and behaviour)"),
     ("unit_grammar", "the unit expressions a spec may write (pint lazily, for names "
                      "outside its table)"),
     ("units", "the only place that knows display units: parsing spec quantities, "

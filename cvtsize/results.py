@@ -17,10 +17,11 @@ least / most  the smallest / largest finite value of an array and its index (NaN
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import field
 from typing import Any, Literal
 
 from . import __version__
+from .records import dataclass
 from .units import to_unit
 
 Severity = Literal["error", "warning"]

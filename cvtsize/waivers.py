@@ -32,8 +32,9 @@ import difflib
 import fnmatch
 import os
 import re
-from dataclasses import dataclass, field
+from dataclasses import field
 
+from .records import dataclass
 from .results import StageOutput, StageResult, make_check
 
 

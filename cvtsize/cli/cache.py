@@ -44,6 +44,8 @@ import re
 import sys
 from pathlib import Path
 
+from ..records import dataclass
+
 #: bump when the entry's layout changes: older entries are then simply not found
 ENTRY_FORMAT = 1
 #: the libraries whose versions enter the key (their results are numbers in the output)
@@ -120,7 +122,7 @@ def open_store(enabled: bool = True):
     return Store(str(folder)) if folder is not None else None
 
 
-@dataclasses.dataclass(frozen=True)
+@dataclass(frozen=True)
 class Pending:
     """What a run will store: its entry file, key and data files (hashed before the run)."""
 
@@ -129,7 +131,7 @@ class Pending:
     files: tuple
 
 
-@dataclasses.dataclass(frozen=True)
+@dataclass(frozen=True)
 class Store:
     folder: str
 

@@ -3,13 +3,13 @@ SPEC, the specs of ``[tool.cvtsize]`` in pyproject.toml (cli/config.py)."""
 from __future__ import annotations
 
 import os
-from dataclasses import dataclass
 from enum import Enum
 from pathlib import Path
 from typing import Optional
 
 import typer
 
+from ..records import dataclass
 from .common import (EXIT_FAIL, EXIT_NOTHING, EXIT_PASS, check_ignore, emit, format_choice,
                      guard, spec_paths, usage)
 

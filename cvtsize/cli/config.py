@@ -19,9 +19,9 @@ find(start)        → Config (the defaults when no pyproject.toml from ``start`
 from __future__ import annotations
 
 import re
-from dataclasses import dataclass
 from pathlib import Path
 
+from ..records import dataclass
 from .files import UsageError
 
 TABLE = "tool.cvtsize"

@@ -13,9 +13,9 @@ cores()                               → the number of cores this process may u
 from __future__ import annotations
 
 import os
-from dataclasses import dataclass
 from pathlib import Path
 
+from ..records import dataclass
 from .common import EXIT_FAIL, EXIT_INTERNAL, EXIT_PASS, EXIT_SPEC
 
 

@@ -37,8 +37,9 @@ from __future__ import annotations
 
 import json
 import math
-from dataclasses import dataclass, field
+from dataclasses import field
 
+from ..records import dataclass
 from ..units import pretty
 from .sides import CheckView, Side, flatten_inputs, flatten_results
 

@@ -4,10 +4,10 @@ from __future__ import annotations
 
 import dataclasses
 import math
-from dataclasses import dataclass
 
 import numpy as np
 
+from ..records import dataclass
 from ..units import json_suffix, to_unit, unit_of_json_key
 
 LABEL_FIELDS = ("band", "label", "name", "side")   # what names a record in a list

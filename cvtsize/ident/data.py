@@ -18,11 +18,12 @@ the rows checked one by one, for the first bad row's line.
 from __future__ import annotations
 
 import io
-from dataclasses import dataclass, field
+from dataclasses import field
 from pathlib import Path
 
 import numpy as np
 
+from ..records import dataclass
 from ..results import quantity
 from ..spec.errors import SpecError, SpecErrors
 

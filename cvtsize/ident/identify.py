@@ -12,12 +12,13 @@ frf_csv(res, o, i)   → the text of one FRF file (control.valve[].frf_file's fo
 """
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import field
 from pathlib import Path
 from typing import Optional
 
 import numpy as np
 
+from ..records import dataclass
 from ..results import NOJSON, quantity
 from ..spec.errors import SpecError, SpecErrors
 from ..units import TWO_PI, to_unit

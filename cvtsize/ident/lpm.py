@@ -40,10 +40,11 @@ fast_lpm(records, Lines(N, k, det, f0)) → BLA
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
 from typing import Optional
 
 import numpy as np
+
+from ..records import dataclass
 
 DETECTION_WINDOW = 8     # detection lines averaged for the distortion level at an excited line
 

@@ -24,9 +24,11 @@ design(d)        → Excitation
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import field
 
 import numpy as np
+
+from ..records import dataclass
 
 KINDS = ("full", "odd", "odd-random")
 FORMAT = "cvtsize-excitation"

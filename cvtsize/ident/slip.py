@@ -22,9 +22,9 @@ wrapped to 0 … 180°.
 """
 from __future__ import annotations
 
-from dataclasses import dataclass
-
 import numpy as np
+
+from ..records import dataclass
 
 BINS = (28, 32)          # eq. 3.32
 THETA_REF = 90.0         # [deg] |θ_ref|, eq. 3.32 (fig. 3.15: ~100° measured)

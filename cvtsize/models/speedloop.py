@@ -47,12 +47,12 @@ SpeedLoop       .state, .g, .steady_force, .jacobian
 """
 from __future__ import annotations
 
-from dataclasses import dataclass
 from typing import Callable
 
 import numpy as np
 
 from ..physics.geometry import bisect
+from ..records import dataclass
 from .shift import ShiftModel, ShiftState
 
 

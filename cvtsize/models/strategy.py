@@ -27,9 +27,9 @@ hold_ratio(model, inp, F_min, lower_p, lower_s, offset=0) → HeldForces
 """
 from __future__ import annotations
 
-from dataclasses import dataclass
-
 import numpy as np
+
+from ..records import dataclass
 
 
 @dataclass(frozen=True)

@@ -28,11 +28,10 @@ coupled_rate(rate_A, rate_B, slopes, bracket)  the set's overall ṙ: the interm
 """
 from __future__ import annotations
 
-from dataclasses import dataclass
-
 import numpy as np
 
 from . import geometry as geo
+from ..records import dataclass
 
 
 @dataclass(frozen=True)

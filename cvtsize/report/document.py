@@ -25,10 +25,10 @@ error_record(e)          → ``{file, line, path, message}`` (line null when unk
 """
 from __future__ import annotations
 
-from dataclasses import dataclass
 from typing import Any
 
 from .. import __version__
+from ..records import dataclass
 
 
 @dataclass(frozen=True)

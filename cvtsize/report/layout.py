@@ -28,7 +28,8 @@ from __future__ import annotations
 
 import dataclasses
 import textwrap
-from dataclasses import dataclass
+
+from ..records import dataclass
 
 #: a column is comfortable at this many characters, or its longest word, or its whole text
 #: (narrower, a prose cell wraps into a tall thin column: then column groups read better)

@@ -21,8 +21,9 @@ is drawn by one process alone, so the bytes do not depend on which).
 from __future__ import annotations
 
 import os
-from dataclasses import dataclass
 from typing import Callable
+
+from ..records import dataclass
 
 
 

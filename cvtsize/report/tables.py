@@ -13,10 +13,11 @@ sig5(x)                    5 significant digits, "–" for none
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import field
 
 import numpy as np
 
+from ..records import dataclass
 from ..units import pretty, to_unit
 
 

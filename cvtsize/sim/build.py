@@ -27,11 +27,11 @@ cycle_inputs(cycle, dt, start, duration, load_power)
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
 
 import numpy as np
 
 from . import numerics
+from ..records import dataclass
 from .records import Valve
 
 N_R, N_PSI, PSI_MAX = 801, 161, 2.0

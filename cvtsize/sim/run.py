@@ -18,11 +18,11 @@ import contextlib
 import math
 import sys
 import time
-from dataclasses import dataclass
 
 import numpy as np
 
 from . import build, records
+from ..records import dataclass
 from .records import (Clamping, Controller, Drive, Grid, Loops, Params, Plant, Pulley, Pump,
                       Run, Strategy, Variator, make)
 

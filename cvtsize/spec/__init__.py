@@ -11,11 +11,11 @@ from __future__ import annotations
 
 import difflib
 import hashlib
-from dataclasses import dataclass
 from pathlib import Path
 
 from typing import TYPE_CHECKING
 
+from ..records import dataclass
 from .errors import SpecError, SpecErrors
 from .loader import LineMap, dotted, load_yaml
 

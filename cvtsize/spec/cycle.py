@@ -15,12 +15,12 @@ number finite.  Each error names its own row; a time out of order names the row 
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
 from importlib import resources
 from pathlib import Path
 
 import numpy as np
 
+from ..records import dataclass
 from ..units import PHYSICAL, si_factor, to_unit
 from .errors import SpecError, SpecErrors
 

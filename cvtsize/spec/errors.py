@@ -1,7 +1,7 @@
 """Spec errors: one line each, ``file:line: dotted.path: message``."""
 from __future__ import annotations
 
-from dataclasses import dataclass
+from ..records import dataclass
 
 
 @dataclass(frozen=True, order=True)

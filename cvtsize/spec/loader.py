@@ -10,11 +10,12 @@ resolve to the last one, are reported as errors.  The file is only read.
 """
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import field
 from pathlib import Path
 
 import yaml
 
+from ..records import dataclass
 from .errors import SpecError, SpecErrors
 
 try:  # the C loader is ~10× faster; its safe variant refuses object tags too

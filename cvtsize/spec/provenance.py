@@ -15,11 +15,11 @@ comment-only lines right below it that are indented further than the value's key
 from __future__ import annotations
 
 import re
-from dataclasses import dataclass
 
 from pydantic import BaseModel
 
 from .. import defaults
+from ..records import dataclass
 from ..units import pretty, to_unit
 from ..fields import unit_of
 

@@ -33,12 +33,11 @@ interp(x, xp, fp)           np.interp with a table of design values
 """
 from __future__ import annotations
 
-from dataclasses import dataclass
-
 import numpy as np
 
 from ..defaults import CONTROL_FRF_LOW_PHASE
 from ..physics import clamping as cl
+from ..records import dataclass
 from ..results import make_check, quantity
 from ..units import fmt
 

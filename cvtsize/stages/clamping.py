@@ -23,14 +23,13 @@ the κ model was fitted on another variator type); clamping.rated_power.
 """
 from __future__ import annotations
 
-from dataclasses import dataclass
-
 import numpy as np
 
 from ..models.kappa import KappaInputs, make_model
 from ..models.strategy import hold_ratio
 from ..physics import clamping as cl
 from ..physics.grids import union
+from ..records import dataclass
 from ..results import StageOutput, StageResult, least, most, quantity, slug
 from ..units import fmt
 from .build import (Actuator, Verdict, actuator, bands, filled, grid_all, grid_any, grid_least_value,

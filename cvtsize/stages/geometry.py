@@ -7,12 +7,13 @@ Checks: geometry.length_conserved (the root finder's residual on eq. 2.2).
 """
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import field
 
 import numpy as np
 
 from ..models.kappa import KappaInputs
 from ..physics import geometry as geo
+from ..records import dataclass
 from ..results import NOJSON, StageOutput, StageResult, quantity
 from .build import Verdict, bands, column, grid_max, one
 from .kinematics import KinematicsResult

@@ -25,11 +25,10 @@ hydraulics.power (when a limit is given).
 """
 from __future__ import annotations
 
-from dataclasses import dataclass
-
 import numpy as np
 
 from ..physics import hydraulics as hy
+from ..records import dataclass
 from ..units import fmt, num
 from ..results import StageOutput, StageResult, quantity
 from . import pressure_needs as pn

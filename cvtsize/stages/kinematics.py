@@ -8,12 +8,11 @@ kinematics.primary_speed, kinematics.load_speed.
 """
 from __future__ import annotations
 
-from dataclasses import dataclass
-
 import numpy as np
 
 from ..physics import geometry as geo
 from ..physics import kinematics as kin
+from ..records import dataclass
 from ..results import StageOutput, StageResult, quantity
 from ..units import fmt
 from .build import Verdict, bands, column, one

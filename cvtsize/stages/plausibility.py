@@ -11,10 +11,11 @@ plausibility.usual_ranges (passed) when there is none.
 """
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import field
 
 from pydantic import BaseModel
 
+from ..records import dataclass
 from ..results import StageOutput, StageResult, make_check
 from ..fields import Usual, unit_of, usual_of
 

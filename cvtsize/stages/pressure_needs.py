@@ -32,12 +32,11 @@ checks(h, series, basis, w_e) → [Check]
 """
 from __future__ import annotations
 
-from dataclasses import dataclass
-
 import numpy as np
 
 from ..models.kappa import make_model
 from ..models.strategy import hold_ratio
+from ..records import dataclass
 from ..results import quantity, slug
 from ..units import fmt
 from .build import Verdict, grid_sum, series_most, series_most_value, stack_series

@@ -29,12 +29,13 @@ from __future__ import annotations
 
 import dataclasses
 import time
-from dataclasses import dataclass, field
+from dataclasses import field
 
 import numpy as np
 
 from . import batch_paths as P
 from . import validity
+from ..records import dataclass
 from .evaluate import CheckArrays
 from .validity import BatchError
 

@@ -18,11 +18,11 @@ si_text(x, kind)             a value as a spec string in SI that reads back bit 
 from __future__ import annotations
 
 import re
-from dataclasses import dataclass
 
 from pydantic import BaseModel
 
 from ..fields import Bounds, bounds_of, field_metadata
+from ..records import dataclass
 
 #: a kind's SI unit as a spec string (factor 1: the value reads back exactly)
 SI_UNITS = {

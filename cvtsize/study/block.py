@@ -28,9 +28,11 @@ from __future__ import annotations
 
 import math
 import re
-from dataclasses import dataclass, field
+from dataclasses import field
 
 import numpy as np
+
+from ..records import dataclass
 
 FIXED = ("design", "study", "status", "passed", "failed_checks", "path", "message")
 STRINGS = ("study", "status", "failed_checks", "path", "message")

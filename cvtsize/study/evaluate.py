@@ -24,10 +24,11 @@ from __future__ import annotations
 import copy
 import hashlib
 import math
-from dataclasses import dataclass, field
+from dataclasses import field
 
 import numpy as np
 
+from ..records import dataclass
 from .headline import DYNAMIC_STAGES, HEADLINE, headline, keys
 
 

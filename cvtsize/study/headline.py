@@ -12,10 +12,11 @@ keys(stages)           the keys a study of ``stages`` ("static" | "all") produce
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
 from typing import Callable
 
 import numpy as np
+
+from ..records import dataclass
 
 #: the stages a static study runs (the rest, control and simulation, run with ``stages: all``)
 DYNAMIC_STAGES = ("control", "simulation")

@@ -17,9 +17,10 @@ import difflib
 import hashlib
 import json
 import math
-from dataclasses import dataclass, field
+from dataclasses import field
 from pathlib import Path
 
+from ..records import dataclass
 from ..spec.errors import SpecError, SpecErrors
 from . import paths as spec_paths
 from .model import GRID_POINTS, MAX_DESIGNS

@@ -16,8 +16,9 @@ from __future__ import annotations
 import difflib
 import re
 import typing
-from dataclasses import dataclass
 from typing import Callable
+
+from ..records import dataclass
 
 _PATH = re.compile(r"^[A-Za-z_]\w*(\.[A-Za-z_]\w*|\[\d+\])*$")
 _PART = re.compile(r"([A-Za-z_]\w*)|\[(\d+)\]")

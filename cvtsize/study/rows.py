@@ -34,11 +34,11 @@ read(path)                   → [row dict] of the same (``Block.rows``)
 from __future__ import annotations
 
 import os
-from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
+from ..records import dataclass
 from .block import (FIXED, Block, check_columns, empty, factorize, kind,  # noqa: F401
                     label, prefix)
 from .journal import Journal  # noqa: F401 (rows.Journal: where the rows go as they come)

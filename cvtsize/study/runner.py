@@ -33,9 +33,10 @@ from __future__ import annotations
 import math
 import os
 import threading
-from dataclasses import dataclass
 
 import numpy as np
+
+from ..records import dataclass
 
 #: designs per chunk: enough to amortize a task's overhead, few enough to spread the work
 CHUNK_PER_DESIGN = 16      # the per-design evaluator (~0.1–0.3 s a static design)

@@ -22,9 +22,11 @@ from __future__ import annotations
 
 import itertools
 import math
-from dataclasses import dataclass, field
+from dataclasses import field
 
 import numpy as np
+
+from ..records import dataclass
 
 #: points of the first scan of a single continuous variable
 SCAN_POINTS = 9

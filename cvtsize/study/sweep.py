@@ -11,10 +11,11 @@ StudyError   a usage problem (exit 2): results of another study, a journal that 
 """
 from __future__ import annotations
 
-from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
+
+from ..records import dataclass
 
 
 class StudyError(Exception):

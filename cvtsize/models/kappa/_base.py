@@ -9,12 +9,13 @@ KappaModel     name, section (spec key of its parameters under ``clamping``), Pa
 """
 from __future__ import annotations
 
-from dataclasses import dataclass, replace
+from dataclasses import replace
 from typing import ClassVar
 
 import numpy as np
 
 from .. import FittedOn
+from ...records import dataclass
 
 
 @dataclass(frozen=True)

@@ -13,13 +13,12 @@ gives κ_0 = φ_p/φ_s (independent of μ and β, 1 at r = 1); at the slip limit
 """
 from __future__ import annotations
 
-from dataclasses import dataclass
-
 import numpy as np
 
 from .. import FittedOn
 from ...physics.geometry import bisect
 from . import REGISTRY
+from ...records import dataclass
 from ._base import KappaInputs, KappaModel
 
 

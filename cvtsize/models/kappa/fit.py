@@ -8,7 +8,6 @@ Valid where it was measured: r_ω 0.5 … 2, Ψ_s 0.2 … 0.5 (fig. 2.11), on a 
 """
 from __future__ import annotations
 
-from dataclasses import dataclass
 from types import SimpleNamespace
 
 import numpy as np
@@ -19,6 +18,7 @@ from .. import FittedOn
 from ...fields import FittedOnSpec, Q, Section
 from ...physics.grids import union
 from . import REGISTRY
+from ...records import dataclass
 from ._base import KappaInputs, KappaModel
 
 #: where the constants' usual ranges come from (a value outside is a plausibility warning)

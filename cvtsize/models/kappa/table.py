@@ -4,8 +4,6 @@ Valid inside the grid; outside it the table's edge values are used and the run f
 """
 from __future__ import annotations
 
-from dataclasses import dataclass
-
 import numpy as np
 from typing import Literal, Optional
 
@@ -14,6 +12,7 @@ from pydantic import Field
 from .. import FittedOn
 from ...fields import Q, Section
 from . import REGISTRY
+from ...records import dataclass
 from ._base import KappaModel
 
 

@@ -19,12 +19,13 @@ the same code, and a model is one file down to the kernel.
 """
 from __future__ import annotations
 
-from dataclasses import dataclass, replace
+from dataclasses import replace
 from typing import Callable, ClassVar, Optional
 
 import numpy as np
 
 from .. import FittedOn
+from ...records import dataclass
 
 
 @dataclass(frozen=True)

@@ -3,13 +3,13 @@
 """
 from __future__ import annotations
 
-from dataclasses import dataclass
 from typing import Optional
 
 import numpy as np
 
 from ...fields import Q
 from . import REGISTRY
+from ...records import dataclass
 from ._base import ShiftModel, TimeDomain
 
 

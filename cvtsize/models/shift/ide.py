@@ -6,7 +6,6 @@ a non-positive σ is not physical (table 2.1's first segment is ≤ 0 below r �
 """
 from __future__ import annotations
 
-from dataclasses import dataclass
 from typing import Literal
 
 import numpy as np
@@ -18,6 +17,7 @@ from pydantic import Field
 
 from ...fields import FittedOnSpec, Q, Section
 from . import REGISTRY
+from ...records import dataclass
 from ._base import Partials, ShiftModel, TimeDomain
 
 

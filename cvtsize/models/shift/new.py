@@ -4,11 +4,11 @@ the slower side.  Fitted to unloaded LAS data (section 4.4): c_ω = 50 rad/s, c_
 """
 from __future__ import annotations
 
-from dataclasses import dataclass
 from typing import Optional
 
 from ...fields import Q
 from . import REGISTRY
+from ...records import dataclass
 from ._base import ShiftModel, TimeDomain
 
 

@@ -3,11 +3,11 @@
 """
 from __future__ import annotations
 
-from dataclasses import dataclass
 from typing import Optional
 
 from ...fields import Q
 from . import REGISTRY
+from ...records import dataclass
 from ._base import ShiftModel, TimeDomain
 
 

@@ -24,13 +24,13 @@ design_gain(problem)                  → GainDesign: feasible K intervals and t
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
 from typing import Callable
 
 import numpy as np
 
 from ...defaults import (CONTROL_GAIN_HEADROOM, CONTROL_GRID_TOP_MARGIN, CONTROL_ROLL_OFF,
                          CONTROL_STABILITY_HEADROOM)
+from ...records import dataclass
 from ...units import fmt
 from .gainsets import (bound_forbidden, complement, complement_by_model, intersect,
                        margin_forbidden, pairs, widest)

@@ -29,8 +29,9 @@ write(doc, name, opts, out)   render ``doc`` in format ``name``
 from __future__ import annotations
 
 import pkgutil
-from dataclasses import dataclass
 from importlib import import_module
+
+from ...records import dataclass
 
 
 @dataclass(frozen=True)

@@ -22,9 +22,10 @@ files(result)  → [(file name, text)]   data files shipped next to a report (a 
 from __future__ import annotations
 
 import pkgutil
-from dataclasses import dataclass
 from importlib import import_module
 from typing import Callable
+
+from ...records import dataclass
 
 
 @dataclass(frozen=True)

@@ -33,12 +33,12 @@ types).  ``speed_loop`` and ``ControlResult`` are importable from here.
 """
 from __future__ import annotations
 
-from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
 from ...defaults import CONTROL_DELAY_STEP, CONTROL_GAIN_HEADROOM
+from ...records import dataclass
 from ...results import StageOutput
 from ...units import fmt, num, to_unit
 from ..clamping import ClampingResult

@@ -9,13 +9,13 @@ CONTROL_COARSE_POINTS (the coarse search grid).
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
 
 import numpy as np
 
 from ...defaults import CONTROL_COARSE_POINTS, CONTROL_COARSE_TOP, CONTROL_ROLL_OFF
 from ...models.shift import REGISTRY as SHIFT_MODELS
 from ...physics import control as ctl
+from ...records import dataclass
 from ..build import Valve, pto_secondary_torque
 
 

@@ -6,11 +6,10 @@ The speed controller acts with sign(M4): G_v enters as |M4|/(s − M1), so gains
 """
 from __future__ import annotations
 
-from dataclasses import dataclass
-
 import numpy as np
 
 from ...physics import control as ctl
+from ...records import dataclass
 from .grid import bounded_grid
 from .inner import as_built, integral_times, loop_design, ti_of
 from .result import NAN, OUTER_UNIT, LoopDesign, least_gm, point_label

@@ -5,10 +5,11 @@ Units are SI inside; ``quantity`` declares each field's display unit (results.py
 """
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import field
 
 import numpy as np
 
+from ...records import dataclass
 from ...results import NOJSON, StageResult, quantity
 from ...units import fmt
 

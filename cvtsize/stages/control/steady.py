@@ -4,7 +4,7 @@ pulley forces and commanded pressures, M1 … M5, and why a point is left out of
 """
 from __future__ import annotations
 
-from dataclasses import dataclass, replace
+from dataclasses import replace
 
 import numpy as np
 
@@ -12,6 +12,7 @@ from ...models.kappa import KappaInputs, make_model
 from ...models.shift import REGISTRY as SHIFT_MODELS
 from ...models.speedloop import SpeedLoop
 from ...physics.geometry import radii_at_ratio
+from ...records import dataclass
 from ...units import fmt
 from ..geometry import Solved
 from .result import DIRECTIONS, NAN, OperatingPoint

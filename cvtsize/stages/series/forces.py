@@ -3,8 +3,6 @@ shaft's balance, the κ chain F_pA = κ_A κ_B F_sB, safety factors and pressure
 and their checks."""
 from __future__ import annotations
 
-from dataclasses import dataclass
-
 import numpy as np
 
 from ...models.kappa import KappaInputs
@@ -12,6 +10,7 @@ from ...models.strategy import hold_ratio
 from ...physics import clamping as cl
 from ...physics import geometry as geo
 from ...physics import series as ser
+from ...records import dataclass
 from ...results import least, make_check, most, slug
 from ...units import fmt
 from .ratio_map import GRID, NAME, RatioMap

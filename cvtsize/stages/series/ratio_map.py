@@ -3,12 +3,12 @@ eq. 2.2 per variator), the application it serves, and the map's checks."""
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
 
 import numpy as np
 
 from ...physics import geometry as geo
 from ...physics import series as ser
+from ...records import dataclass
 from ...results import make_check
 from ...units import fmt, num
 

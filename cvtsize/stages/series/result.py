@@ -1,10 +1,11 @@
 """The series stage's typed results: per load case, per shift model, the whole set."""
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import field
 
 import numpy as np
 
+from ...records import dataclass
 from ...results import NOJSON, StageResult, quantity
 
 

@@ -27,9 +27,9 @@ resolve on first use).
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
 from typing import Optional
 
+from ...records import dataclass
 from ...results import StageOutput, StageResult, make_check
 from ..clamping import ClampingResult
 from ..control import ControlResult

@@ -18,9 +18,8 @@ cost(run, free, spec)      → (deviation given back [-], s_f given back [-])
 """
 from __future__ import annotations
 
-from dataclasses import dataclass
-
 from ...defaults import SIM_SATURATION_COST
+from ...records import dataclass
 from ...results import make_check
 from ...units import fmt
 

@@ -28,10 +28,11 @@ from __future__ import annotations
 
 import itertools
 import math
-from dataclasses import dataclass, replace
+from dataclasses import replace
 
 import numpy as np
 
+from ...records import dataclass
 from ...units import fmt
 
 #: the uncertainty's parameters, in the order corners are named

@@ -26,10 +26,9 @@ runs(spec, clamp, setup)       → [Run]
 """
 from __future__ import annotations
 
-from dataclasses import dataclass
-
 import numpy as np
 
+from ...records import dataclass
 from ...units import fmt
 
 #: the ramps' breakpoints: at most this far apart in engine speed [rad/s] (10 rpm), so the

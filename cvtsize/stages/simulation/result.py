@@ -20,10 +20,11 @@ build(spec, setup, cycle, runs, needs)           → SimulationResult
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import field
 
 import numpy as np
 
+from ...records import dataclass
 from ...results import NOJSON, StageResult, quantity
 from ...units import fmt, num
 

@@ -4,11 +4,11 @@ the batch on every core, and each saturation run again without its limit."""
 from __future__ import annotations
 
 import os
-from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
+from ...records import dataclass
 from ...units import fmt
 from ..control import speed_loop
 from . import Needs
