@@ -27,11 +27,21 @@ from . import check, diff, excite, identify, init, report, schema, simulate
 from . import size, sweep   # the study commands (issue 21)
 from .help import PlainCommand
 
-app = typer.Typer(add_completion=False, no_args_is_help=True, rich_markup_mode=None,
-                  context_settings={"help_option_names": ["-h", "--help"],
-                                    "max_content_width": 100},
-                  help="Design sizing of pulley-type CVT systems from a YAML spec.",
-                  pretty_exceptions_enable=False)
+#: every command, in the order `cvtsize -h` lists them
+COMMANDS = (check.check, report.report, diff.diff, simulate.simulate, schema.schema,
+            init.init, excite.excite, identify.identify,
+            sweep.sweep, size.size)   # the study commands (issue 21)
+
+
+def _typer() -> typer.Typer:
+    return typer.Typer(add_completion=False, no_args_is_help=True, rich_markup_mode=None,
+                       context_settings={"help_option_names": ["-h", "--help"],
+                                         "max_content_width": 100},
+                       help="Design sizing of pulley-type CVT systems from a YAML spec.",
+                       pretty_exceptions_enable=False)
+
+
+app = _typer()
 
 
 def _version(value: bool):
@@ -60,11 +70,24 @@ def main(version: bool = typer.Option(False, "--version", callback=_version, is_
     warnings.filterwarnings("ignore", category=RuntimeWarning)
 
 
-for _command in (check.check, report.report, diff.diff, simulate.simulate, schema.schema,
-                 init.init, excite.excite, identify.identify):
+for _command in COMMANDS:
     app.command(cls=PlainCommand)(_command)
-for _command in (sweep.sweep, size.size):
-    app.command(cls=PlainCommand)(_command)
+
+
+def app_for(argv) -> typer.Typer:
+    """The app that runs ``argv``: when its first word names a command, the app of that
+    command alone — the same group, options and callback, so the same parsing, help and
+    errors (tests/test_startup.py) — since typer builds the click command of every command
+    an app holds, each one's parameters from its signature, at every call (~20 ms for the
+    nine a `check` does not run, issue 22); otherwise (``-h``, ``--version``, a name that is
+    no command) the whole app."""
+    command = next((c for c in COMMANDS if argv and c.__name__ == argv[0]), None)
+    if command is None:
+        return app
+    one = _typer()
+    one.callback()(main)
+    one.command(cls=PlainCommand)(command)
+    return one
 
 
 def run(argv=None) -> int:
@@ -76,7 +99,7 @@ def run(argv=None) -> int:
 
     without_pydantic_plugins()   # before typer builds its first validator (cli/startup.py)
     try:
-        app(args=argv)
+        app_for(sys.argv[1:] if argv is None else list(argv))(args=argv)
     except SystemExit as exc:    # how typer ends every command
         code = exc.code
         if code is None or isinstance(code, int):
