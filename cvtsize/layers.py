@@ -14,6 +14,7 @@ LAYERS = (
     ("layers", "this table"),
     ("records", "dataclasses whose generated methods are compiled when first used (the "
                 "standard library's fields, params and behaviour)"),
+    ("machine", "what this process may use of the machine (its cores)"),
     ("unit_grammar", "the unit expressions a spec may write (pint lazily, for names "
                      "outside its table)"),
     ("units", "the only place that knows display units: parsing spec quantities, "

@@ -8,13 +8,13 @@ outcome(spec, strict, ignore, store)  → results.Outcome: the run, or the spec 
                                         completed run is stored
 outcomes(paths, batch)                → [Outcome] in the order of ``paths``: stored results
                                         first, the others on ``batch.jobs`` processes
-cores()                               → the number of cores this process may use
 """
 from __future__ import annotations
 
 import os
 from pathlib import Path
 
+from ..machine import cores
 from ..records import dataclass
 from .common import EXIT_FAIL, EXIT_INTERNAL, EXIT_PASS, EXIT_SPEC
 
@@ -30,12 +30,6 @@ class Batch:
     results: bool = True       # the format reads the stage results (False: a stored run's
                                # checks suffice, cache.Store.get)
 
-
-def cores() -> int:
-    try:
-        return len(os.sched_getaffinity(0))
-    except (AttributeError, OSError):
-        return os.cpu_count() or 1
 
 
 def _code(run, strict: bool) -> int:

@@ -31,11 +31,11 @@ run_chunk(task)      one chunk on a worker → its rows, a block.Block (the func
 from __future__ import annotations
 
 import math
-import os
 import threading
 
 import numpy as np
 
+from ..machine import cores
 from ..records import dataclass
 
 #: designs per chunk: enough to amortize a task's overhead, few enough to spread the work
@@ -149,12 +149,6 @@ def tasks(plan: Plan, info, size: int) -> list:
     return [Task(base.path, raw, var_paths, units, s.stages, info, tuple(todo[k:k + size]),
                  plan.X[todo[k:k + size]], __version__) for k in range(0, len(todo), size)]
 
-
-def cores() -> int:
-    try:
-        return len(os.sched_getaffinity(0))
-    except (AttributeError, OSError):
-        return os.cpu_count() or 1
 
 
 def run(plan: Plan, info, on_rows) -> None:

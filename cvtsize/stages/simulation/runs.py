@@ -3,11 +3,11 @@ cycle-independent Setup, the verdict's plan (the drive cycle, the envelope set o
 the batch on every core, and each saturation run again without its limit."""
 from __future__ import annotations
 
-import os
 from pathlib import Path
 
 import numpy as np
 
+from ...machine import cores
 from ...records import dataclass
 from ...units import fmt
 from ..control import speed_loop
@@ -95,14 +95,6 @@ class Planned:
     job: object               # sim.run.Job
 
 
-def threads() -> int:
-    """The cores this process may use (the runs share them as threads)."""
-    try:
-        return max(1, len(os.sched_getaffinity(0)))
-    except AttributeError:    # pragma: no cover - not Linux
-        return max(1, os.cpu_count() or 1)
-
-
 def plan(spec, needs: Needs, setup, cycle, which=("cycle", "envelope")) -> list[Planned]:
     """The verdict's runs: the cycle on the nominal plant, the envelope set on every plant of
     the uncertainty set (``which`` may leave out a part: the tests' variants)."""
@@ -145,7 +137,7 @@ def _effects(planned, summaries) -> dict:
             jobs.append(type(j)(free, j.cycle, j.start, j.duration, 1.0, j.inputs))
             keys.append((kind, i))
     out = {}
-    for (kind, i), o in zip(keys, batch(jobs, threads())):
+    for (kind, i), o in zip(keys, batch(jobs, cores())):
         p = planned[i]
         free = summary(p.name, p.kind, p.corner.label, o, _slip_scale(p.corner))
         dev, sf = checks_.cost(summaries[i], free)
@@ -167,7 +159,7 @@ def verdict(loaded, needs: Needs, which=("cycle", "envelope")):
     _bounded_run(spec.simulation, setup, cycle)
     planned = plan(spec, needs, setup, cycle, which)
     loader.join()
-    outcomes = batch([p.job for p in planned], threads())
+    outcomes = batch([p.job for p in planned], cores())
     summaries = [summary(p.name, p.kind, p.corner.label, o, _slip_scale(p.corner))
                  for p, o in zip(planned, outcomes)]
     effects = _effects(planned, summaries)
