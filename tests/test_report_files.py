@@ -172,13 +172,13 @@ def test_a_workers_error_is_raised_and_leaves_no_half_written_figure(monkeypatch
     assert not list(tmp_path.glob(".*.tmp")) and not (tmp_path / "b-3.png").exists()
 
 
-@pytest.mark.parametrize("env, jobs", [("1", 1), ("3", 3), (None, None), ("x", None), ("0", None)])
+@pytest.mark.parametrize("env, args, jobs", [("1", [], 1), ("3", [], 3), (None, [], None),
+                                             ("3", ["-j", "2"], 2), (None, ["--jobs", "1"], 1)])
 def test_report_draws_its_figures_on_cvtsize_jobs_processes(runner, tmp_path, monkeypatch,
-                                                            env, jobs):
-    """`cvtsize report -o` hands write_plots the processes ``CVTSIZE_JOBS`` names (as for
-    `check -j`; the test suite sets 1: its workers already fill the cores), else lets it
-    choose (one per core); a value that is not a whole number ≥ 1 is not a number of
-    processes."""
+                                                            env, args, jobs):
+    """`cvtsize report -o` hands write_plots the processes ``-j`` names, else
+    ``CVTSIZE_JOBS`` (as `check -j`; the test suite sets 1: its workers already fill the
+    cores), else lets it choose (one per core)."""
     from conftest import SPEC
     from cvtsize.cli import app
     from cvtsize.report import plots
@@ -194,6 +194,25 @@ def test_report_draws_its_figures_on_cvtsize_jobs_processes(runner, tmp_path, mo
         monkeypatch.delenv("CVTSIZE_JOBS", raising=False)
     else:
         monkeypatch.setenv("CVTSIZE_JOBS", env)
-    r = runner.invoke(app, ["report", str(SPEC), "-o", str(tmp_path / "r.md")])
+    r = runner.invoke(app, ["report", str(SPEC), "-o", str(tmp_path / "r.md"), *args])
     assert r.exit_code == 0, r.output
     assert seen == [jobs]
+
+
+@pytest.mark.parametrize("cmd", ["check", "report"])
+@pytest.mark.parametrize("bad", ["0", "x", "-2", "1.5", "٣"])
+def test_a_bad_cvtsize_jobs_is_a_usage_error_that_names_it(runner, tmp_path, monkeypatch,
+                                                            cmd, bad):
+    """Not a whole number ≥ 1 (an Arabic-Indic digit is not one either): exit 2 before any
+    work, the variable and its value named, nothing written — for `check` and `report` alike."""
+    from conftest import SPEC
+    from cvtsize.cli import app
+
+    monkeypatch.setenv("CVTSIZE_JOBS", bad)
+    out = tmp_path / "r.md"
+    args = [cmd, str(SPEC)] + (["-o", str(out)] if cmd == "report" else [])
+    r = runner.invoke(app, args)
+    assert r.exit_code == 2, r.output
+    assert r.stderr.startswith(f"cvtsize {cmd}: CVTSIZE_JOBS: {bad!r} is not a number of "
+                               "processes"), r.stderr
+    assert "Traceback" not in r.stderr and r.stdout == "" and not list(tmp_path.iterdir())

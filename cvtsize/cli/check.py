@@ -11,7 +11,7 @@ import typer
 
 from ..records import dataclass
 from .common import (EXIT_FAIL, EXIT_NOTHING, EXIT_PASS, check_ignore, emit, format_choice,
-                     guard, spec_paths, usage)
+                     guard, jobs_of, jobs_option, spec_paths, usage)
 
 
 class Color(str, Enum):
@@ -63,11 +63,9 @@ def check(
                                          "rest."),
     color: Color = typer.Option(Color.auto, "--color", metavar="WHEN",
                                 help="auto (default), always or never."),
-    jobs: Optional[int] = typer.Option(None, "--jobs", "-j", metavar="N", min=1,
-                                       envvar="CVTSIZE_JOBS", show_envvar=False,
-                                       help="Check N specs at a time, each in its own process "
-                                            "(default: $CVTSIZE_JOBS, else one per core; 1: one "
-                                            "after another)."),
+    jobs: Optional[int] = jobs_option("Check N specs at a time, each in its own process "
+                                      "(default: $CVTSIZE_JOBS, else one per core; 1: one "
+                                      "after another)."),
     no_cache: bool = typer.Option(False, "--no-cache",
                                   help="Neither read nor write the result cache (.cvtsize_cache/; "
                                        "also CVTSIZE_NO_CACHE=1)."),
@@ -95,7 +93,7 @@ def check(
         req = _request(specs, format, strict, ignore, only_specs, output)
         opts = Options(req.strict, -1 if quiet else (1 if verbose else 0), color.value,
                        summary=summary)
-        raise typer.Exit(_run(req, opts, jobs, not no_cache, exit_zero))
+        raise typer.Exit(_run(req, opts, jobs_of("check", jobs), not no_cache, exit_zero))
 
     guard(go)
 

@@ -73,6 +73,25 @@ def usage(cmd: str, option: str, message: str):
     raise typer.Exit(EXIT_SPEC)
 
 
+def jobs_option(help: str):
+    """``-j/--jobs N``: processes at a time (the default: $CVTSIZE_JOBS, see ``jobs_of``)."""
+    return typer.Option(None, "--jobs", "-j", metavar="N", min=1, help=help)
+
+
+def jobs_of(cmd: str, jobs: int | None) -> int | None:
+    """The processes ``cmd`` runs on: ``-j N``, else ``CVTSIZE_JOBS`` (a whole number ≥ 1:
+    anything else is a usage error that names the variable), else None (one per core)."""
+    if jobs is not None:
+        return jobs
+    value = os.environ.get("CVTSIZE_JOBS", "").strip()
+    if not value:
+        return None
+    if not (value.isascii() and value.isdigit() and int(value) >= 1):
+        usage(cmd, "CVTSIZE_JOBS", f"{value!r} is not a number of processes (a whole number "
+              "≥ 1; unset it for one per core)")
+    return int(value)
+
+
 def echo_errors(errors) -> None:
     """Spec errors on stderr, one ``file:line: path: message`` line each."""
     for e in errors:

@@ -8,7 +8,19 @@ from typing import Optional
 
 import typer
 
-from .common import EXIT_PASS, EXIT_SPEC, check_ignore, echo_errors, guard, spec_paths, write_output
+from ..records import dataclass
+from .common import (EXIT_PASS, EXIT_SPEC, check_ignore, echo_errors, guard, jobs_of, jobs_option,
+                     spec_paths, write_output)
+
+
+@dataclass(frozen=True)
+class ReportOptions:
+    """What `cvtsize report` does with each spec besides writing it."""
+    template: Optional[Path]     # a jinja2 template of the user's (None: the built-in one)
+    strict: bool                 # model-validity warnings fail too
+    plots: bool                  # with an output file: draw the figures beside it
+    ignore: tuple                # waived check ids or patterns
+    jobs: Optional[int]          # processes drawing the figures (None: report/plots.py decides)
 
 
 def report(
@@ -23,6 +35,9 @@ def report(
                                      help="Waive a check (id or pattern; repeatable)."),
     plots: bool = typer.Option(True, "--plots/--no-plots",
                                help="With -o: draw the figures into <report>_files/ next to it."),
+    jobs: Optional[int] = jobs_option("Draw the figures on N processes (default: $CVTSIZE_JOBS, "
+                                      "else one per core when there are enough; 1: this "
+                                      "process alone)."),
 ):
     """Write the markdown design report of each SPEC; the exit code is that of `check`
     (0 pass, 1 a check failed, 2 a bad spec, file or option, 3 an internal error)."""
@@ -34,6 +49,7 @@ def report(
         if template is not None and not template.is_file():
             typer.echo(f"{template}: --template: file not found", err=True)
             raise typer.Exit(EXIT_SPEC)
+        opts = ReportOptions(template, strict, plots, tuple(ignore), jobs_of("report", jobs))
         paths = spec_paths(specs, False)
         several = len(paths) > 1
         if output is not None:
@@ -41,24 +57,24 @@ def report(
         codes = []
         for p in paths:
             target = (output / f"{p.stem}.md" if several else output) if output is not None else None
-            codes.append(_report_one(p, target, template, strict, plots, tuple(ignore)))
+            codes.append(_report_one(p, target, opts))
         raise typer.Exit(max(codes, default=EXIT_PASS))
 
     guard(go)
 
 
-def _report_one(spec, output, template, strict, plots, ignore) -> int:
+def _report_one(spec, output, opts: ReportOptions) -> int:
     """One spec's report to ``output`` (with its figures) or stdout; its exit code.  The text
     is rendered first (a template error costs no figure), then the figures are drawn into a
     temporary folder, then both are moved into place."""
     from .runs import outcome
 
-    o = outcome(spec, strict, ignore)
+    o = outcome(spec, opts.strict, opts.ignore)
     echo_errors(o.errors)
     if o.run is None:
         return o.code
     run = o.run
-    assets = Path(output).parent / f"{Path(output).stem}_files" if output and plots else None
+    assets = Path(output).parent / f"{Path(output).stem}_files" if output and opts.plots else None
     note = "" if assets is not None else ("Figures are drawn only when the report is written "
                                           "to a file (`cvtsize report SPEC -o report.md`).")
     files = None
@@ -66,11 +82,11 @@ def _report_one(spec, output, template, strict, plots, ignore) -> int:
         from ..report.plots import data_files
 
         files = data_files(run)       # made once: linked in the text, written beside it
-    text = _render_report(run, assets, template, strict, note, files)
+    text = _render_report(run, assets, opts, note, files)
     if output is None:
         write_output(None, lambda out: out.write(text), o.code)
         return o.code
-    staged = _draw_plots(run, assets, files) if assets is not None else None
+    staged = _draw_plots(run, assets, files, opts.jobs) if assets is not None else None
     try:
         if staged:
             _replace_dir(staged[0], assets)
@@ -84,7 +100,7 @@ def _report_one(spec, output, template, strict, plots, ignore) -> int:
     return o.code
 
 
-def _render_report(run, assets, template, strict, note, files):
+def _render_report(run, assets, opts: ReportOptions, note, files):
     """The report's markdown; the figures' and data files' links are their known names in
     ``assets`` (report.plots.write_plots writes exactly those; ``files``: the data files)."""
     from ..report import markdown, presenters
@@ -94,9 +110,10 @@ def _render_report(run, assets, template, strict, note, files):
     links = {k: v for k, v in links.items() if v}
     data = ({k: [(n, f"{assets.name}/{n}") for n, _ in v] for k, v in files.items()}
             if assets is not None else {})
+    template = opts.template
     try:
         return markdown.render(run, template=str(template) if template else None,
-                               strict=strict, plots=links, plots_note=note, data=data)
+                               strict=opts.strict, plots=links, plots_note=note, data=data)
     except Exception as exc:  # a user's template error is a usage error
         if template is None:
             raise
@@ -105,14 +122,7 @@ def _render_report(run, assets, template, strict, note, files):
         raise typer.Exit(EXIT_SPEC)
 
 
-def _figure_jobs() -> int | None:
-    """The processes that draw the figures: ``CVTSIZE_JOBS`` as for ``check -j`` (a whole
-    number ≥ 1; 1: this process alone), else one per core (report/plots.py decides)."""
-    value = os.environ.get("CVTSIZE_JOBS", "").strip()
-    return int(value) if value.isdigit() and int(value) >= 1 else None
-
-
-def _draw_plots(run, assets: Path, files):
+def _draw_plots(run, assets: Path, files, jobs: Optional[int]):
     """Draw into a temporary folder beside ``assets``; (folder, links).  Nothing final yet."""
     from ..report.plots import write_plots
     from .files import UsageError
@@ -123,7 +133,7 @@ def _draw_plots(run, assets: Path, files):
     except OSError as exc:
         raise UsageError(f"{assets}: -o: cannot write ({exc.strerror or exc})") from None
     try:
-        return tmp, write_plots(run, tmp, jobs=_figure_jobs(), files=files)
+        return tmp, write_plots(run, tmp, jobs=jobs, files=files)
     except BaseException:
         import shutil
 
