@@ -65,6 +65,60 @@ def test_save_png_has_matplotlibs_pixels_without_metadata(transparent):
     assert b"tEXt" not in ours.getvalue() and b"tIME" not in ours.getvalue()
 
 
+def _log_figure(plt):
+    """Log axes as the report draws them: a frequency axis over 5 decades with its minor grid
+    (two panels sharing it, one with ticks inside and on top), a log ratio axis with fixed
+    plain major ticks and unlabelled minor ones, and a log axis of half a decade whose minor
+    ticks carry labels."""
+    from matplotlib.ticker import FixedLocator, NullFormatter, ScalarFormatter
+
+    fig = plt.figure(figsize=(9.0, 5.0), dpi=150, layout="constrained")
+    (a, b), (c, d) = fig.subplots(2, 2)
+    f = np.logspace(-2, 3, 200)
+    for ax in (a, b):
+        ax.semilogx(f, -20 * np.log10(1 + 1 / f), label="|S| [dB]")
+        ax.grid(True, which="both", alpha=0.3)
+    b.sharex(a)
+    b.tick_params(which="both", direction="in", top=True)
+    b.set_xlim(1e-2, 2e2)
+    c.semilogy([1000, 2500], [2.0, 0.4])
+    c.yaxis.set_major_locator(FixedLocator([0.4, 0.5, 0.7, 1.0, 1.5, 2.0]))
+    c.yaxis.set_major_formatter(ScalarFormatter())
+    c.yaxis.set_minor_formatter(NullFormatter())
+    c.grid(True, alpha=0.3)
+    d.semilogx([2.0, 5.0], [0, 1])
+    d.set_xlim(2.0, 5.0)
+    return fig
+
+
+def test_minor_ticks_drawn_once_are_the_pixels_of_a_tick_each():
+    """minor_ticks_drawn_once (save_png): the unlabelled minor ticks as one artist a kind, and
+    the same pixels as matplotlib's Tick per minor tick (its own writer, without it); a log
+    axis whose minor ticks carry labels keeps them."""
+    from matplotlib.ticker import NullLocator
+
+    from cvtsize.report.plots import DPI, save_png
+
+    plt = _mpl()
+    with plt.rc_context({"savefig.dpi": DPI, "font.size": 9}):
+        theirs, ours = io.BytesIO(), io.BytesIO()
+        fig = _log_figure(plt)
+        fig.savefig(theirs, format="png")
+        plt.close(fig)
+        fig = _log_figure(plt)
+        save_png(fig, ours)
+    a, b, c, d = fig.axes
+    try:
+        for axis in (a.xaxis, b.xaxis, c.yaxis):
+            assert isinstance(axis.get_minor_locator(), NullLocator)
+        assert len([ln for ln in b.get_lines() if ln.get_label() == "_minor ticks"]) == 3
+        assert [t.get_text() for t in d.xaxis.get_minorticklabels() if t.get_text()]
+        assert not isinstance(d.xaxis.get_minor_locator(), NullLocator)
+    finally:
+        plt.close(fig)
+    assert np.array_equal(_pixels(theirs.getvalue()), _pixels(ours.getvalue()))
+
+
 def test_the_csv_has_the_bytes_of_a_format_per_number():
     from cvtsize.report.presenters.simulation import CSV, csv_text
     from cvtsize.units import to_unit
