@@ -65,55 +65,64 @@ def test_save_png_has_matplotlibs_pixels_without_metadata(transparent):
     assert b"tEXt" not in ours.getvalue() and b"tIME" not in ours.getvalue()
 
 
-def _log_figure(plt):
-    """Log axes as the report draws them: a frequency axis over 5 decades with its minor grid
-    (two panels sharing it, one with ticks inside and on top), a log ratio axis with fixed
-    plain major ticks and unlabelled minor ones, and a log axis of half a decade whose minor
-    ticks carry labels."""
+def _tick_figure(plt):
+    """Axes as the report draws them, in constrained layout: two frequency panels over 5
+    decades with their minor grid sharing the y axis of their row (the second's tick labels
+    hidden; it also shares the x axis); a log ratio axis with fixed plain major ticks and
+    unlabelled minor ones, beside a log axis of half a decade whose minor ticks carry labels
+    (sharing that ratio axis; ticks inside and on top)."""
     from matplotlib.ticker import FixedLocator, NullFormatter, ScalarFormatter
 
     fig = plt.figure(figsize=(9.0, 5.0), dpi=150, layout="constrained")
-    (a, b), (c, d) = fig.subplots(2, 2)
+    (a, b), (c, d) = fig.subplots(2, 2, sharey="row")
     f = np.logspace(-2, 3, 200)
     for ax in (a, b):
         ax.semilogx(f, -20 * np.log10(1 + 1 / f), label="|S| [dB]")
         ax.grid(True, which="both", alpha=0.3)
     b.sharex(a)
-    b.tick_params(which="both", direction="in", top=True)
-    b.set_xlim(1e-2, 2e2)
+    b.set_xlim(1.5e-2, 15.0)          # no tick label past the panels' edges: the columns'
+    # gap holds the marks of b's y ticks (the spines pad the layout for the ticks drawn)
     c.semilogy([1000, 2500], [2.0, 0.4])
     c.yaxis.set_major_locator(FixedLocator([0.4, 0.5, 0.7, 1.0, 1.5, 2.0]))
     c.yaxis.set_major_formatter(ScalarFormatter())
     c.yaxis.set_minor_formatter(NullFormatter())
-    c.grid(True, alpha=0.3)
-    d.semilogx([2.0, 5.0], [0, 1])
-    d.set_xlim(2.0, 5.0)
+    c.set_ylabel("ratio [-]")
+    d.semilogx([2.2, 4.8], [0.5, 1.0])
+    d.set_xlim(2.2, 4.8)
+    d.tick_params(which="both", direction="in", top=True)
+    for ax in (c, d):
+        ax.grid(True, alpha=0.3)
     return fig
 
 
-def test_minor_ticks_drawn_once_are_the_pixels_of_a_tick_each():
-    """minor_ticks_drawn_once (save_png): the unlabelled minor ticks as one artist a kind, and
-    the same pixels as matplotlib's Tick per minor tick (its own writer, without it); a log
-    axis whose minor ticks carry labels keeps them."""
-    from matplotlib.ticker import NullLocator
-
+def test_ticks_drawn_once_are_the_pixels_of_a_tick_each():
+    """ticks_drawn_once (save_png): the ticks that show no label drawn as one artist a kind
+    but the first, and the same pixels and layout as matplotlib's Tick per tick (its own
+    writer, without it); labelled ticks are left to matplotlib."""
     from cvtsize.report.plots import DPI, save_png
 
     plt = _mpl()
     with plt.rc_context({"savefig.dpi": DPI, "font.size": 9}):
         theirs, ours = io.BytesIO(), io.BytesIO()
-        fig = _log_figure(plt)
+        fig = _tick_figure(plt)
         fig.savefig(theirs, format="png")
         plt.close(fig)
-        fig = _log_figure(plt)
+        fig = _tick_figure(plt)
         save_png(fig, ours)
     a, b, c, d = fig.axes
     try:
-        for axis in (a.xaxis, b.xaxis, c.yaxis):
-            assert isinstance(axis.get_minor_locator(), NullLocator)
-        assert len([ln for ln in b.get_lines() if ln.get_label() == "_minor ticks"]) == 3
+        one = [a.xaxis.get_minor_locator(), b.xaxis.get_minor_locator(),
+               c.yaxis.get_minor_locator(),
+               b.yaxis.get_major_locator(), d.yaxis.get_major_locator(), d.yaxis.get_minor_locator()]
+        assert all(len(loc()) == 1 for loc in one)            # the first tick alone left
+        assert len(a.yaxis.get_major_locator()()) > 1         # its labelled sibling keeps its own
+        assert len(c.yaxis.get_major_locator()()) == 6
+        # b: x minor gridlines and marks, y major gridlines and marks; d: y major gridlines
+        # and marks, y minor marks (no minor grid)
+        assert len([ln for ln in b.get_lines() if ln.get_label() == "_ticks"]) == 4
+        assert len([ln for ln in d.get_lines() if ln.get_label() == "_ticks"]) == 3
         assert [t.get_text() for t in d.xaxis.get_minorticklabels() if t.get_text()]
-        assert not isinstance(d.xaxis.get_minor_locator(), NullLocator)
+        assert len(d.xaxis.get_minor_locator()()) > 1
     finally:
         plt.close(fig)
     assert np.array_equal(_pixels(theirs.getvalue()), _pixels(ours.getvalue()))

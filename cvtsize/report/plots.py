@@ -8,19 +8,19 @@ write_plots(run, folder, prefix, jobs, files)
                               → {stage name: [(title, file name)]}  PNGs written into ``folder``,
                                 and the data files beside them
 save_png(fig, path)           the figure as the report's PNG
-minor_ticks_drawn_once(fig)   the unlabelled minor ticks of its axes as two artists an axis
-                              (the same pixels as a Tick each; save_png calls it)
+ticks_drawn_once(fig)         the ticks of its axes that show no label drawn as one artist a
+                              kind (the same pixels as a Tick each; save_png calls it)
 
 A ``Plot`` is a title, a file stem and a ``draw(fig)`` callable that fills a
 matplotlib Figure from the result object only.  PNGs are written without a
 timestamp or software tag, so the same spec gives the same files.  They are encoded here
 (``save_png``): RGB when every pixel is opaque, zlib level ``PNG_COMPRESSION`` — the same
 pixels as matplotlib's own PNG (RGBA, level 6) in half the encoding time and ~2 % fewer bytes.
-Before it renders, the unlabelled minor ticks of a log axis (56 on each |S_v| frequency axis)
-are drawn as one artist for their gridlines and one for their marks (``minor_ticks_drawn_once``):
-matplotlib makes five artists of each Tick and updates them ~20 times a figure (its
-constrained layout measures every axis twice), ~0.25 s of a sensitivity figure's 0.6 s, for
-the same pixels.
+Before it renders, the ticks that show no label — a log axis's minor ticks (56 on each |S_v|
+frequency axis), the y ticks of the panels of a row that share the first one's — are drawn as
+one artist for their gridlines and one for their marks (``ticks_drawn_once``): matplotlib
+makes five artists of each Tick and updates them ~20 times a figure (its constrained layout
+measures every axis twice), ~0.3 s of a sensitivity figure's 0.7 s, for the same pixels.
 With more than one core, at least FORK_FIGURES figures, fork available and this process running
 one thread, forked worker processes draw a share of the figures beside this one (each figure
 is drawn by one process alone, so the bytes do not depend on which).
@@ -56,18 +56,21 @@ def stage_plots(stage) -> list[Plot]:
     return presenters.plots(stage.result)
 
 
-def _unlabelled_minor(axis):
-    """(locations in view, the prototype Tick) of ``axis``'s minor ticks when none of them
-    shows a label; None otherwise (or when it has none)."""
+def _unlabelled(axis, major: bool):
+    """(locations in view, the prototype Tick) of ``axis``'s major or minor ticks when they
+    are drawn and none of them shows a label (nor an offset); None otherwise."""
     import numpy as np
     from matplotlib.ticker import NullLocator
 
-    if isinstance(axis.get_minor_locator(), NullLocator):
+    if not (axis.get_visible() and axis.axes.get_visible()) or isinstance(
+            axis.get_major_locator() if major else axis.get_minor_locator(), NullLocator):
         return None
-    locs = np.asarray(axis.get_minorticklocs(), float)
-    tick = axis.get_minor_ticks(1)[0]
-    if (tick.label1.get_visible() or tick.label2.get_visible()) and any(
-            axis.get_minor_formatter().format_ticks(locs)):
+    locs = np.asarray(axis.get_majorticklocs() if major else axis.get_minorticklocs(), float)
+    tick = (axis.get_major_ticks if major else axis.get_minor_ticks)(1)[0]
+    fmt = axis.get_major_formatter() if major else axis.get_minor_formatter()
+    if (tick.label1.get_visible() or tick.label2.get_visible()) and any(fmt.format_ticks(locs)):
+        return None
+    if major and axis.offsetText.get_visible() and fmt.get_offset():
         return None
     tr = axis.get_transform()     # in view as matplotlib has it (Axis._update_ticks): on the
     a, b = sorted(tr.transform(np.asarray(axis.get_view_interval(), float)))   # axis's scale,
@@ -76,57 +79,75 @@ def _unlabelled_minor(axis):
     return locs[(at >= a - slack) & (at <= b + slack)], tick
 
 
-def _drawn_as(ax, proto, xs, ys, where):
-    """One Line2D over all points with ``proto``'s style, drawn where the axis draws it."""
+def _drawn_as(ax, proto, xs, ys, zorder):
+    """One Line2D over all points with ``proto``'s style."""
     from matplotlib.lines import Line2D
 
     line = Line2D(xs, ys)
     line.update_from(proto)       # style, transform and clipping of the tick's own line
     line.set_data(xs, ys)
-    line.set(label="_minor ticks", zorder=where.get_zorder(), in_layout=False)
+    line.set(label="_ticks", zorder=zorder, in_layout=False)
     ax.add_artist(line)           # not add_line: the data limits stay the plotted data's
     if proto.get_clip_path() is None and proto.get_clip_box() is None:
         line.set_clip_on(False)   # a tick mark: outside the axes, unclipped
 
 
-def minor_ticks_drawn_once(fig) -> None:
-    """Every axis of ``fig`` whose minor ticks show no label (a log axis's 2 … 9 of each
-    decade): its minor gridlines as one line (NaN between them), its tick marks as one line of
-    markers per side, and the axis without minor ticks — the same pixels: each is drawn with
-    the Tick's own style, transform and clipping, at the axis's zorder just before it (the
-    axes' own artists of one zorder come before its axes).  Call it when the view limits are
-    final (the limits of shared axes are read before any is changed)."""
+def _draw_ticks(ax, axis, locs, tick) -> None:
+    """The ticks at ``locs`` as ``tick`` draws them: gridlines (one line, NaN between them),
+    then the marks of each side — an x axis's at its zorder (the axes' own artists of a zorder
+    come before its x and y axes), a y axis's just above it (after them): matplotlib's
+    order."""
     import numpy as np
-    from matplotlib.ticker import NullLocator
 
-    found = [(ax, axis, m) for ax in fig.axes for axis in (ax.xaxis, ax.yaxis)
-             if (m := _unlabelled_minor(axis)) is not None]
-    for ax, axis, (locs, tick) in found:
-        x = axis is ax.xaxis
-        n = len(locs)
-        if n and tick.gridline.get_visible():
-            run = np.column_stack([locs, locs, np.full(n, np.nan)]).ravel()
-            ends = np.tile([0.0, 1.0, np.nan], n)
-            _drawn_as(ax, tick.gridline, *((run, ends) if x else (ends, run)), axis)
-        for line, side in ((tick.tick1line, 0.0), (tick.tick2line, 1.0)):
-            if n and line.get_visible():
-                _drawn_as(ax, line, *((locs, np.full(n, side)) if x else
-                                      (np.full(n, side), locs)), axis)
-    for _, axis, _ in found:
-        axis.set_minor_locator(NullLocator())
+    x, n = axis is ax.xaxis, len(locs)
+    z = axis.get_zorder() if x else np.nextafter(axis.get_zorder(), np.inf)
+    if n and tick.gridline.get_visible():
+        run = np.column_stack([locs, locs, np.full(n, np.nan)]).ravel()
+        ends = np.tile([0.0, 1.0, np.nan], n)
+        _drawn_as(ax, tick.gridline, *((run, ends) if x else (ends, run)), z)
+    for line, side in ((tick.tick1line, 0.0), (tick.tick2line, 1.0)):
+        if n and line.get_visible():
+            _drawn_as(ax, line, *((locs, np.full(n, side)) if x else (np.full(n, side), locs)),
+                      z)
+
+
+def ticks_drawn_once(fig) -> None:
+    """Every visible axis of ``fig`` whose major or minor ticks show no label (a log axis's 2 …
+    9 of each decade; the y axes of a row sharing one, past its first): those ticks but the
+    first drawn as one line for their gridlines and one per side for their marks, with the
+    Tick's own style, transform and clipping, in matplotlib's order, and the axis left with
+    the first alone (a Ticker of its own, not its siblings'; the spines pad the layout for a
+    tick drawn) — the same pixels.  Call it when the view limits are final (all are read
+    before any axis is changed)."""
+    from matplotlib.axis import Ticker
+    from matplotlib.ticker import FixedLocator, NullFormatter
+
+    found = [(ax, axis, major, m) for ax in fig.axes for axis in (ax.xaxis, ax.yaxis)
+             for major in (True, False) if (m := _unlabelled(axis, major)) is not None]
+    for ax, axis, _, (locs, tick) in found:
+        _draw_ticks(ax, axis, locs[1:], tick)
+    for _, axis, major, (locs, _) in found:
+        if major:
+            axis.major = Ticker()
+            axis.set_major_locator(FixedLocator(locs[:1]))
+            axis.set_major_formatter(NullFormatter())
+        else:
+            axis.minor = Ticker()
+            axis.set_minor_locator(FixedLocator(locs[:1]))
+            axis.set_minor_formatter(NullFormatter())
 
 
 def save_png(fig, path) -> None:
     """The figure as PNG at ``DPI``: matplotlib renders it (``savefig``, raw RGBA), PIL
     encodes it without a timestamp or software tag (pHYs = DPI).  Its unlabelled minor ticks
-    are drawn as one artist each kind (``minor_ticks_drawn_once``: the same pixels)."""
+    are drawn as one artist each kind (``ticks_drawn_once``: the same pixels)."""
     import io
 
     from PIL import Image
 
     raw = io.BytesIO()
     fig.set_dpi(DPI)          # the canvas's size below is the one rendered (write_plots' RC: DPI)
-    minor_ticks_drawn_once(fig)
+    ticks_drawn_once(fig)
     fig.savefig(raw, format="rgba", dpi=DPI)
     w, h = fig.canvas.get_width_height()
     img = Image.frombuffer("RGBA", (w, h), raw.getbuffer(), "raw", "RGBA", 0, 1)

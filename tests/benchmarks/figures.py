@@ -2,6 +2,7 @@
 the same run.
 
     python tests/benchmarks/figures.py [--repeat N] [--spec specs/cs-pto.yaml]
+    python tests/benchmarks/figures.py --against REF [--rounds R] [--repeat N] [--spec …]
 
 Runs the pipeline once on the spec (CVTSIZE_NO_CACHE=1), then prints, interleaved N times
 (medians; wall and this process's CPU, its figure workers' included):
@@ -17,6 +18,15 @@ Runs the pipeline once on the spec (CVTSIZE_NO_CACHE=1), then prints, interleave
    ``write_plots()`` (forked workers, one per core when it pays), with the ratios to the old
    path and to a ``python -c "import numpy"`` process timed beside them, and whether the three
    folders hold the same pixels / bytes.
+
+With ``--against REF`` it prints instead each figure of the spec's report drawn by this tree
+and by the commit REF (checked out into a temporary git worktree): R rounds, each one process
+per tree in turns (REF, this, REF, this, …), a process running the pipeline once and then
+drawing every figure N times as write_plots does (``plt.figure`` in plots.RC, the
+presenter's ``draw``, ``plots.save_png``), and the whole ``write_plots(jobs=1)`` once; per
+figure its CPU time (draw + save_png, this process's), REF's over this tree's, and whether
+the two trees' PNGs are the same bytes; the medians over the rounds of each round's median,
+and the least of them (the least disturbed by the machine's other load).
 
 On a machine other jobs share, wall times move with their load; the ratios of interleaved
 runs, and the CPU times, move less.  Not collected by pytest; no time is asserted.
@@ -36,6 +46,40 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[2]
 sys.path.insert(0, str(ROOT))
+
+#: one tree's figures, timed in a process of its own (argv: tree, spec, repeat)
+WORKER = r'''
+import hashlib, io, json, os, statistics, sys, tempfile, time
+tree, spec, repeat = sys.argv[1], sys.argv[2], int(sys.argv[3])
+sys.path.insert(0, tree)
+os.environ["CVTSIZE_NO_CACHE"] = "1"
+import matplotlib
+matplotlib.use("Agg", force=True)
+import matplotlib.pyplot as plt
+from cvtsize.pipeline import run
+from cvtsize.report import plots
+from cvtsize.spec import load_spec
+
+result = run(load_spec(spec))
+out = {}
+for stage in result.stages:
+    for p in plots.stage_plots(stage):
+        times = []
+        for _ in range(repeat):
+            with plt.rc_context(plots.RC):
+                t0 = time.process_time()
+                fig = plt.figure(figsize=p.size, layout="constrained")
+                p.draw(fig)
+                buf = io.BytesIO()
+                plots.save_png(fig, buf)
+                times.append(time.process_time() - t0)
+                plt.close(fig)
+        out[p.stem] = [statistics.median(times), hashlib.sha256(buf.getvalue()).hexdigest()]
+t0 = time.process_time()
+plots.write_plots(result, tempfile.mkdtemp(prefix="cvtsize-figs-"), jobs=1)
+out["write_plots(jobs=1)"] = [time.process_time() - t0, ""]
+print(json.dumps(out))
+'''
 
 
 def _cpu() -> float:
@@ -194,11 +238,54 @@ def _whole(run, n: int) -> None:
               f"{_same_folders(folders['old path'], folders[k])}")
 
 
+def _tree_round(tree: Path, spec: str, repeat: int) -> dict:
+    import json
+
+    out = subprocess.run([sys.executable, "-c", WORKER, str(tree), spec, str(repeat)],
+                         check=True, capture_output=True, text=True, cwd=tree).stdout
+    return json.loads(out.strip().splitlines()[-1])
+
+
+def _against(ref: str, spec: str, rounds: int, repeat: int) -> None:
+    """Each figure drawn by the commit ``ref`` and by this tree, in turns (module docstring)."""
+    from timing import worktree
+
+    got = {"ref": [], "this": []}
+    with worktree(ref) as old:
+        _tree_round(old, spec, 1)                  # untimed: its simulation kernels compiled
+        for _ in range(rounds):
+            got["ref"].append(_tree_round(old, spec, repeat))
+            got["this"].append(_tree_round(ROOT, spec, repeat))
+    print(f"{Path(spec).name}: each figure drawn by {ref} and by this tree, {rounds} rounds × "
+          f"{repeat} (CPU s: median over the rounds / least)")
+    print(f"{'figure':22s} {ref:>13s} {'this tree':>13s} {'ratio':>6s}  bytes")
+    tot = {"ref": [0.0] * rounds, "this": [0.0] * rounds}
+    for stem in got["this"][0]:
+        med, low = {}, {}
+        for k in got:
+            v = [r[stem][0] for r in got[k] if stem in r]
+            med[k], low[k] = (statistics.median(v), min(v)) if v else (float("nan"),) * 2
+            if stem != "write_plots(jobs=1)":
+                tot[k] = [t + r.get(stem, [0.0])[0] for t, r in zip(tot[k], got[k])]
+        same = ("" if stem.startswith("write_plots") else "same" if stem in got["ref"][0] and
+                got["ref"][0][stem][1] == got["this"][0][stem][1] else "DIFFER")
+        print(f"{stem:22s} {med['ref']:6.3f}/{low['ref']:.3f} {med['this']:6.3f}/"
+              f"{low['this']:.3f} {med['ref'] / med['this']:6.2f}  {same}")
+    r, t = statistics.median(tot["ref"]), statistics.median(tot["this"])
+    print(f"{'all figures':22s} {r:6.3f}/{min(tot['ref']):.3f} {t:6.3f}/{min(tot['this']):.3f} "
+          f"{r / t:6.2f}")
+
+
 def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--repeat", type=int, default=3)
+    ap.add_argument("--rounds", type=int, default=3)
+    ap.add_argument("--against", metavar="REF", default=None)
     ap.add_argument("--spec", default=str(ROOT / "specs" / "cs-pto.yaml"))
     a = ap.parse_args()
+    if a.against:
+        _against(a.against, str(Path(a.spec).resolve()), a.rounds, a.repeat)
+        return
     os.environ["CVTSIZE_NO_CACHE"] = "1"
     from cvtsize.pipeline import run
     from cvtsize.spec import load_spec
