@@ -3,8 +3,9 @@ both figures draw: every envelope run
 of the nominal plant in a column — engine speed with the served band, generator-speed
 deviation with the tolerance band, safety factors with the required, the commanded floor and
 slip, chamber and line pressures with the chambers' limit — and, dashed, the uncertainty
-corners' runs that decided the largest deviation and the least s_f.  The title names the
-range the time-domain verdict covered.
+corners' runs that decided the largest deviation and the least s_f.  The rows of a column
+share its time axis, read under the last row (as the drive cycle's figure); the title names
+the range the time-domain verdict covered.
 """
 from __future__ import annotations
 
@@ -100,8 +101,10 @@ def _draw(fig, res):
     c = _col(res)
     fig.set_layout_engine(None)     # a fixed grid: constrained layout of 24 axes takes ~5 s
     fig.subplots_adjust(left=0.055, right=0.885, top=0.935, bottom=0.085, wspace=0.3,
-                        hspace=0.28)
-    axes = fig.subplots(len(ROWS), len(names), sharey="row", squeeze=False)
+                        hspace=0.14)
+    # a column's rows share its time axis: time tick labels under the last row alone (those of
+    # 18 panels cost ~0.3 s to lay out and draw; save_png draws the unlabelled ticks at once)
+    axes = fig.subplots(len(ROWS), len(names), sharex="col", sharey="row", squeeze=False)
     worst = set()
     for j, name in enumerate(names):
         S = res.envelope_series[name]
@@ -121,8 +124,10 @@ def _draw(fig, res):
     axes[2, 0].set_ylim(0.8, 4.0)
     for i, (label, unit) in enumerate(ROWS):
         axes[i, 0].set_ylabel(f"{label} [{unit}]")
-        axes[i, -1].legend(loc="upper left", bbox_to_anchor=(1.02, 1.0), fontsize=7,
-                           borderaxespad=0)
+        twin = any(o is not axes[i, -1] and o.get_position().bounds ==
+                   axes[i, -1].get_position().bounds for o in fig.axes)   # the load's scale
+        axes[i, -1].legend(loc="upper left", bbox_to_anchor=(1.22 if twin else 1.02, 1.0),
+                           fontsize=7, borderaxespad=0)       # beyond the twin's tick labels
     lo, hi = (to_unit(w, "rpm") for w in res.covered_engine_speed)
     fig.suptitle(f"Envelope runs, nominal plant (solid): the verdict covered {lo:.0f} … "
                  f"{hi:.0f} rpm, |ω̇_e| ≤ "
