@@ -112,8 +112,8 @@ def test_ticks_drawn_once_are_the_pixels_of_a_tick_each():
     a, b, c, d = fig.axes
     try:
         one = [a.xaxis.get_minor_locator(), b.xaxis.get_minor_locator(),
-               c.yaxis.get_minor_locator(),
-               b.yaxis.get_major_locator(), d.yaxis.get_major_locator(), d.yaxis.get_minor_locator()]
+               c.yaxis.get_minor_locator(), b.yaxis.get_major_locator(),
+               d.yaxis.get_major_locator(), d.yaxis.get_minor_locator()]
         assert all(len(loc()) == 1 for loc in one)            # the first tick alone left
         assert len(a.yaxis.get_major_locator()()) > 1         # its labelled sibling keeps its own
         assert len(c.yaxis.get_major_locator()()) == 6

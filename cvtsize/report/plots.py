@@ -62,8 +62,9 @@ def _unlabelled(axis, major: bool):
     import numpy as np
     from matplotlib.ticker import NullLocator
 
-    if not (axis.get_visible() and axis.axes.get_visible()) or isinstance(
-            axis.get_major_locator() if major else axis.get_minor_locator(), NullLocator):
+    if axis.axes.name != "rectilinear" or not (axis.get_visible() and axis.axes.get_visible()) \
+            or isinstance(axis.get_major_locator() if major else axis.get_minor_locator(),
+                          NullLocator):
         return None
     locs = np.asarray(axis.get_majorticklocs() if major else axis.get_minorticklocs(), float)
     tick = (axis.get_major_ticks if major else axis.get_minor_ticks)(1)[0]
@@ -112,13 +113,14 @@ def _draw_ticks(ax, axis, locs, tick) -> None:
 
 
 def ticks_drawn_once(fig) -> None:
-    """Every visible axis of ``fig`` whose major or minor ticks show no label (a log axis's 2 …
-    9 of each decade; the y axes of a row sharing one, past its first): those ticks but the
-    first drawn as one line for their gridlines and one per side for their marks, with the
-    Tick's own style, transform and clipping, in matplotlib's order, and the axis left with
-    the first alone (a Ticker of its own, not its siblings'; the spines pad the layout for a
-    tick drawn) — the same pixels.  Call it when the view limits are final (all are read
-    before any axis is changed)."""
+    """Every visible axis of ``fig`` (rectilinear axes) whose major or minor ticks show no
+    label (a log axis's 2 … 9 of each decade; the y axes of a row sharing one, past its
+    first): those ticks but the first drawn as one line for their gridlines and one per side
+    for their marks, with the first Tick's style, transform and clipping (matplotlib copies
+    it to every further tick; a change made to one tick alone is not kept), in matplotlib's
+    order, and the axis left with the first alone (a Ticker of its own, not its siblings';
+    the spines pad the layout for a tick drawn) — the same pixels.  Call it when the view
+    limits are final (all are read before any axis is changed)."""
     from matplotlib.axis import Ticker
     from matplotlib.ticker import FixedLocator, NullFormatter
 
