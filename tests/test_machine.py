@@ -34,4 +34,4 @@ def test_every_count_of_cores_in_the_package_is_this_one():
 
     readers = sorted(str(p.relative_to(ROOT)) for p in (ROOT / "cvtsize").rglob("*.py")
                      if "sched_getaffinity" in p.read_text(encoding="utf-8"))
-    assert readers in (["cvtsize/machine.py"], ["cvtsize/machine.py", "cvtsize/report/plots.py"])
+    assert readers == ["cvtsize/machine.py"]

@@ -190,11 +190,9 @@ def _workers(n: int, jobs: int | None) -> int:
     if "fork" not in multiprocessing.get_all_start_methods() or threading.active_count() > 1:
         return 0
     if jobs is None:
-        try:
-            cores = len(os.sched_getaffinity(0))
-        except AttributeError:    # pragma: no cover - not Linux
-            cores = os.cpu_count() or 1
-        jobs = min(cores, MAX_PROCESSES) if n >= FORK_FIGURES else 1
+        from ..machine import cores
+
+        jobs = min(cores(), MAX_PROCESSES) if n >= FORK_FIGURES else 1
     return max(0, min(jobs, n // 2) - 1)
 
 
