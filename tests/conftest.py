@@ -231,6 +231,24 @@ def write_data(path, t, cols):
     return path
 
 
+def drawn(result, stem: str):
+    """The figure ``stem`` of a result's presenter, drawn as the report draws it (Agg,
+    constrained layout, its size) and rendered once, so that its artists, tick labels and
+    layout are what the PNG shows; the caller reads it (and may close it)."""
+    import matplotlib
+
+    matplotlib.use("Agg", force=True)
+    import matplotlib.pyplot as plt
+
+    from cvtsize.report import presenters
+
+    plot = next(p for p in presenters.plots(result) if p.stem == stem)
+    fig = plt.figure(figsize=plot.size, layout="constrained")
+    plot.draw(fig)
+    fig.canvas.draw()
+    return fig
+
+
 def md_table(markdown: str, title: str) -> list[dict]:
     """The rows of the markdown table under heading ``### title`` as {header: cell} dicts."""
     lines = markdown.splitlines()

@@ -16,7 +16,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from conftest import ERROR_LINE, ROOT, SPEC
+from conftest import ERROR_LINE, ROOT, SPEC, drawn as _drawn
 
 from cvtsize.cli import app
 
@@ -441,21 +441,6 @@ def test_12_every_figure_is_review_sized(figures):
     for f in figures:
         w, h = _png_size(f)
         assert w >= 1200, (f.name, w)
-
-
-def _drawn(stage_result, stem):
-    import matplotlib
-
-    matplotlib.use("Agg", force=True)
-    import matplotlib.pyplot as plt
-
-    from cvtsize.report import presenters
-
-    plot = next(p for p in presenters.plots(stage_result) if p.stem == stem)
-    fig = plt.figure(figsize=plot.size, layout="constrained")
-    plot.draw(fig)
-    fig.canvas.draw()
-    return fig
 
 
 def test_12_sensitivity_curves_grouped_by_speed_in_discrete_colours(reference_run):

@@ -9,22 +9,7 @@ import math
 import numpy as np
 import pytest
 
-from conftest import RPM, SPEC
-
-
-def _drawn(result, stem):
-    import matplotlib
-
-    matplotlib.use("Agg", force=True)
-    import matplotlib.pyplot as plt
-
-    from cvtsize.report import presenters
-
-    plot = next(p for p in presenters.plots(result) if p.stem == stem)
-    fig = plt.figure(figsize=plot.size, layout="constrained")
-    plot.draw(fig)
-    fig.canvas.draw()
-    return fig
+from conftest import RPM, SPEC, drawn as _drawn
 
 
 @pytest.fixture(scope="module")
