@@ -169,16 +169,16 @@ def test_every_moved_result_has_its_unit_against_a_saved_document(runner, tmp_pa
     speed error), a ratio as dimensionless — the same for spec against spec."""
     saved = tmp_path / "old.json"
     saved.write_text(runner.invoke(app, ["check", str(SPEC), "-f", "json"]).stdout)
+    moved = {}
     for old in (saved, SPEC):
         r = runner.invoke(app, ["diff", str(old), str(GAINS), "-f", "markdown"])
         assert r.exit_code == 0, r.output
-        rows = {row["result"]: row for row in md_table(r.stdout, "Results moved")}
+        rows = moved[old] = {row["result"]: row for row in md_table(r.stdout, "Results moved")}
         assert rows and all(row["unit"] for row in rows.values()), \
             [k for k, row in rows.items() if not row["unit"]]
         assert rows["control.inner.gain"]["unit"] == "1/N"
         assert rows["control.outer.gain"]["unit"] == "N/(rad/s)"
         assert rows["plausibility.compared"]["unit"] == "-"
-    doc = {row["result"]: row for row in md_table(runner.invoke(
-        app, ["diff", str(saved), str(GAINS), "-f", "markdown"]).stdout, "Results moved")}
+    doc = moved[saved]                       # keyed as in the JSON: plain SI has no suffix
     assert doc["control.inner.integral_time"]["unit"] == "s"
     assert doc["control.outer.intervals (max)"]["unit"] == "N/(rad/s)"   # absent in NEW

@@ -31,7 +31,6 @@ class Batch:
                                # checks suffice, cache.Store.get)
 
 
-
 def _code(run, strict: bool) -> int:
     return EXIT_PASS if run.passed(strict) else EXIT_FAIL
 

@@ -81,12 +81,13 @@ def _walk(obj, prefix: str, out: dict):
 
 def _json_units(obj, prefix: str, out: dict):
     """{JSON key: display unit} of every field of result ``obj`` the JSON writes, keyed as
-    report.jsonout keys it (the suffix of the field's own ``unit``)."""
+    report.jsonout keys it."""
+    from ..report.jsonout import json_key
+
     for f in dataclasses.fields(obj):
         if f.metadata.get("json") is False:
             continue
-        v, own = getattr(obj, f.name), f.metadata.get("unit")
-        key = f"{prefix}.{f.name}" + (f"_{json_suffix(own)}" if own and json_suffix(own) else "")
+        v, key = getattr(obj, f.name), f"{prefix}.{json_key(f)}"
         if dataclasses.is_dataclass(v):
             _json_units(v, key, out)
         elif isinstance(v, list) and v and dataclasses.is_dataclass(v[0]):

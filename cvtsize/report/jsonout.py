@@ -116,19 +116,21 @@ def _scalar(v, unit):
 _FIELDS: dict = {}
 
 
+def json_key(f) -> str:
+    """The JSON key of result field ``f``: its name, with the suffix of its display unit
+    when that is not plain SI (``engine_speed`` in rpm → ``engine_speed_rpm``)."""
+    unit = f.metadata.get("unit")
+    return f"{f.name}_{json_suffix(unit)}" if unit and json_suffix(unit) else f.name
+
+
 def _fields(cls) -> tuple:
     """(attribute, JSON key, unit) of each field of result class ``cls`` that the JSON
     writes (figure data, ``json=False``, left out): worked out once per class."""
     plan = _FIELDS.get(cls)
     if plan is None:
-        plan = []
-        for f in dataclasses.fields(cls):
-            if f.metadata.get("json") is False:   # figure data (frequency responses)
-                continue
-            unit = f.metadata.get("unit")
-            key = f"{f.name}_{json_suffix(unit)}" if unit and json_suffix(unit) else f.name
-            plan.append((f.name, key, unit))
-        plan = _FIELDS[cls] = tuple(plan)
+        plan = _FIELDS[cls] = tuple((f.name, json_key(f), f.metadata.get("unit"))
+                                    for f in dataclasses.fields(cls)
+                                    if f.metadata.get("json") is not False)   # figure data
     return plan
 
 

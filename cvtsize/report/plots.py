@@ -32,9 +32,6 @@ from typing import Callable
 
 from ..records import dataclass
 
-
-
-
 DPI = 150      # the report's figures: ≥ 1200 px wide at 8 in and more
 PNG_COMPRESSION = 3   # zlib level: 6 (PIL's default) takes twice the time for 7 % fewer bytes
 FORK_FIGURES = 4      # fewer figures than this: drawn here (a worker costs ~50 ms to start)
@@ -142,8 +139,8 @@ def ticks_drawn_once(fig) -> None:
 
 def save_png(fig, path) -> None:
     """The figure as PNG at ``DPI``: matplotlib renders it (``savefig``, raw RGBA), PIL
-    encodes it without a timestamp or software tag (pHYs = DPI).  Its unlabelled minor ticks
-    are drawn as one artist each kind (``ticks_drawn_once``: the same pixels)."""
+    encodes it without a timestamp or software tag (pHYs = DPI).  The ticks that show
+    no label are drawn as one artist a kind (``ticks_drawn_once``: the same pixels)."""
     import io
 
     from PIL import Image

@@ -150,7 +150,6 @@ def tasks(plan: Plan, info, size: int) -> list:
                  plan.X[todo[k:k + size]], __version__) for k in range(0, len(todo), size)]
 
 
-
 def run(plan: Plan, info, on_rows) -> None:
     """Every design of ``plan.todo``; ``on_rows(rows)`` per finished chunk."""
     workers = plan.workers or cores()
