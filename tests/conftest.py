@@ -10,6 +10,8 @@ from pathlib import Path
 import pytest
 from typer.testing import CliRunner
 
+import shared_runs
+
 # the tests run `check` hundreds of times on specs they write and patch: no result cache
 # (it would also land in the repository as .cvtsize_cache/); tests/test_cache.py turns it on
 os.environ.setdefault("CVTSIZE_NO_CACHE", "1")
@@ -66,6 +68,24 @@ def _commands_once():
 
 
 _commands_once()
+
+# the pipeline runs the tests repeat on the same inputs are run once per process (a copy for
+# each later call): tests/shared_runs.py says what the key holds and where runs stay fresh
+shared_runs.install()
+
+
+@pytest.fixture(autouse=True)
+def _shared_runs(request):
+    """A test that uses monkeypatch may patch what the pipeline calls: shared_runs looks at
+    what it patched before it shares a run."""
+    if "monkeypatch" not in request.fixturenames:
+        yield
+        return
+    shared_runs.patcher[0] = request.getfixturevalue("monkeypatch")
+    try:
+        yield
+    finally:
+        shared_runs.patcher[0] = None
 
 
 @pytest.fixture

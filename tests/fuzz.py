@@ -322,21 +322,26 @@ def mutants(draw):
 WARNING_LINE = re.compile(r"(Warning|warning):|RuntimeWarning|DeprecationWarning|Traceback")
 
 
-def _timed(runner, spec):
-    """`cvtsize check SPEC -f json` in this process: (result, seconds)."""
+def _timed(runner, spec, timed: bool = True):
+    """`cvtsize check SPEC -f json` in this process: (result, seconds).  ``timed``: the test
+    session's heap is collected and frozen first, so that the seconds are the tool's, not the
+    collector's walking that heap (a collection of it costs ~0.3 s: only where the seconds are
+    read, the long profile)."""
     from cvtsize.cli import app
 
-    gc.collect()
-    gc.freeze()      # time the tool, not the collector walking the test session's heap
+    if timed:
+        gc.collect()
+        gc.freeze()
     try:
         t0 = time.perf_counter()
         r = runner.invoke(app, ["check", str(spec), "-f", "json"])
         return r, time.perf_counter() - t0
     finally:
-        gc.unfreeze()
+        if timed:
+            gc.unfreeze()
 
 
-def _caught(runner, spec):
+def _caught(runner, spec, timed: bool):
     """``_timed``, and the outcome the check rendered, caught on its way out of
     ``cvtsize.cli.runs.outcome`` (a spy: the formats below render that run, not a second
     one): (result, seconds, [outcome]) — no outcome when the check ran none (a cache hit)."""
@@ -350,7 +355,7 @@ def _caught(runner, spec):
 
     runs.outcome = spy
     try:
-        return (*_timed(runner, spec), seen)
+        return (*_timed(runner, spec, timed), seen)
     finally:
         runs.outcome = real
 
@@ -377,7 +382,7 @@ def check_case(runner, tmp: Path, base: str, cls: str, seed: int, report: bool =
         _warm(runner, tmp)
     spec = tmp / "spec.yaml"
     spec.write_bytes(mutate(base, cls, seed))
-    r, dt, seen = _caught(runner, spec)
+    r, dt, seen = _caught(runner, spec, timed)
     where = f"{base} / {cls} / seed {seed}"
     assert r.exit_code in (0, 1, 2), f"{where}: exit {r.exit_code}: {r.output[-800:]}"
     assert not WARNING_LINE.search(r.stderr), f"{where}: stderr: {r.stderr[-800:]}"

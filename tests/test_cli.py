@@ -172,11 +172,15 @@ def test_internal_error_exits_3(runner, monkeypatch):
 def test_json_and_markdown_are_byte_identical(runner, tmp_path, reference_report):
     """The reference spec (with its drive cycle): the report, its figures and its data files
     twice; the JSON of the spec without the cycle twice (tests/test_golden.py runs every
-    bundled spec's JSON and markdown twice)."""
-    outs = [runner.invoke(app, ["check", str(SPEC), "--format", "json"]).stdout for _ in range(2)]
+    bundled spec's JSON and markdown twice).  Each a run of its own (shared_runs.fresh)."""
+    from shared_runs import fresh
+
+    with fresh():
+        outs = [runner.invoke(app, ["check", str(SPEC), "--format", "json"]).stdout
+                for _ in range(2)]
+        a, b = reference_report, tmp_path / "b" / "report.md"
+        assert runner.invoke(app, ["report", str(REFERENCE), "-o", str(b)]).exit_code == 0
     assert outs[0] == outs[1]
-    a, b = reference_report, tmp_path / "b" / "report.md"
-    assert runner.invoke(app, ["report", str(REFERENCE), "-o", str(b)]).exit_code == 0
     assert a.read_bytes() == b.read_bytes()
     images = sorted(p.name for p in (a.parent / "report_files").iterdir())
     assert images and images == sorted(p.name for p in (b.parent / "report_files").iterdir())

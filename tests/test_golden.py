@@ -21,6 +21,7 @@ import pytest
 from typer.testing import CliRunner
 
 import goldens
+import shared_runs
 from conftest import ROOT
 from cvtsize.cli import app
 
@@ -59,7 +60,7 @@ def runs(tmp_path_factory):
     name → (cwd, spec, [json, json], [markdown, markdown])."""
     runner, starters = CliRunner(), tmp_path_factory.mktemp("starters")
     out = {}
-    with pytest.MonkeyPatch.context() as mp:
+    with pytest.MonkeyPatch.context() as mp, shared_runs.fresh():   # each run a run of its own
         for name in NAMES:
             cwd, spec = (ROOT, f"specs/{name}.yaml") if name in SPECS else (starters, f"{name}.yaml")
             mp.chdir(cwd)
