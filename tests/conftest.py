@@ -179,10 +179,22 @@ def pytest_unconfigure(config):
 SHARED = {"reference_report", "reference_document"}
 
 
+#: modules whose tests run no simulation kernel, in two groups of more tests than any other
+#: group: xdist hands out the largest groups first, so each worker starts with ~15 s of
+#: kernel-free work while the warm process (pytest_configure) compiles the reference model's
+#: kernel on a cold cache (CI) — instead of waiting for it in its first simulating test
+WARMUP = {**dict.fromkeys(("test_batch_numerics", "test_jsonout", "test_code_shape",
+                           "test_ident_claims"), "kernel-free-1"),
+          **dict.fromkeys(("test_pipetable", "test_identification", "test_records",
+                           "test_startup", "test_gainsets", "test_control_stacked",
+                           "test_units"), "kernel-free-2")}
+
+
 def pytest_collection_modifyitems(config, items):
     """xdist groups (``--dist loadgroup``), so that an expensive fixture is built once, not
     once per worker: the tests using a SHARED fixture form one group, and the tests of a
-    module that use one of its module-scoped fixtures form the module's group."""
+    module that use one of its module-scoped fixtures form the module's group; the other
+    tests of a WARMUP module form its group."""
     for item in items:
         names = set(getattr(item, "fixturenames", ()))
         if SHARED & names:
@@ -191,6 +203,8 @@ def pytest_collection_modifyitems(config, items):
         defs = getattr(getattr(item, "_fixtureinfo", None), "name2fixturedefs", {})
         if any(d[-1].scope == "module" for n, d in defs.items() if n in names and d):
             item.add_marker(pytest.mark.xdist_group(item.module.__name__))
+        elif item.module.__name__ in WARMUP:
+            item.add_marker(pytest.mark.xdist_group(WARMUP[item.module.__name__]))
 
 
 def partials(f, x0, rel=1e-4) -> list:
