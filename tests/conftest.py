@@ -69,9 +69,6 @@ def _commands_once():
 
 _commands_once()
 
-# the pipeline runs the tests repeat on the same inputs are run once per process (a copy for
-# each later call): tests/shared_runs.py says what the key holds and where runs stay fresh
-shared_runs.install()
 
 
 @pytest.fixture(autouse=True)
@@ -157,10 +154,13 @@ def pytest_configure(config):
     numba cache (a new clone, CI) compiled, ~15 s — by one process of its own from the start,
     while the workers collect; a worker that needs the kernel meanwhile waits for it
     (sim/kernel.py compiles a model's kernel one process at a time) instead of compiling it
-    a second time on the other core."""
+    a second time on the other core.  In a process that runs tests (a worker, or ``-n 0``):
+    the pipeline runs the tests repeat on the same inputs are run once (a copy for each later
+    call; tests/shared_runs.py says what the key holds and where runs stay fresh)."""
     import subprocess
 
     if hasattr(config, "workerinput") or not config.getoption("numprocesses", None):
+        shared_runs.install()
         return
     config._cvtsize_warm = subprocess.Popen([sys.executable, "-c", _WARM], cwd=ROOT,
                                             stdout=subprocess.DEVNULL,
