@@ -329,13 +329,18 @@ def _timed(runner, spec, timed: bool = True):
     read, the long profile)."""
     from cvtsize.cli import app
 
+    import contextlib
+
+    from shared_runs import fresh
+
     if timed:
         gc.collect()
         gc.freeze()
-    try:
-        t0 = time.perf_counter()
-        r = runner.invoke(app, ["check", str(spec), "-f", "json"])
-        return r, time.perf_counter() - t0
+    try:     # a timed case is a run of its own, never a copy of an earlier one
+        with fresh() if timed else contextlib.nullcontext():
+            t0 = time.perf_counter()
+            r = runner.invoke(app, ["check", str(spec), "-f", "json"])
+            return r, time.perf_counter() - t0
     finally:
         if timed:
             gc.unfreeze()

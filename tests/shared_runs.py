@@ -10,8 +10,8 @@ gives a test is exactly what the pipeline returned for that input.
   class name and every value — after a command's own changes such as ``simulate --cycle`` —,
   the line map, the text, the YAML data, the hash), the path it resolves to, the current folder, the bytes of every file
   the spec names (``spec.data_files``), the ``ignore`` patterns, today's date (a waiver
-  expires) and every ``CVTSIZE_*`` variable.  Anything that cannot be keyed (pickled) runs
-  fresh.
+  expires), every ``CVTSIZE_*`` variable and the κ and shift model registries (names and
+  version).  Anything that cannot be keyed (pickled) runs fresh.
 * A copy, not the object: each call unpickles the stored run, so a test that changes what
   it got changes nothing for the next (the stored bytes are taken before the first caller
   sees the run).
@@ -20,6 +20,9 @@ gives a test is exactly what the pipeline returned for that input.
   environment variables or the current folder (an attribute, a dict's item, sys.path: what
   the pipeline calls may be patched; tests/conftest.py hands the fixture over) the pipeline
   runs every time.  A run that raises is not stored.
+* Never across a fork: a forked child (``check -j``'s workers, a study's pool, the long fuzz
+  profile's) runs every run fresh — a parallel run compared with a serial one, or a case
+  timed again, is a run of its own.
 * Bounded: the ``LIMIT`` most recently used runs are kept.
 
 Turn it off for a whole session with ``CVTSIZE_TEST_FRESH_RUNS=1``.
@@ -76,6 +79,7 @@ def _digest(path) -> str | None:
 
 def key(loaded, ignore) -> str | None:
     """The key of a run's inputs, or None when they cannot be keyed."""
+    from cvtsize.models import kappa, shift
     from cvtsize.spec import data_files
     from cvtsize.waivers import today
 
@@ -83,9 +87,10 @@ def key(loaded, ignore) -> str | None:
         files = [(str(f), _digest(f)) for f in data_files(loaded.spec, loaded.path)]
         env = sorted((k, v) for k, v in os.environ.items() if k.startswith("CVTSIZE_"))
         spec = loaded.spec     # a class built from the registries (not picklable): its values
+        models = [(r.names(), r.version) for r in (kappa.REGISTRY, shift.REGISTRY)]
         inputs = (loaded.path, type(spec).__qualname__, spec.model_dump(), loaded.lines,
                   loaded.sha256, loaded.text, loaded.data, os.path.realpath(loaded.path),
-                  os.getcwd(), files, tuple(ignore), today().isoformat(), env)
+                  os.getcwd(), files, tuple(ignore), today().isoformat(), env, models)
         return hashlib.sha256(pickle.dumps(inputs, protocol=pickle.HIGHEST_PROTOCOL)).hexdigest()
     except Exception:  # noqa: BLE001 - an input that cannot be keyed is run fresh
         return None
@@ -120,3 +125,11 @@ def install() -> None:
     run.__doc__ = real.__doc__
     run.__wrapped__ = real
     pipeline.run = run
+    os.register_at_fork(after_in_child=_forked)
+
+
+def _forked() -> None:
+    """A forked child (``check -j``'s workers, a study's pool, the long fuzz profile's) runs
+    every run fresh: what it runs is what its parent compares with or times."""
+    _stored.clear()
+    _fresh[0] += 1

@@ -334,6 +334,9 @@ def test_constant_speed_load_variant(runner, truck_variant):
 
 
 def test_truck_json_is_byte_identical(runner):
-    a = runner.invoke(app, ["check", str(TRUCK), "-f", "json"]).stdout
-    b = runner.invoke(app, ["check", str(TRUCK), "-f", "json"]).stdout
+    from shared_runs import fresh
+
+    with fresh():     # two runs, not a run and its copy
+        a = runner.invoke(app, ["check", str(TRUCK), "-f", "json"]).stdout
+        b = runner.invoke(app, ["check", str(TRUCK), "-f", "json"]).stdout
     assert a == b and a

@@ -2,8 +2,14 @@
 pipeline gives, a copy each time, and anything the run reads that changed runs it anew."""
 from __future__ import annotations
 
+import pytest
+
 import shared_runs
 from conftest import SPEC, write_valve_frf
+
+pytestmark = pytest.mark.skipif(
+    not getattr(__import__("cvtsize.pipeline", fromlist=["run"]).run, "shared_runs", False),
+    reason="the shared runs are off (CVTSIZE_TEST_FRESH_RUNS)")
 
 
 def _json(result) -> str:
@@ -65,3 +71,49 @@ def test_a_patched_attribute_makes_every_run_fresh(monkeypatch):
     pl.run(load_spec(SPEC))
     pl.run(load_spec(SPEC))
     assert _calls()["runs"] == before["runs"] + 2 and _calls()["hits"] == before["hits"] + 1
+
+
+def test_a_forked_child_runs_afresh():
+    """`check -j`'s workers and a study's pool fork: a child's run is a run, not a copy of
+    one its parent stored."""
+    import os
+
+    import cvtsize.pipeline as pl
+    from cvtsize.spec import load_spec
+
+    pl.run(load_spec(SPEC))                                    # stored here
+    read, write = os.pipe()
+    pid = os.fork()
+    if pid == 0:                                               # the child
+        try:
+            before = dict(shared_runs.counts)
+            pl.run(load_spec(SPEC))
+            pl.run(load_spec(SPEC))
+            ran = shared_runs.counts["runs"] - before["runs"]
+            os.write(write, str(ran).encode())
+        finally:
+            os._exit(0)
+    os.close(write)
+    ran = os.read(read, 16)
+    os.waitpid(pid, 0)
+    assert ran == b"2"
+    before = dict(shared_runs.counts)
+    pl.run(load_spec(SPEC))
+    assert shared_runs.counts["hits"] == before["hits"] + 1   # the parent still shares
+
+
+def test_a_changed_model_registry_runs_again():
+    """A model registered or removed (the registry's version) may change a run whose spec
+    does not name it (the series CVT's shift stage walks every shift model)."""
+    import cvtsize.pipeline as pl
+    from cvtsize.models import shift
+    from cvtsize.spec import load_spec
+
+    pl.run(load_spec(SPEC))
+    before = dict(shared_runs.counts)
+    shift.REGISTRY.version += 1            # as register() and unregister() count a change
+    try:
+        pl.run(load_spec(SPEC))
+    finally:
+        shift.REGISTRY.version -= 1
+    assert shared_runs.counts["runs"] == before["runs"] + 1

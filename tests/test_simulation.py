@@ -243,7 +243,10 @@ def test_simulate_with_a_cycle_option_overrides_the_spec(tmp_path, runner):
 
 def test_the_same_inputs_give_byte_identical_output(tmp_path, runner):
     """Two processes' worth of the same spec: the JSON byte for byte, and the time series CSV
-    of two runs (in-process: the CSV the report writes, without drawing the figures)."""
+    of two runs (in-process: the CSV the report writes, without drawing the figures); each a
+    run of its own (shared_runs.fresh)."""
+    from shared_runs import fresh
+
     from cvtsize.pipeline import run
     from cvtsize.report.presenters.simulation import csv_text
     from cvtsize.spec import load_spec
@@ -251,9 +254,10 @@ def test_the_same_inputs_give_byte_identical_output(tmp_path, runner):
     t = np.arange(0.0, 10.0 + 1e-9, 0.1)
     _csv(tmp_path / "c.csv", t, 1000 + 300 * np.sin(t))
     spec = _spec(tmp_path, "  cycle: c.csv\n")
-    outs = [runner.invoke(app, ["simulate", str(spec), "--format", "json"]) for _ in range(2)]
+    with fresh():
+        outs = [runner.invoke(app, ["simulate", str(spec), "--format", "json"]) for _ in range(2)]
+        a, b = (csv_text(run(load_spec(spec)).stage("simulation").result) for _ in range(2))
     assert outs[0].stdout == outs[1].stdout
-    a, b = (csv_text(run(load_spec(spec)).stage("simulation").result) for _ in range(2))
     assert a == b
 
 
