@@ -3,6 +3,8 @@
 Functions
 ---------
 read_frf(path, magnitude)  → (ω [rad/s], complex response); raises SpecErrors at file:line
+                             (plain decimal rows in one C pass, ``_fast``; anything else, and
+                             every error, line by line, ``_rows``)
 
 Format: a header line, then ``frequency [Hz], magnitude, phase [deg]`` rows with
 strictly increasing frequency; ``magnitude`` is in dB (``dB``) or absolute (``abs``,
@@ -57,6 +59,58 @@ def read_frf(path: str | Path, magnitude: str = "dB"):
         text = Path(path).read_text("utf-8")
     except (OSError, UnicodeDecodeError) as exc:
         raise SpecErrors([SpecError(file, 0, "<document>", f"cannot read: {exc}")]) from None
+    table = _fast(text, magnitude)
+    if table is None:
+        table = _rows(file, text, magnitude)
+    f, mag, ph = table[:, 0], table[:, 1], table[:, 2]      # σ columns unused
+    amp = 10 ** (mag / 20) if magnitude == "dB" else mag
+    return 2 * np.pi * f, amp * np.exp(1j * np.radians(ph))
+
+
+#: what a file of plain decimal numbers holds (beside its header): both Python's float and
+#: numpy's reader read these alike, to the same double
+_DECIMAL = frozenset("0123456789+-.eE,\t \r\n")
+
+
+def _fast(text: str, magnitude: str):
+    """The rows as an array in one pass of numpy's C reader, when the data lines are plain
+    decimal numbers in one column count and every row passes ``_check_row``'s rules (then
+    they are the rows ``_rows`` reads); None otherwise (``_rows`` says what is wrong where)."""
+    lines = [s for s in (ln.strip() for ln in text.splitlines()) if s and not s.startswith("#")]
+    if lines and not _numbers(lines[0]):
+        lines = lines[1:]                                    # the header
+    if len(lines) < 2 or not _DECIMAL.issuperset("".join(lines)):
+        return None
+    try:
+        with np.errstate(all="ignore"):
+            a = np.loadtxt(lines, delimiter=",", comments=None, ndmin=2, dtype=float)
+    except ValueError:
+        return None
+    if a.shape[1] not in (3, 4, 6):
+        return None
+    f, mag, ph = a[:, 0], a[:, 1], a[:, 2]
+    ok = (np.isfinite(a).all() and (a[:, 3:] >= 0).all()
+          and f[0] > 0 and (np.diff(f) > 0).all() and f[-1] <= MAX_FREQUENCY_HZ
+          and (np.abs(ph) <= 1e6).all())
+    if magnitude == "dB":
+        ok = ok and (np.abs(mag) <= MAX_DB).all()
+    elif magnitude == "abs":
+        ok = ok and (mag <= 10 ** (MAX_DB / 20)).all() and (mag > 0).all()
+    return a if ok else None
+
+
+def _numbers(line: str) -> bool:
+    """Whether ``_rows`` reads the line as numbers (else, first, as the header)."""
+    try:
+        [float(p) for p in line.split(",")]
+    except ValueError:
+        return False
+    return True
+
+
+def _rows(file: str, text: str, magnitude: str):
+    """The rows line by line, every one checked (``_check_row``): the array, or SpecErrors
+    naming each bad row's line."""
     rows, errors, header = [], [], False
     for n, line in enumerate(text.splitlines(), 1):
         s = line.strip()
@@ -80,6 +134,4 @@ def read_frf(path: str | Path, magnitude: str = "dB"):
         errors.append(SpecError(file, 1, "<document>", "needs at least two data rows"))
     if errors:
         raise SpecErrors(errors)
-    f, mag, ph = (np.array([r[1][i] for r in rows]) for i in range(3))   # σ columns unused
-    amp = 10 ** (mag / 20) if magnitude == "dB" else mag
-    return 2 * np.pi * f, amp * np.exp(1j * np.radians(ph))
+    return np.array([r[1][:3] for r in rows])
