@@ -50,19 +50,27 @@ ERROR_LINE = re.compile(r"^(?P<file>[^:\n]+):(?P<line>\d+): (?P<path>[^:\n]+): (
 def _commands_once():
     """typer's CliRunner builds the click command tree of the app at every invoke (~9 ms,
     ~950 invokes a session); a cvtsize process builds it once.  The tests build it once per
-    app and commands registered on it (a test that registers one gets a tree with it)."""
+    app and commands registered on it (a test that registers one gets a tree with it): the
+    last few apps' trees are kept — a test module holds the app it imported while another
+    reloads cvtsize.cli (tests/test_architecture.py), and the tests alternate between them —
+    each with the objects it was built from, so that an id reused by a new object is a miss."""
+    from collections import OrderedDict
+
     import typer.testing
 
-    built: dict = {}
+    built: OrderedDict = OrderedDict()
     build = typer.testing._get_command
 
     def command(app):
-        key = (id(app), tuple(id(c) for c in app.registered_commands),
-               tuple(id(g) for g in app.registered_groups), id(app.registered_callback))
-        if key not in built:
-            built.clear()
-            built[key] = build(app)
-        return built[key]
+        parts = (app, *app.registered_commands, *app.registered_groups, app.registered_callback)
+        key = tuple(map(id, parts))
+        hit = built.get(key)
+        if hit is None or any(a is not b for a, b in zip(hit[0], parts)):
+            hit = built[key] = (parts, build(app))
+            while len(built) > 8:
+                built.popitem(last=False)
+        built.move_to_end(key)
+        return hit[1]
 
     typer.testing._get_command = command
 
