@@ -1,17 +1,19 @@
 """Pipeline runs the tests share: `cvtsize.pipeline.run` on the same inputs within one test
 process is run once, and every later call gets a copy of that run.
 
-The tests run the pipeline ~550 times, ~210 distinct inputs: the reference spec alone ~150
-times (its check in every format, its report, its diff), at ~60 ms each (with its drive
-cycle ~1.3 s).  The memo is a test fixture shared by input, as a session fixture is: what it
+The tests run the pipeline ~550 times on ~210 distinct inputs: the reference spec alone
+~150 times (its check in every format, its report, its diff), at ~60 ms each (with its
+drive cycle ~1.3 s).  Within one xdist worker ~220 calls are copies, ~16 s of CPU a suite
+(measured).  The memo is a test fixture shared by input, as a session fixture is: what it
 gives a test is exactly what the pipeline returned for that input.
 
 * The key is everything a run reads: the LoadedSpec as loaded (path, the validated spec's
   class name and every value — after a command's own changes such as ``simulate --cycle`` —,
-  the line map, the text, the YAML data, the hash), the path it resolves to, the current folder, the bytes of every file
-  the spec names (``spec.data_files``), the ``ignore`` patterns, today's date (a waiver
-  expires), every ``CVTSIZE_*`` variable and the κ and shift model registries (names and
-  version).  Anything that cannot be keyed (pickled) runs fresh.
+  the line map, the text, the YAML data, the hash), the path it resolves to, the current
+  folder, the bytes of every file the spec names (``spec.data_files``), the ``ignore``
+  patterns, today's date (a waiver expires), every ``CVTSIZE_*`` variable and the κ and
+  shift model registries (names and version).  Anything that cannot be keyed (pickled) runs
+  fresh.
 * A copy, not the object: each call unpickles the stored run, so a test that changes what
   it got changes nothing for the next (the stored bytes are taken before the first caller
   sees the run).
