@@ -78,7 +78,6 @@ def _commands_once():
 _commands_once()
 
 
-
 @pytest.fixture(autouse=True)
 def _shared_runs(request):
     """A test that uses monkeypatch may patch what the pipeline calls: shared_runs looks at

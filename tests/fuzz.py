@@ -327,11 +327,11 @@ def _timed(runner, spec, timed: bool = True):
     session's heap is collected and frozen first, so that the seconds are the tool's, not the
     collector's walking that heap (a collection of it costs ~0.3 s: only where the seconds are
     read, the long profile)."""
-    from cvtsize.cli import app
-
     import contextlib
 
     from shared_runs import fresh
+
+    from cvtsize.cli import app
 
     if timed:
         gc.collect()

@@ -32,6 +32,7 @@ Turn it off for a whole session with ``CVTSIZE_TEST_FRESH_RUNS=1``.
 from __future__ import annotations
 
 import contextlib
+import functools
 import hashlib
 import os
 import pickle
@@ -106,6 +107,7 @@ def install() -> None:
         return
     real = pipeline.run
 
+    @functools.wraps(real)
     def run(loaded, ignore=()):
         k = None if _fresh[0] or _patched() else key(loaded, ignore)
         if k is not None and k in _stored:
@@ -124,8 +126,6 @@ def install() -> None:
         return result
 
     run.shared_runs = True
-    run.__doc__ = real.__doc__
-    run.__wrapped__ = real
     pipeline.run = run
     os.register_at_fork(after_in_child=_forked)
 

@@ -23,9 +23,7 @@ def _slow(text, magnitude):
 
 def _same(fast, slow):
     assert not isinstance(slow, SpecErrors), slow.errors[:3]
-    assert fast.shape[0] == slow.shape[0]
-    assert np.array_equal(fast[:, :3], slow, equal_nan=False)
-    assert fast[:, :3].tobytes() == slow.tobytes()
+    assert fast[:, :3].shape == slow.shape and fast[:, :3].tobytes() == slow.tobytes()
 
 
 #: a stray value: out of range, not finite, or not a number to one of the two readers

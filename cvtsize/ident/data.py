@@ -25,6 +25,7 @@ import numpy as np
 
 from ..records import dataclass
 from ..results import quantity
+from ..spec.csvnum import loadtxt
 from ..spec.errors import SpecError, SpecErrors
 
 
@@ -94,16 +95,6 @@ def _check_names(file, n, cols):
                                      f"and {j + 1}): name each column once")
 
 
-def _loadtxt(source, skip=0):
-    """numpy's C reader (strict: no empty fields, no '_', one column count); None if it fails."""
-    try:
-        with np.errstate(all="ignore"):
-            return np.loadtxt(source, delimiter=",", comments=None, ndmin=2, dtype=float,
-                              skiprows=skip)
-    except (ValueError, UnicodeDecodeError):
-        return None
-
-
 def _fast(raw: bytes, at: int, hline: int):
     """The rows after the header (at byte ``at``, line ``hline``) in one C pass when there
     are no comments or blank lines among them: (array, lines), else None."""
@@ -112,7 +103,7 @@ def _fast(raw: bytes, at: int, hline: int):
         end -= 1
     if end == at or any(raw.find(m, at, end) >= 0 for m in (b"#", b"\n\n", b"\n\r\n")):
         return None
-    arr = _loadtxt(io.BytesIO(raw), skip=hline)          # BytesIO shares raw: no copy
+    arr = loadtxt(io.BytesIO(raw), skip=hline)          # BytesIO shares raw: no copy
     if arr is None:
         return None
     return arr, hline + 1 + np.arange(arr.shape[0])
@@ -143,7 +134,7 @@ def _number(p):
 def _parse(file, cols, rows):
     """The rows as a float array (the C reader on the rows kept); if it fails, the first bad
     row is an error at its line."""
-    arr = _loadtxt([r for _, r in rows]) if rows else None
+    arr = loadtxt([r for _, r in rows]) if rows else None
     if arr is not None and arr.shape[1] == len(cols):
         return arr
     for n, r in rows:

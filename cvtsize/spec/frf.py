@@ -21,6 +21,7 @@ from pathlib import Path
 import numpy as np
 
 from ..units import PHYSICAL
+from .csvnum import loadtxt
 from .errors import SpecError, SpecErrors
 
 
@@ -77,16 +78,12 @@ def _fast(text: str, magnitude: str):
     decimal numbers in one column count and every row passes ``_check_row``'s rules (then
     they are the rows ``_rows`` reads); None otherwise (``_rows`` says what is wrong where)."""
     lines = [s for s in (ln.strip() for ln in text.splitlines()) if s and not s.startswith("#")]
-    if lines and not _numbers(lines[0]):
+    if lines and _floats(lines[0]) is None:
         lines = lines[1:]                                    # the header
     if len(lines) < 2 or not _DECIMAL.issuperset("".join(lines)):
         return None
-    try:
-        with np.errstate(all="ignore"):
-            a = np.loadtxt(lines, delimiter=",", comments=None, ndmin=2, dtype=float)
-    except ValueError:
-        return None
-    if a.shape[1] not in (3, 4, 6):
+    a = loadtxt(lines)
+    if a is None or a.shape[1] not in (3, 4, 6):
         return None
     f, mag, ph = a[:, 0], a[:, 1], a[:, 2]
     ok = (np.isfinite(a).all() and (a[:, 3:] >= 0).all()
@@ -99,13 +96,13 @@ def _fast(text: str, magnitude: str):
     return a if ok else None
 
 
-def _numbers(line: str) -> bool:
-    """Whether ``_rows`` reads the line as numbers (else, first, as the header)."""
+def _floats(line: str) -> list | None:
+    """The line's comma-separated numbers, or None when one is not a number (the first
+    such line, before any row, is the header)."""
     try:
-        [float(p) for p in line.split(",")]
+        return [float(p) for p in line.split(",")]
     except ValueError:
-        return False
-    return True
+        return None
 
 
 def _rows(file: str, text: str, magnitude: str):
@@ -116,10 +113,8 @@ def _rows(file: str, text: str, magnitude: str):
         s = line.strip()
         if not s or s.startswith("#"):
             continue
-        parts = [p.strip() for p in s.split(",")]
-        try:
-            vals = [float(p) for p in parts]
-        except ValueError:
+        vals = _floats(s)
+        if vals is None:
             if not header and not rows:
                 header = True
                 continue
