@@ -175,10 +175,28 @@ def pytest_configure(config):
 
 
 def pytest_unconfigure(config):
+    """The warm process is stopped.  An xdist worker, whose results the controller has by now,
+    ends at once when its interpreter starts to exit (the first exit handler), as `cvtsize`
+    does: the controller waits for each worker's process to end, and a worker's teardown of
+    its heap took ~2 s at the end of every run."""
     warm = getattr(config, "_cvtsize_warm", None)
     if warm is not None and warm.poll() is None:
         warm.kill()
         warm.wait()
+    if hasattr(config, "workerinput"):
+        import atexit
+
+        atexit.register(_end_at_once)
+
+
+def _end_at_once():
+    """Flush the standard streams and end the process without the interpreter's teardown."""
+    for stream in (sys.stdout, sys.stderr):
+        try:
+            stream.flush()
+        except (OSError, ValueError):
+            pass
+    os._exit(0)
 
 
 #: session fixtures that cost seconds (the reference spec's report with its figures, its JSON
@@ -212,6 +230,14 @@ def pytest_collection_modifyitems(config, items):
             item.add_marker(pytest.mark.xdist_group(item.module.__name__))
         elif item.module.__name__ in WARMUP:
             item.add_marker(pytest.mark.xdist_group(WARMUP[item.module.__name__]))
+
+
+def brentq(f, a, b, **kwargs):
+    """scipy.optimize.brentq, imported at its first call: a test module importing scipy at the
+    top costs every xdist worker ~0.4 s of its collection (scipy.signal ~0.9 s)."""
+    from scipy.optimize import brentq as root
+
+    return root(f, a, b, **kwargs)
 
 
 def partials(f, x0, rel=1e-4) -> list:

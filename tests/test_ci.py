@@ -401,10 +401,16 @@ def test_a_check_with_a_simulation_imports_no_scipy():
     """The reference spec with its WHTC: numba is imported (the kernel runs), scipy is not —
     not even the top-level package numba itself probes on import (a process importing numba
     alone loads it: the probe is real, the kernel keeps it from finding scipy) — and neither
-    is cffi, which numba's typing context probes when the kernel loads (~0.1 s: sim/run.py
-    ``_PROBED``; cffi is installed, pymoo's)."""
+    is cffi, which numba's typing context probes when it is refreshed (~0.1 s: sim/run.py
+    ``_PROBED``; cffi is installed, pymoo's).  The kernel comes from numba's cache (loaded here
+    first) without numba's lowering registries, which only a compilation needs (sim/kernel.py
+    ``_lean_loads``: ~0.2 s of CPU holding the GIL)."""
     from conftest import REFERENCE
+    from cvtsize.models.shift import REGISTRY
+    from cvtsize.sim import run
 
+    ide = REGISTRY.get("ide")
+    run.preload(ide.time_domain, ide.name, 1)     # in numba's cache from here on
     r, loaded = _heavy_modules(
         "from cvtsize.cli import run\n"
         f"run(['check', {str(REFERENCE)!r}, '--format', 'json'])\n")
@@ -412,7 +418,31 @@ def test_a_check_with_a_simulation_imports_no_scipy():
     _, numba_alone = _heavy_modules("import numba")
     assert "numba" in loaded and "scipy" in numba_alone
     assert not {m for m in loaded if m.split(".")[0] in ("scipy", "cffi")}, sorted(loaded)
+    assert not {"numba.np.arraymath", "numba.np.linalg", "numba.typed.dictimpl",
+                "numba.np.arrayobj"} & loaded, sorted(loaded)
     import cffi  # noqa: F401  - installed: the probe would find it
+
+
+def test_a_numba_without_the_cache_internals_keeps_its_own_load(monkeypatch):
+    """Where numba's cache lacks the internals the lean load uses (another release), the
+    kernel keeps numba's own ``load_overload``; where it has them, a miss still goes to it."""
+    from types import SimpleNamespace
+
+    from cvtsize.sim import kernel
+    from numba.core.runtime import nrt
+
+    monkeypatch.setattr(nrt.rtsys, "initialize", lambda ctx: None)
+
+    bare = SimpleNamespace(_cache=SimpleNamespace(load_overload="numba's"))
+    kernel._lean_loads(bare)
+    assert bare._cache.load_overload == "numba's"
+    calls = []
+    cache = SimpleNamespace(_load_overload=lambda sig, ctx: None,
+                            _guard_against_spurious_io_errors=__import__("contextlib").nullcontext,
+                            load_overload=lambda sig, ctx: calls.append(sig) or "compiled")
+    lean = SimpleNamespace(_cache=cache)
+    kernel._lean_loads(lean)
+    assert cache.load_overload("sig", SimpleNamespace()) == "compiled" and calls == ["sig"]
 
 
 def test_the_installed_package_has_every_module_and_data_file():

@@ -12,9 +12,8 @@ import math
 
 import numpy as np
 import pytest
-from scipy.optimize import brentq
 
-from conftest import RPM, SPEC, partials
+from conftest import RPM, SPEC, brentq, partials
 from cvtsize.cli import app
 from cvtsize.physics import control as ctl
 

@@ -17,9 +17,8 @@ import math
 
 import numpy as np
 import pytest
-from scipy.optimize import brentq
 
-from conftest import RPM, partials
+from conftest import RPM, brentq, partials
 
 SPRING = "      preload: 30000 N"
 

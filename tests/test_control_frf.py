@@ -15,8 +15,8 @@ import re
 
 import numpy as np
 import pytest
-from scipy.optimize import brentq
 
+from conftest import brentq
 from cvtsize.cli import app
 
 POLE, DELAY = 2 * math.pi * 5, 2e-3

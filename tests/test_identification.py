@@ -21,7 +21,6 @@ import math
 
 import numpy as np
 import pytest
-import scipy.signal as sg
 
 from conftest import ERROR_LINE, RPM, SPEC, excite, write_data
 
@@ -46,12 +45,14 @@ def _sigma(pair, key="sigma_total_db"):
 
 
 def _plant(delay=5):
+    import scipy.signal as sg   # here: ~0.9 s of a worker's collection otherwise
     wn, z = 2 * np.pi * 30, 0.2
     b, a, _ = sg.cont2discrete(([wn ** 2], [1, 2 * z * wn, wn ** 2]), 1 / FS, "zoh")
     return b.ravel(), a, delay
 
 
 def _respond(u, plant, zi=None):
+    import scipy.signal as sg
     b, a, D = plant
     ud = np.concatenate([np.zeros(D), u])[:len(u)]
     if zi is None:
@@ -60,6 +61,7 @@ def _respond(u, plant, zi=None):
 
 
 def _true(plant, f_hz):
+    import scipy.signal as sg
     b, a, D = plant
     w = 2 * np.pi * np.asarray(f_hz) / FS
     return sg.freqz(b, a, worN=w)[1] * np.exp(-1j * w * D)
@@ -128,6 +130,7 @@ def _mimo_systems():
 
 
 def _mimo_data(u1, u2):
+    import scipy.signal as sg
     gains, poles = _mimo_systems()
     y = []
     for o in range(2):

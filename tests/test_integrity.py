@@ -11,9 +11,8 @@ import math
 
 import numpy as np
 import pytest
-from scipy.optimize import brentq
 
-from conftest import ERROR_LINE, ROOT, RPM, SPEC
+from conftest import ERROR_LINE, ROOT, RPM, SPEC, brentq
 from cvtsize.cli import app
 
 TRUCK = ROOT / "specs" / "scvt-truck.yaml"

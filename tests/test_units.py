@@ -1,7 +1,6 @@
 """Units at the edges (cvtsize.units): the fast table agrees with pint; the Hz trap."""
 import math
 
-import pint
 import pytest
 
 from cvtsize import unit_grammar, units
@@ -25,6 +24,8 @@ def test_the_two_entries_pint_cannot_judge():
     assert units._FAST["dB"] == (1.0, (), False) and "dB" in units._NOT_PINT
     assert parse_quantity("-30 dB", "level") == -30 and parse_quantity(-30, "level") == -30
     assert units.to_unit(-26.0, "dB") == -26.0
+    import pint   # here: pint (and the dask it probes) cost a worker's collection ~0.2 s
+
     ureg = pint.UnitRegistry()
     assert ureg.Quantity(-30, "dB").to("dimensionless").magnitude == pytest.approx(1e-3)   # pint's: a ratio
 
@@ -50,6 +51,8 @@ def test_strings_are_converted():
 
 def test_hz_on_a_shaft_means_revolutions_per_second():
     """pint reads 50 Hz as 50 rad/s; a 50 Hz shaft turns at 3000 rpm (units docstring)."""
+    import pint   # here: pint (and the dask it probes) cost a worker's collection ~0.2 s
+
     ureg = pint.UnitRegistry()
     assert ureg.Quantity("50 Hz").to("rad/s").magnitude == pytest.approx(50)   # the trap
     assert parse_quantity("50 Hz", "angular_speed") == pytest.approx(3000 * RPM)

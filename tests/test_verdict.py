@@ -10,11 +10,10 @@ import math
 
 import numpy as np
 import pytest
-from scipy.optimize import brentq
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from conftest import ERROR_LINE, ROOT, RPM
+from conftest import ERROR_LINE, ROOT, RPM, brentq
 from cvtsize.cli import app
 
 TRUCK = ROOT / "specs" / "scvt-truck.yaml"

@@ -84,7 +84,39 @@ def fingerprint(form) -> str:
 @functools.cache
 def compiled(form):
     """The kernel of one time-domain form (compiled on its first call, or loaded from the cache)."""
-    return _kernel(_jitable(form.rate), _jitable(form.gain or _no_gain), fingerprint(form))
+    kernel = _kernel(_jitable(form.rate), _jitable(form.gain or _no_gain), fingerprint(form))
+    _lean_loads(kernel)
+    return kernel
+
+
+def _lean_loads(kernel) -> None:
+    """Load ``kernel`` from numba's cache without refreshing numba's target context first.
+
+    numba's ``FunctionCache.load_overload`` refreshes the whole context before it looks in the
+    cache: it imports and registers every lowering numba has (~0.2 s of CPU, holding the GIL:
+    half of a cached kernel's load, on the verdict's critical path).  Only a compilation needs
+    them; a kernel from the cache is machine code that needs numba's runtime (NRT) alone.  So a
+    hit is loaded after initialising the runtime only, and a miss goes to numba's own load (the
+    refresh, then the compilation).  Where numba's cache lacks the two internals used here (a
+    release that moved them), numba's own load stays."""
+    cache = getattr(kernel, "_cache", None)
+    own = getattr(cache, "_load_overload", None)
+    guard = getattr(cache, "_guard_against_spurious_io_errors", None)
+    if own is None or guard is None:
+        return
+    from numba.core.runtime import nrt
+
+    full = cache.load_overload
+
+    def load_overload(sig, target_context):
+        nrt.rtsys.initialize(target_context)
+        with guard():
+            cres = own(sig, target_context)
+            if cres is not None:
+                return cres
+        return full(sig, target_context)
+
+    cache.load_overload = load_overload
 
 
 def _kernel(rate, gain, stamp):

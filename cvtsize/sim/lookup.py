@@ -14,7 +14,6 @@ from __future__ import annotations
 import numba
 from numba.core import cgutils
 from numba.extending import intrinsic
-from numba.np.arrayobj import make_array
 
 from .records import Controller, Plant, Valve
 
@@ -37,6 +36,8 @@ def _uncounted(typingctx, arr):
     increment and decrement) for every array handed to a compiled call; the kernel's arrays
     live as long as the call that got them from Python, so its steps take them uncounted."""
     def codegen(context, builder, sig, args):
+        from numba.np.arrayobj import make_array   # compiling only: a cached kernel skips it
+
         src = make_array(sig.args[0])(context, builder, value=args[0])
         dst = make_array(sig.return_type)(context, builder)
         for name in ("nitems", "itemsize", "data", "shape", "strides"):

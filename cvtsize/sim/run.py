@@ -176,7 +176,9 @@ def step_of(sim, delay, crossover) -> float:
 
 #: what numba probes for and the kernels never use: scipy (scipy.linalg's BLAS, for np.dot
 #: and np.linalg in compiled code: ~0.4 s of a check) and cffi (its typing context builds a
-#: cffi.FFI() — a C parser — for calls of cffi functions: ~0.1 s; cffi comes with pymoo)
+#: cffi.FFI() — a C parser — for calls of cffi functions when it is refreshed, i.e. when a
+#: kernel compiles: a load from the cache skips the refresh, sim/kernel.py; ~0.1 s; cffi comes
+#: with pymoo)
 _PROBED = ("scipy", "cffi")
 
 
