@@ -97,7 +97,9 @@ class Planned:
 
 def plan(spec, needs: Needs, setup, cycle, which=("cycle", "envelope")) -> list[Planned]:
     """The verdict's runs: the cycle on the nominal plant, the envelope set on every plant of
-    the uncertainty set (``which`` may leave out a part: the tests' variants)."""
+    the uncertainty set (``which`` may leave out a part: the tests' variants); each with its
+    per-step inputs built (the drive cycle's, millions of steps, take ~0.1 s: built here, while
+    numba loads on its thread, not by the batch's thread just before its longest run)."""
     from ...sim.build import cycle_inputs
     from ...sim.run import Job
 
@@ -105,8 +107,9 @@ def plan(spec, needs: Needs, setup, cycle, which=("cycle", "envelope")) -> list[
     plants = corners_.corners(spec, setup)
     out = []
     if "cycle" in which:
-        out.append(Planned("drive cycle", "cycle", plants[0],
-                           Job(setup, cycle, sim.start, sim.duration, sim.output_interval)))
+        inputs = cycle_inputs(cycle, setup.step, sim.start, sim.duration, setup.load_power)
+        out.append(Planned("drive cycle", "cycle", plants[0], Job(
+            setup, cycle, sim.start, sim.duration, sim.output_interval, inputs)))
     if "envelope" in which:
         env = envelope.runs(spec, needs.clamping, setup)
         inputs = [cycle_inputs(r.cycle, setup.step, 0.0, None, setup.load_power) for r in env]
