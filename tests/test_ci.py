@@ -425,7 +425,8 @@ def test_a_check_with_a_simulation_imports_no_scipy():
 
 def test_a_numba_without_the_cache_internals_keeps_its_own_load(monkeypatch):
     """Where numba's cache lacks the internals the lean load uses (another release), the
-    kernel keeps numba's own ``load_overload``; where it has them, a miss still goes to it."""
+    kernel keeps numba's own ``load_overload``; where it has them, a miss, and a lean load that
+    fails, still go to it."""
     from types import SimpleNamespace
 
     from cvtsize.sim import kernel
@@ -443,6 +444,14 @@ def test_a_numba_without_the_cache_internals_keeps_its_own_load(monkeypatch):
     lean = SimpleNamespace(_cache=cache)
     kernel._lean_loads(lean)
     assert cache.load_overload("sig", SimpleNamespace()) == "compiled" and calls == ["sig"]
+
+    def fails(sig, ctx):
+        raise RuntimeError("a symbol only numba's refresh provides")
+
+    cache = SimpleNamespace(_load_overload=fails, load_overload=lambda sig, ctx: "numba's",
+                            _guard_against_spurious_io_errors=__import__("contextlib").nullcontext)
+    kernel._lean_loads(SimpleNamespace(_cache=cache))
+    assert cache.load_overload("sig", SimpleNamespace()) == "numba's"
 
 
 def test_the_installed_package_has_every_module_and_data_file():

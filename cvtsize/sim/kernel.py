@@ -93,12 +93,13 @@ def _lean_loads(kernel) -> None:
     """Load ``kernel`` from numba's cache without refreshing numba's target context first.
 
     numba's ``FunctionCache.load_overload`` refreshes the whole context before it looks in the
-    cache: it imports and registers every lowering numba has (~0.2 s of CPU, holding the GIL:
-    half of a cached kernel's load, on the verdict's critical path).  Only a compilation needs
-    them; a kernel from the cache is machine code that needs numba's runtime (NRT) alone.  So a
-    hit is loaded after initialising the runtime only, and a miss goes to numba's own load (the
-    refresh, then the compilation).  Where numba's cache lacks the two internals used here (a
-    release that moved them), numba's own load stays."""
+    cache: it imports and registers every lowering numba has (~0.16 s of CPU holding the GIL,
+    three quarters of a cached kernel's load, on the verdict's critical path).  Only a
+    compilation needs them; a cached kernel is machine code that needs numba's runtime (NRT)
+    alone.  So a hit is loaded after initialising the runtime only; a miss, or a lean load that
+    fails, goes to numba's own load (the refresh, then the load or the compilation).  Where
+    numba's cache lacks the two internals used here (a release that moved them), numba's own
+    load stays."""
     cache = getattr(kernel, "_cache", None)
     own = getattr(cache, "_load_overload", None)
     guard = getattr(cache, "_guard_against_spurious_io_errors", None)
@@ -109,11 +110,14 @@ def _lean_loads(kernel) -> None:
     full = cache.load_overload
 
     def load_overload(sig, target_context):
-        nrt.rtsys.initialize(target_context)
-        with guard():
-            cres = own(sig, target_context)
-            if cres is not None:
-                return cres
+        try:
+            nrt.rtsys.initialize(target_context)
+            with guard():
+                cres = own(sig, target_context)
+                if cres is not None:
+                    return cres
+        except Exception:      # noqa: BLE001 - e.g. a symbol a refresh would have provided:
+            pass               # numba's own load decides, and raises what is really wrong
         return full(sig, target_context)
 
     cache.load_overload = load_overload
