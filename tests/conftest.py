@@ -175,28 +175,27 @@ def pytest_configure(config):
 
 
 def pytest_unconfigure(config):
-    """The warm process is stopped.  An xdist worker, whose results the controller has by now,
-    ends at once when its interpreter starts to exit (the first exit handler), as `cvtsize`
-    does: the controller waits for each worker's process to end, and a worker's teardown of
-    its heap took ~2 s at the end of every run."""
+    """The warm process is stopped.  An xdist worker, whose results the controller has by now
+    (xdist sends them at the session's end, before this), ends its process without the
+    interpreter's teardown once its exit handlers start, as `cvtsize` does (cli.exit_now):
+    the controller waits for each worker's process to end, and that teardown took ~2 s at the
+    end of every run.  The exit handlers registered before this one are skipped (logging's
+    shutdown, multiprocessing's joining of leftover children, weakref finalizers, dask's
+    closing of clusters); the suite's tests leave nothing for them — every pool and cluster
+    is closed by its test — and xdist reads no worker's exit status.  Under coverage
+    (COVERAGE_PROCESS_START, pytest-cov), which writes its data at exit, workers end as usual."""
     warm = getattr(config, "_cvtsize_warm", None)
     if warm is not None and warm.poll() is None:
         warm.kill()
         warm.wait()
-    if hasattr(config, "workerinput"):
+    covered = os.environ.get("COVERAGE_PROCESS_START") or config.pluginmanager.hasplugin(
+        "_cov")
+    if hasattr(config, "workerinput") and not covered:
         import atexit
 
-        atexit.register(_end_at_once)
+        from cvtsize.cli import exit_now
 
-
-def _end_at_once():
-    """Flush the standard streams and end the process without the interpreter's teardown."""
-    for stream in (sys.stdout, sys.stderr):
-        try:
-            stream.flush()
-        except (OSError, ValueError):
-            pass
-    os._exit(0)
+        atexit.register(exit_now, 0)
 
 
 #: session fixtures that cost seconds (the reference spec's report with its figures, its JSON

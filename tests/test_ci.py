@@ -404,7 +404,7 @@ def test_a_check_with_a_simulation_imports_no_scipy():
     is cffi, which numba's typing context probes when it is refreshed (~0.1 s: sim/run.py
     ``_PROBED``; cffi is installed, pymoo's).  The kernel comes from numba's cache (loaded here
     first) without numba's lowering registries, which only a compilation needs (sim/kernel.py
-    ``_lean_loads``: ~0.2 s of CPU holding the GIL)."""
+    ``_lean_loads``)."""
     from conftest import REFERENCE
     from cvtsize.models.shift import REGISTRY
     from cvtsize.sim import run
@@ -423,35 +423,44 @@ def test_a_check_with_a_simulation_imports_no_scipy():
     import cffi  # noqa: F401  - installed: the probe would find it
 
 
-def test_a_numba_without_the_cache_internals_keeps_its_own_load(monkeypatch):
-    """Where numba's cache lacks the internals the lean load uses (another release), the
-    kernel keeps numba's own ``load_overload``; where it has them, a miss, and a lean load that
-    fails, still go to it."""
+def test_the_lean_kernel_load_falls_back_to_numbas_own(monkeypatch):
+    """sim/kernel._lean_loads on stand-ins of numba's cache: where the cache lacks the
+    internals the lean load uses (another release) it keeps numba's own ``load_overload``;
+    a hit whose every outside call has an address is handed out without numba's load; a miss,
+    a lean load that raises, and a hit calling a function nothing defines (which would crash
+    at the call) go to numba's own load."""
+    import contextlib
     from types import SimpleNamespace
 
+    import llvmlite.binding as ll
     from cvtsize.sim import kernel
     from numba.core.runtime import nrt
 
     monkeypatch.setattr(nrt.rtsys, "initialize", lambda ctx: None)
-
     bare = SimpleNamespace(_cache=SimpleNamespace(load_overload="numba's"))
     kernel._lean_loads(bare)
     assert bare._cache.load_overload == "numba's"
-    calls = []
-    cache = SimpleNamespace(_load_overload=lambda sig, ctx: None,
-                            _guard_against_spurious_io_errors=__import__("contextlib").nullcontext,
-                            load_overload=lambda sig, ctx: calls.append(sig) or "compiled")
-    lean = SimpleNamespace(_cache=cache)
-    kernel._lean_loads(lean)
-    assert cache.load_overload("sig", SimpleNamespace()) == "compiled" and calls == ["sig"]
+
+    engine = SimpleNamespace(is_symbol_defined=lambda name: name == "in_the_session")
+    def hit(ir):
+        lib = SimpleNamespace(_shared_module=ll.parse_assembly(ir), _codegen=SimpleNamespace(
+            _engine=engine))
+        return lambda sig, ctx: SimpleNamespace(library=lib)
 
     def fails(sig, ctx):
-        raise RuntimeError("a symbol only numba's refresh provides")
+        raise RuntimeError("what only numba's refresh provides")
 
-    cache = SimpleNamespace(_load_overload=fails, load_overload=lambda sig, ctx: "numba's",
-                            _guard_against_spurious_io_errors=__import__("contextlib").nullcontext)
-    kernel._lean_loads(SimpleNamespace(_cache=cache))
-    assert cache.load_overload("sig", SimpleNamespace()) == "numba's"
+    linked = "declare i8* @malloc(i64)\ndeclare void @in_the_session()\n" \
+             "declare double @llvm.fabs.f64(double)"
+    for own, by_numba in ((lambda sig, ctx: None, True), (fails, True),
+                          (hit(linked), False), (hit("declare void @nowhere_xyz()"), True)):
+        calls = []
+        cache = SimpleNamespace(_load_overload=own,
+                                _guard_against_spurious_io_errors=contextlib.nullcontext,
+                                load_overload=lambda sig, ctx: calls.append(sig) or "numba's")
+        kernel._lean_loads(SimpleNamespace(_cache=cache))
+        got = cache.load_overload("sig", SimpleNamespace())
+        assert (got == "numba's") == by_numba and calls == (["sig"] if by_numba else [])
 
 
 def test_the_installed_package_has_every_module_and_data_file():

@@ -117,10 +117,15 @@ def entry() -> None:
     (~0.07 s without), a sixth of the whole check.  Nothing is left to it: every file the
     commands write is written, closed and renamed into place before they return, worker
     processes are joined, and no temporary file waits for a finalizer."""
+    exit_now(run())
+
+
+def exit_now(code: int) -> None:
+    """Flush stdout and stderr, then end the process with ``code`` without the interpreter's
+    teardown (``entry``; the test suite's xdist workers too)."""
     import os
     import sys
 
-    code = run()
     for stream in (sys.stdout, sys.stderr):
         try:
             stream.flush()

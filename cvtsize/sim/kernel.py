@@ -95,18 +95,23 @@ def _lean_loads(kernel) -> None:
     numba's ``FunctionCache.load_overload`` refreshes the whole context before it looks in the
     cache: it imports and registers every lowering numba has (~0.16 s of CPU holding the GIL,
     three quarters of a cached kernel's load, on the verdict's critical path).  Only a
-    compilation needs them; a cached kernel is machine code that needs numba's runtime (NRT)
-    alone.  So a hit is loaded after initialising the runtime only; a miss, or a lean load that
-    fails, goes to numba's own load (the refresh, then the load or the compilation).  Where
-    numba's cache lacks the two internals used here (a release that moved them), numba's own
-    load stays."""
+    compilation needs them; a cached kernel is machine code that needs numba's runtime (NRT),
+    its helpers, the C library and Python's C API, all there without the refresh.  So a hit is
+    loaded after initialising the runtime only, and handed out once every function its code
+    calls outside itself has an address (``_unresolved``: a call of one without would crash,
+    not raise).  A miss, an unresolved call, or a lean load that raises goes to numba's own
+    load (the refresh, then the load — a second copy of the code, the first one left unused —
+    or the compilation).  Where numba lacks the internals used here (a release that moved
+    them), numba's own load stays."""
     cache = getattr(kernel, "_cache", None)
     own = getattr(cache, "_load_overload", None)
     guard = getattr(cache, "_guard_against_spurious_io_errors", None)
+    try:
+        from numba.core.runtime import nrt
+    except ImportError:         # pragma: no cover - another numba release
+        return
     if own is None or guard is None:
         return
-    from numba.core.runtime import nrt
-
     full = cache.load_overload
 
     def load_overload(sig, target_context):
@@ -114,13 +119,30 @@ def _lean_loads(kernel) -> None:
             nrt.rtsys.initialize(target_context)
             with guard():
                 cres = own(sig, target_context)
-                if cres is not None:
+                if cres is not None and not _unresolved(cres.library):
                     return cres
-        except Exception:      # noqa: BLE001 - e.g. a symbol a refresh would have provided:
-            pass               # numba's own load decides, and raises what is really wrong
+        except Exception:       # noqa: BLE001 - numba's own load decides, and raises
+            pass                # what is really wrong
         return full(sig, target_context)
 
     cache.load_overload = load_overload
+
+
+def _unresolved(library) -> list:
+    """The functions a loaded library's code declares (calls outside itself) that have no
+    address: neither defined in numba's session of the JIT engine nor a symbol of the process
+    (numba's runtime and helpers registered with LLVM, the C library, Python's C API).  LLVM's
+    own intrinsics are not looked up.  A library whose declarations cannot be read (another
+    numba release) counts as unresolved."""
+    import llvmlite.binding as ll
+
+    module = getattr(library, "_shared_module", None)
+    engine = getattr(getattr(library, "_codegen", None), "_engine", None)
+    if module is None or not hasattr(engine, "is_symbol_defined"):
+        return ["(declarations not readable)"]
+    return [f.name for f in module.functions if f.is_declaration
+            and not f.name.startswith("llvm.") and not engine.is_symbol_defined(f.name)
+            and not ll.address_of_symbol(f.name)]
 
 
 def _kernel(rate, gain, stamp):

@@ -1,6 +1,7 @@
 """Benchmark: the drive-cycle simulation of the reference design (issue 12).
 
     python tests/benchmarks/simulation.py [--repeat N] [--variants M] [--compile] [--verdict]
+                                          [--load]
 
 Prints, in one run:
 1. the WHTC (1800 s) through specs/cs-pto.yaml in a warm process (the kernel compiled, or
@@ -21,6 +22,10 @@ and on every uncertainty corner (199 runs) — the kernel's CPU time summed over
 processes from bytecode with a warm kernel cache and ``--no-cache``, `cvtsize check
 specs/cs-pto.yaml -f json` against ``python -c "import numpy"``, interleaved, median of N each
 (goal ≤ 10×, 6× the stretch goal).
+
+``--load`` times loading a model's kernel from numba's cache after ``import numba`` in new
+processes, cvtsize's lean load (sim/kernel.py ``_lean_loads``) against numba's own
+(``load_overload``, which refreshes numba's compiler registries first), interleaved.
 
 ``--compile`` measures the kernel's compilation instead, each in a fresh process with a numba
 cache of its own (as a fresh installation has): the first model's kernel (the reference's
@@ -193,6 +198,40 @@ def _compile():
           f"{warm['first'][0] / numpy:.1f}×")
 
 
+_LOAD = """
+import sys, time
+sys.path.insert(0, {root!r})
+from cvtsize.sim import kernel
+if {own}:
+    kernel._lean_loads = lambda k: None
+from cvtsize.models.shift import REGISTRY
+from cvtsize.sim import run
+m = REGISTRY.get("ide")
+import numba
+t, c = time.perf_counter(), time.process_time()
+run.preload(m.time_domain, m.name, 1)
+print("load", time.perf_counter() - t, time.process_time() - c)
+"""
+
+
+def _load(n):
+    """A model's kernel loaded from numba's cache (warm) after ``import numba``, in new
+    processes: cvtsize's lean load (sim/kernel._lean_loads) against numba's own, interleaved,
+    medians of n each."""
+    import os
+
+    env = dict(os.environ)
+    _process(_LOAD.format(root=str(ROOT), own=False), env)         # the kernel in the cache
+    runs = {False: [], True: []}
+    for _ in range(n):
+        for own in (True, False):
+            runs[own].append(_process(_LOAD.format(root=str(ROOT), own=own), env)["load"])
+    (ow, oc), (lw, lc) = ([statistics.median(x) for x in zip(*runs[k])] for k in (True, False))
+    print(f"kernel load from the cache after import numba (n = {n} each): numba's own "
+          f"{ow:.3f} s wall, {oc:.3f} s CPU; lean {lw:.3f} s wall, {lc:.3f} s CPU: "
+          f"{ow / lw:.1f}×")
+
+
 def _verdict_runs(repeat):
     """The verdict's batch in this process: kernel CPU summed over runs, wall on 1 and 2
     threads (the stage's own plan, through sim.run.batch)."""
@@ -253,9 +292,14 @@ def main(argv=None):
     ap.add_argument("--compile", action="store_true", help="time the kernel's compilation")
     ap.add_argument("--verdict", action="store_true",
                     help="time the whole verdict: kernel CPU, threads, a cold check")
+    ap.add_argument("--load", action="store_true",
+                    help="time loading a cached kernel: the lean load against numba's own")
     a = ap.parse_args(argv)
     if a.compile:
         _compile()
+        return
+    if a.load:
+        _load(a.repeat)
         return
     if a.verdict:
         _verdict_runs(a.repeat)

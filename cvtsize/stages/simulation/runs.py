@@ -99,7 +99,8 @@ def plan(spec, needs: Needs, setup, cycle, which=("cycle", "envelope")) -> list[
     """The verdict's runs: the cycle on the nominal plant, the envelope set on every plant of
     the uncertainty set (``which`` may leave out a part: the tests' variants); each with its
     per-step inputs built (the drive cycle's, millions of steps, take ~0.1 s: built here, while
-    numba loads on its thread, not by the batch's thread just before its longest run)."""
+    numba loads on its thread, not by the batch's thread just before its longest run; they
+    are held until the verdict returns, ~90 MB for the WHTC's 2.7 million steps)."""
     from ...sim.build import cycle_inputs
     from ...sim.run import Job
 
