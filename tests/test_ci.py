@@ -442,6 +442,7 @@ def test_the_lean_kernel_load_falls_back_to_numbas_own(monkeypatch):
     assert bare._cache.load_overload == "numba's"
 
     engine = SimpleNamespace(is_symbol_defined=lambda name: name == "in_the_session")
+
     def hit(ir):
         lib = SimpleNamespace(_shared_module=ll.parse_assembly(ir), _codegen=SimpleNamespace(
             _engine=engine))

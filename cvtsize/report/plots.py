@@ -127,14 +127,10 @@ def ticks_drawn_once(fig) -> None:
     for ax, axis, _, (locs, tick) in found:
         _draw_ticks(ax, axis, locs[1:], tick)
     for _, axis, major, (locs, _) in found:
-        if major:
-            axis.major = Ticker()
-            axis.set_major_locator(FixedLocator(locs[:1]))
-            axis.set_major_formatter(NullFormatter())
-        else:
-            axis.minor = Ticker()
-            axis.set_minor_locator(FixedLocator(locs[:1]))
-            axis.set_minor_formatter(NullFormatter())
+        kind = "major" if major else "minor"
+        setattr(axis, kind, Ticker())
+        getattr(axis, f"set_{kind}_locator")(FixedLocator(locs[:1]))
+        getattr(axis, f"set_{kind}_formatter")(NullFormatter())
 
 
 def save_png(fig, path) -> None:
