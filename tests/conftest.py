@@ -8,7 +8,7 @@ import sys
 from pathlib import Path
 
 import pytest
-from typer.testing import CliRunner
+from click.testing import CliRunner as _ClickRunner
 
 import shared_runs
 
@@ -47,35 +47,25 @@ RPM = 2 * math.pi / 60
 ERROR_LINE = re.compile(r"^(?P<file>[^:\n]+):(?P<line>\d+): (?P<path>[^:\n]+): (?P<msg>.+)$")
 
 
-def _commands_once():
-    """typer's CliRunner builds the click command tree of the app at every invoke (~9 ms,
-    ~950 invokes a session); a cvtsize process builds it once.  The tests build it once per
-    app and commands registered on it (a test that registers one gets a tree with it): the
-    last few apps' trees are kept — a test module holds the app it imported while another
-    reloads cvtsize.cli (tests/test_architecture.py), and the tests alternate between them —
-    each with the objects it was built from, so that an id reused by a new object is a miss."""
-    from collections import OrderedDict
+class _Command:
+    """cvtsize's command line (``app(argv) → exit code``, cli/__init__.py) as click's test
+    runner invokes a command: its ``main`` ends with SystemExit(code)."""
 
-    import typer.testing
+    name = "cvtsize"
 
-    built: OrderedDict = OrderedDict()
-    build = typer.testing._get_command
+    def __init__(self, app):
+        self.app = app
 
-    def command(app):
-        parts = (app, *app.registered_commands, *app.registered_groups, app.registered_callback)
-        key = tuple(map(id, parts))
-        hit = built.get(key)
-        if hit is None or any(a is not b for a, b in zip(hit[0], parts)):
-            hit = built[key] = (parts, build(app))
-            while len(built) > 8:
-                built.popitem(last=False)
-        built.move_to_end(key)
-        return hit[1]
-
-    typer.testing._get_command = command
+    def main(self, args=(), prog_name=None, **_):
+        sys.exit(self.app(list(args), prog_name or "cvtsize"))
 
 
-_commands_once()
+class CliRunner(_ClickRunner):
+    """click's CliRunner (stdout and stderr captured apart, the charset, the environment, the
+    exit code, an exception that escaped) on cvtsize's command line."""
+
+    def invoke(self, app, args=None, **kwargs):
+        return super().invoke(_Command(app), args, **kwargs)
 
 
 @pytest.fixture(autouse=True)

@@ -531,7 +531,7 @@ def _arg_case(tmp: Path, name: str):
 def check_arg_regression(runner, tmp: Path, name: str):
     """One ARG_REGRESSIONS case: its exit code, never a traceback; a refusal says why on
     stderr; output to a stream of another encoding is in that encoding (item 1)."""
-    from typer.testing import CliRunner
+    from conftest import CliRunner
 
     from cvtsize.cli import app
 

@@ -29,7 +29,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 def _one(case):
     import fuzz
-    from typer.testing import CliRunner
+    from conftest import CliRunner
 
     base, cls, seed, i = case
     with tempfile.TemporaryDirectory() as d:

@@ -154,7 +154,7 @@ def test_a_shift_model_without_a_time_domain_is_a_spec_error_where_simulated(
 
 
 def test_the_format_example_is_a_format(examples, variant):
-    from typer.testing import CliRunner
+    from conftest import CliRunner
 
     cli = examples
     spec = _spec(variant)

@@ -93,7 +93,7 @@ def test_what_boxtable_does_not_draw_is_left_to_rich():
 
 def test_check_v_with_colour_is_still_rich_s():
     """`--color always`: the tables keep rich's styles (the bold header): drawn by rich."""
-    from typer.testing import CliRunner
+    from conftest import CliRunner
 
     from cvtsize.cli import app
 

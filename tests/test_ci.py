@@ -329,10 +329,10 @@ def test_report_to_stdout_draws_nothing(runner, tmp_path, monkeypatch):
 
 # --- integration -------------------------------------------------------------------------
 def test_readme_documents_every_command():
-    import typer.main
+    from cvtsize.cli import COMMANDS
 
     readme = (ROOT / "README.md").read_text()
-    names = [c.name or c.callback.__name__ for c in typer.main.get_command(app).commands.values()]
+    names = [c.__name__ for c in COMMANDS]
     for name in names:
         assert f"cvtsize {name}" in readme, name
     assert "actions/upload-artifact" in readme and "--format github" in readme
@@ -356,6 +356,7 @@ def test_diff_keeps_rows_with_the_same_label_apart(runner, tmp_path):
 #: np.unique imports: physics/grids.py), the terminal renderer's rich for JSON
 NOT_ON_THE_CHECK_PATH = ("numba", "scipy", "matplotlib", "pint", "jinja2", "tabulate",
                          "importlib.metadata", "pydantic.plugin._loader", "numpy.ma", "rich",
+                         "typer", "click",   # the command line is its own (cli/params.py)
                          # the simulation stage beyond what the pipeline reads of it (its
                          # name, needs, applies): its runs, plants, checks and result records
                          "cvtsize.sim", "cvtsize.stages.simulation.runs",

@@ -1,4 +1,4 @@
-"""The CLI through typer's CliRunner: exit codes, bad input, determinism, reports."""
+"""The CLI through click's CliRunner (tests/conftest.py): exit codes, bad input, determinism, reports."""
 import hashlib
 import json
 

@@ -238,8 +238,8 @@ def test_the_documented_layer_table_is_the_layer_table():
 def test_functions_take_at_most_six_positional_parameters():
     """≤ 6 parameters passed by position (self/cls not counted): more is a record's job.
     Keyword-only options are named at every call (``make_check(…, passed=…, unit=…)``) and do not
-    count.  The command functions of cvtsize/cli* are exempt: typer declares each command-line
-    option as a parameter."""
+    count.  The command functions of cvtsize/cli* are exempt: a command declares each
+    command-line option as a parameter (cli/params.py)."""
     found = set()
     for f in _sources():
         rel = f.relative_to(ROOT).as_posix()

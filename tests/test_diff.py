@@ -33,7 +33,7 @@ def idle(tmp_path_factory):
 
 @pytest.fixture(scope="module")
 def idle_markdown(idle):
-    from typer.testing import CliRunner
+    from conftest import CliRunner
 
     r = CliRunner().invoke(app, ["diff", str(SPEC), str(idle), "-f", "markdown"])
     assert r.exit_code == 0, r.output

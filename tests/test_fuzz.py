@@ -26,7 +26,7 @@ LONG_CASES = int(os.environ.get("CVTSIZE_FUZZ_LONG_CASES", "5000"))
           suppress_health_check=list(HealthCheck))
 @given(fuzz.mutants())
 def test_a_mutant_never_crashes_or_leaks(tmp_path_factory, case):
-    from typer.testing import CliRunner
+    from conftest import CliRunner
 
     base, cls, seed = case
     fuzz.check_case(CliRunner(), tmp_path_factory.mktemp("fuzz"), base, cls, seed,

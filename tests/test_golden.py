@@ -18,7 +18,7 @@ from __future__ import annotations
 import json
 
 import pytest
-from typer.testing import CliRunner
+from conftest import CliRunner
 
 import goldens
 import shared_runs

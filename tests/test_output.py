@@ -95,7 +95,7 @@ def test_simulate_a_spec_it_cannot_run_is_a_document_with_its_error(runner):
 @pytest.fixture(scope="module")
 def measured(tmp_path_factory):
     """An excitation and data from a known FIR system y = 0.5 u[n] + 0.3 u[n-1] (not the tool's)."""
-    from typer.testing import CliRunner
+    from conftest import CliRunner
 
     tmp = tmp_path_factory.mktemp("ident")
     exc = tmp / "exc.csv"

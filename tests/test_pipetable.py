@@ -35,7 +35,7 @@ def _tabulate(t: Table) -> str:
 def tables(tmp_path_factory):
     """Every table the markdown report and `check -f markdown` print for the bundled specs
     (the reference one without its drive cycle) and the two starters of `cvtsize init`."""
-    from typer.testing import CliRunner
+    from conftest import CliRunner
 
     from cvtsize.cli import app
     from cvtsize.pipeline import run

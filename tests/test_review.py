@@ -426,7 +426,7 @@ def _png_size(path):
 
 @pytest.fixture(scope="module")
 def figures(tmp_path_factory, reference_report):
-    from typer.testing import CliRunner
+    from conftest import CliRunner
 
     out = tmp_path_factory.mktemp("figs")
     for spec in (TRUCK,):       # and the reference spec's, from the session's report

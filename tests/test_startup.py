@@ -10,7 +10,6 @@ import subprocess
 import sys
 
 import numpy as np
-import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
@@ -92,35 +91,3 @@ def test_a_library_user_keeps_pydantic_plugins():
              f"load_spec({str(SPEC)!r})\n"
              "print(hasattr(sys.modules['pydantic.plugin._loader'], 'entry_points'))\n")
     assert r.stdout.split() == ["True"], r.stderr
-
-
-def _invoke(app, argv, folder, monkeypatch):
-    """(exit code, output) of ``argv`` run in ``folder``, made empty (``init`` and ``schema``
-    write into the current folder)."""
-    from typer.testing import CliRunner
-
-    folder.mkdir()
-    monkeypatch.chdir(folder)
-    r = CliRunner().invoke(app, argv, prog_name="cvtsize")
-    return r.exit_code, r.output
-
-
-@pytest.mark.parametrize("tail", [["-h"], ["--no-such-option"], [], ["--format", "nope", "x"]])
-def test_a_command_alone_parses_helps_and_fails_as_the_whole_app(tail, tmp_path, monkeypatch):
-    """cli.app_for: the app of the one command the arguments name has the whole app's help,
-    usage errors and exit codes, for every command (tail: what follows the command's name)."""
-    from cvtsize.cli import COMMANDS, app, app_for
-
-    for command in COMMANDS:
-        argv = [command.__name__] + tail
-        one = app_for(argv)
-        assert one is not app and len(one.registered_commands) == 1
-        assert _invoke(one, argv, tmp_path / f"{command.__name__}-one", monkeypatch) == \
-            _invoke(app, argv, tmp_path / f"{command.__name__}-all", monkeypatch), argv
-
-
-def test_anything_else_runs_the_whole_app():
-    from cvtsize.cli import app, app_for
-
-    for argv in ([], ["-h"], ["--version"], ["chek"], ["--version", "check"]):
-        assert app_for(argv) is app

@@ -22,7 +22,7 @@ LO, HI, TOL = 45.0, 75.0, 2e-3        # piston outer radius [mm]; relative toler
 @pytest.fixture(scope="module")
 def sized(tmp_path_factory):
     """`cvtsize size` of the smallest pistons on the static reference spec, -o sized.yaml."""
-    from typer.testing import CliRunner
+    from conftest import CliRunner
 
     folder = tmp_path_factory.mktemp("size")
     base = base_spec(folder, "\ncontrol:", "static.yaml")

@@ -22,7 +22,7 @@ HOOKS = {h["id"]: h for h in yaml.safe_load((ROOT / ".pre-commit-hooks.yaml").re
 def cached(tmp_path_factory):
     """Runs of the bundled specs through one result cache (each spec runs once for the
     module; tests/test_cache.py tests the cache itself)."""
-    from typer.testing import CliRunner
+    from conftest import CliRunner
 
     env = {"CVTSIZE_NO_CACHE": None, "CVTSIZE_CACHE_DIR": str(tmp_path_factory.mktemp("cache")),
            "GITHUB_ACTIONS": None}

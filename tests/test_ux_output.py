@@ -30,7 +30,7 @@ FORMATS = ("json", "junit", "text", "github", "markdown")
 def _run(*args, charset="utf-8", env=None):
     """In this process, stdout in ``charset`` (click's runner: the stream a Windows agent or a
     bare container gives, without starting a process)."""
-    from typer.testing import CliRunner
+    from conftest import CliRunner
 
     from cvtsize.cli import app
 

@@ -11,52 +11,44 @@
     sweep     a study's designs, failure probabilities    cli/sweep.py
     size      a study's optimum and its binding checks    cli/size.py
 
-What the commands share is in cli/common.py (exit codes, the guard, the --format choice,
-handing a Document to the output layer), cli/files.py (paths in and out), cli/runs.py
-(running specs: in worker processes, through the result cache of cli/cache.py) and
-cli/help.py (help as click writes it).  Output of every command: report/document.py and
+A command is a function whose parameters declare its options and arguments (cli/params.py:
+``Option(…)``, ``Argument(…)``); cli/parse.py reads the command line by click's rules and
+cli/help.py writes the help in click's layout — the standard library only, so nothing heavy
+is imported before a command runs (issue 22).  What the commands share is in cli/common.py
+(exit codes, the guard, the --format choice, handing a Document to the output layer),
+cli/files.py (paths in and out) and cli/runs.py (running specs: in worker processes, through
+the result cache of cli/cache.py).  Output of every command: report/document.py and
 report/formats/.
 Exit codes: 0 pass; 1 a design check failed (or a warning under --strict); 2 bad spec or
 usage; 3 internal error.
 """
 from __future__ import annotations
 
-import typer
+import sys
 
 from . import check, diff, excite, identify, init, report, schema, simulate
 from . import size, sweep   # the study commands (issue 21)
-from .help import PlainCommand
+from .params import Exit
 
 #: every command, in the order `cvtsize -h` lists them
 COMMANDS = (check.check, report.report, diff.diff, simulate.simulate, schema.schema,
             init.init, excite.excite, identify.identify,
             sweep.sweep, size.size)   # the study commands (issue 21)
 
-
-def _typer() -> typer.Typer:
-    return typer.Typer(add_completion=False, no_args_is_help=True, rich_markup_mode=None,
-                       context_settings={"help_option_names": ["-h", "--help"],
-                                         "max_content_width": 100},
-                       help="Design sizing of pulley-type CVT systems from a YAML spec.",
-                       pretty_exceptions_enable=False)
+DOC = "Design sizing of pulley-type CVT systems from a YAML spec."
+OPTIONS = (("--version", "Print the version and exit."),)
 
 
-app = _typer()
+def prog_name() -> str:
+    """How the usage line names the tool: ``cvtsize``, or ``python -m cvtsize``."""
+    import os
+
+    base = os.path.basename(sys.argv[0]) if sys.argv and sys.argv[0] else ""
+    return "python -m cvtsize" if base in ("__main__.py", "-m", "-c", "") else base
 
 
-def _version(value: bool):
-    if value:
-        from .. import __version__
-
-        typer.echo(f"cvtsize {__version__}")
-        raise typer.Exit(0)
-
-
-@app.callback()
-def main(version: bool = typer.Option(False, "--version", callback=_version, is_eager=True,
-                                      help="Print the version and exit.")):
-    """cvtsize: spec → kinematics, geometry, clamping, hydraulics → report and exit code."""
-    import sys
+def _session() -> None:
+    """What every command runs under."""
     import warnings
 
     from ..report import safe_text
@@ -70,43 +62,88 @@ def main(version: bool = typer.Option(False, "--version", callback=_version, is_
     warnings.filterwarnings("ignore", category=RuntimeWarning)
 
 
-for _command in COMMANDS:
-    app.command(cls=PlainCommand)(_command)
+def _usage_error(prog: str, usage: str, message: str) -> int:
+    print(f"{usage}\nTry '{prog} -h' for help.\n\nError: {message}", file=sys.stderr)
+    return 2
 
 
-def app_for(argv) -> typer.Typer:
-    """The app that runs ``argv``: when its first word names a command, the app of that
-    command alone — the same group, options and callback, so the same parsing, help and
-    errors (tests/test_startup.py) — since typer builds the click command of every command
-    an app holds, each one's parameters from its signature, at every call (~20 ms for the
-    nine a `check` does not run, issue 22); otherwise (``-h``, ``--version``, a name that is
-    no command) the whole app."""
-    command = next((c for c in COMMANDS if argv and c.__name__ == argv[0]), None)
+def _group(argv, prog: str):
+    """The command and its words, or the exit code of ``cvtsize`` alone, ``-h``, ``--version``
+    or a word that names no command."""
+    from . import help
+
+    usage = help.usage_line(prog, "[OPTIONS] COMMAND [ARGS]...", help.width())
+    words = list(argv)
+    while words and words[0].startswith("-") and words[0] != "-":
+        word = words.pop(0)
+        if word == "--version":
+            from .. import __version__
+
+            print(f"cvtsize {__version__}")
+            return 0
+        if word in ("-h", "--help"):
+            sys.stdout.write(help.group_help(prog, COMMANDS, DOC, OPTIONS))
+            return 0
+        return _usage_error(prog, usage, f"No such option: {word}")
+    if not words:                   # click's no_args_is_help: the help, as a usage error
+        sys.stderr.write(help.group_help(prog, COMMANDS, DOC, OPTIONS))
+        return 2
+    command = next((c for c in COMMANDS if c.__name__ == words[0]), None)
     if command is None:
-        return app
-    one = _typer()
-    one.callback()(main)
-    one.command(cls=PlainCommand)(command)
-    return one
+        import difflib
+
+        close = difflib.get_close_matches(words[0], [c.__name__ for c in COMMANDS])
+        hint = f" Did you mean {', '.join(repr(c) for c in close)}?" if close else ""
+        return _usage_error(prog, usage, f"No such command {words[0]!r}.{hint}")
+    return command, words[1:]
 
 
-def run(argv=None) -> int:
+def _command(command, words, prog: str) -> int:
+    from . import help
+    from .params import params_of
+    from .parse import Help, Usage, parse
+
+    params = params_of(command)
+    name = f"{prog} {command.__name__}"
+    try:
+        kwargs = parse(params, words)
+    except Help:
+        sys.stdout.write(help.command_help(prog, command.__name__, command, params))
+        return 0
+    except Usage as exc:
+        return _usage_error(name, help.usage_line(name, help.pieces(params), help.width()),
+                            str(exc))
+    try:
+        command(**kwargs)
+    except Exit as exc:
+        return exc.exit_code or 0
+    return 0
+
+
+def run(argv=None, prog: str | None = None) -> int:
     """The command line as a function: the exit code of ``cvtsize ARGV`` (sys.argv[1:] by
     default), with everything written to stdout and stderr."""
-    import sys
-
     from .startup import without_pydantic_plugins
 
-    without_pydantic_plugins()   # before typer builds its first validator (cli/startup.py)
+    without_pydantic_plugins()   # before the spec models build their validators (startup.py)
+    prog = prog or prog_name()
+    picked = _group(sys.argv[1:] if argv is None else list(argv), prog)
+    if isinstance(picked, int):
+        return picked
+    _session()
     try:
-        app_for(sys.argv[1:] if argv is None else list(argv))(args=argv)
-    except SystemExit as exc:    # how typer ends every command
+        return _command(*picked, prog)
+    except SystemExit as exc:    # sys.exit in a command: its code, or its message and 1
         code = exc.code
         if code is None or isinstance(code, int):
             return code or 0
-        print(code, file=sys.stderr)    # a message instead of a code: as Python's own exit
+        print(code, file=sys.stderr)
         return 1
-    return 0
+
+
+#: the command line as one callable, ``app(argv, prog) → exit code`` (tests/conftest.py's
+#: CliRunner invokes it)
+app = run
 
 
 def entry() -> None:

@@ -7,7 +7,7 @@ from enum import Enum
 from pathlib import Path
 from typing import Optional
 
-import typer
+from .params import Argument, Exit, Option, echo
 
 from ..records import dataclass
 from .common import (EXIT_FAIL, EXIT_NOTHING, EXIT_PASS, check_ignore, emit, format_choice,
@@ -34,39 +34,39 @@ class Request:
 
 
 def check(
-    specs: Optional[list[str]] = typer.Argument(
+    specs: Optional[list[str]] = Argument(
         None, metavar="[SPEC]...",
         help="Spec YAML files, or folders (their specs); default: [tool.cvtsize] specs."),
-    format: Optional[str] = typer.Option(
+    format: Optional[str] = Option(
         None, "--format", "-f", metavar="FORMAT", callback=format_choice("outcomes"),
         help="text (default), json, markdown, junit, github (default when GITHUB_ACTIONS is "
              "set)."),
-    output: Optional[Path] = typer.Option(None, "--output", "-o", metavar="FILE",
+    output: Optional[Path] = Option(None, "--output", "-o", metavar="FILE",
                                           help="Write the output to FILE instead of stdout."),
-    quiet: bool = typer.Option(False, "--quiet", "-q", help="Only the verdict and the failures."),
-    verbose: bool = typer.Option(False, "--details", "-v", "--verbose",
+    quiet: bool = Option(False, "--quiet", "-q", help="Only the verdict and the failures."),
+    verbose: bool = Option(False, "--details", "-v", "--verbose",
                                  help="Every stage's tables and every check (text)."),
-    summary: bool = typer.Option(False, "--summary",
+    summary: bool = Option(False, "--summary",
                                  help="markdown: the verdict, failures, warnings and waivers "
                                       "only, under 60 000 characters (a PR comment)."),
-    strict: Optional[bool] = typer.Option(None, "--strict/--no-strict",
+    strict: Optional[bool] = Option(None, "--strict/--no-strict",
                                           help="Fail on model-validity warnings too (default: "
                                                "[tool.cvtsize] strict, else no)."),
-    ignore: list[str] = typer.Option([], "--ignore", metavar="ID",
+    ignore: list[str] = Option([], "--ignore", metavar="ID",
                                      help="Waive a check (id or pattern; repeatable)."),
-    exit_zero: bool = typer.Option(False, "--exit-zero",
+    exit_zero: bool = Option(False, "--exit-zero",
                                    help="Exit 0 even if a design check fails (report-only runs); "
                                         "bad specs still exit 2."),
-    only_specs: bool = typer.Option(False, "--only-specs",
+    only_specs: bool = Option(False, "--only-specs",
                                     help="The pre-commit hook: check the specs among the files "
                                          "and those that read a changed data file; skip the "
                                          "rest."),
-    color: Color = typer.Option(Color.auto, "--color", metavar="WHEN",
+    color: Color = Option(Color.auto, "--color", metavar="WHEN",
                                 help="auto (default), always or never."),
     jobs: Optional[int] = jobs_option("Check N specs at a time, each in its own process "
                                       "(default: $CVTSIZE_JOBS, else one per core; 1: one "
                                       "after another)."),
-    no_cache: bool = typer.Option(False, "--no-cache",
+    no_cache: bool = Option(False, "--no-cache",
                                   help="Neither read nor write the result cache (.cvtsize_cache/; "
                                        "also CVTSIZE_NO_CACHE=1)."),
 ):
@@ -93,7 +93,7 @@ def check(
         req = _request(specs, format, strict, ignore, only_specs, output)
         opts = Options(req.strict, -1 if quiet else (1 if verbose else 0), color.value,
                        summary=summary)
-        raise typer.Exit(_run(req, opts, jobs_of("check", jobs), not no_cache, exit_zero))
+        raise Exit(_run(req, opts, jobs_of("check", jobs), not no_cache, exit_zero))
 
     guard(go)
 
@@ -138,7 +138,7 @@ def _run(req: Request, opts, jobs, cache: bool, exit_zero: bool) -> int:
     if not paths:
         return nothing(req.fmt, notes, req.hook, req.output)
     for n in notes:                   # what was skipped, beside what is checked
-        typer.echo(n, err=True)
+        echo(n, err=True)
     batch = Batch(req.strict, req.ignore, jobs, cache, reads_results(req.fmt, opts))
     done = outcomes(paths, batch)
     code = max(o.code for o in done)

@@ -10,7 +10,7 @@ from __future__ import annotations
 import os
 import sys
 
-import typer
+from .params import BadParameter, Exit, Option, echo
 
 EXIT_PASS, EXIT_FAIL, EXIT_SPEC, EXIT_INTERNAL = 0, 1, 2, 3
 #: nothing was checked: no spec among the arguments or in the folders (as pytest's 5, "no
@@ -41,19 +41,19 @@ def guard(fn):
 
     try:
         return fn()
-    except (typer.Exit, SystemExit):
+    except (Exit, SystemExit):
         raise
     except UsageError as exc:
-        typer.echo(str(exc), err=True)
-        raise typer.Exit(EXIT_SPEC)
+        echo(str(exc), err=True)
+        raise Exit(EXIT_SPEC)
     except BrokenPipeError:
         stdout_closed(EXIT_PASS)
     except OSError as exc:
         msg = path_error(exc)
         if msg is None:
             internal(exc)
-        typer.echo(msg, err=True)
-        raise typer.Exit(EXIT_SPEC)
+        echo(msg, err=True)
+        raise Exit(EXIT_SPEC)
     except Exception as exc:  # noqa: BLE001 - the CLI boundary
         internal(exc)
 
@@ -62,20 +62,20 @@ def internal(exc):
     """One line for an unexpected exception, exit 3 (CVTSIZE_DEBUG=1 re-raises it)."""
     if os.environ.get("CVTSIZE_DEBUG"):
         raise exc
-    typer.echo(f"cvtsize: internal error: {type(exc).__name__}: {exc} "
+    echo(f"cvtsize: internal error: {type(exc).__name__}: {exc} "
                "(set CVTSIZE_DEBUG=1 for the traceback)", err=True)
-    raise typer.Exit(EXIT_INTERNAL)
+    raise Exit(EXIT_INTERNAL)
 
 
 def usage(cmd: str, option: str, message: str):
     """``cvtsize CMD: OPTION: message`` on stderr, exit 2."""
-    typer.echo(f"cvtsize {cmd}: {option}: {message}", err=True)
-    raise typer.Exit(EXIT_SPEC)
+    echo(f"cvtsize {cmd}: {option}: {message}", err=True)
+    raise Exit(EXIT_SPEC)
 
 
 def jobs_option(help: str):
     """``-j/--jobs N``: processes at a time (the default: $CVTSIZE_JOBS, see ``jobs_of``)."""
-    return typer.Option(None, "--jobs", "-j", metavar="N", min=1, help=help)
+    return Option(None, "--jobs", "-j", metavar="N", min=1, help=help)
 
 
 def jobs_of(cmd: str, jobs: int | None) -> int | None:
@@ -95,7 +95,7 @@ def jobs_of(cmd: str, jobs: int | None) -> int | None:
 def echo_errors(errors) -> None:
     """Spec errors on stderr, one ``file:line: path: message`` line each."""
     for e in errors:
-        typer.echo(str(e), err=True)
+        echo(str(e), err=True)
 
 
 def write_output(output, render, code):
@@ -114,7 +114,7 @@ def write_output(output, render, code):
     buf = io.StringIO()
     render(buf)
     write_atomic(output, buf.getvalue())
-    typer.echo(f"wrote {output}", err=True)
+    echo(f"wrote {output}", err=True)
 
 
 def check_ignore(cmd: str, patterns) -> None:
@@ -138,7 +138,7 @@ def spec_paths(paths, only_specs, notes_out=None):
         if notes_out is not None:
             notes_out.append(n)
         else:
-            typer.echo(n, err=True)
+            echo(n, err=True)
     return specs
 
 
@@ -153,7 +153,7 @@ def format_choice(kind: str):
 
         known = names(kind)
         if value not in known:
-            raise typer.BadParameter(f"{value!r} is not one of "
+            raise BadParameter(f"{value!r} is not one of "
                                      + ", ".join(repr(n) for n in known) + ".")
         return value
 

@@ -6,7 +6,7 @@ from enum import Enum
 from pathlib import Path
 from typing import Optional
 
-import typer
+from .params import Argument, Exit, Option, echo
 
 from .common import EXIT_FAIL, EXIT_PASS, EXIT_SPEC, emit, format_choice, guard
 
@@ -23,12 +23,12 @@ def _git_show(ref: str, path: Path) -> bytes:
         proc = subprocess.run(["git", "show", f"{ref}:./{path.name}"], cwd=path.parent,
                               capture_output=True, check=False)
     except FileNotFoundError:
-        typer.echo(f"{path}: --base: git is not installed", err=True)
-        raise typer.Exit(EXIT_SPEC)
+        echo(f"{path}: --base: git is not installed", err=True)
+        raise Exit(EXIT_SPEC)
     if proc.returncode != 0:
         msg = proc.stderr.decode("utf-8", "replace").strip().splitlines()
-        typer.echo(f"{path}: --base {ref}: {msg[-1] if msg else 'git show failed'}", err=True)
-        raise typer.Exit(EXIT_SPEC)
+        echo(f"{path}: --base {ref}: {msg[-1] if msg else 'git show failed'}", err=True)
+        raise Exit(EXIT_SPEC)
     return proc.stdout
 
 
@@ -39,28 +39,28 @@ class FailOn(str, Enum):
 
 
 def diff(
-    old: Path = typer.Argument(..., metavar="OLD", help="The spec before the change (or the only "
+    old: Path = Argument(..., metavar="OLD", help="The spec before the change (or the only "
                                                      "spec, with --base), or a saved "
                                                      "`check -f json` document (.json)."),
-    new: Optional[Path] = typer.Argument(None, metavar="[NEW]", help="The spec after the change."),
-    base: Optional[str] = typer.Option(None, "--base", metavar="REF",
+    new: Optional[Path] = Argument(None, metavar="[NEW]", help="The spec after the change."),
+    base: Optional[str] = Option(None, "--base", metavar="REF",
                                        help="Take OLD from this git revision of the same file."),
-    format: str = typer.Option("text", "--format", "-f", metavar="FORMAT",
+    format: str = Option("text", "--format", "-f", metavar="FORMAT",
                                callback=format_choice("tables"),
                                help="text, markdown for a pull-request comment, or json."),
-    compact: bool = typer.Option(False, "--compact", help="Closest to flipping first (checked "
+    compact: bool = Option(False, "--compact", help="Closest to flipping first (checked "
                                                          "margin), per stage; markdown under "
                                                          "60 000 characters."),
-    rel_tol: float = typer.Option(1e-6, "--rel-tol", metavar="X",
+    rel_tol: float = Option(1e-6, "--rel-tol", metavar="X",
                                   help="A result moved when it changed by more than this "
                                        "fraction …"),
-    abs_tol: float = typer.Option(1e-9, "--abs-tol", metavar="X",
+    abs_tol: float = Option(1e-9, "--abs-tol", metavar="X",
                                   help="… and by more than this, in its display unit."),
-    fail_on: FailOn = typer.Option(FailOn.never, "--fail-on", metavar="WHEN",
+    fail_on: FailOn = Option(FailOn.never, "--fail-on", metavar="WHEN",
                                    help="Exit 1 on new-failures (a check that now fails) or on "
                                         "any-change; default never."),
-    exit_code: bool = typer.Option(False, "--exit-code", help="The same as --fail-on any-change."),
-    output: Optional[Path] = typer.Option(None, "--output", "-o", metavar="FILE",
+    exit_code: bool = Option(False, "--exit-code", help="The same as --fail-on any-change."),
+    output: Optional[Path] = Option(None, "--output", "-o", metavar="FILE",
                                           help="Write the diff to FILE instead of stdout."),
 ):
     """What a change did to the design: checks flipped, inputs changed, results moved. OLD
@@ -80,12 +80,12 @@ def diff(
         code = EXIT_FAIL if ((when is FailOn.any_change and not d.empty) or
                              (when is FailOn.new_failures and new_failures(d))) else EXIT_PASS
         if d.empty:
-            typer.echo(f"cvtsize diff: no changes ({sa.label} → {sb.label})", err=True)
+            echo(f"cvtsize diff: no changes ({sa.label} → {sb.label})", err=True)
             if format != "json":
-                raise typer.Exit(code)
+                raise Exit(code)
         opts = Options(width=DIFF_FILE_WIDTH if output is not None else None)
         emit(_document(d, compact, code), format, opts, output)
-        raise typer.Exit(code)
+        raise Exit(code)
 
     guard(go)
 
@@ -135,13 +135,13 @@ def _diff_pair(old, new, base):
 
     if base is not None:
         if new is not None:
-            typer.echo("usage: give either OLD NEW or --base REF SPEC", err=True)
-            raise typer.Exit(EXIT_SPEC)
+            echo("usage: give either OLD NEW or --base REF SPEC", err=True)
+            raise Exit(EXIT_SPEC)
         pairs = [(f"{base}:{old}", _git_show(base, old)), (str(old), None)]
     else:
         if new is None:
-            typer.echo("usage: cvtsize diff OLD NEW (or --base REF SPEC)", err=True)
-            raise typer.Exit(EXIT_SPEC)
+            echo("usage: cvtsize diff OLD NEW (or --base REF SPEC)", err=True)
+            raise Exit(EXIT_SPEC)
         pairs = [(str(old), None), (str(new), None)]
     loaded, bad = [], False
     for label, raw in pairs:
@@ -152,14 +152,14 @@ def _diff_pair(old, new, base):
             else:
                 loaded.append(load_spec(label if raw is not None else Path(label), raw))
         except DocumentError as exc:
-            typer.echo(str(SpecError(label, exc.line, "<document>", str(exc))), err=True)
+            echo(str(SpecError(label, exc.line, "<document>", str(exc))), err=True)
             bad = True
         except SpecErrors as exc:
             for e in exc.errors:
-                typer.echo(str(e), err=True)
+                echo(str(e), err=True)
             bad = True
     if bad:
-        raise typer.Exit(EXIT_SPEC)
+        raise Exit(EXIT_SPEC)
     return loaded
 
 

@@ -1,33 +1,174 @@
-"""Help as click, ruff and pytest write it, through the command class typer takes (``cls=``).
+"""Help as click, ruff and pytest write it: the usage line, the help text rewrapped to the
+terminal (at most 100 columns), the Arguments and Options as definition lists, each option
+with its metavar (or its name in capitals, never a Python type) and ``[default: …]``,
+``[x>=1]``, ``[required]`` — the layout and the wrapping rules of click's HelpFormatter
+(``wrap_text``, ``write_dl``: a first column of at most 30 characters, two spaces), which the
+command line used before it dropped typer (cli/params.py says why).
 
-typer writes a required argument as ``{SPEC...}...`` in the usage line and adds its Python
-type next to it in the help (``SPEC... <list[str]>``); PlainCommand writes the argument's
-metavar (``SPEC...``, ``[PATH]``) or its name in capitals, and no type.  An option shows its
-metavar (every option of cvtsize declares one); one without a metavar shows its name in
-capitals (``--slip-lines SLIP_LINES``), never a Python type.
+Functions
+---------
+width()                          the help's width: the terminal's (COLUMNS), at most 100, ≥ 50
+command_help(prog, name, fn)     the help of one command
+group_help(prog, commands, doc)  ``cvtsize -h``: the options and every command's first sentence
+usage_line(prog, name, params)   ``Usage: cvtsize NAME [OPTIONS] ARGS``
+first_sentence(text)             a command's summary in ``cvtsize -h``
 """
 from __future__ import annotations
 
-import typer.core
+import inspect
+import textwrap
+
+MAX_WIDTH = 100
+HELP_ROW = ("-h, --help", "Show this message and exit.")
 
 
-def argument_label(param) -> str:
+def width() -> int:
+    import shutil
+
+    return max(min(shutil.get_terminal_size().columns, MAX_WIDTH) - 2, 50)
+
+
+def _wrapper(w, first, rest):
+    return textwrap.TextWrapper(w, initial_indent=first, subsequent_indent=rest,
+                                replace_whitespace=False)
+
+
+def wrap(text: str, w: int, indent: str = "") -> str:
+    """click's ``wrap_text(preserve_paragraphs=True)``: paragraphs (blank-line separated)
+    rewrapped, each keeping its first line's indentation; a paragraph after a line of ``\\b``
+    is indented only."""
+    paragraphs, buf, lead = [], [], None
+    for line in text.expandtabs().splitlines() + [""]:
+        if line:
+            if lead is None:
+                lead = len(line) - len(line.lstrip())
+                line = line.lstrip()
+            buf.append(line)
+            continue
+        if buf:
+            raw = buf[0].strip() == "\b"
+            paragraphs.append((lead or 0, raw, "\n".join(buf[1:]) if raw else " ".join(buf)))
+        buf, lead = [], None
+    out = []
+    for lead, raw, body in paragraphs:
+        first = indent + " " * lead
+        if raw:
+            out.append("\n".join(first + ln for ln in body.splitlines()))
+        else:
+            out.append(_wrapper(w, first, first).fill(body))
+    return "\n\n".join(out)
+
+
+def definitions(rows, w: int, indent: int = 2) -> list:
+    """click's ``write_dl``: the lines of a two-column list."""
+    first_col = min(max(len(a) for a, _ in rows), 30) + 2
+    lines = []
+    for first, second in rows:
+        head = " " * indent + first
+        if not second:
+            lines.append(head)
+            continue
+        wrapped = wrap(second, max(w - first_col - 2, 10)).splitlines()
+        if len(first) <= first_col - 2:
+            head += " " * (first_col - len(first))
+        else:
+            lines.append(head)
+            head = " " * (first_col + indent)
+        lines.append(head + wrapped[0])
+        lines.extend(" " * (first_col + indent) + ln for ln in wrapped[1:])
+    return lines
+
+
+def usage_line(prog: str, pieces: str, w: int) -> str:
+    """click's ``write_usage``: ``Usage: PROG PIECES``, wrapped under itself."""
+    prefix = f"Usage: {prog} "
+    if w >= len(prefix) + 20:
+        return _wrapper(w, prefix, " " * len(prefix)).fill(pieces)
+    pad = " " * (len("Usage: ") + 4)
+    return prefix + "\n" + _wrapper(w, pad, pad).fill(pieces)
+
+
+def argument_label(p) -> str:
     """``SPEC...`` / ``[PATH]``: the metavar, else the name in capitals (optional in brackets,
-    ``...`` when it takes several values)."""
-    if param.metavar:
-        return param.metavar
-    name = (param.name or "").upper()
-    name = name if param.required else f"[{name}]"
-    return name + ("..." if param.nargs != 1 else "")
+    ``...`` when it takes the rest)."""
+    if p.decl.metavar:
+        return p.decl.metavar
+    name = p.name.upper() if p.required else f"[{p.name.upper()}]"
+    return name + ("..." if p.multiple else "")
 
 
-def _option_record(param, record):
-    """An option's help record with its metavar, or its name in capitals, as the value."""
-    if param.metavar or getattr(param, "is_flag", False) or getattr(param, "count", False):
-        return record
-    opts = sorted(param.opts, key=lambda o: len(o) - len(o.lstrip("-")))
-    label = " ".join([(param.name or "").upper()] * max(param.nargs, 1))
-    return f"{', '.join(opts)} {label}", record[1]
+def pieces(params) -> str:
+    """The usage line after the command's name: ``[OPTIONS]`` and the arguments."""
+    return " ".join(["[OPTIONS]"] + [argument_label(p) for p in params
+                                     if p.decl.kind == "argument"])
+
+
+def _default_text(p) -> str:
+    d = p.decl.default
+    if d is None or d is ... or (p.arity == 0 and not p.secondary and not d):
+        return ""
+    if p.arity == 0:   # --x/--no-x: the name that is the default
+        return (p.opts if d else p.secondary)[0].lstrip("-")
+    if isinstance(d, (list, tuple)):
+        return ", ".join(str(getattr(x, "value", x)) for x in d)
+    return '""' if d == "" else str(getattr(d, "value", d))
+
+
+def _extra(p) -> str:
+    """``[default: X; x>=1; required]`` (what click shows with typer's show_default)."""
+    extra = []
+    shown = _default_text(p)
+    if shown:
+        extra.append(f"default: {shown}")
+    if p.decl.min is not None:
+        extra.append(f"x>={p.decl.min}")
+    if p.required:
+        extra.append("required")
+    return f"[{'; '.join(extra)}]" if extra else ""
+
+
+def _help_cell(p) -> str:
+    text, extra = p.decl.help, _extra(p)
+    return f"{text}  {extra}" if text and extra else (text or extra)
+
+
+def option_label(p) -> str:
+    """``-f, --format FORMAT``, ``--strict / --no-strict``: short names first."""
+    def names(opts):
+        return ", ".join(sorted(opts, key=lambda o: len(o) - len(o.lstrip("-"))))
+
+    label = names(p.opts)
+    if p.secondary:
+        label += " / " + names(p.secondary)
+    if p.arity:
+        meta = p.decl.metavar or " ".join([p.name.upper()] * p.arity)
+        label += " " + meta
+    return label
+
+
+def command_help(prog: str, name: str, fn, params) -> str:
+    """The whole ``cvtsize NAME -h``."""
+    w = width()
+    parts = [usage_line(f"{prog} {name}", pieces(params), w)]
+    doc = inspect.getdoc(fn) or ""
+    if doc:
+        parts.append(wrap(doc.partition("\f")[0], w, "  "))
+    args = [(argument_label(p), _help_cell(p)) for p in params if p.decl.kind == "argument"]
+    opts = [(option_label(p), _help_cell(p)) for p in params if p.decl.kind == "option"]
+    opts.append(HELP_ROW)
+    for title, rows in (("Arguments", args), ("Options", opts)):
+        if rows:
+            parts.append("\n".join([f"{title}:"] + definitions(rows, w)))
+    return "\n\n".join(parts) + "\n"
+
+
+def group_help(prog: str, commands, doc: str, options) -> str:
+    """``cvtsize -h``: the usage, the tool's line, its options and the commands' summaries."""
+    w = width()
+    rows = [(c.__name__, first_sentence(inspect.getdoc(c) or "")) for c in commands]
+    return "\n\n".join([usage_line(prog, "[OPTIONS] COMMAND [ARGS]...", w), wrap(doc, w, "  "),
+                        "\n".join(["Options:"] + definitions(list(options) + [HELP_ROW], w)),
+                        "\n".join(["Commands:"] + definitions(rows, w))]) + "\n"
 
 
 def first_sentence(text: str) -> str:
@@ -40,36 +181,3 @@ def first_sentence(text: str) -> str:
         if ch == "." and depth <= 0 and (i + 1 == len(para) or para[i + 1] == " "):
             return para[:i + 1]
     return para
-
-
-class PlainCommand(typer.core.TyperCommand):
-    """A typer command whose usage line and help read as click's (see the module's doc); its
-    summary in ``cvtsize -h`` is its first sentence, never cut (click cuts at 45 characters
-    or at the first period, "(eq." included)."""
-
-    def get_short_help_str(self, limit: int = 45) -> str:
-        return self.short_help or first_sentence(self.help or "")
-
-    def collect_usage_pieces(self, ctx):
-        pieces = [self.options_metavar] if self.options_metavar else []
-        for param in self.get_params(ctx):
-            if param.param_type_name == "argument":
-                pieces.append(argument_label(param))
-            else:
-                pieces.extend(param.get_usage_pieces(ctx))
-        return pieces
-
-    def format_options(self, ctx, formatter) -> None:
-        args, opts = [], []
-        for param in self.get_params(ctx):
-            record = param.get_help_record(ctx)
-            if record is None:
-                continue
-            if param.param_type_name == "argument":
-                args.append((argument_label(param), record[1]))
-            elif param.param_type_name == "option":
-                opts.append(_option_record(param, record))
-        for title, rows in (("Arguments", args), ("Options", opts)):
-            if rows:
-                with formatter.section(title):
-                    formatter.write_dl(rows)

@@ -7,36 +7,36 @@ import sys
 from pathlib import Path
 from typing import List, Optional
 
-import typer
+from .params import Argument, Exit, Option, echo
 
 from .common import EXIT_FAIL, EXIT_PASS, EXIT_SPEC, emit, format_choice, guard, usage
 from .files import write_atomic
 
 
 def identify(
-    data: Path = typer.Argument(..., metavar="DATA", help="Measured data CSV (time_s + the named columns)."),
-    inputs: List[str] = typer.Option(..., "--input", metavar="NAME", help="Input column (repeat for MIMO)."),
-    outputs: List[str] = typer.Option(..., "--output", metavar="NAME", help="Output column (repeat)."),
-    excitation: Optional[Path] = typer.Option(None, "--excitation", metavar="FILE",
+    data: Path = Argument(..., metavar="DATA", help="Measured data CSV (time_s + the named columns)."),
+    inputs: List[str] = Option(..., "--input", metavar="NAME", help="Input column (repeat for MIMO)."),
+    outputs: List[str] = Option(..., "--output", metavar="NAME", help="Output column (repeat)."),
+    excitation: Optional[Path] = Option(None, "--excitation", metavar="FILE",
                                               help="The description `cvtsize excite` wrote."),
-    periods: Optional[int] = typer.Option(None, "--periods", metavar="P", help="Use at most P periods."),
-    discard: int = typer.Option(0, "--discard", metavar="N", help="Periods to drop at each segment's start."),
-    period: Optional[float] = typer.Option(None, "--period", metavar="S", help="Without a description: "
+    periods: Optional[int] = Option(None, "--periods", metavar="P", help="Use at most P periods."),
+    discard: int = Option(0, "--discard", metavar="N", help="Periods to drop at each segment's start."),
+    period: Optional[float] = Option(None, "--period", metavar="S", help="Without a description: "
                                                                   "the period [s]."),
-    f0: Optional[float] = typer.Option(None, "--f0", metavar="HZ", help="Without a description: 1/period [Hz]."),
-    slip: bool = typer.Option(False, "--slip", help="Chapter 3's slip-mode criterion (eq. 3.32) "
+    f0: Optional[float] = Option(None, "--f0", metavar="HZ", help="Without a description: 1/period [Hz]."),
+    slip: bool = Option(False, "--slip", help="Chapter 3's slip-mode criterion (eq. 3.32) "
                                                     "on the first output / first input."),
-    slip_lines: tuple[int, int] = typer.Option((28, 32), "--slip-lines", metavar="FIRST LAST",
+    slip_lines: tuple[int, int] = Option((28, 32), "--slip-lines", metavar="FIRST LAST",
                                                help="Excited lines (from 1) it sums over."),
-    slip_reference: float = typer.Option(90.0, "--slip-reference", metavar="DEG",
+    slip_reference: float = Option(90.0, "--slip-reference", metavar="DEG",
                                          help="|θ_ref| [deg]."),
-    slip_sign: str = typer.Option("auto", "--slip-sign", metavar="SIGN",
+    slip_sign: str = Option("auto", "--slip-sign", metavar="SIGN",
                                   help="θ_ref's sign: auto (the nearer of ±θ_ref to the data), "
                                        "positive or negative."),
-    slip_threshold: float = typer.Option(20.0, "--slip-threshold", metavar="DEG", help="Macro-slip above [deg]."),
-    format: str = typer.Option("text", "--format", "-f", metavar="FORMAT",
+    slip_threshold: float = Option(20.0, "--slip-threshold", metavar="DEG", help="Macro-slip above [deg]."),
+    format: str = Option("text", "--format", "-f", metavar="FORMAT",
                                callback=format_choice("tables"), help="text, json or markdown."),
-    out: Optional[Path] = typer.Option(None, "-o", metavar="FILE", help="FRF CSV to write (one per element for "
+    out: Optional[Path] = Option(None, "-o", metavar="FILE", help="FRF CSV to write (one per element for "
                                                         "MIMO), with its figure."),
 ):
     """The BLA of measured data by the Fast LPM: noise and nonlinear levels, FRF files, slip."""
@@ -54,13 +54,13 @@ def identify(
                             slip_sign)
         for p, opt in ((data, "DATA"), (excitation, "--excitation")):
             if p is not None and not Path(p).is_file():
-                typer.echo(f"{p}: {opt}: file not found", err=True)
-                raise typer.Exit(EXIT_SPEC)
+                echo(f"{p}: {opt}: file not found", err=True)
+                raise Exit(EXIT_SPEC)
         try:
             res = ident.identify(req)
         except SpecErrors as exc:
             emit(_document(data, None, EXIT_SPEC, exc.errors), format)
-            raise typer.Exit(EXIT_SPEC)
+            raise Exit(EXIT_SPEC)
         except OptionError as exc:
             usage("identify", exc.option, str(exc))
         except ValueError as exc:
@@ -69,7 +69,7 @@ def identify(
             _write_frf(res, out)
         code = EXIT_FAIL if res.slip is not None and res.slip.verdict == "macro-slip" else EXIT_PASS
         emit(_document(data, res, code), format)
-        raise typer.Exit(code)
+        raise Exit(code)
 
     guard(go)
 
@@ -98,10 +98,10 @@ def _write_frf(res, out: Path):
     for p in res.pairs:
         path = out if single else out.with_name(f"{out.stem}_{p.output}_{p.input}{out.suffix}")
         write_atomic(path, frf_csv(res, p.output, p.input))
-        typer.echo(f"wrote {path}", err=True)
+        echo(f"wrote {path}", err=True)
     stage = StageOutput("identification", "Identification", res, [])
     run = RunResult(str(res.data), "", "", [stage])
     written = write_plots(run, out.parent, prefix=f"{out.stem}-")
     for _, name in written.get("identification", []):
-        typer.echo(f"wrote {out.parent / name}", err=True)
+        echo(f"wrote {out.parent / name}", err=True)
     sys.stdout.flush()

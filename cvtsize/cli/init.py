@@ -6,7 +6,7 @@ from enum import Enum
 from pathlib import Path
 from typing import Optional
 
-import typer
+from .params import Argument, Exit, Option, echo
 
 from .common import EXIT_SPEC, guard
 
@@ -23,10 +23,10 @@ EXAMPLES = ("cs-pto", "cs-pto-thesis-gains", "scvt-truck")
 
 
 def init(
-    path: Path = typer.Argument(Path("cvtsize.yaml"), metavar="[PATH]",
+    path: Path = Argument(Path("cvtsize.yaml"), metavar="[PATH]",
                                 help="Spec file to create (default cvtsize.yaml)."),
-    layout: Layout = typer.Option(Layout.pto, "--layout", metavar="LAYOUT", help="pto or scvt."),
-    example: Optional[str] = typer.Option(None, "--example", metavar="NAME",
+    layout: Layout = Option(Layout.pto, "--layout", metavar="LAYOUT", help="pto or scvt."),
+    example: Optional[str] = Option(None, "--example", metavar="NAME",
                                           help="Write a bundled design instead of a starter: "
                                                + ", ".join(EXAMPLES) + "."),
 ):
@@ -41,27 +41,27 @@ def init(
 
         if example is not None:
             if example not in EXAMPLES:
-                typer.echo(f"cvtsize init: --example: unknown {example!r} (known: "
+                echo(f"cvtsize init: --example: unknown {example!r} (known: "
                            f"{', '.join(EXAMPLES)})", err=True)
-                raise typer.Exit(EXIT_SPEC)
+                raise Exit(EXIT_SPEC)
             text = resources.files("cvtsize").joinpath(f"examples/{example}.yaml").read_text("utf-8")
         else:
             starter = resources.files("cvtsize").joinpath(f"starters/{layout.value}.yaml")
             if not starter.is_file():
-                typer.echo(f"{path}: --layout: layout '{layout.value}' has no starter spec in "
+                echo(f"{path}: --layout: layout '{layout.value}' has no starter spec in "
                            f"this version of cvtsize", err=True)
-                raise typer.Exit(EXIT_SPEC)
+                raise Exit(EXIT_SPEC)
             text = (starter.read_text("utf-8").replace("{schema}", SCHEMA_FILE)
                     .replace("{name}", str(path)))
         if path.exists():
-            typer.echo(f"{path}: init: file exists; not overwritten", err=True)
-            raise typer.Exit(EXIT_SPEC)
+            echo(f"{path}: init: file exists; not overwritten", err=True)
+            raise Exit(EXIT_SPEC)
         _write_new(path, text)
-        typer.echo(f"wrote {path}")
+        echo(f"wrote {path}")
         schema_path = path.parent / SCHEMA_FILE
         if not schema_path.exists():
             write_atomic(schema_path, schema_text())
-            typer.echo(f"wrote {schema_path} (editor completion; `cvtsize schema` regenerates it)")
+            echo(f"wrote {schema_path} (editor completion; `cvtsize schema` regenerates it)")
 
     guard(go)
 
@@ -73,5 +73,5 @@ def _write_new(path: Path, text: str) -> None:
         with open(path, "x", encoding="utf-8", newline="\n") as fh:
             fh.write(text)
     except FileExistsError:
-        typer.echo(f"{path}: init: file exists; not overwritten", err=True)
-        raise typer.Exit(EXIT_SPEC) from None
+        echo(f"{path}: init: file exists; not overwritten", err=True)
+        raise Exit(EXIT_SPEC) from None

@@ -6,7 +6,7 @@ import tempfile
 from pathlib import Path
 from typing import Optional
 
-import typer
+from .params import Argument, Exit, Option, echo
 
 from ..records import dataclass
 from .common import (EXIT_PASS, EXIT_SPEC, check_ignore, echo_errors, guard, jobs_of, jobs_option,
@@ -24,16 +24,16 @@ class ReportOptions:
 
 
 def report(
-    specs: list[str] = typer.Argument(..., metavar="SPEC...", help="Spec YAML files or folders."),
-    output: Optional[Path] = typer.Option(None, "--output", "-o", metavar="PATH",
+    specs: list[str] = Argument(..., metavar="SPEC...", help="Spec YAML files or folders."),
+    output: Optional[Path] = Option(None, "--output", "-o", metavar="PATH",
                                           help="Markdown file to write (several specs: a folder, "
                                                "one <spec>.md each; default: stdout)."),
-    template: Optional[Path] = typer.Option(None, "--template", metavar="FILE",
+    template: Optional[Path] = Option(None, "--template", metavar="FILE",
                                             help="A jinja2 template of your own (sandboxed)."),
-    strict: bool = typer.Option(False, "--strict", help="Fail on model-validity warnings too."),
-    ignore: list[str] = typer.Option([], "--ignore", metavar="ID",
+    strict: bool = Option(False, "--strict", help="Fail on model-validity warnings too."),
+    ignore: list[str] = Option([], "--ignore", metavar="ID",
                                      help="Waive a check (id or pattern; repeatable)."),
-    plots: bool = typer.Option(True, "--plots/--no-plots",
+    plots: bool = Option(True, "--plots/--no-plots",
                                help="With -o: draw the figures into <report>_files/ next to it."),
     jobs: Optional[int] = jobs_option("Draw the figures on N processes (default: $CVTSIZE_JOBS, "
                                       "else one per core when there are enough; 1: this "
@@ -47,8 +47,8 @@ def report(
 
         check_ignore("report", ignore)
         if template is not None and not template.is_file():
-            typer.echo(f"{template}: --template: file not found", err=True)
-            raise typer.Exit(EXIT_SPEC)
+            echo(f"{template}: --template: file not found", err=True)
+            raise Exit(EXIT_SPEC)
         opts = ReportOptions(template, strict, plots, tuple(ignore), jobs_of("report", jobs))
         paths = spec_paths(specs, False)
         several = len(paths) > 1
@@ -58,7 +58,7 @@ def report(
         for p in paths:
             target = (output / f"{p.stem}.md" if several else output) if output is not None else None
             codes.append(_report_one(p, target, opts))
-        raise typer.Exit(max(codes, default=EXIT_PASS))
+        raise Exit(max(codes, default=EXIT_PASS))
 
     guard(go)
 
@@ -118,8 +118,8 @@ def _render_report(run, assets, opts: ReportOptions, note, files):
         if template is None:
             raise
         line = getattr(exc, "lineno", 0) or 0
-        typer.echo(f"{template}:{line}: template: {type(exc).__name__}: {exc}", err=True)
-        raise typer.Exit(EXIT_SPEC)
+        echo(f"{template}:{line}: template: {type(exc).__name__}: {exc}", err=True)
+        raise Exit(EXIT_SPEC)
 
 
 def _draw_plots(run, assets: Path, files, jobs: Optional[int]):

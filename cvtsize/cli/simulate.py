@@ -5,7 +5,7 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Optional
 
-import typer
+from .params import Argument, Exit, Option, echo
 
 from .common import EXIT_FAIL, EXIT_PASS, EXIT_SPEC, emit, format_choice, guard
 
@@ -36,14 +36,14 @@ def _with_cycle(loaded, cycle: str):
 
 
 def simulate(
-    spec: Path = typer.Argument(..., metavar="SPEC",
+    spec: Path = Argument(..., metavar="SPEC",
                                 help="Spec YAML file (layout pto, with a control section)."),
-    cycle: Optional[str] = typer.Option(None, "--cycle", metavar="CYCLE",
+    cycle: Optional[str] = Option(None, "--cycle", metavar="CYCLE",
                                         help="'whtc' or a CSV (time_s, engine_speed_rpm[, "
                                              "load_power_kw]); default: the spec's."),
-    format: str = typer.Option("text", "--format", "-f", metavar="FORMAT",
+    format: str = Option("text", "--format", "-f", metavar="FORMAT",
                                callback=format_choice("tables"), help="text, json or markdown."),
-    output: Optional[Path] = typer.Option(None, "--output", "-o", metavar="DIR",
+    output: Optional[Path] = Option(None, "--output", "-o", metavar="DIR",
                                           help="Folder for the time series (CSV) and the figure."),
 ):
     """Run the design through a drive cycle; exit 1 when a simulation check fails."""
@@ -62,13 +62,13 @@ def simulate(
             result = run(loaded)
         except SpecErrors as exc:
             emit(_failed(spec, exc.errors), format)
-            raise typer.Exit(EXIT_SPEC)
+            raise Exit(EXIT_SPEC)
         stage = result.stage("simulation")
         if output is not None:
             _write_simulation(result, stage, output)
         failed = [c for c in stage.checks if not c.passed and c.severity == "error"]
         emit(_document(result, stage, EXIT_FAIL if failed else EXIT_PASS), format)
-        raise typer.Exit(EXIT_FAIL if failed else EXIT_PASS)
+        raise Exit(EXIT_FAIL if failed else EXIT_PASS)
 
     guard(go)
 
@@ -121,4 +121,4 @@ def _write_simulation(result, stage, folder: Path):
     written = write_plots(run, folder, files=files)
     names = [n for _, n in written.get(stage.name, [])] + [n for n, _ in files[stage.name]]
     for name in names:
-        typer.echo(f"wrote {folder / name}", err=True)
+        echo(f"wrote {folder / name}", err=True)

@@ -9,7 +9,7 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Optional
 
-import typer
+from .params import Argument, Exit, Option, echo
 
 from .common import EXIT_FAIL, EXIT_PASS, emit, format_choice, guard, usage
 
@@ -60,18 +60,18 @@ def _verify(study, result, output):
                                   "sized_spec": str(output) if output else None}
     if passed and output is not None:
         sized.write(study, result.columns["x"], output)
-        typer.echo(f"wrote {output}", err=True)
+        echo(f"wrote {output}", err=True)
     return EXIT_PASS if passed else EXIT_FAIL
 
 
 def size(
-    study: Path = typer.Argument(..., metavar="STUDY", help="Study file with design: and "
+    study: Path = Argument(..., metavar="STUDY", help="Study file with design: and "
                                                              "minimize:."),
-    output: Optional[Path] = typer.Option(None, "--output", "-o", metavar="FILE",
+    output: Optional[Path] = Option(None, "--output", "-o", metavar="FILE",
                                           help="Write the sized spec (YAML) here."),
-    format: str = typer.Option("text", "--format", "-f", metavar="FORMAT",
+    format: str = Option("text", "--format", "-f", metavar="FORMAT",
                                callback=format_choice("tables"), help="text, json or markdown."),
-    figures: Optional[Path] = typer.Option(None, "--figures", metavar="DIR",
+    figures: Optional[Path] = Option(None, "--figures", metavar="DIR",
                                            help="Draw the figures (PNG) into DIR."),
 ):
     """Find the design that minimizes a result with every check passing."""
@@ -92,6 +92,6 @@ def size(
             usage("size", "design", str(exc))
         code = _verify(s, result, output)
         emit(document("size", f"cvtsize size: {study}", result, code, figures), format)
-        raise typer.Exit(code)
+        raise Exit(code)
 
     guard(go)

@@ -1,7 +1,7 @@
 """What a cvtsize process does first: pydantic without its plugin loader.
 
-The first time pydantic builds a validator (typer builds one per command-line option; the spec
-models build theirs), it loads its plugins: it imports ``importlib.metadata`` (with email,
+The first time pydantic builds a validator (the spec models build theirs when a spec is first
+validated), it loads its plugins: it imports ``importlib.metadata`` (with email,
 zipfile, csv, …) and reads the entry points of every installed distribution, looking for the
 ``pydantic`` group — ~40 ms of a cold ``cvtsize check`` measured on this machine (issue 22;
 tests/benchmarks/cold_start.py), for plugins that cvtsize does not use.
@@ -10,8 +10,7 @@ A plugin is an observer that another installed package registers on *every* pyda
 validation in the process (an observability tool's tracing, say).  The command line runs
 without them, which is safe: cvtsize's spec models are its own and no plugin is part of
 them; a result must not depend on which unrelated packages happen to be installed (the
-determinism rule); and typer already builds its validators with plugins off (it sets
-``PYDANTIC_DISABLE_PLUGINS`` while it builds them).  Only cvtsize's own processes are
+determinism rule).  Only cvtsize's own processes are
 affected — the command line (cli.entry) and its worker processes: a program that imports
 cvtsize as a library keeps its plugins, and nothing is written to the environment, so no
 child process inherits the setting.

@@ -8,7 +8,7 @@ import sys
 from pathlib import Path
 from typing import Optional
 
-import typer
+from .params import Argument, Exit, Option, echo
 
 from .common import EXIT_INTERNAL, EXIT_PASS, EXIT_SPEC, emit, format_choice, guard, usage
 
@@ -29,21 +29,21 @@ def check_output(cmd: str, output, resume: bool) -> None:
 
 
 def sweep(
-    study: Path = typer.Argument(..., metavar="STUDY", help="Study file (YAML)."),
-    output: Optional[Path] = typer.Option(None, "--output", "-o", metavar="FILE",
+    study: Path = Argument(..., metavar="STUDY", help="Study file (YAML)."),
+    output: Optional[Path] = Option(None, "--output", "-o", metavar="FILE",
                                           help="Rows to write: results.csv or results.parquet."),
-    format: str = typer.Option("text", "--format", "-f", metavar="FORMAT",
+    format: str = Option("text", "--format", "-f", metavar="FORMAT",
                                callback=format_choice("tables"), help="text, json or markdown."),
-    workers: Optional[int] = typer.Option(None, "--workers", metavar="N", min=1,
+    workers: Optional[int] = Option(None, "--workers", metavar="N", min=1,
                                           help="Local processes (default: every core)."),
-    scheduler: Optional[str] = typer.Option(None, "--scheduler", metavar="ADDRESS",
+    scheduler: Optional[str] = Option(None, "--scheduler", metavar="ADDRESS",
                                             help="A Dask scheduler (tcp://HOST:PORT) to run on."),
-    resume: bool = typer.Option(False, "--resume",
+    resume: bool = Option(False, "--resume",
                                 help="Keep the rows -o (and its journal) has; run the rest."),
-    max_rows: Optional[int] = typer.Option(None, "--max-rows", metavar="N", min=0,
+    max_rows: Optional[int] = Option(None, "--max-rows", metavar="N", min=0,
                                            help="Designs listed in the output (the summary "
                                                 "always covers all)."),
-    figures: Optional[Path] = typer.Option(None, "--figures", metavar="DIR",
+    figures: Optional[Path] = Option(None, "--figures", metavar="DIR",
                                            help="Draw the figures (PNG) into DIR; markdown "
                                                 "links them."),
 ):
@@ -63,13 +63,13 @@ def sweep(
         try:
             result = run_sweep(s, opts)
         except StudyError as exc:
-            typer.echo(f"cvtsize sweep: {exc}", err=True)
-            raise typer.Exit(EXIT_SPEC)
+            echo(f"cvtsize sweep: {exc}", err=True)
+            raise Exit(EXIT_SPEC)
         if output is not None:
-            typer.echo(f"wrote {output}", err=True)
+            echo(f"wrote {output}", err=True)
         code = EXIT_INTERNAL if result.summary["counts"]["errors"] else EXIT_PASS
         emit(document("sweep", f"cvtsize sweep: {study}", result, code, figures), format)
-        raise typer.Exit(code)
+        raise Exit(code)
 
     guard(go)
 
@@ -94,7 +94,7 @@ def load_or_exit(study: Path, command: str, fmt: str, rule):
         rule(s)
     except SpecErrors as exc:
         emit(failed_document(command, exc.errors), fmt)
-        raise typer.Exit(EXIT_SPEC)
+        raise Exit(EXIT_SPEC)
     return s
 
 
@@ -129,5 +129,5 @@ def draw(result, folder: Path):
         written = write_plots(run, folder)
     except OSError as exc:
         raise UsageError(f"{folder}: --figures: cannot write ({exc.strerror or exc})") from None
-    typer.echo(f"wrote {len(written.get('study', []))} figures into {folder}", err=True)
+    echo(f"wrote {len(written.get('study', []))} figures into {folder}", err=True)
     return written.get("study", [])

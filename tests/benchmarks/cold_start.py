@@ -5,8 +5,8 @@ without one must not pay for the simulation: numba and the kernel stay off its s
 path), and the same check in the default text format (the terminal renderer's path).
 
 Run:  python tests/benchmarks/cold_start.py [N]
-Also times what the dependencies cost by themselves (FLOOR: numpy, PyYAML, a typer command,
-a pydantic model validated once), the floor under any check's start-up.
+Also times what the dependencies cost by themselves (FLOOR: numpy, PyYAML, a pydantic model
+validated once), the floor under any check's start-up.
 Prints the medians, wall and CPU time (user + system of each child process, from
 ``resource.getrusage(RUSAGE_CHILDREN)``), and the ratios to ``import numpy``; the goal is a
 ratio ≤ 3.  On a machine other jobs share, wall time swings with the load; the CPU ratio
@@ -40,28 +40,19 @@ def timed(cmd) -> tuple[float, float]:
 
 
 #: what the check's dependencies cost by themselves, whatever cvtsize does with them: numpy,
-#: PyYAML, typer with a command of one option (typer builds a pydantic validator per option)
-#: and a pydantic model of one constrained field, validated once, plugins off as in cvtsize
-#: (cli/startup.py) — the floor under a cvtsize check's start-up
+#: PyYAML and a pydantic model of one constrained field, validated once, plugins off as in
+#: cvtsize (cli/startup.py) — the floor under a cvtsize check's start-up (its command line is
+#: its own: cli/params.py)
 FLOOR = """
-import sys
 from typing import Annotated
 import runpy
-import numpy, yaml, typer
+import numpy, yaml
 # cvtsize's plugin stub from its file alone: importing cvtsize.cli would load every command
 runpy.run_path("cvtsize/cli/startup.py")["without_pydantic_plugins"]()
 from pydantic import BaseModel, Field
 class M(BaseModel):
     x: Annotated[float, Field(ge=0)] = 1.0
-app = typer.Typer()
-@app.command()
-def check(spec: str, format: str = typer.Option("text", "-f")):
-    M.model_validate(yaml.safe_load("x: 2.0"))
-@app.command()
-def other(x: int = 1):
-    pass
-sys.argv = ["x", "check", "a", "-f", "json"]
-app()
+M.model_validate(yaml.safe_load("x: 2.0"))
 """
 
 

@@ -1,0 +1,209 @@
+"""The command line's parser (cli/parse.py) against click's, the independent route: every
+command's parameters, as cli/params.py reads them from its signature, declared again as a
+click command (click.Option / click.Argument, the types, ranges, choices, repeats and
+callbacks), then random argument lists parsed by both.  Both must accept or both refuse, and
+an accepted list must give the same values.  Plus the messages and the help that a user
+reads."""
+from __future__ import annotations
+
+from pathlib import Path
+
+import click
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from cvtsize.cli import COMMANDS, run
+from cvtsize.cli.params import BadParameter, params_of
+from cvtsize.cli.parse import Help, Usage, parse
+
+
+def _click_type(p):
+    item = p.convert
+    if p.choices:
+        return click.Choice(list(p.choices))
+    if item is Path:
+        return click.Path(path_type=Path)
+    if getattr(item, "__name__", "") == "convert":   # int or float (params._number)
+        kind = item("1")
+        if isinstance(kind, int):
+            return click.IntRange(min=p.decl.min) if p.decl.min is not None else click.INT
+        return click.FLOAT
+    return click.STRING
+
+
+def _callback(p):
+    if p.decl.callback is None:
+        return None
+
+    def call(ctx, param, value):
+        try:
+            return p.decl.callback(value)
+        except BadParameter as exc:
+            raise click.BadParameter(str(exc)) from None
+    return call
+
+
+def _click_param(p):
+    d = p.decl
+    if d.kind == "argument":
+        extra = {} if d.default in (None, ...) else {"default": d.default}
+        return click.Argument([p.name], nargs=-1 if p.multiple else 1, type=_click_type(p),
+                              required=p.required, **extra)
+    decls = list(d.decls) + [p.name]
+    if p.arity == 0:
+        return click.Option(decls, is_flag=True, type=click.BOOL, default=d.default)
+    default = getattr(d.default, "value", d.default)
+    extra = {} if d.default is ... else {"default": default}
+    return click.Option(decls, type=_click_type(p), nargs=p.arity, multiple=p.multiple,
+                        required=p.required, callback=_callback(p), **extra)
+
+
+def _by_click(params, words):
+    cmd = click.Command("x", params=[_click_param(p) for p in params],
+                        callback=lambda **kw: kw, add_help_option=False)
+    try:
+        return cmd.main(args=list(words), standalone_mode=False)
+    except click.UsageError:
+        return None
+
+
+def _ours(params, words):
+    try:
+        return parse(params, words)
+    except Usage:
+        return None
+
+
+def _same(p, ours, theirs) -> bool:
+    """One value from each parser: click gives repeats as a tuple, a choice as its string,
+    a flag pair not given as False."""
+    if p.choices:
+        ours = [o.value for o in ours] if isinstance(ours, list) else getattr(ours, "value", ours)
+    if isinstance(theirs, tuple) and p.multiple:
+        theirs = list(theirs) if theirs else (None if p.decl.kind == "argument" and
+                                              p.decl.default is None else [])
+        if p.decl.kind == "option" and not theirs:
+            theirs = list(p.decl.default) if p.decl.default is not ... else []
+    if p.arity == 0 and p.decl.default is None and theirs is False and ours is None:
+        return True
+    return ours == theirs
+
+
+def _phrases(params) -> list:
+    """What a user types, a phrase at a time: every option name and secondary, alone, with
+    one value or two, or joined to a value; values good and bad; positional words; ``--``."""
+    values = ["1", "0", "-1", "2.5", "x", "json", "text", "auto", "never", "pink", "pto",
+              "new-failures", "a.yaml", "-q", "--"]
+    phrases = [(w,) for w in ["--", "-", "", "a.yaml", "b.yaml", "-1", "x", "--bogus", "-Z"]]
+    for p in params:
+        for o in p.opts + p.secondary:
+            phrases.append((o,))
+            if p.arity == 0:
+                phrases.append((f"{o}=1",) if o.startswith("--") else (o + "Z",))
+                continue
+            phrases += [(o, v) for v in values] + [(o, v, w) for v in values[:4] for w in values[3:7]]
+            phrases.append((f"{o}=json",) if o.startswith("--") else (o + "json",))
+    shorts = [o[1] for p in params for o in p.opts + p.secondary if len(o) == 2]
+    phrases += [("-" + a + b,) for a in shorts for b in shorts]
+    return phrases
+
+
+@pytest.mark.parametrize("command", COMMANDS, ids=lambda c: c.__name__)
+@settings(max_examples=150, deadline=None, derandomize=True)
+@given(data=st.data())
+def test_the_parser_reads_what_click_reads(command, data):
+    """Random argument lists over each command's own words: the same refusals, the same
+    values (click 8 parses them as the command line did under typer)."""
+    params = params_of(command)
+    phrases = data.draw(st.lists(st.sampled_from(_phrases(params)), max_size=6))
+    words = [w for phrase in phrases for w in phrase]
+    ours, theirs = _ours(params, words), _by_click(params, words)
+    assert (ours is None) == (theirs is None), (words, ours, theirs)
+    if ours is not None:
+        for p in params:
+            assert _same(p, ours[p.name], theirs[p.name]), (words, p.name, ours[p.name],
+                                                            theirs[p.name])
+
+
+@pytest.mark.parametrize("name, words", [
+    ("check", ["a.yaml", "--ignore", "x.*", "b.yaml", "--ignore=y", "-qj2", "--no-strict"]),
+    ("check", ["-fjson", "--strict", "--no-strict", "--color", "never", "--", "-q"]),
+    ("excite", ["-o", "e.csv", "--input", "u", "--input", "v", "--band", "2", "50",
+                "--no-orthogonal", "--range", "-1", "1"]),
+    ("identify", ["d.csv", "--input", "u", "--output", "y1", "--output", "y2",
+                  "--slip-lines", "3", "9", "--period", "-2.5"]),
+    ("diff", ["a.yaml", "b.yaml", "--fail-on", "new-failures", "--rel-tol", "1e-3"]),
+    ("init", ["--layout", "scvt"]),
+    ("sweep", ["s.yaml", "--max-rows", "0", "--workers", "3", "--resume"]),
+])
+def test_repeats_pairs_and_flags_are_read_as_click_reads_them(name, words):
+    params = params_of(next(c for c in COMMANDS if c.__name__ == name))
+    ours, theirs = _ours(params, words), _by_click(params, words)
+    assert ours is not None and theirs is not None
+    for p in params:
+        assert _same(p, ours[p.name], theirs[p.name]), (p.name, ours[p.name], theirs[p.name])
+
+
+def test_help_anywhere_but_as_a_value_shows_the_help():
+    params = params_of(COMMANDS[0])
+    for words in (["-h"], ["a.yaml", "--help", "-q"], ["-q", "-h"]):
+        with pytest.raises(Help):
+            parse(params, words)
+    assert parse(params, ["-o", "-h"])["output"] == Path("-h")          # a value: not help
+    assert parse(params, ["--", "-h"])["specs"] == ["-h"]               # after --: a word
+    with pytest.raises(Usage, match="No such option: --bogus"):         # wrong before -h
+        parse(params, ["--bogus", "-h"])
+
+
+@pytest.mark.parametrize("argv, message", [
+    (["check", "-j", "0", "x"], "Error: Invalid value for '--jobs' / '-j': 0 is not in the range x>=1."),
+    (["check", "--color", "pink", "x"], "Error: Invalid value for '--color': 'pink' is not one of "
+                                        "'auto', 'always', 'never'."),
+    (["check", "-f", "nope", "x"], "Error: Invalid value for '--format' / '-f': 'nope' is not one "
+                                   "of 'text', 'json', 'markdown', 'junit', 'github'."),
+    (["check", "--form", "json"], "Error: No such option: --form (Possible options: --color, "
+                                  "--format)"),
+    (["report"], "Error: Missing argument 'SPEC...'."),
+    (["excite", "-o", "e.csv", "--band", "1"], "Error: Option '--band' requires 2 arguments."),
+    (["identify", "d.csv", "--input", "u"], "Error: Missing option '--output'."),
+    (["diff", "a", "b", "c"], "Error: Got unexpected extra argument (c)"),
+    (["check", "--quiet=1"], "Error: Option '--quiet' does not take a value."),
+    (["chek"], "Error: No such command 'chek'. Did you mean 'check', 'schema'?"),
+])
+def test_a_usage_error_names_the_word_and_exits_2(argv, message, capsys):
+    assert run(argv, "cvtsize") == 2
+    err = capsys.readouterr().err
+    name = "cvtsize" if argv[0] == "chek" else f"cvtsize {argv[0]}"
+    assert err.startswith(f"Usage: {name} ") and f"Try '{name} -h' for help." in err
+    assert err.rstrip().endswith(message), err
+
+
+def test_the_help_lists_every_option_with_its_metavar_default_and_range(capsys, monkeypatch):
+    monkeypatch.setenv("COLUMNS", "100")
+    for command in COMMANDS:
+        assert run([command.__name__, "-h"], "cvtsize") == 0
+        text = capsys.readouterr().out
+        assert text.startswith(f"Usage: cvtsize {command.__name__} [OPTIONS]")
+        assert all(len(line) <= 98 for line in text.splitlines()), command.__name__
+        flat = " ".join(text.split())
+        for p in params_of(command):
+            for o in p.opts + p.secondary:
+                assert o in text, (command.__name__, o)
+            if p.decl.min is not None:
+                assert f"[x>={p.decl.min}]" in flat, (command.__name__, p.name)
+    run(["excite", "-h"], "cvtsize")
+    flat = " ".join(capsys.readouterr().out.split())
+    assert "--band LO HI Excited band [Hz]. [default: 1.0, 100.0]" in flat
+    assert "--orthogonal / --no-orthogonal" in flat and "[default: orthogonal]" in flat
+    assert "-o, --output FILE Excitation CSV to write" in flat and "[required]" in flat
+
+
+def test_no_command_prints_the_help_as_a_usage_error_and_version_and_help_exit_0(capsys):
+    assert run([], "cvtsize") == 2
+    assert "Commands:" in capsys.readouterr().err
+    assert run(["--version", "check"], "cvtsize") == 0
+    assert capsys.readouterr().out.startswith("cvtsize ")
+    assert run(["-h"], "cvtsize") == 0
+    out = capsys.readouterr().out
+    assert all(f"  {c.__name__} " in out for c in COMMANDS)
