@@ -19,6 +19,10 @@ os.environ.setdefault("CVTSIZE_NO_CACHE", "1")
 # with threads — numba's, the test session's — starts its check workers by spawn, each
 # importing everything again); tests/test_cache.py runs -j 2 explicitly
 os.environ.setdefault("CVTSIZE_JOBS", "1")
+# one BLAS thread a process: the xdist workers already fill the cores, and OpenBLAS's threads
+# start at every numpy import (each worker, each `cvtsize` subprocess) and spin on after each
+# call they share (~0.1 s of CPU each time; the suite's matrices are small)
+os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 # bytecode: where PYTHONDONTWRITEBYTECODE is set (this machine's default), every test worker,
 # every `cvtsize` subprocess and every rewrite of a test module would compile its modules
 # from source again (~0.35 s of CPU per subprocess): the suite writes and reuses __pycache__
