@@ -22,7 +22,6 @@ from typing import Any, Literal
 
 from . import __version__
 from .records import dataclass
-from .units import to_unit
 
 Severity = Literal["error", "warning"]
 
@@ -96,6 +95,8 @@ def make_check(id, stage, *, passed, value, limit, unit, message, severity="erro
     message when the check fails (``message`` then states the pass), so that a failed check
     never reads like a passed one."""
     def conv(x):   # NaN / inf (no solution) is reported as "no value"
+        from .units import to_unit
+
         return None if x is None or not math.isfinite(float(x)) else round(float(to_unit(x, unit)), 10)
 
     text = message if passed or fail is None else fail

@@ -16,6 +16,7 @@ Functions
 ---------
 evaluate(text) → (factor to SI, dimension signature, carries an angle); raises UnitError
 pint_unit(name) → the same through pint (lazily imported; its registry made once)
+pretty(unit)    → the unit as tables print it (N*m → N·m), without numpy (cvtsize.units too)
 """
 from __future__ import annotations
 
@@ -238,3 +239,9 @@ def pint_unit(unit: str) -> tuple[float, tuple, bool]:
     factor = float(root.magnitude) * 1e-3 ** dims.get("[mass]", 0)
     has_angle = "radian" in {str(u) for u in root.units._units}
     return factor, tuple(sorted((k, int(v)) for k, v in dims.items() if v)), has_angle
+
+
+def pretty(unit: str) -> str:
+    """Unit as printed in tables (N*m → N·m, cm^2 → cm², '-' stays '-')."""
+    return (unit.replace("*", "·").replace("^2", "²").replace("^3", "³")
+            .replace("s^2", "s²"))

@@ -36,6 +36,7 @@ import re
 import numpy as np
 
 from .unit_grammar import UnitError   # one error type for every unit problem
+from .unit_grammar import pretty  # noqa: F401 - tables print units without numpy (report/tables.py)
 
 TWO_PI = 2.0 * math.pi
 
@@ -303,7 +304,3 @@ def unit_of_json_key(key: str) -> str:
     return max(hits)[1] if hits else ""
 
 
-def pretty(unit: str) -> str:
-    """Unit as printed in tables (N*m → N·m, cm^2 → cm², '-' stays '-')."""
-    return (unit.replace("*", "·").replace("^2", "²").replace("^3", "³")
-            .replace("s^2", "s²"))

@@ -265,3 +265,28 @@ def test_the_cache_lives_in_the_current_folder_and_no_cache_writes_nothing(runne
     head = json.loads(entry.read_bytes().split(b"\n", 1)[0])
     assert head["files"] == [] and len(head["key"]) == len(hashlib.sha256().hexdigest())
 
+
+
+def test_a_hit_of_the_pre_commit_hooks_form_loads_no_spec_model_stage_or_numpy(tmp_path):
+    """`check -q` served from the cache reads the stored checks alone: a new process imports
+    neither the spec models (pydantic, PyYAML) nor a stage nor numpy, and prints what the run
+    that stored it printed (README Performance: the hook's cached check)."""
+    import os
+    import subprocess
+    import sys
+
+    env = dict(os.environ, CVTSIZE_CACHE_DIR=str(tmp_path / "cache"),
+               CVTSIZE_TODAY="2030-06-01")
+    env.pop("CVTSIZE_NO_CACHE", None)
+    spec = tmp_path / "hook.yaml"
+    spec.write_text(SPEC.read_text())
+    heavy = ("numpy", "pydantic", "yaml", "cvtsize.spec.model", "cvtsize.stages",
+             "cvtsize.pipeline")
+    code = ("import sys\nfrom cvtsize.cli import run\n"
+            f"code = run(['check', {str(spec)!r}, '-q'], 'cvtsize')\n"
+            f"print('imported:', [m for m in {heavy!r} if m in sys.modules], code)\n")
+    first, hit = (subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                                 env=env) for _ in range(2))
+    assert "'numpy'" in first.stdout and "'cvtsize.stages'" in first.stdout, first.stdout
+    assert hit.stdout.splitlines()[-1] == "imported: [] 0", hit.stdout + hit.stderr
+    assert hit.stdout.splitlines()[:-1] == first.stdout.splitlines()[:-1]

@@ -15,10 +15,8 @@ from __future__ import annotations
 import math
 from dataclasses import field
 
-import numpy as np
-
 from ..records import dataclass
-from ..units import pretty, to_unit
+from ..unit_grammar import pretty
 
 
 @dataclass
@@ -33,11 +31,11 @@ class Table:
 
 
 def fmt(x, decimals: int = 3) -> str:
-    if type(x) is float or type(x) is np.float64:     # the common cases first
+    if isinstance(x, float):     # the common cases first (numpy's float64 is a float)
         return "%.*f" % (decimals, x) if math.isfinite(x) else "–"
     if x is None:
         return "–"
-    if isinstance(x, (bool, np.bool_)):
+    if isinstance(x, bool) or type(x).__name__ in ("bool", "bool_"):   # numpy's bool too
         return "yes" if x else "no"
     x = float(x)
     if not math.isfinite(x):
@@ -56,6 +54,8 @@ def header(label: str, unit: str) -> str:
 
 def shown(x, unit, d):
     """SI value x in ``unit`` with ``d`` decimals (\u2013 for none)."""
+    from ..units import to_unit
+
     return fmt(to_unit(x, unit), d)
 
 
