@@ -60,19 +60,38 @@ def _click_param(p):
 
 
 def _by_click(params, words):
+    """(click's values, None) or (None, click's usage error)."""
     cmd = click.Command("x", params=[_click_param(p) for p in params],
                         callback=lambda **kw: kw, add_help_option=False)
     try:
-        return cmd.main(args=list(words), standalone_mode=False)
-    except click.UsageError:
-        return None
+        return cmd.main(args=list(words), standalone_mode=False), None
+    except click.UsageError as exc:
+        return None, exc.format_message()
 
 
 def _ours(params, words):
     try:
-        return parse(params, words)
-    except Usage:
+        return parse(params, words), None
+    except Usage as exc:
+        return None, str(exc)
+
+
+def _which(message):
+    """What an error is about, in either parser's wording (click 8.5 words some messages
+    otherwise than the click typer carried): its kind and the word or parameter it names."""
+    import re
+
+    if message is None:
         return None
+    for kind, pattern in (("no such", r"No such option:? '?([^\s'.]+)"),
+                          ("invalid", r"Invalid value for ('[^']+'(?: / '[^']+')?)"),
+                          ("missing", r"Missing (option '[^']+'|argument)"),
+                          ("option", r"Option '([^']+)' (?:requires|does not)"),
+                          ("extra", r"Got unexpected extra (argument)")):
+        m = re.match(pattern, message)
+        if m:
+            return kind, m.group(1)
+    return "?", message
 
 
 def _same(p, ours, theirs) -> bool:
@@ -113,13 +132,15 @@ def _phrases(params) -> list:
 @settings(max_examples=150, deadline=None, derandomize=True)
 @given(data=st.data())
 def test_the_parser_reads_what_click_reads(command, data):
-    """Random argument lists over each command's own words: the same refusals, the same
-    values (click 8 parses them as the command line did under typer)."""
+    """Random argument lists over each command's own words: the same refusals, each about
+    the same word or parameter (click's order: the options as given, what is missing, the
+    words left over), and the same values (click 8 parses them as the command line did under
+    typer)."""
     params = params_of(command)
     phrases = data.draw(st.lists(st.sampled_from(_phrases(params)), max_size=6))
     words = [w for phrase in phrases for w in phrase]
-    ours, theirs = _ours(params, words), _by_click(params, words)
-    assert (ours is None) == (theirs is None), (words, ours, theirs)
+    (ours, our_error), (theirs, their_error) = _ours(params, words), _by_click(params, words)
+    assert _which(our_error) == _which(their_error), (words, our_error, their_error)
     if ours is not None:
         for p in params:
             assert _same(p, ours[p.name], theirs[p.name]), (words, p.name, ours[p.name],
@@ -135,19 +156,21 @@ def test_the_parser_reads_what_click_reads(command, data):
                   "--slip-lines", "3", "9", "--period", "-2.5"]),
     ("diff", ["a.yaml", "b.yaml", "--fail-on", "new-failures", "--rel-tol", "1e-3"]),
     ("init", ["--layout", "scvt"]),
+    ("excite", ["-o", "e.csv", "--band=1", "2", "--range=-1", "1"]),   # an attached first value
+    ("identify", ["d.csv", "--input=u", "--output", "y", "--slip-lines=3", "4"]),
     ("sweep", ["s.yaml", "--max-rows", "0", "--workers", "3", "--resume"]),
 ])
 def test_repeats_pairs_and_flags_are_read_as_click_reads_them(name, words):
     params = params_of(next(c for c in COMMANDS if c.__name__ == name))
-    ours, theirs = _ours(params, words), _by_click(params, words)
-    assert ours is not None and theirs is not None
+    (ours, error), (theirs, their_error) = _ours(params, words), _by_click(params, words)
+    assert error is None and their_error is None, (error, their_error)
     for p in params:
         assert _same(p, ours[p.name], theirs[p.name]), (p.name, ours[p.name], theirs[p.name])
 
 
 def test_help_anywhere_but_as_a_value_shows_the_help():
     params = params_of(COMMANDS[0])
-    for words in (["-h"], ["a.yaml", "--help", "-q"], ["-q", "-h"]):
+    for words in (["-h"], ["a.yaml", "--help", "-q"], ["-q", "-h"], ["-qh"], ["-hv"]):
         with pytest.raises(Help):
             parse(params, words)
     assert parse(params, ["-o", "-h"])["output"] == Path("-h")          # a value: not help
@@ -169,12 +192,33 @@ def test_help_anywhere_but_as_a_value_shows_the_help():
     (["identify", "d.csv", "--input", "u"], "Error: Missing option '--output'."),
     (["diff", "a", "b", "c"], "Error: Got unexpected extra argument (c)"),
     (["check", "--quiet=1"], "Error: Option '--quiet' does not take a value."),
+    (["check", "--help=1"], "Error: Option '--help' does not take a value."),
     (["chek"], "Error: No such command 'chek'. Did you mean 'check', 'schema'?"),
+    # click's order: the options as given, then what is missing, then the words left over
+    (["check", "-j", "0", "--color", "pink", "x"], "Error: Invalid value for '--jobs' / '-j': "
+                                                   "0 is not in the range x>=1."),
+    (["check", "--color", "pink", "-j", "0", "x"], "Error: Invalid value for '--color': 'pink' "
+                                                   "is not one of 'auto', 'always', 'never'."),
+    (["report", "-j", "0"], "Error: Invalid value for '--jobs' / '-j': 0 is not in the range "
+                            "x>=1."),
+    (["excite", "x"], "Error: Missing option '--output' / '-o'."),
+    (["init", "a", "b", "--layout", "pink"], "Error: Invalid value for '--layout': 'pink' is "
+                                             "not one of 'pto', 'scvt'."),
+    (["diff", "a", "b", "c", "d"], "Error: Got unexpected extra arguments (c d)"),
+    # the words typed are shown, their control characters escaped
+    (["check", "--form\x1b[31m"], "Error: No such option: --form\\x1b[31m (Possible options: "
+                                   "--format)"),
+    (["--vers"], "Error: No such option: --vers (Possible options: --version)"),
+    (["--version=1"], "Error: Option '--version' does not take a value."),
+    (["--version", "--bogus"], "Error: No such option: --bogus"),
+    (["-hv"], "Error: No such option: -v"),
+    (["--"], "Error: Missing command."),
 ])
 def test_a_usage_error_names_the_word_and_exits_2(argv, message, capsys):
     assert run(argv, "cvtsize") == 2
     err = capsys.readouterr().err
-    name = "cvtsize" if argv[0] == "chek" else f"cvtsize {argv[0]}"
+    group = argv[0] == "chek" or argv[0].startswith("-")
+    name = "cvtsize" if group else f"cvtsize {argv[0]}"
     assert err.startswith(f"Usage: {name} ") and f"Try '{name} -h' for help." in err
     assert err.rstrip().endswith(message), err
 
@@ -197,6 +241,22 @@ def test_the_help_lists_every_option_with_its_metavar_default_and_range(capsys, 
     assert "--band LO HI Excited band [Hz]. [default: 1.0, 100.0]" in flat
     assert "--orthogonal / --no-orthogonal" in flat and "[default: orthogonal]" in flat
     assert "-o, --output FILE Excitation CSV to write" in flat and "[required]" in flat
+
+
+def test_a_group_option_ends_at_the_command_and_dash_dash_before_it_is_skipped(capsys):
+    assert run(["--", "check", "-h"], "cvtsize") == 0
+    assert capsys.readouterr().out.startswith("Usage: cvtsize check ")
+    assert run(["check", "--version"], "cvtsize") == 2      # the command's, not the group's
+    assert "No such option: --version" in capsys.readouterr().err
+
+
+def test_ctrl_c_is_exit_130_without_a_traceback(monkeypatch, capsys):
+    def schema():   # the command's name, interrupted
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr("cvtsize.cli.COMMANDS", (schema,))
+    assert run(["schema"], "cvtsize") == 130
+    assert "Traceback" not in capsys.readouterr().err
 
 
 def test_no_command_prints_the_help_as_a_usage_error_and_version_and_help_exit_0(capsys):

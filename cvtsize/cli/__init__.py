@@ -67,35 +67,55 @@ def _usage_error(prog: str, usage: str, message: str) -> int:
     return 2
 
 
+def _write(text: str, err: bool = False) -> None:
+    """Help or the version on stdout (a closed pipe: quiet, exit 1, as click)."""
+    from .files import stdout_closed
+
+    try:
+        (sys.stderr if err else sys.stdout).write(text)
+        sys.stdout.flush()
+    except BrokenPipeError:
+        stdout_closed(1)
+
+
 def _group(argv, prog: str):
-    """The command and its words, or the exit code of ``cvtsize`` alone, ``-h``, ``--version``
-    or a word that names no command."""
+    """The command and its words, or the exit code of ``cvtsize`` alone, ``-h``,
+    ``--version`` or a word that names no command.  The group's options end at the command's
+    name (click's group parsing: ``cvtsize --version check`` prints the version)."""
+    import difflib
+
     from . import help
+    from .params import Option, params_of
+    from .parse import Usage, shown, split
+
+    def version(version: bool = Option(False, "--version")):
+        """The group's one option."""
 
     usage = help.usage_line(prog, "[OPTIONS] COMMAND [ARGS]...", help.width())
-    words = list(argv)
-    while words and words[0].startswith("-") and words[0] != "-":
-        word = words.pop(0)
-        if word == "--version":
-            from .. import __version__
+    try:
+        given = split(params_of(version), argv, stop=True)
+    except Usage as exc:
+        return _usage_error(prog, usage, str(exc))
+    if given.values.get("version"):
+        from .. import __version__
 
-            print(f"cvtsize {__version__}")
-            return 0
-        if word in ("-h", "--help"):
-            sys.stdout.write(help.group_help(prog, COMMANDS, DOC, OPTIONS))
-            return 0
-        return _usage_error(prog, usage, f"No such option: {word}")
-    if not words:                   # click's no_args_is_help: the help, as a usage error
-        sys.stderr.write(help.group_help(prog, COMMANDS, DOC, OPTIONS))
+        _write(f"cvtsize {__version__}\n")
+        return 0
+    if given.helped:
+        _write(help.group_help(prog, COMMANDS, DOC, OPTIONS))
+        return 0
+    if not argv:                    # click's no_args_is_help: the help, as a usage error
+        _write(help.group_help(prog, COMMANDS, DOC, OPTIONS), err=True)
         return 2
-    command = next((c for c in COMMANDS if c.__name__ == words[0]), None)
+    if not given.positional:
+        return _usage_error(prog, usage, "Missing command.")
+    name, words = given.positional[0], given.positional[1:]
+    command = next((c for c in COMMANDS if c.__name__ == name), None)
     if command is None:
-        import difflib
-
-        close = difflib.get_close_matches(words[0], [c.__name__ for c in COMMANDS])
+        close = difflib.get_close_matches(name, [c.__name__ for c in COMMANDS])
         hint = f" Did you mean {', '.join(repr(c) for c in close)}?" if close else ""
-        return _usage_error(prog, usage, f"No such command {words[0]!r}.{hint}")
-    return command, words[1:]
+        return _usage_error(prog, usage, f"No such command '{shown(name)}'.{hint}")
+    return command, words
 
 
 def _command(command, words, prog: str) -> int:
@@ -108,7 +128,7 @@ def _command(command, words, prog: str) -> int:
     try:
         kwargs = parse(params, words)
     except Help:
-        sys.stdout.write(help.command_help(prog, command.__name__, command, params))
+        _write(help.command_help(prog, command.__name__, command, params))
         return 0
     except Usage as exc:
         return _usage_error(name, help.usage_line(name, help.pieces(params), help.width()),
@@ -122,17 +142,16 @@ def _command(command, words, prog: str) -> int:
 
 def run(argv=None, prog: str | None = None) -> int:
     """The command line as a function: the exit code of ``cvtsize ARGV`` (sys.argv[1:] by
-    default), with everything written to stdout and stderr."""
+    default), with everything written to stdout and stderr; Ctrl-C is exit 130, quietly."""
     from .startup import without_pydantic_plugins
 
     without_pydantic_plugins()   # before the spec models build their validators (startup.py)
-    prog = prog or prog_name()
-    picked = _group(sys.argv[1:] if argv is None else list(argv), prog)
-    if isinstance(picked, int):
-        return picked
     _session()
     try:
-        return _command(*picked, prog)
+        picked = _group(sys.argv[1:] if argv is None else list(argv), prog or prog_name())
+        return picked if isinstance(picked, int) else _command(*picked, prog or prog_name())
+    except KeyboardInterrupt:
+        return 130
     except SystemExit as exc:    # sys.exit in a command: its code, or its message and 1
         code = exc.code
         if code is None or isinstance(code, int):

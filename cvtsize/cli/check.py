@@ -7,11 +7,10 @@ from enum import Enum
 from pathlib import Path
 from typing import Optional
 
-from .params import Argument, Exit, Option, echo
-
 from ..records import dataclass
 from .common import (EXIT_FAIL, EXIT_NOTHING, EXIT_PASS, check_ignore, emit, format_choice,
                      guard, jobs_of, jobs_option, spec_paths, usage)
+from .params import Argument, Exit, Option, echo
 
 
 class Color(str, Enum):
@@ -42,33 +41,33 @@ def check(
         help="text (default), json, markdown, junit, github (default when GITHUB_ACTIONS is "
              "set)."),
     output: Optional[Path] = Option(None, "--output", "-o", metavar="FILE",
-                                          help="Write the output to FILE instead of stdout."),
+                                    help="Write the output to FILE instead of stdout."),
     quiet: bool = Option(False, "--quiet", "-q", help="Only the verdict and the failures."),
     verbose: bool = Option(False, "--details", "-v", "--verbose",
-                                 help="Every stage's tables and every check (text)."),
+                           help="Every stage's tables and every check (text)."),
     summary: bool = Option(False, "--summary",
-                                 help="markdown: the verdict, failures, warnings and waivers "
-                                      "only, under 60 000 characters (a PR comment)."),
+                           help="markdown: the verdict, failures, warnings and waivers "
+                                "only, under 60 000 characters (a PR comment)."),
     strict: Optional[bool] = Option(None, "--strict/--no-strict",
-                                          help="Fail on model-validity warnings too (default: "
-                                               "[tool.cvtsize] strict, else no)."),
+                                    help="Fail on model-validity warnings too (default: "
+                                         "[tool.cvtsize] strict, else no)."),
     ignore: list[str] = Option([], "--ignore", metavar="ID",
-                                     help="Waive a check (id or pattern; repeatable)."),
+                               help="Waive a check (id or pattern; repeatable)."),
     exit_zero: bool = Option(False, "--exit-zero",
-                                   help="Exit 0 even if a design check fails (report-only runs); "
-                                        "bad specs still exit 2."),
+                             help="Exit 0 even if a design check fails (report-only runs); "
+                                  "bad specs still exit 2."),
     only_specs: bool = Option(False, "--only-specs",
-                                    help="The pre-commit hook: check the specs among the files "
-                                         "and those that read a changed data file; skip the "
-                                         "rest."),
+                              help="The pre-commit hook: check the specs among the files "
+                                   "and those that read a changed data file; skip the "
+                                   "rest."),
     color: Color = Option(Color.auto, "--color", metavar="WHEN",
-                                help="auto (default), always or never."),
+                          help="auto (default), always or never."),
     jobs: Optional[int] = jobs_option("Check N specs at a time, each in its own process "
                                       "(default: $CVTSIZE_JOBS, else one per core; 1: one "
                                       "after another)."),
     no_cache: bool = Option(False, "--no-cache",
-                                  help="Neither read nor write the result cache (.cvtsize_cache/; "
-                                       "also CVTSIZE_NO_CACHE=1)."),
+                            help="Neither read nor write the result cache (.cvtsize_cache/; "
+                                 "also CVTSIZE_NO_CACHE=1)."),
 ):
     """Run the pipeline on each SPEC and print the verdict.
 

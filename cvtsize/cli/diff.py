@@ -6,9 +6,8 @@ from enum import Enum
 from pathlib import Path
 from typing import Optional
 
-from .params import Argument, Exit, Option, echo
-
 from .common import EXIT_FAIL, EXIT_PASS, EXIT_SPEC, emit, format_choice, guard
+from .params import Argument, Exit, Option, echo
 
 #: the text diff written to a file (-o) is laid out at this width
 DIFF_FILE_WIDTH = 120
@@ -40,28 +39,28 @@ class FailOn(str, Enum):
 
 def diff(
     old: Path = Argument(..., metavar="OLD", help="The spec before the change (or the only "
-                                                     "spec, with --base), or a saved "
-                                                     "`check -f json` document (.json)."),
+                                               "spec, with --base), or a saved "
+                                               "`check -f json` document (.json)."),
     new: Optional[Path] = Argument(None, metavar="[NEW]", help="The spec after the change."),
     base: Optional[str] = Option(None, "--base", metavar="REF",
-                                       help="Take OLD from this git revision of the same file."),
+                                 help="Take OLD from this git revision of the same file."),
     format: str = Option("text", "--format", "-f", metavar="FORMAT",
-                               callback=format_choice("tables"),
-                               help="text, markdown for a pull-request comment, or json."),
+                         callback=format_choice("tables"),
+                         help="text, markdown for a pull-request comment, or json."),
     compact: bool = Option(False, "--compact", help="Closest to flipping first (checked "
-                                                         "margin), per stage; markdown under "
-                                                         "60 000 characters."),
+                                                   "margin), per stage; markdown under "
+                                                   "60 000 characters."),
     rel_tol: float = Option(1e-6, "--rel-tol", metavar="X",
-                                  help="A result moved when it changed by more than this "
-                                       "fraction …"),
+                            help="A result moved when it changed by more than this "
+                                 "fraction …"),
     abs_tol: float = Option(1e-9, "--abs-tol", metavar="X",
-                                  help="… and by more than this, in its display unit."),
+                            help="… and by more than this, in its display unit."),
     fail_on: FailOn = Option(FailOn.never, "--fail-on", metavar="WHEN",
-                                   help="Exit 1 on new-failures (a check that now fails) or on "
-                                        "any-change; default never."),
+                             help="Exit 1 on new-failures (a check that now fails) or on "
+                                  "any-change; default never."),
     exit_code: bool = Option(False, "--exit-code", help="The same as --fail-on any-change."),
     output: Optional[Path] = Option(None, "--output", "-o", metavar="FILE",
-                                          help="Write the diff to FILE instead of stdout."),
+                                    help="Write the diff to FILE instead of stdout."),
 ):
     """What a change did to the design: checks flipped, inputs changed, results moved. OLD
     (or NEW) may be a saved `cvtsize check -f json` document, or a subset of it such as a golden

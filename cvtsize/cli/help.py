@@ -7,11 +7,14 @@ command line used before it dropped typer (cli/params.py says why).
 
 Functions
 ---------
-width()                          the help's width: the terminal's (COLUMNS), at most 100, ≥ 50
-command_help(prog, name, fn)     the help of one command
-group_help(prog, commands, doc)  ``cvtsize -h``: the options and every command's first sentence
-usage_line(prog, name, params)   ``Usage: cvtsize NAME [OPTIONS] ARGS``
-first_sentence(text)             a command's summary in ``cvtsize -h``
+width()                                   the help's width: the terminal's (COLUMNS) less 2,
+                                          at most 98, at least 50
+command_help(prog, name, fn, params)      the help of one command
+group_help(prog, commands, doc, options)  ``cvtsize -h``: its options and every command's
+                                          first sentence
+usage_line(prog, pieces, w)               ``Usage: PROG PIECES``, wrapped to ``w``
+pieces(params)                            ``[OPTIONS]`` and a command's arguments
+first_sentence(text)                      a command's summary in ``cvtsize -h``
 """
 from __future__ import annotations
 
@@ -68,7 +71,7 @@ def definitions(rows, w: int, indent: int = 2) -> list:
         if not second:
             lines.append(head)
             continue
-        wrapped = wrap(second, max(w - first_col - 2, 10)).splitlines()
+        wrapped = wrap(second, max(w - first_col - 2, 10)).splitlines() or [""]
         if len(first) <= first_col - 2:
             head += " " * (first_col - len(first))
         else:
@@ -107,8 +110,8 @@ def _default_text(p) -> str:
     d = p.decl.default
     if d is None or d is ... or (p.arity == 0 and not p.secondary and not d):
         return ""
-    if p.arity == 0:   # --x/--no-x: the name that is the default
-        return (p.opts if d else p.secondary)[0].lstrip("-")
+    if p.arity == 0:   # --x/--no-x: the name that is the default; a lone flag on: True
+        return (p.opts if d else p.secondary)[0].lstrip("-") if p.secondary else str(d)
     if isinstance(d, (list, tuple)):
         return ", ".join(str(getattr(x, "value", x)) for x in d)
     return '""' if d == "" else str(getattr(d, "value", d))

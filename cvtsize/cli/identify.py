@@ -7,10 +7,9 @@ import sys
 from pathlib import Path
 from typing import List, Optional
 
-from .params import Argument, Exit, Option, echo
-
 from .common import EXIT_FAIL, EXIT_PASS, EXIT_SPEC, emit, format_choice, guard, usage
 from .files import write_atomic
+from .params import Argument, Exit, Option, echo
 
 
 def identify(
@@ -18,26 +17,26 @@ def identify(
     inputs: List[str] = Option(..., "--input", metavar="NAME", help="Input column (repeat for MIMO)."),
     outputs: List[str] = Option(..., "--output", metavar="NAME", help="Output column (repeat)."),
     excitation: Optional[Path] = Option(None, "--excitation", metavar="FILE",
-                                              help="The description `cvtsize excite` wrote."),
+                                        help="The description `cvtsize excite` wrote."),
     periods: Optional[int] = Option(None, "--periods", metavar="P", help="Use at most P periods."),
     discard: int = Option(0, "--discard", metavar="N", help="Periods to drop at each segment's start."),
     period: Optional[float] = Option(None, "--period", metavar="S", help="Without a description: "
-                                                                  "the period [s]."),
+                                                            "the period [s]."),
     f0: Optional[float] = Option(None, "--f0", metavar="HZ", help="Without a description: 1/period [Hz]."),
     slip: bool = Option(False, "--slip", help="Chapter 3's slip-mode criterion (eq. 3.32) "
-                                                    "on the first output / first input."),
+                                              "on the first output / first input."),
     slip_lines: tuple[int, int] = Option((28, 32), "--slip-lines", metavar="FIRST LAST",
-                                               help="Excited lines (from 1) it sums over."),
+                                         help="Excited lines (from 1) it sums over."),
     slip_reference: float = Option(90.0, "--slip-reference", metavar="DEG",
-                                         help="|θ_ref| [deg]."),
+                                   help="|θ_ref| [deg]."),
     slip_sign: str = Option("auto", "--slip-sign", metavar="SIGN",
-                                  help="θ_ref's sign: auto (the nearer of ±θ_ref to the data), "
-                                       "positive or negative."),
+                            help="θ_ref's sign: auto (the nearer of ±θ_ref to the data), "
+                                 "positive or negative."),
     slip_threshold: float = Option(20.0, "--slip-threshold", metavar="DEG", help="Macro-slip above [deg]."),
     format: str = Option("text", "--format", "-f", metavar="FORMAT",
-                               callback=format_choice("tables"), help="text, json or markdown."),
+                         callback=format_choice("tables"), help="text, json or markdown."),
     out: Optional[Path] = Option(None, "-o", metavar="FILE", help="FRF CSV to write (one per element for "
-                                                        "MIMO), with its figure."),
+                                                  "MIMO), with its figure."),
 ):
     """The BLA of measured data by the Fast LPM: noise and nonlinear levels, FRF files, slip."""
 

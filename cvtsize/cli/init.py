@@ -6,9 +6,8 @@ from enum import Enum
 from pathlib import Path
 from typing import Optional
 
-from .params import Argument, Exit, Option, echo
-
 from .common import EXIT_SPEC, guard
+from .params import Argument, Exit, Option, echo
 
 
 class Layout(str, Enum):
@@ -24,11 +23,11 @@ EXAMPLES = ("cs-pto", "cs-pto-thesis-gains", "scvt-truck")
 
 def init(
     path: Path = Argument(Path("cvtsize.yaml"), metavar="[PATH]",
-                                help="Spec file to create (default cvtsize.yaml)."),
+                          help="Spec file to create (default cvtsize.yaml)."),
     layout: Layout = Option(Layout.pto, "--layout", metavar="LAYOUT", help="pto or scvt."),
     example: Optional[str] = Option(None, "--example", metavar="NAME",
-                                          help="Write a bundled design instead of a starter: "
-                                               + ", ".join(EXAMPLES) + "."),
+                                    help="Write a bundled design instead of a starter: "
+                                         + ", ".join(EXAMPLES) + "."),
 ):
     """Write a commented starter spec that passes `cvtsize check --strict`, or with --example
     one of the bundled designs (the thesis's reference CS-PTO, …); never overwrites."""

@@ -9,7 +9,7 @@ every ``cvtsize`` process, ~0.5–1.3× a whole ``python -c "import numpy"`` on 
 result-cache hit included, which needs none of them (issue 22; tests/benchmarks/cold_start.py).
 What cvtsize's commands declare is small: flags and ``--x/--no-x`` pairs; str, int, float,
 Path and Enum values; two-value tuples; repeatable options; single, optional and variadic
-arguments; ``min`` for whole numbers; a callback; an eager ``--version``.
+arguments; ``min`` for whole numbers; a callback.
 
 Types and records
 -----------------
@@ -60,13 +60,13 @@ class Declared:
     help: str = ""
     callback: object = None
     min: int | None = None
-    is_eager: bool = False
 
 
-def Option(default=None, *decls, metavar=None, help="", callback=None, min=None,  # noqa: N802
-           is_eager=False) -> Declared:
-    """An option: ``--name VALUE``, a flag (bool), or ``--x/--no-x``."""
-    return Declared("option", default, decls, metavar, help, callback, min, is_eager)
+def Option(default=None, *decls, metavar=None, help="", callback=None, min=None  # noqa: N802
+           ) -> Declared:
+    """An option: ``--name VALUE``, a flag (bool), or ``--x/--no-x``; ``callback(value)``
+    may return another value or raise BadParameter."""
+    return Declared("option", default, decls, metavar, help, callback, min)
 
 
 def Argument(default=None, *, metavar=None, help="") -> Declared:  # noqa: N802

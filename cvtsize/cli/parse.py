@@ -1,25 +1,35 @@
 """The command line's parser: a command's arguments → the keyword arguments of its function,
 by click's rules (what the command line did under typer): options anywhere among the
-arguments, ``--`` ends them; ``--name VALUE``, ``--name=VALUE``, ``-n VALUE``, ``-nVALUE``,
-``-qv`` (flags together); an option's value is the next word even when it starts with ``-``;
-a flag given twice keeps the last; ``-h``/``--help`` anywhere shows the help (unless a word
-before it is wrong).  Values are converted after parsing, in the signature's order: the
-declared type, ``min``, then the option's callback.
+arguments (a group's options stop at the command's name), ``--`` ends them; ``--name VALUE``,
+``--name=VALUE``, ``-n VALUE``, ``-nVALUE``, ``-qv`` (flags together, ``-h`` among them); an
+option's value is the next word even when it starts with ``-``; an option given twice keeps
+the last (a list option keeps each); ``-h``/``--help`` shows the help, unless a word is wrong
+(an unknown option, a missing value).  Then the values, as click processes them: the
+options given in the order they were given, the arguments, the parameters not given in the
+signature's order (a required one missing is the error) — each converted to its declared
+type, checked against ``min``, then passed to its callback — and last, words left over.
 
 Errors are Usage(message): cli/__init__.py prints the usage line, ``Try '… -h' for help.``
-and ``Error: message``, and exits 2 — the messages are click's ("No such option: --bogus",
-"Missing argument 'SPEC...'.", "Invalid value for '--jobs' / '-j': 0 is not in the range
-x>=1.").
+and ``Error: message``, and exits 2 — click's messages ("No such option: --bogus", "Missing
+argument 'SPEC...'.", "Invalid value for '--jobs' / '-j': 0 is not in the range x>=1."),
+the words the user typed shown with their control characters escaped.
 
 Functions
 ---------
-parse(params, argv)   → {name: value}; raises Help (``-h`` given) or Usage
+parse(params, argv)        → {name: value}; raises Help (``-h`` given) or Usage
+split(params, argv, stop)  → Given: the options' words by name, in order, and the positional
+                             words (``stop``: options end at the first positional, a group's)
+shown(word)                a word as an error message shows it
 """
 from __future__ import annotations
 
+from collections import deque
+
+from ..records import dataclass
 from .params import BadParameter
 
 HELP = ("-h", "--help")
+_HELP = object()   # the help option's entry among the names
 
 
 class Usage(Exception):
@@ -30,9 +40,26 @@ class Help(Exception):
     """``-h``/``--help`` was given."""
 
 
+@dataclass(frozen=True)
+class Given:
+    """What the words said: each option's words by name (a list option: one entry per
+    occurrence), the names in the order first given, the positional words, and whether help
+    was asked for."""
+
+    values: dict
+    order: list
+    positional: list
+    helped: bool
+
+
+def shown(word: str) -> str:
+    """``word`` with its control characters escaped (an error message never writes them)."""
+    return "".join(c if c.isprintable() else repr(c)[1:-1] for c in str(word))
+
+
 def _lookup(params) -> dict:
-    """option name → (Param, the value a flag name sets)."""
-    names = {}
+    """option name → (Param, the value a flag name sets); the help option's names too."""
+    names = {h: (_HELP, True) for h in HELP}
     for p in params:
         for o in p.opts:
             names[o] = (p, True)
@@ -42,88 +69,94 @@ def _lookup(params) -> dict:
 
 
 def _no_such(name: str, names) -> Usage:
+    """click's message: a long option's near names as its possible options."""
     import difflib
 
-    close = difflib.get_close_matches(name, [n for n in list(names) + ["--help"]
-                                             if n.startswith("--")])
-    msg = f"No such option: {name}"
-    if len(close) == 1:
-        msg += f" Did you mean {close[0]}?"
-    elif close:
-        msg += f" (Possible options: {', '.join(sorted(close))})"
+    msg = f"No such option: {shown(name)}"
+    if name.startswith("--"):
+        close = difflib.get_close_matches(name, [n for n in names if n.startswith("--")])
+        if close:
+            msg += f" (Possible options: {', '.join(sorted(close))})"
     return Usage(msg)
 
 
 def _take(p, name, attached, words) -> tuple:
-    """The words an option takes: its attached value (``--x=v``, ``-xv``) or the next ones."""
+    """The words an option takes: its attached value (``--x=v``, ``-xv``) first, then the next
+    words as many as it takes."""
     if attached is not None:
-        if p.arity != 1:
-            raise Usage(f"Option '{name}' requires {p.arity} arguments.")
-        return (attached,)
+        words.appendleft(attached)
     if len(words) < p.arity:
         need = "an argument" if p.arity == 1 else f"{p.arity} arguments"
         raise Usage(f"Option '{name}' requires {need}.")
-    taken = tuple(words[:p.arity])
-    del words[:p.arity]
-    return taken
+    return tuple(words.popleft() for _ in range(p.arity))
 
 
-def _option(word, words, names, given) -> None:
-    """Record one option word (and the values it takes) in ``given``."""
+def _set(p, name, flag, attached, words, state) -> None:
+    """One option name's effect on ``state`` (values, order, help)."""
+    values, order, helped = state
+    if p is _HELP:
+        if attached is not None:
+            raise Usage(f"Option '{name}' does not take a value.")
+        helped.append(True)
+        return
+    if p.arity == 0:
+        if attached is not None:
+            raise Usage(f"Option '{name}' does not take a value.")
+        values[p.name] = flag
+    else:
+        taken = _take(p, name, attached, words)
+        if p.multiple:
+            values.setdefault(p.name, []).append(taken)
+        else:
+            values[p.name] = taken
+    if p.name not in order:
+        order.append(p.name)
+
+
+def _option(word, words, names, state) -> None:
+    """Record one option word (and the values it takes)."""
     if word.startswith("--"):
         name, eq, attached = word.partition("=")
         if name not in names:
             raise _no_such(name, names)
         p, flag = names[name]
-        if p.arity == 0:
-            if eq:
-                raise Usage(f"Option '{name}' does not take a value.")
-            given[p.name] = flag
-            return
-        _store(p, _take(p, name, attached if eq else None, words), given)
+        _set(p, name, flag, attached if eq else None, words, state)
         return
-    for i, ch in enumerate(word[1:], 1):   # -qv, -fjson
+    for i, ch in enumerate(word[1:], 1):   # -qv, -fjson, -qh
         name = "-" + ch
         if name not in names:
             raise _no_such(name, names)
         p, flag = names[name]
-        if p.arity == 0:
-            given[p.name] = flag
+        if p is _HELP or p.arity == 0:
+            _set(p, name, flag, None, words, state)
             continue
-        rest = word[i + 1:]
-        _store(p, _take(p, name, rest or None, words), given)
+        _set(p, name, flag, word[i + 1:] or None, words, state)
         return
 
 
-def _store(p, values, given) -> None:
-    if p.multiple:
-        given.setdefault(p.name, []).append(values)
-    else:
-        given[p.name] = values
-
-
-def _split(params, argv) -> tuple:
-    """(options given: name → words, the positional words); Help when -h was given."""
-    names, given, positional = _lookup(params), {}, []
-    words, helped = list(argv), False
+def split(params, argv, stop: bool = False) -> Given:
+    """The words of ``argv`` sorted into options and positional words."""
+    names, words = _lookup(params), deque(argv)
+    state = ({}, [], [])
+    positional = []
     while words:
-        word = words.pop(0)
+        word = words.popleft()
         if word == "--":
             positional += words
             break
-        if word in HELP:
-            helped = True
-        elif word.startswith("-") and len(word) > 1:
-            _option(word, words, names, given)
+        if word.startswith("-") and len(word) > 1:
+            _option(word, words, names, state)
         else:
             positional.append(word)
-    if helped:
-        raise Help()
-    return given, positional
+            if stop:
+                positional += words
+                break
+    return Given(state[0], state[1], positional, bool(state[2]))
 
 
-def _arguments(params, positional) -> dict:
-    """The positional words, by argument: one each, the rest to a list argument."""
+def _arguments(params, positional) -> tuple:
+    """({argument: its words}, the words left over): one word each, the rest to a list
+    argument."""
     args = [p for p in params if p.decl.kind == "argument"]
     out, rest = {}, list(positional)
     for k, p in enumerate(args):
@@ -135,10 +168,7 @@ def _arguments(params, positional) -> dict:
             rest = rest[n:]
         elif rest:
             out[p.name] = (rest.pop(0),)
-    if rest:
-        s = "" if len(rest) == 1 else "s"
-        raise Usage(f"Got unexpected extra argument{s} ({' '.join(rest)})")
-    return out
+    return out, rest
 
 
 def _convert(p, words):
@@ -146,14 +176,14 @@ def _convert(p, words):
     try:
         values = tuple(p.convert(w) for w in words)
     except ValueError as exc:
-        raise Usage(f"Invalid value for {p.label}: {exc}") from None
+        raise Usage(f"Invalid value for {p.label}: {shown(exc)}") from None
     if p.decl.min is not None and any(v < p.decl.min for v in values):
         bad = next(v for v in values if v < p.decl.min)
         raise Usage(f"Invalid value for {p.label}: {bad} is not in the range x>={p.decl.min}.")
     return values if p.arity > 1 else values[0]
 
 
-def _value(p, given):
+def _value(p, given: dict):
     if p.name not in given:
         if p.required:
             what = "argument" if p.decl.kind == "argument" else "option"
@@ -170,16 +200,23 @@ def _value(p, given):
 
 def parse(params, argv) -> dict:
     """The keyword arguments of the command for ``argv`` (the words after its name)."""
-    given, positional = _split(params, argv)
-    given.update(_arguments(params, positional))
+    given = split(params, argv)
+    if given.helped:
+        raise Help()
+    args, extra = _arguments(params, given.positional)
+    values = {**given.values, **args}
+    order = given.order + [p.name for p in params if p.name in args]
+    rank = {name: i for i, name in enumerate(order)}
     out = {}
-    for p in sorted(params, key=lambda q: not q.decl.is_eager):
-        value = _value(p, given)
+    for p in sorted(params, key=lambda q: rank.get(q.name, len(rank))):
+        value = _value(p, values)
         if p.decl.callback is not None:
             try:
                 value = p.decl.callback(value)
             except BadParameter as exc:
                 raise Usage(f"Invalid value for {p.label}: {exc}") from None
         out[p.name] = value
-    return out
-
+    if extra:
+        s = "" if len(extra) == 1 else "s"
+        raise Usage(f"Got unexpected extra argument{s} ({' '.join(map(shown, extra))})")
+    return {p.name: out[p.name] for p in params}

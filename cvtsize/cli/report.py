@@ -6,11 +6,10 @@ import tempfile
 from pathlib import Path
 from typing import Optional
 
-from .params import Argument, Exit, Option, echo
-
 from ..records import dataclass
 from .common import (EXIT_PASS, EXIT_SPEC, check_ignore, echo_errors, guard, jobs_of, jobs_option,
                      spec_paths, write_output)
+from .params import Argument, Exit, Option, echo
 
 
 @dataclass(frozen=True)
@@ -26,15 +25,15 @@ class ReportOptions:
 def report(
     specs: list[str] = Argument(..., metavar="SPEC...", help="Spec YAML files or folders."),
     output: Optional[Path] = Option(None, "--output", "-o", metavar="PATH",
-                                          help="Markdown file to write (several specs: a folder, "
-                                               "one <spec>.md each; default: stdout)."),
+                                    help="Markdown file to write (several specs: a folder, "
+                                         "one <spec>.md each; default: stdout)."),
     template: Optional[Path] = Option(None, "--template", metavar="FILE",
-                                            help="A jinja2 template of your own (sandboxed)."),
+                                      help="A jinja2 template of your own (sandboxed)."),
     strict: bool = Option(False, "--strict", help="Fail on model-validity warnings too."),
     ignore: list[str] = Option([], "--ignore", metavar="ID",
-                                     help="Waive a check (id or pattern; repeatable)."),
+                               help="Waive a check (id or pattern; repeatable)."),
     plots: bool = Option(True, "--plots/--no-plots",
-                               help="With -o: draw the figures into <report>_files/ next to it."),
+                         help="With -o: draw the figures into <report>_files/ next to it."),
     jobs: Optional[int] = jobs_option("Draw the figures on N processes (default: $CVTSIZE_JOBS, "
                                       "else one per core when there are enough; 1: this "
                                       "process alone)."),

@@ -5,9 +5,8 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Optional
 
-from .params import Option
-
 from .common import EXIT_PASS, guard, write_output
+from .params import Option
 
 
 def schema_text() -> str:
@@ -30,9 +29,9 @@ def study_schema_text() -> str:
 
 def schema(
     output: Optional[Path] = Option(None, "--output", "-o", metavar="FILE",
-                                          help="File to write (default: stdout)."),
+                                    help="File to write (default: stdout)."),
     study: bool = Option(False, "--study", help="The study file's schema instead "
-                                                      "(cvtsize sweep / size)."),
+                                                "(cvtsize sweep / size)."),
 ):
     """Print the spec's JSON Schema (draft-07, as yaml-language-server reads it)."""
 

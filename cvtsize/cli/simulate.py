@@ -5,9 +5,8 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Optional
 
-from .params import Argument, Exit, Option, echo
-
 from .common import EXIT_FAIL, EXIT_PASS, EXIT_SPEC, emit, format_choice, guard
+from .params import Argument, Exit, Option, echo
 
 
 def _with_cycle(loaded, cycle: str):
@@ -37,14 +36,14 @@ def _with_cycle(loaded, cycle: str):
 
 def simulate(
     spec: Path = Argument(..., metavar="SPEC",
-                                help="Spec YAML file (layout pto, with a control section)."),
+                          help="Spec YAML file (layout pto, with a control section)."),
     cycle: Optional[str] = Option(None, "--cycle", metavar="CYCLE",
-                                        help="'whtc' or a CSV (time_s, engine_speed_rpm[, "
-                                             "load_power_kw]); default: the spec's."),
+                                  help="'whtc' or a CSV (time_s, engine_speed_rpm[, "
+                                       "load_power_kw]); default: the spec's."),
     format: str = Option("text", "--format", "-f", metavar="FORMAT",
-                               callback=format_choice("tables"), help="text, json or markdown."),
+                         callback=format_choice("tables"), help="text, json or markdown."),
     output: Optional[Path] = Option(None, "--output", "-o", metavar="DIR",
-                                          help="Folder for the time series (CSV) and the figure."),
+                                    help="Folder for the time series (CSV) and the figure."),
 ):
     """Run the design through a drive cycle; exit 1 when a simulation check fails."""
 

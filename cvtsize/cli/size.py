@@ -9,9 +9,8 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Optional
 
-from .params import Argument, Exit, Option, echo
-
 from .common import EXIT_FAIL, EXIT_PASS, emit, format_choice, guard, usage
+from .params import Argument, Exit, Option, echo
 
 
 def _check_options(output, study) -> None:
@@ -66,13 +65,13 @@ def _verify(study, result, output):
 
 def size(
     study: Path = Argument(..., metavar="STUDY", help="Study file with design: and "
-                                                             "minimize:."),
+                                                       "minimize:."),
     output: Optional[Path] = Option(None, "--output", "-o", metavar="FILE",
-                                          help="Write the sized spec (YAML) here."),
+                                    help="Write the sized spec (YAML) here."),
     format: str = Option("text", "--format", "-f", metavar="FORMAT",
-                               callback=format_choice("tables"), help="text, json or markdown."),
+                         callback=format_choice("tables"), help="text, json or markdown."),
     figures: Optional[Path] = Option(None, "--figures", metavar="DIR",
-                                           help="Draw the figures (PNG) into DIR."),
+                                     help="Draw the figures (PNG) into DIR."),
 ):
     """Find the design that minimizes a result with every check passing."""
 

@@ -8,9 +8,8 @@ import sys
 from pathlib import Path
 from typing import Optional
 
-from .params import Argument, Exit, Option, echo
-
 from .common import EXIT_INTERNAL, EXIT_PASS, EXIT_SPEC, emit, format_choice, guard, usage
+from .params import Argument, Exit, Option, echo
 
 OUTPUT_SUFFIXES = (".csv", ".parquet")
 
@@ -31,21 +30,21 @@ def check_output(cmd: str, output, resume: bool) -> None:
 def sweep(
     study: Path = Argument(..., metavar="STUDY", help="Study file (YAML)."),
     output: Optional[Path] = Option(None, "--output", "-o", metavar="FILE",
-                                          help="Rows to write: results.csv or results.parquet."),
+                                    help="Rows to write: results.csv or results.parquet."),
     format: str = Option("text", "--format", "-f", metavar="FORMAT",
-                               callback=format_choice("tables"), help="text, json or markdown."),
+                         callback=format_choice("tables"), help="text, json or markdown."),
     workers: Optional[int] = Option(None, "--workers", metavar="N", min=1,
-                                          help="Local processes (default: every core)."),
+                                    help="Local processes (default: every core)."),
     scheduler: Optional[str] = Option(None, "--scheduler", metavar="ADDRESS",
-                                            help="A Dask scheduler (tcp://HOST:PORT) to run on."),
+                                      help="A Dask scheduler (tcp://HOST:PORT) to run on."),
     resume: bool = Option(False, "--resume",
-                                help="Keep the rows -o (and its journal) has; run the rest."),
+                          help="Keep the rows -o (and its journal) has; run the rest."),
     max_rows: Optional[int] = Option(None, "--max-rows", metavar="N", min=0,
-                                           help="Designs listed in the output (the summary "
-                                                "always covers all)."),
+                                     help="Designs listed in the output (the summary "
+                                          "always covers all)."),
     figures: Optional[Path] = Option(None, "--figures", metavar="DIR",
-                                           help="Draw the figures (PNG) into DIR; markdown "
-                                                "links them."),
+                                     help="Draw the figures (PNG) into DIR; markdown "
+                                          "links them."),
 ):
     """Run every design of STUDY; failure probabilities, sensitivities, figures."""
 
