@@ -238,14 +238,17 @@ def test_the_documented_layer_table_is_the_layer_table():
 def test_functions_take_at_most_six_positional_parameters():
     """≤ 6 parameters passed by position (self/cls not counted): more is a record's job.
     Keyword-only options are named at every call (``make_check(…, passed=…, unit=…)``) and do not
-    count.  The command functions of cvtsize/cli* are exempt: a command declares each
+    count.  The command functions (cli.COMMANDS) are exempt: a command declares each
     command-line option as a parameter (cli/params.py)."""
+    from cvtsize.cli import COMMANDS
+
+    commands = {c.__name__ for c in COMMANDS}
     found = set()
     for f in _sources():
         rel = f.relative_to(ROOT).as_posix()
-        if rel.startswith("cvtsize/cli"):
-            continue
         for node in _nodes(f):
+            if rel.startswith("cvtsize/cli/") and getattr(node, "name", None) in commands:
+                continue
             if isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef)):
                 a = node.args
                 names = [x.arg for x in a.posonlyargs + a.args]
