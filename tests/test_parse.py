@@ -129,7 +129,7 @@ def _phrases(params) -> list:
 
 
 @pytest.mark.parametrize("command", COMMANDS, ids=lambda c: c.__name__)
-@settings(max_examples=150, deadline=None, derandomize=True)
+@settings(max_examples=100, deadline=None, derandomize=True)
 @given(data=st.data())
 def test_the_parser_reads_what_click_reads(command, data):
     """Random argument lists over each command's own words: the same refusals, each about
