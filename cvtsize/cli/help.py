@@ -3,7 +3,10 @@ terminal (at most 100 columns), the Arguments and Options as definition lists, e
 with its metavar (or its name in capitals, never a Python type) and ``[default: …]``,
 ``[x>=1]``, ``[required]`` — the layout and the wrapping rules of click's HelpFormatter
 (``wrap_text``, ``write_dl``: a first column of at most 30 characters, two spaces), which the
-command line used before it dropped typer (cli/params.py says why).
+command line used before it dropped typer (cli/params.py says why).  ``wrap``,
+``definitions`` and ``usage_line`` follow click 8's ``formatting.py`` (BSD-3-Clause,
+© Pallets), rewritten on the standard library's textwrap; tests/test_parse.py and
+tests/test_review.py read the help they write.
 
 Functions
 ---------
