@@ -19,17 +19,11 @@ from cvtsize.cli.parse import Help, Usage, parse
 
 
 def _click_type(p):
-    item = p.convert
     if p.choices:
         return click.Choice(list(p.choices))
-    if item is Path:
-        return click.Path(path_type=Path)
-    if getattr(item, "__name__", "") == "convert":   # int or float (params._number)
-        kind = item("1")
-        if isinstance(kind, int):
-            return click.IntRange(min=p.decl.min) if p.decl.min is not None else click.INT
-        return click.FLOAT
-    return click.STRING
+    if p.item is int:
+        return click.IntRange(min=p.decl.min) if p.decl.min is not None else click.INT
+    return {float: click.FLOAT, Path: click.Path(path_type=Path)}.get(p.item, click.STRING)
 
 
 def _callback(p):

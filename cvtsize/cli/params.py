@@ -80,6 +80,7 @@ class Param:
 
     name: str                 # the function's parameter
     decl: Declared
+    item: object              # the type of one value (bool, int, float, str, Path, an Enum)
     convert: object           # str → value (one item)
     arity: int                # values per occurrence (0: a flag)
     multiple: bool            # an option given again adds (a list); an argument takes the rest
@@ -146,14 +147,14 @@ def _param(name, tp, decl: Declared) -> Param:
     choices = tuple(m.value for m in item) if isinstance(item, type) and \
         issubclass(item, enum.Enum) else ()
     if decl.kind == "argument":
-        return Param(name, decl, _converter(item), 1, multiple, choices=choices)
+        return Param(name, decl, item, _converter(item), 1, multiple, choices=choices)
     names = decl.decls or ("--" + name.replace("_", "-"),)
     first = names[0].split("/")
     opts = tuple(o.strip() for o in first[:1]) + tuple(names[1:])
     secondary = tuple(o.strip() for o in first[1:])
     if item is bool:
-        return Param(name, decl, bool, 0, False, opts, secondary)
-    return Param(name, decl, _converter(item), arity, multiple, opts, choices=choices)
+        return Param(name, decl, bool, bool, 0, False, opts, secondary)
+    return Param(name, decl, item, _converter(item), arity, multiple, opts, choices=choices)
 
 
 def params_of(fn) -> tuple:
