@@ -95,9 +95,11 @@ def make_check(id, stage, *, passed, value, limit, unit, message, severity="erro
     message when the check fails (``message`` then states the pass), so that a failed check
     never reads like a passed one."""
     def conv(x):   # NaN / inf (no solution) is reported as "no value"
-        from .units import to_unit
+        if x is None or not math.isfinite(float(x)):
+            return None
+        from .units import to_unit   # here: a stored check loads without numpy (cli/cache.py)
 
-        return None if x is None or not math.isfinite(float(x)) else round(float(to_unit(x, unit)), 10)
+        return round(float(to_unit(x, unit)), 10)
 
     text = message if passed or fail is None else fail
     return Check(id, stage, severity, bool(passed), conv(value), conv(limit), unit, text,

@@ -243,5 +243,4 @@ def pint_unit(unit: str) -> tuple[float, tuple, bool]:
 
 def pretty(unit: str) -> str:
     """Unit as printed in tables (N*m → N·m, cm^2 → cm², '-' stays '-')."""
-    return (unit.replace("*", "·").replace("^2", "²").replace("^3", "³")
-            .replace("s^2", "s²"))
+    return unit.replace("*", "·").replace("^2", "²").replace("^3", "³")

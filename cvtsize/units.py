@@ -36,7 +36,7 @@ import re
 import numpy as np
 
 from .unit_grammar import UnitError   # one error type for every unit problem
-from .unit_grammar import pretty  # noqa: F401 - tables print units without numpy (report/tables.py)
+from .unit_grammar import pretty  # noqa: F401 - defined without numpy, for report/tables.py
 
 TWO_PI = 2.0 * math.pi
 
@@ -302,5 +302,3 @@ def unit_of_json_key(key: str) -> str:
     json_suffix, the longest suffix first; '' for a key without one (plain SI)."""
     hits = [(len(s), u) for u, s in _SUFFIX.items() if key.endswith("_" + s)]
     return max(hits)[1] if hits else ""
-
-

@@ -266,7 +266,6 @@ def test_the_cache_lives_in_the_current_folder_and_no_cache_writes_nothing(runne
     assert head["files"] == [] and len(head["key"]) == len(hashlib.sha256().hexdigest())
 
 
-
 def test_a_hit_of_the_pre_commit_hooks_form_loads_no_spec_model_stage_or_numpy(tmp_path):
     """`check -q` served from the cache reads the stored checks alone: a new process imports
     neither the spec models (pydantic, PyYAML) nor a stage nor numpy, and prints what the run

@@ -242,12 +242,12 @@ def test_functions_take_at_most_six_positional_parameters():
     command-line option as a parameter (cli/params.py)."""
     from cvtsize.cli import COMMANDS
 
-    commands = {c.__name__ for c in COMMANDS}
+    commands = {f"cvtsize/cli/{c.__name__}.py:{c.__name__}" for c in COMMANDS}
     found = set()
     for f in _sources():
         rel = f.relative_to(ROOT).as_posix()
         for node in _nodes(f):
-            if rel.startswith("cvtsize/cli/") and getattr(node, "name", None) in commands:
+            if f"{rel}:{getattr(node, 'name', '')}" in commands:
                 continue
             if isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef)):
                 a = node.args

@@ -253,6 +253,62 @@ def test_ctrl_c_is_exit_130_without_a_traceback(monkeypatch, capsys):
     assert "Traceback" not in capsys.readouterr().err
 
 
+def test_a_check_worker_interrupted_ends_without_its_traceback():
+    """Ctrl-C reaches every process of a `check -j N` (the terminal signals the process
+    group): a worker ends on it (cli/runs.py _quiet), its traceback not printed."""
+    import subprocess
+    import sys
+
+    code = ("import multiprocessing as mp, os, signal, time\n"
+            "from concurrent.futures import ProcessPoolExecutor\n"
+            "from concurrent.futures.process import BrokenProcessPool\n"
+            "from cvtsize.cli.runs import _quiet\n"
+            "with ProcessPoolExecutor(1, mp_context=mp.get_context('fork'), initializer=_quiet)"
+            " as pool:\n"
+            "    pid = pool.submit(os.getpid).result()   # then idle, waiting for work\n"
+            "    os.kill(pid, signal.SIGINT)\n"
+            "    time.sleep(1.0)\n"
+            "    try:\n        pool.submit(os.getpid).result()\n        print('alive')\n"
+            "    except BrokenProcessPool:\n        print('ended')\n")
+    r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60)
+    assert r.stdout.strip() == "ended" and "Traceback" not in r.stderr, r.stderr
+
+
+@pytest.mark.parametrize("annotation, item, arity, multiple", [
+    ("Optional[int]", int, 1, False), ("int | None", int, 1, False),
+    ("Path | None", Path, 1, False), ("Optional[list[str]]", str, 1, True),
+    ("list[Path] | None", Path, 1, True), ("tuple[float, float]", float, 2, False),
+    ("List[str]", str, 1, True), ("bool", bool, 0, False),
+])
+def test_a_declared_type_is_read_whether_written_optional_or_with_a_bar(annotation, item, arity,
+                                                                         multiple):
+    from typing import List, Optional  # noqa: F401 - the annotations name them
+
+    from cvtsize.cli.params import Option
+
+    ns = {"Option": Option, "Path": Path, "Optional": Optional, "List": List}
+    exec(f"def cmd(x: {annotation} = Option(None, '--x')):\n    pass", ns)   # noqa: S102
+    (p,) = params_of(ns["cmd"])
+    assert (p.item, p.arity, p.multiple) == (item, arity, multiple)
+
+
+def test_an_undeclarable_type_is_an_error_where_the_command_is_declared():
+    from cvtsize.cli.params import Option
+
+    def cmd(x: dict = Option(None, "--x")):
+        pass
+
+    with pytest.raises(TypeError, match="declare str, int, float, Path"):
+        params_of(cmd)
+
+
+def test_help_and_version_act_in_the_order_given(capsys):
+    assert run(["-h", "--version"], "cvtsize") == 0
+    assert capsys.readouterr().out.startswith("Usage: cvtsize ")
+    assert run(["--version", "-h"], "cvtsize") == 0
+    assert capsys.readouterr().out.startswith("cvtsize ")
+
+
 def test_no_command_prints_the_help_as_a_usage_error_and_version_and_help_exit_0(capsys):
     assert run([], "cvtsize") == 2
     assert "Commands:" in capsys.readouterr().err

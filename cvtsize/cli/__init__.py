@@ -20,7 +20,7 @@ cli/files.py (paths in and out) and cli/runs.py (running specs: in worker proces
 the result cache of cli/cache.py).  Output of every command: report/document.py and
 report/formats/.
 Exit codes: 0 pass; 1 a design check failed (or a warning under --strict); 2 bad spec or
-usage; 3 internal error.
+usage; 3 internal error; 5 nothing checked; 130 interrupted (Ctrl-C).
 """
 from __future__ import annotations
 
@@ -71,9 +71,10 @@ def _write(text: str, err: bool = False) -> None:
     """Help or the version on stdout (a closed pipe: quiet, exit 1, as click)."""
     from .files import stdout_closed
 
+    stream = sys.stderr if err else sys.stdout
     try:
-        (sys.stderr if err else sys.stdout).write(text)
-        sys.stdout.flush()
+        stream.write(text)
+        stream.flush()
     except BrokenPipeError:
         stdout_closed(1)
 
@@ -96,7 +97,8 @@ def _group(argv, prog: str):
         given = split(params_of(version), argv, stop=True)
     except Usage as exc:
         return _usage_error(prog, usage, str(exc))
-    if given.values.get("version"):
+    eager = [n for n in given.order if n in ("help", "version")]
+    if eager[:1] == ["version"]:   # the eager options act in the order given, as click's
         from .. import __version__
 
         _write(f"cvtsize {__version__}\n")

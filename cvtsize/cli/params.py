@@ -4,9 +4,10 @@ default: required), as typer declares them — read by cli/parse.py (the parser)
 (the help), with the standard library only.
 
 Why not typer: a command line built with typer imports typer, its own copy of click and
-pydantic (typer builds a pydantic validator per option) before a command runs — ~150 ms of
-every ``cvtsize`` process, ~0.5–1.3× a whole ``python -c "import numpy"`` on this machine, a
-result-cache hit included, which needs none of them (issue 22; tests/benchmarks/cold_start.py).
+pydantic (typer builds a pydantic validator per option) before a command runs — ~50 ms of
+every ``cvtsize`` process, and ~150 ms (~1.3× a whole ``python -c "import numpy"`` on this
+machine) of a result-cache hit, which needs no pydantic (issue 22;
+tests/benchmarks/cold_start.py, check_cache.py).
 What cvtsize's commands declare is small: flags and ``--x/--no-x`` pairs; str, int, float,
 Path and Enum values; two-value tuples; repeatable options; single, optional and variadic
 arguments; ``min`` for whole numbers; a callback.
@@ -43,10 +44,24 @@ class BadParameter(Exception):
 
 
 def echo(message="", err: bool = False) -> None:
-    """``message`` and a newline on stdout (``err``: stderr), flushed."""
+    """``message`` and a newline on stdout (``err``: stderr), flushed; to a stream that is no
+    terminal without ANSI escape sequences (as click.echo: a spec path or a value the user
+    wrote may hold them)."""
     stream = sys.stderr if err else sys.stdout
-    stream.write(f"{message}\n")
+    text = str(message)
+    if "\x1b" in text and not _is_tty(stream):
+        import re
+
+        text = re.sub(r"\x1b\[[;?0-9]*[a-zA-Z]", "", text)
+    stream.write(f"{text}\n")
     stream.flush()
+
+
+def _is_tty(stream) -> bool:
+    try:
+        return stream.isatty()
+    except (AttributeError, ValueError):
+        return False
 
 
 @dataclass(frozen=True)
@@ -103,10 +118,11 @@ class Param:
 def _unwrap(tp):
     """(the item type, arity, multiple) of an annotation: Optional[X] is X; list[X] repeats;
     tuple[X, Y] takes two values (of one type)."""
+    import types
     import typing
 
     origin, args = typing.get_origin(tp), typing.get_args(tp)
-    if origin is typing.Union:
+    if origin is typing.Union or origin is getattr(types, "UnionType", None):
         rest = [a for a in args if a is not type(None)]
         return _unwrap(rest[0])
     if origin in (list, tuple) and args:
@@ -130,7 +146,10 @@ def _converter(tp):
         return _number(int, "integer")
     if tp is float:
         return _number(float, "float")
-    return Path if tp is Path else str
+    if tp in (str, Path):
+        return tp
+    raise TypeError(f"a command-line value of type {tp!r}: declare str, int, float, Path, "
+                    "an Enum, or a list, tuple or Optional of one")
 
 
 def _number(kind, word):

@@ -47,7 +47,7 @@ class Given:
     was asked for."""
 
     values: dict
-    order: list
+    order: list               # "help" among them where -h came
     positional: list
     helped: bool
 
@@ -98,6 +98,8 @@ def _set(p, name, flag, attached, words, state) -> None:
         if attached is not None:
             raise Usage(f"Option '{name}' does not take a value.")
         helped.append(True)
+        if "help" not in order:   # its place among the eager options (cli: --version)
+            order.append("help")
         return
     if p.arity == 0:
         if attached is not None:
@@ -205,7 +207,7 @@ def parse(params, argv) -> dict:
         raise Help()
     args, extra = _arguments(params, given.positional)
     values = {**given.values, **args}
-    order = given.order + [p.name for p in params if p.name in args]
+    order = [n for n in given.order if n != "help"] + [p.name for p in params if p.name in args]
     rank = {name: i for i, name in enumerate(order)}
     out = {}
     for p in sorted(params, key=lambda q: rank.get(q.name, len(rank))):

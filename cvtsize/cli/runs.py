@@ -96,13 +96,29 @@ def outcomes(paths, batch: Batch = Batch()) -> list:
 
 def _quiet() -> None:
     """A worker's start: numeric warnings stay off stderr, and pydantic loads no plugins, as
-    in the main process."""
+    in the main process; a Ctrl-C (the terminal signals every process of the command) ends it
+    without its traceback — the main process reports the interruption, exit 130."""
+    import signal
     import warnings
 
     from .startup import without_pydantic_plugins
 
     without_pydantic_plugins()
     warnings.filterwarnings("ignore", category=RuntimeWarning)
+    signal.signal(signal.SIGINT, _interrupted)
+
+
+def _interrupted(signum, frame):
+    """A worker's Ctrl-C: the KeyboardInterrupt that ends it, as Python's own handler raises,
+    after its stderr is pointed at /dev/null (multiprocessing prints the traceback of a worker
+    that ends on an exception)."""
+    import os
+
+    try:
+        os.dup2(os.open(os.devnull, os.O_WRONLY), 2)
+    except OSError:
+        pass
+    raise KeyboardInterrupt
 
 
 def _context():

@@ -54,9 +54,19 @@ def header(label: str, unit: str) -> str:
 
 def shown(x, unit, d):
     """SI value x in ``unit`` with ``d`` decimals (\u2013 for none)."""
-    from ..units import to_unit
+    return fmt(_to_unit()(x, unit), d)
 
-    return fmt(to_unit(x, unit), d)
+
+def _to_unit():
+    """units.to_unit, imported at the first conversion (units imports numpy, which a cached
+    ``check -q`` does not need)."""
+    global _TO_UNIT
+    if _TO_UNIT is None:
+        from ..units import to_unit as _TO_UNIT
+    return _TO_UNIT
+
+
+_TO_UNIT = None
 
 
 def stage_tables(stage) -> list[Table]:
