@@ -317,3 +317,12 @@ def test_no_command_prints_the_help_as_a_usage_error_and_version_and_help_exit_0
     assert run(["-h"], "cvtsize") == 0
     out = capsys.readouterr().out
     assert all(f"  {c.__name__} " in out for c in COMMANDS)
+
+
+def test_a_message_to_a_pipe_carries_no_ansi_escape(capsys):
+    """echo, as click.echo: a spec path or a value the user wrote may hold an escape
+    sequence; a stream that is no terminal gets the text without it."""
+    from cvtsize.cli.params import echo
+
+    echo("x\x1b[2J\x1b[31m.yaml: <document>: file not found", err=True)
+    assert capsys.readouterr().err == "x.yaml: <document>: file not found\n"
