@@ -255,23 +255,24 @@ def test_ctrl_c_is_exit_130_without_a_traceback(monkeypatch, capsys):
 
 def test_a_check_worker_interrupted_ends_without_its_traceback():
     """Ctrl-C reaches every process of a `check -j N` (the terminal signals the process
-    group): a worker ends on it (cli/runs.py _quiet), its traceback not printed."""
+    group): a worker set up as cli/runs.py sets them up (``_quiet``) ends on it, waiting for
+    work or not, and prints no traceback."""
     import subprocess
     import sys
 
-    code = ("import multiprocessing as mp, os, signal, time\n"
-            "from concurrent.futures import ProcessPoolExecutor\n"
-            "from concurrent.futures.process import BrokenProcessPool\n"
+    code = ("import multiprocessing as mp, os, signal\n"
             "from cvtsize.cli.runs import _quiet\n"
-            "with ProcessPoolExecutor(1, mp_context=mp.get_context('fork'), initializer=_quiet)"
-            " as pool:\n"
-            "    pid = pool.submit(os.getpid).result()   # then idle, waiting for work\n"
-            "    os.kill(pid, signal.SIGINT)\n"
-            "    time.sleep(1.0)\n"
-            "    try:\n        pool.submit(os.getpid).result()\n        print('alive')\n"
-            "    except BrokenProcessPool:\n        print('ended')\n")
+            "def idle(conn):\n    _quiet()\n    conn.send('ready')\n    conn.recv()\n"
+            "ctx = mp.get_context('fork')\n"
+            "here, there = ctx.Pipe()\n"
+            "p = ctx.Process(target=idle, args=(there,))\n"
+            "p.start()\n"
+            "assert here.recv() == 'ready'\n"
+            "os.kill(p.pid, signal.SIGINT)\n"
+            "p.join(30)\n"
+            "print('ended' if p.exitcode is not None else 'alive')\n")
     r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60)
-    assert r.stdout.strip() == "ended" and "Traceback" not in r.stderr, r.stderr
+    assert r.stdout.strip() == "ended" and "Traceback" not in r.stderr, r.stdout + r.stderr
 
 
 @pytest.mark.parametrize("annotation, item, arity, multiple", [
