@@ -28,7 +28,7 @@ import sys
 
 from . import check, diff, excite, identify, init, report, schema, simulate
 from . import size, sweep   # the study commands (issue 21)
-from .params import Exit
+from .params import Exit, Option
 
 #: every command, in the order `cvtsize -h` lists them
 COMMANDS = (check.check, report.report, diff.diff, simulate.simulate, schema.schema,
@@ -36,7 +36,10 @@ COMMANDS = (check.check, report.report, diff.diff, simulate.simulate, schema.sch
             sweep.sweep, size.size)   # the study commands (issue 21)
 
 DOC = "Design sizing of pulley-type CVT systems from a YAML spec."
-OPTIONS = (("--version", "Print the version and exit."),)
+
+
+def group_options(version: bool = Option(False, "--version", help="Print the version and exit.")):
+    """`cvtsize`'s own options, before a command's name (declared as a command's are)."""
 
 
 def prog_name() -> str:
@@ -86,29 +89,25 @@ def _group(argv, prog: str):
     import difflib
 
     from . import help
-    from .params import Option, params_of
+    from .params import params_of
     from .parse import Usage, shown, split
 
-    def version(version: bool = Option(False, "--version")):
-        """The group's one option."""
-
-    usage = help.usage_line(prog, "[OPTIONS] COMMAND [ARGS]...", help.width())
+    params = params_of(group_options)
+    usage = help.usage_line(prog, help.GROUP_PIECES, help.width())
     try:
-        given = split(params_of(version), argv, stop=True)
+        given = split(params, argv, stop=True)
     except Usage as exc:
         return _usage_error(prog, usage, str(exc))
-    eager = [n for n in given.order if n in ("help", "version")]
-    if eager[:1] == ["version"]:   # the eager options act in the order given, as click's
+    # the eager options act in the order given, as click's
+    first = next((n for n in given.order if n in ("help", "version")), None)
+    if first == "version":
         from .. import __version__
 
         _write(f"cvtsize {__version__}\n")
         return 0
-    if given.helped:
-        _write(help.group_help(prog, COMMANDS, DOC, OPTIONS))
-        return 0
-    if not argv:                    # click's no_args_is_help: the help, as a usage error
-        _write(help.group_help(prog, COMMANDS, DOC, OPTIONS), err=True)
-        return 2
+    if first == "help" or not argv:   # no words: click's no_args_is_help, a usage error
+        _write(help.group_help(prog, COMMANDS, DOC, params), err=not argv)
+        return 0 if argv else 2
     if not given.positional:
         return _usage_error(prog, usage, "Missing command.")
     name, words = given.positional[0], given.positional[1:]
@@ -149,9 +148,10 @@ def run(argv=None, prog: str | None = None) -> int:
 
     without_pydantic_plugins()   # before the spec models build their validators (startup.py)
     _session()
+    prog = prog or prog_name()
     try:
-        picked = _group(sys.argv[1:] if argv is None else list(argv), prog or prog_name())
-        return picked if isinstance(picked, int) else _command(*picked, prog or prog_name())
+        picked = _group(sys.argv[1:] if argv is None else list(argv), prog)
+        return picked if isinstance(picked, int) else _command(*picked, prog)
     except KeyboardInterrupt:
         return 130
     except SystemExit as exc:    # sys.exit in a command: its code, or its message and 1

@@ -12,6 +12,8 @@ specs_reading(paths, roots)    → the specs that read a data file among ``paths
 write_atomic(path, text)       through a temporary file in the same folder
 ensure_writable(path, option)  raise UsageError before any work when ``path`` cannot be written
 stdout_closed(code)            exit quietly with ``code`` after a broken pipe
+to_devnull(fd)                 a file descriptor pointed at /dev/null (a closed pipe, a worker's
+                               stderr after Ctrl-C: cli/runs.py)
 umask()                        the process's file-creation mask
 """
 from __future__ import annotations
@@ -188,8 +190,21 @@ def stdout_closed(code: int):
     """After a BrokenPipeError: point stdout at /dev/null (no second error at exit) and exit
     with ``code`` quietly."""
     try:
-        devnull = os.open(os.devnull, os.O_WRONLY)
-        os.dup2(devnull, sys.stdout.fileno())
-    except (OSError, ValueError):
+        to_devnull(sys.stdout.fileno())
+    except ValueError:   # a stream without a file descriptor
         pass
     raise SystemExit(code)
+
+
+def to_devnull(fd: int) -> None:
+    """Point file descriptor ``fd`` at /dev/null (where it cannot be, leave it)."""
+    try:
+        devnull = os.open(os.devnull, os.O_WRONLY)
+    except OSError:
+        return
+    try:
+        os.dup2(devnull, fd)
+    except OSError:
+        pass
+    finally:
+        os.close(devnull)

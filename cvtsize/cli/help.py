@@ -13,7 +13,7 @@ Functions
 width()                                   the help's width: the terminal's (COLUMNS) less 2,
                                           at most 98, at least 50
 command_help(prog, name, fn, params)      the help of one command
-group_help(prog, commands, doc, options)  ``cvtsize -h``: its options and every command's
+group_help(prog, commands, doc, params)   ``cvtsize -h``: its options and every command's
                                           first sentence
 usage_line(prog, pieces, w)               ``Usage: PROG PIECES``, wrapped to ``w``
 pieces(params)                            ``[OPTIONS]`` and a command's arguments
@@ -26,6 +26,7 @@ import textwrap
 
 MAX_WIDTH = 100
 HELP_ROW = ("-h, --help", "Show this message and exit.")
+GROUP_PIECES = "[OPTIONS] COMMAND [ARGS]..."   # `cvtsize`'s own usage line
 
 
 def width() -> int:
@@ -160,20 +161,25 @@ def command_help(prog: str, name: str, fn, params) -> str:
     if doc:
         parts.append(wrap(doc.partition("\f")[0], w, "  "))
     args = [(argument_label(p), _help_cell(p)) for p in params if p.decl.kind == "argument"]
-    opts = [(option_label(p), _help_cell(p)) for p in params if p.decl.kind == "option"]
-    opts.append(HELP_ROW)
-    for title, rows in (("Arguments", args), ("Options", opts)):
+    for title, rows in (("Arguments", args), ("Options", _option_rows(params))):
         if rows:
             parts.append("\n".join([f"{title}:"] + definitions(rows, w)))
     return "\n\n".join(parts) + "\n"
 
 
-def group_help(prog: str, commands, doc: str, options) -> str:
-    """``cvtsize -h``: the usage, the tool's line, its options and the commands' summaries."""
+def _option_rows(params) -> list:
+    """The Options list: each option's label and help, then -h."""
+    return [(option_label(p), _help_cell(p)) for p in params
+            if p.decl.kind == "option"] + [HELP_ROW]
+
+
+def group_help(prog: str, commands, doc: str, params) -> str:
+    """``cvtsize -h``: the usage, the tool's line, its options (``params``) and the commands'
+    summaries."""
     w = width()
     rows = [(c.__name__, first_sentence(inspect.getdoc(c) or "")) for c in commands]
-    return "\n\n".join([usage_line(prog, "[OPTIONS] COMMAND [ARGS]...", w), wrap(doc, w, "  "),
-                        "\n".join(["Options:"] + definitions(list(options) + [HELP_ROW], w)),
+    return "\n\n".join([usage_line(prog, GROUP_PIECES, w), wrap(doc, w, "  "),
+                        "\n".join(["Options:"] + definitions(_option_rows(params), w)),
                         "\n".join(["Commands:"] + definitions(rows, w))]) + "\n"
 
 

@@ -101,7 +101,12 @@ class Param:
     multiple: bool            # an option given again adds (a list); an argument takes the rest
     opts: tuple = ()          # option names that set it (for a flag: to True)
     secondary: tuple = ()     # --no-x: set a flag to False
-    choices: tuple = ()       # an Enum's values
+
+    @property
+    def choices(self) -> tuple:
+        """An Enum's values (else none)."""
+        enumerated = isinstance(self.item, type) and issubclass(self.item, enum.Enum)
+        return tuple(m.value for m in self.item) if enumerated else ()
 
     @property
     def required(self) -> bool:
@@ -163,17 +168,15 @@ def _number(kind, word):
 
 def _param(name, tp, decl: Declared) -> Param:
     item, arity, multiple = _unwrap(tp)
-    choices = tuple(m.value for m in item) if isinstance(item, type) and \
-        issubclass(item, enum.Enum) else ()
     if decl.kind == "argument":
-        return Param(name, decl, item, _converter(item), 1, multiple, choices=choices)
+        return Param(name, decl, item, _converter(item), 1, multiple)
     names = decl.decls or ("--" + name.replace("_", "-"),)
     first = names[0].split("/")
     opts = tuple(o.strip() for o in first[:1]) + tuple(names[1:])
     secondary = tuple(o.strip() for o in first[1:])
     if item is bool:
         return Param(name, decl, bool, bool, 0, False, opts, secondary)
-    return Param(name, decl, item, _converter(item), arity, multiple, opts, choices=choices)
+    return Param(name, decl, item, _converter(item), arity, multiple, opts)
 
 
 def params_of(fn) -> tuple:

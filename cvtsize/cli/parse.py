@@ -43,13 +43,16 @@ class Help(Exception):
 @dataclass(frozen=True)
 class Given:
     """What the words said: each option's words by name (a list option: one entry per
-    occurrence), the names in the order first given, the positional words, and whether help
-    was asked for."""
+    occurrence), the names in the order first given ("help" among them where -h came), and
+    the positional words."""
 
     values: dict
-    order: list               # "help" among them where -h came
+    order: list
     positional: list
-    helped: bool
+
+    @property
+    def helped(self) -> bool:
+        return "help" in self.order
 
 
 def shown(word: str) -> str:
@@ -92,12 +95,11 @@ def _take(p, name, attached, words) -> tuple:
 
 
 def _set(p, name, flag, attached, words, state) -> None:
-    """One option name's effect on ``state`` (values, order, help)."""
-    values, order, helped = state
+    """One option name's effect on ``state`` (values, order)."""
+    values, order = state
     if p is _HELP:
         if attached is not None:
             raise Usage(f"Option '{name}' does not take a value.")
-        helped.append(True)
         if "help" not in order:   # its place among the eager options (cli: --version)
             order.append("help")
         return
@@ -139,7 +141,7 @@ def _option(word, words, names, state) -> None:
 def split(params, argv, stop: bool = False) -> Given:
     """The words of ``argv`` sorted into options and positional words."""
     names, words = _lookup(params), deque(argv)
-    state = ({}, [], [])
+    state = ({}, [])
     positional = []
     while words:
         word = words.popleft()
@@ -153,7 +155,7 @@ def split(params, argv, stop: bool = False) -> Given:
             if stop:
                 positional += words
                 break
-    return Given(state[0], state[1], positional, bool(state[2]))
+    return Given(state[0], state[1], positional)
 
 
 def _arguments(params, positional) -> tuple:
@@ -179,8 +181,8 @@ def _convert(p, words):
         values = tuple(p.convert(w) for w in words)
     except ValueError as exc:
         raise Usage(f"Invalid value for {p.label}: {shown(exc)}") from None
-    if p.decl.min is not None and any(v < p.decl.min for v in values):
-        bad = next(v for v in values if v < p.decl.min)
+    bad = next((v for v in values if v < p.decl.min), None) if p.decl.min is not None else None
+    if bad is not None:
         raise Usage(f"Invalid value for {p.label}: {bad} is not in the range x>={p.decl.min}.")
     return values if p.arity > 1 else values[0]
 

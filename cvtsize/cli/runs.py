@@ -112,12 +112,9 @@ def _interrupted(signum, frame):
     """A worker's Ctrl-C: the KeyboardInterrupt that ends it, as Python's own handler raises,
     after its stderr is pointed at /dev/null (multiprocessing prints the traceback of a worker
     that ends on an exception)."""
-    import os
+    from .files import to_devnull
 
-    try:
-        os.dup2(os.open(os.devnull, os.O_WRONLY), 2)
-    except OSError:
-        pass
+    to_devnull(2)
     raise KeyboardInterrupt
 
 
