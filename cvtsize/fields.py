@@ -3,22 +3,22 @@
 Q(kind, description, gt=, ge=, lt=, le=)   a float field of a unit kind (units.KINDS): a bare
                                           number in the kind's default unit or "3000 rpm";
                                           bounds in SI, reported in the field's own unit
-Section                                    base model: unknown keys are errors, frozen
+Section, Field                             the section base (cvtsize/section.py): unknown keys
+                                          are errors, frozen; a field's default, constraints
 field_metadata(info), usual_of(info), unit_of(info), bounds_of(info)   what a declared field
                                           carries (Bounds: its possible range, element-wise)
 
 Kept apart from spec/model.py so that model families (cvtsize/models/) can declare their
 own spec sections without importing the whole spec.
 """
-# no `from __future__ import annotations`: pydantic would re-evaluate every Q(...) string
+# no `from __future__ import annotations`: the sections read their annotations as objects
 
 import math
 import typing
 from typing import Annotated, Literal, Optional
 
-from pydantic import BaseModel, BeforeValidator, ConfigDict, Field, WithJsonSchema
-
 from .records import dataclass
+from .section import Field, Quantity, Section
 from .units import KINDS, PHYSICAL, USUAL, UnitError, parse_quantity, pretty, si_factor
 
 DEG = math.pi / 180
@@ -63,7 +63,7 @@ def bounds_of(info) -> "Bounds | None":
 
 
 def field_metadata(info):
-    """Every metadata item of a pydantic field, its own first, then those of the types it
+    """Every metadata item of a declared field (section.FieldInfo), its own first, then those of the types it
     wraps (``Optional[Q(...)]``, ``list[Q(...)]``), depth first."""
     yield from info.metadata
 
@@ -151,8 +151,7 @@ def Q(kind: str, description: str, *, gt=None, ge=None, lt=None, le=None, why: s
     else:
         u = Usual(usual[0], usual[1], source or "engineering practice")
     schema["x-usual"] = [None if b is None else float(f"{b / f:.12g}") for b in (u.lo, u.hi)]
-    return Annotated[float, BeforeValidator(_parse), Field(description=desc),
-                     WithJsonSchema(schema), u, Bounds(kind, cap, gt, ge, lt, le)]
+    return Annotated[float, Quantity(_parse, desc, schema), u, Bounds(kind, cap, gt, ge, lt, le)]
 
 
 @dataclass(frozen=True)
@@ -210,16 +209,6 @@ def _span(lo, hi, unit, f) -> str:
     from .units import fmt, num
 
     return fmt(lo, unit, f) if lo == hi else f"{num(lo, unit, f)} … {fmt(hi, unit, f)}"
-
-
-class Section(BaseModel):
-    # NaN and ±inf are refused in every float field, quantities or not (κ-fit constants …).
-    # defer_build: a section's own validator is built when it is first used on its own; a
-    # layout's model builds the schema of every section it holds in one go, so the ~50
-    # sections do not each build a validator at import that a check never calls (nor the
-    # other layout's sections).  Validation is the same either way.
-    model_config = ConfigDict(extra="forbid", frozen=True, allow_inf_nan=False,
-                              defer_build=True)
 
 
 class FittedOnSpec(Section):

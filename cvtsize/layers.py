@@ -21,6 +21,8 @@ LAYERS = (
               "converting and formatting results"),
     ("defaults", "named numerical defaults, read by the spec rules and the stages and shown "
                  "in the assumptions table"),
+    ("section", "spec sections: frozen records validated from their annotations (pydantic "
+                "only as the twin that words a bad spec's errors and writes the schema)"),
     ("fields", "spec field building blocks: quantity fields with units and ranges, the "
                "strict section base"),
     ("results", "Check, StageOutput, RunResult, Outcome: what a run produces"),

@@ -353,10 +353,12 @@ def test_diff_keeps_rows_with_the_same_label_apart(runner, tmp_path):
 #: what the start-up path of `check` without a simulation never imports (README
 #: "Performance"): the simulation's and the report's libraries, and what cvtsize keeps off it
 #: — pydantic's plugin loader with importlib.metadata (cli/startup.py), numpy.ma (which
-#: np.unique imports: physics/grids.py), the terminal renderer's rich for JSON
+#: np.unique imports: physics/grids.py), the terminal renderer's rich for JSON, and pydantic:
+#: a good spec is validated by the sections' own engine (cvtsize/section/)
 NOT_ON_THE_CHECK_PATH = ("numba", "scipy", "matplotlib", "pint", "jinja2", "tabulate",
                          "importlib.metadata", "pydantic.plugin._loader", "numpy.ma", "rich",
                          "typer", "click",   # the command line is its own (cli/params.py)
+                         "pydantic", "pydantic_core", "annotated_types", "cvtsize.section.twin",
                          # the simulation stage beyond what the pipeline reads of it (its
                          # name, needs, applies): its runs, plants, checks and result records
                          "cvtsize.sim", "cvtsize.stages.simulation.runs",

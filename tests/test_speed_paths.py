@@ -27,7 +27,7 @@ def test_path_at_is_the_scan_of_every_path_on_every_line():
 
 
 def _plain_outside(spec, prefix=""):
-    from pydantic import BaseModel
+    from cvtsize.section import Section as BaseModel
 
     out = []
     for name, info in type(spec).model_fields.items():

@@ -82,12 +82,18 @@ def test_without_pydantic_plugins_is_a_no_op_once_pydantic_has_looked():
     assert r.stdout.split() == ["True"], r.stderr
 
 
-def test_a_library_user_keeps_pydantic_plugins():
-    """Only the command line turns the plugins off: a program that loads and runs a spec
-    through the library has pydantic's own loader."""
+def test_a_library_user_keeps_pydantic_plugins(tmp_path):
+    """Only the command line turns the plugins off: a program that validates a spec through
+    the library has pydantic's own loader.  A good spec imports no pydantic at all; a bad one
+    is worded by the sections' pydantic twins (cvtsize/section/twin.py)."""
     from conftest import SPEC
 
-    r = _run("import sys\nfrom cvtsize.spec import load_spec\n"
+    bad = tmp_path / "bad.yaml"
+    bad.write_text(SPEC.read_text().replace("max_acceleration:", "max_acceleratio:"))
+    r = _run("import sys\nfrom cvtsize.spec import SpecErrors, load_spec\n"
              f"load_spec({str(SPEC)!r})\n"
+             "print('pydantic' in sys.modules)\n"
+             f"try:\n    load_spec({str(bad)!r})\nexcept SpecErrors as exc:\n"
+             "    print(exc.errors[0].message.startswith('unknown key'))\n"
              "print(hasattr(sys.modules['pydantic.plugin._loader'], 'entry_points'))\n")
-    assert r.stdout.split() == ["True"], r.stderr
+    assert r.stdout.split() == ["False", "True", "True"], r.stderr

@@ -26,7 +26,7 @@ __all__ = ["LoadedSpec", "Spec", "SpecError", "SpecErrors", "data_files", "load_
            "validate_data"]
 
 
-def __getattr__(name):   # the pydantic models load on first use (model families import .fields)
+def __getattr__(name):   # the section models load on first use (model families import .fields)
     if name == "Spec":
         from . import model
 
@@ -55,10 +55,10 @@ class LoadedSpec:
 
 
 def _model_at(model, loc):
-    """The pydantic model class that owns the last element of ``loc``."""
+    """The section class that owns the last element of ``loc``."""
     import typing
 
-    from pydantic import BaseModel
+    from ..section import Section as BaseModel
 
     cur = model
     for part in loc[:-1]:
@@ -209,8 +209,6 @@ def _unknown_key(cls, loc, missing):
 def validate_data(data: dict, lines: LineMap, file: str):
     """Validate loaded YAML data into the spec model of its layout; raise SpecErrors with the
     line of each error."""
-    from pydantic import ValidationError
-
     from . import model
     from .consistency import consistency
 
@@ -223,7 +221,11 @@ def validate_data(data: dict, lines: LineMap, file: str):
     cls = ns.layouts[layout]
     try:
         spec = cls.model_validate(data)
-    except ValidationError as exc:
+    except ValueError as exc:    # pydantic's ValidationError, from the section's twin
+        from pydantic import ValidationError
+
+        if not isinstance(exc, ValidationError):
+            raise
         raise SpecErrors(_errors(exc, cls, ns.layouts, lines, file)) from None
     problems = consistency(spec)
     if problems:

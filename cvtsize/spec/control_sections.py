@@ -1,12 +1,12 @@
 """The control section's plain parts (section 2.4): the operating grid, the valve G_h, the
 bounds, margins, controller structure and as-built gains.  The section itself, with a part per
 registered shift model, is built in spec/model.py."""
-# no `from __future__ import annotations`: pydantic would re-evaluate every Q(...) string
+# no `from __future__ import annotations`: the sections read their annotations as objects
 
 import math
 from typing import Literal, Optional
 
-from pydantic import Field
+from ..section import Field
 
 from ..defaults import CONTROL_INTEGRAL_TIMES
 from ..fields import DEG, RPM, Q, Section

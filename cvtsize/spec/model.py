@@ -1,4 +1,4 @@
-"""The spec: pydantic v2 models of a cvtsize YAML file.
+"""The spec: the section models of a cvtsize YAML file (cvtsize/section.py).
 
 Every numeric field is a *quantity*: a bare number is read in the unit named in
 the field's description; a string with a unit ("3000 rpm", "40 bar",
@@ -31,12 +31,12 @@ The sections that depend on the model registries (ClampingSpec, ShiftModelParams
 ShiftModelsSpec, ControlSpec, PtoSpec, ScvtSpec, Spec) are built by ``current()``, again
 whenever a model is registered; ``from cvtsize.spec.model import Spec`` gives the current.
 """
-# no `from __future__ import annotations`: pydantic would re-evaluate every Q(...) string
+# no `from __future__ import annotations`: the sections read their annotations as objects
 
 from types import SimpleNamespace
-from typing import Annotated, ClassVar, Literal, Optional, Union
+from typing import ClassVar, Literal, Optional, Union
 
-from pydantic import Field, create_model
+from ..section import Field, create_model
 
 from ..fields import RPM, Q, Section
 from ..models.kappa import REGISTRY as KAPPA_MODELS
@@ -273,7 +273,7 @@ def _build() -> SimpleNamespace:
         waive: list[WaiverSpec] = Field([], description="Accepted findings, each with its reason")
 
     layouts = {"pto": PtoSpec, "scvt": ScvtSpec}
-    Spec = Annotated[Union[PtoSpec, ScvtSpec], Field(discriminator="layout")]
+    Spec = Union[PtoSpec, ScvtSpec]     # a union on ``layout`` (validate_data picks the branch)
     return SimpleNamespace(ClampingSpec=ClampingSpec, ShiftModelParams=ShiftModelParams,
                            ShiftModelsSpec=ShiftModelsSpec, ControlSpec=ControlSpec,
                            PtoSpec=PtoSpec, ScvtSpec=ScvtSpec, layouts=layouts, Spec=Spec)

@@ -16,12 +16,12 @@ from __future__ import annotations
 
 import re
 
-from pydantic import BaseModel
 
 from .. import defaults
 from ..records import dataclass
 from ..units import pretty, to_unit
 from ..fields import unit_of
+from ..section import Section
 
 
 @dataclass(frozen=True)
@@ -44,15 +44,15 @@ def _show(value, unit: str) -> str:
     return str(value)
 
 
-def defaults_used(spec: BaseModel, prefix: str = "") -> list[Provenance]:
+def defaults_used(spec: Section, prefix: str = "") -> list[Provenance]:
     """Every leaf field of ``spec`` that the spec file did not set (recursing into sections)."""
     out: list[Provenance] = []
     for name, info in type(spec).model_fields.items():
         value = getattr(spec, name)
         path = f"{prefix}.{name}" if prefix else name
-        if isinstance(value, BaseModel):
+        if isinstance(value, Section):
             out.extend(defaults_used(value, path))
-        elif isinstance(value, list) and value and isinstance(value[0], BaseModel):
+        elif isinstance(value, list) and value and isinstance(value[0], Section):
             for i, item in enumerate(value):
                 out.extend(defaults_used(item, f"{path}[{i}]"))
         elif name not in spec.model_fields_set and value is not None:

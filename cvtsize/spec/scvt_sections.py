@@ -1,10 +1,10 @@
 """The series CVT's sections (layout scvt, chapter 4): the two variators, the driveline,
 the servo pumps, the shift-model points."""
-# no `from __future__ import annotations`: pydantic would re-evaluate every Q(...) string
+# no `from __future__ import annotations`: the sections read their annotations as objects
 
 from typing import Literal, Optional
 
-from pydantic import Field
+from ..section import Field
 
 from ..fields import RPM, Q, Section
 from .sections import SLOW, VariatorSpec

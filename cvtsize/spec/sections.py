@@ -2,12 +2,12 @@
 load, load cases, belt drives, variator, actuation, requirements, hydraulics, waivers.  SI
 after loading; every number a quantity field (cvtsize/fields.py).  The model families' and
 the layouts' sections are built in spec/model.py."""
-# no `from __future__ import annotations`: pydantic would re-evaluate every Q(...) string
+# no `from __future__ import annotations`: the sections read their annotations as objects
 
 import datetime
 from typing import Literal, Optional, Union
 
-from pydantic import Field
+from ..section import Field
 
 from ..fields import DEG, RPM, Q, Section
 

@@ -13,11 +13,11 @@ from __future__ import annotations
 
 from dataclasses import field
 
-from pydantic import BaseModel
 
 from ..records import dataclass
 from ..results import StageOutput, StageResult, make_check
 from ..fields import Usual, unit_of, usual_of
+from ..section import Section
 
 NAME = "plausibility"
 TITLE = "Plausibility: spec values against their usual ranges"
@@ -46,7 +46,7 @@ def _usual(cls, name, info):
     return _USUAL[key]
 
 
-def outside(spec: BaseModel, prefix: str = "", seen: list | None = None
+def outside(spec: Section, prefix: str = "", seen: list | None = None
             ) -> list[tuple[str, float, Usual, str]]:
     """(dotted path, value, its usual range, unit) of every value outside its usual range;
     `seen`, when given, collects the path of every value compared."""
@@ -54,10 +54,10 @@ def outside(spec: BaseModel, prefix: str = "", seen: list | None = None
     for name, info in type(spec).model_fields.items():
         value = getattr(spec, name)
         path = f"{prefix}.{name}" if prefix else name
-        if isinstance(value, BaseModel):
+        if isinstance(value, Section):
             out += outside(value, path, seen)
             continue
-        if isinstance(value, list) and value and isinstance(value[0], BaseModel):
+        if isinstance(value, list) and value and isinstance(value[0], Section):
             for i, item in enumerate(value):
                 out += outside(item, f"{path}[{i}]", seen)
             continue

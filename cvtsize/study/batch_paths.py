@@ -12,17 +12,16 @@ PathError                    a path that cannot be varied (``.path``, ``.message
 Varied                       one resolved path: its text, tuple, field, kind, Bounds, base value
 resolve(spec, text)          → Varied
 apply(spec, values)          the spec with the varied values ({tuple: array}) in place (arrays
-                             of shape (n, 1) in the pydantic tree, nothing validated)
+                             of shape (n, 1) in the section tree, nothing validated)
 si_text(x, kind)             a value as a spec string in SI that reads back bit for bit
 """
 from __future__ import annotations
 
 import re
 
-from pydantic import BaseModel
-
 from ..fields import Bounds, bounds_of, field_metadata
 from ..records import dataclass
+from ..section import Section
 
 #: a kind's SI unit as a spec string (factor 1: the value reads back exactly)
 SI_UNITS = {
@@ -54,7 +53,7 @@ class Varied:
     kind: str             # units.KINDS key
     bounds: Bounds        # its physically possible range
     base: float           # the base spec's value [SI]
-    info: object          # the pydantic FieldInfo (usual range, unit)
+    info: object          # the section.FieldInfo (usual range, unit)
 
 
 def parse(text: str) -> tuple:
@@ -82,13 +81,13 @@ def resolve(spec, text: str) -> Varied:
                                       f"{len(obj) if isinstance(obj, (list, tuple)) else 'no'} "
                                       "items)")
             obj = obj[key]
-            if isinstance(obj, BaseModel):
+            if isinstance(obj, Section):
                 field_path.append(f"[{key}]")
             continue
         if obj is None:
             raise PathError(text, f"the base spec has no {''.join(field_path)!r} section: give "
                                   "it there first")
-        if not isinstance(obj, BaseModel) or key not in type(obj).model_fields:
+        if not isinstance(obj, Section) or key not in type(obj).model_fields:
             raise PathError(text, f"no key {key!r} here in the spec")
         info = type(obj).model_fields[key]
         obj = getattr(obj, key)
@@ -96,7 +95,7 @@ def resolve(spec, text: str) -> Varied:
     if obj is None:
         raise PathError(text, "the base spec gives no value here: give one there first")
     if isinstance(obj, bool) or not isinstance(obj, float):
-        what = ("a section" if isinstance(obj, BaseModel) else "a list" if isinstance(obj, list)
+        what = ("a section" if isinstance(obj, Section) else "a list" if isinstance(obj, list)
                 else f"{obj!r}, not a quantity")
         raise PathError(text, f"not a numeric value of the base spec ({what})")
     bounds = bounds_of(info)
@@ -107,7 +106,7 @@ def resolve(spec, text: str) -> Varied:
 
 def apply(spec, values: dict):
     """``spec`` with ``values`` ({path tuple: array}) put in place by copies (model_copy: the
-    pydantic tree holds the arrays; nothing is validated — the batch checks the rules)."""
+    section tree holds the arrays; nothing is validated — the batch checks the rules)."""
     for path, x in values.items():
         spec = _put(spec, path, x)
     return spec

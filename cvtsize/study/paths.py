@@ -58,10 +58,10 @@ def _branches(annotation) -> list:
 
 
 def _model(annotation):
-    from pydantic import BaseModel
+    from ..section import Section
 
     for a in _branches(annotation):
-        if isinstance(a, type) and issubclass(a, BaseModel):
+        if isinstance(a, type) and issubclass(a, Section):
             return a
     return None
 
@@ -80,7 +80,7 @@ def _metadata(annotation) -> list:
 
 def _leaf(annotation, metadata, description):
     """(kind, unit, integer, read) of a numeric annotation, or None (not a number)."""
-    from pydantic import BeforeValidator, TypeAdapter
+    from ..section import Quantity
 
     for a in _branches(annotation):
         meta = list(metadata) + _metadata(a)
@@ -89,10 +89,14 @@ def _leaf(annotation, metadata, description):
             continue
         schema = next((m.json_schema for m in meta if isinstance(getattr(m, "json_schema", None),
                                                                  dict)), {})
-        parse_q = next((m.func for m in meta if isinstance(m, BeforeValidator)), None)
+        parse_q = next((m.func for m in meta if isinstance(m, Quantity)), None)
         if parse_q is not None and "x-kind" in schema:
             return schema["x-kind"], schema.get("x-unit", "-"), False, parse_q
-        adapter = TypeAdapter(typing.Annotated[(base, *meta)] if meta else base)
+        from pydantic import TypeAdapter
+
+        from ..section.twin import annotation as for_pydantic
+
+        adapter = TypeAdapter(for_pydantic(typing.Annotated[(base, *meta)] if meta else base))
 
         def read(v, adapter=adapter):
             from pydantic import ValidationError
@@ -114,7 +118,10 @@ def _step_field(cls, part, done):
                 else f" (keys there: {', '.join(fields)})")
         raise PathError(f"{_dotted(done + (part,))!r} is not in the spec{hint}")
     info = fields[part]
-    return info.annotation, list(info.metadata), info.description or ""
+    from ..section import Field as constrained
+
+    own = [constrained(**info.constraints)] if info.constraints else []
+    return info.annotation, list(info.metadata) + own, info.description or ""
 
 
 def _step_index(annotation, node, part, done):

@@ -5,8 +5,8 @@ without one must not pay for the simulation: numba and the kernel stay off its s
 path), and the same check in the default text format (the terminal renderer's path).
 
 Run:  python tests/benchmarks/cold_start.py [N]
-Also times what the dependencies cost by themselves (FLOOR: numpy, PyYAML, a pydantic model
-validated once), the floor under any check's start-up.
+Also times what the dependencies cost by themselves (FLOOR: numpy and PyYAML), the floor under
+any check's start-up.
 Prints the medians, wall and CPU time (user + system of each child process, from
 ``resource.getrusage(RUSAGE_CHILDREN)``), and the ratios to ``import numpy``; the goal is a
 ratio ≤ 3.  On a machine other jobs share, wall time swings with the load; the CPU ratio
@@ -39,20 +39,12 @@ def timed(cmd) -> tuple[float, float]:
     return process(cmd, ROOT, ENV)[:2]
 
 
-#: what the check's dependencies cost by themselves, whatever cvtsize does with them: numpy,
-#: PyYAML and a pydantic model of one constrained field, validated once, plugins off as in
-#: cvtsize (cli/startup.py) — the floor under a cvtsize check's start-up (its command line is
-#: its own: cli/params.py)
+#: what the check's dependencies cost by themselves, whatever cvtsize does with them: numpy and
+#: PyYAML reading a line — the floor under a cvtsize check's start-up (its command line is its
+#: own: cli/params.py; a good spec's sections validate without pydantic: cvtsize/section/)
 FLOOR = """
-from typing import Annotated
-import runpy
 import numpy, yaml
-# cvtsize's plugin stub from its file alone: importing cvtsize.cli would load every command
-runpy.run_path("cvtsize/cli/startup.py")["without_pydantic_plugins"]()
-from pydantic import BaseModel, Field
-class M(BaseModel):
-    x: Annotated[float, Field(ge=0)] = 1.0
-M.model_validate(yaml.safe_load("x: 2.0"))
+yaml.safe_load("x: 2.0")
 """
 
 

@@ -7,7 +7,7 @@ from __future__ import annotations
 import numpy as np
 from typing import Literal, Optional
 
-from pydantic import Field
+from ...section import Field
 
 from .. import FittedOn
 from ...fields import Q, Section

@@ -13,7 +13,7 @@ import numpy as np
 from typing import Optional
 
 from .. import FittedOn
-from pydantic import Field
+from ...section import Field
 
 from ...fields import FittedOnSpec, Q, Section
 from . import REGISTRY
