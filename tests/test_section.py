@@ -203,3 +203,43 @@ def test_the_twin_has_the_section_s_fields_defaults_and_descriptions():
                     todo.append(a)
                 stack += list(typing.get_args(a))
     assert len(seen) > 40
+
+
+def test_what_the_review_found_is_left_to_the_twin_or_matches_it():
+    """helper-29's cases: a lone surrogate in a str with a length (PyYAML's Python loader
+    reads one from "\\ud800"; pydantic refuses it), a section instance given inside data, a
+    constraint written inside Annotated next to a quantity — and what a generated section
+    class must do as pydantic's did (pickle through its module) or hold (its own defaults)."""
+    from typing import Annotated
+
+    from cvtsize.fields import Q
+    from cvtsize.section import Field, create_model
+    from cvtsize.spec.sections import EngineSpec, EngineSpeeds, LoadCase
+
+    with pytest.raises(Invalid):
+        LoadCase._fast({"name": "rated\ud800"})
+    with pytest.raises(ValidationError):
+        LoadCase.model_validate({"name": "rated\ud800"})
+    assert LoadCase._fast({"name": "Nennlast ü"}).name == "Nennlast ü"
+
+    speeds = EngineSpeeds.model_validate({"idle": 100, "overspeed": 200})
+    inside = {"speeds": speeds, "max_acceleration": 5, "name": ("tuple",)}   # the twin decides
+    with pytest.raises(ValidationError, match="name"):          # only the name is wrong
+        EngineSpec.model_validate(inside)
+    got = EngineSpec.model_validate({**inside, "name": "e", "max_acceleration": 5.0})
+    assert got.speeds == speeds and isinstance(got.speeds, EngineSpeeds)
+
+    X = create_model("X", a=(Annotated[Q("dimensionless", "a"), Field(le=1)], ...))
+    with pytest.raises(Invalid):
+        X._fast({"a": 0.5})
+    with pytest.raises(ValidationError):
+        X.model_validate({"a": 5})
+
+    clamping = model.current().PtoSpec.model_validate(DATA["cs-pto.yamlspecs"]).clamping
+    assert type(clamping).__module__ == "cvtsize.spec.model"
+    assert pickle.loads(pickle.dumps(clamping)) == clamping
+
+    grid = model.current().ControlSpec.model_fields["grid"].default
+    one = model.current().ControlSpec.model_validate({"valve": [{"name": "v", "gain": 1.0}]})
+    assert one.grid == grid and one.grid is not grid and one.grid.engine_speed is not \
+        grid.engine_speed

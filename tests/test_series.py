@@ -306,6 +306,19 @@ def test_bad_scvt_input_exits_2(runner, truck_variant, old, new, path, fragment)
     assert any(f": {path}: " in ln and fragment in ln for ln in r.stderr.splitlines()), r.stderr
 
 
+def test_a_pto_spec_read_as_scvt_names_the_layout(runner, tmp_path):
+    """The layout's own name in its messages (scvt's layout key has no default to show)."""
+    from conftest import REFERENCE
+
+    spec = tmp_path / "as-scvt.yaml"
+    spec.write_text(REFERENCE.read_text().replace("layout: pto", "layout: scvt", 1))
+    r = runner.invoke(app, ["check", str(spec)])
+    assert r.exit_code == 2
+    lines = r.stderr.splitlines()
+    assert any(": variators: layout 'scvt' needs a 'variators' section" in ln for ln in lines)
+    assert any(": hydraulics: 'hydraulics' is not used by layout 'scvt'" in ln for ln in lines)
+
+
 def test_pto_spec_is_unchanged_by_the_layout(reference_run):
     """specs/cs-pto.yaml still runs the pto stages only, with its design results."""
     assert [s.name for s in reference_run.stages] == ["plausibility", "kinematics", "geometry",

@@ -1,10 +1,11 @@
 """What a cvtsize process does first: pydantic without its plugin loader.
 
-The first time pydantic builds a validator (the spec models build theirs when a spec is first
-validated), it loads its plugins: it imports ``importlib.metadata`` (with email,
+The first time pydantic builds a validator (the sections' pydantic twins build theirs when a
+bad spec's errors are worded or the schema is written: cvtsize/section/twin.py; a good spec is
+validated without pydantic), it loads its plugins: it imports ``importlib.metadata`` (with email,
 zipfile, csv, …) and reads the entry points of every installed distribution, looking for the
-``pydantic`` group — ~40 ms of a cold ``cvtsize check`` measured on this machine (issue 22;
-tests/benchmarks/cold_start.py), for plugins that cvtsize does not use.
+``pydantic`` group — ~40 ms of a cold ``cvtsize check`` when the spec models were all
+pydantic's (issue 22; tests/benchmarks/cold_start.py), for plugins that cvtsize does not use.
 
 A plugin is an observer that another installed package registers on *every* pydantic
 validation in the process (an observability tool's tracing, say).  The command line runs

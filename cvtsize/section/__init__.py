@@ -218,7 +218,20 @@ def _section(cls):
     return check
 
 
-_PLAIN = {str: _exactly(str), bool: _exactly(bool), datetime.date: _exactly(datetime.date),
+def _str(v):
+    """A str that is valid Unicode (pydantic refuses a lone surrogate, which PyYAML's Python
+    loader can produce from a "\\ud800" escape, in a field with a length)."""
+    if type(v) is not str:
+        raise Invalid
+    if not v.isascii():
+        try:
+            v.encode("utf-8")
+        except UnicodeEncodeError:
+            raise Invalid from None
+    return v
+
+
+_PLAIN = {str: _str, bool: _exactly(bool), datetime.date: _exactly(datetime.date),
           float: _finite}
 
 
@@ -233,9 +246,10 @@ def _checker(ann):
     origin = typing.get_origin(ann)
     if origin is Annotated:
         q = next((m for m in ann.__metadata__ if isinstance(m, Quantity)), None)
-        others = [m for m in ann.__metadata__ if not isinstance(m, (Quantity, FieldInfo))]
-        if q is None or ann.__origin__ is not float or any(
-                type(m).__module__.startswith("pydantic") for m in others):
+        if q is None or ann.__origin__ is not float or any(   # constraints written inside
+                isinstance(m, FieldInfo) or type(m).__module__.startswith(("pydantic",
+                                                                          "annotated_types"))
+                for m in ann.__metadata__):
             return _never
         return _quantity(q)
     if origin is Union:
@@ -262,7 +276,13 @@ def _plan(cls):
 
 
 def _default(d):
-    return list(d) if type(d) is list else d
+    """A default as each instance gets it: its own copy of a list or a section (as pydantic's
+    deep copy of a mutable default)."""
+    if type(d) is list or isinstance(d, Section):
+        import copy
+
+        return copy.deepcopy(d)
+    return d
 
 
 def construct(cls, values: dict, fields_set):
@@ -376,8 +396,10 @@ def _dump(v):
 
 
 def create_model(name: str, *, __base__=Section, __doc__=None, __module__=None, **fields):
-    """A section class ``name`` from ``field=(annotation, default or Field(…) or ...)``."""
+    """A section class ``name`` from ``field=(annotation, default or Field(…) or ...)``, in
+    ``__module__`` (spec/model.py names its own: its classes pickle through its __getattr__)."""
+    module = __module__ or __base__.__module__
     ns = {"__annotations__": {k: a for k, (a, _) in fields.items()}, "__doc__": __doc__,
-          "__module__": __module__ or __base__.__module__, "__qualname__": name}
+          "__module__": module, "__qualname__": name}
     ns.update({k: d for k, (_, d) in fields.items() if d is not REQUIRED})
     return type(name, (__base__,), ns)

@@ -82,13 +82,16 @@ def annotation(ann):
 
 
 def _twin_value(v):
-    """A default as pydantic holds it: Section instances as twin instances (not validated)."""
+    """A value as pydantic holds it: Section instances as twin instances (not validated), in
+    lists and dicts too (a default, or a section given inside data)."""
     if isinstance(v, Section):
         model = twin(type(v))
         return model.model_construct(_fields_set=set(v.model_fields_set),
                                      **{k: _twin_value(x) for k, x in v.__dict__.items()})
-    if type(v) is list:
+    if isinstance(v, list):
         return [_twin_value(x) for x in v]
+    if isinstance(v, dict):
+        return {k: _twin_value(x) for k, x in v.items()}
     return v
 
 
@@ -105,7 +108,7 @@ def _ours(v):
 
 def validate(cls, data):
     """``data`` validated by the twin of ``cls``, as an instance of ``cls``."""
-    return _ours(twin(cls).model_validate(data))
+    return _ours(twin(cls).model_validate(_twin_value(data)))   # a section given inside as is
 
 
 def adapter(info) -> TypeAdapter:

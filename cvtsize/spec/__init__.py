@@ -159,12 +159,13 @@ def _layout_message(err, loc, cls, layouts) -> str | None:
     if len(loc) != 1:
         return None
     key = loc[0]
+    name = next(n for n, c in layouts.items() if c is cls)
     if err["type"] == "missing" and key in cls.REQUIRED:
-        return f"layout {cls.model_fields['layout'].default!r} needs a '{key}' section"
+        return f"layout {name!r} needs a '{key}' section"
     if err["type"] == "extra_forbidden":
         other = [n for n, c in layouts.items() if c is not cls and key in c.model_fields]
         if other:
-            return f"'{key}' is not used by layout {cls.model_fields['layout'].default!r}"
+            return f"'{key}' is not used by layout {name!r}"
     return None
 
 

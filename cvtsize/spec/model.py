@@ -160,7 +160,7 @@ def _clamping_spec():
             kappa[cls.section] = ((Optional[cls.Params], None) if cls.params_required
                                   else (cls.Params, cls.Params()))
     return create_model(
-        "ClampingSpec", __base__=Section,
+        "ClampingSpec", __base__=Section, __module__=__name__,
         __doc__="Absolute safety strategy, eq. 2.27: F_κ,d = cos β (τ_s + c_s τ_max) / (2 μ R_s).",
         c_s=(Q("dimensionless", "Safety constant c_s", ge=0), ...),
         tau_max=(Q("torque", "Torque τ_max of the absolute reserve (secondary shaft)", gt=0), ...),
@@ -184,7 +184,7 @@ def _shift_model_params():
     for cls in SHIFT_MODELS:
         fields.update(cls.scvt_fields)
     return create_model(
-        "ShiftModelParams", __base__=Section,
+        "ShiftModelParams", __base__=Section, __module__=__name__,
         __doc__="Per-variator constants of the shift models (eq. 2.14, 4.14–4.20).  A constant "
                 "left out is identified from the Ide model at ``shift_models.calibrate_at`` (the "
                 "models then agree there and their spread elsewhere is their structural "
@@ -199,7 +199,7 @@ def _control_spec():
         None, description=f"Parameters of shift model {cls.name!r} ({cls.equation})"))
         for cls in models}
     return create_model(
-        "ControlSpec", __base__=Section,
+        "ControlSpec", __base__=Section, __module__=__name__,
         __doc__="Shift dynamics and controller design (section 2.4, appendix A).",
         shift_model=(Literal[tuple(c.name for c in models)], Field(
             "ide", description="Shift model linearized in the speed loop (by name)")),
