@@ -59,7 +59,7 @@ class KappaModel:
 
     name: ClassVar[str] = ""
     section: ClassVar[str | None] = None   # e.g. "kappa_fit": clamping.kappa_fit
-    Params: ClassVar[type | None] = None   # pydantic model of that section
+    Params: ClassVar[type | None] = None   # the Section class of that section
     params_required: ClassVar[bool] = False   # the section has no defaults: the spec must give it
     order: ClassVar[int] = 100
     source: str = ""
