@@ -3,7 +3,7 @@
 Q(kind, description, gt=, ge=, lt=, le=)   a float field of a unit kind (units.KINDS): a bare
                                           number in the kind's default unit or "3000 rpm";
                                           bounds in SI, reported in the field's own unit
-Section, Field                             the section base (cvtsize/section.py): unknown keys
+Section, Field                             the section base (cvtsize/section/): unknown keys
                                           are errors, frozen; a field's default, constraints
 field_metadata(info), usual_of(info), unit_of(info), bounds_of(info)   what a declared field
                                           carries (Bounds: its possible range, element-wise)
@@ -32,6 +32,7 @@ class Usual:
     lo: float | None
     hi: float | None
     source: str
+    section_inert = True     # read by plausibility, not by validation (cvtsize/section/)
 
 
 @dataclass(frozen=True)
@@ -44,6 +45,7 @@ class Bounds:
     ge: float | None = None
     lt: float | None = None
     le: float | None = None
+    section_inert = True     # what Q's parser enforces; the metadata itself validates nothing
 
     def holds(self, x):
         """Element-wise over arrays of values (a batch of designs): True where a value passes."""
@@ -63,8 +65,8 @@ def bounds_of(info) -> "Bounds | None":
 
 
 def field_metadata(info):
-    """Every metadata item of a declared field (section.FieldInfo), its own first, then those of the types it
-    wraps (``Optional[Q(...)]``, ``list[Q(...)]``), depth first."""
+    """Every metadata item of a declared field (section.FieldInfo), its own first, then those
+    of the types it wraps (``Optional[Q(...)]``, ``list[Q(...)]``), depth first."""
     yield from info.metadata
 
     def inner(annotation):

@@ -53,7 +53,7 @@ def _both(data):
     """(the fast engine's result or None, the twin's result or None) for ``data``."""
     cls = model.current().layouts[model.layout_of(data)]
     try:
-        fast = cls._fast(data)
+        fast = cls.fast_validate(data)
     except Invalid:
         fast = None
     try:
@@ -152,7 +152,7 @@ def test_a_value_the_fast_engine_leaves_open_is_decided_by_the_twin():
     cls = model.current().ControlSpec
     data = {"valve": ({"name": "v", "gain": 1.0},), "frequency_points": 40.0}
     with pytest.raises(Invalid):
-        cls._fast(data)
+        cls.fast_validate(data)
     got = cls.model_validate(data)
     assert type(got) is cls and got.frequency_points == 40 and type(got.frequency_points) is int
     assert type(got.valve[0]).__name__ == "ValveSpec" and isinstance(got.valve[0], Section)
@@ -217,10 +217,10 @@ def test_what_the_review_found_is_left_to_the_twin_or_matches_it():
     from cvtsize.spec.sections import EngineSpec, EngineSpeeds, LoadCase
 
     with pytest.raises(Invalid):
-        LoadCase._fast({"name": "rated\ud800"})
+        LoadCase.fast_validate({"name": "rated\ud800"})
     with pytest.raises(ValidationError):
         LoadCase.model_validate({"name": "rated\ud800"})
-    assert LoadCase._fast({"name": "Nennlast ü"}).name == "Nennlast ü"
+    assert LoadCase.fast_validate({"name": "Nennlast ü"}).name == "Nennlast ü"
 
     speeds = EngineSpeeds.model_validate({"idle": 100, "overspeed": 200})
     inside = {"speeds": speeds, "max_acceleration": 5, "name": ("tuple",)}   # the twin decides
@@ -231,9 +231,20 @@ def test_what_the_review_found_is_left_to_the_twin_or_matches_it():
 
     X = create_model("X", a=(Annotated[Q("dimensionless", "a"), Field(le=1)], ...))
     with pytest.raises(Invalid):
-        X._fast({"a": 0.5})
+        X.fast_validate({"a": 0.5})
     with pytest.raises(ValidationError):
         X.model_validate({"a": 5})
+
+    class Unknown:        # metadata the fast engine does not know: the twin's to judge
+        pass
+
+    Y = create_model("Y", a=(Annotated[Q("dimensionless", "a"), Unknown()], ...),
+                     b=(float, 0.0))
+    with pytest.raises(Invalid):
+        Y.fast_validate({"a": 0.5})
+    assert Y.model_validate({"a": 0.5}).a == 0.5
+    with pytest.raises(ValidationError):              # beyond a float: refused, not a crash
+        Y.model_validate({"a": 0.5, "b": 10**400})
 
     clamping = model.current().PtoSpec.model_validate(DATA["cs-pto.yamlspecs"]).clamping
     assert type(clamping).__module__ == "cvtsize.spec.model"

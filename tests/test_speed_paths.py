@@ -27,14 +27,14 @@ def test_path_at_is_the_scan_of_every_path_on_every_line():
 
 
 def _plain_outside(spec, prefix=""):
-    from cvtsize.section import Section as BaseModel
+    from cvtsize.section import Section
 
     out = []
     for name, info in type(spec).model_fields.items():
         value, path = getattr(spec, name), f"{prefix}.{name}" if prefix else name
-        if isinstance(value, BaseModel):
+        if isinstance(value, Section):
             out += _plain_outside(value, path)
-        elif isinstance(value, list) and value and isinstance(value[0], BaseModel):
+        elif isinstance(value, list) and value and isinstance(value[0], Section):
             for i, item in enumerate(value):
                 out += _plain_outside(item, f"{path}[{i}]")
         elif usual_of(info) is not None:

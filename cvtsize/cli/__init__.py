@@ -146,7 +146,7 @@ def run(argv=None, prog: str | None = None) -> int:
     default), with everything written to stdout and stderr; Ctrl-C is exit 130, quietly."""
     from .startup import without_pydantic_plugins
 
-    without_pydantic_plugins()   # before the spec models build their validators (startup.py)
+    without_pydantic_plugins()   # before any pydantic validator is built (startup.py)
     _session()
     prog = prog or prog_name()
     try:

@@ -3,7 +3,8 @@ models (``control.shift_model``, and every one of them in the series CVT's compa
 
 Each family is a package with a ``REGISTRY``; each model is one module of that package
 holding one class that declares its name, its parameters (a spec section: a
-cvtsize.section.Section), what it was fitted on (provenance and validity range) and its derivatives.  The
+cvtsize.section.Section), what it was fitted on (provenance and validity range) and its
+derivatives.  The
 family's ``__init__`` imports every module of its package, so a new model is one new file
 (docs/architecture.md walks through it).
 

@@ -7,18 +7,21 @@ Section            base class: unknown keys are errors, frozen, NaN/±inf refuse
 Field(default, *, description=, min_length=, max_length=, ge=, gt=, le=, lt=,
       json_schema_extra=)      a field's default and constraints
 FieldInfo          what a declared field carries (annotation, metadata, default, description)
-Quantity           the marker of a quantity field (fields.Q): its parser, description, schema
+Quantity           the marker of a quantity field (fields.Q): its parser, description, schema;
+                   quantity_of(metadata) finds it
 create_model(name, __base__=, __doc__=, **fields)   a section class built from (annotation,
                    default or Field) pairs (the model registries' sections)
 
-Two engines read one declaration.  The fast one here accepts the plain values a YAML file
-holds (a dict per section, lists, str, bool, int, float, dates, quantity strings) and gives
-the values pydantic gives them; anything it does not take for certain — every invalid spec,
-and the rare valid input it leaves to pydantic (a tuple for a list, "2" for an int) — goes to
-the section's pydantic twin (section/twin.py), which decides: its errors are the spec's
-errors, word for word, and what it accepts is converted back.  So pydantic is imported only
-for a bad spec, the JSON Schema and studies' value checks, never for a good spec's check.
-tests/test_section.py holds the fast engine to the twin on random specs.
+Two engines read one declaration.  The fast one here (Section.fast_validate) accepts the
+plain values a YAML file holds (a dict per section, lists, str, bool, int, float, dates,
+quantity strings) and gives the values pydantic gives them; anything it does not take for
+certain — every invalid spec, and the rare valid input it leaves to pydantic (60.0 or "60" for
+a whole number, a quoted date, a tuple for a list) — goes to the section's pydantic twin
+(section/twin.py), which decides: its errors are the spec's errors, word for word, and what it
+accepts is converted back.  So a spec written in the plain forms (every bundled spec and
+starter) is checked without importing pydantic; a bad spec, the JSON Schema, studies' value
+checks and those rare forms import it.  tests/test_section.py holds the fast engine to the
+twin on random specs.
 """
 import datetime
 import math
@@ -33,6 +36,11 @@ class Invalid(Exception):
     """The fast engine does not accept a value for certain: the twin decides."""
 
 
+#: metadata of a field that neither engine acts on carries ``section_inert = True`` (fields.py:
+#: Usual, Bounds); any other item beside a Quantity sends the field to the twin
+INERT = "section_inert"
+
+
 class Quantity:
     """The marker of a quantity field in its ``Annotated[float, Quantity(…), …]``: ``func``
     reads a value into SI (raising ValueError with the spec's message), ``description`` and
@@ -42,6 +50,11 @@ class Quantity:
 
     def __init__(self, func, description: str, json_schema: dict):
         self.func, self.description, self.json_schema = func, description, json_schema
+
+
+def quantity_of(metadata):
+    """The Quantity among a field's metadata items, or None."""
+    return next((m for m in metadata if isinstance(m, Quantity)), None)
 
 
 _CONSTRAINTS = ("min_length", "max_length", "ge", "gt", "le", "lt")
@@ -63,6 +76,7 @@ class FieldInfo:
         self.annotation, self.metadata, self.raw = None, [], None
 
     def is_required(self) -> bool:
+        """Whether the field has no default (a spec must give it)."""
         return self.default is REQUIRED
 
 
@@ -84,13 +98,15 @@ def _field(cls, name, annotation):
     out.raw, out.annotation = annotation, annotation
     if typing.get_origin(annotation) is Annotated:
         out.annotation, out.metadata = annotation.__origin__, list(annotation.__metadata__)
-        q = next((m for m in out.metadata if isinstance(m, Quantity)), None)
+        q = quantity_of(out.metadata)
         if out.description is None and q is not None:
             out.description = q.description
     return out
 
 
 def _fields_of(cls) -> dict:
+    """{name: FieldInfo} of a section class, from the annotations of its bases and its own
+    (a string annotation evaluated in its module), read once and kept on the class."""
     fields = cls.__dict__.get("_section_fields")
     if fields is None:
         fields = {}
@@ -115,8 +131,12 @@ class _Fields:
 
 # --- the fast engine ---------------------------------------------------------------------
 def _finite(x):
+    """A finite float (an int converted, as pydantic's float), or Invalid."""
     if type(x) is int:
-        x = float(x)
+        try:
+            x = float(x)
+        except OverflowError:        # beyond a float: the twin says so
+            raise Invalid from None
     if type(x) is not float or not math.isfinite(x):
         raise Invalid
     return x
@@ -180,6 +200,8 @@ def _never(v):
 
 
 def _union(args):
+    """Optional and Union: None where allowed, else the one branch that accepts the value;
+    two that accept it are left to the twin (pydantic's smart union ranks them)."""
     none = type(None) in args
     branches = [_checker(a) for a in args if a is not type(None)]
 
@@ -192,7 +214,7 @@ def _union(args):
                 found.append(b(v))
             except Invalid:
                 pass
-        if len(found) != 1:          # none, or two that pydantic's smart union would rank
+        if len(found) != 1:
             raise Invalid
         return found[0]
     return check
@@ -211,7 +233,7 @@ def _list(item):
 def _section(cls):
     def check(v):
         if type(v) is dict:
-            return cls._fast(v)
+            return cls.fast_validate(v)
         if isinstance(v, cls):
             return v
         raise Invalid
@@ -231,26 +253,18 @@ def _str(v):
     return v
 
 
-_PLAIN = {str: _str, bool: _exactly(bool), datetime.date: _exactly(datetime.date),
-          float: _finite}
-
-
-def _int(v):
-    if type(v) is not int:
-        raise Invalid
-    return v
+_PLAIN = {str: _str, bool: _exactly(bool), int: _exactly(int),
+          datetime.date: _exactly(datetime.date), float: _finite}
 
 
 def _checker(ann):
     """The fast check of one annotation: value → validated value, or Invalid."""
     origin = typing.get_origin(ann)
     if origin is Annotated:
-        q = next((m for m in ann.__metadata__ if isinstance(m, Quantity)), None)
-        if q is None or ann.__origin__ is not float or any(   # constraints written inside
-                isinstance(m, FieldInfo) or type(m).__module__.startswith(("pydantic",
-                                                                          "annotated_types"))
-                for m in ann.__metadata__):
-            return _never
+        q = quantity_of(ann.__metadata__)
+        if q is None or ann.__origin__ is not float or not all(
+                m is q or getattr(m, INERT, False) for m in ann.__metadata__):
+            return _never            # a constraint or anything pydantic acts on: the twin's
         return _quantity(q)
     if origin is Union:
         return _union(typing.get_args(ann))
@@ -260,8 +274,6 @@ def _checker(ann):
         return _list(typing.get_args(ann)[0])
     if isinstance(ann, type) and issubclass(ann, Section):
         return _section(ann)
-    if ann is int:
-        return _int
     return _PLAIN.get(ann, _never)
 
 
@@ -306,7 +318,9 @@ class Section:
         object.__setattr__(self, "_fields_set", other._fields_set)
 
     @classmethod
-    def _fast(cls, data: dict):
+    def fast_validate(cls, data: dict):
+        """``data`` (a dict) validated by the fast engine alone: an instance, or Invalid when it
+        does not accept the data for certain (model_validate then asks the twin)."""
         values, given = {}, []
         for name, check, default in _plan(cls):
             if name in data:
@@ -328,7 +342,7 @@ class Section:
             return data
         if type(data) is dict:
             try:
-                return cls._fast(data)
+                return cls.fast_validate(data)
             except Invalid:
                 pass
         from .twin import validate
@@ -337,12 +351,14 @@ class Section:
 
     @classmethod
     def model_json_schema(cls) -> dict:
+        """The section's JSON Schema, pydantic's of its twin."""
         from .twin import twin
 
         return twin(cls).model_json_schema()
 
     @property
     def model_fields_set(self) -> set:
+        """The fields the data gave (the others hold their defaults)."""
         return set(self._fields_set)
 
     def model_copy(self, *, update: dict | None = None):
@@ -352,6 +368,7 @@ class Section:
         return construct(type(self), values, self._fields_set | set(update or ()))
 
     def model_dump(self) -> dict:
+        """The values as plain data: each section a dict, recursively."""
         return {k: _dump(v) for k, v in self.__dict__.items()}
 
     def __iter__(self):

@@ -6,9 +6,10 @@ annotation(ann)      → ``ann`` with every Section replaced by its twin and eve
                        pydantic's BeforeValidator, Field(description) and WithJsonSchema
 validate(cls, data)  → an instance of ``cls``: pydantic validates, the result is converted
                        back; pydantic's ValidationError when ``data`` is not valid
-adapter(info)        → a pydantic TypeAdapter of one field (its constraints included)
+adapter(ann)         → a pydantic TypeAdapter of an annotation (studies check one value)
 
-Imported only off the check path of a valid spec: a bad spec, ``cvtsize schema``, studies.
+Imported off the check path of a spec in the plain forms: for a bad spec, a value the fast
+engine leaves open, ``cvtsize schema``, studies.
 """
 import typing
 from typing import Annotated, Union
@@ -16,7 +17,7 @@ from typing import Annotated, Union
 from pydantic import BaseModel, BeforeValidator, ConfigDict, Field, TypeAdapter, WithJsonSchema
 from pydantic import create_model
 
-from . import REQUIRED, FieldInfo, Quantity, Section, construct
+from . import FieldInfo, Quantity, Section, construct, quantity_of
 
 
 class _Base(BaseModel):
@@ -26,24 +27,26 @@ class _Base(BaseModel):
                               defer_build=True)
 
 
-_TWINS: dict = {}     # Section class → its pydantic model
-_ORIGIN: dict = {}    # pydantic model → its Section class
+ORIGIN = "__section__"   # a twin's attribute: the Section class it is the twin of
 
 
 def twin(cls):
     """The pydantic model of the Section class ``cls``, with its name, docstring, fields,
-    descriptions, constraints and defaults."""
-    model = _TWINS.get(cls)
+    descriptions, constraints and defaults (built once, kept on the class)."""
+    model = cls.__dict__.get("section_twin")
     if model is None:
         fields = {name: (annotation(info.raw), _field(info))
                   for name, info in cls.model_fields.items()}
         model = create_model(cls.__name__, __base__=_Base, __doc__=cls.__doc__,
                              __module__=cls.__module__, **fields)
-        _TWINS[cls], _ORIGIN[model] = model, cls
+        type.__setattr__(model, ORIGIN, cls)
+        type.__setattr__(cls, "section_twin", model)
     return model
 
 
 def _field(info):
+    """A FieldInfo as pydantic's Field: its default (sections as twins), description,
+    json_schema_extra and constraints."""
     kw = dict(info.constraints)
     if info.description is not None and not _quantity_at_top(info):
         kw["description"] = info.description
@@ -56,7 +59,7 @@ def _field(info):
 
 def _quantity_at_top(info) -> bool:
     """A Q field whose description is its quantity's own (pydantic takes it from there)."""
-    q = next((m for m in info.metadata if isinstance(m, Quantity)), None)
+    q = quantity_of(info.metadata)
     return q is not None and info.description == q.description
 
 
@@ -98,7 +101,7 @@ def _twin_value(v):
 def _ours(v):
     """A pydantic value as the Section tree holds it."""
     if isinstance(v, BaseModel):
-        cls = _ORIGIN[type(v)]
+        cls = getattr(type(v), ORIGIN)
         return construct(cls, {k: _ours(getattr(v, k)) for k in cls.model_fields},
                          v.model_fields_set)
     if type(v) is list:
@@ -111,10 +114,9 @@ def validate(cls, data):
     return _ours(twin(cls).model_validate(_twin_value(data)))   # a section given inside as is
 
 
-def adapter(info) -> TypeAdapter:
-    """A TypeAdapter of one field (annotation, metadata and constraints)."""
-    ann = annotation(info.raw)
-    return TypeAdapter(Annotated[ann, Field(**info.constraints)] if info.constraints else ann)
+def adapter(ann) -> TypeAdapter:
+    """A TypeAdapter of an annotation written for the sections (studies check one value)."""
+    return TypeAdapter(annotation(ann))
 
 
-__all__ = ["REQUIRED", "adapter", "annotation", "twin", "validate"]
+__all__ = ["adapter", "annotation", "twin", "validate"]

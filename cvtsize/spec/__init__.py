@@ -58,21 +58,21 @@ def _model_at(model, loc):
     """The section class that owns the last element of ``loc``."""
     import typing
 
-    from ..section import Section as BaseModel
+    from ..section import Section
 
     cur = model
     for part in loc[:-1]:
         if isinstance(part, int):
             continue
-        if not (isinstance(cur, type) and issubclass(cur, BaseModel)) or part not in cur.model_fields:
+        if not (isinstance(cur, type) and issubclass(cur, Section)) or part not in cur.model_fields:
             return None
         ann = cur.model_fields[part].annotation
         # unwrap Optional[...] / list[...]
         while True:
             args = [a for a in typing.get_args(ann) if a is not type(None)]
-            if isinstance(ann, type) and issubclass(ann, BaseModel):
+            if isinstance(ann, type) and issubclass(ann, Section):
                 break
-            sub = [a for a in args if isinstance(a, type) and issubclass(a, BaseModel)]
+            sub = [a for a in args if isinstance(a, type) and issubclass(a, Section)]
             if sub:
                 ann = sub[0]
                 break
@@ -81,7 +81,7 @@ def _model_at(model, loc):
                 continue
             return None
         cur = ann
-    return cur if isinstance(cur, type) and issubclass(cur, BaseModel) else None
+    return cur if isinstance(cur, type) and issubclass(cur, Section) else None
 
 
 #: pydantic's wording → the spec's: what the value must be, in the words of a spec

@@ -1,4 +1,4 @@
-"""The spec: the section models of a cvtsize YAML file (cvtsize/section.py).
+"""The spec: the section models of a cvtsize YAML file (cvtsize/section/).
 
 Every numeric field is a *quantity*: a bare number is read in the unit named in
 the field's description; a string with a unit ("3000 rpm", "40 bar",

@@ -16,7 +16,6 @@ from __future__ import annotations
 
 import re
 
-
 from .. import defaults
 from ..records import dataclass
 from ..units import pretty, to_unit

@@ -13,7 +13,6 @@ from __future__ import annotations
 
 from dataclasses import field
 
-
 from ..records import dataclass
 from ..results import StageOutput, StageResult, make_check
 from ..fields import Usual, unit_of, usual_of

@@ -80,7 +80,7 @@ def _metadata(annotation) -> list:
 
 def _leaf(annotation, metadata, description):
     """(kind, unit, integer, read) of a numeric annotation, or None (not a number)."""
-    from ..section import Quantity
+    from ..section import quantity_of
 
     for a in _branches(annotation):
         meta = list(metadata) + _metadata(a)
@@ -89,14 +89,12 @@ def _leaf(annotation, metadata, description):
             continue
         schema = next((m.json_schema for m in meta if isinstance(getattr(m, "json_schema", None),
                                                                  dict)), {})
-        parse_q = next((m.func for m in meta if isinstance(m, Quantity)), None)
-        if parse_q is not None and "x-kind" in schema:
-            return schema["x-kind"], schema.get("x-unit", "-"), False, parse_q
-        from pydantic import TypeAdapter
+        q = quantity_of(meta)
+        if q is not None and "x-kind" in schema:
+            return schema["x-kind"], schema.get("x-unit", "-"), False, q.func
+        from ..section.twin import adapter as pydantic_adapter
 
-        from ..section.twin import annotation as for_pydantic
-
-        adapter = TypeAdapter(for_pydantic(typing.Annotated[(base, *meta)] if meta else base))
+        adapter = pydantic_adapter(typing.Annotated[(base, *meta)] if meta else base)
 
         def read(v, adapter=adapter):
             from pydantic import ValidationError
