@@ -65,33 +65,33 @@ BASES = _bases()
 
 
 # --- helpers on the parsed document -------------------------------------------------------
-def _paths(data, prefix=()):
-    """Every (path, value) of the document, depth first."""
+def walk(data, prefix=()):
+    """Every (path, value) of the document, depth first (the root left out)."""
     out = []
     if isinstance(data, dict):
         for k, v in data.items():
             out.append((prefix + (k,), v))
-            out += _paths(v, prefix + (k,))
+            out += walk(v, prefix + (k,))
     elif isinstance(data, list):
         for i, v in enumerate(data):
             out.append((prefix + (i,), v))
-            out += _paths(v, prefix + (i,))
+            out += walk(v, prefix + (i,))
     return out
 
 
-def _get(data, path):
+def at(data, path):
     for p in path:
         data = data[p]
     return data
 
 
 def _set(data, path, value):
-    parent = _get(data, path[:-1])
+    parent = at(data, path[:-1])
     parent[path[-1]] = value
 
 
 def _delete(data, path):
-    parent = _get(data, path[:-1])
+    parent = at(data, path[:-1])
     del parent[path[-1]]
 
 
@@ -100,7 +100,7 @@ def _dump(data) -> str:
 
 
 def _leaves(data):
-    return [(p, v) for p, v in _paths(data) if not isinstance(v, (dict, list))]
+    return [(p, v) for p, v in walk(data) if not isinstance(v, (dict, list))]
 
 
 def _numbers(data):
@@ -127,21 +127,21 @@ JUNK_VALUES = [[], {}, [1, 2], {"a": 1}, "text", True, None, "", "x" * 5000, [[[
 
 
 def m_delete(rng, data):
-    paths = [p for p, _ in _paths(data)]
+    paths = [p for p, _ in walk(data)]
     _delete(data, rng.choice(paths))
     return _dump(data)
 
 
 def m_unknown(rng, data):
-    paths = [p for p, v in _paths(data) if isinstance(v, dict)] + [()]
-    target = _get(data, rng.choice(paths))
+    paths = [p for p, v in walk(data) if isinstance(v, dict)] + [()]
+    target = at(data, rng.choice(paths))
     target[rng.choice(["idel", "speed ", "Name", "x" * 200, "_", "rate d_power", "1"])] = \
         rng.choice([1, "2 rpm", [3], {"a": 1}])
     return _dump(data)
 
 
 def m_type(rng, data):
-    p, _ = rng.choice(_paths(data))
+    p, _ = rng.choice(walk(data))
     _set(data, p, rng.choice(JUNK_VALUES))
     return _dump(data)
 

@@ -20,20 +20,16 @@ from hypothesis import HealthCheck, assume, given, settings
 from hypothesis import strategies as st
 from pydantic import BaseModel, ValidationError
 
-from conftest import ROOT
+import fuzz
 from cvtsize.section import Invalid, Section
 from cvtsize.section.twin import twin
 from cvtsize.spec import model
 from cvtsize.spec.loader import load_yaml
 
-BASES = sorted(ROOT.glob("specs/*.yaml")) + sorted(ROOT.glob("cvtsize/starters/*.yaml"))
-
-
-def _data(path):
-    return load_yaml(path)[0]
-
-
-DATA = {p.name + p.parent.name: _data(p) for p in BASES}
+#: each bundled spec and starter as the fuzz profile holds them (tests/fuzz.py BASES: the
+#: reference with and without a short cycle, the starters as `cvtsize init` writes them)
+DATA = {name: load_yaml(f"{name}.yaml", text.encode())[0]
+        for name, text in fuzz.BASES.items()}
 
 
 def _tree(v):
@@ -63,24 +59,6 @@ def _both(data):
     return fast, slow
 
 
-def _paths(node, here=()):
-    """Every key path of a YAML tree (dict keys and list items)."""
-    out = [here]
-    if isinstance(node, dict):
-        for k, v in node.items():
-            out += _paths(v, here + (k,))
-    elif isinstance(node, list):
-        for i, v in enumerate(node):
-            out += _paths(v, here + (i,))
-    return out
-
-
-def _at(node, path):
-    for p in path:
-        node = node[p]
-    return node
-
-
 WORDS = ["auto", "rated", "3000 rpm", "40 bar", "5 %", "1e-3", "-2", "", "abc", "piecewise",
          "table", "P", "PI", "dB", "abs", "chain", "pushbelt", "pto", "scvt", "generator",
          "2024-01-01", "0x10", " 12 ", "1_000", "inf", "nan", "-inf", "12 kg", "true", "yes",
@@ -98,14 +76,17 @@ VALUES = st.one_of(SCALARS, st.lists(SCALARS, max_size=4),
 def mutated(draw):
     base = copy.deepcopy(DATA[draw(st.sampled_from(sorted(DATA)))])
     for _ in range(draw(st.integers(1, 3))):
-        paths = _paths(base)
-        path = draw(st.sampled_from(paths[1:]))
-        parent, key = _at(base, path[:-1]), path[-1]
+        paths = [p for p, _ in fuzz.walk(base)]
+        path = draw(st.sampled_from(paths))
+        parent, key = fuzz.at(base, path[:-1]), path[-1]
         action = draw(st.sampled_from(["value", "value", "scale", "scale", "drop", "unknown",
                                        "move", "shorten", "nonfinite"]))
         old = parent[key]
-        if action == "shorten" and isinstance(old, list):
-            parent[key] = old[:draw(st.integers(0, 1))]
+        if action == "shorten" and (lists := [p for p, v in fuzz.walk(base)
+                                              if isinstance(v, list)]):
+            where = draw(st.sampled_from(lists))    # any list: at, below its min_length?
+            shorter = fuzz.at(base, where)[:draw(st.integers(0, 1))]
+            fuzz.at(base, where[:-1])[where[-1]] = shorter
         elif action == "nonfinite":
             parent[key] = draw(st.sampled_from([math.nan, math.inf, -math.inf, "nan rpm", "inf"]))
         elif action == "scale" and isinstance(old, (int, float)) and not isinstance(old, bool):
@@ -122,7 +103,7 @@ def mutated(draw):
         elif action == "unknown" and isinstance(parent, dict):
             parent[draw(st.sampled_from(["nmae", "extra", "Name", "1", "max_acceleratio"]))] = 1
         elif action == "move":
-            parent[key] = copy.deepcopy(_at(base, draw(st.sampled_from(paths))))
+            parent[key] = copy.deepcopy(fuzz.at(base, draw(st.sampled_from([()] + paths))))
     return base
 
 
@@ -246,7 +227,7 @@ def test_what_the_review_found_is_left_to_the_twin_or_matches_it():
     with pytest.raises(ValidationError):              # beyond a float: refused, not a crash
         Y.model_validate({"a": 0.5, "b": 10**400})
 
-    clamping = model.current().PtoSpec.model_validate(DATA["cs-pto.yamlspecs"]).clamping
+    clamping = model.current().PtoSpec.model_validate(DATA["cs-pto"]).clamping
     assert type(clamping).__module__ == "cvtsize.spec.model"
     assert pickle.loads(pickle.dumps(clamping)) == clamping
 
